@@ -1,0 +1,122 @@
+//! `aerie-agent`: the agent's command line. Each verb is a thin shell over a library call.
+
+mod indoor_cli;
+mod outdoor_cli;
+mod outdoor_language_cli;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    name = "aerie-agent",
+    version,
+    about = "Ground, plan and evaluate natural-language drone commands"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Ground a command: indoor (a reward function and its plan) or, with --map, outdoor (LTL).
+    Ground(GroundArgs),
+    /// Measure a model on a labelled corpus.
+    Eval {
+        #[command(subcommand)]
+        target: EvalTarget,
+    },
+    /// Train a model from a seed.
+    Train {
+        #[command(subcommand)]
+        target: TrainTarget,
+    },
+    /// Export the landmarks of an OSM extract as name -> tags JSON.
+    Landmarks(outdoor_cli::LandmarksArgs),
+    /// Plan an LTL task over an OSM extract and write GeoJSON waypoints.
+    Plan(outdoor_cli::PlanArgs),
+    /// Print speed figures.
+    Bench {
+        #[command(subcommand)]
+        target: BenchTarget,
+    },
+}
+
+#[derive(clap::Args)]
+struct GroundArgs {
+    /// The command, e.g. "take a photo of the blue box, then go to the green room".
+    command: String,
+    /// A landmark map (name -> OSM tags JSON): ground an outdoor command to LTL instead.
+    #[arg(long)]
+    map: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    indoor: indoor_cli::IndoorGroundArgs,
+    #[command(flatten)]
+    outdoor: outdoor_language_cli::OutdoorGroundArgs,
+}
+
+#[derive(Subcommand)]
+enum EvalTarget {
+    /// Indoor drone commands (CSV: `unit argument`, `command`; no header).
+    Drone(indoor_cli::EvalDroneArgs),
+    /// Outdoor commands against landmark maps (CSV header `nl_command,ltl,map_name`).
+    Landmarks(outdoor_language_cli::EvalLandmarksArgs),
+}
+
+#[derive(Subcommand)]
+enum TrainTarget {
+    /// The indoor grounding model (callable unit + argument).
+    Drone(indoor_cli::TrainDroneArgs),
+    /// The outdoor command -> lifted LTL translation model.
+    Ltl(outdoor_language_cli::TrainLtlArgs),
+}
+
+#[derive(Subcommand)]
+enum BenchTarget {
+    /// Indoor grounding latency, training time, value-iteration time.
+    Indoor(indoor_cli::BenchIndoorArgs),
+    /// Outdoor planning and OSM ingest times.
+    Plan(outdoor_cli::BenchPlanArgs),
+    /// Outdoor grounding latency.
+    Language(outdoor_language_cli::BenchLanguageArgs),
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Ground(args) => match &args.map {
+            Some(map) => outdoor_language_cli::ground(&args.command, map, &args.outdoor),
+            None => indoor_cli::ground(&args.command, &args.indoor),
+        },
+        Command::Eval {
+            target: EvalTarget::Drone(a),
+        } => indoor_cli::eval(&a),
+        Command::Eval {
+            target: EvalTarget::Landmarks(a),
+        } => outdoor_language_cli::eval(&a),
+        Command::Train {
+            target: TrainTarget::Drone(a),
+        } => indoor_cli::train(&a),
+        Command::Train {
+            target: TrainTarget::Ltl(a),
+        } => outdoor_language_cli::train(&a),
+        Command::Landmarks(a) => outdoor_cli::landmarks(&a),
+        Command::Plan(a) => outdoor_cli::plan(&a),
+        Command::Bench {
+            target: BenchTarget::Indoor(a),
+        } => indoor_cli::bench(&a),
+        Command::Bench {
+            target: BenchTarget::Plan(a),
+        } => outdoor_cli::bench(&a),
+        Command::Bench {
+            target: BenchTarget::Language(a),
+        } => outdoor_language_cli::bench(&a),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}

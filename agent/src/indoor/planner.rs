@@ -1,0 +1,213 @@
+//! Indoor planning: value iteration on the drone MDP for goals, direct execution for primitive
+//! actions; either way the result is a list of actions, the cells they visit and a `Plan`
+//! in room metres.
+
+use super::drone_mdp::{DroneMdp, DroneState};
+use super::task::{Action, IndoorTask};
+use crate::mdp::{value_iteration, SolveError, SolverConfig};
+use crate::plan::{Frame, Plan, PlanStep};
+use crate::world::{Blocked, Cell, World};
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct IndoorPlan {
+    pub actions: Vec<Action>,
+    /// The cell after each action, starting with the start cell (so one longer than actions).
+    pub cells: Vec<Cell>,
+    pub plan: Plan,
+    /// A primitive move that hit a wall stops there; this says where and why.
+    pub stopped: Option<Blocked>,
+    /// Sweeps value iteration needed (0 for primitive actions).
+    pub sweeps: usize,
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum PlanningError {
+    #[error("start cell {0} is outside the world or blocked")]
+    BadStart(Cell),
+    #[error("the goal cannot be reached from {0}")]
+    Unreachable(Cell),
+    #[error(transparent)]
+    Solver(#[from] SolveError),
+}
+
+pub fn plan_task(
+    world: &World,
+    task: &IndoorTask,
+    start: Cell,
+) -> Result<IndoorPlan, PlanningError> {
+    if !world.is_free(start) {
+        return Err(PlanningError::BadStart(start));
+    }
+    match *task {
+        IndoorTask::Primitive { action, count } => Ok(run_primitive(world, start, action, count)),
+        _ => plan_goal(world, task.clone(), start),
+    }
+}
+
+fn run_primitive(world: &World, start: Cell, action: Action, count: u32) -> IndoorPlan {
+    let mut actions = Vec::new();
+    let mut cells = vec![start];
+    let mut stopped = None;
+    let mut at = start;
+    match action.delta() {
+        None => {
+            actions.push(Action::TakePhoto);
+            cells.push(at);
+        }
+        Some(d) => {
+            for _ in 0..count {
+                match world.step(at, d) {
+                    Ok(next) => {
+                        at = next;
+                        actions.push(action);
+                        cells.push(at);
+                    }
+                    Err(why) => {
+                        stopped = Some(why);
+                        break;
+                    }
+                }
+            }
+        }
+    }
+    IndoorPlan {
+        plan: to_plan(world, &actions, &cells),
+        actions,
+        cells,
+        stopped,
+        sweeps: 0,
+    }
+}
+
+fn plan_goal(world: &World, task: IndoorTask, start: Cell) -> Result<IndoorPlan, PlanningError> {
+    let mdp = DroneMdp::new(world, task);
+    let solution = value_iteration(&mdp, SolverConfig::default())?;
+    let mut state = DroneState {
+        cell: start,
+        photo: None,
+    };
+    let mut actions = Vec::new();
+    let mut cells = vec![start];
+    // A deterministic policy that reaches the goal does so within one visit per state.
+    let limit = crate::mdp::FiniteMdp::num_states(&mdp);
+    while !mdp.is_goal(state) {
+        let index = mdp.index(state);
+        let action = match solution.policy[index] {
+            Some(a) if solution.values[index] > 0.0 && actions.len() < limit => Action::ALL[a],
+            _ => return Err(PlanningError::Unreachable(start)),
+        };
+        state = mdp
+            .successor(state, action)
+            .expect("the policy only picks available actions");
+        actions.push(action);
+        cells.push(state.cell);
+    }
+    Ok(IndoorPlan {
+        plan: to_plan(world, &actions, &cells),
+        actions,
+        cells,
+        stopped: None,
+        sweeps: solution.sweeps,
+    })
+}
+
+fn to_plan(world: &World, actions: &[Action], cells: &[Cell]) -> Plan {
+    let steps = actions
+        .iter()
+        .zip(&cells[1..])
+        .map(|(a, c)| match a {
+            Action::TakePhoto => PlanStep::TakePhoto,
+            _ => PlanStep::GoTo {
+                position: world.cell_centre_m(*c),
+            },
+        })
+        .collect();
+    Plan {
+        frame: Frame::Room,
+        steps,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::Column;
+
+    fn demo() -> World {
+        World::demo_room()
+    }
+
+    #[test]
+    fn room_goal_goes_through_the_door() {
+        let w = demo();
+        let green = w.room_index("green").unwrap();
+        let p = plan_task(&w, &IndoorTask::AgentInRoom { room: green }, w.start).unwrap();
+        assert_eq!(
+            w.room_of(Column {
+                x: p.cells.last().unwrap().x,
+                y: p.cells.last().unwrap().y
+            }),
+            Some(green)
+        );
+        // Shortest: right, forward (to the door at (1,1)), forward into (1,2).
+        assert_eq!(p.actions.len(), 3);
+        for pair in p.cells.windows(2) {
+            let (a, b) = (pair[0], pair[1]);
+            assert!(!w.wall_between(Column { x: a.x, y: a.y }, Column { x: b.x, y: b.y }));
+        }
+    }
+
+    #[test]
+    fn photo_then_room_photographs_first() {
+        let w = demo();
+        let task = IndoorTask::PhotoThenRoom {
+            box_index: w.box_index("blue").unwrap(),
+            room: w.room_index("green").unwrap(),
+        };
+        let p = plan_task(&w, &task, w.start).unwrap();
+        let photo_at = p
+            .actions
+            .iter()
+            .position(|a| *a == Action::TakePhoto)
+            .unwrap();
+        let c = p.cells[photo_at + 1];
+        assert_eq!(w.box_below(c), w.box_index("blue"));
+        assert_eq!(p.plan.photo_count(), 1);
+        let end = p.cells.last().unwrap();
+        assert_eq!(
+            w.room_of(Column { x: end.x, y: end.y }),
+            w.room_index("green")
+        );
+    }
+
+    #[test]
+    fn primitive_move_stops_at_a_wall_and_says_so() {
+        let w = demo();
+        let p = plan_task(
+            &w,
+            &IndoorTask::Primitive {
+                action: Action::Forward,
+                count: 3,
+            },
+            w.start,
+        )
+        .unwrap();
+        assert_eq!(p.actions.len(), 1);
+        assert!(matches!(p.stopped, Some(Blocked::Wall { .. })));
+        assert_eq!(p.plan.steps.len(), 1);
+    }
+
+    #[test]
+    fn unreachable_goal_is_an_error() {
+        let mut w = demo();
+        // Close both doors: green can no longer be reached from the red room.
+        w.doors.clear();
+        let task = IndoorTask::AgentInRoom {
+            room: w.room_index("green").unwrap(),
+        };
+        assert_eq!(
+            plan_task(&w, &task, w.start).unwrap_err(),
+            PlanningError::Unreachable(w.start)
+        );
+    }
+}

@@ -1,0 +1,5 @@
+//! Natural language to tasks. `indoor` grounds drone commands to reward functions
+//! (callable unit + argument); text handling shared by the models lives in `text`.
+
+pub mod indoor;
+pub mod text;

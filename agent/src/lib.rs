@@ -1,0 +1,9 @@
+//! aerie's agent: grounds natural-language commands to tasks, plans them, and (through the
+//! `Vehicle` trait) flies them. Nothing here depends on bevy or rapier; the twin in `aerie-sim`
+//! is just another vehicle.
+
+pub mod indoor;
+pub mod language;
+pub mod mdp;
+pub mod plan;
+pub mod world;
