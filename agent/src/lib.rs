@@ -3,6 +3,7 @@
 //! is just another vehicle.
 
 pub mod indoor;
+
 pub mod language;
 pub mod mdp;
 pub mod plan;

@@ -1,1 +1,10 @@
+//! Indoor grounding: a command -> callable unit + argument (a reward function or a primitive
+//! action), checked against the world before anything is planned.
 
+pub mod corpus;
+pub mod grounder;
+pub mod model;
+pub mod predictor;
+pub mod train;
+
+pub use grounder::{Grounder, Grounding, GroundingError};

@@ -1,0 +1,137 @@
+//! From a typed command to a checked indoor task: refuses empty commands, commands about
+//! things the world lacks, and guesses below a confidence threshold, before any planning.
+
+use super::predictor::{ModelError, Prediction, Predictor};
+use crate::indoor::{CallableUnit, IndoorTask, TaskError};
+use crate::language::text::tokenize;
+use crate::world::{World, KNOWN_COLOUR_WORDS};
+use std::path::{Path, PathBuf};
+
+/// Below this probability the grounder refuses rather than guesses.
+pub const DEFAULT_CONFIDENCE_THRESHOLD: f32 = 0.5;
+
+/// Where the shipped drone grounding model lives in the repository.
+pub fn default_model_dir() -> PathBuf {
+    match std::env::var_os("AERIE_ASSETS") {
+        Some(dir) => PathBuf::from(dir).join("models/drone-grounding"),
+        None => Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/models/drone-grounding"),
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grounding {
+    pub unit: CallableUnit,
+    pub argument: String,
+    pub confidence: f32,
+    pub task: IndoorTask,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum GroundingError {
+    #[error("the command is empty")]
+    Empty,
+    #[error("no word of {command:?} is one the model knows")]
+    NoKnownWords { command: String },
+    #[error("the command mentions {word:?}, but this world has no {word} room or box ({known})")]
+    NotInWorld { word: String, known: String },
+    #[error(
+        "not confident enough to act: best guess `{unit} {argument}` has probability {confidence:.2} (threshold {threshold:.2}); please rephrase"
+    )]
+    LowConfidence {
+        unit: CallableUnit,
+        argument: String,
+        confidence: f32,
+        threshold: f32,
+    },
+    #[error(transparent)]
+    Task(#[from] TaskError),
+    #[error(transparent)]
+    Model(#[from] ModelError),
+}
+
+impl From<candle_core::Error> for GroundingError {
+    fn from(e: candle_core::Error) -> Self {
+        Self::Model(ModelError::Weights(e))
+    }
+}
+
+pub struct Grounder {
+    predictor: Predictor,
+    threshold: f32,
+}
+
+impl Grounder {
+    /// The shipped model.
+    pub fn builtin() -> Result<Self, GroundingError> {
+        Self::load(&default_model_dir())
+    }
+
+    pub fn load(dir: &Path) -> Result<Self, GroundingError> {
+        Ok(Self {
+            predictor: Predictor::load(dir)?,
+            threshold: DEFAULT_CONFIDENCE_THRESHOLD,
+        })
+    }
+
+    pub fn with_threshold(mut self, threshold: f32) -> Self {
+        self.threshold = threshold;
+        self
+    }
+
+    pub fn predictor(&self) -> &Predictor {
+        &self.predictor
+    }
+
+    pub fn ground(&self, command: &str, world: &World) -> Result<Grounding, GroundingError> {
+        let tokens = tokenize(command);
+        if tokens.is_empty() {
+            return Err(GroundingError::Empty);
+        }
+        if tokens
+            .iter()
+            .all(|t| self.predictor.vocab().id(t).is_none())
+        {
+            return Err(GroundingError::NoKnownWords {
+                command: command.to_string(),
+            });
+        }
+        check_colours_exist(&tokens, world)?;
+        let Prediction {
+            unit,
+            argument,
+            confidence,
+        } = self.predictor.predict(command)?;
+        if confidence < self.threshold {
+            return Err(GroundingError::LowConfidence {
+                unit,
+                argument,
+                confidence,
+                threshold: self.threshold,
+            });
+        }
+        let task = IndoorTask::from_grounding(unit, &argument, world)?;
+        Ok(Grounding {
+            unit,
+            argument,
+            confidence,
+            task,
+        })
+    }
+}
+
+/// A colour word the world has neither a room nor a box of means the command is about
+/// something absent; the model would otherwise map it to the nearest colour it knows.
+fn check_colours_exist(tokens: &[String], world: &World) -> Result<(), GroundingError> {
+    let present = world.colour_words();
+    for t in tokens {
+        if KNOWN_COLOUR_WORDS.contains(&t.as_str()) && !present.contains(t.as_str()) {
+            let rooms: Vec<&str> = world.rooms.iter().map(|r| r.colour.as_str()).collect();
+            let boxes: Vec<&str> = world.boxes.iter().map(|b| b.colour.as_str()).collect();
+            return Err(GroundingError::NotInWorld {
+                word: t.clone(),
+                known: format!("rooms: {}; boxes: {}", rooms.join(", "), boxes.join(", ")),
+            });
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,299 @@
+//! The I-DRAGGN-style grounding network: a stacked GRU encoder over word embeddings with two
+//! output heads, one for the callable unit and one for the argument. Predicting the two
+//! separately (each head with its own attention over the encoder states) is what lets unit x
+//! argument pairs never seen together in training still come out.
+
+use candle_core::{DType, Device, Module, Tensor, D};
+use candle_nn::rnn::{GRUConfig, RNN};
+use candle_nn::{Embedding, Linear, VarBuilder, VarMap, GRU};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// How a head summarises the encoder states.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Pooling {
+    /// The last hidden state only (the thesis's encoder).
+    Last,
+    /// The last hidden state and an attention-weighted sum of all states, per head.
+    Attention,
+    /// Only the attention-weighted sum: the head cannot lean on the sentence summary, which
+    /// helps arguments generalise to units they were never seen with.
+    AttentionOnly,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelConfig {
+    pub embedding_dim: usize,
+    pub hidden_dim: usize,
+    pub layers: usize,
+    pub dropout: f32,
+    pub pooling: Pooling,
+    /// I-DRAGGN: each head reads its own encoder, so the argument is predicted from features
+    /// trained for the argument alone (false: one encoder shared by both heads).
+    #[serde(default)]
+    pub independent: bool,
+}
+
+impl Default for ModelConfig {
+    /// The thesis's GRU (two layers, embedding 25, dropout 0.1) with per-head attention.
+    fn default() -> Self {
+        Self {
+            embedding_dim: 25,
+            hidden_dim: 64,
+            layers: 2,
+            dropout: 0.1,
+            pooling: Pooling::Attention,
+            independent: true,
+        }
+    }
+}
+
+pub struct GroundingNet {
+    config: ModelConfig,
+    /// One encoder shared by both heads, or one per head (unit first).
+    encoders: Vec<Encoder>,
+    unit_head: Head,
+    argument_head: Head,
+}
+
+struct Encoder {
+    embedding: Embedding,
+    layers: Vec<GRU>,
+}
+
+/// One classification head with its own attention scorer.
+struct Head {
+    attention: Option<(Linear, Linear)>,
+    with_last: bool,
+    output: Linear,
+}
+
+/// Random draws for one training forward pass (dropout masks), from the training seed so a
+/// run is reproducible; candle's own CPU RNG cannot be seeded.
+pub struct DropoutRng<'a>(pub &'a mut ChaCha8Rng);
+
+impl GroundingNet {
+    pub fn new(
+        config: ModelConfig,
+        vocab_size: usize,
+        units: usize,
+        arguments: usize,
+        vb: VarBuilder,
+    ) -> candle_core::Result<Self> {
+        let encoders = if config.independent {
+            vec![
+                Encoder::new(config, vocab_size, vb.pp("unit"))?,
+                Encoder::new(config, vocab_size, vb.pp("argument"))?,
+            ]
+        } else {
+            vec![Encoder::new(config, vocab_size, vb.clone())?]
+        };
+        let unit_head = Head::new(config, units, vb.pp("unit"))?;
+        let argument_head = Head::new(config, arguments, vb.pp("argument"))?;
+        Ok(Self {
+            config,
+            encoders,
+            unit_head,
+            argument_head,
+        })
+    }
+
+    /// `ids`: (batch, time) u32, left-padded with 0 so the last step is a real word; `mask`:
+    /// (batch, time) f32, 1 for words. Returns (unit logits, argument logits).
+    pub fn forward(&self, ids: &Tensor, mask: &Tensor) -> candle_core::Result<(Tensor, Tensor)> {
+        self.forward_train(ids, ids, mask, None)
+    }
+
+    /// Like `forward`, but each head's encoder may see its own copy of the words (training
+    /// hides different words from each) and dropout may be on. With a shared encoder the
+    /// unit copy feeds both heads.
+    pub fn forward_train(
+        &self,
+        unit_ids: &Tensor,
+        argument_ids: &Tensor,
+        mask: &Tensor,
+        mut dropout: Option<DropoutRng>,
+    ) -> candle_core::Result<(Tensor, Tensor)> {
+        let p = self.config.dropout;
+        let (states, last) = self.encoders[0].forward(unit_ids, p, dropout.as_mut())?;
+        let unit = self.unit_head.forward(&states, &last, mask)?;
+        let argument = match self.encoders.get(1) {
+            Some(encoder) => {
+                let (states, last) = encoder.forward(argument_ids, p, dropout.as_mut())?;
+                self.argument_head.forward(&states, &last, mask)?
+            }
+            None => self.argument_head.forward(&states, &last, mask)?,
+        };
+        Ok((unit, argument))
+    }
+
+    /// Re-draws every parameter from `seed` (PyTorch's default schemes), so training starts
+    /// from the same point on every machine.
+    pub fn seed_parameters(varmap: &VarMap, seed: u64) -> candle_core::Result<()> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let data = varmap.data().lock().expect("varmap lock");
+        let mut names: Vec<&String> = data.keys().collect();
+        names.sort();
+        for name in names {
+            let var = &data[name];
+            let dims = var.dims().to_vec();
+            let n: usize = dims.iter().product();
+            let bound = if name.contains("embedding") {
+                3f32.sqrt()
+            } else if name.contains("gru") {
+                // Every GRU tensor stacks the three gates: its first dimension is 3 x hidden.
+                1.0 / ((dims[0] / 3) as f32).sqrt()
+            } else if name.ends_with("bias") {
+                0.0
+            } else {
+                1.0 / (*dims.last().unwrap() as f32).sqrt()
+            };
+            let values: Vec<f32> = (0..n)
+                .map(|_| {
+                    if bound == 0.0 {
+                        0.0
+                    } else {
+                        rng.random_range(-bound..bound)
+                    }
+                })
+                .collect();
+            var.set(&Tensor::from_vec(values, dims, var.device())?)?;
+        }
+        Ok(())
+    }
+}
+
+impl Encoder {
+    fn new(config: ModelConfig, vocab_size: usize, vb: VarBuilder) -> candle_core::Result<Self> {
+        let embedding = candle_nn::embedding(vocab_size, config.embedding_dim, vb.pp("embedding"))?;
+        let layers = (0..config.layers)
+            .map(|i| {
+                let input = if i == 0 {
+                    config.embedding_dim
+                } else {
+                    config.hidden_dim
+                };
+                candle_nn::rnn::gru(
+                    input,
+                    config.hidden_dim,
+                    GRUConfig::default(),
+                    vb.pp(format!("gru{i}")),
+                )
+            })
+            .collect::<candle_core::Result<Vec<_>>>()?;
+        Ok(Self { embedding, layers })
+    }
+
+    /// All hidden states of the top layer (batch, time, hidden) and the last one.
+    fn forward(
+        &self,
+        ids: &Tensor,
+        p: f32,
+        mut dropout: Option<&mut DropoutRng>,
+    ) -> candle_core::Result<(Tensor, Tensor)> {
+        let mut x = self.embedding.forward(ids)?;
+        for gru in &self.layers {
+            if let Some(rng) = dropout.as_mut() {
+                x = apply_dropout(&x, p, rng.0)?;
+            }
+            let hs: Vec<Tensor> = gru.seq(&x)?.into_iter().map(|s| s.h).collect();
+            x = Tensor::stack(&hs, 1)?;
+        }
+        if let Some(rng) = dropout.as_mut() {
+            x = apply_dropout(&x, p, rng.0)?;
+        }
+        let time = x.dim(1)?;
+        let last = x.narrow(1, time - 1, 1)?.squeeze(1)?;
+        Ok((x, last))
+    }
+}
+
+impl Head {
+    fn new(config: ModelConfig, classes: usize, vb: VarBuilder) -> candle_core::Result<Self> {
+        let h = config.hidden_dim;
+        let attention = match config.pooling {
+            Pooling::Last => None,
+            Pooling::Attention | Pooling::AttentionOnly => Some((
+                candle_nn::linear(h, h, vb.pp("attn_proj"))?,
+                candle_nn::linear_no_bias(h, 1, vb.pp("attn_score"))?,
+            )),
+        };
+        let input = if config.pooling == Pooling::Attention {
+            2 * h
+        } else {
+            h
+        };
+        Ok(Self {
+            attention,
+            with_last: config.pooling != Pooling::AttentionOnly,
+            output: candle_nn::linear(input, classes, vb.pp("out"))?,
+        })
+    }
+
+    fn forward(
+        &self,
+        states: &Tensor,
+        last: &Tensor,
+        mask: &Tensor,
+    ) -> candle_core::Result<Tensor> {
+        let features = match &self.attention {
+            None => last.clone(),
+            Some((proj, score)) => {
+                let scores = score
+                    .forward(&proj.forward(states)?.tanh()?)?
+                    .squeeze(D::Minus1)?;
+                // Padding gets -1e4 so softmax gives it no weight.
+                let scores = (scores + ((mask - 1.0)? * 1e4)?)?;
+                let weights = candle_nn::ops::softmax_last_dim(&scores)?.unsqueeze(1)?;
+                let pooled = weights.matmul(states)?.squeeze(1)?;
+                if self.with_last {
+                    Tensor::cat(&[last, &pooled], 1)?
+                } else {
+                    pooled
+                }
+            }
+        };
+        self.output.forward(&features)
+    }
+}
+
+fn apply_dropout(x: &Tensor, p: f32, rng: &mut ChaCha8Rng) -> candle_core::Result<Tensor> {
+    if p <= 0.0 {
+        return Ok(x.clone());
+    }
+    let keep = 1.0 - p;
+    let n = x.elem_count();
+    let mask: Vec<f32> = (0..n)
+        .map(|_| {
+            if rng.random::<f32>() < keep {
+                1.0 / keep
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    x * Tensor::from_vec(mask, x.dims(), x.device())?
+}
+
+/// Left-pads token id sequences into an (ids, mask) pair of tensors.
+pub fn batch_tensors(
+    sequences: &[Vec<u32>],
+    device: &Device,
+) -> candle_core::Result<(Tensor, Tensor)> {
+    let time = sequences.iter().map(Vec::len).max().unwrap_or(1).max(1);
+    let mut ids = Vec::with_capacity(sequences.len() * time);
+    let mut mask = Vec::with_capacity(sequences.len() * time);
+    for s in sequences {
+        let pad = time - s.len();
+        ids.extend(std::iter::repeat_n(0u32, pad).chain(s.iter().copied()));
+        mask.extend(std::iter::repeat_n(0f32, pad).chain(std::iter::repeat_n(1f32, s.len())));
+    }
+    let shape = (sequences.len(), time);
+    Ok((
+        Tensor::from_vec(ids, shape, device)?,
+        Tensor::from_vec(mask, shape, device)?.to_dtype(DType::F32)?,
+    ))
+}

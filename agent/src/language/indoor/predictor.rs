@@ -1,0 +1,169 @@
+//! Runs the grounding network and decodes its two heads into the most probable callable unit
+//! and argument that fit together.
+
+use super::model::{batch_tensors, GroundingNet, ModelConfig};
+use crate::indoor::CallableUnit;
+use crate::language::text::{tokenize, Vocab};
+use candle_core::{DType, Device, Tensor};
+use candle_nn::VarBuilder;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// What the model file says besides the weights: architecture, vocabulary and label sets.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelCard {
+    pub config: ModelConfig,
+    pub vocab: Vec<String>,
+    pub arguments: Vec<String>,
+    /// How the weights were made (seed, data, validation accuracy), for the record.
+    #[serde(default)]
+    pub training: serde_json::Value,
+}
+
+pub const WEIGHTS_FILE: &str = "model.safetensors";
+pub const CARD_FILE: &str = "model.json";
+
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    #[error("cannot read model file {path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("model card {path} is malformed: {message}")]
+    Card { path: String, message: String },
+    #[error("model weights do not fit the model card: {0}")]
+    Weights(#[from] candle_core::Error),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Prediction {
+    pub unit: CallableUnit,
+    pub argument: String,
+    /// Probability of this (unit, argument) among the pairs that fit together.
+    pub confidence: f32,
+}
+
+pub struct Predictor {
+    net: GroundingNet,
+    vocab: Vocab,
+    arguments: Vec<String>,
+    /// For each unit, the argument indices it accepts.
+    compatible: Vec<Vec<usize>>,
+    device: Device,
+}
+
+impl Predictor {
+    pub fn load(dir: &Path) -> Result<Self, ModelError> {
+        let read = |name: &str| {
+            let path = dir.join(name);
+            std::fs::read(&path).map_err(|source| ModelError::Io {
+                path: path.display().to_string(),
+                source,
+            })
+        };
+        let card_bytes = read(CARD_FILE)?;
+        Self::from_bytes(
+            &card_bytes,
+            read(WEIGHTS_FILE)?,
+            &dir.join(CARD_FILE).display().to_string(),
+        )
+    }
+
+    pub fn from_bytes(card: &[u8], weights: Vec<u8>, origin: &str) -> Result<Self, ModelError> {
+        let card: ModelCard = serde_json::from_slice(card).map_err(|e| ModelError::Card {
+            path: origin.to_string(),
+            message: e.to_string(),
+        })?;
+        let device = Device::Cpu;
+        let vb = VarBuilder::from_buffered_safetensors(weights, DType::F32, &device)?;
+        let net = GroundingNet::new(
+            card.config,
+            card.vocab.len(),
+            CallableUnit::ALL.len(),
+            card.arguments.len(),
+            vb,
+        )?;
+        Ok(Self::from_parts(
+            net,
+            Vocab::from_tokens(card.vocab),
+            card.arguments,
+            device,
+        ))
+    }
+
+    pub fn from_parts(
+        net: GroundingNet,
+        vocab: Vocab,
+        arguments: Vec<String>,
+        device: Device,
+    ) -> Self {
+        let compatible = CallableUnit::ALL
+            .iter()
+            .map(|u| {
+                (0..arguments.len())
+                    .filter(|&a| u.accepts(&arguments[a]))
+                    .collect()
+            })
+            .collect();
+        Self {
+            net,
+            vocab,
+            arguments,
+            compatible,
+            device,
+        }
+    }
+
+    pub fn vocab(&self) -> &Vocab {
+        &self.vocab
+    }
+
+    pub fn predict(&self, command: &str) -> Result<Prediction, candle_core::Error> {
+        Ok(self.predict_batch(&[tokenize(command)])?.remove(0))
+    }
+
+    pub fn predict_batch(
+        &self,
+        commands: &[Vec<String>],
+    ) -> Result<Vec<Prediction>, candle_core::Error> {
+        let ids: Vec<Vec<u32>> = commands.iter().map(|t| self.vocab.encode(t)).collect();
+        let (ids, mask) = batch_tensors(&ids, &self.device)?;
+        let (unit_logits, arg_logits) = self.net.forward(&ids, &mask)?;
+        let unit_p = candle_nn::ops::softmax_last_dim(&unit_logits)?.to_vec2::<f32>()?;
+        let arg_p = candle_nn::ops::softmax_last_dim(&arg_logits)?.to_vec2::<f32>()?;
+        Ok(unit_p
+            .iter()
+            .zip(&arg_p)
+            .map(|(u, a)| self.decode(u, a))
+            .collect())
+    }
+
+    /// The (unit, argument) pair with the highest product of head probabilities among pairs
+    /// that fit together, so a direction never gets a room colour as its argument.
+    fn decode(&self, unit_p: &[f32], arg_p: &[f32]) -> Prediction {
+        let mut best = (0usize, 0usize, -1f32);
+        let mut total = 0f32;
+        for (u, args) in self.compatible.iter().enumerate() {
+            for &a in args {
+                let p = unit_p[u] * arg_p[a];
+                total += p;
+                if p > best.2 {
+                    best = (u, a, p);
+                }
+            }
+        }
+        Prediction {
+            unit: CallableUnit::ALL[best.0],
+            argument: self.arguments[best.1].clone(),
+            confidence: if total > 0.0 { best.2 / total } else { 0.0 },
+        }
+    }
+}
+
+/// Converts a tensor of class indices for the loss.
+pub fn targets(indices: &[u32], device: &Device) -> candle_core::Result<Tensor> {
+    Tensor::from_vec(indices.to_vec(), indices.len(), device)
+}

@@ -1,0 +1,141 @@
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub fn agent(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_aerie-agent"))
+        .args(args)
+        .output()
+        .expect("runs aerie-agent")
+}
+
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+pub fn corpus(file: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../assets/corpora/drone")
+        .join(file)
+}
+
+#[test]
+fn ground_prints_unit_argument_reward_and_plan() {
+    let o = agent(&[
+        "ground",
+        "take a photo of the blue box, then go to the green room",
+    ]);
+    let out = stdout(&o);
+    assert!(o.status.success(), "{out}\n{}", stderr(&o));
+    assert!(
+        out.contains("callable unit: photo_in_drone_agent_in_room"),
+        "{out}"
+    );
+    assert!(out.contains("argument: blue_green"), "{out}");
+    assert!(out.contains("reward function: reward 1000 when the drone holds a photo of the blue box and is in the green room"), "{out}");
+    assert!(out.contains("take_photo"), "{out}");
+    // The demo room's green room is x 0..1, y 2..3: the last cell must be there.
+    let cells = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("cells:"))
+        .expect("cells line");
+    let last = cells.rsplit("-> ").next().unwrap().trim();
+    let xyz: Vec<i32> = last
+        .trim_matches(|c| c == '(' || c == ')')
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(
+        xyz[0] <= 1 && xyz[1] >= 2,
+        "ends outside the green room: {last}"
+    );
+    assert!(out.contains("metres:"), "{out}");
+}
+
+#[test]
+fn action_command_into_a_wall_stops_and_says_so() {
+    // From (0,0,0), forward twice reaches the wall between the red room and the green room.
+    let o = agent(&["ground", "move forward 3 squares"]);
+    let out = stdout(&o);
+    assert!(o.status.success(), "{out}\n{}", stderr(&o));
+    assert!(out.contains("callable unit: forward"), "{out}");
+    assert!(out.contains("argument: 3"), "{out}");
+    assert!(
+        out.contains("stopped early: a wall stands between (0, 1, 0) and (0, 2, 0)"),
+        "{out}"
+    );
+}
+
+#[test]
+fn eval_prints_per_unit_accuracy_and_ends_with_the_accuracy_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("few.csv");
+    std::fs::write(&file, "up 2,fly up 2 spaces\nagent_in_room red,go to the red room\ntake_photo 0,take a picture\nforward 1,\"move backward one cell , please\"\n").unwrap();
+    let o = agent(&["eval", "drone", "--data", file.to_str().unwrap()]);
+    let out = stdout(&o);
+    assert!(o.status.success(), "{out}\n{}", stderr(&o));
+    assert_eq!(
+        out.lines().last().unwrap(),
+        "accuracy: 0.7500 (n=4)",
+        "{out}"
+    );
+    assert!(out.contains("agent_in_room"), "{out}");
+    assert!(
+        out.contains("forward") && out.contains("0.0000 (0/1)"),
+        "{out}"
+    );
+}
+
+#[test]
+fn training_is_reproducible_from_a_seed_and_its_model_evaluates() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("small.csv");
+    let rows: Vec<String> = std::fs::read_to_string(corpus("vanilla_pruned_actions_train.csv"))
+        .unwrap()
+        .lines()
+        .take(300)
+        .map(str::to_string)
+        .collect();
+    std::fs::write(&data, rows.join("\n")).unwrap();
+    let mut weights = Vec::new();
+    for run in ["a", "b"] {
+        let out_dir = dir.path().join(run);
+        let o = agent(&[
+            "train",
+            "drone",
+            "--data",
+            data.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+            "--seed",
+            "3",
+            "--epochs",
+            "2",
+        ]);
+        let out = stdout(&o);
+        assert!(o.status.success(), "{out}\n{}", stderr(&o));
+        assert!(out.contains("epoch  2: loss"), "{out}");
+        assert!(out.contains("validation small="), "{out}");
+        weights.push(std::fs::read(out_dir.join("model.safetensors")).unwrap());
+    }
+    assert_eq!(
+        weights[0], weights[1],
+        "same seed, same data: the weights must be bit-identical"
+    );
+    let o = agent(&[
+        "eval",
+        "drone",
+        "--data",
+        data.to_str().unwrap(),
+        "--model",
+        dir.path().join("a").to_str().unwrap(),
+    ]);
+    assert!(
+        stdout(&o).lines().last().unwrap().starts_with("accuracy: "),
+        "{}",
+        stdout(&o)
+    );
+}
