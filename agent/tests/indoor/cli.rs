@@ -117,7 +117,7 @@ fn training_is_reproducible_from_a_seed_and_its_model_evaluates() {
         ]);
         let out = stdout(&o);
         assert!(o.status.success(), "{out}\n{}", stderr(&o));
-        assert!(out.contains("epoch  2: loss"), "{out}");
+        assert!(out.contains("member 0 epoch  2: loss"), "{out}");
         assert!(out.contains("validation small="), "{out}");
         weights.push(std::fs::read(out_dir.join("model.safetensors")).unwrap());
     }

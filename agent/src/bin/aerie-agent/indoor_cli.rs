@@ -180,8 +180,12 @@ pub struct TrainDroneArgs {
     validation_fraction: f64,
     #[arg(long, default_value_t = 64)]
     hidden: usize,
+    /// How the unit head pools its encoder.
     #[arg(long, value_enum, default_value_t = PoolingArg::Attention)]
     pooling: PoolingArg,
+    /// How the argument head pools its encoder.
+    #[arg(long, value_enum, default_value_t = PoolingArg::Words)]
+    argument_pooling: PoolingArg,
     /// Probability of hiding a training word as `<unk>` from the unit encoder.
     #[arg(long, default_value_t = 0.05)]
     word_dropout: f32,
@@ -189,6 +193,9 @@ pub struct TrainDroneArgs {
     /// pairs never seen together).
     #[arg(long, default_value_t = 0.3)]
     argument_word_dropout: f32,
+    /// Networks in the ensemble (each from its own seed; probabilities averaged).
+    #[arg(long, default_value_t = 3)]
+    members: usize,
     /// One encoder for both heads (the J-DRAGGN variant) instead of one per head.
     #[arg(long)]
     shared_encoder: bool,
@@ -203,6 +210,18 @@ enum PoolingArg {
     Last,
     Attention,
     AttentionOnly,
+    Words,
+}
+
+impl From<PoolingArg> for Pooling {
+    fn from(p: PoolingArg) -> Self {
+        match p {
+            PoolingArg::Last => Pooling::Last,
+            PoolingArg::Attention => Pooling::Attention,
+            PoolingArg::AttentionOnly => Pooling::AttentionOnly,
+            PoolingArg::Words => Pooling::Words,
+        }
+    }
 }
 
 pub fn train(args: &TrainDroneArgs) -> Result<()> {
@@ -270,17 +289,15 @@ pub fn train(args: &TrainDroneArgs) -> Result<()> {
     let config = TrainConfig {
         model: ModelConfig {
             hidden_dim: args.hidden,
-            pooling: match args.pooling {
-                PoolingArg::Last => Pooling::Last,
-                PoolingArg::Attention => Pooling::Attention,
-                PoolingArg::AttentionOnly => Pooling::AttentionOnly,
-            },
+            pooling: args.pooling.into(),
+            argument_pooling: args.argument_pooling.into(),
             independent: !args.shared_encoder,
             ..ModelConfig::default()
         },
         epochs: args.epochs,
         word_dropout: args.word_dropout,
         argument_word_dropout: args.argument_word_dropout,
+        members: args.members,
         seed: args.seed,
         ..TrainConfig::default()
     };
@@ -304,7 +321,8 @@ pub fn train(args: &TrainDroneArgs) -> Result<()> {
                 .map(|(k, v)| format!("{k}={v:.4}"))
                 .collect();
             let line = format!(
-                "epoch {:>2}: loss {:.4}  validation {}",
+                "member {} epoch {:>2}: loss {:.4}  validation {}",
+                r.member,
                 r.epoch,
                 r.mean_loss,
                 val.join(" ")
@@ -319,15 +337,15 @@ pub fn train(args: &TrainDroneArgs) -> Result<()> {
     })?;
     bar.finish_and_clear();
     model.save(&args.out)?;
-    let kept: Vec<String> = model.epochs[model.best_epoch - 1]
+    let ensemble: Vec<String> = model
         .validation
         .iter()
         .map(|(k, v)| format!("{k}={v:.4}"))
         .collect();
-    println!("validation of the kept epoch: {}", kept.join(" "));
+    println!("ensemble validation: {}", ensemble.join(" "));
     println!(
-        "kept epoch {} of {}; trained in {:.1} s; wrote {}",
-        model.best_epoch,
+        "kept epochs {:?} of {}; trained in {:.1} s; wrote {}",
+        model.best_epochs,
         args.epochs,
         started.elapsed().as_secs_f64(),
         args.out.display()
@@ -427,15 +445,15 @@ pub fn bench(args: &BenchIndoorArgs) -> Result<()> {
         let t = Instant::now();
         let model = train_model(&splits, &TrainConfig::default(), &mut |_| {})?;
         let secs = t.elapsed().as_secs_f64();
+        let config = TrainConfig::default();
         println!(
-            "training_seconds: {secs:.1} (15 epochs, {} rows; target 300 s: {:.2}x of budget)",
+            "training_seconds: {secs:.1} ({} members x {} epochs, {} rows; target 300 s: {:.2}x of budget)",
+            config.members,
+            config.epochs,
             splits.iter().map(|s| s.train.len()).sum::<usize>(),
             secs / 300.0
         );
-        println!(
-            "training_best_validation: {:?}",
-            model.epochs[model.best_epoch - 1].validation
-        );
+        println!("training_validation: {:?}", model.validation);
     }
     Ok(())
 }

@@ -3,7 +3,7 @@
 //! separately (each head with its own attention over the encoder states) is what lets unit x
 //! argument pairs never seen together in training still come out.
 
-use candle_core::{DType, Device, Module, Tensor, D};
+use candle_core::{DType, Device, Module, Tensor};
 use candle_nn::rnn::{GRUConfig, RNN};
 use candle_nn::{Embedding, Linear, VarBuilder, VarMap, GRU};
 use rand::{Rng, SeedableRng};
@@ -18,10 +18,17 @@ pub enum Pooling {
     Last,
     /// The last hidden state and an attention-weighted sum of all states, per head.
     Attention,
-    /// Only the attention-weighted sum: the head cannot lean on the sentence summary, which
-    /// helps arguments generalise to units they were never seen with.
+    /// Only the attention-weighted sum: the head cannot lean on the sentence summary.
     AttentionOnly,
+    /// Attention scored from the encoder states (context tells which word matters), pooling
+    /// the words' own embeddings (what the word is), with `WORD_HEADS` heads so a box colour
+    /// and a room colour can be read apart. The pooled features carry no trace of the
+    /// other words, so an argument is read the same whatever unit it comes with.
+    Words,
 }
+
+/// Attention heads of `Pooling::Words`.
+pub const WORD_HEADS: usize = 3;
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -30,11 +37,19 @@ pub struct ModelConfig {
     pub hidden_dim: usize,
     pub layers: usize,
     pub dropout: f32,
+    /// How the unit head summarises its encoder.
     pub pooling: Pooling,
+    /// How the argument head summarises its encoder.
+    #[serde(default = "default_argument_pooling")]
+    pub argument_pooling: Pooling,
     /// I-DRAGGN: each head reads its own encoder, so the argument is predicted from features
     /// trained for the argument alone (false: one encoder shared by both heads).
     #[serde(default)]
     pub independent: bool,
+}
+
+fn default_argument_pooling() -> Pooling {
+    Pooling::Words
 }
 
 impl Default for ModelConfig {
@@ -46,6 +61,7 @@ impl Default for ModelConfig {
             layers: 2,
             dropout: 0.1,
             pooling: Pooling::Attention,
+            argument_pooling: Pooling::Words,
             independent: true,
         }
     }
@@ -64,10 +80,20 @@ struct Encoder {
     layers: Vec<GRU>,
 }
 
+/// What an encoder gives its heads.
+struct Encoded {
+    /// Word embeddings (batch, time, embedding).
+    words: Tensor,
+    /// Top-layer hidden states (batch, time, hidden).
+    states: Tensor,
+    /// The last hidden state (batch, hidden).
+    last: Tensor,
+}
+
 /// One classification head with its own attention scorer.
 struct Head {
     attention: Option<(Linear, Linear)>,
-    with_last: bool,
+    pooling: Pooling,
     output: Linear,
 }
 
@@ -91,8 +117,13 @@ impl GroundingNet {
         } else {
             vec![Encoder::new(config, vocab_size, vb.clone())?]
         };
-        let unit_head = Head::new(config, units, vb.pp("unit"))?;
-        let argument_head = Head::new(config, arguments, vb.pp("argument"))?;
+        let unit_head = Head::new(config, config.pooling, units, vb.pp("unit"))?;
+        let argument_head = Head::new(
+            config,
+            config.argument_pooling,
+            arguments,
+            vb.pp("argument"),
+        )?;
         Ok(Self {
             config,
             encoders,
@@ -118,14 +149,14 @@ impl GroundingNet {
         mut dropout: Option<DropoutRng>,
     ) -> candle_core::Result<(Tensor, Tensor)> {
         let p = self.config.dropout;
-        let (states, last) = self.encoders[0].forward(unit_ids, p, dropout.as_mut())?;
-        let unit = self.unit_head.forward(&states, &last, mask)?;
+        let shared = self.encoders[0].forward(unit_ids, p, dropout.as_mut())?;
+        let unit = self.unit_head.forward(&shared, mask)?;
         let argument = match self.encoders.get(1) {
             Some(encoder) => {
-                let (states, last) = encoder.forward(argument_ids, p, dropout.as_mut())?;
-                self.argument_head.forward(&states, &last, mask)?
+                let own = encoder.forward(argument_ids, p, dropout.as_mut())?;
+                self.argument_head.forward(&own, mask)?
             }
-            None => self.argument_head.forward(&states, &last, mask)?,
+            None => self.argument_head.forward(&shared, mask)?,
         };
         Ok((unit, argument))
     }
@@ -187,14 +218,14 @@ impl Encoder {
         Ok(Self { embedding, layers })
     }
 
-    /// All hidden states of the top layer (batch, time, hidden) and the last one.
     fn forward(
         &self,
         ids: &Tensor,
         p: f32,
         mut dropout: Option<&mut DropoutRng>,
-    ) -> candle_core::Result<(Tensor, Tensor)> {
-        let mut x = self.embedding.forward(ids)?;
+    ) -> candle_core::Result<Encoded> {
+        let words = self.embedding.forward(ids)?;
+        let mut x = words.clone();
         for gru in &self.layers {
             if let Some(rng) = dropout.as_mut() {
                 x = apply_dropout(&x, p, rng.0)?;
@@ -207,54 +238,61 @@ impl Encoder {
         }
         let time = x.dim(1)?;
         let last = x.narrow(1, time - 1, 1)?.squeeze(1)?;
-        Ok((x, last))
+        Ok(Encoded {
+            words,
+            states: x,
+            last,
+        })
     }
 }
 
 impl Head {
-    fn new(config: ModelConfig, classes: usize, vb: VarBuilder) -> candle_core::Result<Self> {
+    fn new(
+        config: ModelConfig,
+        pooling: Pooling,
+        classes: usize,
+        vb: VarBuilder,
+    ) -> candle_core::Result<Self> {
         let h = config.hidden_dim;
-        let attention = match config.pooling {
+        let heads = if pooling == Pooling::Words {
+            WORD_HEADS
+        } else {
+            1
+        };
+        let attention = match pooling {
             Pooling::Last => None,
-            Pooling::Attention | Pooling::AttentionOnly => Some((
+            _ => Some((
                 candle_nn::linear(h, h, vb.pp("attn_proj"))?,
-                candle_nn::linear_no_bias(h, 1, vb.pp("attn_score"))?,
+                candle_nn::linear_no_bias(h, heads, vb.pp("attn_score"))?,
             )),
         };
-        let input = if config.pooling == Pooling::Attention {
-            2 * h
-        } else {
-            h
+        let input = match pooling {
+            Pooling::Last | Pooling::AttentionOnly => h,
+            Pooling::Attention => 2 * h,
+            Pooling::Words => heads * config.embedding_dim,
         };
         Ok(Self {
             attention,
-            with_last: config.pooling != Pooling::AttentionOnly,
+            pooling,
             output: candle_nn::linear(input, classes, vb.pp("out"))?,
         })
     }
 
-    fn forward(
-        &self,
-        states: &Tensor,
-        last: &Tensor,
-        mask: &Tensor,
-    ) -> candle_core::Result<Tensor> {
-        let features = match &self.attention {
-            None => last.clone(),
-            Some((proj, score)) => {
-                let scores = score
-                    .forward(&proj.forward(states)?.tanh()?)?
-                    .squeeze(D::Minus1)?;
-                // Padding gets -1e4 so softmax gives it no weight.
-                let scores = (scores + ((mask - 1.0)? * 1e4)?)?;
-                let weights = candle_nn::ops::softmax_last_dim(&scores)?.unsqueeze(1)?;
-                let pooled = weights.matmul(states)?.squeeze(1)?;
-                if self.with_last {
-                    Tensor::cat(&[last, &pooled], 1)?
-                } else {
-                    pooled
-                }
-            }
+    fn forward(&self, enc: &Encoded, mask: &Tensor) -> candle_core::Result<Tensor> {
+        let Some((proj, score)) = &self.attention else {
+            return self.output.forward(&enc.last);
+        };
+        // (batch, time, heads) -> (batch, heads, time); padding gets -1e4 so softmax gives it
+        // no weight.
+        let scores = score
+            .forward(&proj.forward(&enc.states)?.tanh()?)?
+            .transpose(1, 2)?;
+        let scores = scores.broadcast_add(&((mask - 1.0)? * 1e4)?.unsqueeze(1)?)?;
+        let weights = candle_nn::ops::softmax_last_dim(&scores.contiguous()?)?;
+        let features = match self.pooling {
+            Pooling::Words => weights.matmul(&enc.words)?.flatten_from(1)?,
+            Pooling::AttentionOnly => weights.matmul(&enc.states)?.squeeze(1)?,
+            _ => Tensor::cat(&[&enc.last, &weights.matmul(&enc.states)?.squeeze(1)?], 1)?,
         };
         self.output.forward(&features)
     }

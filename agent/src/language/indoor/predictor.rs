@@ -14,6 +14,8 @@ use std::path::Path;
 #[serde(deny_unknown_fields)]
 pub struct ModelCard {
     pub config: ModelConfig,
+    /// Networks in the ensemble; their weights are stored under `member{i}.`.
+    pub members: usize,
     pub vocab: Vec<String>,
     pub arguments: Vec<String>,
     /// How the weights were made (seed, data, validation accuracy), for the record.
@@ -47,7 +49,8 @@ pub struct Prediction {
 }
 
 pub struct Predictor {
-    net: GroundingNet,
+    /// The ensemble; its probabilities are averaged.
+    nets: Vec<GroundingNet>,
     vocab: Vocab,
     arguments: Vec<String>,
     /// For each unit, the argument indices it accepts.
@@ -79,15 +82,20 @@ impl Predictor {
         })?;
         let device = Device::Cpu;
         let vb = VarBuilder::from_buffered_safetensors(weights, DType::F32, &device)?;
-        let net = GroundingNet::new(
-            card.config,
-            card.vocab.len(),
-            CallableUnit::ALL.len(),
-            card.arguments.len(),
-            vb,
-        )?;
+        let nets = (0..card.members.max(1))
+            .map(|i| {
+                let vb = vb.pp(format!("member{i}"));
+                GroundingNet::new(
+                    card.config,
+                    card.vocab.len(),
+                    CallableUnit::ALL.len(),
+                    card.arguments.len(),
+                    vb,
+                )
+            })
+            .collect::<candle_core::Result<Vec<_>>>()?;
         Ok(Self::from_parts(
-            net,
+            nets,
             Vocab::from_tokens(card.vocab),
             card.arguments,
             device,
@@ -95,7 +103,7 @@ impl Predictor {
     }
 
     pub fn from_parts(
-        net: GroundingNet,
+        nets: Vec<GroundingNet>,
         vocab: Vocab,
         arguments: Vec<String>,
         device: Device,
@@ -109,7 +117,7 @@ impl Predictor {
             })
             .collect();
         Self {
-            net,
+            nets,
             vocab,
             arguments,
             compatible,
@@ -131,9 +139,24 @@ impl Predictor {
     ) -> Result<Vec<Prediction>, candle_core::Error> {
         let ids: Vec<Vec<u32>> = commands.iter().map(|t| self.vocab.encode(t)).collect();
         let (ids, mask) = batch_tensors(&ids, &self.device)?;
-        let (unit_logits, arg_logits) = self.net.forward(&ids, &mask)?;
-        let unit_p = candle_nn::ops::softmax_last_dim(&unit_logits)?.to_vec2::<f32>()?;
-        let arg_p = candle_nn::ops::softmax_last_dim(&arg_logits)?.to_vec2::<f32>()?;
+        let mut unit_sum: Option<Tensor> = None;
+        let mut arg_sum: Option<Tensor> = None;
+        for net in &self.nets {
+            let (unit_logits, arg_logits) = net.forward(&ids, &mask)?;
+            let u = candle_nn::ops::softmax_last_dim(&unit_logits)?;
+            let a = candle_nn::ops::softmax_last_dim(&arg_logits)?;
+            unit_sum = Some(match unit_sum {
+                Some(s) => (s + u)?,
+                None => u,
+            });
+            arg_sum = Some(match arg_sum {
+                Some(s) => (s + a)?,
+                None => a,
+            });
+        }
+        let n = self.nets.len() as f64;
+        let unit_p = (unit_sum.expect("at least one network") / n)?.to_vec2::<f32>()?;
+        let arg_p = (arg_sum.expect("at least one network") / n)?.to_vec2::<f32>()?;
         Ok(unit_p
             .iter()
             .zip(&arg_p)

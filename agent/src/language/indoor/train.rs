@@ -28,6 +28,8 @@ pub struct TrainConfig {
     /// still come out right (measured with held-out pairs).
     pub argument_word_dropout: f32,
     pub seed: u64,
+    /// Networks in the ensemble.
+    pub members: usize,
 }
 
 impl Default for TrainConfig {
@@ -41,6 +43,7 @@ impl Default for TrainConfig {
             word_dropout: 0.05,
             argument_word_dropout: 0.3,
             seed: 0,
+            members: 3,
         }
     }
 }
@@ -67,6 +70,7 @@ pub fn split(name: &str, mut examples: Vec<Example>, fraction: f64, seed: u64) -
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EpochReport {
+    pub member: usize,
     pub epoch: usize,
     pub mean_loss: f64,
     /// Validation accuracy (unit and argument both right) per split name.
@@ -79,10 +83,14 @@ pub enum TrainEvent<'a> {
 }
 
 pub struct TrainedModel {
-    varmap: VarMap,
+    members: Vec<VarMap>,
     card: ModelCard,
+    /// Every epoch of every member.
     pub epochs: Vec<EpochReport>,
-    pub best_epoch: usize,
+    /// The epoch kept, per member.
+    pub best_epochs: Vec<usize>,
+    /// Validation accuracy of the whole ensemble, per split.
+    pub validation: BTreeMap<String, f64>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -105,11 +113,14 @@ struct Encoded {
     argument: u32,
 }
 
-pub fn train(
-    splits: &[Split],
-    config: &TrainConfig,
-    on_event: &mut dyn FnMut(TrainEvent),
-) -> Result<TrainedModel, TrainError> {
+/// The training rows turned into ids, with the vocabulary and label sets they define.
+struct Prepared {
+    vocab: Vocab,
+    arguments: Vec<String>,
+    rows: Vec<Encoded>,
+}
+
+fn prepare(splits: &[Split]) -> Result<Prepared, TrainError> {
     let train_rows: Vec<&Example> = splits.iter().flat_map(|s| &s.train).collect();
     if train_rows.is_empty() {
         return Err(TrainError::NoData);
@@ -129,7 +140,7 @@ pub fn train(
         .collect();
     let unit_index =
         |u: CallableUnit| CallableUnit::ALL.iter().position(|x| *x == u).unwrap() as u32;
-    let mut data: Vec<Encoded> = train_rows
+    let rows = train_rows
         .iter()
         .zip(&tokens)
         .map(|(e, t)| Encoded {
@@ -138,44 +149,141 @@ pub fn train(
             argument: arg_index[e.argument.as_str()],
         })
         .collect();
+    Ok(Prepared {
+        vocab,
+        arguments,
+        rows,
+    })
+}
 
+/// Trains `config.members` networks from different seeds and keeps them as an ensemble whose
+/// probabilities are averaged: single networks disagree most on unit x argument pairs never
+/// seen together, and the average is steadier than any one of them.
+pub fn train(
+    splits: &[Split],
+    config: &TrainConfig,
+    on_event: &mut dyn FnMut(TrainEvent),
+) -> Result<TrainedModel, TrainError> {
+    let prepared = prepare(splits)?;
     let device = Device::Cpu;
-    let varmap = VarMap::new();
-    let vb = VarBuilder::from_varmap(&varmap, DType::F32, &device);
-    let net = GroundingNet::new(
-        config.model,
-        vocab.len(),
-        CallableUnit::ALL.len(),
-        arguments.len(),
-        vb.clone(),
-    )?;
-    GroundingNet::seed_parameters(&varmap, config.seed)?;
-    // A second view of the same variables, for validation while training.
-    let eval_net = GroundingNet::new(
-        config.model,
-        vocab.len(),
-        CallableUnit::ALL.len(),
-        arguments.len(),
-        vb,
-    )?;
-    let predictor =
-        Predictor::from_parts(eval_net, vocab.clone(), arguments.clone(), device.clone());
+    let steps_per_member = prepared.rows.len().div_ceil(config.batch_size) * config.epochs;
+    let total = steps_per_member * config.members;
+    let mut members = Vec::new();
+    let mut epochs = Vec::new();
+    let mut best_epochs = Vec::new();
+    for member in 0..config.members {
+        let seed = config.seed.wrapping_mul(1000).wrapping_add(member as u64);
+        let mut on_step = |done: usize, report: Option<&EpochReport>| match report {
+            Some(r) => on_event(TrainEvent::Epoch(r)),
+            None => on_event(TrainEvent::Step {
+                done: member * steps_per_member + done,
+                total,
+            }),
+        };
+        let (varmap, reports, best) = train_member(
+            &prepared,
+            splits,
+            config,
+            member,
+            seed,
+            &device,
+            &mut on_step,
+        )?;
+        members.push(varmap);
+        epochs.extend(reports);
+        best_epochs.push(best);
+    }
+    let nets = members
+        .iter()
+        .map(|m| {
+            new_net(
+                config.model,
+                &prepared,
+                VarBuilder::from_varmap(m, DType::F32, &device),
+            )
+        })
+        .collect::<candle_core::Result<Vec<_>>>()?;
+    let ensemble = Predictor::from_parts(
+        nets,
+        prepared.vocab.clone(),
+        prepared.arguments.clone(),
+        device,
+    );
+    let mut validation = BTreeMap::new();
+    for s in splits.iter().filter(|s| !s.validation.is_empty()) {
+        validation.insert(s.name.clone(), accuracy(&ensemble, &s.validation)?);
+    }
+    let training = serde_json::json!({
+        "seed": config.seed,
+        "config": config,
+        "splits": splits.iter().map(|s| serde_json::json!({"name": s.name, "train": s.train.len(), "validation": s.validation.len()})).collect::<Vec<_>>(),
+        "best_epoch_per_member": best_epochs,
+        "ensemble_validation": validation,
+    });
+    let card = ModelCard {
+        config: config.model,
+        members: config.members,
+        vocab: prepared.vocab.tokens().to_vec(),
+        arguments: prepared.arguments,
+        training,
+    };
+    Ok(TrainedModel {
+        members,
+        card,
+        epochs,
+        best_epochs,
+        validation,
+    })
+}
 
+fn new_net(config: ModelConfig, p: &Prepared, vb: VarBuilder) -> candle_core::Result<GroundingNet> {
+    GroundingNet::new(
+        config,
+        p.vocab.len(),
+        CallableUnit::ALL.len(),
+        p.arguments.len(),
+        vb,
+    )
+}
+
+/// One member: returns its variables at the best epoch, every epoch's report, and the best
+/// epoch's number.
+fn train_member(
+    prepared: &Prepared,
+    splits: &[Split],
+    config: &TrainConfig,
+    member: usize,
+    seed: u64,
+    device: &Device,
+    on_step: &mut dyn FnMut(usize, Option<&EpochReport>),
+) -> Result<(VarMap, Vec<EpochReport>, usize), TrainError> {
+    let varmap = VarMap::new();
+    let vb = VarBuilder::from_varmap(&varmap, DType::F32, device);
+    let net = new_net(config.model, prepared, vb.clone())?;
+    GroundingNet::seed_parameters(&varmap, seed)?;
+    // A second view of the same variables, for validation while training.
+    let predictor = Predictor::from_parts(
+        vec![new_net(config.model, prepared, vb)?],
+        prepared.vocab.clone(),
+        prepared.arguments.clone(),
+        device.clone(),
+    );
     let params = candle_nn::ParamsAdamW {
         lr: config.learning_rate,
         weight_decay: 0.0,
         ..Default::default()
     };
     let mut optimizer = candle_nn::AdamW::new(varmap.all_vars(), params)?;
-    let mut rng = ChaCha8Rng::seed_from_u64(config.seed ^ 0x9e37_79b9_7f4a_7c15);
-    let steps_per_epoch = data.len().div_ceil(config.batch_size);
-    let total = steps_per_epoch * config.epochs;
-    let mut epochs = Vec::new();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x9e37_79b9_7f4a_7c15);
+    let mut order: Vec<usize> = (0..prepared.rows.len()).collect();
+    let steps_per_epoch = order.len().div_ceil(config.batch_size);
+    let mut reports = Vec::new();
     let mut best: Option<(f64, usize, Vec<(String, candle_core::Tensor)>)> = None;
     for epoch in 1..=config.epochs {
-        data.shuffle(&mut rng);
+        order.shuffle(&mut rng);
         let mut loss_sum = 0.0;
-        for (b, batch) in data.chunks(config.batch_size).enumerate() {
+        for (b, chunk) in order.chunks(config.batch_size).enumerate() {
+            let batch: Vec<&Encoded> = chunk.iter().map(|&i| &prepared.rows[i]).collect();
             let mut hide = |p: f32| -> Vec<Vec<u32>> {
                 let mut keep = |t: u32| if rng.random::<f32>() < p { 1 } else { t };
                 batch
@@ -183,34 +291,32 @@ pub fn train(
                     .map(|e| e.ids.iter().map(|&t| keep(t)).collect())
                     .collect()
             };
-            let (unit_ids, mask) = batch_tensors(&hide(config.word_dropout), &device)?;
-            let (arg_ids, _) = batch_tensors(&hide(config.argument_word_dropout), &device)?;
+            let (unit_ids, mask) = batch_tensors(&hide(config.word_dropout), device)?;
+            let (arg_ids, _) = batch_tensors(&hide(config.argument_word_dropout), device)?;
             let (unit_logits, arg_logits) =
                 net.forward_train(&unit_ids, &arg_ids, &mask, Some(DropoutRng(&mut rng)))?;
-            let unit_t = targets(&batch.iter().map(|e| e.unit).collect::<Vec<_>>(), &device)?;
+            let unit_t = targets(&batch.iter().map(|e| e.unit).collect::<Vec<_>>(), device)?;
             let arg_t = targets(
                 &batch.iter().map(|e| e.argument).collect::<Vec<_>>(),
-                &device,
+                device,
             )?;
             let loss = (candle_nn::loss::cross_entropy(&unit_logits, &unit_t)?
                 + candle_nn::loss::cross_entropy(&arg_logits, &arg_t)?)?;
             optimizer.backward_step(&loss)?;
             loss_sum += loss.to_scalar::<f32>()? as f64;
-            on_event(TrainEvent::Step {
-                done: (epoch - 1) * steps_per_epoch + b + 1,
-                total,
-            });
+            on_step((epoch - 1) * steps_per_epoch + b + 1, None);
         }
         let mut validation = BTreeMap::new();
         for s in splits.iter().filter(|s| !s.validation.is_empty()) {
             validation.insert(s.name.clone(), accuracy(&predictor, &s.validation)?);
         }
         let report = EpochReport {
+            member,
             epoch,
             mean_loss: loss_sum / steps_per_epoch as f64,
             validation,
         };
-        on_event(TrainEvent::Epoch(&report));
+        on_step((epoch - 1) * steps_per_epoch, Some(&report));
         // Keep the epoch with the best mean validation accuracy over the splits that also
         // train (the last epoch if none). Splits with no training rows (held-out unit x
         // argument pairs) are measured but never choose the model.
@@ -227,31 +333,13 @@ pub fn train(
         if best.as_ref().is_none_or(|(s, _, _)| score > *s) {
             best = Some((score, epoch, snapshot(&varmap)?));
         }
-        epochs.push(report);
+        reports.push(report);
     }
     let (_, best_epoch, weights) = best.expect("at least one epoch");
     for (name, t) in weights {
         varmap.data().lock().expect("varmap lock")[&name].set(&t)?;
     }
-    let training = serde_json::json!({
-        "seed": config.seed,
-        "config": config,
-        "splits": splits.iter().map(|s| serde_json::json!({"name": s.name, "train": s.train.len(), "validation": s.validation.len()})).collect::<Vec<_>>(),
-        "best_epoch": best_epoch,
-        "validation": epochs[best_epoch - 1].validation,
-    });
-    let card = ModelCard {
-        config: config.model,
-        vocab: vocab.tokens().to_vec(),
-        arguments,
-        training,
-    };
-    Ok(TrainedModel {
-        varmap,
-        card,
-        epochs,
-        best_epoch,
-    })
+    Ok((varmap, reports, best_epoch))
 }
 
 fn snapshot(varmap: &VarMap) -> candle_core::Result<Vec<(String, candle_core::Tensor)>> {
@@ -283,7 +371,13 @@ impl TrainedModel {
         let card_path = dir.join(CARD_FILE);
         let card = serde_json::to_string_pretty(&self.card).expect("card serialises");
         std::fs::write(&card_path, card + "\n").map_err(|e| io(&card_path, e))?;
-        self.varmap.save(dir.join(WEIGHTS_FILE))?;
+        let mut tensors = std::collections::HashMap::new();
+        for (i, member) in self.members.iter().enumerate() {
+            for (name, var) in member.data().lock().expect("varmap lock").iter() {
+                tensors.insert(format!("member{i}.{name}"), var.as_tensor().clone());
+            }
+        }
+        candle_core::safetensors::save(&tensors, dir.join(WEIGHTS_FILE))?;
         Ok(())
     }
 

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Installs what aerie needs beyond the Rust toolchain; safe to run again (does nothing when
+# everything is there).
+#  - Debian packages: Mesa's lavapipe (offscreen rendering on the CPU) and pkg-config.
+#  - The all-MiniLM-L6-v2 sentence encoder for outdoor landmark resolution (90 MB, cached).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(mesa-vulkan-drivers libvulkan1 pkg-config)
+missing=()
+for p in "${packages[@]}"; do
+    dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")
+done
+if ((${#missing[@]})); then
+    if [[ $(id -u) -eq 0 ]]; then
+        export DEBIAN_FRONTEND=noninteractive
+        apt-get update -qq
+        apt-get install -y -qq --no-install-recommends "${missing[@]}"
+    elif command -v sudo >/dev/null; then
+        sudo apt-get update -qq
+        sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+    else
+        echo "setup: please install these Debian packages: ${missing[*]}" >&2
+        exit 1
+    fi
+fi
+
+if [[ -x scripts/fetch-minilm.sh ]]; then
+    scripts/fetch-minilm.sh
+fi
