@@ -4,6 +4,7 @@
 
 pub mod indoor;
 pub mod language;
+pub mod ltl;
 pub mod mdp;
 pub mod plan;
 pub mod world;
