@@ -5,6 +5,7 @@
 pub mod indoor;
 pub mod language;
 pub mod ltl;
+pub mod map;
 pub mod mdp;
 pub mod plan;
 pub mod world;

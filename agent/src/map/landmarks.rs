@@ -1,0 +1,327 @@
+//! Landmarks (named things a person might fly to) and buildings (footprints with heights for
+//! the 3D city), pulled from raw OSM objects. Geometry stays in `[lat, lon]`; the partition
+//! projects it into the map's ENU frame.
+
+use super::osm::{tag, MemberKind, OsmData, Relation, Tags, Way};
+use std::collections::{BTreeMap, HashMap};
+
+/// Which tagged objects count as landmarks. The default is the thesis's: it has a `name` and
+/// none of `highway`, `railway`, `place`, `boundary`, `waterway`.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LandmarkFilter {
+    /// Every one of these keys must be present.
+    pub required_keys: Vec<String>,
+    /// Any one of these keys excludes the object.
+    pub excluded_keys: Vec<String>,
+}
+
+impl Default for LandmarkFilter {
+    fn default() -> Self {
+        LandmarkFilter {
+            required_keys: vec!["name".into()],
+            excluded_keys: ["highway", "railway", "place", "boundary", "waterway"]
+                .map(String::from)
+                .to_vec(),
+        }
+    }
+}
+
+impl LandmarkFilter {
+    pub fn accepts(&self, tags: &Tags) -> bool {
+        self.required_keys.iter().all(|k| tag(tags, k).is_some())
+            && !self.excluded_keys.iter().any(|k| tag(tags, k).is_some())
+    }
+}
+
+/// Where a landmark came from in OSM.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OsmKind {
+    Node,
+    Way,
+    Relation,
+}
+
+/// Shapes in `[lat, lon]` degrees. Rings are closed implicitly (first vertex not repeated).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Geometry {
+    Point([f64; 2]),
+    Line(Vec<[f64; 2]>),
+    /// Outer rings only: courtyards (inner rings) are not flown into anyway.
+    Polygons(Vec<Vec<[f64; 2]>>),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Landmark {
+    pub name: String,
+    pub kind: OsmKind,
+    pub osm_id: i64,
+    pub tags: BTreeMap<String, String>,
+    pub geometry: Geometry,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Building {
+    pub osm_id: i64,
+    pub kind: OsmKind,
+    pub name: Option<String>,
+    pub footprint: Vec<Vec<[f64; 2]>>,
+    pub height_m: f64,
+}
+
+/// `height` in metres (`12`, `12.5 m`, `40'`, `40 ft`), if it reads as a positive number.
+pub fn parse_height_m(raw: &str) -> Option<f64> {
+    let s = raw.trim().to_ascii_lowercase();
+    let (num, scale) = if let Some(f) = s.strip_suffix("ft").or_else(|| s.strip_suffix('\'')) {
+        (f, 0.3048)
+    } else {
+        (s.strip_suffix('m').unwrap_or(&s), 1.0)
+    };
+    num.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|h| h.is_finite() && *h > 0.0)
+        .map(|h| h * scale)
+}
+
+/// Height from `height`, else `building:levels` x 3 m, else `default_m`.
+pub fn building_height_m(tags: &Tags, default_m: f64) -> f64 {
+    tag(tags, "height")
+        .and_then(parse_height_m)
+        .or_else(|| {
+            tag(tags, "building:levels")
+                .and_then(|l| l.trim().parse::<f64>().ok())
+                .filter(|l| l.is_finite() && *l > 0.0)
+                .map(|l| l * 3.0)
+        })
+        .unwrap_or(default_m)
+}
+
+fn is_closed(way: &Way) -> bool {
+    way.refs.len() >= 4 && way.refs.first() == way.refs.last()
+}
+
+/// Joins a multipolygon's outer ways end to end into closed rings of node ids; pieces that
+/// cannot be closed (members cut off by the extract) are dropped.
+fn outer_rings(rel: &Relation, ways: &HashMap<i64, &Way>) -> Vec<Vec<i64>> {
+    let mut pieces: Vec<Vec<i64>> = rel
+        .members
+        .iter()
+        .filter(|m| m.kind == MemberKind::Way && (m.role == "outer" || m.role.is_empty()))
+        .filter_map(|m| ways.get(&m.id).map(|w| w.refs.clone()))
+        .filter(|r| r.len() >= 2)
+        .collect();
+    let mut rings = Vec::new();
+    while let Some(mut ring) = pieces.pop() {
+        while ring.first() != ring.last() {
+            let end = *ring.last().expect("pieces have two or more nodes");
+            let Some(i) = pieces
+                .iter()
+                .position(|p| p.first() == Some(&end) || p.last() == Some(&end))
+            else {
+                break;
+            };
+            let mut next = pieces.swap_remove(i);
+            if next.first() != Some(&end) {
+                next.reverse();
+            }
+            ring.extend_from_slice(&next[1..]);
+        }
+        if ring.len() >= 4 && ring.first() == ring.last() {
+            rings.push(ring);
+        }
+    }
+    rings
+}
+
+fn ring_coords(osm: &OsmData, ids: &[i64]) -> Option<Vec<[f64; 2]>> {
+    // Drop the repeated closing vertex.
+    ids[..ids.len() - 1].iter().map(|&r| osm.node(r)).collect()
+}
+
+fn tag_map(tags: &Tags) -> BTreeMap<String, String> {
+    tags.iter().cloned().collect()
+}
+
+/// All landmarks and buildings of an extract (no region cut yet), sorted by name then id.
+pub fn extract(
+    osm: &OsmData,
+    filter: &LandmarkFilter,
+    default_height_m: f64,
+) -> (Vec<Landmark>, Vec<Building>) {
+    let mut landmarks = Vec::new();
+    let mut buildings = Vec::new();
+    for n in &osm.tagged_nodes {
+        if filter.accepts(&n.tags) {
+            landmarks.push(Landmark {
+                name: tag(&n.tags, "name").unwrap_or_default().to_string(),
+                kind: OsmKind::Node,
+                osm_id: n.id,
+                tags: tag_map(&n.tags),
+                geometry: Geometry::Point(n.lat_lon),
+            });
+        }
+    }
+    let is_building = |t: &Tags| tag(t, "building").is_some_and(|v| v != "no");
+    for w in &osm.ways {
+        let wanted = filter.accepts(&w.tags);
+        let building = is_building(&w.tags) && is_closed(w);
+        if !wanted && !building {
+            continue;
+        }
+        let Some(coords) = osm.way_coords(w) else {
+            continue;
+        };
+        let geometry = if is_closed(w) {
+            Geometry::Polygons(vec![coords[..coords.len() - 1].to_vec()])
+        } else if coords.len() >= 2 {
+            Geometry::Line(coords)
+        } else {
+            continue;
+        };
+        if building {
+            if let Geometry::Polygons(rings) = &geometry {
+                buildings.push(Building {
+                    osm_id: w.id,
+                    kind: OsmKind::Way,
+                    name: tag(&w.tags, "name").map(String::from),
+                    footprint: rings.clone(),
+                    height_m: building_height_m(&w.tags, default_height_m),
+                });
+            }
+        }
+        if wanted {
+            landmarks.push(Landmark {
+                name: tag(&w.tags, "name").unwrap_or_default().to_string(),
+                kind: OsmKind::Way,
+                osm_id: w.id,
+                tags: tag_map(&w.tags),
+                geometry,
+            });
+        }
+    }
+    let ways_by_id: HashMap<i64, &Way> = osm.ways.iter().map(|w| (w.id, w)).collect();
+    for r in &osm.relations {
+        if tag(&r.tags, "type") != Some("multipolygon") {
+            continue;
+        }
+        let wanted = filter.accepts(&r.tags);
+        let building = is_building(&r.tags);
+        if !wanted && !building {
+            continue;
+        }
+        let rings: Vec<Vec<[f64; 2]>> = outer_rings(r, &ways_by_id)
+            .iter()
+            .filter_map(|ids| ring_coords(osm, ids))
+            .collect();
+        if rings.is_empty() {
+            continue;
+        }
+        if building {
+            buildings.push(Building {
+                osm_id: r.id,
+                kind: OsmKind::Relation,
+                name: tag(&r.tags, "name").map(String::from),
+                footprint: rings.clone(),
+                height_m: building_height_m(&r.tags, default_height_m),
+            });
+        }
+        if wanted {
+            landmarks.push(Landmark {
+                name: tag(&r.tags, "name").unwrap_or_default().to_string(),
+                kind: OsmKind::Relation,
+                osm_id: r.id,
+                tags: tag_map(&r.tags),
+                geometry: Geometry::Polygons(rings),
+            });
+        }
+    }
+    landmarks.sort_by(|a, b| (&a.name, a.kind, a.osm_id).cmp(&(&b.name, b.kind, b.osm_id)));
+    buildings.sort_by_key(|b| (b.kind, b.osm_id));
+    (landmarks, buildings)
+}
+
+impl Geometry {
+    /// Every vertex (a point has one).
+    pub fn vertices(&self) -> Box<dyn Iterator<Item = [f64; 2]> + '_> {
+        match self {
+            Geometry::Point(p) => Box::new(std::iter::once(*p)),
+            Geometry::Line(l) => Box::new(l.iter().copied()),
+            Geometry::Polygons(rings) => Box::new(rings.iter().flatten().copied()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tags(kv: &[(&str, &str)]) -> Tags {
+        kv.iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect()
+    }
+
+    #[test]
+    fn default_filter_is_the_thesis_filter() {
+        let f = LandmarkFilter::default();
+        assert!(f.accepts(&tags(&[("name", "Taipan Bakery"), ("shop", "bakery")])));
+        assert!(!f.accepts(&tags(&[("shop", "bakery")])));
+        assert!(!f.accepts(&tags(&[
+            ("name", "Thayer Street"),
+            ("highway", "residential")
+        ])));
+        assert!(!f.accepts(&tags(&[("name", "Providence"), ("place", "city")])));
+    }
+
+    #[test]
+    fn heights_fall_back_to_levels_then_default() {
+        assert_eq!(building_height_m(&tags(&[("height", "12.5 m")]), 9.0), 12.5);
+        assert!((building_height_m(&tags(&[("height", "100'")]), 9.0) - 30.48).abs() < 1e-9);
+        assert_eq!(
+            building_height_m(&tags(&[("building:levels", "4")]), 9.0),
+            12.0
+        );
+        assert_eq!(building_height_m(&tags(&[("height", "tall")]), 9.0), 9.0);
+    }
+
+    #[test]
+    fn multipolygon_outer_ways_join_into_a_ring() {
+        use super::super::osm::{Member, Relation};
+        let nodes: Vec<(i64, [f64; 2])> = (1..=4).map(|i| (i, [i as f64, 0.0])).collect();
+        let w = |id, refs: Vec<i64>| Way {
+            id,
+            refs,
+            tags: Vec::new(),
+        };
+        let rel = Relation {
+            id: 9,
+            members: [10, 11]
+                .map(|id| Member {
+                    kind: MemberKind::Way,
+                    id,
+                    role: "outer".into(),
+                })
+                .to_vec(),
+            tags: tags(&[
+                ("type", "multipolygon"),
+                ("name", "Quad"),
+                ("leisure", "park"),
+            ]),
+        };
+        // The second piece runs backwards, as OSM pieces often do.
+        let osm = OsmData::new(
+            nodes,
+            vec![],
+            vec![w(10, vec![1, 2, 3]), w(11, vec![1, 4, 3])],
+            vec![rel],
+        );
+        let (lms, _) = extract(&osm, &LandmarkFilter::default(), 9.0);
+        assert_eq!(lms.len(), 1);
+        match &lms[0].geometry {
+            Geometry::Polygons(rings) => assert_eq!(rings[0].len(), 4),
+            g => panic!("{g:?}"),
+        }
+    }
+}

@@ -1,0 +1,126 @@
+//! The raw OSM objects an extract holds, as read by [`super::pbf`] or [`super::xml`]: node
+//! coordinates, tagged nodes, ways and relations. Nothing here knows what a landmark is.
+
+use std::path::Path;
+
+/// Tags of one object, in file order.
+pub type Tags = Vec<(String, String)>;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaggedNode {
+    pub id: i64,
+    pub lat_lon: [f64; 2],
+    pub tags: Tags,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Way {
+    pub id: i64,
+    pub refs: Vec<i64>,
+    pub tags: Tags,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MemberKind {
+    Node,
+    Way,
+    Relation,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Member {
+    pub kind: MemberKind,
+    pub id: i64,
+    pub role: String,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Relation {
+    pub id: i64,
+    pub members: Vec<Member>,
+    pub tags: Tags,
+}
+
+/// Everything an extract holds that the map needs.
+#[derive(Debug, Clone, Default)]
+pub struct OsmData {
+    /// Every node's id, sorted, beside its `[lat, lon]` in `node_lat_lon`.
+    node_ids: Vec<i64>,
+    node_lat_lon: Vec<[f64; 2]>,
+    pub tagged_nodes: Vec<TaggedNode>,
+    pub ways: Vec<Way>,
+    pub relations: Vec<Relation>,
+}
+
+impl OsmData {
+    /// Builds the store from nodes in any order (duplicates keep the last one read).
+    pub fn new(
+        mut nodes: Vec<(i64, [f64; 2])>,
+        tagged_nodes: Vec<TaggedNode>,
+        ways: Vec<Way>,
+        relations: Vec<Relation>,
+    ) -> Self {
+        // Extracts are nearly always sorted already; checking first keeps the common case linear.
+        if !nodes.windows(2).all(|w| w[0].0 < w[1].0) {
+            nodes.sort_by_key(|n| n.0);
+            nodes.dedup_by(|later, earlier| {
+                if later.0 == earlier.0 {
+                    earlier.1 = later.1;
+                    true
+                } else {
+                    false
+                }
+            });
+        }
+        let (node_ids, node_lat_lon) = nodes.into_iter().unzip();
+        OsmData {
+            node_ids,
+            node_lat_lon,
+            tagged_nodes,
+            ways,
+            relations,
+        }
+    }
+
+    pub fn node_count(&self) -> usize {
+        self.node_ids.len()
+    }
+
+    /// `[lat, lon]` of the `i`-th node in id order.
+    pub fn node_at(&self, i: usize) -> [f64; 2] {
+        self.node_lat_lon[i]
+    }
+
+    /// `[lat, lon]` of a node, if the extract has it.
+    pub fn node(&self, id: i64) -> Option<[f64; 2]> {
+        self.node_ids
+            .binary_search(&id)
+            .ok()
+            .map(|i| self.node_lat_lon[i])
+    }
+
+    /// A way's coordinates, or `None` if any node is missing (cut at the extract's edge).
+    pub fn way_coords(&self, way: &Way) -> Option<Vec<[f64; 2]>> {
+        way.refs.iter().map(|&r| self.node(r)).collect()
+    }
+}
+
+/// Looks a tag up by key.
+pub fn tag<'a>(tags: &'a Tags, key: &str) -> Option<&'a str> {
+    tags.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
+}
+
+/// Which reader a path needs: PBF by extension, XML by extension or by a leading `<`.
+pub fn is_pbf(path: &Path, first_bytes: &[u8]) -> bool {
+    let name = path.to_string_lossy().to_ascii_lowercase();
+    if name.ends_with(".pbf") {
+        return true;
+    }
+    if name.ends_with(".osm") || name.ends_with(".xml") {
+        return false;
+    }
+    !first_bytes
+        .iter()
+        .find(|b| !b.is_ascii_whitespace())
+        .is_some_and(|&b| b == b'<')
+}
