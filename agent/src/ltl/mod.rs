@@ -12,9 +12,11 @@
 //! atom; a lone `&` is the operator). The planning-side pieces are [`automaton`] (formula
 //! progression to a deterministic automaton) and [`trace`] (an independent checker).
 
+pub mod automaton;
 mod display;
 mod lex;
 mod parse;
+pub mod trace;
 
 pub use parse::{parse, parse_infix, parse_prefix, ParseError};
 

@@ -1,0 +1,103 @@
+//! An independent checker: does a finite trace, hovering in its last step for ever, satisfy
+//! a formula? It evaluates the textbook semantics position by position on the [`Formula`]
+//! itself (no normal form, no progression), so tests can hold the planner to it.
+
+use super::Formula;
+use std::collections::BTreeSet;
+
+/// The atoms true at one step.
+pub type Step = BTreeSet<String>;
+
+/// Truth of `f` at every position of `trace`; the last position stands for the constant
+/// suffix `last last last …`, so every future operator looks no further than it.
+fn eval(f: &Formula, trace: &[Step]) -> Vec<bool> {
+    let n = trace.len();
+    let last = n - 1;
+    match f {
+        Formula::True => vec![true; n],
+        Formula::False => vec![false; n],
+        Formula::Atom(a) => trace.iter().map(|s| s.contains(a)).collect(),
+        Formula::Not(a) => eval(a, trace).into_iter().map(|v| !v).collect(),
+        Formula::And(a, b) => zip(eval(a, trace), eval(b, trace), |x, y| x && y),
+        Formula::Or(a, b) => zip(eval(a, trace), eval(b, trace), |x, y| x || y),
+        Formula::Implies(a, b) => zip(eval(a, trace), eval(b, trace), |x, y| !x || y),
+        Formula::Iff(a, b) => zip(eval(a, trace), eval(b, trace), |x, y| x == y),
+        Formula::Next(a) => {
+            let v = eval(a, trace);
+            (0..n).map(|i| v[(i + 1).min(last)]).collect()
+        }
+        Formula::Finally(a) => {
+            let v = eval(a, trace);
+            (0..n).map(|i| v[i..].iter().any(|&x| x)).collect()
+        }
+        Formula::Globally(a) => {
+            let v = eval(a, trace);
+            (0..n).map(|i| v[i..].iter().all(|&x| x)).collect()
+        }
+        Formula::Until(a, b) => until(&eval(a, trace), &eval(b, trace)),
+        Formula::WeakUntil(a, b) => {
+            let (va, vb) = (eval(a, trace), eval(b, trace));
+            let u = until(&va, &vb);
+            (0..n).map(|i| u[i] || va[i..].iter().all(|&x| x)).collect()
+        }
+        // a R b  ==  !(!a U !b)
+        Formula::Release(a, b) => {
+            let na: Vec<bool> = eval(a, trace).into_iter().map(|v| !v).collect();
+            let nb: Vec<bool> = eval(b, trace).into_iter().map(|v| !v).collect();
+            until(&na, &nb).into_iter().map(|v| !v).collect()
+        }
+        // a M b  ==  b U (a & b)
+        Formula::StrongRelease(a, b) => {
+            let (va, vb) = (eval(a, trace), eval(b, trace));
+            let both = zip(va, vb.clone(), |x, y| x && y);
+            until(&vb, &both)
+        }
+    }
+}
+
+fn zip(a: Vec<bool>, b: Vec<bool>, op: impl Fn(bool, bool) -> bool) -> Vec<bool> {
+    a.into_iter().zip(b).map(|(x, y)| op(x, y)).collect()
+}
+
+/// `a U b` at each position: some `j >= i` has `b`, and `a` holds on `i..j`.
+fn until(a: &[bool], b: &[bool]) -> Vec<bool> {
+    (0..a.len())
+        .map(|i| (i..a.len()).find(|&j| b[j] || !a[j]).is_some_and(|j| b[j]))
+        .collect()
+}
+
+/// Whether `trace` (non-empty), followed by its last step for ever, satisfies `f`.
+pub fn satisfies(f: &Formula, trace: &[Step]) -> bool {
+    assert!(!trace.is_empty(), "a trace has at least the start");
+    eval(f, trace)[0]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ltl::parse;
+
+    fn tr(steps: &[&[&str]]) -> Vec<Step> {
+        steps
+            .iter()
+            .map(|s| s.iter().map(|a| a.to_string()).collect())
+            .collect()
+    }
+
+    #[test]
+    fn textbook_cases() {
+        let f = parse("F & a F b").unwrap();
+        assert!(satisfies(&f, &tr(&[&[], &["a"], &["b"]])));
+        assert!(!satisfies(&f, &tr(&[&["b"], &["a"]])));
+        let g = parse("U ! b a").unwrap();
+        assert!(satisfies(&g, &tr(&[&[], &["a"], &["b"]])));
+        assert!(!satisfies(&g, &tr(&[&["b"], &["a"]])));
+        // Hovering: G F a holds exactly when the trace ends in a.
+        let h = parse("G F a").unwrap();
+        assert!(satisfies(&h, &tr(&[&[], &["a"]])));
+        assert!(!satisfies(&h, &tr(&[&["a"], &[]])));
+        let r = parse("R a b").unwrap();
+        assert!(satisfies(&r, &tr(&[&["b"], &["a", "b"], &[]])));
+        assert!(!satisfies(&r, &tr(&[&["b"], &["a"], &[]])));
+    }
+}
