@@ -7,5 +7,6 @@ pub mod language;
 pub mod ltl;
 pub mod map;
 pub mod mdp;
+pub mod outdoor;
 pub mod plan;
 pub mod world;

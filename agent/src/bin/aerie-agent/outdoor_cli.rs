@@ -1,8 +1,11 @@
 //! Outdoor map and planning verbs: `landmarks`, `plan`, `bench plan`. (Issue 4.)
 
+use aerie_agent::ltl;
 use aerie_agent::map::{self, LoadOptions, Region};
+use aerie_agent::outdoor::{self, PartitionConfig, PartitionKind, Planner, Scene};
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 /// `LAT,LON` in degrees.
 fn parse_lat_lon(s: &str) -> Result<[f64; 2], String> {
@@ -95,13 +98,111 @@ pub fn landmarks(args: &LandmarksArgs) -> Result<()> {
 }
 
 #[derive(clap::Args)]
-pub struct PlanArgs {}
-
-#[derive(clap::Args)]
 pub struct BenchPlanArgs {}
 
-pub fn plan(_args: &PlanArgs) -> Result<()> {
-    bail!("`plan` is not built yet")
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum PartitionArg {
+    Voronoi,
+    Grid,
+}
+
+#[derive(clap::Args)]
+pub struct PlanArgs {
+    /// OSM extract (.osm.pbf or .osm XML).
+    #[arg(long)]
+    osm: PathBuf,
+    /// The task, infix (`F ( a & F ( b ) )`) or prefix (`F & a F b`); atoms are landmark
+    /// names, case ignored, spaces written as `_`.
+    #[arg(long, allow_hyphen_values = true)]
+    ltl: String,
+    /// Take-off point `LAT,LON`; default: the region's centre.
+    #[arg(long, value_parser = parse_lat_lon, allow_hyphen_values = true)]
+    from: Option<[f64; 2]>,
+    /// Centre of the square planned over; default: --from, else the whole file.
+    #[arg(long, value_parser = parse_lat_lon, allow_hyphen_values = true)]
+    center: Option<[f64; 2]>,
+    /// Half the side of the square, metres (the thesis planned over a 300 m square).
+    #[arg(long, default_value_t = 150.0)]
+    half_size: f64,
+    #[arg(long, value_enum, default_value = "voronoi")]
+    partition: PartitionArg,
+    /// Grid side, or mean spacing of Voronoi sites, metres.
+    #[arg(long, default_value_t = 10.0)]
+    cell_size: f64,
+    /// Seed of the Voronoi sites.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Cruise altitude above the take-off point, metres.
+    #[arg(long, default_value_t = 30.0)]
+    alt: f64,
+    /// GeoJSON output: the flight and the landmarks visited.
+    #[arg(long)]
+    out: PathBuf,
+    /// Also write the `Plan` (WGS84 waypoints) as JSON here.
+    #[arg(long)]
+    plan_out: Option<PathBuf>,
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+pub fn plan(args: &PlanArgs) -> Result<()> {
+    let formula = ltl::parse(&args.ltl).with_context(|| format!("reading --ltl {:?}", args.ltl))?;
+    let opts = LoadOptions {
+        region: args
+            .center
+            .or(args.from)
+            .map(|c| Region::square(c, args.half_size)),
+        ..Default::default()
+    };
+    let t = Instant::now();
+    let city = map::load(&args.osm, &opts)?;
+    let load_ms = ms(t.elapsed());
+    let cfg = PartitionConfig {
+        kind: match args.partition {
+            PartitionArg::Voronoi => PartitionKind::Voronoi,
+            PartitionArg::Grid => PartitionKind::Grid,
+        },
+        cell_size_m: args.cell_size,
+        seed: args.seed,
+        ..Default::default()
+    };
+    let t = Instant::now();
+    let planner = Planner::new(Scene::from_city(&city), &cfg)?;
+    let build_ms = ms(t.elapsed());
+    let start = args.from.map_or([0.0, 0.0], |p| city.frame.to_en(p));
+    let t = Instant::now();
+    let result = planner.plan(&formula, start)?;
+    let plan_ms = ms(t.elapsed());
+    let plan = result.to_wgs84_plan(&city.frame, args.alt);
+    let name = match args.partition {
+        PartitionArg::Voronoi => "voronoi",
+        PartitionArg::Grid => "grid",
+    };
+    write_json(
+        &args.out,
+        &outdoor::geojson::plan_geojson(&city, &result, &plan, name),
+        false,
+    )?;
+    if let Some(p) = &args.plan_out {
+        write_json(p, &plan, true)?;
+    }
+    println!("formula: {}", result.formula);
+    for (atom, hits) in &result.visited {
+        println!("  {atom}: {} landmark(s) reached", hits.len());
+    }
+    println!("path_length_m: {:.1}", result.length_m);
+    println!("waypoints: {}", plan.steps.len());
+    println!(
+        "cells: {} ({name}), automaton states: {}, product states settled: {}",
+        planner.graph.cells.len(),
+        result.automaton_states,
+        result.settled
+    );
+    println!("load_ms: {load_ms:.1}  partition_ms: {build_ms:.1}  planning_ms: {plan_ms:.3}");
+    println!("wrote {}", args.out.display());
+    Ok(())
 }
 
 pub fn bench(_args: &BenchPlanArgs) -> Result<()> {

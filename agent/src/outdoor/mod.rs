@@ -1,0 +1,180 @@
+//! Outdoor planning: a partition of the free region ([`partition`]), atoms grounded to
+//! landmarks ([`ground`]), the product of the formula's automaton with the cell graph
+//! ([`product`]), and the result as a [`Plan`] of WGS84 waypoints or GeoJSON ([`geojson`]).
+//!
+//! ```no_run
+//! use aerie_agent::{ltl, map, outdoor};
+//! let city = map::load("assets/maps/monaco.osm.pbf".as_ref(), &map::LoadOptions {
+//!     region: Some(map::Region::square([43.7393, 7.4279], 150.0)), ..Default::default() }).unwrap();
+//! let planner = outdoor::Planner::new(outdoor::Scene::from_city(&city), &Default::default()).unwrap();
+//! let f = ltl::parse("F ( Casino_de_Monte-Carlo & F ( Hôtel_de_Paris ) )").unwrap();
+//! let result = planner.plan(&f, [0.0, 0.0]).unwrap();
+//! let plan = result.to_wgs84_plan(&city.frame, 30.0);
+//! ```
+
+pub mod geojson;
+pub mod geom;
+pub mod ground;
+pub mod partition;
+pub mod product;
+pub mod scene;
+
+pub use ground::{normalize, NameIndex, UnknownLandmark};
+pub use partition::{CellGraph, PartitionConfig, PartitionError, PartitionKind};
+pub use scene::{Scene, SceneLandmark, Shape};
+
+use crate::ltl::automaton::{Automaton, AutomatonError};
+use crate::ltl::Formula;
+use crate::map::EnuFrame;
+use crate::plan::{Frame, Plan, PlanStep};
+use geom::P2;
+use std::collections::{BTreeMap, BTreeSet};
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    #[error(transparent)]
+    UnknownLandmark(#[from] UnknownLandmark),
+    #[error("cannot plan this formula")]
+    Unsupported(#[from] AutomatonError),
+    #[error("no path on this map satisfies `{formula}` (from the start cell)")]
+    Unsatisfiable { formula: String },
+}
+
+/// A partitioned scene, ready to answer formulas.
+#[derive(Debug, Clone)]
+pub struct Planner {
+    pub scene: Scene,
+    pub graph: CellGraph,
+    names: NameIndex,
+}
+
+/// What [`Planner::plan`] found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutdoorPlan {
+    /// The formula with atoms as written.
+    pub formula: Formula,
+    /// Start point, then for each move the border point and the next site (ENU metres).
+    pub waypoints_en: Vec<P2>,
+    pub cells: Vec<u32>,
+    /// Flight length from the start point, metres.
+    pub length_m: f64,
+    /// For each atom, the landmarks it names whose cells the path enters, and the first
+    /// step (index into `cells`) at which it does.
+    pub visited: BTreeMap<String, Vec<(usize, usize)>>,
+    /// The atoms true in each cell of the path (what the automaton read).
+    pub trace: Vec<BTreeSet<String>>,
+    pub automaton_states: usize,
+    pub settled: usize,
+}
+
+impl Planner {
+    pub fn new(scene: Scene, cfg: &PartitionConfig) -> Result<Planner, PartitionError> {
+        let graph = partition::build(&scene, cfg)?;
+        let names = NameIndex::new(&scene);
+        Ok(Planner {
+            scene,
+            graph,
+            names,
+        })
+    }
+
+    /// The landmarks each of the formula's atoms names, in the automaton's atom order.
+    pub fn ground(&self, atoms: &[String]) -> Result<Vec<Vec<usize>>, UnknownLandmark> {
+        atoms
+            .iter()
+            .map(|a| self.names.resolve(a).map(<[usize]>::to_vec))
+            .collect()
+    }
+
+    /// The cheapest flight from `start_en` whose cells satisfy `formula` (hovering at the end).
+    pub fn plan(&self, formula: &Formula, start_en: P2) -> Result<OutdoorPlan, PlanError> {
+        let mut aut = Automaton::new(formula)?;
+        let atoms = aut.atoms().to_vec();
+        let atom_landmarks = self.ground(&atoms)?;
+        let letters = product::cell_letters(&self.graph, &atom_landmarks);
+        let start = self.graph.cell_at(start_en);
+        let path = product::search(&self.graph, &letters, &mut aut, start)?.ok_or_else(|| {
+            PlanError::Unsatisfiable {
+                formula: formula.to_string(),
+            }
+        })?;
+        let mut waypoints_en = vec![start_en, self.graph.cells[start].site];
+        for w in path.cells.windows(2) {
+            let e = self
+                .graph
+                .edge(w[0] as usize, w[1] as usize)
+                .expect("path follows edges");
+            waypoints_en.push(e.via);
+            waypoints_en.push(self.graph.cells[w[1] as usize].site);
+        }
+        let trace: Vec<BTreeSet<String>> = path
+            .cells
+            .iter()
+            .map(|&c| {
+                (0..atoms.len())
+                    .filter(|k| letters[c as usize] >> k & 1 == 1)
+                    .map(|k| atoms[k].clone())
+                    .collect()
+            })
+            .collect();
+        let mut visited = BTreeMap::new();
+        for (k, atom) in atoms.iter().enumerate() {
+            let hits: Vec<(usize, usize)> = atom_landmarks[k]
+                .iter()
+                .filter_map(|&l| {
+                    let cells = &self.graph.landmark_cells[l];
+                    path.cells
+                        .iter()
+                        .position(|c| cells.binary_search(c).is_ok())
+                        .map(|step| (l, step))
+                })
+                .collect();
+            if !hits.is_empty() {
+                visited.insert(atom.clone(), hits);
+            }
+        }
+        Ok(OutdoorPlan {
+            formula: formula.clone(),
+            length_m: geom::dist(start_en, self.graph.cells[start].site) + path.cost_m,
+            waypoints_en,
+            cells: path.cells,
+            visited,
+            trace,
+            automaton_states: aut.state_count(),
+            settled: path.settled,
+        })
+    }
+}
+
+impl OutdoorPlan {
+    /// Waypoints in the map's ENU frame at a cruise altitude.
+    pub fn to_enu_plan(&self, cruise_alt_m: f64) -> Plan {
+        Plan {
+            frame: Frame::LocalEnu,
+            steps: self
+                .waypoints_en
+                .iter()
+                .map(|p| PlanStep::GoTo {
+                    position: [p[0], p[1], cruise_alt_m],
+                })
+                .collect(),
+        }
+    }
+
+    /// Waypoints as `[lat, lon, alt]`, the altitude above the take-off point.
+    pub fn to_wgs84_plan(&self, frame: &EnuFrame, cruise_alt_m: f64) -> Plan {
+        Plan {
+            frame: Frame::Wgs84,
+            steps: self
+                .waypoints_en
+                .iter()
+                .map(|p| {
+                    let [lat, lon, _] = frame.to_wgs84([p[0], p[1], 0.0]);
+                    PlanStep::GoTo {
+                        position: [lat, lon, cruise_alt_m],
+                    }
+                })
+                .collect(),
+        }
+    }
+}
