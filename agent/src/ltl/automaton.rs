@@ -1,27 +1,36 @@
 //! A deterministic automaton for an LTL formula, built by formula progression.
 //!
 //! Semantics: a plan is a finite sequence of cells after which the drone hovers in the last
-//! cell for ever, so the trace is `σ0 σ1 … σn σn σn …`. Progression is exact for LTL
-//! (`prog(φ, σ)` holds on `w` iff `φ` holds on `σw`), and a formula on a constant trace
-//! `σ^ω` is decided by one bottom-up pass ([`Automaton::accepts_hovering`]), so the product
-//! search is exact for every formula we accept.
+//! cell for ever, so the trace is `σ0 σ1 … σn σn σn …`. Progression is exact for LTL and a
+//! formula on a constant trace is decided directly (see [`super::nnf`]), so a path is
+//! accepted exactly when its hovering trace satisfies the formula.
 //!
-//! States are formulas in negation normal form with `&`/`|` flattened, sorted and
-//! deduplicated, so equal obligations are one state. States and transitions are made lazily,
-//! only for the letters the map actually shows.
+//! Canonical states: an obligation is kept in disjunctive normal form over *elements*
+//! (literals and temporal subformulas such as `F b` or `a U b`), clauses as sorted sets, with
+//! absorbed clauses (supersets of another) and contradictory ones (`p` and `!p`) removed.
+//! Progression only ever yields subformulas of the original formula as elements, so the
+//! number of states is finite; without this normal form, formulas like the corpus's
+//! "exactly n visits" pattern grow without bound. States and transitions are made lazily,
+//! only for the letters the map shows.
 //!
 //! What is refused: recurrence, an eventuality (`F`, `U`, `M`) under `G`, `R` or `W`, such as
 //! `G F a` (patrolling) or `G (a -> F b)`. Hovering would make `G F a` mean "end in a",
 //! which is not what a person asking to patrol wants; those need a lasso plan.
 
+pub use super::nnf::Letter;
+use super::nnf::{and, find_recurrence, or, to_nnf, Nnf};
 use super::Formula;
-use std::collections::HashMap;
+use std::collections::{BTreeSet, HashMap};
 
 /// Index of an automaton state; `0` is the initial one.
 pub type StateId = usize;
 
-/// A set of true atoms, bit `i` for atom `i` of [`Automaton::atoms`].
-pub type Letter = u64;
+/// Index of an element (a literal or temporal subformula).
+type Elem = u32;
+/// A conjunction of elements.
+type Clause = BTreeSet<Elem>;
+/// A disjunction of clauses: no clauses is `false`, one empty clause is `true`.
+type Dnf = BTreeSet<Clause>;
 
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum AutomatonError {
@@ -36,212 +45,31 @@ pub enum AutomatonError {
     TooManyStates { limit: usize },
 }
 
-/// Negation normal form: negation only on atoms; `And`/`Or` hold two or more sorted,
-/// distinct operands.
-#[derive(Clone, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
-pub enum Nnf {
-    False,
-    True,
-    Lit { atom: u32, positive: bool },
-    And(Vec<Nnf>),
-    Or(Vec<Nnf>),
-    Next(Box<Nnf>),
-    Finally(Box<Nnf>),
-    Globally(Box<Nnf>),
-    Until(Box<Nnf>, Box<Nnf>),
-    WeakUntil(Box<Nnf>, Box<Nnf>),
-    Release(Box<Nnf>, Box<Nnf>),
-    StrongRelease(Box<Nnf>, Box<Nnf>),
-}
-
-fn junction(is_and: bool, items: Vec<Nnf>) -> Nnf {
-    let (unit, zero) = if is_and {
-        (Nnf::True, Nnf::False)
-    } else {
-        (Nnf::False, Nnf::True)
-    };
-    let mut flat = Vec::with_capacity(items.len());
-    for it in items {
-        match it {
-            Nnf::And(xs) if is_and => flat.extend(xs),
-            Nnf::Or(xs) if !is_and => flat.extend(xs),
-            x if x == unit => {}
-            x if x == zero => return zero,
-            x => flat.push(x),
-        }
-    }
-    flat.sort();
-    flat.dedup();
-    // p and !p side by side (sorted by atom, then polarity).
-    let clash = flat.windows(2).any(|w| {
-        matches!((&w[0], &w[1]),
-            (Nnf::Lit { atom: a, .. }, Nnf::Lit { atom: b, .. }) if a == b)
-    });
-    if clash {
-        return zero;
-    }
-    match flat.len() {
-        0 => unit,
-        1 => flat.pop().expect("one element"),
-        _ if is_and => Nnf::And(flat),
-        _ => Nnf::Or(flat),
-    }
-}
-
-pub fn and(items: Vec<Nnf>) -> Nnf {
-    junction(true, items)
-}
-
-pub fn or(items: Vec<Nnf>) -> Nnf {
-    junction(false, items)
-}
-
-fn b(n: Nnf) -> Box<Nnf> {
-    Box::new(n)
-}
-
-/// Translates to NNF, numbering atoms in `atoms` order.
-fn to_nnf(f: &Formula, negate: bool, atoms: &[String]) -> Nnf {
-    use Formula as F;
-    let go = |g: &Formula, n: bool| to_nnf(g, n, atoms);
-    match (f, negate) {
-        (F::True, false) | (F::False, true) => Nnf::True,
-        (F::True, true) | (F::False, false) => Nnf::False,
-        (F::Atom(a), n) => Nnf::Lit {
-            atom: atoms.binary_search(a).expect("atoms are collected from f") as u32,
-            positive: !n,
-        },
-        (F::Not(a), n) => go(a, !n),
-        (F::And(x, y), false) | (F::Or(x, y), true) => and(vec![go(x, negate), go(y, negate)]),
-        (F::Or(x, y), false) | (F::And(x, y), true) => or(vec![go(x, negate), go(y, negate)]),
-        (F::Implies(x, y), false) => or(vec![go(x, true), go(y, false)]),
-        (F::Implies(x, y), true) => and(vec![go(x, false), go(y, true)]),
-        (F::Iff(x, y), n) => or(vec![
-            and(vec![go(x, false), go(y, n)]),
-            and(vec![go(x, true), go(y, !n)]),
-        ]),
-        (F::Next(a), n) => Nnf::Next(b(go(a, n))),
-        (F::Finally(a), false) | (F::Globally(a), true) => Nnf::Finally(b(go(a, negate))),
-        (F::Globally(a), false) | (F::Finally(a), true) => Nnf::Globally(b(go(a, negate))),
-        (F::Until(x, y), false) => Nnf::Until(b(go(x, false)), b(go(y, false))),
-        (F::Until(x, y), true) => Nnf::Release(b(go(x, true)), b(go(y, true))),
-        (F::Release(x, y), false) => Nnf::Release(b(go(x, false)), b(go(y, false))),
-        (F::Release(x, y), true) => Nnf::Until(b(go(x, true)), b(go(y, true))),
-        (F::WeakUntil(x, y), false) => Nnf::WeakUntil(b(go(x, false)), b(go(y, false))),
-        (F::WeakUntil(x, y), true) => Nnf::StrongRelease(b(go(x, true)), b(go(y, true))),
-        (F::StrongRelease(x, y), false) => Nnf::StrongRelease(b(go(x, false)), b(go(y, false))),
-        (F::StrongRelease(x, y), true) => Nnf::WeakUntil(b(go(x, true)), b(go(y, true))),
-    }
-}
-
-fn has_eventuality(n: &Nnf) -> bool {
-    match n {
-        Nnf::False | Nnf::True | Nnf::Lit { .. } => false,
-        Nnf::Finally(_) | Nnf::Until(..) | Nnf::StrongRelease(..) => true,
-        Nnf::And(xs) | Nnf::Or(xs) => xs.iter().any(has_eventuality),
-        Nnf::Next(a) | Nnf::Globally(a) => has_eventuality(a),
-        Nnf::WeakUntil(x, y) | Nnf::Release(x, y) => has_eventuality(x) || has_eventuality(y),
-    }
-}
-
-/// The first subformula that is a recurrence, if any.
-fn find_recurrence(n: &Nnf) -> Option<&Nnf> {
-    match n {
-        Nnf::Globally(a) if has_eventuality(a) => Some(n),
-        Nnf::WeakUntil(x, _) | Nnf::Release(_, x) if has_eventuality(x) => Some(n),
-        Nnf::False | Nnf::True | Nnf::Lit { .. } => None,
-        Nnf::And(xs) | Nnf::Or(xs) => xs.iter().find_map(find_recurrence),
-        Nnf::Next(a) | Nnf::Finally(a) | Nnf::Globally(a) => find_recurrence(a),
-        Nnf::Until(x, y) | Nnf::WeakUntil(x, y) | Nnf::Release(x, y) | Nnf::StrongRelease(x, y) => {
-            find_recurrence(x).or_else(|| find_recurrence(y))
-        }
-    }
-}
-
-impl Nnf {
-    /// Back to a [`Formula`] over the given atom names (for messages and debugging).
-    pub fn to_formula(&self, atoms: &[String]) -> Formula {
-        let f = |n: &Nnf| Box::new(n.to_formula(atoms));
-        let fold = |xs: &[Nnf], mk: fn(Box<Formula>, Box<Formula>) -> Formula| {
-            let mut it = xs.iter().map(|x| x.to_formula(atoms));
-            let first = it.next().expect("junctions have operands");
-            it.fold(first, |acc, x| mk(Box::new(acc), Box::new(x)))
-        };
-        match self {
-            Nnf::False => Formula::False,
-            Nnf::True => Formula::True,
-            Nnf::Lit { atom, positive } => {
-                let a = Formula::Atom(atoms[*atom as usize].clone());
-                if *positive {
-                    a
-                } else {
-                    Formula::Not(Box::new(a))
-                }
-            }
-            Nnf::And(xs) => fold(xs, Formula::And),
-            Nnf::Or(xs) => fold(xs, Formula::Or),
-            Nnf::Next(a) => Formula::Next(f(a)),
-            Nnf::Finally(a) => Formula::Finally(f(a)),
-            Nnf::Globally(a) => Formula::Globally(f(a)),
-            Nnf::Until(x, y) => Formula::Until(f(x), f(y)),
-            Nnf::WeakUntil(x, y) => Formula::WeakUntil(f(x), f(y)),
-            Nnf::Release(x, y) => Formula::Release(f(x), f(y)),
-            Nnf::StrongRelease(x, y) => Formula::StrongRelease(f(x), f(y)),
-        }
-    }
-
-    /// What must hold from the next step on, given that `letter` holds now.
-    pub fn progress(&self, letter: Letter) -> Nnf {
-        match self {
-            Nnf::False | Nnf::True => self.clone(),
-            Nnf::Lit { atom, positive } => {
-                if (letter >> atom & 1 == 1) == *positive {
-                    Nnf::True
-                } else {
-                    Nnf::False
-                }
-            }
-            Nnf::And(xs) => and(xs.iter().map(|x| x.progress(letter)).collect()),
-            Nnf::Or(xs) => or(xs.iter().map(|x| x.progress(letter)).collect()),
-            Nnf::Next(a) => (**a).clone(),
-            Nnf::Finally(a) => or(vec![a.progress(letter), self.clone()]),
-            Nnf::Globally(a) => and(vec![a.progress(letter), self.clone()]),
-            Nnf::Until(x, y) | Nnf::WeakUntil(x, y) => or(vec![
-                y.progress(letter),
-                and(vec![x.progress(letter), self.clone()]),
-            ]),
-            Nnf::Release(x, y) | Nnf::StrongRelease(x, y) => and(vec![
-                y.progress(letter),
-                or(vec![x.progress(letter), self.clone()]),
-            ]),
-        }
-    }
-
-    /// Whether the formula holds on the constant trace `letter letter letter …`.
-    pub fn holds_forever(&self, letter: Letter) -> bool {
-        match self {
-            Nnf::False => false,
-            Nnf::True => true,
-            Nnf::Lit { atom, positive } => (letter >> atom & 1 == 1) == *positive,
-            Nnf::And(xs) => xs.iter().all(|x| x.holds_forever(letter)),
-            Nnf::Or(xs) => xs.iter().any(|x| x.holds_forever(letter)),
-            // On a constant trace every position sees the same future.
-            Nnf::Next(a) | Nnf::Finally(a) | Nnf::Globally(a) => a.holds_forever(letter),
-            Nnf::Until(_, y) | Nnf::Release(_, y) => y.holds_forever(letter),
-            Nnf::WeakUntil(x, y) => x.holds_forever(letter) || y.holds_forever(letter),
-            Nnf::StrongRelease(x, y) => x.holds_forever(letter) && y.holds_forever(letter),
-        }
-    }
-}
-
 /// The deterministic automaton, grown on demand.
 #[derive(Debug, Clone)]
 pub struct Automaton {
     atoms: Vec<String>,
-    states: Vec<Nnf>,
-    index: HashMap<Nnf, StateId>,
+    elems: Vec<Nnf>,
+    elem_ids: HashMap<Nnf, Elem>,
+    /// `prog(elem, letter)` in DNF, cached.
+    elem_steps: HashMap<(Elem, Letter), Dnf>,
+    states: Vec<Dnf>,
+    index: HashMap<Dnf, StateId>,
     transitions: HashMap<(StateId, Letter), StateId>,
     state_limit: usize,
+}
+
+/// Drops clauses that another clause absorbs (a subset of them) and duplicates.
+fn minimise(dnf: Dnf) -> Dnf {
+    let mut by_size: Vec<Clause> = dnf.into_iter().collect();
+    by_size.sort_by_key(|c| c.len());
+    let mut kept: Vec<Clause> = Vec::new();
+    for c in by_size {
+        if !kept.iter().any(|k| k.is_subset(&c)) {
+            kept.push(c);
+        }
+    }
+    kept.into_iter().collect()
 }
 
 impl Automaton {
@@ -259,15 +87,75 @@ impl Automaton {
                 part: part.to_formula(&atoms).to_string(),
             });
         }
-        let mut index = HashMap::new();
-        index.insert(initial.clone(), 0);
-        Ok(Automaton {
+        let mut aut = Automaton {
             atoms,
-            states: vec![initial],
-            index,
+            elems: Vec::new(),
+            elem_ids: HashMap::new(),
+            elem_steps: HashMap::new(),
+            states: Vec::new(),
+            index: HashMap::new(),
             transitions: HashMap::new(),
             state_limit: Self::DEFAULT_STATE_LIMIT,
+        };
+        let q0 = aut.dnf(&initial);
+        aut.index.insert(q0.clone(), 0);
+        aut.states.push(q0);
+        Ok(aut)
+    }
+
+    fn intern(&mut self, n: &Nnf) -> Elem {
+        if let Some(&id) = self.elem_ids.get(n) {
+            return id;
+        }
+        self.elems.push(n.clone());
+        self.elem_ids
+            .insert(n.clone(), self.elems.len() as Elem - 1);
+        self.elems.len() as Elem - 1
+    }
+
+    /// A clause is contradictory when it holds an atom and its negation.
+    fn consistent(&self, c: &Clause) -> bool {
+        let mut seen: HashMap<u32, bool> = HashMap::new();
+        c.iter().all(|&e| match self.elems[e as usize] {
+            Nnf::Lit { atom, positive } => *seen.entry(atom).or_insert(positive) == positive,
+            _ => true,
         })
+    }
+
+    fn conjoin(&self, a: &Dnf, b: &Dnf) -> Dnf {
+        let mut out = Dnf::new();
+        for x in a {
+            for y in b {
+                let c: Clause = x.union(y).copied().collect();
+                if self.consistent(&c) {
+                    out.insert(c);
+                }
+            }
+        }
+        minimise(out)
+    }
+
+    fn dnf(&mut self, n: &Nnf) -> Dnf {
+        match n {
+            Nnf::True => Dnf::from([Clause::new()]),
+            Nnf::False => Dnf::new(),
+            Nnf::And(xs) => {
+                let mut acc = Dnf::from([Clause::new()]);
+                for x in xs {
+                    let d = self.dnf(x);
+                    acc = self.conjoin(&acc, &d);
+                }
+                acc
+            }
+            Nnf::Or(xs) => {
+                let mut acc = Dnf::new();
+                for x in xs {
+                    acc.extend(self.dnf(x));
+                }
+                minimise(acc)
+            }
+            other => Dnf::from([Clause::from([self.intern(other)])]),
+        }
     }
 
     /// The formula's atoms, sorted; bit `i` of a [`Letter`] is `atoms()[i]`.
@@ -283,14 +171,27 @@ impl Automaton {
         self.states.len()
     }
 
-    /// The obligation a state stands for.
-    pub fn state(&self, q: StateId) -> &Nnf {
-        &self.states[q]
+    /// The obligation a state stands for, as a formula.
+    pub fn state(&self, q: StateId) -> Nnf {
+        or(self.states[q]
+            .iter()
+            .map(|c| and(c.iter().map(|&e| self.elems[e as usize].clone()).collect()))
+            .collect())
     }
 
     /// A state from which nothing can be accepted any more.
     pub fn is_dead(&self, q: StateId) -> bool {
-        self.states[q] == Nnf::False
+        self.states[q].is_empty()
+    }
+
+    fn step_elem(&mut self, e: Elem, letter: Letter) -> Dnf {
+        if let Some(d) = self.elem_steps.get(&(e, letter)) {
+            return d.clone();
+        }
+        let p = self.elems[e as usize].progress(letter);
+        let d = self.dnf(&p);
+        self.elem_steps.insert((e, letter), d.clone());
+        d
     }
 
     /// The state after reading `letter` in state `q`.
@@ -298,8 +199,20 @@ impl Automaton {
         if let Some(&next) = self.transitions.get(&(q, letter)) {
             return Ok(next);
         }
-        let f = self.states[q].progress(letter);
-        let next = match self.index.get(&f) {
+        let mut next = Dnf::new();
+        for clause in self.states[q].clone() {
+            let mut acc = Dnf::from([Clause::new()]);
+            for e in clause {
+                let d = self.step_elem(e, letter);
+                acc = self.conjoin(&acc, &d);
+                if acc.is_empty() {
+                    break;
+                }
+            }
+            next.extend(acc);
+        }
+        let next = minimise(next);
+        let id = match self.index.get(&next) {
             Some(&id) => id,
             None => {
                 if self.states.len() >= self.state_limit {
@@ -307,19 +220,22 @@ impl Automaton {
                         limit: self.state_limit,
                     });
                 }
-                self.states.push(f.clone());
-                self.index.insert(f, self.states.len() - 1);
+                self.states.push(next.clone());
+                self.index.insert(next, self.states.len() - 1);
                 self.states.len() - 1
             }
         };
-        self.transitions.insert((q, letter), next);
-        Ok(next)
+        self.transitions.insert((q, letter), id);
+        Ok(id)
     }
 
     /// Whether stopping in a cell showing `letter`, with obligation `q` before it, satisfies
     /// the formula (the drone hovers there for ever).
     pub fn accepts_hovering(&self, q: StateId, letter: Letter) -> bool {
-        self.states[q].holds_forever(letter)
+        self.states[q].iter().any(|c| {
+            c.iter()
+                .all(|&e| self.elems[e as usize].holds_forever(letter))
+        })
     }
 }
 

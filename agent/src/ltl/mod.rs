@@ -15,6 +15,7 @@
 pub mod automaton;
 mod display;
 mod lex;
+pub mod nnf;
 mod parse;
 pub mod trace;
 

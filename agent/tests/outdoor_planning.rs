@@ -1,0 +1,272 @@
+//! Outdoor planning against an independent trace checker and a brute-force search, on seeded
+//! random maps, and end to end on the shipped Monaco extract.
+
+use aerie_agent::ltl::{self, trace, Formula};
+use aerie_agent::outdoor::geom::{self, P2};
+use aerie_agent::outdoor::scene::touch_rings;
+use aerie_agent::outdoor::{
+    CellGraph, PartitionConfig, PartitionKind, PlanError, Planner, Scene, SceneLandmark, Shape,
+};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// The thesis's three shapes and the lifted corpus's patterns (placeholders a, b, c), prefix.
+const PATTERNS: &[&str] = &[
+    "F a",
+    "F & a F b",
+    "F & a ! b",
+    "& F a F b",
+    "F & a F & b F c",
+    "& U ! b a F b",
+    "& U ! b a & U ! c b F c",
+    "& & U ! b a F b U ! a U a U ! a b",
+    "& G ! a F b",
+    "& G ! a & G ! b F c",
+    "U ! a b",
+    "! F & a U a & ! a U ! a F a",
+    "F & a U a & ! a U ! a F a",
+    "M & a F & ! a F a | ! a G | a G ! a",
+    "& F a G i a X G ! b",
+    "& F a G e a X b",
+    "U a b",
+    "& F a G i a X b",
+    "& F a G ! a",
+];
+
+const NAMES: [&str; 3] = ["a", "b", "c"];
+
+/// A 60 m square with a few point and square landmarks; some names repeat (chains).
+fn random_scene(rng: &mut ChaCha8Rng) -> Scene {
+    let mut landmarks = Vec::new();
+    for name in NAMES {
+        for _ in 0..rng.random_range(1..=2) {
+            let c = [rng.random_range(5.0..55.0), rng.random_range(5.0..55.0)];
+            let shape = if rng.random_bool(0.5) {
+                Shape::Point(c)
+            } else {
+                let h = rng.random_range(2.0..6.0);
+                Shape::Area(vec![vec![
+                    [c[0] - h, c[1] - h],
+                    [c[0] + h, c[1] - h],
+                    [c[0] + h, c[1] + h],
+                    [c[0] - h, c[1] + h],
+                ]])
+            };
+            landmarks.push(SceneLandmark {
+                name: name.to_string(),
+                shape,
+            });
+        }
+    }
+    Scene {
+        bounds: [[0.0, 0.0], [60.0, 60.0]],
+        landmarks,
+    }
+}
+
+/// The atoms true in a cell, read straight from the partition's landmark cells.
+fn cell_atoms(scene: &Scene, graph: &CellGraph, cell: u32) -> trace::Step {
+    scene
+        .landmarks
+        .iter()
+        .zip(&graph.landmark_cells)
+        .filter(|(_, cells)| cells.contains(&cell))
+        .map(|(l, _)| l.name.clone())
+        .collect()
+}
+
+/// The cheapest walk of at most `max_edges` edges whose trace satisfies `f`, by trying them all.
+fn brute_force(
+    f: &Formula,
+    scene: &Scene,
+    graph: &CellGraph,
+    start: u32,
+    max_edges: usize,
+) -> Option<f64> {
+    fn go(
+        f: &Formula,
+        steps: &mut Vec<trace::Step>,
+        cell: u32,
+        cost: f64,
+        left: usize,
+        ctx: (&Scene, &CellGraph),
+        best: &mut Option<f64>,
+    ) {
+        if trace::satisfies(f, steps) && best.is_none_or(|b| cost < b) {
+            *best = Some(cost);
+        }
+        if left == 0 {
+            return;
+        }
+        for e in &ctx.1.edges[cell as usize] {
+            steps.push(cell_atoms(ctx.0, ctx.1, e.to));
+            go(f, steps, e.to, cost + e.cost_m, left - 1, ctx, best);
+            steps.pop();
+        }
+    }
+    let mut best = None;
+    let mut steps = vec![cell_atoms(scene, graph, start)];
+    go(
+        f,
+        &mut steps,
+        start,
+        0.0,
+        max_edges,
+        (scene, graph),
+        &mut best,
+    );
+    best
+}
+
+fn instantiate(pattern: &str, rng: &mut ChaCha8Rng) -> Formula {
+    // A random renaming of the placeholders, so every landmark plays every role.
+    let mut names = NAMES.to_vec();
+    for i in (1..names.len()).rev() {
+        names.swap(i, rng.random_range(0..=i));
+    }
+    ltl::parse_prefix(pattern).unwrap().map_atoms(&mut |a| {
+        let k = NAMES.iter().position(|n| *n == a).unwrap();
+        names[k].to_string()
+    })
+}
+
+#[test]
+fn plans_satisfy_the_formula_and_are_as_short_as_brute_force() {
+    const MAX_EDGES: usize = 6;
+    let mut rng = ChaCha8Rng::seed_from_u64(2026);
+    let (mut planned, mut unsat, mut compared) = (0, 0, 0);
+    for map_no in 0..8 {
+        let scene = random_scene(&mut rng);
+        for kind in [PartitionKind::Voronoi, PartitionKind::Grid] {
+            let cfg = PartitionConfig {
+                kind,
+                cell_size_m: 18.0,
+                seed: map_no,
+                ..Default::default()
+            };
+            let planner = Planner::new(scene.clone(), &cfg).unwrap();
+            let graph = &planner.graph;
+            for pattern in PATTERNS {
+                let f = instantiate(pattern, &mut rng);
+                let start_en = [rng.random_range(0.0..60.0), rng.random_range(0.0..60.0)];
+                let start = graph.cell_at(start_en) as u32;
+                let brute = brute_force(&f, &scene, graph, start, MAX_EDGES);
+                match planner.plan(&f, start_en) {
+                    Ok(p) => {
+                        planned += 1;
+                        assert_eq!(p.cells[0], start);
+                        let steps: Vec<trace::Step> = p
+                            .cells
+                            .iter()
+                            .map(|&c| cell_atoms(&scene, graph, c))
+                            .collect();
+                        assert!(trace::satisfies(&f, &steps), "{f} on {steps:?} ({kind:?})");
+                        let cost: f64 = p
+                            .cells
+                            .windows(2)
+                            .map(|w| graph.edge(w[0] as usize, w[1] as usize).unwrap().cost_m)
+                            .sum();
+                        if let Some(b) = brute {
+                            assert!(cost <= b + 1e-9, "{f}: planner {cost} > brute force {b}");
+                        }
+                        if p.cells.len() <= MAX_EDGES + 1 {
+                            let b = brute.expect("brute force sees every walk this short");
+                            assert!(
+                                (cost - b).abs() < 1e-9,
+                                "{f}: planner {cost}, brute force {b}"
+                            );
+                            compared += 1;
+                        }
+                    }
+                    Err(PlanError::Unsatisfiable { .. }) => {
+                        unsat += 1;
+                        assert_eq!(brute, None, "{f} was called unsatisfiable ({kind:?})");
+                    }
+                    Err(e) => panic!("{f}: {e}"),
+                }
+            }
+        }
+    }
+    // The seeds must exercise both outcomes, or the test proves little.
+    eprintln!("planned {planned}, compared with brute force {compared}, unsatisfiable {unsat}");
+    assert!(
+        planned > 150 && compared > 150 && unsat >= 16,
+        "{planned} {compared} {unsat}"
+    );
+}
+
+#[test]
+fn avoided_landmarks_are_never_flown_over() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut checked = 0;
+    for seed in 0..10 {
+        let scene = random_scene(&mut rng);
+        let cfg = PartitionConfig {
+            cell_size_m: 6.0,
+            seed,
+            ..Default::default()
+        };
+        let planner = Planner::new(scene.clone(), &cfg).unwrap();
+        let f = ltl::parse("F a & G ~ b").unwrap();
+        let Ok(p) = planner.plan(&f, [30.0, 30.0]) else {
+            continue;
+        };
+        let avoided: Vec<Vec<P2>> = scene
+            .landmarks
+            .iter()
+            .filter(|l| l.name == "b")
+            .flat_map(|l| touch_rings(&l.shape, cfg.point_half_m))
+            .collect();
+        // Skip the take-off leg: the drone starts wherever it is put.
+        for w in p.waypoints_en[1..].windows(2) {
+            for ring in &avoided {
+                let touches = geom::point_in_ring(w[0], ring)
+                    || geom::edges(ring).any(|(a, b)| geom::segments_intersect(w[0], w[1], a, b));
+                assert!(!touches, "segment {w:?} touches an avoided landmark");
+            }
+        }
+        checked += 1;
+    }
+    assert!(checked >= 5, "only {checked} maps had a plan");
+}
+
+#[test]
+fn an_unsatisfiable_formula_gets_no_plan() {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let planner = Planner::new(random_scene(&mut rng), &PartitionConfig::default()).unwrap();
+    let f = ltl::parse("F ( a & F ( b ) ) & G ~ a").unwrap();
+    assert!(matches!(
+        planner.plan(&f, [1.0, 1.0]),
+        Err(PlanError::Unsatisfiable { .. })
+    ));
+}
+
+#[test]
+fn unknown_atoms_and_patrols_are_refused_with_reasons() {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let planner = Planner::new(random_scene(&mut rng), &PartitionConfig::default()).unwrap();
+    let e = planner
+        .plan(&ltl::parse("F zz").unwrap(), [1.0, 1.0])
+        .unwrap_err();
+    assert!(matches!(&e, PlanError::UnknownLandmark(u) if u.atom == "zz" && !u.closest.is_empty()));
+    let e = planner
+        .plan(&ltl::parse("& G F a G F b").unwrap(), [1.0, 1.0])
+        .unwrap_err();
+    assert!(e.to_string().contains("cannot plan"), "{e}");
+}
+
+#[test]
+fn same_seed_same_partition_and_plan() {
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let scene = random_scene(&mut rng);
+    let f = ltl::parse("F & a F & b F c").unwrap();
+    let run = || {
+        Planner::new(scene.clone(), &PartitionConfig::default())
+            .unwrap()
+            .plan(&f, [2.0, 3.0])
+            .unwrap()
+    };
+    let (x, y) = (run(), run());
+    assert_eq!(x.waypoints_en, y.waypoints_en);
+    assert_eq!(x.length_m.to_bits(), y.length_m.to_bits());
+}
