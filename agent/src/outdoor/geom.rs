@@ -59,9 +59,27 @@ pub fn rings_intersect(a: &[P2], b: &[P2]) -> bool {
     if a.is_empty() || b.is_empty() {
         return false;
     }
+    let (Some(ba), Some(bb)) = (bbox(a.iter().copied()), bbox(b.iter().copied())) else {
+        return false;
+    };
+    let overlaps = |x: [P2; 2], y: [P2; 2]| {
+        x[0][0] <= y[1][0] && y[0][0] <= x[1][0] && x[0][1] <= y[1][1] && y[0][1] <= x[1][1]
+    };
+    if !overlaps(ba, bb) {
+        return false;
+    }
+    // Only edges near the other ring can cross it; big rings have many far edges.
+    let near = |ring: &'_ [P2], other: [P2; 2]| -> Vec<(P2, P2)> {
+        edges(ring)
+            .filter(|&(p, q)| overlaps(bbox([p, q]).expect("two points"), other))
+            .collect()
+    };
+    let (ea, eb) = (near(a, bb), near(b, ba));
     point_in_ring(a[0], b)
         || point_in_ring(b[0], a)
-        || edges(a).any(|(p, q)| edges(b).any(|(r, s)| segments_intersect(p, q, r, s)))
+        || ea
+            .iter()
+            .any(|&(p, q)| eb.iter().any(|&(r, s)| segments_intersect(p, q, r, s)))
 }
 
 /// Whether a polyline touches a ring's area.

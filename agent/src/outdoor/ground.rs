@@ -66,13 +66,16 @@ impl NameIndex {
                 .display
                 .iter()
                 .map(|(k, shown)| {
-                    // A name that contains the atom (or vice versa) is a strong hint.
+                    // A name that contains the atom (or vice versa) is a strong hint, unless
+                    // the shorter is too short to mean anything (`a` is in everything).
                     let d = levenshtein(&key, k);
-                    let d = if k.contains(&key) || key.contains(k.as_str()) {
-                        d.min(2)
+                    let (short, long) = if k.len() < key.len() {
+                        (k.as_str(), key.as_str())
                     } else {
-                        d
+                        (key.as_str(), k.as_str())
                     };
+                    let contained = short.chars().count() >= 4 && long.contains(short);
+                    let d = if contained { d.min(2) } else { d };
                     (d, shown)
                 })
                 .collect();

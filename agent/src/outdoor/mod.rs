@@ -7,7 +7,7 @@
 //! let city = map::load("assets/maps/monaco.osm.pbf".as_ref(), &map::LoadOptions {
 //!     region: Some(map::Region::square([43.7393, 7.4279], 150.0)), ..Default::default() }).unwrap();
 //! let planner = outdoor::Planner::new(outdoor::Scene::from_city(&city), &Default::default()).unwrap();
-//! let f = ltl::parse("F ( Casino_de_Monte-Carlo & F ( Hôtel_de_Paris ) )").unwrap();
+//! let f = ltl::parse("F ( Casino_de_Monte_Carlo & F ( Café_de_Paris ) )").unwrap();
 //! let result = planner.plan(&f, [0.0, 0.0]).unwrap();
 //! let plan = result.to_wgs84_plan(&city.frame, 30.0);
 //! ```

@@ -128,12 +128,18 @@ impl GridIndex {
     }
 }
 
-/// The holes cut out of the free region, with an index for segment tests.
+/// The holes cut out of the free region, with their edges bucketed for segment tests.
 #[derive(Debug, Clone)]
 pub struct Holes {
     pub rings: Vec<Vec<P2>>,
     boxes: Vec<[P2; 2]>,
     index: GridIndex,
+    edges: Vec<(P2, P2)>,
+    edge_index: GridIndex,
+}
+
+fn boxes_overlap(a: [P2; 2], b: [P2; 2]) -> bool {
+    a[0][0] <= b[1][0] && b[0][0] <= a[1][0] && a[0][1] <= b[1][1] && b[0][1] <= a[1][1]
 }
 
 impl Holes {
@@ -165,39 +171,37 @@ impl Holes {
         for (i, bb) in boxes.iter().enumerate() {
             index.insert(*bb, i as u32);
         }
+        let edges: Vec<(P2, P2)> = rings.iter().flat_map(|r| geom::edges(r)).collect();
+        let mut edge_index = GridIndex::new(scene.bounds, 10.0);
+        for (i, &(a, b)) in edges.iter().enumerate() {
+            edge_index.insert(geom::bbox([a, b]).expect("two points"), i as u32);
+        }
         Holes {
             rings,
             boxes,
             index,
+            edges,
+            edge_index,
         }
     }
 
     pub fn contains(&self, p: P2, scratch: &mut Vec<u32>) -> bool {
         self.index.query([p, p], scratch);
         scratch.iter().any(|&i| {
-            let bb = self.boxes[i as usize];
-            p[0] >= bb[0][0]
-                && p[0] <= bb[1][0]
-                && p[1] >= bb[0][1]
-                && p[1] <= bb[1][1]
+            boxes_overlap(self.boxes[i as usize], [p, p])
                 && geom::point_in_ring(p, &self.rings[i as usize])
         })
     }
 
-    /// Whether segment `ab` touches any hole (crosses an edge or starts inside one).
+    /// Whether segment `ab`, one end of which is outside every hole, touches one: it then must cross
+    /// a hole's edge, so only nearby edges are tested.
     pub fn blocks(&self, a: P2, b: P2, scratch: &mut Vec<u32>) -> bool {
         let bb = geom::bbox([a, b]).expect("two points");
-        self.index.query(bb, scratch);
+        self.edge_index.query(bb, scratch);
         scratch.iter().any(|&i| {
-            let hb = self.boxes[i as usize];
-            let overlaps = bb[0][0] <= hb[1][0]
-                && hb[0][0] <= bb[1][0]
-                && bb[0][1] <= hb[1][1]
-                && hb[0][1] <= bb[1][1];
-            let ring = &self.rings[i as usize];
-            overlaps
-                && (geom::point_in_ring(a, ring)
-                    || geom::edges(ring).any(|(p, q)| geom::segments_intersect(a, b, p, q)))
+            let (p, q) = self.edges[i as usize];
+            boxes_overlap(bb, geom::bbox([p, q]).expect("two points"))
+                && geom::segments_intersect(a, b, p, q)
         })
     }
 }

@@ -7,6 +7,8 @@ use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+mod bench;
+
 /// `LAT,LON` in degrees.
 fn parse_lat_lon(s: &str) -> Result<[f64; 2], String> {
     let (a, b) = s
@@ -98,7 +100,15 @@ pub fn landmarks(args: &LandmarksArgs) -> Result<()> {
 }
 
 #[derive(clap::Args)]
-pub struct BenchPlanArgs {}
+pub struct BenchPlanArgs {
+    /// Folder of the shared OSM extracts (missing files are skipped); default: $AERIE_OSM_DIR,
+    /// else `../shared/data/osm` beside the repository.
+    #[arg(long)]
+    osm_dir: Option<PathBuf>,
+    /// Repetitions per figure (the median is printed).
+    #[arg(long, default_value_t = 5)]
+    runs: usize,
+}
 
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum PartitionArg {
@@ -205,6 +215,15 @@ pub fn plan(args: &PlanArgs) -> Result<()> {
     Ok(())
 }
 
-pub fn bench(_args: &BenchPlanArgs) -> Result<()> {
-    bail!("`bench plan` is not built yet")
+pub fn bench(args: &BenchPlanArgs) -> Result<()> {
+    if args.runs == 0 {
+        bail!("--runs must be at least 1");
+    }
+    let dir = args.osm_dir.clone().unwrap_or_else(|| {
+        std::env::var_os("AERIE_OSM_DIR").map_or_else(
+            || Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/osm"),
+            PathBuf::from,
+        )
+    });
+    bench::run(&dir, args.runs)
 }

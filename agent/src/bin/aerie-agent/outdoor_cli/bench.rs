@@ -1,0 +1,281 @@
+//! `bench plan`: planning and ingest speed on the shared extracts. Figures are printed, never
+//! asserted; every task is seeded, so reruns time the same work.
+
+use aerie_agent::ltl::{self, Formula};
+use aerie_agent::map::{self, CityMap, LoadOptions, Region};
+use aerie_agent::outdoor::{self, PartitionConfig, PartitionKind, Planner, Scene};
+use anyhow::Result;
+use rand::{Rng, SeedableRng};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::Instant;
+
+/// The shared extracts and a centre of interest in each (as in `assets/maps/SOURCES.md`).
+const EXTRACTS: &[(&str, [f64; 2])] = &[
+    ("manhattan-midtown.osm.pbf", [40.7484, -73.9857]),
+    ("sf-downtown.osm.pbf", [37.7880, -122.4075]),
+    ("providence-college-hill.osm", [41.8268, -71.4025]),
+    ("porto-centre.osm.pbf", [41.1456, -8.6146]),
+    ("monaco.osm.pbf", [43.7393, 7.4279]),
+    ("baltimore-downtown.osm.pbf", [39.2860, -76.6050]),
+];
+
+fn median_ms(mut xs: Vec<f64>) -> f64 {
+    xs.sort_by(f64::total_cmp);
+    xs[xs.len() / 2]
+}
+
+fn time_ms<T>(f: impl FnOnce() -> T) -> (T, f64) {
+    let t = Instant::now();
+    let v = f();
+    (v, t.elapsed().as_secs_f64() * 1e3)
+}
+
+/// Median wall time of `osmium fileinfo -e FILE`, if osmium is installed.
+fn osmium_ms(path: &Path, runs: usize) -> Option<f64> {
+    let mut times = Vec::new();
+    for _ in 0..runs {
+        let (status, ms) = time_ms(|| {
+            Command::new("osmium")
+                .args(["fileinfo", "-e"])
+                .arg(path)
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .status()
+        });
+        if !status.ok()?.success() {
+            return None;
+        }
+        times.push(ms);
+    }
+    Some(median_ms(times))
+}
+
+/// Landmarks whose name is unique in the scene (so an atom means one place), by centroid.
+fn unique_landmarks(scene: &Scene) -> Vec<(String, [f64; 2])> {
+    let mut by_name: BTreeMap<String, Vec<[f64; 2]>> = BTreeMap::new();
+    for l in &scene.landmarks {
+        let pts: Vec<[f64; 2]> = match &l.shape {
+            outdoor::Shape::Point(p) => vec![*p],
+            outdoor::Shape::Line(v) => v.clone(),
+            outdoor::Shape::Area(rings) => rings.iter().flatten().copied().collect(),
+        };
+        let n = pts.len() as f64;
+        let c = pts
+            .iter()
+            .fold([0.0, 0.0], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n]);
+        by_name
+            .entry(outdoor::normalize(&l.name))
+            .or_default()
+            .push(c);
+    }
+    let [lo, hi] = scene.bounds;
+    by_name
+        .into_iter()
+        .filter(|(_, cs)| cs.len() == 1)
+        .map(|(n, cs)| (n, cs[0]))
+        .filter(|(_, c)| c[0] > lo[0] && c[0] < hi[0] && c[1] > lo[1] && c[1] < hi[1])
+        .collect()
+}
+
+/// Median planning time of `f` from `start` over `runs` runs; `None` if it has no plan.
+fn plan_ms(planner: &Planner, f: &Formula, start: [f64; 2], runs: usize) -> Option<(f64, f64)> {
+    let mut times = Vec::new();
+    let mut length = 0.0;
+    for _ in 0..runs {
+        let (r, ms) = time_ms(|| planner.plan(f, start));
+        length = r.ok()?.length_m;
+        times.push(ms);
+    }
+    Some((median_ms(times), length))
+}
+
+struct ShapeStats {
+    times_ms: Vec<f64>,
+    no_plan: usize,
+}
+
+/// Seeded random tasks of the thesis's three shapes over the scene's unique landmarks.
+fn three_shapes(
+    planner: &Planner,
+    seed: u64,
+    per_shape: usize,
+) -> BTreeMap<&'static str, ShapeStats> {
+    let lms = unique_landmarks(&planner.scene);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut out = BTreeMap::new();
+    if lms.len() < 2 {
+        return out;
+    }
+    for (shape, text) in [
+        ("F_a", "F a"),
+        ("F_a_F_b", "F & a F b"),
+        ("F_a_not_b", "F & a ! b"),
+    ] {
+        let mut stats = ShapeStats {
+            times_ms: Vec::new(),
+            no_plan: 0,
+        };
+        for _ in 0..per_shape {
+            let a = &lms[rng.random_range(0..lms.len())].0;
+            let b = loop {
+                let b = &lms[rng.random_range(0..lms.len())].0;
+                if b != a {
+                    break b;
+                }
+            };
+            let f = ltl::parse_prefix(text)
+                .expect("fixed pattern")
+                .map_atoms(&mut |x| if x == "a" { a.clone() } else { b.clone() });
+            let (r, ms) = time_ms(|| planner.plan(&f, [0.0, 0.0]));
+            stats.times_ms.push(ms);
+            if r.is_err() {
+                stats.no_plan += 1;
+            }
+        }
+        out.insert(shape, stats);
+    }
+    out
+}
+
+fn config(kind: PartitionKind) -> PartitionConfig {
+    PartitionConfig {
+        kind,
+        ..Default::default()
+    }
+}
+
+fn region(city: &CityMap) -> String {
+    let b = city.bounds_en;
+    format!("{:.0} x {:.0} m", b[1][0] - b[0][0], b[1][1] - b[0][1])
+}
+
+pub fn run(osm_dir: &Path, runs: usize) -> Result<()> {
+    println!(
+        "# bench plan (osm dir {}), medians of {runs} runs",
+        osm_dir.display()
+    );
+    let mut worst: BTreeMap<&str, f64> = BTreeMap::new();
+    let mut bump = |key: &'static str, v: f64| {
+        let e = worst.entry(key).or_insert(0.0);
+        *e = e.max(v);
+    };
+    for (file, centre) in EXTRACTS {
+        let path: PathBuf = osm_dir.join(file);
+        if !path.exists() {
+            println!("[{file}] skipped: not found");
+            continue;
+        }
+        // Ingest, ours and osmium's, side by side.
+        let mut ours = Vec::new();
+        let mut osm = None;
+        for _ in 0..runs {
+            let (r, ms) = time_ms(|| map::read_osm(&path));
+            osm = Some(r?);
+            ours.push(ms);
+        }
+        let osm = osm.expect("runs >= 1");
+        let ours = median_ms(ours);
+        match osmium_ms(&path, runs) {
+            Some(theirs) => println!(
+                "[{file}] ingest_ms: {ours:.1}  osmium_fileinfo_e_ms: {theirs:.1}  osmium/ours: {:.2}",
+                theirs / ours
+            ),
+            None => println!("[{file}] ingest_ms: {ours:.1}  (osmium not installed)"),
+        }
+        let opts = |half: f64| LoadOptions {
+            region: Some(Region::square(*centre, half)),
+            ..Default::default()
+        };
+        // The thesis's 300 m square.
+        let city = CityMap::from_osm(&osm, &opts(150.0))?;
+        let scene = Scene::from_city(&city);
+        let lms = unique_landmarks(&scene);
+        for kind in [PartitionKind::Voronoi, PartitionKind::Grid] {
+            let name = if kind == PartitionKind::Voronoi {
+                "voronoi"
+            } else {
+                "grid"
+            };
+            let (planner, build_ms) = time_ms(|| Planner::new(scene.clone(), &config(kind)));
+            let planner = planner?;
+            println!(
+                "[{file}] {name} 300m ({}): {} cells, partition_ms: {build_ms:.1}",
+                region(&city),
+                planner.graph.cells.len()
+            );
+            // The landmark pair nearest 48 m apart that has a plan.
+            let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+            for i in 0..lms.len() {
+                for j in 0..lms.len() {
+                    if i != j {
+                        let d = outdoor::geom::dist(lms[i].1, lms[j].1);
+                        pairs.push(((d - 48.0).abs(), i, j));
+                    }
+                }
+            }
+            pairs.sort_by(|x, y| x.0.total_cmp(&y.0));
+            let found = pairs.iter().take(50).find_map(|&(_, i, j)| {
+                let f = Formula::Finally(Box::new(Formula::atom(lms[j].0.clone())));
+                plan_ms(&planner, &f, lms[i].1, runs.max(20)).map(|r| (i, j, r))
+            });
+            match found {
+                Some((i, j, (ms, len))) => {
+                    println!(
+                        "[{file}] {name}_48m_ms: {ms:.3}  ({} -> {}, {:.0} m apart, path {len:.0} m)",
+                        lms[i].0,
+                        lms[j].0,
+                        outdoor::geom::dist(lms[i].1, lms[j].1)
+                    );
+                    bump(
+                        if name == "voronoi" {
+                            "voronoi_48m_ms"
+                        } else {
+                            "grid_48m_ms"
+                        },
+                        ms,
+                    );
+                }
+                None => println!("[{file}] {name}_48m: no landmark pair with a plan"),
+            }
+            for (shape, s) in three_shapes(&planner, 7, 20) {
+                let max = s.times_ms.iter().copied().fold(0.0, f64::max);
+                println!(
+                    "[{file}] {name} 300m {shape}: median_ms {:.3}  max_ms {max:.3}  ({} tasks, {} without plan)",
+                    median_ms(s.times_ms.clone()),
+                    s.times_ms.len(),
+                    s.no_plan
+                );
+                bump("three_shape_300m_max_ms", max);
+            }
+        }
+        // A 2 km square (or what the extract holds of it).
+        let city = CityMap::from_osm(&osm, &opts(1000.0))?;
+        let (planner, build_ms) =
+            time_ms(|| Planner::new(Scene::from_city(&city), &config(PartitionKind::Voronoi)));
+        let planner = planner?;
+        println!(
+            "[{file}] voronoi 2km ({}): {} cells, {} landmarks, partition_ms: {build_ms:.1}",
+            region(&city),
+            planner.graph.cells.len(),
+            city.landmarks.len()
+        );
+        for (shape, s) in three_shapes(&planner, 11, 5) {
+            let max = s.times_ms.iter().copied().fold(0.0, f64::max);
+            println!(
+                "[{file}] voronoi 2km {shape}: median_ms {:.2}  max_ms {max:.2}  ({} tasks, {} without plan)",
+                median_ms(s.times_ms.clone()),
+                s.times_ms.len(),
+                s.no_plan
+            );
+            bump("three_shape_2km_max_ms", max);
+            bump("partition_2km_ms", build_ms);
+        }
+    }
+    println!("# worst over the extracts");
+    for (k, v) in worst {
+        println!("{k}: {v:.3}");
+    }
+    Ok(())
+}
