@@ -145,12 +145,20 @@ impl CityMap {
                     bbox((0..osm.node_count()).map(|i| osm.node_at(i))).ok_or(MapError::NoNodes)?;
                 let frame =
                     EnuFrame::new([(ll[0][0] + ll[1][0]) / 2.0, (ll[0][1] + ll[1][1]) / 2.0]);
-                let corners = [ll[0], [ll[0][0], ll[1][1]], [ll[1][0], ll[0][1]], ll[1]];
-                let en =
-                    bbox(corners.into_iter().map(|c| frame.to_en(c))).ok_or(MapError::NoNodes)?;
+                // Projected nodes, not projected corners: lines of latitude curve in ENU.
+                let en = bbox((0..osm.node_count()).map(|i| frame.to_en(osm.node_at(i))))
+                    .ok_or(MapError::NoNodes)?;
                 (frame, en)
             }
         };
+        if opts.region.is_none() {
+            return Ok(CityMap {
+                frame,
+                bounds_en,
+                landmarks,
+                buildings,
+            });
+        }
         let inside = |g: &Geometry| {
             bbox(g.vertices().map(|p| frame.to_en(p))).is_some_and(|b| overlaps(b, bounds_en))
         };

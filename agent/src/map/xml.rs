@@ -140,6 +140,8 @@ pub fn read_xml(path: &Path) -> Result<OsmData, MapError> {
         ways: Vec::new(),
         relations: Vec::new(),
     };
+    // A syntax error at the very end of the file means the file was cut short.
+    let file_len = std::fs::metadata(path).map_or(u64::MAX, |m| m.len());
     let mut open = Open::None;
     let mut seen_root = false;
     let mut closed_root = false;
@@ -172,6 +174,9 @@ pub fn read_xml(path: &Path) -> Result<OsmData, MapError> {
             },
             Ok(Event::Eof) => break,
             Ok(_) => {}
+            Err(e) if reader.buffer_position() >= file_len => {
+                return Err(fail(format!("the file is truncated: {e}")))
+            }
             Err(e) => return Err(fail(e.to_string())),
         }
         buf.clear();
