@@ -17,7 +17,7 @@ mod xml;
 
 pub use enu::EnuFrame;
 pub use landmarks::{Building, Geometry, Landmark, LandmarkFilter, OsmKind};
-pub use osm::OsmData;
+pub use osm::{OsmData, TagInterest};
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -82,8 +82,24 @@ pub struct CityMap {
     pub buildings: Vec<Building>,
 }
 
-/// Reads an extract into raw OSM objects, picking the reader by extension or content.
+/// Reads an extract into raw OSM objects (every tag kept), picking the reader by extension
+/// or content.
 pub fn read_osm(path: &Path) -> Result<OsmData, MapError> {
+    read_osm_with(path, &TagInterest::All)
+}
+
+/// The tags a map built with `filter` needs: landmarks', buildings' and multipolygons'.
+pub fn tag_interest(filter: &LandmarkFilter) -> TagInterest {
+    if filter.required_keys.is_empty() {
+        return TagInterest::All;
+    }
+    let mut keys = filter.required_keys.clone();
+    keys.extend(["building".to_string(), "type".to_string()]);
+    TagInterest::AnyKey(keys)
+}
+
+/// [`read_osm`], keeping only the tags `interest` asks for.
+pub fn read_osm_with(path: &Path, interest: &TagInterest) -> Result<OsmData, MapError> {
     let mut head = [0u8; 64];
     let n = std::fs::File::open(path)
         .and_then(|mut f| f.read(&mut head))
@@ -92,15 +108,15 @@ pub fn read_osm(path: &Path) -> Result<OsmData, MapError> {
             source,
         })?;
     if osm::is_pbf(path, &head[..n]) {
-        pbf::read_pbf(path)
+        pbf::read_pbf(path, interest)
     } else {
-        xml::read_xml(path)
+        xml::read_xml(path, interest)
     }
 }
 
 /// Reads an extract and cuts out the region's landmarks and buildings.
 pub fn load(path: &Path, opts: &LoadOptions) -> Result<CityMap, MapError> {
-    let osm = read_osm(path)?;
+    let osm = read_osm_with(path, &tag_interest(&opts.filter))?;
     CityMap::from_osm(&osm, opts).map_err(|e| match e {
         MapError::NoNodes => MapError::Malformed {
             path: path.to_path_buf(),

@@ -105,6 +105,26 @@ impl OsmData {
     }
 }
 
+/// Which objects keep their tags when a file is read; the rest keep only ids, coordinates,
+/// node lists and members. Copying every tag of every object is most of the allocation work
+/// of an ingest, and a map needs the tags of few of them.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub enum TagInterest {
+    #[default]
+    All,
+    /// Objects with at least one of these keys.
+    AnyKey(Vec<String>),
+}
+
+impl TagInterest {
+    pub fn wants<'a>(&self, mut tags: impl Iterator<Item = (&'a str, &'a str)>) -> bool {
+        match self {
+            TagInterest::All => true,
+            TagInterest::AnyKey(keys) => tags.any(|(k, _)| keys.iter().any(|w| w == k)),
+        }
+    }
+}
+
 /// Looks a tag up by key.
 pub fn tag<'a>(tags: &'a Tags, key: &str) -> Option<&'a str> {
     tags.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
@@ -119,8 +139,8 @@ pub fn is_pbf(path: &Path, first_bytes: &[u8]) -> bool {
     if name.ends_with(".osm") || name.ends_with(".xml") {
         return false;
     }
-    !first_bytes
+    first_bytes
         .iter()
         .find(|b| !b.is_ascii_whitespace())
-        .is_some_and(|&b| b == b'<')
+        .is_none_or(|&b| b != b'<')
 }

@@ -1,7 +1,7 @@
 //! `.osm.pbf` reading with `osmpbf`: blobs are decoded on all cores (scoped threads pulling
 //! from one reader) and merged in file order so the result never depends on scheduling.
 
-use super::osm::{Member, MemberKind, OsmData, Relation, TaggedNode, Tags, Way};
+use super::osm::{Member, MemberKind, OsmData, Relation, TagInterest, TaggedNode, Tags, Way};
 use super::MapError;
 use osmpbf::{BlobDecode, BlobReader, Element, RelMemberType};
 use std::fs::File;
@@ -17,37 +17,43 @@ struct Chunk {
     relations: Vec<Relation>,
 }
 
-fn tags_of<'a>(it: impl Iterator<Item = (&'a str, &'a str)>) -> Tags {
-    it.map(|(k, v)| (k.to_string(), v.to_string())).collect()
+fn tags_of<'a>(
+    it: impl Iterator<Item = (&'a str, &'a str)> + Clone,
+    interest: &TagInterest,
+) -> Tags {
+    if interest.wants(it.clone()) {
+        it.map(|(k, v)| (k.to_string(), v.to_string())).collect()
+    } else {
+        Vec::new()
+    }
 }
 
-fn add_element(chunk: &mut Chunk, element: Element<'_>) {
+fn add_element(chunk: &mut Chunk, element: Element<'_>, interest: &TagInterest) {
     match element {
         Element::Node(n) => {
             chunk.nodes.push((n.id(), [n.lat(), n.lon()]));
-            if n.tags().len() > 0 {
+            if n.tags().len() > 0 && interest.wants(n.tags()) {
                 chunk.tagged_nodes.push(TaggedNode {
                     id: n.id(),
                     lat_lon: [n.lat(), n.lon()],
-                    tags: tags_of(n.tags()),
+                    tags: tags_of(n.tags(), &TagInterest::All),
                 });
             }
         }
         Element::DenseNode(n) => {
             chunk.nodes.push((n.id(), [n.lat(), n.lon()]));
-            let mut tags = n.tags().peekable();
-            if tags.peek().is_some() {
+            if n.tags().next().is_some() && interest.wants(n.tags()) {
                 chunk.tagged_nodes.push(TaggedNode {
                     id: n.id(),
                     lat_lon: [n.lat(), n.lon()],
-                    tags: tags_of(tags),
+                    tags: tags_of(n.tags(), &TagInterest::All),
                 });
             }
         }
         Element::Way(w) => chunk.ways.push(Way {
             id: w.id(),
             refs: w.refs().collect(),
-            tags: tags_of(w.tags()),
+            tags: tags_of(w.tags(), interest),
         }),
         Element::Relation(r) => chunk.relations.push(Relation {
             id: r.id(),
@@ -63,13 +69,13 @@ fn add_element(chunk: &mut Chunk, element: Element<'_>) {
                     role: m.role().unwrap_or("").to_string(),
                 })
                 .collect(),
-            tags: tags_of(r.tags()),
+            tags: tags_of(r.tags(), interest),
         }),
     }
 }
 
 /// Reads a whole `.osm.pbf` file.
-pub fn read_pbf(path: &Path) -> Result<OsmData, MapError> {
+pub fn read_pbf(path: &Path, interest: &TagInterest) -> Result<OsmData, MapError> {
     let bad = |what: String| MapError::Malformed {
         path: path.to_path_buf(),
         what,
@@ -96,7 +102,7 @@ pub fn read_pbf(path: &Path) -> Result<OsmData, MapError> {
                             BlobDecode::OsmData(block) => {
                                 let mut chunk = Chunk::default();
                                 for element in block.elements() {
-                                    add_element(&mut chunk, element);
+                                    add_element(&mut chunk, element, interest);
                                 }
                                 done.push((index, chunk));
                             }

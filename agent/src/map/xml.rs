@@ -1,7 +1,7 @@
 //! OSM XML (`.osm`, API 0.6) reading with quick-xml's streaming reader. A file that stops
 //! before `</osm>` is reported as truncated rather than silently read in part.
 
-use super::osm::{Member, MemberKind, OsmData, Relation, TaggedNode, Tags, Way};
+use super::osm::{Member, MemberKind, OsmData, Relation, TagInterest, TaggedNode, Tags, Way};
 use super::MapError;
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::Reader;
@@ -46,25 +46,41 @@ fn required<T: std::str::FromStr>(e: &BytesStart<'_>, key: &str) -> Result<T, St
         .map_err(|_| format!("<{element}> has {key}={raw:?}, not a number"))
 }
 
-fn close(open: Open, out: &mut Parsed) {
+fn close(open: Open, out: &mut Parsed, interest: &TagInterest) {
+    let wanted = |tags: &Tags| interest.wants(tags.iter().map(|(k, v)| (k.as_str(), v.as_str())));
     match open {
         Open::None => {}
         Open::Node { id, lat_lon, tags } => {
             out.nodes.push((id, lat_lon));
-            if !tags.is_empty() {
+            if !tags.is_empty() && wanted(&tags) {
                 out.tagged_nodes.push(TaggedNode { id, lat_lon, tags });
             }
         }
-        Open::Way(w) => out.ways.push(w),
-        Open::Relation(r) => out.relations.push(r),
+        Open::Way(mut w) => {
+            if !wanted(&w.tags) {
+                w.tags = Vec::new();
+            }
+            out.ways.push(w)
+        }
+        Open::Relation(mut r) => {
+            if !wanted(&r.tags) {
+                r.tags = Vec::new();
+            }
+            out.relations.push(r)
+        }
     }
 }
 
 /// Handles one start (or empty) element; `is_empty` says the element closes itself.
-fn start(e: &BytesStart<'_>, open: &mut Open, out: &mut Parsed) -> Result<(), String> {
+fn start(
+    e: &BytesStart<'_>,
+    open: &mut Open,
+    out: &mut Parsed,
+    interest: &TagInterest,
+) -> Result<(), String> {
     match e.name().as_ref() {
         b"node" => {
-            close(std::mem::replace(open, Open::None), out);
+            close(std::mem::replace(open, Open::None), out, interest);
             *open = Open::Node {
                 id: required(e, "id")?,
                 lat_lon: [required(e, "lat")?, required(e, "lon")?],
@@ -72,7 +88,7 @@ fn start(e: &BytesStart<'_>, open: &mut Open, out: &mut Parsed) -> Result<(), St
             };
         }
         b"way" => {
-            close(std::mem::replace(open, Open::None), out);
+            close(std::mem::replace(open, Open::None), out, interest);
             *open = Open::Way(Way {
                 id: required(e, "id")?,
                 refs: Vec::new(),
@@ -80,7 +96,7 @@ fn start(e: &BytesStart<'_>, open: &mut Open, out: &mut Parsed) -> Result<(), St
             });
         }
         b"relation" => {
-            close(std::mem::replace(open, Open::None), out);
+            close(std::mem::replace(open, Open::None), out, interest);
             *open = Open::Relation(Relation {
                 id: required(e, "id")?,
                 members: Vec::new(),
@@ -123,7 +139,7 @@ fn start(e: &BytesStart<'_>, open: &mut Open, out: &mut Parsed) -> Result<(), St
 }
 
 /// Reads a whole OSM XML file.
-pub fn read_xml(path: &Path) -> Result<OsmData, MapError> {
+pub fn read_xml(path: &Path, interest: &TagInterest) -> Result<OsmData, MapError> {
     let mut reader = Reader::from_file(path).map_err(|e| match e {
         quick_xml::Error::Io(io) => MapError::Io {
             path: path.to_path_buf(),
@@ -157,17 +173,17 @@ pub fn read_xml(path: &Path) -> Result<OsmData, MapError> {
                 if e.name().as_ref() == b"osm" {
                     seen_root = true;
                 }
-                start(&e, &mut open, &mut out).map_err(fail)?;
+                start(&e, &mut open, &mut out, interest).map_err(fail)?;
             }
             Ok(Event::Empty(e)) => {
-                start(&e, &mut open, &mut out).map_err(fail)?;
+                start(&e, &mut open, &mut out, interest).map_err(fail)?;
                 if matches!(e.name().as_ref(), b"node" | b"way" | b"relation") {
-                    close(std::mem::replace(&mut open, Open::None), &mut out);
+                    close(std::mem::replace(&mut open, Open::None), &mut out, interest);
                 }
             }
             Ok(Event::End(e)) => match e.name().as_ref() {
                 b"node" | b"way" | b"relation" => {
-                    close(std::mem::replace(&mut open, Open::None), &mut out)
+                    close(std::mem::replace(&mut open, Open::None), &mut out, interest)
                 }
                 b"osm" => closed_root = true,
                 _ => {}

@@ -14,8 +14,7 @@ pub struct UnknownLandmark {
 
 /// The form names and atoms are compared in.
 pub fn normalize(name: &str) -> String {
-    name.trim()
-        .split_whitespace()
+    name.split_whitespace()
         .collect::<Vec<_>>()
         .join("_")
         .to_lowercase()

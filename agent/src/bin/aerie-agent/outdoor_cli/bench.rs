@@ -101,6 +101,7 @@ fn three_shapes(
     planner: &Planner,
     seed: u64,
     per_shape: usize,
+    runs: usize,
 ) -> BTreeMap<&'static str, ShapeStats> {
     let lms = unique_landmarks(&planner.scene);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
@@ -128,9 +129,16 @@ fn three_shapes(
             let f = ltl::parse_prefix(text)
                 .expect("fixed pattern")
                 .map_atoms(&mut |x| if x == "a" { a.clone() } else { b.clone() });
-            let (r, ms) = time_ms(|| planner.plan(&f, [0.0, 0.0]));
-            stats.times_ms.push(ms);
-            if r.is_err() {
+            // The median of a few runs, so one preempted run on a busy machine is not the figure.
+            let mut times = Vec::new();
+            let mut planned = false;
+            for _ in 0..runs {
+                let (r, ms) = time_ms(|| planner.plan(&f, [0.0, 0.0]));
+                planned = r.is_ok();
+                times.push(ms);
+            }
+            stats.times_ms.push(median_ms(times));
+            if !planned {
                 stats.no_plan += 1;
             }
         }
@@ -177,12 +185,20 @@ pub fn run(osm_dir: &Path, runs: usize) -> Result<()> {
         }
         let osm = osm.expect("runs >= 1");
         let ours = median_ms(ours);
+        // What `map::load` reads: only the tags a map needs.
+        let interest = map::tag_interest(&LoadOptions::default().filter);
+        let lean = median_ms(
+            (0..runs)
+                .map(|_| time_ms(|| map::read_osm_with(&path, &interest)).1)
+                .collect(),
+        );
         match osmium_ms(&path, runs) {
             Some(theirs) => println!(
-                "[{file}] ingest_ms: {ours:.1}  osmium_fileinfo_e_ms: {theirs:.1}  osmium/ours: {:.2}",
-                theirs / ours
+                "[{file}] ingest_ms: {ours:.1} (map tags only: {lean:.1})  osmium_fileinfo_e_ms: {theirs:.1}  osmium/ours: {:.2} (map tags only: {:.2})",
+                theirs / ours,
+                theirs / lean
             ),
-            None => println!("[{file}] ingest_ms: {ours:.1}  (osmium not installed)"),
+            None => println!("[{file}] ingest_ms: {ours:.1} (map tags only: {lean:.1})  (osmium not installed)"),
         }
         let opts = |half: f64| LoadOptions {
             region: Some(Region::square(*centre, half)),
@@ -239,7 +255,7 @@ pub fn run(osm_dir: &Path, runs: usize) -> Result<()> {
                 }
                 None => println!("[{file}] {name}_48m: no landmark pair with a plan"),
             }
-            for (shape, s) in three_shapes(&planner, 7, 20) {
+            for (shape, s) in three_shapes(&planner, 7, 20, runs) {
                 let max = s.times_ms.iter().copied().fold(0.0, f64::max);
                 println!(
                     "[{file}] {name} 300m {shape}: median_ms {:.3}  max_ms {max:.3}  ({} tasks, {} without plan)",
@@ -261,7 +277,7 @@ pub fn run(osm_dir: &Path, runs: usize) -> Result<()> {
             planner.graph.cells.len(),
             city.landmarks.len()
         );
-        for (shape, s) in three_shapes(&planner, 11, 5) {
+        for (shape, s) in three_shapes(&planner, 11, 5, runs.min(3)) {
             let max = s.times_ms.iter().copied().fold(0.0, f64::max);
             println!(
                 "[{file}] voronoi 2km {shape}: median_ms {:.2}  max_ms {max:.2}  ({} tasks, {} without plan)",
