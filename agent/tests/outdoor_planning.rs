@@ -242,7 +242,7 @@ fn an_unsatisfiable_formula_gets_no_plan() {
 }
 
 #[test]
-fn unknown_atoms_and_patrols_are_refused_with_reasons() {
+fn unknown_atoms_and_recurrences_are_refused_with_reasons() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let planner = Planner::new(random_scene(&mut rng), &PartitionConfig::default()).unwrap();
     let e = planner
@@ -250,9 +250,55 @@ fn unknown_atoms_and_patrols_are_refused_with_reasons() {
         .unwrap_err();
     assert!(matches!(&e, PlanError::UnknownLandmark(u) if u.atom == "zz" && !u.closest.is_empty()));
     let e = planner
-        .plan(&ltl::parse("& G F a G F b").unwrap(), [1.0, 1.0])
+        .plan(&ltl::parse("G i a F b").unwrap(), [1.0, 1.0])
         .unwrap_err();
-    assert!(e.to_string().contains("cannot plan"), "{e}");
+    assert!(e.to_string().contains("G"), "{e}");
+}
+
+#[test]
+fn patrols_are_lassos_that_satisfy_the_formula() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut planned = 0;
+    for seed in 0..8 {
+        let scene = random_scene(&mut rng);
+        let cfg = PartitionConfig {
+            cell_size_m: 8.0,
+            seed,
+            ..Default::default()
+        };
+        let planner = Planner::new(scene.clone(), &cfg).unwrap();
+        for pattern in [
+            "G F a",
+            "& G F a G F b",
+            "& G F a & G F b G F c",
+            "& G F a & G F b G ! c",
+            "& F c & G F a G F b",
+        ] {
+            let f = instantiate(pattern, &mut rng);
+            let p = match planner.plan(&f, [30.0, 30.0]) {
+                Ok(p) => p,
+                Err(e) => {
+                    eprintln!("{f}: {e}");
+                    continue;
+                }
+            };
+            let l = p.loop_start.expect("a patrol has a loop");
+            let steps: Vec<trace::Step> = p
+                .cells
+                .iter()
+                .map(|&c| cell_atoms(&scene, &planner.graph, c))
+                .collect();
+            assert!(
+                trace::satisfies_lasso(&f, &steps[..l], &steps[l..]),
+                "{f} on {steps:?} looping from {l}"
+            );
+            // One round of the loop ends where the loop starts.
+            let w = p.loop_waypoint.unwrap();
+            assert_eq!(p.waypoints_en.last(), p.waypoints_en.get(w));
+            planned += 1;
+        }
+    }
+    assert!(planned >= 20, "only {planned} patrols planned");
 }
 
 #[test]

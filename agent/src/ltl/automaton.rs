@@ -15,7 +15,8 @@
 //!
 //! What is refused: recurrence, an eventuality (`F`, `U`, `M`) under `G`, `R` or `W`, such as
 //! `G F a` (patrolling) or `G (a -> F b)`. Hovering would make `G F a` mean "end in a",
-//! which is not what a person asking to patrol wants; those need a lasso plan.
+//! which is not what a person asking to patrol wants; those need a lasso plan (the outdoor
+//! planner makes one for conjunctions of `G F atom`, see `outdoor::patrol`).
 
 pub use super::nnf::Letter;
 use super::nnf::{and, find_recurrence, or, to_nnf, Nnf};

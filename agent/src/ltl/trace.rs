@@ -72,10 +72,106 @@ pub fn satisfies(f: &Formula, trace: &[Step]) -> bool {
     eval(f, trace)[0]
 }
 
+/// Truth of `f` at every position of the lasso `prefix cycle cycle …`; position `k`'s
+/// successor is `k + 1`, and the last one's is the cycle's first. `U` is a least and `R` a
+/// greatest fixpoint over that successor relation.
+fn eval_lasso(f: &Formula, steps: &[Step], loop_start: usize) -> Vec<bool> {
+    let n = steps.len();
+    let succ = |i: usize| if i + 1 < n { i + 1 } else { loop_start };
+    let ev = |g: &Formula| eval_lasso(g, steps, loop_start);
+    let until = |a: &[bool], b: &[bool]| {
+        let mut s = b.to_vec();
+        for _ in 0..n {
+            let next: Vec<bool> = (0..n).map(|i| b[i] || (a[i] && s[succ(i)])).collect();
+            if next == s {
+                break;
+            }
+            s = next;
+        }
+        s
+    };
+    let release = |a: &[bool], b: &[bool]| {
+        let mut s = vec![true; n];
+        for _ in 0..=n {
+            let next: Vec<bool> = (0..n).map(|i| b[i] && (a[i] || s[succ(i)])).collect();
+            if next == s {
+                break;
+            }
+            s = next;
+        }
+        s
+    };
+    match f {
+        Formula::True => vec![true; n],
+        Formula::False => vec![false; n],
+        Formula::Atom(a) => steps.iter().map(|s| s.contains(a)).collect(),
+        Formula::Not(a) => ev(a).into_iter().map(|v| !v).collect(),
+        Formula::And(a, b) => zip(ev(a), ev(b), |x, y| x && y),
+        Formula::Or(a, b) => zip(ev(a), ev(b), |x, y| x || y),
+        Formula::Implies(a, b) => zip(ev(a), ev(b), |x, y| !x || y),
+        Formula::Iff(a, b) => zip(ev(a), ev(b), |x, y| x == y),
+        Formula::Next(a) => {
+            let v = ev(a);
+            (0..n).map(|i| v[succ(i)]).collect()
+        }
+        Formula::Finally(a) => until(&vec![true; n], &ev(a)),
+        Formula::Globally(a) => release(&vec![false; n], &ev(a)),
+        Formula::Until(a, b) => until(&ev(a), &ev(b)),
+        Formula::Release(a, b) => release(&ev(a), &ev(b)),
+        Formula::WeakUntil(a, b) => {
+            let (va, vb) = (ev(a), ev(b));
+            let g = release(&vec![false; n], &va);
+            zip(until(&va, &vb), g, |x, y| x || y)
+        }
+        Formula::StrongRelease(a, b) => {
+            let (va, vb) = (ev(a), ev(b));
+            let both = zip(va, vb.clone(), |x, y| x && y);
+            until(&vb, &both)
+        }
+    }
+}
+
+/// Whether the infinite trace `prefix cycle cycle cycle …` satisfies `f` (a patrol).
+pub fn satisfies_lasso(f: &Formula, prefix: &[Step], cycle: &[Step]) -> bool {
+    assert!(!cycle.is_empty(), "a lasso has a non-empty cycle");
+    let steps: Vec<Step> = prefix.iter().chain(cycle).cloned().collect();
+    eval_lasso(f, &steps, prefix.len())[0]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::ltl::parse;
+
+    /// Hovering is the lasso whose cycle is the last step: both checkers must agree on it.
+    #[test]
+    fn hovering_is_a_one_step_cycle() {
+        for f in [
+            "F & a F b",
+            "U ! b a",
+            "G i a X b",
+            "R a b",
+            "W a b",
+            "M a b",
+            "G F a",
+            "X X a",
+        ] {
+            let f = parse(f).unwrap();
+            for t in [
+                tr(&[&[], &["a"], &["b"]]),
+                tr(&[&["a"], &["a", "b"]]),
+                tr(&[&["b"], &[], &["a"]]),
+                tr(&[&[]]),
+            ] {
+                let (last, prefix) = t.split_last().unwrap();
+                assert_eq!(
+                    satisfies(&f, &t),
+                    satisfies_lasso(&f, prefix, std::slice::from_ref(last)),
+                    "{f} on {t:?}"
+                );
+            }
+        }
+    }
 
     fn tr(steps: &[&[&str]]) -> Vec<Step> {
         steps
@@ -97,6 +193,14 @@ mod tests {
         assert!(satisfies(&h, &tr(&[&[], &["a"]])));
         assert!(!satisfies(&h, &tr(&[&["a"], &[]])));
         let r = parse("R a b").unwrap();
+        // A patrol: a and b again and again, which hovering cannot give.
+        let p = parse("& G F a G F b").unwrap();
+        assert!(satisfies_lasso(
+            &p,
+            &tr(&[&[]]),
+            &tr(&[&["a"], &[], &["b"]])
+        ));
+        assert!(!satisfies_lasso(&p, &tr(&[&["b"]]), &tr(&[&["a"], &[]])));
         assert!(satisfies(&r, &tr(&[&["b"], &["a", "b"], &[]])));
         assert!(!satisfies(&r, &tr(&[&["b"], &["a"], &[]])));
     }

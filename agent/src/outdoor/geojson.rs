@@ -22,6 +22,7 @@ pub fn plan_geojson(city: &CityMap, result: &OutdoorPlan, plan: &Plan, partition
             "length_m": result.length_m,
             "partition": partition,
             "cells": result.cells.len(),
+            "loop_from_waypoint": result.loop_waypoint,
         },
     })];
     for (atom, hits) in &result.visited {

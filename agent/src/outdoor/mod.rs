@@ -16,6 +16,7 @@ pub mod geojson;
 pub mod geom;
 pub mod ground;
 pub mod partition;
+pub mod patrol;
 pub mod product;
 pub mod scene;
 
@@ -34,10 +35,19 @@ use std::collections::{BTreeMap, BTreeSet};
 pub enum PlanError {
     #[error(transparent)]
     UnknownLandmark(#[from] UnknownLandmark),
-    #[error("cannot plan this formula")]
-    Unsupported(#[from] AutomatonError),
+    // Not `#[from]`: that would also make it the source, and print the reason twice.
+    #[error("cannot plan this formula: {0}")]
+    Unsupported(AutomatonError),
     #[error("no path on this map satisfies `{formula}` (from the start cell)")]
     Unsatisfiable { formula: String },
+    #[error("found no patrol for `{formula}`: {why}")]
+    NoPatrol { formula: String, why: String },
+}
+
+impl From<AutomatonError> for PlanError {
+    fn from(e: AutomatonError) -> Self {
+        PlanError::Unsupported(e)
+    }
 }
 
 /// A partitioned scene, ready to answer formulas.
@@ -53,10 +63,15 @@ pub struct Planner {
 pub struct OutdoorPlan {
     /// The formula with atoms as written.
     pub formula: Formula,
-    /// Start point, then for each move the border point and the next site (ENU metres).
+    /// Start point, then for each move the border point and the next site (ENU metres);
+    /// for a patrol, one round of the loop ends back at `waypoints_en[loop_waypoint]`.
     pub waypoints_en: Vec<P2>,
     pub cells: Vec<u32>,
-    /// Flight length from the start point, metres.
+    /// For a patrol: `cells[loop_start..]` repeat for ever.
+    pub loop_start: Option<usize>,
+    /// For a patrol: the waypoint the loop restarts from.
+    pub loop_waypoint: Option<usize>,
+    /// Flight length from the start point, metres (for a patrol, with one round of the loop).
     pub length_m: f64,
     /// For each atom, the landmarks it names whose cells the path enters, and the first
     /// step (index into `cells`) at which it does.
@@ -86,9 +101,25 @@ impl Planner {
             .collect()
     }
 
-    /// The cheapest flight from `start_en` whose cells satisfy `formula` (hovering at the end).
+    /// The cheapest flight from `start_en` whose cells satisfy `formula`, hovering at the
+    /// end; a patrol (`G F a & G F b`, with optional other conjuncts) gets a lasso instead,
+    /// see [`patrol`].
     pub fn plan(&self, formula: &Formula, start_en: P2) -> Result<OutdoorPlan, PlanError> {
-        let mut aut = Automaton::new(formula)?;
+        match Automaton::new(formula) {
+            Err(AutomatonError::Recurrence { .. }) if patrol::split(formula).is_some() => {
+                patrol::plan(self, formula, start_en)
+            }
+            Err(e) => Err(e.into()),
+            Ok(aut) => self.plan_hovering(formula, aut, start_en),
+        }
+    }
+
+    fn plan_hovering(
+        &self,
+        formula: &Formula,
+        mut aut: Automaton,
+        start_en: P2,
+    ) -> Result<OutdoorPlan, PlanError> {
         let atoms = aut.atoms().to_vec();
         let atom_landmarks = self.ground(&atoms)?;
         let letters = product::cell_letters(&self.graph, &atom_landmarks);
@@ -98,34 +129,62 @@ impl Planner {
                 formula: formula.to_string(),
             }
         })?;
-        let mut waypoints_en = vec![start_en, self.graph.cells[start].site];
-        for w in path.cells.windows(2) {
+        let found = Found {
+            atoms: &atoms,
+            atom_landmarks: &atom_landmarks,
+            letters: &letters,
+            automaton_states: aut.state_count(),
+            settled: path.settled,
+        };
+        Ok(self.assemble(formula, start_en, path.cells, None, &found))
+    }
+
+    /// Waypoints, length, trace and visits of a cell path (a lasso when `loop_start` is set:
+    /// after the last cell the drone flies back to `cells[loop_start]` and repeats).
+    fn assemble(
+        &self,
+        formula: &Formula,
+        start_en: P2,
+        cells: Vec<u32>,
+        loop_start: Option<usize>,
+        found: &Found<'_>,
+    ) -> OutdoorPlan {
+        let site = |c: u32| self.graph.cells[c as usize].site;
+        let mut waypoints_en = vec![start_en, site(cells[0])];
+        let mut length_m = geom::dist(start_en, site(cells[0]));
+        let mut hops: Vec<(u32, u32)> = cells.windows(2).map(|w| (w[0], w[1])).collect();
+        let last = *cells.last().expect("a path has a cell");
+        if let Some(l) = loop_start.filter(|&l| cells[l] != last) {
+            hops.push((last, cells[l]));
+        }
+        for (a, b) in hops {
             let e = self
                 .graph
-                .edge(w[0] as usize, w[1] as usize)
-                .expect("path follows edges");
+                .edge(a as usize, b as usize)
+                .expect("paths follow edges");
             waypoints_en.push(e.via);
-            waypoints_en.push(self.graph.cells[w[1] as usize].site);
+            waypoints_en.push(site(b));
+            length_m += e.cost_m;
         }
-        let trace: Vec<BTreeSet<String>> = path
-            .cells
+        let atoms = found.atoms;
+        let trace: Vec<BTreeSet<String>> = cells
             .iter()
             .map(|&c| {
                 (0..atoms.len())
-                    .filter(|k| letters[c as usize] >> k & 1 == 1)
+                    .filter(|k| found.letters[c as usize] >> k & 1 == 1)
                     .map(|k| atoms[k].clone())
                     .collect()
             })
             .collect();
         let mut visited = BTreeMap::new();
         for (k, atom) in atoms.iter().enumerate() {
-            let hits: Vec<(usize, usize)> = atom_landmarks[k]
+            let hits: Vec<(usize, usize)> = found.atom_landmarks[k]
                 .iter()
                 .filter_map(|&l| {
-                    let cells = &self.graph.landmark_cells[l];
-                    path.cells
+                    let lc = &self.graph.landmark_cells[l];
+                    cells
                         .iter()
-                        .position(|c| cells.binary_search(c).is_ok())
+                        .position(|c| lc.binary_search(c).is_ok())
                         .map(|step| (l, step))
                 })
                 .collect();
@@ -133,17 +192,28 @@ impl Planner {
                 visited.insert(atom.clone(), hits);
             }
         }
-        Ok(OutdoorPlan {
+        OutdoorPlan {
             formula: formula.clone(),
-            length_m: geom::dist(start_en, self.graph.cells[start].site) + path.cost_m,
+            length_m,
             waypoints_en,
-            cells: path.cells,
+            loop_waypoint: loop_start.map(|l| 1 + 2 * l),
+            loop_start,
+            cells,
             visited,
             trace,
-            automaton_states: aut.state_count(),
-            settled: path.settled,
-        })
+            automaton_states: found.automaton_states,
+            settled: found.settled,
+        }
     }
+}
+
+/// What a search found, for [`Planner::assemble`].
+struct Found<'a> {
+    atoms: &'a [String],
+    atom_landmarks: &'a [Vec<usize>],
+    letters: &'a [crate::ltl::automaton::Letter],
+    automaton_states: usize,
+    settled: usize,
 }
 
 impl OutdoorPlan {
