@@ -174,6 +174,20 @@ fn agent(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+fn plan_at_the_casino(osm: &Path, ltl: &str, out: &Path) -> std::process::Output {
+    agent(&[
+        "plan",
+        "--osm",
+        osm.to_str().unwrap(),
+        "--from",
+        "43.7393,7.4279",
+        "--ltl",
+        ltl,
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
 #[test]
 fn landmarks_and_plan_verbs_end_to_end() {
     let dir = tempfile::tempdir().unwrap();
@@ -212,17 +226,7 @@ fn landmarks_and_plan_verbs_end_to_end() {
     let geo = dir.path().join("plan.geojson");
     let planned = usable.windows(2).find_map(|w| {
         let ltl = format!("F ( {} & F ( {} ) )", w[0], w[1]);
-        let o = agent(&[
-            "plan",
-            "--osm",
-            osm.to_str().unwrap(),
-            "--from",
-            "43.7393,7.4279",
-            "--ltl",
-            &ltl,
-            "--out",
-            geo.to_str().unwrap(),
-        ]);
+        let o = plan_at_the_casino(&osm, &ltl, &geo);
         o.status
             .success()
             .then(|| String::from_utf8_lossy(&o.stdout).into_owned())
@@ -238,17 +242,7 @@ fn landmarks_and_plan_verbs_end_to_end() {
     assert_eq!(line["type"], "LineString");
     assert!(line["coordinates"].as_array().unwrap().len() >= 2);
 
-    let o = agent(&[
-        "plan",
-        "--osm",
-        osm.to_str().unwrap(),
-        "--from",
-        "43.7393,7.4279",
-        "--ltl",
-        "F Casino_de_Monte_Carl",
-        "--out",
-        geo.to_str().unwrap(),
-    ]);
+    let o = plan_at_the_casino(&osm, "F Casino_de_Monte_Carl", &geo);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(

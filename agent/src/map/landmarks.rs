@@ -144,6 +144,30 @@ fn tag_map(tags: &Tags) -> BTreeMap<String, String> {
     tags.iter().cloned().collect()
 }
 
+fn make_building(
+    (kind, osm_id, tags): (OsmKind, i64, &Tags),
+    rings: &[Vec<[f64; 2]>],
+    default_height_m: f64,
+) -> Building {
+    Building {
+        osm_id,
+        kind,
+        name: tag(tags, "name").map(String::from),
+        footprint: rings.to_vec(),
+        height_m: building_height_m(tags, default_height_m),
+    }
+}
+
+fn make_landmark((kind, osm_id, tags): (OsmKind, i64, &Tags), geometry: Geometry) -> Landmark {
+    Landmark {
+        name: tag(tags, "name").unwrap_or_default().to_string(),
+        kind,
+        osm_id,
+        tags: tag_map(tags),
+        geometry,
+    }
+}
+
 /// All landmarks and buildings of an extract (no region cut yet), sorted by name then id.
 pub fn extract(
     osm: &OsmData,
@@ -154,13 +178,10 @@ pub fn extract(
     let mut buildings = Vec::new();
     for n in &osm.tagged_nodes {
         if filter.accepts(&n.tags) {
-            landmarks.push(Landmark {
-                name: tag(&n.tags, "name").unwrap_or_default().to_string(),
-                kind: OsmKind::Node,
-                osm_id: n.id,
-                tags: tag_map(&n.tags),
-                geometry: Geometry::Point(n.lat_lon),
-            });
+            landmarks.push(make_landmark(
+                (OsmKind::Node, n.id, &n.tags),
+                Geometry::Point(n.lat_lon),
+            ));
         }
     }
     let is_building = |t: &Tags| tag(t, "building").is_some_and(|v| v != "no");
@@ -180,25 +201,14 @@ pub fn extract(
         } else {
             continue;
         };
+        let source = (OsmKind::Way, w.id, &w.tags);
         if building {
             if let Geometry::Polygons(rings) = &geometry {
-                buildings.push(Building {
-                    osm_id: w.id,
-                    kind: OsmKind::Way,
-                    name: tag(&w.tags, "name").map(String::from),
-                    footprint: rings.clone(),
-                    height_m: building_height_m(&w.tags, default_height_m),
-                });
+                buildings.push(make_building(source, rings, default_height_m));
             }
         }
         if wanted {
-            landmarks.push(Landmark {
-                name: tag(&w.tags, "name").unwrap_or_default().to_string(),
-                kind: OsmKind::Way,
-                osm_id: w.id,
-                tags: tag_map(&w.tags),
-                geometry,
-            });
+            landmarks.push(make_landmark(source, geometry));
         }
     }
     let ways_by_id: HashMap<i64, &Way> = osm.ways.iter().map(|w| (w.id, w)).collect();
@@ -218,23 +228,12 @@ pub fn extract(
         if rings.is_empty() {
             continue;
         }
+        let source = (OsmKind::Relation, r.id, &r.tags);
         if building {
-            buildings.push(Building {
-                osm_id: r.id,
-                kind: OsmKind::Relation,
-                name: tag(&r.tags, "name").map(String::from),
-                footprint: rings.clone(),
-                height_m: building_height_m(&r.tags, default_height_m),
-            });
+            buildings.push(make_building(source, &rings, default_height_m));
         }
         if wanted {
-            landmarks.push(Landmark {
-                name: tag(&r.tags, "name").unwrap_or_default().to_string(),
-                kind: OsmKind::Relation,
-                osm_id: r.id,
-                tags: tag_map(&r.tags),
-                geometry: Geometry::Polygons(rings),
-            });
+            landmarks.push(make_landmark(source, Geometry::Polygons(rings)));
         }
     }
     landmarks.sort_by(|a, b| (&a.name, a.kind, a.osm_id).cmp(&(&b.name, b.kind, b.osm_id)));

@@ -205,7 +205,7 @@ pub fn plan(args: &PlanArgs) -> Result<()> {
     println!("path_length_m: {:.1}", result.length_m);
     println!("waypoints: {}", plan.steps.len());
     if let Some(w) = result.loop_waypoint {
-        println!("patrol: after the last waypoint, fly back to waypoint {w} and repeat");
+        println!("patrol: the last waypoint is waypoint {w} again; repeat from there");
     }
     println!(
         "cells: {} ({name}), automaton states: {}, product states settled: {}",

@@ -147,6 +147,18 @@ fn three_shapes(
     out
 }
 
+/// Prints one shape's figures; returns the slowest task.
+fn report(label: &str, s: &ShapeStats) -> f64 {
+    let max = s.times_ms.iter().copied().fold(0.0, f64::max);
+    println!(
+        "{label}: median_ms {:.3}  max_ms {max:.3}  ({} tasks, {} without plan)",
+        median_ms(s.times_ms.clone()),
+        s.times_ms.len(),
+        s.no_plan
+    );
+    max
+}
+
 fn config(kind: PartitionKind) -> PartitionConfig {
     PartitionConfig {
         kind,
@@ -256,14 +268,10 @@ pub fn run(osm_dir: &Path, runs: usize) -> Result<()> {
                 None => println!("[{file}] {name}_48m: no landmark pair with a plan"),
             }
             for (shape, s) in three_shapes(&planner, 7, 20, runs) {
-                let max = s.times_ms.iter().copied().fold(0.0, f64::max);
-                println!(
-                    "[{file}] {name} 300m {shape}: median_ms {:.3}  max_ms {max:.3}  ({} tasks, {} without plan)",
-                    median_ms(s.times_ms.clone()),
-                    s.times_ms.len(),
-                    s.no_plan
+                bump(
+                    "three_shape_300m_max_ms",
+                    report(&format!("[{file}] {name} 300m {shape}"), &s),
                 );
-                bump("three_shape_300m_max_ms", max);
             }
         }
         // A 2 km square (or what the extract holds of it).
@@ -277,16 +285,12 @@ pub fn run(osm_dir: &Path, runs: usize) -> Result<()> {
             planner.graph.cells.len(),
             city.landmarks.len()
         );
+        bump("partition_2km_ms", build_ms);
         for (shape, s) in three_shapes(&planner, 11, 5, runs.min(3)) {
-            let max = s.times_ms.iter().copied().fold(0.0, f64::max);
-            println!(
-                "[{file}] voronoi 2km {shape}: median_ms {:.2}  max_ms {max:.2}  ({} tasks, {} without plan)",
-                median_ms(s.times_ms.clone()),
-                s.times_ms.len(),
-                s.no_plan
+            bump(
+                "three_shape_2km_max_ms",
+                report(&format!("[{file}] voronoi 2km {shape}"), &s),
             );
-            bump("three_shape_2km_max_ms", max);
-            bump("partition_2km_ms", build_ms);
         }
     }
     println!("# worst over the extracts");
