@@ -1,24 +1,232 @@
 //! Outdoor map and planning verbs: `landmarks`, `plan`, `bench plan`. (Issue 4.)
 
-use anyhow::{bail, Result};
+use aerie_agent::ltl;
+use aerie_agent::map::{self, LoadOptions, Region};
+use aerie_agent::outdoor::{self, PartitionConfig, PartitionKind, Planner, Scene};
+use anyhow::{bail, Context, Result};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
-#[derive(clap::Args)]
-pub struct LandmarksArgs {}
+mod bench;
 
-#[derive(clap::Args)]
-pub struct PlanArgs {}
-
-#[derive(clap::Args)]
-pub struct BenchPlanArgs {}
-
-pub fn landmarks(_args: &LandmarksArgs) -> Result<()> {
-    bail!("`landmarks` is not built yet")
+/// `LAT,LON` in degrees.
+fn parse_lat_lon(s: &str) -> Result<[f64; 2], String> {
+    let (a, b) = s
+        .split_once(',')
+        .ok_or_else(|| format!("{s:?} is not LAT,LON"))?;
+    let lat: f64 = a
+        .trim()
+        .parse()
+        .map_err(|_| format!("latitude {a:?} is not a number"))?;
+    let lon: f64 = b
+        .trim()
+        .parse()
+        .map_err(|_| format!("longitude {b:?} is not a number"))?;
+    if !(-90.0..=90.0).contains(&lat) || !(-180.0..=180.0).contains(&lon) {
+        return Err(format!("{lat},{lon} is not a latitude,longitude"));
+    }
+    Ok([lat, lon])
 }
 
-pub fn plan(_args: &PlanArgs) -> Result<()> {
-    bail!("`plan` is not built yet")
+#[derive(clap::Args)]
+pub struct RegionArgs {
+    /// OSM extract (.osm.pbf or .osm XML).
+    #[arg(long)]
+    osm: PathBuf,
+    /// Centre of the square region, `LAT,LON`; without it the whole file is used.
+    #[arg(long, value_parser = parse_lat_lon, allow_hyphen_values = true)]
+    center: Option<[f64; 2]>,
+    /// Half the side of the square region, metres.
+    #[arg(long, default_value_t = 150.0)]
+    half_size: f64,
 }
 
-pub fn bench(_args: &BenchPlanArgs) -> Result<()> {
-    bail!("`bench plan` is not built yet")
+impl RegionArgs {
+    fn load(&self) -> Result<map::CityMap> {
+        let opts = LoadOptions {
+            region: self.center.map(|c| Region::square(c, self.half_size)),
+            ..Default::default()
+        };
+        Ok(map::load(&self.osm, &opts)?)
+    }
+}
+
+/// Pretty JSON for what people read (name -> tags), compact for bulky geometry.
+fn write_json(path: &Path, value: &impl serde::Serialize, pretty: bool) -> Result<()> {
+    let text = if pretty {
+        serde_json::to_string_pretty(value)?
+    } else {
+        serde_json::to_string(value)?
+    };
+    std::fs::write(path, text + "\n").with_context(|| format!("writing {}", path.display()))
+}
+
+#[derive(clap::Args)]
+pub struct LandmarksArgs {
+    #[command(flatten)]
+    region: RegionArgs,
+    /// Where to write the name -> tags JSON object.
+    #[arg(long)]
+    out: PathBuf,
+    /// GeoJSON of every landmark's geometry; default: beside --out as `<stem>.geojson`.
+    #[arg(long)]
+    geometry: Option<PathBuf>,
+    /// Also write building footprints and heights (GeoJSON) here.
+    #[arg(long)]
+    buildings: Option<PathBuf>,
+}
+
+pub fn landmarks(args: &LandmarksArgs) -> Result<()> {
+    let city = args.region.load()?;
+    let names = map::export::name_to_tags(&city);
+    write_json(&args.out, &names, true)?;
+    let geometry = args
+        .geometry
+        .clone()
+        .unwrap_or_else(|| args.out.with_extension("geojson"));
+    write_json(&geometry, &map::export::landmarks_geojson(&city), false)?;
+    if let Some(b) = &args.buildings {
+        write_json(b, &map::export::buildings_geojson(&city), false)?;
+    }
+    println!(
+        "{} landmarks ({} distinct names), {} buildings -> {} and {}",
+        city.landmarks.len(),
+        names.len(),
+        city.buildings.len(),
+        args.out.display(),
+        geometry.display()
+    );
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct BenchPlanArgs {
+    /// Folder of the shared OSM extracts (missing files are skipped); default: $AERIE_OSM_DIR,
+    /// else `../shared/data/osm` beside the repository.
+    #[arg(long)]
+    osm_dir: Option<PathBuf>,
+    /// Repetitions per figure (the median is printed).
+    #[arg(long, default_value_t = 5)]
+    runs: usize,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum PartitionArg {
+    Voronoi,
+    Grid,
+}
+
+#[derive(clap::Args)]
+pub struct PlanArgs {
+    /// OSM extract (.osm.pbf or .osm XML).
+    #[arg(long)]
+    osm: PathBuf,
+    /// The task, infix (`F ( a & F ( b ) )`) or prefix (`F & a F b`); atoms are landmark
+    /// names, case ignored, spaces written as `_`.
+    #[arg(long, allow_hyphen_values = true)]
+    ltl: String,
+    /// Take-off point `LAT,LON`; default: the region's centre.
+    #[arg(long, value_parser = parse_lat_lon, allow_hyphen_values = true)]
+    from: Option<[f64; 2]>,
+    /// Centre of the square planned over; default: --from, else the whole file.
+    #[arg(long, value_parser = parse_lat_lon, allow_hyphen_values = true)]
+    center: Option<[f64; 2]>,
+    /// Half the side of the square, metres (the thesis planned over a 300 m square).
+    #[arg(long, default_value_t = 150.0)]
+    half_size: f64,
+    #[arg(long, value_enum, default_value = "voronoi")]
+    partition: PartitionArg,
+    /// Grid side, or mean spacing of Voronoi sites, metres.
+    #[arg(long, default_value_t = 10.0)]
+    cell_size: f64,
+    /// Seed of the Voronoi sites.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Cruise altitude above the take-off point, metres.
+    #[arg(long, default_value_t = 30.0)]
+    alt: f64,
+    /// GeoJSON output: the flight and the landmarks visited.
+    #[arg(long)]
+    out: PathBuf,
+    /// Also write the `Plan` (WGS84 waypoints) as JSON here.
+    #[arg(long)]
+    plan_out: Option<PathBuf>,
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+pub fn plan(args: &PlanArgs) -> Result<()> {
+    let formula = ltl::parse(&args.ltl).with_context(|| format!("reading --ltl {:?}", args.ltl))?;
+    let opts = LoadOptions {
+        region: args
+            .center
+            .or(args.from)
+            .map(|c| Region::square(c, args.half_size)),
+        ..Default::default()
+    };
+    let t = Instant::now();
+    let city = map::load(&args.osm, &opts)?;
+    let load_ms = ms(t.elapsed());
+    let cfg = PartitionConfig {
+        kind: match args.partition {
+            PartitionArg::Voronoi => PartitionKind::Voronoi,
+            PartitionArg::Grid => PartitionKind::Grid,
+        },
+        cell_size_m: args.cell_size,
+        seed: args.seed,
+        ..Default::default()
+    };
+    let t = Instant::now();
+    let planner = Planner::new(Scene::from_city(&city), &cfg)?;
+    let build_ms = ms(t.elapsed());
+    let start = args.from.map_or([0.0, 0.0], |p| city.frame.to_en(p));
+    let t = Instant::now();
+    let result = planner.plan(&formula, start)?;
+    let plan_ms = ms(t.elapsed());
+    let plan = result.to_wgs84_plan(&city.frame, args.alt);
+    let name = match args.partition {
+        PartitionArg::Voronoi => "voronoi",
+        PartitionArg::Grid => "grid",
+    };
+    write_json(
+        &args.out,
+        &outdoor::geojson::plan_geojson(&city, &result, &plan, name),
+        false,
+    )?;
+    if let Some(p) = &args.plan_out {
+        write_json(p, &plan, true)?;
+    }
+    println!("formula: {}", result.formula);
+    for (atom, hits) in &result.visited {
+        println!("  {atom}: {} landmark(s) reached", hits.len());
+    }
+    println!("path_length_m: {:.1}", result.length_m);
+    println!("waypoints: {}", plan.steps.len());
+    if let Some(w) = result.loop_waypoint {
+        println!("patrol: the last waypoint is waypoint {w} again; repeat from there");
+    }
+    println!(
+        "cells: {} ({name}), automaton states: {}, product states settled: {}",
+        planner.graph.cells.len(),
+        result.automaton_states,
+        result.settled
+    );
+    println!("load_ms: {load_ms:.1}  partition_ms: {build_ms:.1}  planning_ms: {plan_ms:.3}");
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+pub fn bench(args: &BenchPlanArgs) -> Result<()> {
+    if args.runs == 0 {
+        bail!("--runs must be at least 1");
+    }
+    let dir = args.osm_dir.clone().unwrap_or_else(|| {
+        std::env::var_os("AERIE_OSM_DIR").map_or_else(
+            || Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/osm"),
+            PathBuf::from,
+        )
+    });
+    bench::run(&dir, args.runs)
 }
