@@ -173,7 +173,7 @@ pub struct TrainDroneArgs {
     out: PathBuf,
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    #[arg(long, default_value_t = 15)]
+    #[arg(long, default_value_t = 8)]
     epochs: usize,
     /// Share of each file held out for validation.
     #[arg(long, default_value_t = 0.1)]
@@ -184,7 +184,7 @@ pub struct TrainDroneArgs {
     #[arg(long, value_enum, default_value_t = PoolingArg::Attention)]
     pooling: PoolingArg,
     /// How the argument head pools its encoder.
-    #[arg(long, value_enum, default_value_t = PoolingArg::Words)]
+    #[arg(long, value_enum, default_value_t = PoolingArg::Attention)]
     argument_pooling: PoolingArg,
     /// Probability of hiding a training word as `<unk>` from the unit encoder.
     #[arg(long, default_value_t = 0.05)]
@@ -194,7 +194,7 @@ pub struct TrainDroneArgs {
     #[arg(long, default_value_t = 0.3)]
     argument_word_dropout: f32,
     /// Networks in the ensemble (each from its own seed; probabilities averaged).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 5)]
     members: usize,
     /// One encoder for both heads (the J-DRAGGN variant) instead of one per head.
     #[arg(long)]

@@ -49,7 +49,7 @@ pub struct ModelConfig {
 }
 
 fn default_argument_pooling() -> Pooling {
-    Pooling::Words
+    Pooling::Attention
 }
 
 impl Default for ModelConfig {
@@ -61,7 +61,7 @@ impl Default for ModelConfig {
             layers: 2,
             dropout: 0.1,
             pooling: Pooling::Attention,
-            argument_pooling: Pooling::Words,
+            argument_pooling: Pooling::Attention,
             independent: true,
         }
     }

@@ -33,17 +33,18 @@ pub struct TrainConfig {
 }
 
 impl Default for TrainConfig {
-    /// The thesis's settings (learning rate 0.01, batch 32, 15 epochs) plus word dropout.
+    /// The thesis's settings (learning rate 0.01, batch 32) with 8 epochs per member (the
+    /// best validation epoch was 5-12 of the thesis's 15), word dropout, and 5 members.
     fn default() -> Self {
         Self {
             model: ModelConfig::default(),
-            epochs: 15,
+            epochs: 8,
             batch_size: 32,
             learning_rate: 0.01,
             word_dropout: 0.05,
             argument_word_dropout: 0.3,
             seed: 0,
-            members: 3,
+            members: 5,
         }
     }
 }
