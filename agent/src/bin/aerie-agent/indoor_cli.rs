@@ -2,7 +2,6 @@
 
 use aerie_agent::indoor::{plan_task, IndoorPlan, IndoorTask};
 use aerie_agent::language::indoor::corpus::{read_corpus, Example};
-use aerie_agent::language::indoor::grounder::default_model_dir;
 use aerie_agent::language::indoor::model::{ModelConfig, Pooling};
 use aerie_agent::language::indoor::train::{
     split, train as train_model, Split, TrainConfig, TrainEvent,
@@ -45,9 +44,11 @@ pub struct IndoorGroundArgs {
 }
 
 fn load_grounder(model: Option<&Path>) -> Result<Grounder> {
-    let dir = model.map_or_else(default_model_dir, Path::to_path_buf);
-    Grounder::load(&dir)
-        .with_context(|| format!("loading the grounding model from {}", dir.display()))
+    match model {
+        None => Ok(Grounder::builtin()?),
+        Some(dir) => Grounder::load(dir)
+            .with_context(|| format!("loading the grounding model from {}", dir.display())),
+    }
 }
 
 fn parse_cell(text: &str) -> Result<Cell> {

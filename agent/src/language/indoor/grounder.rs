@@ -5,18 +5,10 @@ use super::predictor::{ModelError, Prediction, Predictor};
 use crate::indoor::{CallableUnit, IndoorTask, TaskError};
 use crate::language::text::tokenize;
 use crate::world::{World, KNOWN_COLOUR_WORDS};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Below this probability the grounder refuses rather than guesses.
 pub const DEFAULT_CONFIDENCE_THRESHOLD: f32 = 0.5;
-
-/// Where the shipped drone grounding model lives in the repository.
-pub fn default_model_dir() -> PathBuf {
-    match std::env::var_os("AERIE_ASSETS") {
-        Some(dir) => PathBuf::from(dir).join("models/drone-grounding"),
-        None => Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/models/drone-grounding"),
-    }
-}
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Grounding {
@@ -61,9 +53,18 @@ pub struct Grounder {
 }
 
 impl Grounder {
-    /// The shipped model.
+    /// The shipped model, compiled into the binary so it works from any directory.
+    /// `train drone --out assets/models/drone-grounding` replaces it at the next build.
     pub fn builtin() -> Result<Self, GroundingError> {
-        Self::load(&default_model_dir())
+        const CARD: &[u8] = include_bytes!("../../../../assets/models/drone-grounding/model.json");
+        const WEIGHTS: &[u8] =
+            include_bytes!("../../../../assets/models/drone-grounding/model.safetensors");
+        let predictor =
+            Predictor::from_bytes(CARD, WEIGHTS.to_vec(), "<built-in drone-grounding>")?;
+        Ok(Self {
+            predictor,
+            threshold: DEFAULT_CONFIDENCE_THRESHOLD,
+        })
     }
 
     pub fn load(dir: &Path) -> Result<Self, GroundingError> {

@@ -164,15 +164,23 @@ impl Predictor {
             .collect())
     }
 
-    /// The (unit, argument) pair with the highest product of head probabilities among pairs
-    /// that fit together, so a direction never gets a room colour as its argument.
+    /// The most probable (unit, argument) pair under P(unit) x P(argument | unit), where
+    /// P(argument | unit) is the argument head's distribution restricted to the arguments
+    /// that fit the unit. The unit head decides what kind of argument is wanted (a number, a
+    /// room, a box and a room) and the argument head only which one, so a direction never
+    /// gets a colour and "go to the green room" is not pulled towards `green_green` by the
+    /// many photo-then-room commands.
     fn decode(&self, unit_p: &[f32], arg_p: &[f32]) -> Prediction {
         let mut best = (0usize, 0usize, -1f32);
         let mut total = 0f32;
         for (u, args) in self.compatible.iter().enumerate() {
+            let mass: f32 = args.iter().map(|&a| arg_p[a]).sum();
+            if mass <= 0.0 {
+                continue;
+            }
+            total += unit_p[u];
             for &a in args {
-                let p = unit_p[u] * arg_p[a];
-                total += p;
+                let p = unit_p[u] * arg_p[a] / mass;
                 if p > best.2 {
                     best = (u, a, p);
                 }
