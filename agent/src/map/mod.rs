@@ -24,7 +24,8 @@ use std::path::{Path, PathBuf};
 
 #[derive(Debug, thiserror::Error)]
 pub enum MapError {
-    #[error("cannot read {path}: {source}")]
+    // The reason is the source, so `{:#}` chains print it once.
+    #[error("cannot read {path}")]
     Io {
         path: PathBuf,
         source: std::io::Error,

@@ -179,7 +179,9 @@ pub fn plan(args: &PlanArgs) -> Result<()> {
         ..Default::default()
     };
     let t = Instant::now();
-    let planner = Planner::new(Scene::from_city(&city), &cfg)?;
+    let planner = Planner::new(Scene::from_city(&city), &cfg).context(
+        "partitioning the map (for a large file, plan over a --center square or use a larger --cell-size)",
+    )?;
     let build_ms = ms(t.elapsed());
     let start = args.from.map_or([0.0, 0.0], |p| city.frame.to_en(p));
     let t = Instant::now();
