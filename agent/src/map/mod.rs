@@ -91,12 +91,7 @@ pub fn read_osm(path: &Path) -> Result<OsmData, MapError> {
 
 /// The tags a map built with `filter` needs: landmarks', buildings' and multipolygons'.
 pub fn tag_interest(filter: &LandmarkFilter) -> TagInterest {
-    if filter.required_keys.is_empty() {
-        return TagInterest::All;
-    }
-    let mut keys = filter.required_keys.clone();
-    keys.extend(["building".to_string(), "type".to_string()]);
-    TagInterest::AnyKey(keys)
+    TagInterest::Map(filter.clone())
 }
 
 /// [`read_osm`], keeping only the tags `interest` asks for.

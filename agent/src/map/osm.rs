@@ -82,6 +82,29 @@ impl OsmData {
         }
     }
 
+    /// Like [`OsmData::new`] from node ids and coordinates in two columns (what the PBF reader
+    /// builds, saving a copy when the ids come sorted, as they nearly always do).
+    pub fn from_columns(
+        node_ids: Vec<i64>,
+        node_lat_lon: Vec<[f64; 2]>,
+        tagged_nodes: Vec<TaggedNode>,
+        ways: Vec<Way>,
+        relations: Vec<Relation>,
+    ) -> Self {
+        if node_ids.windows(2).all(|w| w[0] < w[1]) {
+            OsmData {
+                node_ids,
+                node_lat_lon,
+                tagged_nodes,
+                ways,
+                relations,
+            }
+        } else {
+            let nodes = node_ids.into_iter().zip(node_lat_lon).collect();
+            OsmData::new(nodes, tagged_nodes, ways, relations)
+        }
+    }
+
     pub fn node_count(&self) -> usize {
         self.node_ids.len()
     }
@@ -112,16 +135,30 @@ impl OsmData {
 pub enum TagInterest {
     #[default]
     All,
-    /// Objects with at least one of these keys.
-    AnyKey(Vec<String>),
+    /// What a map needs: landmarks (`filter` accepts them), buildings (`building=*` but not
+    /// `no`) and multipolygons (`type=multipolygon`), in one pass over the tags.
+    Map(super::LandmarkFilter),
 }
 
 impl TagInterest {
-    pub fn wants<'a>(&self, mut tags: impl Iterator<Item = (&'a str, &'a str)>) -> bool {
-        match self {
-            TagInterest::All => true,
-            TagInterest::AnyKey(keys) => tags.any(|(k, _)| keys.iter().any(|w| w == k)),
+    pub fn wants<'a>(&self, tags: impl Iterator<Item = (&'a str, &'a str)>) -> bool {
+        let TagInterest::Map(filter) = self else {
+            return true;
+        };
+        let mut required_seen = 0u64;
+        let mut excluded = false;
+        for (k, v) in tags {
+            if (k == "building" && v != "no") || (k == "type" && v == "multipolygon") {
+                return true;
+            }
+            if let Some(i) = filter.required_keys.iter().position(|r| r == k) {
+                required_seen |= 1 << (i % 64);
+            }
+            excluded |= filter.excluded_keys.iter().any(|x| x == k);
         }
+        let all_required =
+            required_seen.count_ones() as usize == filter.required_keys.len().min(64);
+        all_required && !excluded
     }
 }
 

@@ -32,24 +32,21 @@ fn time_ms<T>(f: impl FnOnce() -> T) -> (T, f64) {
     (v, t.elapsed().as_secs_f64() * 1e3)
 }
 
-/// Median wall time of `osmium fileinfo -e FILE`, if osmium is installed.
-fn osmium_ms(path: &Path, runs: usize) -> Option<f64> {
-    let mut times = Vec::new();
-    for _ in 0..runs {
-        let (status, ms) = time_ms(|| {
-            Command::new("osmium")
-                .args(["fileinfo", "-e"])
-                .arg(path)
-                .stdout(Stdio::null())
-                .stderr(Stdio::null())
-                .status()
-        });
-        if !status.ok()?.success() {
-            return None;
-        }
-        times.push(ms);
-    }
-    Some(median_ms(times))
+/// Wall time of one `osmium fileinfo -e FILE`, if osmium is installed and reads the file.
+fn osmium_once_ms(path: &Path) -> Option<f64> {
+    let (status, ms) = time_ms(|| {
+        Command::new("osmium")
+            .args(["fileinfo", "-e"])
+            .arg(path)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status()
+    });
+    status.ok()?.success().then_some(ms)
+}
+
+fn min_ms(xs: &[f64]) -> f64 {
+    xs.iter().copied().fold(f64::INFINITY, f64::min)
 }
 
 /// Landmarks whose name is unique in the scene (so an atom means one place), by centroid.
@@ -187,30 +184,30 @@ pub fn run(osm_dir: &Path, runs: usize) -> Result<()> {
             println!("[{file}] skipped: not found");
             continue;
         }
-        // Ingest, ours and osmium's, side by side.
-        let mut ours = Vec::new();
+        // Ingest, ours (all tags, and only the tags a map needs) and osmium's, interleaved
+        // run by run so that all three see the same machine load.
+        let interest = map::tag_interest(&LoadOptions::default().filter);
+        let (mut ours, mut lean, mut theirs) = (Vec::new(), Vec::new(), Vec::new());
         let mut osm = None;
         for _ in 0..runs {
             let (r, ms) = time_ms(|| map::read_osm(&path));
             osm = Some(r?);
             ours.push(ms);
+            lean.push(time_ms(|| map::read_osm_with(&path, &interest)).1);
+            theirs.extend(osmium_once_ms(&path));
         }
         let osm = osm.expect("runs >= 1");
-        let ours = median_ms(ours);
-        // What `map::load` reads: only the tags a map needs.
-        let interest = map::tag_interest(&LoadOptions::default().filter);
-        let lean = median_ms(
-            (0..runs)
-                .map(|_| time_ms(|| map::read_osm_with(&path, &interest)).1)
-                .collect(),
-        );
-        match osmium_ms(&path, runs) {
-            Some(theirs) => println!(
-                "[{file}] ingest_ms: {ours:.1} (map tags only: {lean:.1})  osmium_fileinfo_e_ms: {theirs:.1}  osmium/ours: {:.2} (map tags only: {:.2})",
-                theirs / ours,
-                theirs / lean
-            ),
-            None => println!("[{file}] ingest_ms: {ours:.1} (map tags only: {lean:.1})  (osmium not installed)"),
+        let (o, l) = (median_ms(ours.clone()), median_ms(lean.clone()));
+        if theirs.len() == runs {
+            let t = median_ms(theirs.clone());
+            println!(
+                "[{file}] ingest_ms: {o:.1} (map tags only: {l:.1})  osmium_fileinfo_e_ms: {t:.1}  osmium/ours: {:.2} (map tags only: {:.2}; best runs {:.2})",
+                t / o,
+                t / l,
+                min_ms(&theirs) / min_ms(&lean)
+            );
+        } else {
+            println!("[{file}] ingest_ms: {o:.1} (map tags only: {l:.1})  (osmium not installed)");
         }
         let opts = |half: f64| LoadOptions {
             region: Some(Region::square(*centre, half)),
