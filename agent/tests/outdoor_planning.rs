@@ -199,9 +199,11 @@ fn plans_satisfy_the_formula_and_are_as_short_as_brute_force() {
 fn avoided_landmarks_are_never_flown_over() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let mut checked = 0;
-    for seed in 0..10 {
+    for seed in 0..20 {
         let scene = random_scene(&mut rng);
+        let kind = [PartitionKind::Voronoi, PartitionKind::Grid][seed as usize % 2];
         let cfg = PartitionConfig {
+            kind,
             cell_size_m: 6.0,
             seed,
             ..Default::default()
@@ -222,12 +224,15 @@ fn avoided_landmarks_are_never_flown_over() {
             for ring in &avoided {
                 let touches = geom::point_in_ring(w[0], ring)
                     || geom::edges(ring).any(|(a, b)| geom::segments_intersect(w[0], w[1], a, b));
-                assert!(!touches, "segment {w:?} touches an avoided landmark");
+                assert!(
+                    !touches,
+                    "{kind:?}: segment {w:?} touches an avoided landmark"
+                );
             }
         }
         checked += 1;
     }
-    assert!(checked >= 5, "only {checked} maps had a plan");
+    assert!(checked >= 10, "only {checked} maps had a plan");
 }
 
 #[test]

@@ -265,8 +265,21 @@ fn grid(bounds: [P2; 2], s: f64, holes: &Holes) -> (Vec<Cell>, Vec<Vec<Edge>>) {
             let Some([a, b]) = geom::bbox(square.iter().copied()) else {
                 continue;
             };
-            let site = [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0];
-            if !holes.contains(site, &mut scratch) {
+            // The centre if it is free, else another free point of the square: any point of a
+            // convex cell will do as its site, and a square half over a building still has
+            // free space worth flying.
+            let at = |fx: f64, fy: f64| [a[0] + fx * (b[0] - a[0]), a[1] + fy * (b[1] - a[1])];
+            let free_site = [
+                (0.5, 0.5),
+                (0.25, 0.25),
+                (0.75, 0.25),
+                (0.25, 0.75),
+                (0.75, 0.75),
+            ]
+            .into_iter()
+            .map(|(fx, fy)| at(fx, fy))
+            .find(|&p| !holes.contains(p, &mut scratch));
+            if let Some(site) = free_site {
                 id[y * nx + x] = Some(cells.len());
                 cells.push(Cell {
                     site,
@@ -291,9 +304,12 @@ fn grid(bounds: [P2; 2], s: f64, holes: &Holes) -> (Vec<Cell>, Vec<Vec<Edge>>) {
                 // The shared side's midpoint, or for diagonals the shared corner.
                 let corner_x = lo[0] + (x as i64 + dx.max(0)) as f64 * s;
                 let corner_y = lo[1] + (y + 1) as f64 * s;
+                let centre = geom::bbox(cells[i].polygon.iter().copied())
+                    .map(|[a, b]| [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0])
+                    .expect("cells have corners");
                 let via = match (dx, dy) {
-                    (1, 0) => [corner_x, cells[i].site[1]],
-                    (0, 1) => [cells[i].site[0], corner_y],
+                    (1, 0) => [corner_x, centre[1]],
+                    (0, 1) => [centre[0], corner_y],
                     _ => [corner_x, corner_y],
                 };
                 let (a, b) = (cells[i].site, cells[j].site);
