@@ -1,4 +1,4 @@
-//! The raw OSM objects an extract holds, as read by [`super::pbf`] or [`super::xml`]: node
+//! The raw OSM objects an extract holds, as read by the PBF or the XML reader: node
 //! coordinates, tagged nodes, ways and relations. Nothing here knows what a landmark is.
 
 use std::path::Path;
