@@ -15,6 +15,7 @@
 pub mod geojson;
 pub mod geom;
 pub mod ground;
+mod label;
 pub mod partition;
 pub mod patrol;
 pub mod product;
