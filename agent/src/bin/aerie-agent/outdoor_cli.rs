@@ -134,6 +134,7 @@ pub struct PlanArgs {
     /// Half the side of the square, metres (the thesis planned over a 300 m square).
     #[arg(long, default_value_t = 150.0)]
     half_size: f64,
+    /// Cells: seeded Voronoi cells of the free region, or the thesis's uniform grid.
     #[arg(long, value_enum, default_value = "voronoi")]
     partition: PartitionArg,
     /// Grid side, or mean spacing of Voronoi sites, metres.
