@@ -76,6 +76,18 @@ impl OsmData {
         OsmData {
             node_ids,
             node_lat_lon,
+            ..OsmData::from_objects(tagged_nodes, ways, relations)
+        }
+    }
+
+    fn from_objects(
+        tagged_nodes: Vec<TaggedNode>,
+        ways: Vec<Way>,
+        relations: Vec<Relation>,
+    ) -> Self {
+        OsmData {
+            node_ids: Vec::new(),
+            node_lat_lon: Vec::new(),
             tagged_nodes,
             ways,
             relations,
@@ -95,9 +107,7 @@ impl OsmData {
             OsmData {
                 node_ids,
                 node_lat_lon,
-                tagged_nodes,
-                ways,
-                relations,
+                ..OsmData::from_objects(tagged_nodes, ways, relations)
             }
         } else {
             let nodes = node_ids.into_iter().zip(node_lat_lon).collect();
