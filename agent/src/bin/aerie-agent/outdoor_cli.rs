@@ -134,6 +134,7 @@ pub struct PlanArgs {
     /// Half the side of the square, metres (the thesis planned over a 300 m square).
     #[arg(long, default_value_t = 150.0)]
     half_size: f64,
+    /// Cells: seeded Voronoi cells of the free region, or the thesis's uniform grid.
     #[arg(long, value_enum, default_value = "voronoi")]
     partition: PartitionArg,
     /// Grid side, or mean spacing of Voronoi sites, metres.
@@ -179,7 +180,9 @@ pub fn plan(args: &PlanArgs) -> Result<()> {
         ..Default::default()
     };
     let t = Instant::now();
-    let planner = Planner::new(Scene::from_city(&city), &cfg)?;
+    let planner = Planner::new(Scene::from_city(&city), &cfg).context(
+        "partitioning the map (for a large file, plan over a --center square or use a larger --cell-size)",
+    )?;
     let build_ms = ms(t.elapsed());
     let start = args.from.map_or([0.0, 0.0], |p| city.frame.to_en(p));
     let t = Instant::now();
