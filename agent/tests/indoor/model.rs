@@ -55,3 +55,33 @@ fn library_grounding_checks_the_world() {
         Err(GroundingError::LowConfidence { .. })
     ));
 }
+
+#[test]
+fn fast_path_agrees_with_the_candle_network() {
+    let grounder = Grounder::builtin().unwrap();
+    let p = grounder.predictor();
+    let rows = read_corpus(&corpus(FILES[0])).unwrap();
+    let actions = read_corpus(&corpus(FILES[1])).unwrap();
+    let mut commands: Vec<String> = rows
+        .iter()
+        .chain(&actions)
+        .step_by(17)
+        .map(|e| e.command.clone())
+        .collect();
+    commands.push("zorblax".into());
+    commands.push(String::new());
+    for c in &commands {
+        let (fast, slow) = (p.predict(c).unwrap(), p.predict_with_candle(c).unwrap());
+        assert_eq!(
+            (fast.unit, &fast.argument),
+            (slow.unit, &slow.argument),
+            "{c:?}"
+        );
+        assert!(
+            (fast.confidence - slow.confidence).abs() < 1e-4,
+            "{c:?}: {} vs {}",
+            fast.confidence,
+            slow.confidence
+        );
+    }
+}

@@ -382,6 +382,12 @@ pub fn bench(args: &BenchIndoorArgs) -> Result<()> {
         let _ = grounder.ground(&e.command, &world);
     }
     let per_command_ms = t.elapsed().as_secs_f64() * 1e3 / sample.len() as f64;
+    // Baseline in the same run: the same ensemble through candle's tensor operations.
+    let t = Instant::now();
+    for e in &sample {
+        let _ = grounder.predictor().predict_with_candle(&e.command);
+    }
+    let candle_ms = t.elapsed().as_secs_f64() * 1e3 / sample.len() as f64;
     let t = Instant::now();
     for e in &sample {
         let _ = tokenize(&e.command);
@@ -396,6 +402,10 @@ pub fn bench(args: &BenchIndoorArgs) -> Result<()> {
         "inference_ms_per_command: {per_command_ms:.3} (n={}; target 5 ms: {:.2}x of budget)",
         sample.len(),
         per_command_ms / 5.0
+    );
+    println!(
+        "candle_path_ms_per_command: {candle_ms:.3} (the fast path takes {:.2}x of it)",
+        per_command_ms / candle_ms
     );
     println!("tokenize_ms_per_command: {tokenize_ms:.4}");
 

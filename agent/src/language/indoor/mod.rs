@@ -2,6 +2,7 @@
 //! action), checked against the world before anything is planned.
 
 pub mod corpus;
+pub mod fast;
 pub mod grounder;
 pub mod model;
 pub mod predictor;

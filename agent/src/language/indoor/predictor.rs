@@ -1,6 +1,7 @@
 //! Runs the grounding network and decodes its two heads into the most probable callable unit
 //! and argument that fit together.
 
+use super::fast::FastEnsemble;
 use super::model::{batch_tensors, GroundingNet, ModelConfig};
 use crate::indoor::CallableUnit;
 use crate::language::text::{tokenize, Vocab};
@@ -51,6 +52,8 @@ pub struct Prediction {
 pub struct Predictor {
     /// The ensemble; its probabilities are averaged.
     nets: Vec<GroundingNet>,
+    /// The same ensemble as plain loops, for one command at a time (see `fast`).
+    fast: Option<FastEnsemble>,
     vocab: Vocab,
     arguments: Vec<String>,
     /// For each unit, the argument indices it accepts.
@@ -81,6 +84,7 @@ impl Predictor {
             message: e.to_string(),
         })?;
         let device = Device::Cpu;
+        let fast = FastEnsemble::from_safetensors(&weights, card.config, card.members)?;
         let vb = VarBuilder::from_buffered_safetensors(weights, DType::F32, &device)?;
         let nets = (0..card.members.max(1))
             .map(|i| {
@@ -94,12 +98,12 @@ impl Predictor {
                 )
             })
             .collect::<candle_core::Result<Vec<_>>>()?;
-        Ok(Self::from_parts(
-            nets,
-            Vocab::from_tokens(card.vocab),
-            card.arguments,
-            device,
-        ))
+        let predictor =
+            Self::from_parts(nets, Vocab::from_tokens(card.vocab), card.arguments, device);
+        Ok(Self {
+            fast: Some(fast),
+            ..predictor
+        })
     }
 
     pub fn from_parts(
@@ -118,6 +122,7 @@ impl Predictor {
             .collect();
         Self {
             nets,
+            fast: None,
             vocab,
             arguments,
             compatible,
@@ -129,7 +134,21 @@ impl Predictor {
         &self.vocab
     }
 
+    /// One command: through the plain-Rust path when the model was loaded from its files,
+    /// else through candle.
     pub fn predict(&self, command: &str) -> Result<Prediction, candle_core::Error> {
+        let tokens = tokenize(command);
+        match &self.fast {
+            Some(fast) => {
+                let (unit_p, arg_p) = fast.probabilities(&self.vocab.encode(&tokens));
+                Ok(self.decode(&unit_p, &arg_p))
+            }
+            None => Ok(self.predict_batch(&[tokens])?.remove(0)),
+        }
+    }
+
+    /// Runs the candle network only, even for one command (for checking the fast path).
+    pub fn predict_with_candle(&self, command: &str) -> Result<Prediction, candle_core::Error> {
         Ok(self.predict_batch(&[tokenize(command)])?.remove(0))
     }
 
