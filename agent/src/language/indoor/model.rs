@@ -4,8 +4,7 @@
 //! argument pairs never seen together in training still come out.
 
 use candle_core::{DType, Device, Module, Tensor};
-use candle_nn::rnn::{GRUConfig, RNN};
-use candle_nn::{Embedding, Linear, VarBuilder, VarMap, GRU};
+use candle_nn::{Embedding, Linear, VarBuilder, VarMap};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -77,7 +76,7 @@ pub struct GroundingNet {
 
 struct Encoder {
     embedding: Embedding,
-    layers: Vec<GRU>,
+    layers: Vec<GruLayer>,
 }
 
 /// What an encoder gives its heads.
@@ -197,6 +196,57 @@ impl GroundingNet {
     }
 }
 
+/// One GRU layer with PyTorch's gate layout and parameter names (`weight_ih_l0`, ...), the
+/// same as `candle_nn::GRU`, but projecting the inputs of every time step in one matrix
+/// product before the recurrence; candle's layer does that product step by step.
+struct GruLayer {
+    w_ih: Tensor,
+    w_hh: Tensor,
+    b_ih: Tensor,
+    b_hh: Tensor,
+    hidden: usize,
+}
+
+impl GruLayer {
+    fn new(input: usize, hidden: usize, vb: VarBuilder) -> candle_core::Result<Self> {
+        let init = candle_nn::init::DEFAULT_KAIMING_UNIFORM;
+        let zero = candle_nn::Init::Const(0.0);
+        Ok(Self {
+            w_ih: vb.get_with_hints((3 * hidden, input), "weight_ih_l0", init)?,
+            w_hh: vb.get_with_hints((3 * hidden, hidden), "weight_hh_l0", init)?,
+            b_ih: vb.get_with_hints(3 * hidden, "bias_ih_l0", zero)?,
+            b_hh: vb.get_with_hints(3 * hidden, "bias_hh_l0", zero)?,
+            hidden,
+        })
+    }
+
+    /// (batch, time, input) -> (batch, time, hidden), from a zero state.
+    fn forward(&self, x: &Tensor) -> candle_core::Result<Tensor> {
+        let (batch, time, _) = x.dims3()?;
+        let h_dim = self.hidden;
+        let gates_in = x
+            .broadcast_matmul(&self.w_ih.t()?)?
+            .broadcast_add(&self.b_ih)?;
+        let w_hh_t = self.w_hh.t()?.contiguous()?;
+        let mut h = Tensor::zeros((batch, h_dim), x.dtype(), x.device())?;
+        let mut outputs = Vec::with_capacity(time);
+        for t in 0..time {
+            let gi = gates_in.narrow(1, t, 1)?.squeeze(1)?;
+            let gh = h.matmul(&w_hh_t)?.broadcast_add(&self.b_hh)?;
+            let r = candle_nn::ops::sigmoid(&(gi.narrow(1, 0, h_dim)? + gh.narrow(1, 0, h_dim)?)?)?;
+            let z = candle_nn::ops::sigmoid(
+                &(gi.narrow(1, h_dim, h_dim)? + gh.narrow(1, h_dim, h_dim)?)?,
+            )?;
+            let n = (gi.narrow(1, 2 * h_dim, h_dim)? + (r * gh.narrow(1, 2 * h_dim, h_dim)?)?)?
+                .tanh()?;
+            // h' = z * h + (1 - z) * n, written as n + z * (h - n).
+            h = (&n + (z * (&h - &n)?)?)?;
+            outputs.push(h.clone());
+        }
+        Tensor::stack(&outputs, 1)
+    }
+}
+
 impl Encoder {
     fn new(config: ModelConfig, vocab_size: usize, vb: VarBuilder) -> candle_core::Result<Self> {
         let embedding = candle_nn::embedding(vocab_size, config.embedding_dim, vb.pp("embedding"))?;
@@ -207,12 +257,7 @@ impl Encoder {
                 } else {
                     config.hidden_dim
                 };
-                candle_nn::rnn::gru(
-                    input,
-                    config.hidden_dim,
-                    GRUConfig::default(),
-                    vb.pp(format!("gru{i}")),
-                )
+                GruLayer::new(input, config.hidden_dim, vb.pp(format!("gru{i}")))
             })
             .collect::<candle_core::Result<Vec<_>>>()?;
         Ok(Self { embedding, layers })
@@ -230,8 +275,7 @@ impl Encoder {
             if let Some(rng) = dropout.as_mut() {
                 x = apply_dropout(&x, p, rng.0)?;
             }
-            let hs: Vec<Tensor> = gru.seq(&x)?.into_iter().map(|s| s.h).collect();
-            x = Tensor::stack(&hs, 1)?;
+            x = gru.forward(&x)?;
         }
         if let Some(rng) = dropout.as_mut() {
             x = apply_dropout(&x, p, rng.0)?;
