@@ -2,4 +2,5 @@
 //! (callable unit + argument); text handling shared by the models lives in `text`.
 
 pub mod indoor;
+pub mod outdoor;
 pub mod text;

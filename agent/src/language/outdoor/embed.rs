@@ -1,0 +1,164 @@
+//! The all-MiniLM-L6-v2 sentence encoder run in candle: BERT, mean pooling over the real
+//! tokens, L2 normalisation — what sentence-transformers does for this model, so cosine
+//! similarity is a dot product.
+//!
+//! The weights are not in git (90 MB): `scripts/fetch-minilm.sh` caches them in
+//! `$AERIE_MINILM_DIR` or `~/.cache/aerie/all-minilm-l6-v2/`.
+
+use candle_core::{DType, Device, Tensor};
+use candle_nn::VarBuilder;
+use candle_transformers::models::bert::{BertModel, Config};
+use std::path::{Path, PathBuf};
+use tokenizers::{PaddingParams, PaddingStrategy, Tokenizer, TruncationParams};
+
+/// The environment variable that overrides where the model is looked for.
+pub const MINILM_DIR_ENV: &str = "AERIE_MINILM_DIR";
+/// What a user runs to obtain the model.
+pub const FETCH_COMMAND: &str = "scripts/fetch-minilm.sh";
+/// Width of a MiniLM sentence vector.
+pub const EMBEDDING_DIM: usize = 384;
+
+#[derive(Debug, thiserror::Error)]
+pub enum EmbedError {
+    #[error(
+        "the all-MiniLM-L6-v2 sentence encoder is missing: {missing} not found. Run \
+         `{FETCH_COMMAND}` from the repository root to fetch and cache it (or set \
+         {MINILM_DIR_ENV} to a folder holding config.json, model.safetensors and tokenizer.json)"
+    )]
+    Missing { missing: PathBuf },
+    #[error("cannot read {path}: {detail}")]
+    Read { path: PathBuf, detail: String },
+    #[error("tokenizer: {0}")]
+    Tokenizer(String),
+    #[error("model: {0}")]
+    Candle(#[from] candle_core::Error),
+}
+
+/// The folder the model is read from: `$AERIE_MINILM_DIR`, else `~/.cache/aerie/all-minilm-l6-v2`.
+pub fn minilm_dir() -> PathBuf {
+    if let Some(dir) = std::env::var_os(MINILM_DIR_ENV) {
+        return PathBuf::from(dir);
+    }
+    let home = std::env::var_os("HOME")
+        .map(PathBuf::from)
+        .unwrap_or_default();
+    home.join(".cache/aerie/all-minilm-l6-v2")
+}
+
+/// A loaded sentence encoder.
+pub struct SentenceEncoder {
+    model: BertModel,
+    tokenizer: Tokenizer,
+    device: Device,
+}
+
+impl SentenceEncoder {
+    /// Loads the model from [`minilm_dir`].
+    pub fn load_default() -> Result<Self, EmbedError> {
+        Self::load(&minilm_dir())
+    }
+
+    pub fn load(dir: &Path) -> Result<Self, EmbedError> {
+        let file = |name: &str| -> Result<PathBuf, EmbedError> {
+            let path = dir.join(name);
+            if path.is_file() {
+                Ok(path)
+            } else {
+                Err(EmbedError::Missing { missing: path })
+            }
+        };
+        let (config_path, weights_path, tokenizer_path) = (
+            file("config.json")?,
+            file("model.safetensors")?,
+            file("tokenizer.json")?,
+        );
+        let read_err = |path: &Path, detail: String| EmbedError::Read {
+            path: path.to_path_buf(),
+            detail,
+        };
+        let config_text = std::fs::read_to_string(&config_path)
+            .map_err(|e| read_err(&config_path, e.to_string()))?;
+        let config: Config = serde_json::from_str(&config_text)
+            .map_err(|e| read_err(&config_path, e.to_string()))?;
+        let mut tokenizer = Tokenizer::from_file(&tokenizer_path)
+            .map_err(|e| read_err(&tokenizer_path, e.to_string()))?;
+        tokenizer.with_padding(Some(PaddingParams {
+            strategy: PaddingStrategy::BatchLongest,
+            ..Default::default()
+        }));
+        // sentence-transformers truncates this model at 256 word pieces.
+        tokenizer
+            .with_truncation(Some(TruncationParams {
+                max_length: 256,
+                ..Default::default()
+            }))
+            .map_err(|e| EmbedError::Tokenizer(e.to_string()))?;
+        let device = Device::Cpu;
+        // SAFETY: the file is mapped read-only and not modified while the model lives.
+        let vb =
+            unsafe { VarBuilder::from_mmaped_safetensors(&[weights_path], DType::F32, &device)? };
+        let model = BertModel::load(vb, &config)?;
+        Ok(Self {
+            model,
+            tokenizer,
+            device,
+        })
+    }
+
+    /// Unit-length sentence vectors, one per text, in order.
+    pub fn embed(&self, texts: &[&str]) -> Result<Vec<Vec<f32>>, EmbedError> {
+        if texts.is_empty() {
+            return Ok(Vec::new());
+        }
+        let encodings = self
+            .tokenizer
+            .encode_batch(texts.to_vec(), true)
+            .map_err(|e| EmbedError::Tokenizer(e.to_string()))?;
+        let rows = encodings.len();
+        let cols = encodings[0].get_ids().len();
+        let flat = |f: &dyn Fn(&tokenizers::Encoding) -> &[u32]| -> Vec<u32> {
+            encodings.iter().flat_map(|e| f(e).to_vec()).collect()
+        };
+        let ids = Tensor::from_vec(flat(&|e| e.get_ids()), (rows, cols), &self.device)?;
+        let types = Tensor::from_vec(flat(&|e| e.get_type_ids()), (rows, cols), &self.device)?;
+        let mask = Tensor::from_vec(
+            flat(&|e| e.get_attention_mask()),
+            (rows, cols),
+            &self.device,
+        )?;
+        let hidden = self.model.forward(&ids, &types, Some(&mask))?;
+        let mask = mask.to_dtype(DType::F32)?.unsqueeze(2)?;
+        let summed = hidden.broadcast_mul(&mask)?.sum(1)?;
+        let counts = mask.sum(1)?.clamp(1e-9, f64::MAX)?;
+        let mean = summed.broadcast_div(&counts)?;
+        let norms = mean.sqr()?.sum_keepdim(1)?.sqrt()?.clamp(1e-12, f64::MAX)?;
+        Ok(mean.broadcast_div(&norms)?.to_vec2::<f32>()?)
+    }
+
+    /// Embeds many texts in batches of similar length (padding costs less that way).
+    pub fn embed_many(&self, texts: &[String], batch: usize) -> Result<Vec<Vec<f32>>, EmbedError> {
+        let mut order: Vec<usize> = (0..texts.len()).collect();
+        order.sort_by_key(|&i| texts[i].len());
+        let mut out = vec![Vec::new(); texts.len()];
+        for chunk in order.chunks(batch.max(1)) {
+            let slice: Vec<&str> = chunk.iter().map(|&i| texts[i].as_str()).collect();
+            for (&i, v) in chunk.iter().zip(self.embed(&slice)?) {
+                out[i] = v;
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// Dot product; equals cosine similarity for unit vectors.
+pub fn dot(a: &[f32], b: &[f32]) -> f32 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Scales a vector to unit length (left alone when it is zero).
+pub fn normalise(v: &mut [f32]) {
+    let norm = dot(v, v).sqrt();
+    if norm > 0.0 {
+        v.iter_mut().for_each(|x| *x /= norm);
+    }
+}

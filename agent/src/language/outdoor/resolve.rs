@@ -1,0 +1,192 @@
+//! Referring expression -> landmark: every landmark of the map is scored against the
+//! expression and the best wins, unless even the best is below the resolver's threshold
+//! (then the caller hears the closest candidates instead of being sent to a random place).
+//!
+//! Resolvers, selectable for comparison:
+//! - `name`: MiniLM cosine to the name alone (thesis baseline);
+//! - `uniform`: to the mean of the name, address and description vectors (thesis baseline);
+//! - `tfidf`: word tf-idf over all the landmark's text (thesis baseline);
+//! - `embedding`: to the mean of the vectors of every combination of the categories (thesis);
+//! - `lexical`: character trigrams against the name and the address;
+//! - `hybrid` (default): `embedding` and `lexical` mixed, so proper nouns and misspellings
+//!   resolve as well as descriptions.
+
+use super::describe::Categories;
+use super::embed::{dot, normalise, EmbedError, SentenceEncoder};
+use super::index::LandmarkIndex;
+use super::lexical::Trigrams;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, clap::ValueEnum)]
+pub enum ResolverKind {
+    Name,
+    Uniform,
+    Tfidf,
+    Embedding,
+    Lexical,
+    Hybrid,
+}
+
+impl ResolverKind {
+    pub const ALL: [ResolverKind; 6] = [
+        ResolverKind::Name,
+        ResolverKind::Uniform,
+        ResolverKind::Tfidf,
+        ResolverKind::Embedding,
+        ResolverKind::Lexical,
+        ResolverKind::Hybrid,
+    ];
+
+    pub fn label(self) -> &'static str {
+        match self {
+            ResolverKind::Name => "name",
+            ResolverKind::Uniform => "uniform",
+            ResolverKind::Tfidf => "tfidf",
+            ResolverKind::Embedding => "embedding",
+            ResolverKind::Lexical => "lexical",
+            ResolverKind::Hybrid => "hybrid",
+        }
+    }
+
+    pub fn needs_encoder(self) -> bool {
+        !matches!(self, ResolverKind::Tfidf | ResolverKind::Lexical)
+    }
+
+    /// Below this best score an expression is reported as matching nothing. Chosen on
+    /// augmented training expressions (see `bench`/`tune` notes in the report), not on the dev set.
+    pub fn threshold(self) -> f32 {
+        match self {
+            ResolverKind::Tfidf | ResolverKind::Lexical => 0.2,
+            _ => 0.3,
+        }
+    }
+}
+
+/// Weight of the embedding score in `hybrid`; the rest goes to the trigram score.
+pub const HYBRID_EMBEDDING_WEIGHT: f32 = 0.5;
+
+#[derive(Debug, thiserror::Error)]
+pub enum ResolveError {
+    #[error("the referring expression is empty")]
+    EmptyExpression,
+    #[error(
+        "nothing on the map matches {expression:?} well enough (best score {best:.3} < \
+         {threshold:.2}); closest: {closest}"
+    )]
+    NoGoodMatch {
+        expression: String,
+        best: f32,
+        threshold: f32,
+        closest: String,
+    },
+    #[error("resolver `{0}` needs the MiniLM sentence encoder")]
+    NoEncoder(&'static str),
+    #[error(transparent)]
+    Embed(#[from] EmbedError),
+}
+
+/// One candidate landmark and its score.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Candidate {
+    pub name: String,
+    pub score: f32,
+}
+
+/// Words that open a referring expression without telling landmarks apart.
+const LEADING_FILLERS: [&str; 6] = ["the", "a", "an", "that", "this", "some"];
+
+/// The expression without a leading article ("the red bridge" -> "red bridge").
+pub fn trim_expression(expression: &str) -> String {
+    let mut words: Vec<&str> = expression.split_whitespace().collect();
+    while words.len() > 1 && LEADING_FILLERS.contains(&words[0].to_lowercase().as_str()) {
+        words.remove(0);
+    }
+    words.join(" ")
+}
+
+/// Scores of every landmark of the index for one expression, in the index's order.
+pub fn score_all(
+    kind: ResolverKind,
+    index: &LandmarkIndex,
+    encoder: Option<&SentenceEncoder>,
+    expression: &str,
+) -> Result<Vec<f32>, ResolveError> {
+    let expression = trim_expression(expression);
+    if expression.is_empty() {
+        return Err(ResolveError::EmptyExpression);
+    }
+    let query = if kind.needs_encoder() {
+        let encoder = encoder.ok_or(ResolveError::NoEncoder(kind.label()))?;
+        let mut v = encoder.embed(&[expression.as_str()])?.remove(0);
+        normalise(&mut v);
+        v
+    } else {
+        Vec::new()
+    };
+    let lexical = || {
+        let q = Trigrams::of(&expression);
+        index
+            .trigrams
+            .iter()
+            .map(|grams| grams.iter().map(|g| q.cosine(g)).fold(0.0, f32::max))
+            .collect::<Vec<f32>>()
+    };
+    let by_vectors = |vectors: &[Vec<f32>]| vectors.iter().map(|v| dot(&query, v)).collect();
+    Ok(match kind {
+        ResolverKind::Name => by_vectors(index.name_vectors()?),
+        ResolverKind::Uniform => by_vectors(index.uniform_vectors()?),
+        ResolverKind::Embedding => by_vectors(index.combination_vectors()?),
+        ResolverKind::Tfidf => index.tfidf.scores(&expression),
+        ResolverKind::Lexical => lexical(),
+        ResolverKind::Hybrid => {
+            let emb: Vec<f32> = by_vectors(index.combination_vectors()?);
+            emb.iter()
+                .zip(lexical())
+                .map(|(e, l)| HYBRID_EMBEDDING_WEIGHT * e + (1.0 - HYBRID_EMBEDDING_WEIGHT) * l)
+                .collect()
+        }
+    })
+}
+
+/// The `k` best landmarks, best first; ties broken by name so the order is stable.
+pub fn top_k(index: &LandmarkIndex, scores: &[f32], k: usize) -> Vec<Candidate> {
+    let mut order: Vec<usize> = (0..scores.len()).collect();
+    order.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]).then(a.cmp(&b)));
+    order
+        .into_iter()
+        .take(k)
+        .map(|i| Candidate {
+            name: index.map.landmarks[i].name.clone(),
+            score: scores[i],
+        })
+        .collect()
+}
+
+/// The best landmark for an expression, or why there is none.
+pub fn resolve(
+    kind: ResolverKind,
+    index: &LandmarkIndex,
+    encoder: Option<&SentenceEncoder>,
+    expression: &str,
+) -> Result<Vec<Candidate>, ResolveError> {
+    let scores = score_all(kind, index, encoder, expression)?;
+    let top = top_k(index, &scores, 3);
+    let best = top.first().map_or(f32::MIN, |c| c.score);
+    if best < kind.threshold() {
+        return Err(ResolveError::NoGoodMatch {
+            expression: expression.to_string(),
+            best,
+            threshold: kind.threshold(),
+            closest: top
+                .iter()
+                .map(|c| format!("{} ({:.3})", c.name, c.score))
+                .collect::<Vec<_>>()
+                .join(", "),
+        });
+    }
+    Ok(top)
+}
+
+/// Texts a landmark's vectors are made from, shared with the index builder.
+pub(crate) fn landmark_texts(categories: &Categories) -> Vec<String> {
+    categories.combinations()
+}
