@@ -4,6 +4,8 @@
 
 pub mod indoor;
 pub mod language;
+pub mod ltl;
+pub mod map;
 pub mod mdp;
 pub mod plan;
 pub mod world;
