@@ -1,34 +1,399 @@
 //! Outdoor language verbs: `ground --map`, `eval landmarks`, `train ltl`, `bench language`.
-//! (Issue 5.)
+//! Each is a thin shell over `aerie_agent::language::outdoor`.
 
-use anyhow::{bail, Result};
-use std::path::Path;
+use aerie_agent::language::outdoor::dataset::{self, DatasetConfig};
+use aerie_agent::language::outdoor::embed::SentenceEncoder;
+use aerie_agent::language::outdoor::eval::{evaluate, read_eval_csv, MapCache, Outcome};
+use aerie_agent::language::outdoor::ground::ground as ground_command;
+use aerie_agent::language::outdoor::index::{cache_root, LandmarkIndex};
+use aerie_agent::language::outdoor::landmarks::LandmarkMap;
+use aerie_agent::language::outdoor::resolve::ResolverKind;
+use aerie_agent::language::outdoor::translate::{Translator, TranslatorKind};
+use aerie_agent::language::outdoor::{copynet, tagger};
+use anyhow::{Context, Result};
+use std::path::{Path, PathBuf};
+
+/// The repository's `assets/`: the working directory's, else the one beside this crate.
+fn default_assets() -> PathBuf {
+    let here = PathBuf::from("assets");
+    if here.is_dir() {
+        here
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets")
+    }
+}
+
+fn embedding_cache() -> PathBuf {
+    cache_root().join("landmark-embeddings")
+}
 
 /// Options of `ground` that only apply with `--map`.
 #[derive(clap::Args)]
-pub struct OutdoorGroundArgs {}
-
-#[derive(clap::Args)]
-pub struct EvalLandmarksArgs {}
-
-#[derive(clap::Args)]
-pub struct TrainLtlArgs {}
-
-#[derive(clap::Args)]
-pub struct BenchLanguageArgs {}
-
-pub fn ground(_command: &str, _map: &Path, _args: &OutdoorGroundArgs) -> Result<()> {
-    bail!("outdoor grounding is not built yet")
+pub struct OutdoorGroundArgs {
+    /// Translation model for outdoor commands.
+    #[arg(long, value_enum, default_value = "tagger")]
+    ltl_model: TranslatorKind,
+    /// Folder of the translation model's weights (default: assets/models/ltl-<model>).
+    #[arg(long)]
+    ltl_model_dir: Option<PathBuf>,
+    /// How referring expressions are matched to landmarks.
+    #[arg(long, value_enum, default_value = "hybrid")]
+    resolver: ResolverKind,
 }
 
-pub fn eval(_args: &EvalLandmarksArgs) -> Result<()> {
-    bail!("`eval landmarks` is not built yet")
+#[derive(clap::Args)]
+pub struct EvalLandmarksArgs {
+    /// CSV with header nl_command,ltl,map_name.
+    #[arg(long)]
+    data: PathBuf,
+    /// Folder of <map key>.json landmark maps.
+    #[arg(long)]
+    maps: PathBuf,
+    /// Translation models to measure (the last one listed is reported in the final line).
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "copynet,tagger"
+    )]
+    ltl_models: Vec<TranslatorKind>,
+    /// Resolvers to measure; `all` is every resolver (the last one is the final line's).
+    #[arg(long, value_delimiter = ',', default_value = "hybrid")]
+    resolvers: Vec<String>,
+    /// Repository assets folder (models).
+    #[arg(long)]
+    assets: Option<PathBuf>,
+    /// Print up to this many failed rows per model and resolver.
+    #[arg(long, default_value_t = 0)]
+    show_failures: usize,
 }
 
-pub fn train(_args: &TrainLtlArgs) -> Result<()> {
-    bail!("`train ltl` is not built yet")
+#[derive(clap::Args)]
+pub struct TrainLtlArgs {
+    /// Which model to train.
+    #[arg(long, value_enum, default_value = "tagger")]
+    ltl_model: TranslatorKind,
+    /// Output folder (default: assets/models/ltl-<model>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Folder with cleanup_corlw.csv and lifted_batch12_noperm.csv (default: assets/corpora).
+    #[arg(long)]
+    corpora: Option<PathBuf>,
+    /// Landmark maps whose names and descriptions fill the training sentences (default: the
+    /// porto-centre, manhattan-midtown and sf-downtown exports; the dev set's maps are kept out).
+    #[arg(long, value_delimiter = ',')]
+    augment_maps: Vec<PathBuf>,
+    #[arg(long, default_value_t = 17)]
+    seed: u64,
+    /// Optimiser steps (default: the model's own).
+    #[arg(long)]
+    steps: Option<usize>,
 }
 
-pub fn bench(_args: &BenchLanguageArgs) -> Result<()> {
-    bail!("`bench language` is not built yet")
+#[derive(clap::Args)]
+pub struct BenchLanguageArgs {
+    /// Landmark map to ground against.
+    #[arg(long)]
+    map: PathBuf,
+    /// Instead of timing: resolution accuracy of probe expressions made from these maps'
+    /// landmarks for a range of hybrid weights (how the shipped weight was chosen; use the
+    /// augmentation maps, never the dev set's).
+    #[arg(long, value_delimiter = ',')]
+    sweep_maps: Vec<PathBuf>,
+    /// Commands to time, one per line (default: a few built-in ones).
+    #[arg(long)]
+    commands: Option<PathBuf>,
+    #[arg(long, value_enum, default_value = "tagger")]
+    ltl_model: TranslatorKind,
+    #[arg(long, value_enum, default_value = "hybrid")]
+    resolver: ResolverKind,
+    /// Times each command is grounded.
+    #[arg(long, default_value_t = 20)]
+    repeat: usize,
+}
+
+fn load_translator(kind: TranslatorKind, dir: Option<&Path>) -> Result<Translator> {
+    let dir = dir.map_or_else(|| kind.default_dir(&default_assets()), Path::to_path_buf);
+    Translator::load(kind, &dir).with_context(|| format!("loading the {} model", kind.label()))
+}
+
+fn load_encoder(needed: bool) -> Result<Option<SentenceEncoder>> {
+    if !needed {
+        return Ok(None);
+    }
+    Ok(Some(SentenceEncoder::load_default()?))
+}
+
+pub fn ground(command: &str, map: &Path, args: &OutdoorGroundArgs) -> Result<()> {
+    let translator = load_translator(args.ltl_model, args.ltl_model_dir.as_deref())?;
+    let encoder = load_encoder(args.resolver.needs_encoder())?;
+    let landmarks = LandmarkMap::load(map)?;
+    let index = LandmarkIndex::build(landmarks, encoder.as_ref(), Some(&embedding_cache()))?;
+    let g = ground_command(
+        &translator,
+        args.resolver,
+        &index,
+        encoder.as_ref(),
+        command,
+    )?;
+    println!("lifted:   {}", g.lifted_text());
+    for e in &g.expressions {
+        println!("  {:?}", e.expression);
+        for c in &e.candidates {
+            println!("    {:.3}  {}", c.score, c.name);
+        }
+    }
+    println!("grounded: {}", g.grounded);
+    Ok(())
+}
+
+fn parse_resolvers(names: &[String]) -> Result<Vec<ResolverKind>> {
+    use clap::ValueEnum;
+    let mut out = Vec::new();
+    for name in names {
+        if name == "all" {
+            out.extend(ResolverKind::ALL);
+        } else {
+            out.push(ResolverKind::from_str(name, true).map_err(|e| anyhow::anyhow!(e))?);
+        }
+    }
+    Ok(out)
+}
+
+pub fn eval(args: &EvalLandmarksArgs) -> Result<()> {
+    let data = read_eval_csv(&args.data)?;
+    println!(
+        "rows: {} read, {} unreadable",
+        data.rows.len(),
+        data.unreadable.len()
+    );
+    for (line, why) in &data.unreadable {
+        println!("  unreadable line {line}: {why}");
+    }
+    let resolvers = parse_resolvers(&args.resolvers)?;
+    let encoder = load_encoder(resolvers.iter().any(|r| r.needs_encoder()))?;
+    let mut maps = MapCache::new(&args.maps, encoder.as_ref(), Some(embedding_cache()));
+    let assets = args.assets.clone().unwrap_or_else(default_assets);
+    let mut last = None;
+    for &kind in &args.ltl_models {
+        let translator = load_translator(kind, Some(&kind.default_dir(&assets)))?;
+        for &resolver in &resolvers {
+            let mut shown = 0;
+            let report = evaluate(
+                &data,
+                &translator,
+                resolver,
+                &mut maps,
+                |row, outcome, result| {
+                    if outcome != Outcome::Correct && shown < args.show_failures {
+                        shown += 1;
+                        let got = match result {
+                            Ok(f) => f.to_string(),
+                            Err(e) => format!("error: {e}"),
+                        };
+                        println!(
+                            "  FAIL line {} [{}] {:?}\n       want {}\n       got  {got}",
+                            row.line,
+                            outcome.label(),
+                            row.command,
+                            row.reference
+                        );
+                    }
+                },
+            );
+            println!(
+                "== model {} / resolver {} ==",
+                kind.label(),
+                resolver.label()
+            );
+            for (shape, (correct, n)) in &report.per_shape {
+                println!(
+                    "  shape {shape:<28} {:.4} ({correct}/{n})",
+                    *correct as f64 / *n as f64
+                );
+            }
+            for (outcome, count) in &report.outcomes {
+                println!("  {:<36} {count}", outcome.label());
+            }
+            for (key, e) in &report.map_errors {
+                println!("  map {key}: {e}");
+            }
+            println!("  accuracy {:.4}", report.accuracy());
+            last = Some(report);
+        }
+    }
+    if let Some(report) = last {
+        println!(
+            "accuracy: {:.4} (n={})",
+            report.accuracy(),
+            report.n + data.unreadable.len()
+        );
+    }
+    Ok(())
+}
+
+pub fn train(args: &TrainLtlArgs) -> Result<()> {
+    let assets = default_assets();
+    let corpora = args
+        .corpora
+        .clone()
+        .unwrap_or_else(|| assets.join("corpora"));
+    let maps = if args.augment_maps.is_empty() {
+        ["porto-centre", "manhattan-midtown", "sf-downtown"]
+            .iter()
+            .map(|m| assets.join("maps/landmarks").join(format!("{m}.json")))
+            .collect()
+    } else {
+        args.augment_maps.clone()
+    };
+    let data = dataset::build(&DatasetConfig::new(&corpora, maps, args.seed))?;
+    println!(
+        "examples: {} train, {} validation",
+        data.train.len(),
+        data.validation.len()
+    );
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| args.ltl_model.default_dir(&assets));
+    let report = |step: usize, loss: f32| println!("step {step:>5}  loss {loss:.4}");
+    match args.ltl_model {
+        TranslatorKind::Tagger => {
+            let mut settings = tagger::TaggerTraining {
+                seed: args.seed,
+                ..Default::default()
+            };
+            if let Some(s) = args.steps {
+                settings.steps = s;
+            }
+            let (model, varmap) = tagger::train(&data.train, &settings, report)?;
+            tagger::save(&model, &varmap, &out)?;
+            let translator = Translator::Tagger(model);
+            println!(
+                "validation lifted accuracy: {:.4}",
+                lifted_accuracy(&translator, &data.validation)
+            );
+        }
+        TranslatorKind::Copynet => {
+            let mut settings = copynet::CopyNetTraining {
+                seed: args.seed,
+                ..Default::default()
+            };
+            if let Some(s) = args.steps {
+                settings.steps = s;
+            }
+            let (model, varmap) = copynet::train(&data.train, &settings, report)?;
+            copynet::save(&model, &varmap, &out)?;
+            let translator = Translator::CopyNet(model);
+            println!(
+                "validation lifted accuracy: {:.4}",
+                lifted_accuracy(&translator, &data.validation)
+            );
+        }
+    }
+    println!("saved to {}", out.display());
+    Ok(())
+}
+
+/// Share of held-out examples whose lifted formula and expressions both come out exactly.
+fn lifted_accuracy(
+    translator: &Translator,
+    examples: &[aerie_agent::language::outdoor::augment::Example],
+) -> f64 {
+    let correct = examples
+        .iter()
+        .filter(|ex| {
+            let Ok(t) = translator.translate(&ex.tokens) else {
+                return false;
+            };
+            let mut want: Vec<String> = Vec::new();
+            for s in &ex.spans {
+                let text = ex.tokens[s.start..s.end].join(" ");
+                if !want.contains(&text) {
+                    want.push(text);
+                }
+            }
+            t.expressions == want && t.formula == ex.lifted
+        })
+        .count();
+    correct as f64 / examples.len().max(1) as f64
+}
+
+pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
+    if !args.sweep_maps.is_empty() {
+        return sweep(&args.sweep_maps);
+    }
+    let translator = load_translator(args.ltl_model, None)?;
+    let encoder = load_encoder(args.resolver.needs_encoder())?;
+    let landmarks = LandmarkMap::load(&args.map)?;
+    let n_landmarks = landmarks.len();
+    let started = std::time::Instant::now();
+    let index = LandmarkIndex::build(landmarks, encoder.as_ref(), Some(&embedding_cache()))?;
+    println!(
+        "index of {n_landmarks} landmarks (cache read or built): {:.1} ms",
+        started.elapsed().as_secs_f64() * 1e3
+    );
+    let commands: Vec<String> = match &args.commands {
+        Some(path) => std::fs::read_to_string(path)?
+            .lines()
+            .filter(|l| !l.trim().is_empty())
+            .map(str::to_string)
+            .collect(),
+        None => vec![
+            "go to the pharmacy".into(),
+            "fly to the bakery and then to the church".into(),
+            "go to the library but avoid the parking garage".into(),
+        ],
+    };
+    let mut times = Vec::new();
+    for _ in 0..args.repeat {
+        for c in &commands {
+            let t = std::time::Instant::now();
+            let _ = ground_command(&translator, args.resolver, &index, encoder.as_ref(), c);
+            times.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    let mean = times.iter().sum::<f64>() / times.len() as f64;
+    println!(
+        "grounding ({} / {}): {} runs, mean {mean:.2} ms, median {:.2} ms, p95 {:.2} ms",
+        args.ltl_model.label(),
+        args.resolver.label(),
+        times.len(),
+        times[times.len() / 2],
+        times[(times.len() * 95 / 100).min(times.len() - 1)]
+    );
+    Ok(())
+}
+
+fn sweep(maps: &[PathBuf]) -> Result<()> {
+    use aerie_agent::language::outdoor::tune;
+    let encoder = SentenceEncoder::load_default()?;
+    let weights = [0.0, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1.0];
+    for path in maps {
+        let index = LandmarkIndex::build(
+            LandmarkMap::load(path)?,
+            Some(&encoder),
+            Some(&embedding_cache()),
+        )?;
+        let probes = tune::probes(&index, 400, 5);
+        println!(
+            "== {} ({} probes; weight on the embedding, rest on trigrams)",
+            path.display(),
+            probes.len()
+        );
+        for (w, tally) in tune::sweep(&index, &encoder, &probes, &weights)? {
+            let (right, n) = tally.values().fold((0, 0), |a, t| (a.0 + t.0, a.1 + t.1));
+            let parts: Vec<String> = tally
+                .iter()
+                .map(|(k, (r, n))| format!("{k:?} {:.2}", *r as f64 / *n as f64))
+                .collect();
+            println!(
+                "  w={w:.1}  all {:.3}  {}",
+                right as f64 / n as f64,
+                parts.join("  ")
+            );
+        }
+    }
+    Ok(())
 }

@@ -14,3 +14,15 @@ pub mod index;
 pub mod landmarks;
 pub mod lexical;
 pub mod resolve;
+
+pub mod augment;
+pub mod copynet;
+pub mod corpus;
+pub mod dataset;
+pub mod encoder;
+pub mod eval;
+pub mod ground;
+pub mod model_io;
+pub mod tagger;
+pub mod translate;
+pub mod tune;

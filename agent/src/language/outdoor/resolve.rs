@@ -52,7 +52,7 @@ impl ResolverKind {
     }
 
     /// Below this best score an expression is reported as matching nothing. Chosen on
-    /// augmented training expressions (see `bench`/`tune` notes in the report), not on the dev set.
+    /// the augmentation maps' probe expressions (`tune`), not on the dev set.
     pub fn threshold(self) -> f32 {
         match self {
             ResolverKind::Tfidf | ResolverKind::Lexical => 0.2,
@@ -61,8 +61,10 @@ impl ResolverKind {
     }
 }
 
-/// Weight of the embedding score in `hybrid`; the rest goes to the trigram score.
-pub const HYBRID_EMBEDDING_WEIGHT: f32 = 0.5;
+/// Weight of the embedding score in `hybrid`; the rest goes to the trigram score. Chosen with
+/// `aerie-agent bench language --sweep-maps` on the augmentation maps (sf-downtown,
+/// manhattan-midtown, porto-centre), never on the dev set.
+pub const HYBRID_EMBEDDING_WEIGHT: f32 = 0.8;
 
 #[derive(Debug, thiserror::Error)]
 pub enum ResolveError {
@@ -103,6 +105,59 @@ pub fn trim_expression(expression: &str) -> String {
     words.join(" ")
 }
 
+/// The two ingredients of the scores, each per landmark in the index's order: MiniLM cosine
+/// under `kind`'s scheme (when it uses one) and the trigram score against name and address.
+pub struct Components {
+    pub embedding: Option<Vec<f32>>,
+    pub lexical: Vec<f32>,
+}
+
+pub fn components(
+    kind: ResolverKind,
+    index: &LandmarkIndex,
+    encoder: Option<&SentenceEncoder>,
+    expression: &str,
+) -> Result<Components, ResolveError> {
+    let expression = trim_expression(expression);
+    if expression.is_empty() {
+        return Err(ResolveError::EmptyExpression);
+    }
+    let q = Trigrams::of(&expression);
+    let lexical = index
+        .trigrams
+        .iter()
+        .map(|grams| grams.iter().map(|g| q.cosine(g)).fold(0.0, f32::max))
+        .collect();
+    let embedding = if kind.needs_encoder() {
+        let encoder = encoder.ok_or(ResolveError::NoEncoder(kind.label()))?;
+        let mut query = encoder.embed(&[expression.as_str()])?.remove(0);
+        normalise(&mut query);
+        let vectors = match kind {
+            ResolverKind::Name => index.name_vectors()?,
+            ResolverKind::Uniform => index.uniform_vectors()?,
+            _ => index.combination_vectors()?,
+        };
+        Some(vectors.iter().map(|v| dot(&query, v)).collect())
+    } else {
+        None
+    };
+    Ok(Components { embedding, lexical })
+}
+
+/// Mixes embedding and trigram scores with `weight` on the embedding; a near-exact spelling
+/// match (a name or an address said as written) keeps its trigram score whatever the
+/// embedding says, since MiniLM barely tells "97 Waterman Street" from "67 Waterman Street".
+pub fn mix(components: &Components, weight: f32) -> Vec<f32> {
+    match &components.embedding {
+        Some(e) => e
+            .iter()
+            .zip(&components.lexical)
+            .map(|(e, l)| (weight * e + (1.0 - weight) * l).max(*l))
+            .collect(),
+        None => components.lexical.clone(),
+    }
+}
+
 /// Scores of every landmark of the index for one expression, in the index's order.
 pub fn score_all(
     kind: ResolverKind,
@@ -110,40 +165,20 @@ pub fn score_all(
     encoder: Option<&SentenceEncoder>,
     expression: &str,
 ) -> Result<Vec<f32>, ResolveError> {
-    let expression = trim_expression(expression);
-    if expression.is_empty() {
-        return Err(ResolveError::EmptyExpression);
-    }
-    let query = if kind.needs_encoder() {
-        let encoder = encoder.ok_or(ResolveError::NoEncoder(kind.label()))?;
-        let mut v = encoder.embed(&[expression.as_str()])?.remove(0);
-        normalise(&mut v);
-        v
-    } else {
-        Vec::new()
-    };
-    let lexical = || {
-        let q = Trigrams::of(&expression);
-        index
-            .trigrams
-            .iter()
-            .map(|grams| grams.iter().map(|g| q.cosine(g)).fold(0.0, f32::max))
-            .collect::<Vec<f32>>()
-    };
-    let by_vectors = |vectors: &[Vec<f32>]| vectors.iter().map(|v| dot(&query, v)).collect();
-    Ok(match kind {
-        ResolverKind::Name => by_vectors(index.name_vectors()?),
-        ResolverKind::Uniform => by_vectors(index.uniform_vectors()?),
-        ResolverKind::Embedding => by_vectors(index.combination_vectors()?),
-        ResolverKind::Tfidf => index.tfidf.scores(&expression),
-        ResolverKind::Lexical => lexical(),
-        ResolverKind::Hybrid => {
-            let emb: Vec<f32> = by_vectors(index.combination_vectors()?);
-            emb.iter()
-                .zip(lexical())
-                .map(|(e, l)| HYBRID_EMBEDDING_WEIGHT * e + (1.0 - HYBRID_EMBEDDING_WEIGHT) * l)
-                .collect()
+    if kind == ResolverKind::Tfidf {
+        let expression = trim_expression(expression);
+        if expression.is_empty() {
+            return Err(ResolveError::EmptyExpression);
         }
+        return Ok(index.tfidf.scores(&expression));
+    }
+    let c = components(kind, index, encoder, expression)?;
+    Ok(match kind {
+        ResolverKind::Lexical => c.lexical,
+        ResolverKind::Hybrid => mix(&c, HYBRID_EMBEDDING_WEIGHT),
+        _ => c
+            .embedding
+            .expect("an embedding resolver has embedding scores"),
     })
 }
 

@@ -1,0 +1,117 @@
+//! Choosing the resolver's constants (the hybrid weight, the no-match threshold) without the
+//! dev set: probe expressions are made from the *augmentation* maps' own landmarks — the
+//! name, a misspelling, the full description, the address, name plus kind — and each must
+//! resolve to its landmark (or, for a description, to a landmark with the same description).
+
+use super::augment::misspell;
+use super::embed::SentenceEncoder;
+use super::index::LandmarkIndex;
+use super::lexical::words;
+use super::resolve::{components, mix, ResolveError, ResolverKind};
+use rand::seq::IndexedRandom;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::collections::BTreeMap;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum ProbeKind {
+    Name,
+    Misspelt,
+    Description,
+    Address,
+    NameAndKind,
+}
+
+#[derive(Debug, Clone)]
+pub struct Probe {
+    pub kind: ProbeKind,
+    pub expression: String,
+    pub landmark: usize,
+}
+
+/// Up to `n` probes drawn from the index's landmarks with a fixed seed.
+pub fn probes(index: &LandmarkIndex, n: usize, seed: u64) -> Vec<Probe> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut out = Vec::new();
+    let ids: Vec<usize> = (0..index.categories.len()).collect();
+    for _ in 0..n {
+        let &i = ids.choose(&mut rng).expect("a non-empty map");
+        let c = &index.categories[i];
+        let name = words(&c.name);
+        if name.is_empty() {
+            continue;
+        }
+        let kind = *[
+            ProbeKind::Name,
+            ProbeKind::Misspelt,
+            ProbeKind::Description,
+            ProbeKind::Address,
+            ProbeKind::NameAndKind,
+        ]
+        .choose(&mut rng)
+        .expect("kinds");
+        let expression = match kind {
+            ProbeKind::Name => name.join(" "),
+            ProbeKind::Misspelt => misspell(&mut rng, &name).join(" "),
+            ProbeKind::Description => match &c.description {
+                Some(d) => d.clone(),
+                None => continue,
+            },
+            ProbeKind::Address => match &c.address {
+                Some(a) => a.to_lowercase(),
+                None => continue,
+            },
+            ProbeKind::NameAndKind => match c.description.as_deref().map(words) {
+                Some(d) if !d.is_empty() => format!("{} {}", name.join(" "), d[d.len() - 1]),
+                _ => continue,
+            },
+        };
+        out.push(Probe {
+            kind,
+            expression,
+            landmark: i,
+        });
+    }
+    out
+}
+
+/// Accuracy per probe kind and overall for each hybrid weight (1.0 = embedding alone,
+/// 0.0 = trigrams alone), plus the best score of every probe under each weight.
+pub fn sweep(
+    index: &LandmarkIndex,
+    encoder: &SentenceEncoder,
+    probes: &[Probe],
+    weights: &[f32],
+) -> Result<Vec<(f32, BTreeMap<ProbeKind, (usize, usize)>)>, ResolveError> {
+    let all: Vec<_> = probes
+        .iter()
+        .map(|p| components(ResolverKind::Hybrid, index, Some(encoder), &p.expression))
+        .collect::<Result<_, _>>()?;
+    let mut out = Vec::new();
+    for &w in weights {
+        let mut tally: BTreeMap<ProbeKind, (usize, usize)> = BTreeMap::new();
+        for (p, c) in probes.iter().zip(&all) {
+            let scores = mix(c, w);
+            let best = (0..scores.len())
+                .max_by(|&a, &b| scores[a].total_cmp(&scores[b]).then(b.cmp(&a)))
+                .expect("a non-empty map");
+            let same = |a: usize, b: usize| {
+                index.categories[a].combinations() == index.categories[b].combinations()
+            };
+            let right = best == p.landmark
+                || same(best, p.landmark)
+                || (p.kind == ProbeKind::Description
+                    && index.categories[best].description
+                        == index.categories[p.landmark].description)
+                || (p.kind == ProbeKind::Address
+                    && index.categories[best].address == index.categories[p.landmark].address);
+            let t = tally.entry(p.kind).or_default();
+            t.1 += 1;
+            if right {
+                t.0 += 1;
+            }
+        }
+        out.push((w, tally));
+    }
+    Ok(out)
+}

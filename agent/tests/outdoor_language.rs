@@ -1,0 +1,178 @@
+//! Outdoor language, end to end on files the repository ships: the translation models in
+//! `assets/models/ltl-*`, the dev-set maps, and (for the embedding tests) the MiniLM encoder
+//! that `scripts/fetch-minilm.sh` caches. Tests that need MiniLM fail, with the fetch command
+//! in the message, when it is missing: they never pass without having run.
+
+use aerie_agent::language::outdoor::embed::{dot, SentenceEncoder};
+use aerie_agent::language::outdoor::eval::{evaluate, read_eval_csv, MapCache, Outcome};
+use aerie_agent::language::outdoor::ground::{ground, GroundingError};
+use aerie_agent::language::outdoor::index::LandmarkIndex;
+use aerie_agent::language::outdoor::landmarks::{LandmarkMap, LandmarkMapError};
+use aerie_agent::language::outdoor::model_io::ModelError;
+use aerie_agent::language::outdoor::resolve::{resolve, ResolveError, ResolverKind};
+use aerie_agent::language::outdoor::translate::{Translator, TranslatorKind};
+use std::path::{Path, PathBuf};
+
+fn assets() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets")
+}
+
+fn translator(kind: TranslatorKind) -> Translator {
+    Translator::load(kind, &kind.default_dir(&assets())).expect("the shipped translation model")
+}
+
+fn encoder() -> SentenceEncoder {
+    SentenceEncoder::load_default().unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn devset_map(name: &str) -> LandmarkMap {
+    LandmarkMap::load(&assets().join(format!("devset/maps/{name}.json"))).unwrap()
+}
+
+const SMALL_MAP: &str = r#"{
+    "CVS": {"shop": "chemist", "amenity": "pharmacy"},
+    "Red Bridge": {"man_made": "bridge", "bridge": "yes", "building": "bridge"},
+    "Taipan Bakery": {"shop": "bakery", "addr:housenumber": "194", "addr:street": "Canal Street"},
+    "Grand Central Terminal": {"railway": "station", "building": "train_station"},
+    "Joe's Pizza": {"amenity": "fast_food", "cuisine": "pizza"}
+}"#;
+
+#[test]
+fn tagger_grounds_the_three_thesis_shapes_with_lexical_resolution() {
+    let t = translator(TranslatorKind::Tagger);
+    let index = LandmarkIndex::build(devset_map("providence"), None, None).unwrap();
+    let cases = [
+        ("go to the avon cinema", "F avon_cinema"),
+        (
+            "fly to soban and then to nice slice",
+            "F (soban & F nice_slice)",
+        ),
+        (
+            "go to sayles hall but avoid faunce house",
+            "F (sayles_hall & ~ faunce_house)",
+        ),
+    ];
+    for (command, want) in cases {
+        let g = ground(&t, ResolverKind::Lexical, &index, None, command).unwrap();
+        let want = aerie_agent::ltl::parse_infix(want).unwrap();
+        assert_eq!(g.grounded, want, "{command}: lifted {}", g.lifted_text());
+    }
+}
+
+#[test]
+fn copynet_copies_unseen_names_into_a_formula() {
+    let t = translator(TranslatorKind::Copynet);
+    let lifted = t
+        .translate(&aerie_agent::language::text::tokenize(
+            "go to the zorbalicious kiosk",
+        ))
+        .unwrap();
+    assert_eq!(lifted.formula.atoms().len(), 1);
+    assert!(lifted.expressions[0].contains("zorbalicious"), "{lifted:?}");
+}
+
+#[test]
+fn a_command_without_a_landmark_is_refused() {
+    let t = translator(TranslatorKind::Tagger);
+    let index = LandmarkIndex::build(devset_map("baltimore"), None, None).unwrap();
+    let err = ground(&t, ResolverKind::Lexical, &index, None, "hello there").unwrap_err();
+    assert!(
+        matches!(
+            err,
+            GroundingError::Translation(ModelError::NoExpression)
+                | GroundingError::Resolution(ResolveError::NoGoodMatch { .. })
+        ),
+        "{err}"
+    );
+    assert!(matches!(
+        ground(&t, ResolverKind::Lexical, &index, None, "  "),
+        Err(GroundingError::EmptyCommand)
+    ));
+}
+
+#[test]
+fn an_expression_that_matches_nothing_names_the_closest_candidates() {
+    let index =
+        LandmarkIndex::build(LandmarkMap::from_json(SMALL_MAP).unwrap(), None, None).unwrap();
+    let err = resolve(ResolverKind::Lexical, &index, None, "the xylophone").unwrap_err();
+    match err {
+        ResolveError::NoGoodMatch { closest, .. } => assert!(closest.contains('(')),
+        other => panic!("expected NoGoodMatch, got {other}"),
+    }
+}
+
+#[test]
+fn bad_map_files_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let empty = dir.path().join("empty.json");
+    std::fs::write(&empty, "{}").unwrap();
+    assert!(matches!(
+        LandmarkMap::load(&empty),
+        Err(LandmarkMapError::Empty { .. })
+    ));
+    let list = dir.path().join("list.json");
+    std::fs::write(&list, r#"["CVS", "Red Bridge"]"#).unwrap();
+    let err = LandmarkMap::load(&list).unwrap_err();
+    assert!(err.to_string().contains("list.json"), "{err}");
+    assert!(matches!(err, LandmarkMapError::NotNameToTags { .. }));
+}
+
+#[test]
+fn eval_counts_unreadable_rows_and_missing_maps() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        assets().join("devset/maps/providence.json"),
+        dir.path().join("providence.json"),
+    )
+    .unwrap();
+    let csv = dir.path().join("rows.csv");
+    std::fs::write(
+        &csv,
+        "nl_command,ltl,map_name\n\
+         go to the avon cinema,F ( avon_cinema ),Providence\n\
+         go to soban,F ( ( soban ,Providence\n\
+         go to the pier,F ( pier_5 ),Atlantis #2\n",
+    )
+    .unwrap();
+    let data = read_eval_csv(&csv).unwrap();
+    assert_eq!(data.rows.len(), 2);
+    assert_eq!(data.unreadable.len(), 1);
+    let t = translator(TranslatorKind::Tagger);
+    let mut maps = MapCache::new(dir.path(), None, None);
+    let report = evaluate(&data, &t, ResolverKind::Lexical, &mut maps, |_, _, _| {});
+    assert_eq!(report.n, 2);
+    assert_eq!(report.outcomes.get(&Outcome::Correct), Some(&1));
+    assert_eq!(report.outcomes.get(&Outcome::MissingMap), Some(&1));
+    assert!(report.map_errors.contains_key("atlantis_2"));
+}
+
+#[test]
+fn minilm_places_paraphrases_closer_than_unrelated_text() {
+    let e = encoder();
+    let v = e
+        .embed(&["medicine store", "pharmacy", "suspension bridge"])
+        .unwrap();
+    assert!(
+        (dot(&v[0], &v[0]) - 1.0).abs() < 1e-4,
+        "vectors are unit length"
+    );
+    assert!(dot(&v[0], &v[1]) > dot(&v[0], &v[2]) + 0.1);
+}
+
+#[test]
+fn hybrid_resolves_descriptions_and_misspelt_names() {
+    let e = encoder();
+    let index =
+        LandmarkIndex::build(LandmarkMap::from_json(SMALL_MAP).unwrap(), Some(&e), None).unwrap();
+    for (expression, want) in [
+        ("the medicine store", "CVS"),
+        ("tai pan bakery", "Taipan Bakery"),
+        ("the building at 194 canal street", "Taipan Bakery"),
+        ("the train station", "Grand Central Terminal"),
+        ("joes pizza", "Joe's Pizza"),
+    ] {
+        let top = resolve(ResolverKind::Hybrid, &index, Some(&e), expression).unwrap();
+        assert_eq!(top[0].name, want, "{expression}: {top:?}");
+        assert!(top.len() <= 3 && top.windows(2).all(|w| w[0].score >= w[1].score));
+    }
+}
