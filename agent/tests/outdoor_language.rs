@@ -176,3 +176,39 @@ fn hybrid_resolves_descriptions_and_misspelt_names() {
         assert!(top.len() <= 3 && top.windows(2).all(|w| w[0].score >= w[1].score));
     }
 }
+
+/// Reference values from an independent numpy forward pass of the same weights (BERT written
+/// out by hand, mean pooling over the real tokens, L2 norm; Python `tokenizers` for the word
+/// pieces): the first six components and the sum of each vector.
+#[test]
+fn minilm_matches_an_independent_numpy_forward_pass() {
+    let e = encoder();
+    let reference: [(&str, [f32; 6], f32); 2] = [
+        (
+            "go to the medicine store",
+            [
+                0.022452, -0.056568, -0.017447, 0.027529, -0.012354, -0.061453,
+            ],
+            -0.003933,
+        ),
+        (
+            "Taipan Bakery",
+            [
+                0.015991, -0.029193, -0.041057, 0.002596, -0.048769, -0.006795,
+            ],
+            0.502364,
+        ),
+    ];
+    let texts: Vec<&str> = reference.iter().map(|r| r.0).collect();
+    let vectors = e.embed(&texts).unwrap();
+    for ((text, head, sum), v) in reference.iter().zip(&vectors) {
+        for (got, want) in v.iter().zip(head) {
+            assert!(
+                (got - want).abs() < 1e-4,
+                "{text}: {:?} vs {head:?}",
+                &v[..6]
+            );
+        }
+        assert!((v.iter().sum::<f32>() - sum).abs() < 1e-3, "{text}");
+    }
+}

@@ -366,10 +366,44 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
     Ok(())
 }
 
+/// The most frequent words of the training corpora that are not places: expressions that
+/// should match nothing.
+fn junk_words(corpora: &Path) -> Result<Vec<String>> {
+    use aerie_agent::language::outdoor::corpus::{read_cleanup, read_lifted, Piece};
+    let mut counts: std::collections::BTreeMap<String, usize> = Default::default();
+    let sentences = read_cleanup(&corpora.join("cleanup_corlw.csv"))?
+        .into_iter()
+        .chain(read_lifted(&corpora.join("lifted_batch12_noperm.csv"))?);
+    for s in sentences {
+        for p in s.pieces {
+            if let Piece::Word(w) = p {
+                *counts.entry(w).or_default() += 1;
+            }
+        }
+    }
+    let mut words: Vec<(String, usize)> =
+        counts.into_iter().filter(|(w, _)| w.len() >= 3).collect();
+    words.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    Ok(words.into_iter().take(60).map(|(w, _)| w).collect())
+}
+
+fn quantile(sorted: &[f32], q: f64) -> f32 {
+    if sorted.is_empty() {
+        return f32::NAN;
+    }
+    sorted[((sorted.len() - 1) as f64 * q).round() as usize]
+}
+
 fn sweep(maps: &[PathBuf]) -> Result<()> {
     use aerie_agent::language::outdoor::tune;
     let encoder = SentenceEncoder::load_default()?;
-    let weights = [0.0, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1.0];
+    let junk = junk_words(&default_assets().join("corpora"))?;
+    let mut settings = Vec::new();
+    for w in [0.0, 0.4, 0.6, 0.7, 0.8, 0.9, 1.0] {
+        for near_exact in [0.0, 0.6, 0.75, 0.9, 1.01] {
+            settings.push((w, near_exact));
+        }
+    }
     for path in maps {
         let index = LandmarkIndex::build(
             LandmarkMap::load(path)?,
@@ -377,21 +411,26 @@ fn sweep(maps: &[PathBuf]) -> Result<()> {
             Some(&embedding_cache()),
         )?;
         let probes = tune::probes(&index, 400, 5);
-        println!(
-            "== {} ({} probes; weight on the embedding, rest on trigrams)",
-            path.display(),
-            probes.len()
-        );
-        for (w, tally) in tune::sweep(&index, &encoder, &probes, &weights)? {
-            let (right, n) = tally.values().fold((0, 0), |a, t| (a.0 + t.0, a.1 + t.1));
-            let parts: Vec<String> = tally
+        println!("== {} ({} probes, {} junk words; w = weight on the embedding, floor = near-exact trigram floor)", path.display(), probes.len(), junk.len());
+        for row in tune::sweep(&index, &encoder, &probes, &junk, &settings)? {
+            let (right, n) = row
+                .tally
+                .values()
+                .fold((0, 0), |a, t| (a.0 + t.0, a.1 + t.1));
+            let parts: Vec<String> = row
+                .tally
                 .iter()
                 .map(|(k, (r, n))| format!("{k:?} {:.2}", *r as f64 / *n as f64))
                 .collect();
             println!(
-                "  w={w:.1}  all {:.3}  {}",
+                "  w={:.1} floor={:.2}  all {:.3}  {}  | right p05 {:.3}  junk p95 {:.3} max {:.3}",
+                row.weight,
+                row.near_exact,
                 right as f64 / n as f64,
-                parts.join("  ")
+                parts.join("  "),
+                quantile(&row.right_scores, 0.05),
+                quantile(&row.junk_scores, 0.95),
+                quantile(&row.junk_scores, 1.0)
             );
         }
     }

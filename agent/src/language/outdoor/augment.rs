@@ -62,7 +62,13 @@ pub fn misspell(rng: &mut impl Rng, words: &[String]) -> Vec<String> {
 
 /// A referring expression for a landmark, as tokens, and whether to put "the" before it.
 pub fn expression(rng: &mut impl Rng, categories: &Categories) -> (Vec<String>, bool) {
-    let name = super::lexical::words(&categories.name);
+    // "Barnes & Noble" is said "barnes and noble" as often as not.
+    let spoken = if categories.name.contains('&') && rng.random_bool(0.5) {
+        categories.name.replace('&', " and ")
+    } else {
+        categories.name.clone()
+    };
+    let name = super::lexical::words(&spoken);
     let description = categories
         .description
         .as_deref()

@@ -6,16 +6,14 @@
 
 use super::augment::{Example, SLOTS};
 use super::encoder::{masked_max, Batch, BiGru};
-use super::model_io::{load_meta, save_meta, ModelError};
+use super::model_io::{load_meta, load_weights, optimizer, save_model, Batches, ModelError};
 use super::tagger::LiftedTranslation;
 use crate::language::text::Vocab;
 use crate::ltl::{parse_infix, Formula};
 use candle_core::{DType, Device, IndexOp, Module, Tensor, D};
 use candle_nn::rnn::{GRUConfig, GRUState, RNN};
-use candle_nn::{AdamW, Embedding, Linear, Optimizer, ParamsAdamW, VarBuilder, VarMap, GRU};
-use rand::seq::SliceRandom;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use candle_nn::{Embedding, Linear, Optimizer, VarBuilder, VarMap, GRU};
+use rand::Rng;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -195,9 +193,7 @@ impl CopyNet {
         let mut meta: CopyNetMeta = load_meta(dir)?;
         meta.vocab = meta.vocab.reindexed();
         let device = Device::Cpu;
-        let weights = dir.join("model.safetensors");
-        // SAFETY: read-only mapping of a file nothing writes while the model lives.
-        let vb = unsafe { VarBuilder::from_mmaped_safetensors(&[weights], DType::F32, &device)? };
+        let vb = load_weights(dir, &device)?;
         Self::build(meta, vb, device)
     }
 
@@ -365,28 +361,16 @@ pub fn train(
     let varmap = VarMap::new();
     let vb = VarBuilder::from_varmap(&varmap, DType::F32, &device);
     let model = CopyNet::build(meta, vb, device.clone())?;
-    let mut opt = AdamW::new(
-        varmap.all_vars(),
-        ParamsAdamW {
-            lr: settings.learning_rate,
-            weight_decay: 0.0,
-            ..Default::default()
-        },
-    )?;
-    let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
-    let mut order: Vec<usize> = (0..usable.len()).collect();
-    let mut cursor = order.len();
+    let mut opt = optimizer(&varmap, settings.learning_rate)?;
+    let mut batches = Batches::new(usable.len(), settings.seed);
     let n_symbols = SYMBOLS.len();
     for step in 0..settings.steps {
-        let mut picked = Vec::with_capacity(settings.batch);
-        while picked.len() < settings.batch {
-            if cursor == order.len() {
-                order.shuffle(&mut rng);
-                cursor = 0;
-            }
-            picked.push(&usable[order[cursor]]);
-            cursor += 1;
-        }
+        let picked: Vec<&(&Example, Vec<Target>)> = batches
+            .next(settings.batch)
+            .into_iter()
+            .map(|i| &usable[i])
+            .collect();
+        let rng = batches.rng();
         let rows: Vec<Vec<u32>> = picked
             .iter()
             .map(|(e, targets)| {
@@ -461,9 +445,7 @@ pub fn train(
 }
 
 pub fn save(model: &CopyNet, varmap: &VarMap, dir: &Path) -> Result<(), ModelError> {
-    std::fs::create_dir_all(dir).map_err(|e| ModelError::Io(dir.to_path_buf(), e))?;
-    varmap.save(dir.join("model.safetensors"))?;
-    save_meta(dir, &model.meta)
+    save_model(varmap, &model.meta, dir)
 }
 
 #[cfg(test)]

@@ -58,6 +58,9 @@ impl Categories {
                     "shop" if informative => format!("{part} shop"),
                     "building" if informative => format!("{part} building"),
                     "religion" if informative => format!("{part} place of worship"),
+                    // `historic=ship` is a historic ship, `tourism=attraction` a tourist one.
+                    "historic" if informative => format!("historic {part}"),
+                    "tourism" if part == "attraction" => "tourist attraction".to_string(),
                     _ => part,
                 };
                 if informative && !words.contains(&text) {

@@ -40,3 +40,80 @@ pub fn save_meta<T: Serialize>(dir: &Path, meta: &T) -> Result<(), ModelError> {
     let text = serde_json::to_string(meta).map_err(|e| ModelError::Meta(e.to_string()))?;
     std::fs::write(&path, text).map_err(|e| ModelError::Io(path, e))
 }
+
+/// Reads a model's weights, mapped from `dir/model.safetensors`.
+pub fn load_weights(
+    dir: &Path,
+    device: &candle_core::Device,
+) -> Result<candle_nn::VarBuilder<'static>, ModelError> {
+    let weights = dir.join("model.safetensors");
+    // SAFETY: a read-only mapping of a file nothing writes while the model lives.
+    Ok(unsafe {
+        candle_nn::VarBuilder::from_mmaped_safetensors(&[weights], candle_core::DType::F32, device)?
+    })
+}
+
+/// Writes `model.safetensors` and `meta.json` to `dir`.
+pub fn save_model<T: Serialize>(
+    varmap: &candle_nn::VarMap,
+    meta: &T,
+    dir: &Path,
+) -> Result<(), ModelError> {
+    std::fs::create_dir_all(dir).map_err(|e| ModelError::Io(dir.to_path_buf(), e))?;
+    varmap.save(dir.join("model.safetensors"))?;
+    save_meta(dir, meta)
+}
+
+/// AdamW without weight decay, as both models train.
+pub fn optimizer(
+    varmap: &candle_nn::VarMap,
+    learning_rate: f64,
+) -> Result<candle_nn::AdamW, ModelError> {
+    use candle_nn::Optimizer;
+    Ok(candle_nn::AdamW::new(
+        varmap.all_vars(),
+        candle_nn::ParamsAdamW {
+            lr: learning_rate,
+            weight_decay: 0.0,
+            ..Default::default()
+        },
+    )?)
+}
+
+/// Draws batches by walking a seeded shuffle of the examples, reshuffled every epoch.
+pub struct Batches {
+    order: Vec<usize>,
+    cursor: usize,
+    rng: rand_chacha::ChaCha8Rng,
+}
+
+impl Batches {
+    pub fn new(len: usize, seed: u64) -> Self {
+        use rand::SeedableRng;
+        Self {
+            order: (0..len).collect(),
+            cursor: len,
+            rng: rand_chacha::ChaCha8Rng::seed_from_u64(seed),
+        }
+    }
+
+    /// Indices of the next `size` examples.
+    pub fn next(&mut self, size: usize) -> Vec<usize> {
+        use rand::seq::SliceRandom;
+        let mut picked = Vec::with_capacity(size);
+        while picked.len() < size && !self.order.is_empty() {
+            if self.cursor == self.order.len() {
+                self.order.shuffle(&mut self.rng);
+                self.cursor = 0;
+            }
+            picked.push(self.order[self.cursor]);
+            self.cursor += 1;
+        }
+        picked
+    }
+
+    /// The generator, for the per-batch randomness (word dropout) that follows from the seed.
+    pub fn rng(&mut self) -> &mut rand_chacha::ChaCha8Rng {
+        &mut self.rng
+    }
+}

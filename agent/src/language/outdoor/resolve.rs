@@ -53,10 +53,16 @@ impl ResolverKind {
 
     /// Below this best score an expression is reported as matching nothing. Chosen on
     /// the augmentation maps' probe expressions (`tune`), not on the dev set.
+    ///
+    /// On the probes of `bench language --sweep-maps` the hybrid's right answers score above
+    /// 0.58 in 95 % of cases and single non-place words ("then", "visit") 0.37-0.46 at their
+    /// 95th percentile. 0.35 sits below nearly every right answer (loosely worded descriptions
+    /// score lower than the probes), so it only refuses what resembles nothing; keeping
+    /// non-place words out of expressions is the tagger's job, not the threshold's.
     pub fn threshold(self) -> f32 {
         match self {
             ResolverKind::Tfidf | ResolverKind::Lexical => 0.2,
-            _ => 0.3,
+            _ => 0.35,
         }
     }
 }
@@ -144,18 +150,33 @@ pub fn components(
     Ok(Components { embedding, lexical })
 }
 
+/// Trigram scores at or above this count as the name or address said as written.
+pub const NEAR_EXACT: f32 = 0.6;
+
 /// Mixes embedding and trigram scores with `weight` on the embedding; a near-exact spelling
 /// match (a name or an address said as written) keeps its trigram score whatever the
 /// embedding says, since MiniLM barely tells "97 Waterman Street" from "67 Waterman Street".
-pub fn mix(components: &Components, weight: f32) -> Vec<f32> {
+/// Partial spelling overlaps ("greek restaurant" and "Louis Family Restaurant") get no floor.
+pub fn mix_with(components: &Components, weight: f32, near_exact: f32) -> Vec<f32> {
     match &components.embedding {
         Some(e) => e
             .iter()
             .zip(&components.lexical)
-            .map(|(e, l)| (weight * e + (1.0 - weight) * l).max(*l))
+            .map(|(e, l)| {
+                let mixed = weight * e + (1.0 - weight) * l;
+                if *l >= near_exact {
+                    mixed.max(*l)
+                } else {
+                    mixed
+                }
+            })
             .collect(),
         None => components.lexical.clone(),
     }
+}
+
+pub fn mix(components: &Components, weight: f32) -> Vec<f32> {
+    mix_with(components, weight, NEAR_EXACT)
 }
 
 /// Scores of every landmark of the index for one expression, in the index's order.

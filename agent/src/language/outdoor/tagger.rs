@@ -6,14 +6,12 @@
 
 use super::augment::{Example, SLOTS};
 use super::encoder::{masked_max, masked_nll, Batch, BiGru};
-use super::model_io::{load_meta, save_meta, ModelError};
+use super::model_io::{load_meta, load_weights, optimizer, save_model, Batches, ModelError};
 use crate::language::text::Vocab;
 use crate::ltl::{parse_infix, Formula};
 use candle_core::{DType, Device, Module, Tensor, D};
-use candle_nn::{AdamW, Linear, Optimizer, ParamsAdamW, VarBuilder, VarMap};
-use rand::seq::SliceRandom;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use candle_nn::{Linear, Optimizer, VarBuilder, VarMap};
+use rand::Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 use std::path::Path;
@@ -97,9 +95,7 @@ impl Tagger {
         let mut meta: TaggerMeta = load_meta(dir)?;
         meta.vocab = meta.vocab.reindexed();
         let device = Device::Cpu;
-        let weights = dir.join("model.safetensors");
-        // SAFETY: read-only mapping of a file nothing writes while the model lives.
-        let vb = unsafe { VarBuilder::from_mmaped_safetensors(&[weights], DType::F32, &device)? };
+        let vb = load_weights(dir, &device)?;
         Self::build(meta, vb, device)
     }
 
@@ -187,6 +183,8 @@ pub struct TaggerTraining {
     /// Chance of hiding a word of an expression behind `<unk>`: landmark names at test time
     /// are mostly unknown words, so the tagger must find expressions from their context.
     pub expression_dropout: f64,
+    /// The same for the other words. Near the expression rate, so that `<unk>` alone does not
+    /// mean "landmark" and an unknown filler word ("please") is not tagged as a place.
     pub word_dropout: f64,
     pub seed: u64,
 }
@@ -199,8 +197,8 @@ impl Default for TaggerTraining {
             steps: 1500,
             batch: 32,
             learning_rate: 3e-3,
-            expression_dropout: 0.5,
-            word_dropout: 0.05,
+            expression_dropout: 0.4,
+            word_dropout: 0.25,
             seed: 17,
         }
     }
@@ -245,15 +243,7 @@ pub fn train(
     let varmap = VarMap::new();
     let vb = VarBuilder::from_varmap(&varmap, DType::F32, &device);
     let model = Tagger::build(meta, vb, device.clone())?;
-    let mut opt = AdamW::new(
-        varmap.all_vars(),
-        ParamsAdamW {
-            lr: settings.learning_rate,
-            weight_decay: 0.0,
-            ..Default::default()
-        },
-    )?;
-    let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
+    let mut opt = optimizer(&varmap, settings.learning_rate)?;
     let class_of = |e: &Example| {
         let t = e.lifted.to_string();
         model
@@ -262,18 +252,14 @@ pub fn train(
             .binary_search(&t)
             .expect("template of a training example") as u32
     };
-    let mut order: Vec<usize> = (0..examples.len()).collect();
-    let mut cursor = order.len();
+    let mut batches = Batches::new(examples.len(), settings.seed);
     for step in 0..settings.steps {
-        let mut picked = Vec::with_capacity(settings.batch);
-        while picked.len() < settings.batch {
-            if cursor == order.len() {
-                order.shuffle(&mut rng);
-                cursor = 0;
-            }
-            picked.push(&examples[order[cursor]]);
-            cursor += 1;
-        }
+        let picked: Vec<&Example> = batches
+            .next(settings.batch)
+            .into_iter()
+            .map(|i| &examples[i])
+            .collect();
+        let rng = batches.rng();
         let mut raw_rows = Vec::new();
         let mut lifted_rows = Vec::new();
         let mut tag_rows = Vec::new();
@@ -327,7 +313,5 @@ pub fn train(
 
 /// Writes `model.safetensors` and `meta.json` to `dir`.
 pub fn save(model: &Tagger, varmap: &VarMap, dir: &Path) -> Result<(), ModelError> {
-    std::fs::create_dir_all(dir).map_err(|e| ModelError::Io(dir.to_path_buf(), e))?;
-    varmap.save(dir.join("model.safetensors"))?;
-    save_meta(dir, &model.meta)
+    save_model(varmap, &model.meta, dir)
 }

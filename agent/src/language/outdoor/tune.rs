@@ -7,7 +7,7 @@ use super::augment::misspell;
 use super::embed::SentenceEncoder;
 use super::index::LandmarkIndex;
 use super::lexical::words;
-use super::resolve::{components, mix, ResolveError, ResolverKind};
+use super::resolve::{components, mix_with, ResolveError, ResolverKind};
 use rand::seq::IndexedRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -75,23 +75,39 @@ pub fn probes(index: &LandmarkIndex, n: usize, seed: u64) -> Vec<Probe> {
     out
 }
 
-/// Accuracy per probe kind and overall for each hybrid weight (1.0 = embedding alone,
-/// 0.0 = trigrams alone), plus the best score of every probe under each weight.
+/// One setting's result: accuracy per probe kind, and the best scores of right answers and
+/// of junk expressions (words that name no place), for placing the no-match threshold.
+pub struct SweepRow {
+    pub weight: f32,
+    pub near_exact: f32,
+    pub tally: BTreeMap<ProbeKind, (usize, usize)>,
+    pub right_scores: Vec<f32>,
+    pub junk_scores: Vec<f32>,
+}
+
+/// Accuracy per probe kind for each hybrid weight (1.0 = embedding alone, 0.0 = trigrams
+/// alone) and near-exact floor.
 pub fn sweep(
     index: &LandmarkIndex,
     encoder: &SentenceEncoder,
     probes: &[Probe],
-    weights: &[f32],
-) -> Result<Vec<(f32, BTreeMap<ProbeKind, (usize, usize)>)>, ResolveError> {
+    junk: &[String],
+    settings: &[(f32, f32)],
+) -> Result<Vec<SweepRow>, ResolveError> {
+    let junk_components: Vec<_> = junk
+        .iter()
+        .map(|j| components(ResolverKind::Hybrid, index, Some(encoder), j))
+        .collect::<Result<_, _>>()?;
     let all: Vec<_> = probes
         .iter()
         .map(|p| components(ResolverKind::Hybrid, index, Some(encoder), &p.expression))
         .collect::<Result<_, _>>()?;
     let mut out = Vec::new();
-    for &w in weights {
+    for &(w, near_exact) in settings {
         let mut tally: BTreeMap<ProbeKind, (usize, usize)> = BTreeMap::new();
+        let mut right_scores = Vec::new();
         for (p, c) in probes.iter().zip(&all) {
-            let scores = mix(c, w);
+            let scores = mix_with(c, w, near_exact);
             let best = (0..scores.len())
                 .max_by(|&a, &b| scores[a].total_cmp(&scores[b]).then(b.cmp(&a)))
                 .expect("a non-empty map");
@@ -109,9 +125,26 @@ pub fn sweep(
             t.1 += 1;
             if right {
                 t.0 += 1;
+                right_scores.push(scores[best]);
             }
         }
-        out.push((w, tally));
+        let mut junk_scores: Vec<f32> = junk_components
+            .iter()
+            .map(|c| {
+                mix_with(c, w, near_exact)
+                    .into_iter()
+                    .fold(f32::MIN, f32::max)
+            })
+            .collect();
+        right_scores.sort_by(f32::total_cmp);
+        junk_scores.sort_by(f32::total_cmp);
+        out.push(SweepRow {
+            weight: w,
+            near_exact,
+            tally,
+            right_scores,
+            junk_scores,
+        });
     }
     Ok(out)
 }
