@@ -1,6 +1,7 @@
 //! Outdoor language verbs: `ground --map`, `eval landmarks`, `train ltl`, `bench language`.
 //! Each is a thin shell over `aerie_agent::language::outdoor`.
 
+use aerie_agent::language::outdoor::augment::Example;
 use aerie_agent::language::outdoor::dataset::{self, DatasetConfig};
 use aerie_agent::language::outdoor::embed::SentenceEncoder;
 use aerie_agent::language::outdoor::eval::{evaluate, read_eval_csv, MapCache, Outcome};
@@ -88,6 +89,15 @@ pub struct TrainLtlArgs {
     /// Optimiser steps (default: the model's own).
     #[arg(long)]
     steps: Option<usize>,
+    /// Do not train: measure the model in this folder on the validation split instead.
+    #[arg(long)]
+    validate: Option<PathBuf>,
+    /// Augmented copies of each CleanUp sentence (the thesis's shapes).
+    #[arg(long, default_value_t = 20)]
+    cleanup_copies: usize,
+    /// Augmented copies of each lifted-corpus sentence.
+    #[arg(long, default_value_t = 4)]
+    lifted_copies: usize,
 }
 
 #[derive(clap::Args)]
@@ -246,7 +256,10 @@ pub fn train(args: &TrainLtlArgs) -> Result<()> {
     } else {
         args.augment_maps.clone()
     };
-    let data = dataset::build(&DatasetConfig::new(&corpora, maps, args.seed))?;
+    let mut config = DatasetConfig::new(&corpora, maps, args.seed);
+    config.cleanup_copies = args.cleanup_copies;
+    config.lifted_copies = args.lifted_copies;
+    let data = dataset::build(&config)?;
     println!(
         "examples: {} train, {} validation",
         data.train.len(),
@@ -256,6 +269,13 @@ pub fn train(args: &TrainLtlArgs) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| args.ltl_model.default_dir(&assets));
+    if let Some(dir) = &args.validate {
+        report_validation(
+            &load_translator(args.ltl_model, Some(dir))?,
+            &data.validation,
+        );
+        return Ok(());
+    }
     let report = |step: usize, loss: f32| println!("step {step:>5}  loss {loss:.4}");
     match args.ltl_model {
         TranslatorKind::Tagger => {
@@ -268,11 +288,7 @@ pub fn train(args: &TrainLtlArgs) -> Result<()> {
             }
             let (model, varmap) = tagger::train(&data.train, &settings, report)?;
             tagger::save(&model, &varmap, &out)?;
-            let translator = Translator::Tagger(model);
-            println!(
-                "validation lifted accuracy: {:.4}",
-                lifted_accuracy(&translator, &data.validation)
-            );
+            report_validation(&Translator::Tagger(model), &data.validation);
         }
         TranslatorKind::Copynet => {
             let mut settings = copynet::CopyNetTraining {
@@ -284,28 +300,19 @@ pub fn train(args: &TrainLtlArgs) -> Result<()> {
             }
             let (model, varmap) = copynet::train(&data.train, &settings, report)?;
             copynet::save(&model, &varmap, &out)?;
-            let translator = Translator::CopyNet(model);
-            println!(
-                "validation lifted accuracy: {:.4}",
-                lifted_accuracy(&translator, &data.validation)
-            );
+            report_validation(&Translator::CopyNet(model), &data.validation);
         }
     }
     println!("saved to {}", out.display());
     Ok(())
 }
 
-/// Share of held-out examples whose lifted formula and expressions both come out exactly.
-fn lifted_accuracy(
-    translator: &Translator,
-    examples: &[aerie_agent::language::outdoor::augment::Example],
-) -> f64 {
-    let correct = examples
-        .iter()
-        .filter(|ex| {
-            let Ok(t) = translator.translate(&ex.tokens) else {
-                return false;
-            };
+/// Share of held-out examples whose lifted formula and expressions both come out exactly,
+/// overall and per corpus (CleanUp holds the thesis's shapes).
+fn report_validation(translator: &Translator, examples: &[Example]) {
+    let mut tally: std::collections::BTreeMap<&str, (usize, usize)> = Default::default();
+    for ex in examples {
+        let right = translator.translate(&ex.tokens).is_ok_and(|t| {
             let mut want: Vec<String> = Vec::new();
             for s in &ex.spans {
                 let text = ex.tokens[s.start..s.end].join(" ");
@@ -314,9 +321,24 @@ fn lifted_accuracy(
                 }
             }
             t.expressions == want && t.formula == ex.lifted
-        })
-        .count();
-    correct as f64 / examples.len().max(1) as f64
+        });
+        let corpus = if ex.source == "cleanup" {
+            "cleanup"
+        } else {
+            "lifted corpus"
+        };
+        for key in ["all", corpus] {
+            let e = tally.entry(key).or_default();
+            e.1 += 1;
+            e.0 += usize::from(right);
+        }
+    }
+    for (key, (right, n)) in tally {
+        println!(
+            "validation lifted accuracy ({key}): {:.4} ({right}/{n})",
+            right as f64 / n as f64
+        );
+    }
 }
 
 pub fn bench(args: &BenchLanguageArgs) -> Result<()> {

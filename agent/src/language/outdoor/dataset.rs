@@ -40,8 +40,8 @@ impl DatasetConfig {
             corpora_dir: corpora_dir.to_path_buf(),
             maps,
             seed,
-            cleanup_copies: 12,
-            lifted_copies: 6,
+            cleanup_copies: 20,
+            lifted_copies: 4,
             validation_fraction: 0.1,
         }
     }

@@ -183,8 +183,8 @@ pub struct TaggerTraining {
     /// Chance of hiding a word of an expression behind `<unk>`: landmark names at test time
     /// are mostly unknown words, so the tagger must find expressions from their context.
     pub expression_dropout: f64,
-    /// The same for the other words. Near the expression rate, so that `<unk>` alone does not
-    /// mean "landmark" and an unknown filler word ("please") is not tagged as a place.
+    /// The same for the other words, so that `<unk>` alone does not mean "landmark" and an
+    /// unknown filler word ("please") is less often tagged as a place.
     pub word_dropout: f64,
     pub seed: u64,
 }
@@ -197,8 +197,8 @@ impl Default for TaggerTraining {
             steps: 1500,
             batch: 32,
             learning_rate: 3e-3,
-            expression_dropout: 0.4,
-            word_dropout: 0.25,
+            expression_dropout: 0.5,
+            word_dropout: 0.12,
             seed: 17,
         }
     }
