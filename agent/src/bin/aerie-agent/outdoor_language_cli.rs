@@ -368,6 +368,7 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
         ],
     };
     let mut times = Vec::new();
+    let cpu_before = process_cpu_secs();
     for _ in 0..args.repeat {
         for c in &commands {
             let t = std::time::Instant::now();
@@ -375,8 +376,18 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
             times.push(t.elapsed().as_secs_f64() * 1e3);
         }
     }
+    let cpu = process_cpu_secs()
+        .zip(cpu_before)
+        .map(|(after, before)| after - before);
     times.sort_by(f64::total_cmp);
     let mean = times.iter().sum::<f64>() / times.len() as f64;
+    if let Some(cpu) = cpu {
+        // Wall time suffers when other processes share the cores; CPU time much less so.
+        println!(
+            "cpu time per command: {:.2} ms (all threads)",
+            cpu * 1e3 / times.len() as f64
+        );
+    }
     println!(
         "grounding ({} / {}): {} runs, mean {mean:.2} ms, median {:.2} ms, p95 {:.2} ms",
         args.ltl_model.label(),
@@ -386,6 +397,16 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
         times[(times.len() * 95 / 100).min(times.len() - 1)]
     );
     Ok(())
+}
+
+/// User + system CPU seconds of this process so far (Linux `/proc`; `None` elsewhere).
+fn process_cpu_secs() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are the 12th and 13th.
+    let rest = stat.rsplit_once(')')?.1;
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
 }
 
 /// The most frequent words of the training corpora that are not places: expressions that

@@ -17,7 +17,7 @@ pub enum GroundingError {
     EmptyCommand,
     #[error(transparent)]
     Translation(#[from] ModelError),
-    #[error("{0}")]
+    #[error(transparent)]
     Resolution(#[from] ResolveError),
 }
 
