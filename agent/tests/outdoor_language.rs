@@ -212,3 +212,15 @@ fn minilm_matches_an_independent_numpy_forward_pass() {
         assert!((v.iter().sum::<f32>() - sum).abs() < 1e-3, "{text}");
     }
 }
+
+/// Regression: the tagger started multi-word unknown names one word late ("pan bakery").
+#[test]
+fn the_tagger_keeps_the_first_word_of_an_unknown_name() {
+    let t = translator(TranslatorKind::Tagger);
+    let lifted = t
+        .translate(&aerie_agent::language::text::tokenize(
+            "fly to tai pan bakery and then to grand central",
+        ))
+        .unwrap();
+    assert_eq!(lifted.expressions[0], "tai pan bakery", "{lifted:?}");
+}

@@ -130,6 +130,16 @@ impl Tagger {
                 _ => {}
             }
         }
+        // The tagger tends to start a multi-word unknown name one word late ("nice [slice]",
+        // "tai [pan bakery]"): a word outside the vocabulary right before an expression is
+        // taken into it, since the words of commands are in the vocabulary and names are not.
+        let mut previous_end = 0;
+        for span in &mut spans {
+            while span.0 > previous_end && self.meta.vocab.id(&tokens[span.0 - 1]).is_none() {
+                span.0 -= 1;
+            }
+            previous_end = span.1;
+        }
         Ok(spans)
     }
 
