@@ -17,14 +17,15 @@ mod xml;
 
 pub use enu::EnuFrame;
 pub use landmarks::{Building, Geometry, Landmark, LandmarkFilter, OsmKind};
-pub use osm::OsmData;
+pub use osm::{OsmData, TagInterest};
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, thiserror::Error)]
 pub enum MapError {
-    #[error("cannot read {path}: {source}")]
+    // The reason is the source, so `{:#}` chains print it once.
+    #[error("cannot read {path}")]
     Io {
         path: PathBuf,
         source: std::io::Error,
@@ -82,8 +83,19 @@ pub struct CityMap {
     pub buildings: Vec<Building>,
 }
 
-/// Reads an extract into raw OSM objects, picking the reader by extension or content.
+/// Reads an extract into raw OSM objects (every tag kept), picking the reader by extension
+/// or content.
 pub fn read_osm(path: &Path) -> Result<OsmData, MapError> {
+    read_osm_with(path, &TagInterest::All)
+}
+
+/// The tags a map built with `filter` needs: landmarks', buildings' and multipolygons'.
+pub fn tag_interest(filter: &LandmarkFilter) -> TagInterest {
+    TagInterest::Map(filter.clone())
+}
+
+/// [`read_osm`], keeping only the tags `interest` asks for.
+pub fn read_osm_with(path: &Path, interest: &TagInterest) -> Result<OsmData, MapError> {
     let mut head = [0u8; 64];
     let n = std::fs::File::open(path)
         .and_then(|mut f| f.read(&mut head))
@@ -92,15 +104,15 @@ pub fn read_osm(path: &Path) -> Result<OsmData, MapError> {
             source,
         })?;
     if osm::is_pbf(path, &head[..n]) {
-        pbf::read_pbf(path)
+        pbf::read_pbf(path, interest)
     } else {
-        xml::read_xml(path)
+        xml::read_xml(path, interest)
     }
 }
 
 /// Reads an extract and cuts out the region's landmarks and buildings.
 pub fn load(path: &Path, opts: &LoadOptions) -> Result<CityMap, MapError> {
-    let osm = read_osm(path)?;
+    let osm = read_osm_with(path, &tag_interest(&opts.filter))?;
     CityMap::from_osm(&osm, opts).map_err(|e| match e {
         MapError::NoNodes => MapError::Malformed {
             path: path.to_path_buf(),
@@ -145,12 +157,20 @@ impl CityMap {
                     bbox((0..osm.node_count()).map(|i| osm.node_at(i))).ok_or(MapError::NoNodes)?;
                 let frame =
                     EnuFrame::new([(ll[0][0] + ll[1][0]) / 2.0, (ll[0][1] + ll[1][1]) / 2.0]);
-                let corners = [ll[0], [ll[0][0], ll[1][1]], [ll[1][0], ll[0][1]], ll[1]];
-                let en =
-                    bbox(corners.into_iter().map(|c| frame.to_en(c))).ok_or(MapError::NoNodes)?;
+                // Projected nodes, not projected corners: lines of latitude curve in ENU.
+                let en = bbox((0..osm.node_count()).map(|i| frame.to_en(osm.node_at(i))))
+                    .ok_or(MapError::NoNodes)?;
                 (frame, en)
             }
         };
+        if opts.region.is_none() {
+            return Ok(CityMap {
+                frame,
+                bounds_en,
+                landmarks,
+                buildings,
+            });
+        }
         let inside = |g: &Geometry| {
             bbox(g.vertices().map(|p| frame.to_en(p))).is_some_and(|b| overlaps(b, bounds_en))
         };
