@@ -5,24 +5,30 @@
 //! to the landmark of the map (name -> OSM tags) it most resembles, giving the grounded
 //! formula (`F ( cvs & ~ red_bridge )`).
 //!
-//! - `landmarks`: map files and the naming rules of the evaluation contract;
-//! - `describe`, `lexical`, `embed`, `index`, `resolve`: landmark resolution;
-
-pub mod describe;
-pub mod embed;
-pub mod index;
-pub mod landmarks;
-pub mod lexical;
-pub mod resolve;
+//! - map side: `landmarks` (map files, the evaluation contract's naming rules), `describe`
+//!   (name / address / description categories), `lexical` (trigrams, tf-idf), `embed`
+//!   (all-MiniLM-L6-v2 in candle), `index` (per-map vectors, cached on disk), `resolve` (the
+//!   resolvers), `tune` (choosing their constants on the augmentation maps);
+//! - language side: `corpus` (training corpora as lifted sentences), `augment` and `dataset`
+//!   (landmark substitution, splits), `encoder` (BiGRU), `tagger` (default model: expression
+//!   tagger + lifted-formula classifier), `copynet` (the thesis's copy-attention seq2seq),
+//!   `translate` (either, selectable), `model_io` (weights, metadata, training plumbing);
+//! - together: `ground` (command -> grounding) and `eval` (the `eval landmarks` contract).
 
 pub mod augment;
 pub mod copynet;
 pub mod corpus;
 pub mod dataset;
+pub mod describe;
+pub mod embed;
 pub mod encoder;
 pub mod eval;
 pub mod ground;
+pub mod index;
+pub mod landmarks;
+pub mod lexical;
 pub mod model_io;
+pub mod resolve;
 pub mod tagger;
 pub mod translate;
 pub mod tune;
