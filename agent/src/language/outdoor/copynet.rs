@@ -6,7 +6,9 @@
 
 use super::augment::{Example, SLOTS};
 use super::encoder::{masked_max, Batch, BiGru};
-use super::model_io::{load_meta, load_weights, optimizer, save_model, Batches, ModelError};
+use super::model_io::{
+    load_meta, load_weights, optimizer, save_model, seeded_init, Batches, ModelError,
+};
 use super::tagger::LiftedTranslation;
 use crate::language::text::Vocab;
 use crate::ltl::{parse_infix, Formula};
@@ -361,6 +363,7 @@ pub fn train(
     let varmap = VarMap::new();
     let vb = VarBuilder::from_varmap(&varmap, DType::F32, &device);
     let model = CopyNet::build(meta, vb, device.clone())?;
+    seeded_init(&varmap, settings.seed)?;
     let mut opt = optimizer(&varmap, settings.learning_rate)?;
     let mut batches = Batches::new(usable.len(), settings.seed);
     let n_symbols = SYMBOLS.len();

@@ -6,7 +6,9 @@
 
 use super::augment::{Example, SLOTS};
 use super::encoder::{masked_max, masked_nll, Batch, BiGru};
-use super::model_io::{load_meta, load_weights, optimizer, save_model, Batches, ModelError};
+use super::model_io::{
+    load_meta, load_weights, optimizer, save_model, seeded_init, Batches, ModelError,
+};
 use crate::language::text::Vocab;
 use crate::ltl::{parse_infix, Formula};
 use candle_core::{DType, Device, Module, Tensor, D};
@@ -253,6 +255,7 @@ pub fn train(
     let varmap = VarMap::new();
     let vb = VarBuilder::from_varmap(&varmap, DType::F32, &device);
     let model = Tagger::build(meta, vb, device.clone())?;
+    seeded_init(&varmap, settings.seed)?;
     let mut opt = optimizer(&varmap, settings.learning_rate)?;
     let class_of = |e: &Example| {
         let t = e.lifted.to_string();
