@@ -152,3 +152,35 @@ pub fn seeded_init(varmap: &candle_nn::VarMap, seed: u64) -> Result<(), ModelErr
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use candle_core::{DType, Device};
+
+    fn seeded(seed: u64) -> Vec<f32> {
+        let varmap = candle_nn::VarMap::new();
+        let vb = candle_nn::VarBuilder::from_varmap(&varmap, DType::F32, &Device::Cpu);
+        let layer = candle_nn::linear(4, 3, vb.pp("layer")).unwrap();
+        seeded_init(&varmap, seed).unwrap();
+        let bias: Vec<f32> = layer.bias().unwrap().to_vec1().unwrap();
+        assert!(bias.iter().all(|b| *b == 0.0));
+        layer.weight().flatten_all().unwrap().to_vec1().unwrap()
+    }
+
+    #[test]
+    fn initial_weights_follow_the_seed() {
+        assert_eq!(seeded(3), seeded(3));
+        assert_ne!(seeded(3), seeded(4));
+        assert!(seeded(3).iter().all(|w| w.abs() <= (6.0f32 / 4.0).sqrt()));
+    }
+
+    #[test]
+    fn batches_visit_every_example_once_per_epoch() {
+        let mut b = Batches::new(5, 1);
+        let mut seen = b.next(3);
+        seen.extend(b.next(2));
+        seen.sort();
+        assert_eq!(seen, vec![0, 1, 2, 3, 4]);
+    }
+}
