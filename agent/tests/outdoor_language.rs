@@ -44,12 +44,12 @@ fn tagger_grounds_the_three_thesis_shapes_with_lexical_resolution() {
     let cases = [
         ("go to the avon cinema", "F avon_cinema"),
         (
-            "fly to soban and then to nice slice",
-            "F (soban & F nice_slice)",
+            "visit the avon cinema and after that go to sayles hall",
+            "F (avon_cinema & F sayles_hall)",
         ),
         (
-            "go to sayles hall but avoid faunce house",
-            "F (sayles_hall & ~ faunce_house)",
+            "go to andreas but avoid starbucks",
+            "F (andreas & ~ starbucks)",
         ),
     ];
     for (command, want) in cases {
