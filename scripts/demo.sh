@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job on the built-in defaults: ground and plan an indoor command in the built-in
-# room with the shipped weights, then plan an outdoor task over the shipped city extract.
+# room with the shipped weights, then ground an outdoor command on the shipped Monaco map and
+# plan it over the shipped extract.
 # Everything it reads ships in the repository (and the set-up's cached MiniLM encoder).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,7 +15,9 @@ echo "== indoor: built-in 4 x 4 x 2 room, shipped grounding model"
 "$agent" ground "take a photo of the blue box, then go to the green room"
 
 echo
-echo "== outdoor: Monaco (© OpenStreetMap contributors, ODbL)"
-"$agent" plan --osm assets/maps/monaco.osm.pbf --from 43.7393,7.4279 \
-    --ltl 'F ( Casino_de_Monte_Carlo & F ( Café_de_Paris ) )' --out "$out/monaco-plan.geojson"
-echo "wrote $out/monaco-plan.geojson"
+echo "== outdoor: Monaco (© OpenStreetMap contributors, ODbL), shipped translation model"
+command="go to the casino de monte carlo and then to the cafe de paris"
+"$agent" ground --map assets/maps/landmarks/monaco.json "$command" | tee "$out/grounding.txt"
+formula=$(sed -n 's/^grounded: *//p' "$out/grounding.txt")
+"$agent" plan --osm assets/maps/monaco.osm.pbf --from 43.7393,7.4279 --ltl "$formula" \
+    --out "$out/monaco-plan.geojson"
