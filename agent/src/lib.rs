@@ -2,8 +2,10 @@
 //! `Vehicle` trait) flies them. Nothing here depends on bevy or rapier; the twin in `aerie-sim`
 //! is just another vehicle.
 
+pub mod executive;
 pub mod indoor;
 pub mod language;
 pub mod mdp;
 pub mod plan;
+pub mod vehicle;
 pub mod world;

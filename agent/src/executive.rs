@@ -1,0 +1,415 @@
+//! The executive: turns a `Plan` into `Vehicle` commands and watches each one until it is
+//! reached, times out, or is blocked (no progress towards the goal for a while — a wall, a
+//! box). It knows only `Plan` and `Vehicle`, so the same code flies the twin and a real drone,
+//! and it keeps time by the vehicle's clock, never a wall clock.
+
+use crate::plan::{Plan, PlanStep};
+use crate::vehicle::{Image, Vehicle, VehicleError, VehicleState};
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExecutiveConfig {
+    /// How often the executive looks at the vehicle.
+    pub tick_s: f64,
+    /// A position counts as reached within this distance...
+    pub reach_tolerance_m: f64,
+    /// ...once the vehicle is this slow (so it is settled, not passing through).
+    pub settle_speed_m_s: f64,
+    /// A step that takes longer than this has timed out.
+    pub step_timeout_s: f64,
+    /// A step whose best distance to its goal improves less than `blocked_progress_m` in
+    /// `blocked_window_s` is blocked.
+    pub blocked_window_s: f64,
+    pub blocked_progress_m: f64,
+    /// Longest wait for the vehicle to settle before a photo.
+    pub photo_settle_s: f64,
+    /// Land at the end of the plan (and after a failed step).
+    pub land: bool,
+}
+
+impl Default for ExecutiveConfig {
+    fn default() -> Self {
+        Self {
+            tick_s: 0.01,
+            reach_tolerance_m: 0.06,
+            settle_speed_m_s: 0.08,
+            step_timeout_s: 15.0,
+            blocked_window_s: 1.5,
+            blocked_progress_m: 0.01,
+            photo_settle_s: 1.0,
+            land: true,
+        }
+    }
+}
+
+/// How a monitored step ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StepStatus {
+    Reached,
+    TimedOut,
+    Blocked,
+}
+
+/// What the executive did for one step of the mission (take-off and landing included).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StepReport {
+    pub what: String,
+    pub status: StepStatus,
+    pub started_s: f64,
+    pub ended_s: f64,
+    pub position_m: [f64; 3],
+}
+
+#[derive(Debug, Clone)]
+pub struct Photo {
+    pub image: Image,
+    /// Where the vehicle was when it took the photo.
+    pub state: VehicleState,
+}
+
+#[derive(Debug, Clone)]
+pub struct Execution {
+    pub steps: Vec<StepReport>,
+    pub photos: Vec<Photo>,
+    /// The state when the plan's last step ended (before landing): where the mission ended.
+    pub plan_end_state: VehicleState,
+    pub final_state: VehicleState,
+    /// `None` when every step was reached; otherwise the first step that was not.
+    pub failure: Option<StepReport>,
+}
+
+impl Execution {
+    pub fn succeeded(&self) -> bool {
+        self.failure.is_none()
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ExecutiveError {
+    #[error(transparent)]
+    Vehicle(#[from] VehicleError),
+}
+
+pub struct Executive {
+    config: ExecutiveConfig,
+}
+
+impl Executive {
+    pub fn new(config: ExecutiveConfig) -> Self {
+        Self { config }
+    }
+
+    /// Flies `plan`: arm, take off to `takeoff_altitude_m`, each step, land. `observe` sees the
+    /// state at every tick (for a trajectory log). A step that is not reached ends the mission
+    /// (the vehicle lands where it is) and is returned as the failure, not as an error; errors
+    /// are the vehicle's own.
+    pub fn execute(
+        &self,
+        plan: &Plan,
+        takeoff_altitude_m: f64,
+        vehicle: &mut dyn Vehicle,
+        observe: &mut dyn FnMut(&VehicleState),
+    ) -> Result<Execution, ExecutiveError> {
+        let mut run = Run {
+            cfg: self.config,
+            vehicle,
+            observe,
+            steps: Vec::new(),
+            photos: Vec::new(),
+        };
+        let failure = run.fly(plan, takeoff_altitude_m)?;
+        let plan_end_state = run.vehicle.state()?;
+        if self.config.land {
+            run.vehicle.land()?;
+            let start = plan_end_state.time_s;
+            let report = run.wait(|s| s.on_ground, "land".into(), start, None)?;
+            run.steps.push(report);
+        }
+        Ok(Execution {
+            steps: run.steps,
+            photos: run.photos,
+            plan_end_state,
+            final_state: run.vehicle.state()?,
+            failure,
+        })
+    }
+}
+
+struct Run<'a> {
+    cfg: ExecutiveConfig,
+    vehicle: &'a mut dyn Vehicle,
+    observe: &'a mut dyn FnMut(&VehicleState),
+    steps: Vec<StepReport>,
+    photos: Vec<Photo>,
+}
+
+impl Run<'_> {
+    /// The mission up to (not including) landing; returns the failed step, if any.
+    fn fly(
+        &mut self,
+        plan: &Plan,
+        takeoff_altitude_m: f64,
+    ) -> Result<Option<StepReport>, ExecutiveError> {
+        self.vehicle.arm()?;
+        let start = self.vehicle.state()?;
+        let above = [start.position_m[0], start.position_m[1], takeoff_altitude_m];
+        self.vehicle.take_off(takeoff_altitude_m)?;
+        let report = self.reach(above, format!("take off to {takeoff_altitude_m:.2} m"))?;
+        if report.status != StepStatus::Reached {
+            return Ok(Some(report));
+        }
+        for step in &plan.steps {
+            let report = match step {
+                PlanStep::GoTo { position } => {
+                    self.vehicle.go_to(*position)?;
+                    self.reach(*position, format!("go to {position:.2?}"))?
+                }
+                PlanStep::TakePhoto => self.photo()?,
+                PlanStep::Hold { seconds } => self.hold(*seconds)?,
+            };
+            if report.status != StepStatus::Reached {
+                self.vehicle.hold()?;
+                return Ok(Some(report));
+            }
+        }
+        Ok(None)
+    }
+
+    fn reach(&mut self, goal: [f64; 3], what: String) -> Result<StepReport, ExecutiveError> {
+        let (tol, slow) = (self.cfg.reach_tolerance_m, self.cfg.settle_speed_m_s);
+        let start = self.vehicle.state()?.time_s;
+        let report = self.wait(
+            |s| s.distance_to(goal) < tol && s.speed_m_s() < slow,
+            what,
+            start,
+            Some(goal),
+        )?;
+        self.steps.push(report.clone());
+        Ok(report)
+    }
+
+    fn photo(&mut self) -> Result<StepReport, ExecutiveError> {
+        self.vehicle.hold()?;
+        let start = self.vehicle.state()?;
+        let slow = self.cfg.settle_speed_m_s;
+        let until = start.time_s + self.cfg.photo_settle_s;
+        let mut state = start;
+        // A photo is taken even if the vehicle never quite settles: a blurred photo is still
+        // the photo asked for, and the settle wait is bounded.
+        while state.speed_m_s() >= slow && state.time_s < until {
+            state = self.tick()?;
+        }
+        let image = self.vehicle.capture_photo()?;
+        self.photos.push(Photo { image, state });
+        let report = StepReport {
+            what: "take photo".into(),
+            status: StepStatus::Reached,
+            started_s: start.time_s,
+            ended_s: state.time_s,
+            position_m: state.position_m,
+        };
+        self.steps.push(report.clone());
+        Ok(report)
+    }
+
+    fn hold(&mut self, seconds: f64) -> Result<StepReport, ExecutiveError> {
+        self.vehicle.hold()?;
+        let start = self.vehicle.state()?;
+        let mut state = start;
+        while state.time_s < start.time_s + seconds {
+            state = self.tick()?;
+        }
+        let report = StepReport {
+            what: format!("hold {seconds} s"),
+            status: StepStatus::Reached,
+            started_s: start.time_s,
+            ended_s: state.time_s,
+            position_m: state.position_m,
+        };
+        self.steps.push(report.clone());
+        Ok(report)
+    }
+
+    /// Ticks until `done`, the step timeout, or (with a goal) no progress towards the goal.
+    fn wait(
+        &mut self,
+        done: impl Fn(&VehicleState) -> bool,
+        what: String,
+        start_s: f64,
+        goal: Option<[f64; 3]>,
+    ) -> Result<StepReport, ExecutiveError> {
+        let mut state = self.vehicle.state()?;
+        let mut best = goal.map_or(f64::INFINITY, |g| state.distance_to(g));
+        let mut best_at = state.time_s;
+        let status = loop {
+            if done(&state) {
+                break StepStatus::Reached;
+            }
+            if state.time_s - start_s > self.cfg.step_timeout_s {
+                break StepStatus::TimedOut;
+            }
+            if let Some(g) = goal {
+                let d = state.distance_to(g);
+                if d < best - self.cfg.blocked_progress_m {
+                    best = d;
+                    best_at = state.time_s;
+                } else if state.time_s - best_at > self.cfg.blocked_window_s {
+                    break StepStatus::Blocked;
+                }
+            }
+            state = self.tick()?;
+        };
+        Ok(StepReport {
+            what,
+            status,
+            started_s: start_s,
+            ended_s: state.time_s,
+            position_m: state.position_m,
+        })
+    }
+
+    fn tick(&mut self) -> Result<VehicleState, ExecutiveError> {
+        let state = self.vehicle.advance(self.cfg.tick_s)?;
+        (self.observe)(&state);
+        Ok(state)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plan::Frame;
+    use crate::vehicle::VehicleCommand;
+
+    /// A point that flies straight at its goal at `speed`, and cannot pass `wall_x`.
+    struct PointVehicle {
+        state: VehicleState,
+        goal: [f64; 3],
+        speed: f64,
+        wall_x: f64,
+    }
+
+    impl PointVehicle {
+        fn new(speed: f64, wall_x: f64) -> Self {
+            Self {
+                state: VehicleState {
+                    time_s: 0.0,
+                    position_m: [0.25, 0.25, 0.0],
+                    velocity_m_s: [0.0; 3],
+                    attitude_rad: [0.0; 3],
+                    armed: false,
+                    on_ground: true,
+                },
+                goal: [0.25, 0.25, 0.0],
+                speed,
+                wall_x,
+            }
+        }
+    }
+
+    impl Vehicle for PointVehicle {
+        fn state(&self) -> Result<VehicleState, VehicleError> {
+            Ok(self.state)
+        }
+        fn command(&mut self, cmd: VehicleCommand) -> Result<(), VehicleError> {
+            let p = self.state.position_m;
+            match cmd {
+                VehicleCommand::Arm => self.state.armed = true,
+                VehicleCommand::Disarm => self.state.armed = false,
+                VehicleCommand::TakeOff { altitude_m } => self.goal = [p[0], p[1], altitude_m],
+                VehicleCommand::GoTo { position_m } => self.goal = position_m,
+                VehicleCommand::FollowWaypoints { waypoints_m } => {
+                    self.goal = *waypoints_m.last().unwrap()
+                }
+                VehicleCommand::Hold => self.goal = p,
+                VehicleCommand::Land => self.goal = [p[0], p[1], 0.0],
+            }
+            Ok(())
+        }
+        fn advance(&mut self, dt_s: f64) -> Result<VehicleState, VehicleError> {
+            let s = &mut self.state;
+            let d = crate::vehicle::sub(self.goal, s.position_m);
+            let n = crate::vehicle::norm(d);
+            let step = (self.speed * dt_s).min(n);
+            let old = s.position_m;
+            for i in 0..3 {
+                if n > 0.0 {
+                    s.position_m[i] += d[i] / n * step;
+                }
+            }
+            s.position_m[0] = s.position_m[0].min(self.wall_x);
+            for i in 0..3 {
+                s.velocity_m_s[i] = (s.position_m[i] - old[i]) / dt_s;
+            }
+            s.on_ground = s.position_m[2] <= 1e-9;
+            s.time_s += dt_s;
+            Ok(*s)
+        }
+        fn capture_photo(&mut self) -> Result<Image, VehicleError> {
+            Ok(Image {
+                width: 1,
+                height: 1,
+                rgba: vec![0, 0, 0, 255],
+            })
+        }
+    }
+
+    fn plan(steps: Vec<PlanStep>) -> Plan {
+        Plan {
+            frame: Frame::Room,
+            steps,
+        }
+    }
+
+    fn run(v: &mut PointVehicle, p: &Plan) -> (Execution, usize) {
+        let mut ticks = 0;
+        let e = Executive::new(ExecutiveConfig::default())
+            .execute(p, 0.5, v, &mut |_| ticks += 1)
+            .unwrap();
+        (e, ticks)
+    }
+
+    #[test]
+    fn a_reachable_plan_is_flown_photographed_and_landed() {
+        let mut v = PointVehicle::new(0.5, f64::INFINITY);
+        let p = plan(vec![
+            PlanStep::GoTo {
+                position: [0.75, 0.25, 0.5],
+            },
+            PlanStep::TakePhoto,
+            PlanStep::Hold { seconds: 0.5 },
+        ]);
+        let (e, ticks) = run(&mut v, &p);
+        assert!(e.succeeded(), "{:?}", e.failure);
+        assert_eq!(e.photos.len(), 1);
+        assert!(e.plan_end_state.distance_to([0.75, 0.25, 0.5]) < 0.06);
+        assert!(e.final_state.on_ground);
+        // take off, go to, photo, hold, land
+        assert_eq!(e.steps.len(), 5);
+        assert!(ticks > 0);
+    }
+
+    #[test]
+    fn a_wall_in_the_way_is_reported_as_blocked_and_the_vehicle_lands() {
+        let mut v = PointVehicle::new(0.5, 0.6);
+        let p = plan(vec![PlanStep::GoTo {
+            position: [1.25, 0.25, 0.5],
+        }]);
+        let (e, _) = run(&mut v, &p);
+        let failure = e.failure.expect("blocked");
+        assert_eq!(failure.status, StepStatus::Blocked);
+        assert!(failure.position_m[0] <= 0.6);
+        assert!(e.final_state.on_ground);
+    }
+
+    #[test]
+    fn a_vehicle_too_slow_for_the_step_times_out() {
+        // Creeps with progress, so it is not blocked, but needs 50 s for a 15 s step.
+        let mut v = PointVehicle::new(0.02, f64::INFINITY);
+        let p = plan(vec![]);
+        let (e, _) = run(&mut v, &p);
+        assert_eq!(e.failure.expect("timed out").status, StepStatus::TimedOut);
+    }
+}

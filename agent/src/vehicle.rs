@@ -1,0 +1,131 @@
+//! The `Vehicle` trait: what the agent needs from anything that flies — the digital twin in
+//! `aerie-sim`, or a real drone behind an adapter. It is synchronous and stepped: the agent asks
+//! the vehicle to `advance` by a span of time and reads the state back, so the twin runs as
+//! fast as the machine and bit-for-bit repeatably while a real adapter simply waits that long
+//! on its own clock. The agent itself never reads a wall clock.
+
+use serde::{Deserialize, Serialize};
+
+/// The vehicle's state as it reports it (ground truth in the twin, an estimate on a real
+/// drone). Positions are in the frame the plan is flown in (the room frame indoors: metres, x
+/// right, y forward, z up).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct VehicleState {
+    /// Seconds since the vehicle was created (its own clock; simulated time in the twin).
+    pub time_s: f64,
+    pub position_m: [f64; 3],
+    pub velocity_m_s: [f64; 3],
+    /// Roll, pitch, yaw (Z-Y-X Tait-Bryan angles, radians).
+    pub attitude_rad: [f64; 3],
+    pub armed: bool,
+    /// Whether the vehicle is resting on something (not flying).
+    pub on_ground: bool,
+}
+
+impl VehicleState {
+    pub fn speed_m_s(&self) -> f64 {
+        norm(self.velocity_m_s)
+    }
+
+    pub fn distance_to(&self, p: [f64; 3]) -> f64 {
+        norm(sub(p, self.position_m))
+    }
+}
+
+/// What the vehicle is asked to do next; it keeps doing it until given another command.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum VehicleCommand {
+    /// Spin the motors up at idle, ready to fly.
+    Arm,
+    /// Stop the motors (only sensible on the ground).
+    Disarm,
+    /// Climb straight up from where it stands to an altitude and hold there.
+    TakeOff { altitude_m: f64 },
+    /// Fly to a position and hold it.
+    GoTo { position_m: [f64; 3] },
+    /// Fly through the waypoints in order and hold at the last.
+    FollowWaypoints { waypoints_m: Vec<[f64; 3]> },
+    /// Hold the current position.
+    Hold,
+    /// Descend where it is and disarm on touchdown.
+    Land,
+}
+
+/// An RGBA8 image (sRGB), rows top to bottom, no padding.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<u8>,
+}
+
+impl Image {
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
+        let i = ((y * self.width + x) * 4) as usize;
+        [
+            self.rgba[i],
+            self.rgba[i + 1],
+            self.rgba[i + 2],
+            self.rgba[i + 3],
+        ]
+    }
+
+    pub fn pixels(&self) -> impl Iterator<Item = [u8; 4]> + '_ {
+        self.rgba.chunks_exact(4).map(|p| [p[0], p[1], p[2], p[3]])
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum VehicleError {
+    #[error("the vehicle is not armed")]
+    NotArmed,
+    #[error("the vehicle has no camera: {0}")]
+    NoCamera(String),
+    #[error("command {command} refused: {why}")]
+    Refused { command: String, why: String },
+    #[error("the vehicle link failed: {0}")]
+    Link(String),
+}
+
+/// Anything the executive can fly. Two required methods move it (`command`, `advance`), one
+/// reads it (`state`), one photographs (`capture_photo`); the verbs are defaults on top.
+pub trait Vehicle {
+    fn state(&self) -> Result<VehicleState, VehicleError>;
+
+    /// Replaces the current command.
+    fn command(&mut self, cmd: VehicleCommand) -> Result<(), VehicleError>;
+
+    /// Lets `dt_s` seconds of the vehicle's time pass (the twin steps its physics; a real
+    /// drone's adapter waits) and returns the state at the end.
+    fn advance(&mut self, dt_s: f64) -> Result<VehicleState, VehicleError>;
+
+    /// A photo from the downward camera, taken now.
+    fn capture_photo(&mut self) -> Result<Image, VehicleError>;
+
+    fn arm(&mut self) -> Result<(), VehicleError> {
+        self.command(VehicleCommand::Arm)
+    }
+    fn take_off(&mut self, altitude_m: f64) -> Result<(), VehicleError> {
+        self.command(VehicleCommand::TakeOff { altitude_m })
+    }
+    fn go_to(&mut self, position_m: [f64; 3]) -> Result<(), VehicleError> {
+        self.command(VehicleCommand::GoTo { position_m })
+    }
+    fn follow_waypoints(&mut self, waypoints_m: Vec<[f64; 3]>) -> Result<(), VehicleError> {
+        self.command(VehicleCommand::FollowWaypoints { waypoints_m })
+    }
+    fn hold(&mut self) -> Result<(), VehicleError> {
+        self.command(VehicleCommand::Hold)
+    }
+    fn land(&mut self) -> Result<(), VehicleError> {
+        self.command(VehicleCommand::Land)
+    }
+}
+
+pub(crate) fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+pub(crate) fn norm(a: [f64; 3]) -> f64 {
+    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+}

@@ -1,0 +1,177 @@
+//! The scenario suite: a scenario file names a world, a start cell, a command, a seed and the
+//! outcome expected; `run` flies it in the twin (offscreen) and `check` compares what the
+//! twin's ground truth and rendered photos say with what was expected.
+
+use aerie_agent::world::{Cell, World};
+use aerie_sim::fly::{fly, Flight, FlyRequest, GroundFn};
+use aerie_sim::photo;
+use aerie_sim::render::RenderConfig;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// A built-in world name or a path relative to the scenario file.
+    pub world: String,
+    pub start: Cell,
+    pub command: String,
+    #[serde(default)]
+    pub seed: u64,
+    pub expect: Expect,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Expect {
+    pub outcome: Outcome,
+    /// The room the drone ends in.
+    #[serde(default)]
+    pub final_room: Option<String>,
+    /// The cell the drone ends in.
+    #[serde(default)]
+    pub final_cell: Option<Cell>,
+    /// The box a photo must show (checked on the photo's pixels).
+    #[serde(default)]
+    pub photographed: Option<String>,
+    /// Simulated seconds the whole flight (take-off to touchdown) may take.
+    pub max_flight_time_s: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
+pub enum Outcome {
+    Success,
+    /// Failure whose message contains this text.
+    Failure(String),
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    #[error("{path}: {source}")]
+    Read {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{path}: {source}")]
+    Parse {
+        path: PathBuf,
+        source: ron::error::SpannedError,
+    },
+    #[error("{path}: world {world:?}: {why}")]
+    World {
+        path: PathBuf,
+        world: String,
+        why: String,
+    },
+}
+
+impl Scenario {
+    pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+            path: path.into(),
+            source,
+        })?;
+        ron::from_str(&text).map_err(|source| ScenarioError::Parse {
+            path: path.into(),
+            source,
+        })
+    }
+
+    pub fn load_world(&self, path: &Path) -> Result<World, ScenarioError> {
+        let relative = path.parent().unwrap_or(Path::new(".")).join(&self.world);
+        let name = if relative.is_file() {
+            relative.to_string_lossy().into_owned()
+        } else {
+            self.world.clone()
+        };
+        World::load(&name).map_err(|e| ScenarioError::World {
+            path: path.into(),
+            world: self.world.clone(),
+            why: e.to_string(),
+        })
+    }
+}
+
+/// The repository's `scenarios/` directory.
+pub fn scenarios_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios")
+}
+
+/// Every `.ron` file in a directory, sorted by name.
+pub fn scenario_files(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)?
+        .map(|e| e.map(|e| e.path()))
+        .collect::<Result<_, _>>()?;
+    files.retain(|p| p.extension().is_some_and(|e| e == "ron"));
+    files.sort();
+    Ok(files)
+}
+
+/// Flies a scenario with the onboard camera on.
+pub fn run(scenario: &Scenario, world: World, ground: GroundFn<'_>) -> Flight {
+    let req = FlyRequest {
+        world,
+        start: scenario.start,
+        command: scenario.command.clone(),
+        seed: scenario.seed,
+        camera: Some(RenderConfig::default()),
+    };
+    fly(&req, ground)
+}
+
+/// Every way the flight differs from the expectation (empty when it matches).
+pub fn check(scenario: &Scenario, world: &World, flight: &Flight) -> Vec<String> {
+    let e = &scenario.expect;
+    let s = &flight.summary;
+    let mut problems = Vec::new();
+    match (&e.outcome, &s.result) {
+        (Outcome::Success, Err(why)) => problems.push(format!("expected success, got: {why}")),
+        (Outcome::Failure(text), Ok(())) => problems.push(format!(
+            "expected a failure mentioning {text:?}, got success"
+        )),
+        (Outcome::Failure(text), Err(why)) if !why.contains(text.as_str()) => problems.push(
+            format!("expected a failure mentioning {text:?}, got: {why}"),
+        ),
+        _ => {}
+    }
+    // Where the drone ended is read from the twin's trajectory, not from the plan.
+    if let Some(room) = &e.final_room {
+        if s.final_room.as_ref() != Some(room) {
+            problems.push(format!("ended in room {:?}, not {room}", s.final_room));
+        }
+    }
+    if let Some(cell) = e.final_cell {
+        let at = world.cell_at_m(s.final_position_m);
+        if at != Some(cell) {
+            problems.push(format!(
+                "ended in cell {at:?} at {:.2?}, not {cell}",
+                s.final_position_m
+            ));
+        }
+    }
+    if let Some(colour) = &e.photographed {
+        let shares: Vec<f64> = flight
+            .photos
+            .iter()
+            .map(|p| photo::colour_share(p, colour))
+            .collect();
+        let shown = flight.photos.iter().zip(&shares).any(|(p, share)| {
+            *share >= aerie_sim::fly::PHOTO_MIN_SHARE
+                && photo::dominant_box(world, p, aerie_sim::fly::PHOTO_MIN_SHARE)
+                    .is_some_and(|(i, _)| world.boxes[i].colour == *colour)
+        });
+        if !shown {
+            problems.push(format!(
+                "no photo shows the {colour} box ({} photos; {colour} pixel shares {shares:.3?})",
+                flight.photos.len()
+            ));
+        }
+    }
+    if s.flight_time_s > e.max_flight_time_s {
+        problems.push(format!(
+            "flight took {:.2} s, over the {} s limit",
+            s.flight_time_s, e.max_flight_time_s
+        ));
+    }
+    problems
+}

@@ -1,0 +1,101 @@
+//! `aerie bench physics|render`: the figures the targets are stated in. Timing lives
+//! here, in the binary, never in the library or the tests.
+
+use aerie_agent::world::World;
+use aerie_sim::bench;
+use aerie_sim::render::{RenderConfig, View};
+use clap::{Args, Subcommand};
+use std::time::Instant;
+
+#[derive(Subcommand)]
+pub enum BenchVerb {
+    /// K drones holding hover, controller in the loop, no rendering.
+    Physics(PhysicsArgs),
+    /// The onboard camera rendering offscreen and read back to the CPU.
+    Render(RenderArgs),
+}
+
+#[derive(Args)]
+pub struct PhysicsArgs {
+    #[arg(long, default_value_t = 1)]
+    drones: usize,
+    /// Simulated seconds to fly.
+    #[arg(long, default_value_t = 10.0)]
+    seconds: f64,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+}
+
+#[derive(Args)]
+pub struct RenderArgs {
+    #[arg(long, default_value_t = 320)]
+    width: u32,
+    #[arg(long, default_value_t = 240)]
+    height: u32,
+    #[arg(long, default_value_t = 200)]
+    frames: usize,
+    /// 4x MSAA on the camera.
+    #[arg(long)]
+    msaa: bool,
+    /// Shadow maps on the light.
+    #[arg(long)]
+    shadows: bool,
+    #[arg(long, default_value = "indoor")]
+    world: String,
+}
+
+pub fn run(verb: BenchVerb) -> anyhow::Result<()> {
+    match verb {
+        BenchVerb::Physics(a) => physics(a),
+        BenchVerb::Render(a) => render(a),
+    }
+}
+
+fn physics(a: PhysicsArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        a.drones > 0 && a.seconds > 0.0,
+        "need drones > 0 and seconds > 0"
+    );
+    let mut swarm = bench::hover_swarm(a.drones, a.seed);
+    let steps = (a.seconds * aerie_sim::physics::PHYSICS_HZ as f64).round() as u64;
+    let started = Instant::now();
+    let drift = bench::run_hover(&mut swarm, steps);
+    let wall = started.elapsed().as_secs_f64();
+    let drone_steps = steps as f64 * a.drones as f64;
+    println!("drones: {}", a.drones);
+    println!("physics_hz: {}", aerie_sim::physics::PHYSICS_HZ);
+    println!(
+        "simulated_seconds: {:.3}",
+        steps as f64 / aerie_sim::physics::PHYSICS_HZ as f64
+    );
+    println!("wall_seconds: {wall:.3}");
+    println!("real_time_factor: {:.1}", a.seconds / wall);
+    println!("max_hover_drift_m: {drift:.4}");
+    println!("drone_steps_per_second: {:.0}", drone_steps / wall);
+    Ok(())
+}
+
+fn render(a: RenderArgs) -> anyhow::Result<()> {
+    let world = World::load(&a.world)?;
+    let cfg = RenderConfig {
+        width: a.width,
+        height: a.height,
+        msaa: a.msaa,
+        shadows: a.shadows,
+    };
+    let mut renderer = bench::warm_renderer(&world, cfg)?;
+    let started = Instant::now();
+    let got = renderer.render_frames(View::Onboard, a.frames);
+    let wall = started.elapsed().as_secs_f64();
+    anyhow::ensure!(
+        got == a.frames,
+        "only {got} of {} frames came back",
+        a.frames
+    );
+    println!("size: {}x{}", a.width, a.height);
+    println!("msaa: {} shadows: {}", a.msaa, a.shadows);
+    println!("frames: {}", a.frames);
+    println!("wall_seconds: {wall:.3}");
+    println!("frames_per_second: {:.1}", a.frames as f64 / wall);
+    Ok(())
+}

@@ -1,0 +1,102 @@
+//! `aerie fly`: ground, plan and fly one command in the twin, write what happened, and end
+//! with `result: success` or `result: failure: <why>`.
+
+use aerie_agent::world::{Cell, World};
+use aerie_sim::fly::{fly, Flight, FlyRequest};
+use aerie_sim::photo;
+use aerie_sim::render::RenderConfig;
+use anyhow::Context;
+use clap::Args;
+use std::path::{Path, PathBuf};
+
+#[derive(Args)]
+pub struct FlyArgs {
+    /// What to do, in plain language.
+    command: String,
+    /// A built-in world name ("indoor", "indoor-7x7x4") or a world file.
+    #[arg(long, default_value = "indoor")]
+    world: String,
+    /// Start cell as x,y,z (default: the world's start).
+    #[arg(long, value_parser = parse_cell)]
+    start: Option<Cell>,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Render offscreen, with no window.
+    #[arg(long)]
+    headless: bool,
+    /// Where photos, trajectory.csv and summary.json go.
+    #[arg(long, default_value = "aerie-out")]
+    out: PathBuf,
+}
+
+fn parse_cell(s: &str) -> Result<Cell, String> {
+    let v: Vec<i32> = s
+        .split(',')
+        .map(|p| p.trim().parse::<i32>().map_err(|e| format!("{s:?}: {e}")))
+        .collect::<Result<_, _>>()?;
+    match v[..] {
+        [x, y, z] => Ok(Cell::new(x, y, z)),
+        _ => Err(format!("{s:?}: a cell is x,y,z")),
+    }
+}
+
+pub fn run(a: FlyArgs) -> anyhow::Result<()> {
+    if !a.headless {
+        anyhow::bail!("this build has no window (the `window` feature is off); pass --headless");
+    }
+    let world = World::load(&a.world)?;
+    let ground = aerie_sim::grounding::neural().map_err(anyhow::Error::msg)?;
+    let req = FlyRequest {
+        start: a.start.unwrap_or(world.start),
+        world,
+        command: a.command,
+        seed: a.seed,
+        camera: Some(RenderConfig::default()),
+    };
+    let flight = fly(&req, &ground);
+    write_outputs(&flight, &a.out).with_context(|| format!("writing {}", a.out.display()))?;
+    let s = &flight.summary;
+    if let (Some(unit), Some(arg)) = (&s.unit, &s.argument) {
+        println!(
+            "grounded: {unit}({arg}) confidence {:.2}",
+            s.confidence.unwrap_or(0.0)
+        );
+    }
+    if let Some(task) = &s.task {
+        println!("task: {task}");
+    }
+    for p in &s.photos {
+        println!("photo at {:.2?}: shows {:?}", p.position_m, p.shows_box);
+    }
+    println!(
+        "ended at {:.2?} (cell {:?}, room {:?}) after {:.2} s",
+        s.final_position_m, s.final_cell, s.final_room, s.flight_time_s
+    );
+    println!("wrote {}", a.out.display());
+    println!("{}", s.result_line());
+    if s.result.is_err() {
+        // The result line says why; the exit status lets scripts tell without parsing it.
+        std::process::exit(1);
+    }
+    Ok(())
+}
+
+/// Writes `trajectory.csv`, `summary.json` and `photo-N.png` into `dir`.
+pub fn write_outputs(flight: &Flight, dir: &Path) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let mut csv = csv::Writer::from_path(dir.join("trajectory.csv"))?;
+    for row in &flight.trajectory {
+        csv.serialize(row)?;
+    }
+    csv.flush()?;
+    for (i, image) in flight.photos.iter().enumerate() {
+        photo::save_png(image, &dir.join(format!("photo-{i}.png")))?;
+    }
+    let mut json = serde_json::to_value(&flight.summary)?;
+    json["result"] = serde_json::Value::String(flight.summary.result_line());
+    std::fs::write(
+        dir.join("summary.json"),
+        serde_json::to_string_pretty(&json)?,
+    )?;
+    Ok(())
+}

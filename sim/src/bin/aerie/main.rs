@@ -1,0 +1,33 @@
+//! `aerie`: fly a plain-language command in the digital twin, or measure the twin.
+//! Each verb is a few lines over a library call in `aerie_sim`.
+
+mod bench_cli;
+mod fly_cli;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    name = "aerie",
+    about = "Fly a drone with plain language, in the digital twin"
+)]
+struct Cli {
+    #[command(subcommand)]
+    verb: Verb,
+}
+
+#[derive(Subcommand)]
+enum Verb {
+    /// Ground, plan and fly a command; write photos, trajectory and summary.
+    Fly(fly_cli::FlyArgs),
+    /// Speed figures for the twin.
+    #[command(subcommand)]
+    Bench(bench_cli::BenchVerb),
+}
+
+fn main() -> anyhow::Result<()> {
+    match Cli::parse().verb {
+        Verb::Fly(args) => fly_cli::run(args),
+        Verb::Bench(verb) => bench_cli::run(verb),
+    }
+}

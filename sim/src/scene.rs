@@ -1,0 +1,289 @@
+//! The indoor scene in bevy, built from the same `layout::solids` the physics uses: a floor
+//! with a high-texture pattern tinted by room (the localiser will need texture), walls, boxes in
+//! their colours, light, a drone model and its cameras. Everything hangs under one root that
+//! turns the room frame (z up) into bevy's (y up), so the rest is written in room metres.
+
+use crate::layout::{self, Part};
+use aerie_agent::world::{colour_rgb, Column, World};
+use bevy::asset::RenderAssetUsages;
+use bevy::camera::RenderTarget;
+use bevy::image::{Image, ImageSampler};
+use bevy::light::GlobalAmbientLight;
+use bevy::mesh::{Indices, PrimitiveTopology};
+use bevy::prelude::*;
+use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat, TextureUsages};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Floor texture pixels per metre: 2 mm texels, finer than the onboard camera resolves at
+/// flight height, so it always sees texture.
+const FLOOR_TEXELS_PER_M: f64 = 256.0;
+/// Share of the room colour in the floor tint. Kept low so a floor never looks like a box of
+/// the same colour: box pixels are saturated, floor pixels are not.
+const ROOM_TINT: f32 = 0.3;
+
+/// Entities the renderer moves or switches.
+pub struct SceneEntities {
+    pub root: Entity,
+    pub drone: Entity,
+    pub onboard_camera: Entity,
+    pub chase_camera: Entity,
+}
+
+pub struct SceneOptions {
+    pub shadows: bool,
+    pub msaa: bool,
+}
+
+/// Builds the scene into `app_world`, both cameras drawing into `target`.
+pub fn build(
+    app_world: &mut bevy::prelude::World,
+    world: &World,
+    target: Handle<Image>,
+    opts: &SceneOptions,
+) -> SceneEntities {
+    let floor_texture = floor_texture(world);
+    let floor_image = app_world.resource_mut::<Assets<Image>>().add(floor_texture);
+    let root = app_world
+        .spawn((
+            Transform::from_rotation(Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2)),
+            Visibility::default(),
+        ))
+        .id();
+    let unit_cube = app_world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Cuboid::new(1.0, 1.0, 1.0));
+    let material = |app_world: &mut bevy::prelude::World, m: StandardMaterial| {
+        app_world.resource_mut::<Assets<StandardMaterial>>().add(m)
+    };
+    let wall = material(
+        app_world,
+        StandardMaterial::from(Color::srgb(0.82, 0.82, 0.8)),
+    );
+    let obstacle = material(
+        app_world,
+        StandardMaterial::from(Color::srgb(0.3, 0.3, 0.3)),
+    );
+    let floor = material(
+        app_world,
+        StandardMaterial {
+            base_color_texture: Some(floor_image),
+            perceptual_roughness: 0.9,
+            ..default()
+        },
+    );
+    let floor_mesh = app_world
+        .resource_mut::<Assets<Mesh>>()
+        .add(floor_quad(world));
+    app_world.spawn((Mesh3d(floor_mesh), MeshMaterial3d(floor), ChildOf(root)));
+    for s in layout::solids(world) {
+        let mat = match s.part {
+            // The floor is drawn as one textured quad; the ceiling is left out so the chase
+            // camera can look in from above.
+            Part::Floor | Part::Ceiling => continue,
+            Part::Wall => wall.clone(),
+            Part::Obstacle => obstacle.clone(),
+            Part::Box { index } => {
+                let [r, g, b] = colour_rgb(&world.boxes[index].colour).unwrap_or([0.5; 3]);
+                material(
+                    app_world,
+                    StandardMaterial::from(Color::linear_rgb(r, g, b)),
+                )
+            }
+        };
+        let size = s.half_extents_m.map(|h| (2.0 * h) as f32);
+        let [x, y, z] = s.centre_m.map(|v| v as f32);
+        app_world.spawn((
+            Mesh3d(unit_cube.clone()),
+            MeshMaterial3d(mat),
+            Transform::from_xyz(x, y, z).with_scale(Vec3::from_array(size)),
+            ChildOf(root),
+        ));
+    }
+    let drone = spawn_drone(app_world, root, &unit_cube);
+    app_world.insert_resource(GlobalAmbientLight {
+        brightness: 400.0,
+        ..default()
+    });
+    app_world.spawn((
+        DirectionalLight {
+            illuminance: 4000.0,
+            shadow_maps_enabled: opts.shadows,
+            ..default()
+        },
+        // From above and a little to the side, in the room frame.
+        Transform::default().looking_to(Vec3::new(0.3, 0.2, -1.0), Vec3::Y),
+        ChildOf(root),
+    ));
+    let camera = |app_world: &mut bevy::prelude::World, order: isize, fov: f32| {
+        app_world
+            .spawn((
+                Camera3d::default(),
+                Camera {
+                    is_active: false,
+                    order,
+                    ..default()
+                },
+                RenderTarget::Image(target.clone().into()),
+                Projection::Perspective(PerspectiveProjection {
+                    fov,
+                    near: 0.02,
+                    ..default()
+                }),
+                // A photo should show the colours as they are, not a film look.
+                bevy::core_pipeline::tonemapping::Tonemapping::None,
+                if opts.msaa { Msaa::Sample4 } else { Msaa::Off },
+                Transform::default(),
+                ChildOf(root),
+            ))
+            .id()
+    };
+    let onboard_camera = camera(app_world, 0, 70f32.to_radians());
+    let chase_camera = camera(app_world, 1, 60f32.to_radians());
+    SceneEntities {
+        root,
+        drone,
+        onboard_camera,
+        chase_camera,
+    }
+}
+
+fn spawn_drone(app_world: &mut bevy::prelude::World, root: Entity, cube: &Handle<Mesh>) -> Entity {
+    let dark = app_world
+        .resource_mut::<Assets<StandardMaterial>>()
+        .add(StandardMaterial::from(Color::srgb(0.1, 0.1, 0.12)));
+    let rotor = app_world
+        .resource_mut::<Assets<StandardMaterial>>()
+        .add(StandardMaterial::from(Color::srgb(0.6, 0.6, 0.65)));
+    let drone = app_world
+        .spawn((Transform::default(), Visibility::default(), ChildOf(root)))
+        .id();
+    let body = (Vec3::ZERO, Vec3::new(0.08, 0.05, 0.03), dark.clone());
+    let mut parts = vec![body];
+    for (x, y) in crate::quad::QuadParams::default().rotor_positions() {
+        let p = Vec3::new(x as f32, y as f32, 0.0);
+        parts.push((p * 0.5, Vec3::new(0.1, 0.012, 0.01), dark.clone()));
+        parts.push((
+            p + Vec3::Z * 0.015,
+            Vec3::new(0.07, 0.07, 0.004),
+            rotor.clone(),
+        ));
+    }
+    for (i, (centre, size, mat)) in parts.into_iter().enumerate() {
+        // Arms point from the centre to each rotor.
+        let turn = if i % 2 == 1 {
+            centre.y.atan2(centre.x)
+        } else {
+            0.0
+        };
+        app_world.spawn((
+            Mesh3d(cube.clone()),
+            MeshMaterial3d(mat),
+            Transform::from_translation(centre)
+                .with_rotation(Quat::from_rotation_z(turn))
+                .with_scale(size),
+            ChildOf(drone),
+        ));
+    }
+    drone
+}
+
+/// One quad over the whole grid, textured so that image row 0 lies along the far (+y) edge.
+fn floor_quad(world: &World) -> Mesh {
+    let s = world.geometry.cell_side_m as f32;
+    let (w, d) = (world.size.x as f32 * s, world.size.y as f32 * s);
+    Mesh::new(
+        PrimitiveTopology::TriangleList,
+        RenderAssetUsages::RENDER_WORLD,
+    )
+    .with_inserted_attribute(
+        Mesh::ATTRIBUTE_POSITION,
+        vec![[0.0, 0.0, 0.0], [w, 0.0, 0.0], [w, d, 0.0], [0.0, d, 0.0]],
+    )
+    .with_inserted_attribute(Mesh::ATTRIBUTE_NORMAL, vec![[0.0, 0.0, 1.0]; 4])
+    .with_inserted_attribute(
+        Mesh::ATTRIBUTE_UV_0,
+        vec![[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]],
+    )
+    .with_inserted_indices(Indices::U32(vec![0, 1, 2, 0, 2, 3]))
+}
+
+/// The floor pattern: grey blocks of random brightness at two scales with dark speckles,
+/// seeded by the world so every run (and the localiser's map) sees the same floor, tinted
+/// by the room each texel lies in.
+pub fn floor_texture(world: &World) -> Image {
+    let side = world.geometry.cell_side_m;
+    let tex_w = (world.size.x as f64 * side * FLOOR_TEXELS_PER_M).round() as u32;
+    let tex_h = (world.size.y as f64 * side * FLOOR_TEXELS_PER_M).round() as u32;
+    let mut rng = ChaCha8Rng::seed_from_u64(world.floor_texture_seed);
+    let coarse = 32u32;
+    let fine = 8u32;
+    let grid = |rng: &mut ChaCha8Rng, cell: u32| -> Vec<f32> {
+        let n = (tex_w.div_ceil(cell) * tex_h.div_ceil(cell)) as usize;
+        (0..n).map(|_| rng.random::<f32>()).collect()
+    };
+    let big = grid(&mut rng, coarse);
+    let small = grid(&mut rng, fine);
+    let tints: Vec<[f32; 3]> = world
+        .rooms
+        .iter()
+        .map(|r| {
+            let c = colour_rgb(&r.colour).unwrap_or([1.0; 3]);
+            c.map(|v| (1.0 - ROOM_TINT) + ROOM_TINT * v)
+        })
+        .collect();
+    let mut data = Vec::with_capacity((tex_w * tex_h * 4) as usize);
+    for py in 0..tex_h {
+        for px in 0..tex_w {
+            let b = big[((py / coarse) * tex_w.div_ceil(coarse) + px / coarse) as usize];
+            let s = small[((py / fine) * tex_w.div_ceil(fine) + px / fine) as usize];
+            let speck = rng.random::<f32>() < 0.02;
+            let grey = if speck {
+                0.05
+            } else {
+                0.25 + 0.45 * b + 0.3 * s
+            };
+            let x = (px as f64 + 0.5) / FLOOR_TEXELS_PER_M;
+            let y = (tex_h as f64 - py as f64 - 0.5) / FLOOR_TEXELS_PER_M;
+            let column = Column {
+                x: (x / side) as i32,
+                y: (y / side) as i32,
+            };
+            let tint = world.room_of(column).map_or([1.0; 3], |r| tints[r]);
+            for t in tint {
+                data.push(((grey * t).clamp(0.0, 1.0) * 255.0) as u8);
+            }
+            data.push(255);
+        }
+    }
+    let mut image = Image::new(
+        Extent3d {
+            width: tex_w,
+            height: tex_h,
+            depth_or_array_layers: 1,
+        },
+        TextureDimension::D2,
+        data,
+        TextureFormat::Rgba8UnormSrgb,
+        RenderAssetUsages::RENDER_WORLD,
+    );
+    image.sampler = ImageSampler::nearest();
+    image
+}
+
+/// An image the cameras render into and screenshots copy from.
+pub fn render_target(width: u32, height: u32) -> Image {
+    let mut target = Image::new_uninit(
+        Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        TextureDimension::D2,
+        TextureFormat::Rgba8UnormSrgb,
+        RenderAssetUsages::RENDER_WORLD,
+    );
+    target.texture_descriptor.usage |=
+        TextureUsages::RENDER_ATTACHMENT | TextureUsages::COPY_SRC | TextureUsages::TEXTURE_BINDING;
+    target
+}

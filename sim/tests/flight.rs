@@ -1,0 +1,68 @@
+//! The controller and dynamics against the numbers: hover holds within 5 cm under the
+//! seeded gusts, a one-cell move does not overshoot into the next cell, and landing lands.
+
+use aerie_agent::vehicle::Vehicle;
+use aerie_agent::world::{Cell, World};
+use aerie_sim::SimVehicle;
+
+fn airborne(world: &World, start: Cell, seed: u64) -> SimVehicle {
+    let mut v = SimVehicle::new(world, start, seed);
+    v.arm().unwrap();
+    v.take_off(world.cell_centre_m(start)[2]).unwrap();
+    v.advance(4.0).unwrap();
+    v
+}
+
+#[test]
+fn hover_holds_within_5_cm_for_20_seconds() {
+    let world = World::demo_room();
+    for seed in [1, 2, 3] {
+        let mut v = airborne(&world, Cell::new(0, 0, 0), seed);
+        let target = world.cell_centre_m(Cell::new(0, 0, 0));
+        let mut worst: f64 = 0.0;
+        for _ in 0..2000 {
+            let s = v.advance(0.01).unwrap();
+            worst = worst.max(s.distance_to(target));
+        }
+        assert!(worst < 0.05, "seed {seed}: hover strayed {worst:.3} m");
+    }
+}
+
+#[test]
+fn a_one_cell_move_settles_without_entering_the_next_cell() {
+    let world = World::large_room();
+    let start = Cell::new(1, 0, 0);
+    let mut v = airborne(&world, start, 7);
+    let next = Cell::new(2, 0, 0);
+    let goal = world.cell_centre_m(next);
+    v.go_to(goal).unwrap();
+    let beyond_x = world.cell_centre_m(Cell::new(3, 0, 0))[0] - world.geometry.cell_side_m / 2.0;
+    let mut furthest: f64 = 0.0;
+    let mut last = v.state().unwrap();
+    for _ in 0..500 {
+        last = v.advance(0.01).unwrap();
+        furthest = furthest.max(last.position_m[0]);
+    }
+    assert!(
+        furthest < beyond_x,
+        "overshot to x = {furthest:.3} (next cell starts at {beyond_x})"
+    );
+    assert!(
+        last.distance_to(goal) < 0.05,
+        "ended {:.3} m from the goal",
+        last.distance_to(goal)
+    );
+    let overshoot = furthest - goal[0];
+    assert!(overshoot < 0.08, "overshoot {overshoot:.3} m");
+}
+
+#[test]
+fn landing_comes_to_rest_on_the_floor_and_disarms() {
+    let world = World::demo_room();
+    let mut v = airborne(&world, Cell::new(1, 0, 1), 3);
+    v.land().unwrap();
+    v.advance(5.0).unwrap();
+    let s = v.state().unwrap();
+    assert!(s.on_ground && !s.armed, "{s:?}");
+    assert!(s.position_m[2] < 0.05, "{s:?}");
+}
