@@ -4,6 +4,7 @@
 
 pub mod executive;
 pub mod indoor;
+
 pub mod language;
 pub mod mdp;
 pub mod plan;
