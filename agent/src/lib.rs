@@ -4,7 +4,6 @@
 
 pub mod executive;
 pub mod indoor;
-
 pub mod language;
 pub mod mdp;
 pub mod plan;

@@ -1,10 +1,22 @@
-//! The grounder the twin flies with: the agent's neural indoor grounder, behind the plain
-//! function type `fly` takes.
+//! The grounder the twin flies with: the agent's neural indoor grounder (shipped weights),
+//! behind the plain function type `fly` takes so tests can pass their own.
 
 use crate::fly::Grounded;
+use aerie_agent::language::indoor::Grounder;
 use aerie_agent::world::World;
 
-/// TEMPORARY until the neural grounder lands on main: refuses every command.
+/// Loads the shipped grounder; its errors become the failure text `fly` reports.
 pub fn neural() -> Result<impl Fn(&str, &World) -> Result<Grounded, String>, String> {
-    Ok(|_command: &str, _world: &World| Err("the neural grounder is not merged yet".to_string()))
+    let grounder = Grounder::builtin().map_err(|e| format!("cannot load the grounder: {e}"))?;
+    Ok(move |command: &str, world: &World| {
+        let g = grounder
+            .ground(command, world)
+            .map_err(|e| format!("cannot ground {command:?}: {e}"))?;
+        Ok(Grounded {
+            unit: g.unit,
+            argument: g.argument,
+            confidence: g.confidence,
+            task: g.task,
+        })
+    })
 }
