@@ -63,6 +63,8 @@ pub enum View {
 
 /// Frames to pump before giving up on a screenshot.
 const MAX_FRAMES_PER_CAPTURE: usize = 20;
+/// Frames drawn before the first capture.
+const WARM_UP_FRAMES: usize = 3;
 /// The onboard camera sits this far below the body centre.
 const CAMERA_BELOW_M: f32 = 0.04;
 
@@ -145,7 +147,12 @@ impl Renderer {
 
     /// Renders one frame from `view` and reads it back.
     pub fn capture(&mut self, view: View) -> Result<Photo, RenderError> {
-        self.request(view);
+        self.select(view);
+        // The very first frames compile pipelines and may draw nothing.
+        while self.frames < WARM_UP_FRAMES {
+            self.update();
+        }
+        self.request();
         for i in 0..MAX_FRAMES_PER_CAPTURE {
             self.update();
             if let Some(image) = self.captured.lock().expect("capture lock").pop() {
@@ -163,7 +170,8 @@ impl Renderer {
     pub fn render_frames(&mut self, view: View, n: usize) -> usize {
         let mut got = 0;
         for _ in 0..n {
-            self.request(view);
+            self.select(view);
+            self.request();
             self.update();
             got += self
                 .captured
@@ -187,7 +195,8 @@ impl Renderer {
         got
     }
 
-    fn request(&mut self, view: View) {
+    /// Makes `view`'s camera the only active one.
+    fn select(&mut self, view: View) {
         let (on, off) = match view {
             View::Onboard => (self.scene.onboard_camera, self.scene.chase_camera),
             View::Chase => (self.scene.chase_camera, self.scene.onboard_camera),
@@ -195,6 +204,11 @@ impl Renderer {
         let w = self.apps.main.world_mut();
         w.get_mut::<Camera>(on).expect("camera").is_active = true;
         w.get_mut::<Camera>(off).expect("camera").is_active = false;
+    }
+
+    /// Asks for a copy of the target after the next frame.
+    fn request(&mut self) {
+        let w = self.apps.main.world_mut();
         let sink = self.captured.clone();
         w.spawn(Screenshot::image(self.target.clone())).observe(
             move |ev: On<ScreenshotCaptured>| {

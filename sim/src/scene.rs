@@ -102,12 +102,12 @@ pub fn build(
     }
     let drone = spawn_drone(app_world, root, &unit_cube);
     app_world.insert_resource(GlobalAmbientLight {
-        brightness: 400.0,
+        brightness: 250.0,
         ..default()
     });
     app_world.spawn((
         DirectionalLight {
-            illuminance: 4000.0,
+            illuminance: 2500.0,
             shadow_maps_enabled: opts.shadows,
             ..default()
         },
