@@ -3,8 +3,8 @@
 //! through the mixer. Each loop is a few times faster than the one outside it, and the outer
 //! speed is capped, so a one-cell move settles without swinging into the next cell.
 
-use crate::quad::{mix, QuadParams};
-use rapier3d::glamx::{DMat3, DQuat, DVec3};
+use crate::quad::{mix_with, QuadParams};
+use rapier3d::glamx::{DMat3, DMat4, DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
 pub const GRAVITY_M_S2: f64 = 9.81;
@@ -65,6 +65,8 @@ pub struct Controller {
     params: QuadParams,
     gains: ControllerGains,
     integral: DVec3,
+    /// The mixer's matrix, inverted once rather than every step.
+    mixer: DMat4,
 }
 
 impl Controller {
@@ -73,6 +75,7 @@ impl Controller {
             params,
             gains,
             integral: DVec3::ZERO,
+            mixer: params.allocation().inverse(),
         }
     }
 
@@ -121,6 +124,6 @@ impl Controller {
         let ang_acc = DVec3::from_array(g.rate_p) * (rate_sp - omega);
         // Gyroscopic term omega x J omega: small at these rates but free to cancel.
         let torque = inertia * ang_acc + omega.cross(inertia * omega);
-        mix(p, thrust, torque)
+        mix_with(p, &self.mixer, thrust, torque)
     }
 }

@@ -101,8 +101,12 @@ impl Motors {
 /// Inverts the allocation: rotor speed commands for a wanted thrust and torque. Rotor thrusts
 /// are clamped to what the motors can make, so a saturated command loses torque, not lift.
 pub fn mix(params: &QuadParams, thrust_n: f64, torque_nm: DVec3) -> [f64; 4] {
-    let inv = params.allocation().inverse();
-    let f = inv * DVec4::new(thrust_n, torque_nm.x, torque_nm.y, torque_nm.z);
+    mix_with(params, &params.allocation().inverse(), thrust_n, torque_nm)
+}
+
+/// `mix` with the allocation's inverse computed once (the controller keeps it).
+pub fn mix_with(params: &QuadParams, inverse: &DMat4, thrust_n: f64, torque_nm: DVec3) -> [f64; 4] {
+    let f = *inverse * DVec4::new(thrust_n, torque_nm.x, torque_nm.y, torque_nm.z);
     let max = params.max_rotor_thrust_n();
     f.to_array()
         .map(|fi| (fi.clamp(0.0, max) / params.thrust_coeff).sqrt())
