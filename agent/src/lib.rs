@@ -5,7 +5,10 @@
 pub mod executive;
 pub mod indoor;
 pub mod language;
+pub mod ltl;
+pub mod map;
 pub mod mdp;
+pub mod outdoor;
 pub mod plan;
 pub mod vehicle;
 pub mod world;
