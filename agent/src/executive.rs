@@ -203,15 +203,7 @@ impl Run<'_> {
         }
         let image = self.vehicle.capture_photo()?;
         self.photos.push(Photo { image, state });
-        let report = StepReport {
-            what: "take photo".into(),
-            status: StepStatus::Reached,
-            started_s: start.time_s,
-            ended_s: state.time_s,
-            position_m: state.position_m,
-        };
-        self.steps.push(report.clone());
-        Ok(report)
+        Ok(self.done("take photo".into(), &start, &state))
     }
 
     fn hold(&mut self, seconds: f64) -> Result<StepReport, ExecutiveError> {
@@ -221,15 +213,20 @@ impl Run<'_> {
         while state.time_s < start.time_s + seconds {
             state = self.tick()?;
         }
+        Ok(self.done(format!("hold {seconds} s"), &start, &state))
+    }
+
+    /// Records a step that cannot fail (a photo, a hold) as reached.
+    fn done(&mut self, what: String, start: &VehicleState, end: &VehicleState) -> StepReport {
         let report = StepReport {
-            what: format!("hold {seconds} s"),
+            what,
             status: StepStatus::Reached,
             started_s: start.time_s,
-            ended_s: state.time_s,
-            position_m: state.position_m,
+            ended_s: end.time_s,
+            position_m: end.position_m,
         };
         self.steps.push(report.clone());
-        Ok(report)
+        report
     }
 
     /// Ticks until `done`, the step timeout, or (with a goal) no progress towards the goal.

@@ -43,6 +43,14 @@ fn a_photo_above_a_box_shows_that_box_and_bare_floor_shows_none() {
     let photo = r.capture(View::Onboard).unwrap();
     save_png(&photo, &out.join("bare.png")).unwrap();
     assert_eq!(dominant_box(&world, &photo, 0.02), None);
-    let chase = r.capture(View::Chase).unwrap();
-    save_png(&chase, &out.join("chase.png")).unwrap();
+    for (view, name) in [(View::Chase, "chase"), (View::Forward, "forward")] {
+        let image = r.capture(view).unwrap();
+        save_png(&image, &out.join(format!("{name}.png"))).unwrap();
+        // Any view of the room shows texture and walls, never one flat colour.
+        let first = image.pixel(0, 0);
+        assert!(
+            image.pixels().any(|p| p != first),
+            "the {name} view is blank"
+        );
+    }
 }

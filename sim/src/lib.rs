@@ -18,6 +18,8 @@ pub mod render;
 pub mod scene;
 pub mod vehicle;
 pub mod wind;
+#[cfg(feature = "window")]
+pub mod window;
 
 pub use render::{RenderConfig, RenderError, Renderer};
 pub use vehicle::SimVehicle;

@@ -9,6 +9,7 @@ use crate::vehicle::OnboardCamera;
 use aerie_agent::vehicle::Image as Photo;
 use aerie_agent::world::World;
 use bevy::app::SubApps;
+use bevy::camera::RenderTarget;
 use bevy::image::Image;
 use bevy::prelude::*;
 use bevy::render::render_resource::PollType;
@@ -57,6 +58,8 @@ pub enum RenderError {
 pub enum View {
     /// Under the drone, looking straight down, image top towards the drone's nose.
     Onboard,
+    /// On the drone's nose, looking ahead.
+    Forward,
     /// Above and behind the drone, looking at it.
     Chase,
 }
@@ -81,7 +84,7 @@ impl Renderer {
     pub fn new(world: &World, cfg: RenderConfig) -> Result<Self, RenderError> {
         // bevy panics when it finds no adapter; turn that into an error that says what to
         // install, rather than a backtrace.
-        let built = std::panic::catch_unwind(|| {
+        let built = quietly_catch(|| {
             let mut app = App::new();
             app.add_plugins(
                 DefaultPlugins
@@ -114,7 +117,12 @@ impl Renderer {
             shadows: cfg.shadows,
             msaa: cfg.msaa,
         };
-        let scene = scene::build(apps.main.world_mut(), world, target.clone(), &opts);
+        let scene = scene::build(
+            apps.main.world_mut(),
+            world,
+            RenderTarget::Image(target.clone().into()),
+            &opts,
+        );
         Ok(Self {
             apps,
             scene,
@@ -140,9 +148,11 @@ impl Renderer {
         let mount = Transform::from_xyz(0.0, 0.0, -CAMERA_BELOW_M).looking_to(-Vec3::Z, Vec3::X);
         *w.get_mut::<Transform>(self.scene.onboard_camera)
             .expect("camera") = pose.mul_transform(mount);
+        let nose = Transform::from_xyz(0.1, 0.0, 0.0).looking_to(Vec3::X, Vec3::Z);
+        *w.get_mut::<Transform>(self.scene.forward_camera)
+            .expect("camera") = pose.mul_transform(nose);
         *w.get_mut::<Transform>(self.scene.chase_camera)
-            .expect("camera") =
-            Transform::from_translation(p + Vec3::new(0.0, -0.5, 2.0)).looking_at(p, Vec3::Y);
+            .expect("camera") = scene::chase_camera_transform(p);
     }
 
     /// Renders one frame from `view` and reads it back.
@@ -153,13 +163,10 @@ impl Renderer {
             self.update();
         }
         self.request();
-        for i in 0..MAX_FRAMES_PER_CAPTURE {
+        for _ in 0..MAX_FRAMES_PER_CAPTURE {
             self.update();
             if let Some(image) = self.captured.lock().expect("capture lock").pop() {
                 return to_photo(image);
-            }
-            if i + 1 == MAX_FRAMES_PER_CAPTURE {
-                break;
             }
         }
         Err(RenderError::NoImage(MAX_FRAMES_PER_CAPTURE))
@@ -168,21 +175,15 @@ impl Renderer {
     /// Renders `n` frames from `view`, each read back, pipelining the read-backs; returns how
     /// many images arrived (the render bench).
     pub fn render_frames(&mut self, view: View, n: usize) -> usize {
+        self.select(view);
         let mut got = 0;
-        for _ in 0..n {
-            self.select(view);
-            self.request();
-            self.update();
-            got += self
-                .captured
-                .lock()
-                .expect("capture lock")
-                .drain(..)
-                .count();
-        }
-        for _ in 0..MAX_FRAMES_PER_CAPTURE {
+        // Request a frame each update for `n` updates, then only pump until the last arrives.
+        for i in 0..n + MAX_FRAMES_PER_CAPTURE {
             if got >= n {
                 break;
+            }
+            if i < n {
+                self.request();
             }
             self.update();
             got += self
@@ -197,13 +198,20 @@ impl Renderer {
 
     /// Makes `view`'s camera the only active one.
     fn select(&mut self, view: View) {
-        let (on, off) = match view {
-            View::Onboard => (self.scene.onboard_camera, self.scene.chase_camera),
-            View::Chase => (self.scene.chase_camera, self.scene.onboard_camera),
+        let on = match view {
+            View::Onboard => self.scene.onboard_camera,
+            View::Forward => self.scene.forward_camera,
+            View::Chase => self.scene.chase_camera,
         };
+        let all = [
+            self.scene.onboard_camera,
+            self.scene.forward_camera,
+            self.scene.chase_camera,
+        ];
         let w = self.apps.main.world_mut();
-        w.get_mut::<Camera>(on).expect("camera").is_active = true;
-        w.get_mut::<Camera>(off).expect("camera").is_active = false;
+        for camera in all {
+            w.get_mut::<Camera>(camera).expect("camera").is_active = camera == on;
+        }
     }
 
     /// Asks for a copy of the target after the next frame.
@@ -278,6 +286,24 @@ fn to_photo(image: Image) -> Result<Photo, RenderError> {
         height: rgba.height(),
         rgba: rgba.into_raw(),
     })
+}
+
+/// `catch_unwind` that keeps this thread's panic off stderr (its message goes into the error
+/// instead); panics on other threads still reach the previous hook.
+fn quietly_catch<T>(f: impl FnOnce() -> T) -> std::thread::Result<T> {
+    type Hook = dyn Fn(&std::panic::PanicHookInfo<'_>) + Send + Sync;
+    let previous: Arc<Hook> = Arc::from(std::panic::take_hook());
+    let me = std::thread::current().id();
+    let others = previous.clone();
+    std::panic::set_hook(Box::new(move |info| {
+        if std::thread::current().id() != me {
+            others(info)
+        }
+    }));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    drop(std::panic::take_hook());
+    std::panic::set_hook(Box::new(move |info| previous(info)));
+    result
 }
 
 fn panic_text(e: &Box<dyn std::any::Any + Send>) -> String {

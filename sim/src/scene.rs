@@ -27,6 +27,7 @@ pub struct SceneEntities {
     pub root: Entity,
     pub drone: Entity,
     pub onboard_camera: Entity,
+    pub forward_camera: Entity,
     pub chase_camera: Entity,
 }
 
@@ -35,11 +36,11 @@ pub struct SceneOptions {
     pub msaa: bool,
 }
 
-/// Builds the scene into `app_world`, both cameras drawing into `target`.
+/// Builds the scene into `app_world`, both cameras (inactive) drawing into `target`.
 pub fn build(
     app_world: &mut bevy::prelude::World,
     world: &World,
-    target: Handle<Image>,
+    target: RenderTarget,
     opts: &SceneOptions,
 ) -> SceneEntities {
     let floor_texture = floor_texture(world);
@@ -124,7 +125,7 @@ pub fn build(
                     order,
                     ..default()
                 },
-                RenderTarget::Image(target.clone().into()),
+                target.clone(),
                 Projection::Perspective(PerspectiveProjection {
                     fov,
                     near: 0.02,
@@ -139,13 +140,21 @@ pub fn build(
             .id()
     };
     let onboard_camera = camera(app_world, 0, 70f32.to_radians());
-    let chase_camera = camera(app_world, 1, 60f32.to_radians());
+    let forward_camera = camera(app_world, 1, 70f32.to_radians());
+    let chase_camera = camera(app_world, 2, 60f32.to_radians());
     SceneEntities {
         root,
         drone,
         onboard_camera,
+        forward_camera,
         chase_camera,
     }
+}
+
+/// Where the chase camera looks from: above and behind a drone at `p` (room frame), steep
+/// enough to see over the near wall with the ceiling left out.
+pub fn chase_camera_transform(p: Vec3) -> Transform {
+    Transform::from_translation(p + Vec3::new(0.0, -0.5, 2.0)).looking_at(p, Vec3::Y)
 }
 
 fn spawn_drone(app_world: &mut bevy::prelude::World, root: Entity, cube: &Handle<Mesh>) -> Entity {

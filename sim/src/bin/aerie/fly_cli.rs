@@ -41,8 +41,8 @@ fn parse_cell(s: &str) -> Result<Cell, String> {
 }
 
 pub fn run(a: FlyArgs) -> anyhow::Result<()> {
-    if !a.headless {
-        anyhow::bail!("this build has no window (the `window` feature is off); pass --headless");
+    if !a.headless && !cfg!(feature = "window") {
+        anyhow::bail!("this build has no window (build with `--features window`); pass --headless");
     }
     let world = World::load(&a.world)?;
     let ground = aerie_sim::grounding::neural().map_err(anyhow::Error::msg)?;
@@ -74,6 +74,10 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
     );
     println!("wrote {}", a.out.display());
     println!("{}", s.result_line());
+    #[cfg(feature = "window")]
+    if !a.headless {
+        aerie_sim::window::replay(&req.world, flight.trajectory.clone());
+    }
     if s.result.is_err() {
         // The result line says why; the exit status lets scripts tell without parsing it.
         std::process::exit(1);
