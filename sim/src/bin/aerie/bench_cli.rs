@@ -59,8 +59,12 @@ fn physics(a: PhysicsArgs) -> anyhow::Result<()> {
     let mut swarm = bench::hover_swarm(a.drones, a.seed);
     let steps = (a.seconds * aerie_sim::physics::PHYSICS_HZ as f64).round() as u64;
     let started = Instant::now();
+    let cpu_started = thread_cpu_s();
     let drift = bench::run_hover(&mut swarm, steps);
     let wall = started.elapsed().as_secs_f64();
+    let cpu = thread_cpu_s()
+        .zip(cpu_started)
+        .map(|(end, start)| end - start);
     let drone_steps = steps as f64 * a.drones as f64;
     println!("drones: {}", a.drones);
     println!("physics_hz: {}", aerie_sim::physics::PHYSICS_HZ);
@@ -71,6 +75,12 @@ fn physics(a: PhysicsArgs) -> anyhow::Result<()> {
     println!("wall_seconds: {wall:.3}");
     println!("real_time_factor: {:.1}", a.seconds / wall);
     println!("max_hover_drift_m: {drift:.4}");
+    // On a shared machine the wall clock measures the scheduler as much as the code; the
+    // thread's own CPU time says what one core does.
+    if let Some(cpu) = cpu {
+        println!("cpu_seconds: {cpu:.3}");
+        println!("drone_steps_per_cpu_second: {:.0}", drone_steps / cpu);
+    }
     println!("drone_steps_per_second: {:.0}", drone_steps / wall);
     Ok(())
 }
@@ -98,4 +108,11 @@ fn render(a: RenderArgs) -> anyhow::Result<()> {
     println!("wall_seconds: {wall:.3}");
     println!("frames_per_second: {:.1}", a.frames as f64 / wall);
     Ok(())
+}
+
+/// This thread's CPU time from Linux's schedstat (nanoseconds on the CPU), if readable.
+fn thread_cpu_s() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
 }
