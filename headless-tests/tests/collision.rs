@@ -68,3 +68,34 @@ fn a_drone_thrown_at_a_wall_does_not_tunnel() {
         );
     }
 }
+
+#[test]
+fn a_box_stops_a_drone_flying_low_into_its_side() {
+    let world = World::demo_room();
+    // The green box stands on (2, 0); fly at 12 cm, below its 20 cm top, from (1, 0) into it.
+    let green = world.box_index("green").unwrap();
+    assert_eq!(world.boxes[green].cell.x, 2);
+    let mut v = SimVehicle::new(&world, Cell::new(1, 0, 0), 9);
+    let low = 0.12;
+    let [x, y, _] = world.cell_centre_m(Cell::new(2, 0, 0));
+    let plan = Plan {
+        frame: Frame::Room,
+        steps: vec![PlanStep::GoTo {
+            position: [x, y, low],
+        }],
+    };
+    let mut furthest = 0.0f64;
+    let run = Executive::new(ExecutiveConfig::default())
+        .execute(&plan, low, &mut v, &mut |s| {
+            furthest = furthest.max(s.position_m[0])
+        })
+        .unwrap();
+    assert_eq!(run.failure.map(|f| f.status), Some(StepStatus::Blocked));
+    let side = world.geometry.cell_side_m;
+    let box_face_x = x - side * aerie_sim::layout::BOX_FOOTPRINT / 2.0;
+    let half_width = aerie_sim::quad::QuadParams::default().half_extents_m[0];
+    assert!(
+        furthest < box_face_x - half_width + 0.01,
+        "the drone's centre reached x = {furthest:.3} m; the box face is at {box_face_x:.3} m"
+    );
+}
