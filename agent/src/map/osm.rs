@@ -1,4 +1,4 @@
-//! The raw OSM objects an extract holds, as read by [`super::pbf`] or [`super::xml`]: node
+//! The raw OSM objects an extract holds, as read by the PBF or the XML reader: node
 //! coordinates, tagged nodes, ways and relations. Nothing here knows what a landmark is.
 
 use std::path::Path;
@@ -76,9 +76,42 @@ impl OsmData {
         OsmData {
             node_ids,
             node_lat_lon,
+            ..OsmData::from_objects(tagged_nodes, ways, relations)
+        }
+    }
+
+    fn from_objects(
+        tagged_nodes: Vec<TaggedNode>,
+        ways: Vec<Way>,
+        relations: Vec<Relation>,
+    ) -> Self {
+        OsmData {
+            node_ids: Vec::new(),
+            node_lat_lon: Vec::new(),
             tagged_nodes,
             ways,
             relations,
+        }
+    }
+
+    /// Like [`OsmData::new`] from node ids and coordinates in two columns (what the PBF reader
+    /// builds, saving a copy when the ids come sorted, as they nearly always do).
+    pub fn from_columns(
+        node_ids: Vec<i64>,
+        node_lat_lon: Vec<[f64; 2]>,
+        tagged_nodes: Vec<TaggedNode>,
+        ways: Vec<Way>,
+        relations: Vec<Relation>,
+    ) -> Self {
+        if node_ids.windows(2).all(|w| w[0] < w[1]) {
+            OsmData {
+                node_ids,
+                node_lat_lon,
+                ..OsmData::from_objects(tagged_nodes, ways, relations)
+            }
+        } else {
+            let nodes = node_ids.into_iter().zip(node_lat_lon).collect();
+            OsmData::new(nodes, tagged_nodes, ways, relations)
         }
     }
 
@@ -112,16 +145,30 @@ impl OsmData {
 pub enum TagInterest {
     #[default]
     All,
-    /// Objects with at least one of these keys.
-    AnyKey(Vec<String>),
+    /// What a map needs: landmarks (`filter` accepts them), buildings (`building=*` but not
+    /// `no`) and multipolygons (`type=multipolygon`), in one pass over the tags.
+    Map(super::LandmarkFilter),
 }
 
 impl TagInterest {
-    pub fn wants<'a>(&self, mut tags: impl Iterator<Item = (&'a str, &'a str)>) -> bool {
-        match self {
-            TagInterest::All => true,
-            TagInterest::AnyKey(keys) => tags.any(|(k, _)| keys.iter().any(|w| w == k)),
+    pub fn wants<'a>(&self, tags: impl Iterator<Item = (&'a str, &'a str)>) -> bool {
+        let TagInterest::Map(filter) = self else {
+            return true;
+        };
+        let mut required_seen = 0u64;
+        let mut excluded = false;
+        for (k, v) in tags {
+            if (k == "building" && v != "no") || (k == "type" && v == "multipolygon") {
+                return true;
+            }
+            if let Some(i) = filter.required_keys.iter().position(|r| r == k) {
+                required_seen |= 1 << (i % 64);
+            }
+            excluded |= filter.excluded_keys.iter().any(|x| x == k);
         }
+        let all_required =
+            required_seen.count_ones() as usize == filter.required_keys.len().min(64);
+        all_required && !excluded
     }
 }
 
