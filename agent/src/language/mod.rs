@@ -3,4 +3,5 @@
 
 pub mod indoor;
 pub mod outdoor;
+pub mod seeded;
 pub mod text;

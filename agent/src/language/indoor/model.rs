@@ -164,14 +164,8 @@ impl GroundingNet {
     /// from the same point on every machine.
     pub fn seed_parameters(varmap: &VarMap, seed: u64) -> candle_core::Result<()> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let data = varmap.data().lock().expect("varmap lock");
-        let mut names: Vec<&String> = data.keys().collect();
-        names.sort();
-        for name in names {
-            let var = &data[name];
-            let dims = var.dims().to_vec();
-            let n: usize = dims.iter().product();
-            let bound = if name.contains("embedding") {
+        crate::language::seeded::init_uniform(varmap, &mut rng, |name, dims| {
+            if name.contains("embedding") {
                 3f32.sqrt()
             } else if name.contains("gru") {
                 // Every GRU tensor stacks the three gates: its first dimension is 3 x hidden.
@@ -180,19 +174,8 @@ impl GroundingNet {
                 0.0
             } else {
                 1.0 / (*dims.last().unwrap() as f32).sqrt()
-            };
-            let values: Vec<f32> = (0..n)
-                .map(|_| {
-                    if bound == 0.0 {
-                        0.0
-                    } else {
-                        rng.random_range(-bound..bound)
-                    }
-                })
-                .collect();
-            var.set(&Tensor::from_vec(values, dims, var.device())?)?;
-        }
-        Ok(())
+            }
+        })
     }
 }
 

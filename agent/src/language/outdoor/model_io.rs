@@ -123,33 +123,17 @@ impl Batches {
 /// as candle's defaults: embeddings unit variance, matrices Kaiming-uniform
 /// (`sqrt(6 / fan_in)`), biases zero. Variables are visited in name order.
 pub fn seeded_init(varmap: &candle_nn::VarMap, seed: u64) -> Result<(), ModelError> {
-    use rand::{Rng, SeedableRng};
+    use rand::SeedableRng;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_1417);
-    let data = varmap
-        .data()
-        .lock()
-        .map_err(|_| ModelError::Meta("poisoned VarMap".into()))?;
-    let mut names: Vec<&String> = data.keys().collect();
-    names.sort();
-    for name in names {
-        let var = &data[name];
-        let dims = var.dims().to_vec();
-        let count: usize = dims.iter().product();
-        let values: Vec<f32> = if name.contains("bias") {
-            vec![0.0; count]
+    crate::language::seeded::init_uniform(varmap, &mut rng, |name, dims| {
+        if name.contains("bias") {
+            0.0
+        } else if name.contains("embed") || name.starts_with("sym") || name.contains(".sym") {
+            3f32.sqrt()
         } else {
-            let bound =
-                if name.contains("embed") || name.starts_with("sym") || name.contains(".sym") {
-                    3f32.sqrt()
-                } else {
-                    (6.0 / *dims.last().unwrap_or(&1) as f32).sqrt()
-                };
-            (0..count)
-                .map(|_| rng.random_range(-bound..bound))
-                .collect()
-        };
-        var.set(&candle_core::Tensor::from_vec(values, dims, var.device())?)?;
-    }
+            (6.0 / *dims.last().unwrap_or(&1) as f32).sqrt()
+        }
+    })?;
     Ok(())
 }
 
