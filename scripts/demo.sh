@@ -9,10 +9,10 @@ scripts/setup.sh
 out="${AERIE_DEMO_OUT:-out/demo}"
 mkdir -p "$out"
 cargo build --release --locked -p aerie-agent
-agent=target/release/aerie-agent
+agent() { cargo run -q --release --locked -p aerie-agent -- "$@"; }
 
 echo "== indoor: built-in 4 x 4 x 2 room, shipped grounding model"
-"$agent" ground "take a photo of the blue box, then go to the green room"
+agent ground "take a photo of the blue box, then go to the green room"
 
 echo
 echo "== indoor, flown in the digital twin (offscreen)"
@@ -23,7 +23,7 @@ cargo run --locked -p aerie-sim --bin aerie -- fly --world indoor \
 echo
 echo "== outdoor: Monaco (© OpenStreetMap contributors, ODbL), shipped translation model"
 command="go to the casino de monte carlo and then to the cafe de paris"
-"$agent" ground --map assets/maps/landmarks/monaco.json "$command" | tee "$out/grounding.txt"
+agent ground --map assets/maps/landmarks/monaco.json "$command" | tee "$out/grounding.txt"
 formula=$(sed -n 's/^grounded: *//p' "$out/grounding.txt")
-"$agent" plan --osm assets/maps/monaco.osm.pbf --from 43.7393,7.4279 --ltl "$formula" \
+agent plan --osm assets/maps/monaco.osm.pbf --from 43.7393,7.4279 --ltl "$formula" \
     --out "$out/monaco-plan.geojson"
