@@ -244,28 +244,8 @@ pub fn train(args: &TrainDroneArgs) -> Result<()> {
             })
             .collect::<Result<_>>()?,
     };
-    let is_held_out = |e: &Example| {
-        holdout
-            .iter()
-            .any(|(u, a)| e.unit.name() == u && &e.argument == a)
-    };
-    let mut splits = Vec::new();
-    let mut held_out_rows = Vec::new();
-    for (i, file) in files.iter().enumerate() {
-        let rows = read_corpus(file)?;
-        let (held, kept): (Vec<Example>, Vec<Example>) =
-            rows.into_iter().partition(|e| is_held_out(e));
-        held_out_rows.extend(held);
-        let name = file
-            .file_stem()
-            .map_or_else(|| format!("file{i}"), |s| s.to_string_lossy().into_owned());
-        splits.push(split(
-            &name,
-            kept,
-            args.validation_fraction,
-            args.seed.wrapping_add(i as u64),
-        ));
-    }
+    let (mut splits, held_out_rows) =
+        corpus_splits(&files, args.validation_fraction, args.seed, &holdout)?;
     if !holdout.is_empty() {
         if held_out_rows.is_empty() {
             bail!(
@@ -352,6 +332,39 @@ pub fn train(args: &TrainDroneArgs) -> Result<()> {
         args.out.display()
     );
     Ok(())
+}
+
+/// Reads each corpus file and splits it (the `i`th file's shuffle seeded by `seed + i`, as
+/// the shipped model's validation test expects), after taking out the rows of held-out
+/// `(unit, argument)` pairs, which come back apart.
+fn corpus_splits(
+    files: &[PathBuf],
+    validation_fraction: f64,
+    seed: u64,
+    holdout: &[(String, String)],
+) -> Result<(Vec<Split>, Vec<Example>)> {
+    let is_held_out = |e: &Example| {
+        holdout
+            .iter()
+            .any(|(u, a)| e.unit.name() == u && &e.argument == a)
+    };
+    let mut splits = Vec::new();
+    let mut held_out_rows = Vec::new();
+    for (i, file) in files.iter().enumerate() {
+        let (held, kept): (Vec<Example>, Vec<Example>) =
+            read_corpus(file)?.into_iter().partition(|e| is_held_out(e));
+        held_out_rows.extend(held);
+        let name = file
+            .file_stem()
+            .map_or_else(|| format!("file{i}"), |s| s.to_string_lossy().into_owned());
+        splits.push(split(
+            &name,
+            kept,
+            validation_fraction,
+            seed.wrapping_add(i as u64),
+        ));
+    }
+    Ok((splits, held_out_rows))
 }
 
 #[derive(clap::Args)]
@@ -448,11 +461,7 @@ pub fn bench(args: &BenchIndoorArgs) -> Result<()> {
         );
     }
     if args.train {
-        let files = default_corpus();
-        let mut splits = Vec::new();
-        for (i, f) in files.iter().enumerate() {
-            splits.push(split(&format!("file{i}"), read_corpus(f)?, 0.1, i as u64));
-        }
+        let (splits, _) = corpus_splits(&default_corpus(), 0.1, 0, &[])?;
         let t = Instant::now();
         let model = train_model(&splits, &TrainConfig::default(), &mut |_| {})?;
         let secs = t.elapsed().as_secs_f64();
