@@ -4,7 +4,7 @@
 //! and it keeps time by the vehicle's clock, never a wall clock.
 
 use crate::plan::{Plan, PlanStep};
-use crate::vehicle::{Image, Vehicle, VehicleError, VehicleState};
+use crate::vehicle::{norm, sub, Image, Vehicle, VehicleError, VehicleState};
 use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -16,6 +16,10 @@ pub struct ExecutiveConfig {
     pub reach_tolerance_m: f64,
     /// ...once the vehicle is this slow (so it is settled, not passing through).
     pub settle_speed_m_s: f64,
+    /// Consecutive moves are flown as one waypoint route; a waypoint before the last counts
+    /// as passed within this distance, at speed (wider than the twin's own 0.1 m, so the
+    /// executive sees it before the autopilot moves on).
+    pub pass_tolerance_m: f64,
     /// A step that takes longer than this has timed out.
     pub step_timeout_s: f64,
     /// A step whose best distance to its goal improves less than `blocked_progress_m` in
@@ -34,6 +38,7 @@ impl Default for ExecutiveConfig {
             tick_s: 0.01,
             reach_tolerance_m: 0.06,
             settle_speed_m_s: 0.08,
+            pass_tolerance_m: 0.15,
             step_timeout_s: 15.0,
             blocked_window_s: 1.5,
             blocked_progress_m: 0.01,
@@ -160,11 +165,21 @@ impl Run<'_> {
         if report.status != StepStatus::Reached {
             return Ok(Some(report));
         }
-        for step in &plan.steps {
+        let mut next = 0;
+        while let Some(step) = plan.steps.get(next) {
+            next += 1;
             let report = match step {
-                PlanStep::GoTo { position } => {
-                    self.vehicle.go_to(*position)?;
-                    self.reach(*position, format!("go to {position:.2?}"))?
+                PlanStep::GoTo { .. } => {
+                    // This move and the ones right after it, flown without stopping between.
+                    let route: Vec<[f64; 3]> = plan.steps[next - 1..]
+                        .iter()
+                        .map_while(|s| match s {
+                            PlanStep::GoTo { position } => Some(*position),
+                            _ => None,
+                        })
+                        .collect();
+                    next += route.len() - 1;
+                    self.follow(&route)?
                 }
                 PlanStep::TakePhoto => self.photo()?,
                 PlanStep::Hold { seconds } => self.hold(*seconds)?,
@@ -175,6 +190,36 @@ impl Run<'_> {
             }
         }
         Ok(None)
+    }
+
+    /// Flies a route of one or more positions, settling only at the last; each waypoint is a
+    /// step of its own, so a blocked route says where it stopped.
+    fn follow(&mut self, route: &[[f64; 3]]) -> Result<StepReport, ExecutiveError> {
+        let (&last, before) = route.split_last().expect("a route has a position");
+        if before.is_empty() {
+            self.vehicle.go_to(last)?;
+        } else {
+            self.vehicle.follow_waypoints(route.to_vec())?;
+        }
+        for (i, &wp) in before.iter().enumerate() {
+            let after = route[i + 1];
+            let tol = self.cfg.pass_tolerance_m;
+            let leg = norm(sub(after, wp));
+            let start = self.vehicle.state()?.time_s;
+            // Passed: near it, or already nearer the next waypoint than it is (a vehicle that
+            // cuts the corner has passed it too).
+            let report = self.wait(
+                |s| s.distance_to(wp) < tol || s.distance_to(after) + tol < leg,
+                format!("pass {wp:.2?}"),
+                start,
+                Some(wp),
+            )?;
+            self.steps.push(report.clone());
+            if report.status != StepStatus::Reached {
+                return Ok(report);
+            }
+        }
+        self.reach(last, format!("go to {last:.2?}"))
     }
 
     fn reach(&mut self, goal: [f64; 3], what: String) -> Result<StepReport, ExecutiveError> {
@@ -284,8 +329,12 @@ mod tests {
     struct PointVehicle {
         state: VehicleState,
         goal: [f64; 3],
+        /// Waypoints after `goal`, taken in turn as each is reached.
+        then: std::collections::VecDeque<[f64; 3]>,
         speed: f64,
         wall_x: f64,
+        /// Commands received, for the tests to read.
+        commands: Vec<VehicleCommand>,
     }
 
     impl PointVehicle {
@@ -300,8 +349,10 @@ mod tests {
                     on_ground: true,
                 },
                 goal: [0.25, 0.25, 0.0],
+                then: Default::default(),
                 speed,
                 wall_x,
+                commands: Vec::new(),
             }
         }
     }
@@ -312,13 +363,16 @@ mod tests {
         }
         fn command(&mut self, cmd: VehicleCommand) -> Result<(), VehicleError> {
             let p = self.state.position_m;
+            self.commands.push(cmd.clone());
+            self.then.clear();
             match cmd {
                 VehicleCommand::Arm => self.state.armed = true,
                 VehicleCommand::Disarm => self.state.armed = false,
                 VehicleCommand::TakeOff { altitude_m } => self.goal = [p[0], p[1], altitude_m],
                 VehicleCommand::GoTo { position_m } => self.goal = position_m,
                 VehicleCommand::FollowWaypoints { waypoints_m } => {
-                    self.goal = *waypoints_m.last().unwrap()
+                    self.then = waypoints_m.into();
+                    self.goal = self.then.pop_front().unwrap();
                 }
                 VehicleCommand::Hold => self.goal = p,
                 VehicleCommand::Land => self.goal = [p[0], p[1], 0.0],
@@ -327,6 +381,11 @@ mod tests {
         }
         fn advance(&mut self, dt_s: f64) -> Result<VehicleState, VehicleError> {
             let s = &mut self.state;
+            if s.position_m == self.goal {
+                if let Some(g) = self.then.pop_front() {
+                    self.goal = g;
+                }
+            }
             let d = crate::vehicle::sub(self.goal, s.position_m);
             let n = crate::vehicle::norm(d);
             let step = (self.speed * dt_s).min(n);
@@ -399,6 +458,59 @@ mod tests {
         assert_eq!(failure.status, StepStatus::Blocked);
         assert!(failure.position_m[0] <= 0.6);
         assert!(e.final_state.on_ground);
+    }
+
+    #[test]
+    fn consecutive_moves_are_one_route_that_stops_only_at_its_end() {
+        let mut v = PointVehicle::new(0.5, f64::INFINITY);
+        let cells = [[0.75, 0.25, 0.5], [1.25, 0.25, 0.5], [1.25, 0.75, 0.5]];
+        let mut steps: Vec<_> = cells
+            .iter()
+            .map(|&position| PlanStep::GoTo { position })
+            .collect();
+        steps.push(PlanStep::TakePhoto);
+        steps.push(PlanStep::GoTo {
+            position: [0.75, 0.75, 0.5],
+        });
+        let (e, _) = run(&mut v, &plan(steps));
+        assert!(e.succeeded(), "{:?}", e.failure);
+        assert!(v.commands.contains(&VehicleCommand::FollowWaypoints {
+            waypoints_m: cells.to_vec()
+        }));
+        // The lone move after the photo is a plain go-to.
+        assert!(v.commands.contains(&VehicleCommand::GoTo {
+            position_m: [0.75, 0.75, 0.5]
+        }));
+        let what: Vec<&str> = e.steps.iter().map(|s| s.what.as_str()).collect();
+        assert!(
+            what[1].starts_with("pass") && what[2].starts_with("pass"),
+            "{what:?}"
+        );
+        assert!(
+            what[3].starts_with("go to") && what[4] == "take photo",
+            "{what:?}"
+        );
+        assert!(e.photos[0].state.distance_to(cells[2]) < 0.06);
+    }
+
+    #[test]
+    fn a_wall_across_a_route_blocks_the_waypoint_behind_it() {
+        let mut v = PointVehicle::new(0.5, 1.0);
+        let p = plan(vec![
+            PlanStep::GoTo {
+                position: [0.75, 0.25, 0.5],
+            },
+            PlanStep::GoTo {
+                position: [1.25, 0.25, 0.5],
+            },
+            PlanStep::GoTo {
+                position: [1.75, 0.25, 0.5],
+            },
+        ]);
+        let (e, _) = run(&mut v, &p);
+        let failure = e.failure.expect("blocked");
+        assert_eq!(failure.status, StepStatus::Blocked);
+        assert_eq!(failure.what, "pass [1.25, 0.25, 0.50]");
     }
 
     #[test]

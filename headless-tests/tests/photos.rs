@@ -5,7 +5,7 @@
 use aerie_agent::world::{Cell, World};
 use aerie_sim::controller::BodyState;
 use aerie_sim::photo::{colour_share, dominant_box, save_png};
-use aerie_sim::render::{RenderConfig, Renderer, View};
+use aerie_sim::render::{RenderConfig, Renderer, Shading, View};
 use rapier3d::glamx::{DQuat, DVec3};
 
 fn above(world: &World, cell: Cell) -> BodyState {
@@ -52,5 +52,50 @@ fn a_photo_above_a_box_shows_that_box_and_bare_floor_shows_none() {
             image.pixels().any(|p| p != first),
             "the {name} view is blank"
         );
+    }
+}
+
+/// Mean of each RGB channel over the image, 0..255.
+fn mean_rgb(image: &aerie_agent::vehicle::Image) -> [f64; 3] {
+    let n = (image.width * image.height) as f64;
+    let mut sum = [0.0; 3];
+    for p in image.pixels() {
+        for c in 0..3 {
+            sum[c] += p[c] as f64;
+        }
+    }
+    sum.map(|s| s / n)
+}
+
+#[test]
+fn the_fast_matte_shading_looks_like_bevys_pbr() {
+    // The default is our Lambert material; bevy's PBR (which shadows need) must give the same
+    // picture of the same pose, to within its highlights (measured: means within 6%).
+    let world = World::large_room();
+    let pbr_cfg = RenderConfig {
+        shading: Shading::Pbr,
+        ..RenderConfig::default()
+    };
+    let mut fast = Renderer::new(&world, RenderConfig::default()).unwrap_or_else(|e| panic!("{e}"));
+    let mut pbr = Renderer::new(&world, pbr_cfg).unwrap_or_else(|e| panic!("{e}"));
+    for (i, b) in world.boxes.iter().enumerate() {
+        let pose = above(&world, Cell::new(b.cell.x, b.cell.y, 0));
+        fast.set_pose(&pose);
+        pbr.set_pose(&pose);
+        let (f, p) = (
+            fast.capture(View::Onboard).unwrap(),
+            pbr.capture(View::Onboard).unwrap(),
+        );
+        let (mf, mp) = (mean_rgb(&f), mean_rgb(&p));
+        for c in 0..3 {
+            assert!(
+                (mf[c] - mp[c]).abs() < 0.08 * mp[c].max(20.0),
+                "{} box, channel {c}: fast {:.1} vs pbr {:.1}",
+                b.colour,
+                mf[c],
+                mp[c]
+            );
+        }
+        assert_eq!(dominant_box(&world, &p, 0.05).map(|d| d.0), Some(i));
     }
 }

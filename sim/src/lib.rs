@@ -10,6 +10,7 @@ pub mod bench;
 pub mod controller;
 pub mod fly;
 pub mod grounding;
+pub mod lambert;
 pub mod layout;
 pub mod photo;
 pub mod physics;

@@ -1,24 +1,35 @@
 //! The offscreen renderer: a bevy App without a window, pumped by hand, that draws the scene
-//! into an image and copies it back to the CPU (a screenshot of the image target). It renders
-//! only when asked — physics never waits for it — and only the camera being captured is
-//! active. On a machine without a GPU it runs on Mesa's lavapipe.
+//! into an image and copies it back to the CPU. It renders only when asked — physics never
+//! waits for it — and only the camera being captured is active. On a machine without a GPU it
+//! runs on Mesa's lavapipe.
+//!
+//! The copy back is ours, not bevy's screenshot: one read-back buffer made once and reused,
+//! filled right after the frame that drew the image, so a capture costs one frame. (The
+//! screenshot path made a buffer per frame and delivered the image an update later; it held
+//! the bench to 47 frames per second where the frame itself takes under 16 ms.)
 
 use crate::controller::BodyState;
+pub use crate::scene::Shading;
 use crate::scene::{self, SceneEntities, SceneOptions};
 use crate::vehicle::OnboardCamera;
 use aerie_agent::vehicle::Image as Photo;
 use aerie_agent::world::World;
-use bevy::app::SubApps;
+use bevy::app::{AppLabel, SubApps};
 use bevy::camera::RenderTarget;
 use bevy::image::Image;
 use bevy::prelude::*;
-use bevy::render::render_resource::PollType;
-use bevy::render::renderer::RenderDevice;
-use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
-use bevy::render::RenderPlugin;
+use bevy::render::render_asset::RenderAssets;
+use bevy::render::render_resource::{
+    Buffer, BufferDescriptor, BufferUsages, CommandEncoderDescriptor, Extent3d, MapMode, PollType,
+    TexelCopyBufferInfo, TexelCopyBufferLayout,
+};
+use bevy::render::renderer::{RenderDevice, RenderQueue};
+use bevy::render::texture::GpuImage;
+use bevy::render::{RenderApp, RenderPlugin};
 use bevy::window::ExitCondition;
 use serde::{Deserialize, Serialize};
-use std::sync::{Arc, Mutex};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -26,7 +37,10 @@ pub struct RenderConfig {
     pub width: u32,
     pub height: u32,
     pub msaa: bool,
+    /// Needs `shading: pbr`.
     pub shadows: bool,
+    #[serde(default)]
+    pub shading: Shading,
 }
 
 impl Default for RenderConfig {
@@ -36,6 +50,19 @@ impl Default for RenderConfig {
             height: 240,
             msaa: false,
             shadows: false,
+            shading: Shading::Matte,
+        }
+    }
+}
+
+impl RenderConfig {
+    /// Shadows and 4x MSAA, in bevy's PBR: the slower, fuller picture.
+    pub fn with_shadows(self) -> Self {
+        Self {
+            msaa: true,
+            shadows: true,
+            shading: Shading::Pbr,
+            ..self
         }
     }
 }
@@ -51,6 +78,10 @@ pub enum RenderError {
     NoImage(usize),
     #[error("the rendered image could not be read: {0}")]
     BadImage(String),
+    #[error("shadows need the PBR shading (matte surfaces do not sample shadow maps)")]
+    ShadowsNeedPbr,
+    #[error("a {0}x{1} image has no pixels")]
+    EmptyImage(u32, u32),
 }
 
 /// Which camera to capture.
@@ -64,10 +95,13 @@ pub enum View {
     Chase,
 }
 
-/// Frames to pump before giving up on a screenshot.
+/// Frames to pump before giving up on an image (the target reaches the GPU a frame or two
+/// after it is made).
 const MAX_FRAMES_PER_CAPTURE: usize = 20;
 /// Frames drawn before the first capture.
 const WARM_UP_FRAMES: usize = 3;
+/// Bytes per RGBA8 pixel.
+const PIXEL_BYTES: u32 = 4;
 /// The onboard camera sits this far below the body centre.
 const CAMERA_BELOW_M: f32 = 0.04;
 
@@ -75,13 +109,21 @@ pub struct Renderer {
     apps: SubApps,
     scene: SceneEntities,
     target: Handle<Image>,
-    captured: Arc<Mutex<Vec<Image>>>,
+    size: [u32; 2],
+    /// Where the target is copied to be mapped; made on the first capture.
+    readback: Option<Buffer>,
     frames: usize,
 }
 
 impl Renderer {
     /// Builds the scene for `world`. Fails with `NoAdapter` where there is no Vulkan device.
     pub fn new(world: &World, cfg: RenderConfig) -> Result<Self, RenderError> {
+        if cfg.shadows && cfg.shading != Shading::Pbr {
+            return Err(RenderError::ShadowsNeedPbr);
+        }
+        if cfg.width == 0 || cfg.height == 0 {
+            return Err(RenderError::EmptyImage(cfg.width, cfg.height));
+        }
         // bevy panics when it finds no adapter; turn that into an error that says what to
         // install, rather than a backtrace.
         let built = quietly_catch(|| {
@@ -103,6 +145,7 @@ impl Renderer {
                     // Several renderers may live in one process (tests); the first sets the logger.
                     .disable::<bevy::log::LogPlugin>(),
             );
+            crate::lambert::add_to(&mut app);
             app.finish();
             app.cleanup();
             std::mem::take(app.sub_apps_mut())
@@ -116,6 +159,7 @@ impl Renderer {
         let opts = SceneOptions {
             shadows: cfg.shadows,
             msaa: cfg.msaa,
+            shading: cfg.shading,
         };
         let scene = scene::build(
             apps.main.world_mut(),
@@ -127,7 +171,8 @@ impl Renderer {
             apps,
             scene,
             target,
-            captured: Arc::new(Mutex::new(Vec::new())),
+            size: [cfg.width, cfg.height],
+            readback: None,
             frames: 0,
         })
     }
@@ -162,38 +207,114 @@ impl Renderer {
         while self.frames < WARM_UP_FRAMES {
             self.update();
         }
-        self.request();
         for _ in 0..MAX_FRAMES_PER_CAPTURE {
             self.update();
-            if let Some(image) = self.captured.lock().expect("capture lock").pop() {
-                return to_photo(image);
+            if let Some(photo) = self.read_back()? {
+                return Ok(photo);
             }
         }
         Err(RenderError::NoImage(MAX_FRAMES_PER_CAPTURE))
     }
 
-    /// Renders `n` frames from `view`, each read back, pipelining the read-backs; returns how
-    /// many images arrived (the render bench).
-    pub fn render_frames(&mut self, view: View, n: usize) -> usize {
-        self.select(view);
+    /// Renders `n` frames from `view`, each read back to the CPU; returns how many images
+    /// arrived (the render bench).
+    pub fn render_frames(&mut self, view: View, n: usize) -> Result<usize, RenderError> {
         let mut got = 0;
-        // Request a frame each update for `n` updates, then only pump until the last arrives.
-        for i in 0..n + MAX_FRAMES_PER_CAPTURE {
-            if got >= n {
-                break;
-            }
-            if i < n {
-                self.request();
-            }
-            self.update();
-            got += self
-                .captured
-                .lock()
-                .expect("capture lock")
-                .drain(..)
-                .count();
+        for _ in 0..n {
+            self.capture(view)?;
+            got += 1;
         }
-        got
+        Ok(got)
+    }
+
+    /// Renders `n` frames from `view` and reads none back: the bench's baseline, what the
+    /// frames cost without the copy to the CPU.
+    pub fn render_only(&mut self, view: View, n: usize) {
+        self.select(view);
+        for _ in 0..n {
+            self.update();
+        }
+    }
+
+    /// Copies the target as the last frame left it into the read-back buffer and maps it;
+    /// `None` while the target is not on the GPU yet.
+    fn read_back(&mut self) -> Result<Option<Photo>, RenderError> {
+        let [width, height] = self.size;
+        let padded_row = RenderDevice::align_copy_bytes_per_row((width * PIXEL_BYTES) as usize);
+        let render = self
+            .apps
+            .sub_apps
+            .get(&RenderApp.intern())
+            .expect("the render plugin adds its sub-app")
+            .world();
+        let Some(gpu_image) = render
+            .resource::<RenderAssets<GpuImage>>()
+            .get(&self.target)
+        else {
+            return Ok(None);
+        };
+        let device = render.resource::<RenderDevice>();
+        let queue = render.resource::<RenderQueue>();
+        let buffer = self
+            .readback
+            .get_or_insert_with(|| {
+                device.create_buffer(&BufferDescriptor {
+                    label: Some("onboard camera read-back"),
+                    size: (padded_row * height as usize) as u64,
+                    usage: BufferUsages::COPY_DST | BufferUsages::MAP_READ,
+                    mapped_at_creation: false,
+                })
+            })
+            .clone();
+        let mut encoder = device.create_command_encoder(&CommandEncoderDescriptor {
+            label: Some("read back the camera image"),
+        });
+        encoder.copy_texture_to_buffer(
+            gpu_image.texture.as_image_copy(),
+            TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded_row as u32),
+                    rows_per_image: None,
+                },
+            },
+            Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+        );
+        queue.submit([encoder.finish()]);
+        let slice = buffer.slice(..);
+        let mapped = Arc::new(AtomicBool::new(false));
+        let done = mapped.clone();
+        slice.map_async(MapMode::Read, move |r| {
+            done.store(r.is_ok(), Ordering::Release)
+        });
+        let _ = device.wgpu_device().poll(PollType::Wait {
+            submission_index: None,
+            timeout: None,
+        });
+        if !mapped.load(Ordering::Acquire) {
+            return Err(RenderError::BadImage(
+                "the read-back buffer did not map".into(),
+            ));
+        }
+        let row = (width * PIXEL_BYTES) as usize;
+        let mut rgba = Vec::with_capacity(row * height as usize);
+        {
+            let bytes = slice.get_mapped_range();
+            for r in bytes.chunks_exact(padded_row) {
+                rgba.extend_from_slice(&r[..row]);
+            }
+        }
+        buffer.unmap();
+        Ok(Some(Photo {
+            width,
+            height,
+            rgba,
+        }))
     }
 
     /// Makes `view`'s camera the only active one.
@@ -212,17 +333,6 @@ impl Renderer {
         for camera in all {
             w.get_mut::<Camera>(camera).expect("camera").is_active = camera == on;
         }
-    }
-
-    /// Asks for a copy of the target after the next frame.
-    fn request(&mut self) {
-        let w = self.apps.main.world_mut();
-        let sink = self.captured.clone();
-        w.spawn(Screenshot::image(self.target.clone())).observe(
-            move |ev: On<ScreenshotCaptured>| {
-                sink.lock().expect("capture lock").push(ev.image.clone());
-            },
-        );
     }
 
     fn update(&mut self) {
@@ -276,18 +386,6 @@ impl OnboardCamera for LazyCamera {
     }
 }
 
-fn to_photo(image: Image) -> Result<Photo, RenderError> {
-    let rgba = image
-        .try_into_dynamic()
-        .map_err(|e| RenderError::BadImage(e.to_string()))?
-        .to_rgba8();
-    Ok(Photo {
-        width: rgba.width(),
-        height: rgba.height(),
-        rgba: rgba.into_raw(),
-    })
-}
-
 /// `catch_unwind` that keeps this thread's panic off stderr (its message goes into the error
 /// instead); panics on other threads still reach the previous hook.
 fn quietly_catch<T>(f: impl FnOnce() -> T) -> std::thread::Result<T> {
@@ -311,4 +409,30 @@ fn panic_text(e: &Box<dyn std::any::Any + Send>) -> String {
         .cloned()
         .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
         .unwrap_or_else(|| "bevy panicked while starting the renderer".into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bad_configs_are_refused_before_bevy_starts() {
+        let world = World::demo_room();
+        let shadows = RenderConfig {
+            shadows: true,
+            ..RenderConfig::default()
+        };
+        assert!(matches!(
+            Renderer::new(&world, shadows),
+            Err(RenderError::ShadowsNeedPbr)
+        ));
+        let empty = RenderConfig {
+            width: 0,
+            ..RenderConfig::default()
+        };
+        assert!(matches!(
+            Renderer::new(&world, empty),
+            Err(RenderError::EmptyImage(0, 240))
+        ));
+    }
 }

@@ -3,12 +3,13 @@
 //! their colours, light, a drone model and its cameras. Everything hangs under one root that
 //! turns the room frame (z up) into bevy's (y up), so the rest is written in room metres.
 
+use crate::lambert::{LambertMaterial, LambertParams};
 use crate::layout::{self, Part};
 use aerie_agent::world::{colour_rgb, Column, World};
 use bevy::asset::RenderAssetUsages;
 use bevy::camera::RenderTarget;
 use bevy::image::{Image, ImageSampler};
-use bevy::light::GlobalAmbientLight;
+use bevy::light::{CascadeShadowConfigBuilder, DirectionalLightShadowMap, GlobalAmbientLight};
 use bevy::mesh::{Indices, PrimitiveTopology};
 use bevy::prelude::*;
 use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat, TextureUsages};
@@ -32,8 +33,92 @@ pub struct SceneEntities {
 }
 
 pub struct SceneOptions {
+    /// Needs `Shading::Pbr`: only bevy's PBR shader samples the shadow maps.
     pub shadows: bool,
     pub msaa: bool,
+    pub shading: Shading,
+}
+
+/// How surfaces are shaded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Shading {
+    /// Our Lambert material (`lambert`): one sun and ambient light, no shadows; several
+    /// times cheaper on a CPU renderer.
+    #[default]
+    Matte,
+    /// bevy's `StandardMaterial`, with shadows when they are on.
+    Pbr,
+}
+
+/// The sun, in the room frame: from above and a little to the side.
+const SUN_TOWARDS_GROUND: Vec3 = Vec3::new(0.3, 0.2, -1.0);
+const SUN_LUX: f32 = 2500.0;
+const AMBIENT_BRIGHTNESS: f32 = 250.0;
+/// bevy's default camera exposure (EV100 9.7), which turns the lights' photometric units into
+/// shader units: 1 / (1.2 * 2^9.7).
+const EXPOSURE: f32 = 1.0 / 997.4;
+
+/// The room frame (z up) in bevy's (y up).
+fn room_to_bevy() -> Quat {
+    Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2)
+}
+
+/// A surface's look in whichever material the scene is built with.
+#[derive(Clone)]
+enum Paint {
+    Pbr(Handle<StandardMaterial>),
+    Lambert(Handle<LambertMaterial>),
+}
+
+/// Makes materials in the scene's shading; the Lambert one is lit to match PBR's brightness
+/// for a matte surface.
+struct Painter {
+    shading: Shading,
+}
+
+impl Painter {
+    fn paint(
+        &self,
+        app_world: &mut bevy::prelude::World,
+        color: Color,
+        texture: Option<Handle<Image>>,
+    ) -> Paint {
+        if self.shading == Shading::Pbr {
+            let m = StandardMaterial {
+                base_color: color,
+                base_color_texture: texture,
+                perceptual_roughness: 0.9,
+                ..default()
+            };
+            return Paint::Pbr(app_world.resource_mut::<Assets<StandardMaterial>>().add(m));
+        }
+        let towards_sun = room_to_bevy() * -SUN_TOWARDS_GROUND.normalize();
+        // PBR's diffuse term is albedo / pi times the light; its ambient term is albedo times
+        // the brightness; both scaled by the exposure.
+        let m = LambertMaterial {
+            params: LambertParams {
+                color: color.to_linear().to_vec4(),
+                sun: towards_sun.extend(SUN_LUX * EXPOSURE / std::f32::consts::PI),
+                ambient: Vec4::new(AMBIENT_BRIGHTNESS * EXPOSURE, 0.0, 0.0, 0.0),
+            },
+            texture,
+        };
+        Paint::Lambert(app_world.resource_mut::<Assets<LambertMaterial>>().add(m))
+    }
+}
+
+fn spawn_painted(
+    app_world: &mut bevy::prelude::World,
+    bundle: impl Bundle,
+    paint: &Paint,
+) -> Entity {
+    let mut e = app_world.spawn(bundle);
+    match paint {
+        Paint::Pbr(h) => e.insert(MeshMaterial3d(h.clone())),
+        Paint::Lambert(h) => e.insert(MeshMaterial3d(h.clone())),
+    };
+    e.id()
 }
 
 /// Builds the scene into `app_world`, both cameras (inactive) drawing into `target`.
@@ -47,36 +132,23 @@ pub fn build(
     let floor_image = app_world.resource_mut::<Assets<Image>>().add(floor_texture);
     let root = app_world
         .spawn((
-            Transform::from_rotation(Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2)),
+            Transform::from_rotation(room_to_bevy()),
             Visibility::default(),
         ))
         .id();
     let unit_cube = app_world
         .resource_mut::<Assets<Mesh>>()
         .add(Cuboid::new(1.0, 1.0, 1.0));
-    let material = |app_world: &mut bevy::prelude::World, m: StandardMaterial| {
-        app_world.resource_mut::<Assets<StandardMaterial>>().add(m)
+    let painter = Painter {
+        shading: opts.shading,
     };
-    let wall = material(
-        app_world,
-        StandardMaterial::from(Color::srgb(0.82, 0.82, 0.8)),
-    );
-    let obstacle = material(
-        app_world,
-        StandardMaterial::from(Color::srgb(0.3, 0.3, 0.3)),
-    );
-    let floor = material(
-        app_world,
-        StandardMaterial {
-            base_color_texture: Some(floor_image),
-            perceptual_roughness: 0.9,
-            ..default()
-        },
-    );
+    let wall = painter.paint(app_world, Color::srgb(0.82, 0.82, 0.8), None);
+    let obstacle = painter.paint(app_world, Color::srgb(0.3, 0.3, 0.3), None);
+    let floor = painter.paint(app_world, Color::WHITE, Some(floor_image));
     let floor_mesh = app_world
         .resource_mut::<Assets<Mesh>>()
         .add(floor_quad(world));
-    app_world.spawn((Mesh3d(floor_mesh), MeshMaterial3d(floor), ChildOf(root)));
+    spawn_painted(app_world, (Mesh3d(floor_mesh), ChildOf(root)), &floor);
     for s in layout::solids(world) {
         let mat = match s.part {
             // The floor is drawn as one textured quad; the ceiling is left out so the chase
@@ -86,34 +158,51 @@ pub fn build(
             Part::Obstacle => obstacle.clone(),
             Part::Box { index } => {
                 let [r, g, b] = colour_rgb(&world.boxes[index].colour).unwrap_or([0.5; 3]);
-                material(
-                    app_world,
-                    StandardMaterial::from(Color::linear_rgb(r, g, b)),
-                )
+                painter.paint(app_world, Color::linear_rgb(r, g, b), None)
             }
         };
         let size = s.half_extents_m.map(|h| (2.0 * h) as f32);
         let [x, y, z] = s.centre_m.map(|v| v as f32);
-        app_world.spawn((
-            Mesh3d(unit_cube.clone()),
-            MeshMaterial3d(mat),
-            Transform::from_xyz(x, y, z).with_scale(Vec3::from_array(size)),
-            ChildOf(root),
-        ));
+        spawn_painted(
+            app_world,
+            (
+                Mesh3d(unit_cube.clone()),
+                Transform::from_xyz(x, y, z).with_scale(Vec3::from_array(size)),
+                ChildOf(root),
+            ),
+            &mat,
+        );
     }
-    let drone = spawn_drone(app_world, root, &unit_cube);
+    let drone = spawn_drone(app_world, root, &unit_cube, &painter);
     app_world.insert_resource(GlobalAmbientLight {
-        brightness: 250.0,
+        brightness: AMBIENT_BRIGHTNESS,
         ..default()
     });
+    // A room is a few metres across: one shadow cascade over all of it, at 1024 texels (2-5
+    // mm each), costs a quarter of bevy's outdoor default (four cascades of 2048) to draw.
+    let s = world.geometry.cell_side_m as f32;
+    let room_extent_m = Vec3::new(
+        world.size.x as f32 * s,
+        world.size.y as f32 * s,
+        world.geometry.first_layer_altitude_m as f32
+            + world.size.z as f32 * world.geometry.layer_height_m as f32,
+    )
+    .length();
+    app_world.insert_resource(DirectionalLightShadowMap { size: 1024 });
     app_world.spawn((
         DirectionalLight {
-            illuminance: 2500.0,
+            illuminance: SUN_LUX,
             shadow_maps_enabled: opts.shadows,
             ..default()
         },
-        // From above and a little to the side, in the room frame.
-        Transform::default().looking_to(Vec3::new(0.3, 0.2, -1.0), Vec3::Y),
+        CascadeShadowConfigBuilder {
+            num_cascades: 1,
+            minimum_distance: 0.02,
+            maximum_distance: room_extent_m + 3.0,
+            ..default()
+        }
+        .build(),
+        Transform::default().looking_to(SUN_TOWARDS_GROUND, Vec3::Y),
         ChildOf(root),
     ));
     let camera = |app_world: &mut bevy::prelude::World, order: isize, fov: f32| {
@@ -157,13 +246,14 @@ pub fn chase_camera_transform(p: Vec3) -> Transform {
     Transform::from_translation(p + Vec3::new(0.0, -0.5, 2.0)).looking_at(p, Vec3::Y)
 }
 
-fn spawn_drone(app_world: &mut bevy::prelude::World, root: Entity, cube: &Handle<Mesh>) -> Entity {
-    let dark = app_world
-        .resource_mut::<Assets<StandardMaterial>>()
-        .add(StandardMaterial::from(Color::srgb(0.1, 0.1, 0.12)));
-    let rotor = app_world
-        .resource_mut::<Assets<StandardMaterial>>()
-        .add(StandardMaterial::from(Color::srgb(0.6, 0.6, 0.65)));
+fn spawn_drone(
+    app_world: &mut bevy::prelude::World,
+    root: Entity,
+    cube: &Handle<Mesh>,
+    painter: &Painter,
+) -> Entity {
+    let dark = painter.paint(app_world, Color::srgb(0.1, 0.1, 0.12), None);
+    let rotor = painter.paint(app_world, Color::srgb(0.6, 0.6, 0.65), None);
     let drone = app_world
         .spawn((Transform::default(), Visibility::default(), ChildOf(root)))
         .id();
@@ -185,14 +275,17 @@ fn spawn_drone(app_world: &mut bevy::prelude::World, root: Entity, cube: &Handle
         } else {
             0.0
         };
-        app_world.spawn((
-            Mesh3d(cube.clone()),
-            MeshMaterial3d(mat),
-            Transform::from_translation(centre)
-                .with_rotation(Quat::from_rotation_z(turn))
-                .with_scale(size),
-            ChildOf(drone),
-        ));
+        spawn_painted(
+            app_world,
+            (
+                Mesh3d(cube.clone()),
+                Transform::from_translation(centre)
+                    .with_rotation(Quat::from_rotation_z(turn))
+                    .with_scale(size),
+                ChildOf(drone),
+            ),
+            &mat,
+        );
     }
     drone
 }

@@ -28,9 +28,12 @@ pub fn replay(world: &World, trajectory: Vec<TrajectoryRow>) -> AppExit {
         }),
         ..default()
     }));
+    // The window draws with shadows (bevy's PBR); the plugin is added so any scene builds.
+    crate::lambert::add_to(&mut app);
     let opts = SceneOptions {
         shadows: true,
         msaa: true,
+        shading: scene::Shading::Pbr,
     };
     let entities = scene::build(
         app.world_mut(),

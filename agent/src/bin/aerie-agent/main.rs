@@ -77,6 +77,8 @@ enum BenchTarget {
     Indoor(indoor_cli::BenchIndoorArgs),
     /// Outdoor planning and OSM ingest times.
     Plan(outdoor_cli::BenchPlanArgs),
+    /// OSM ingest times alone, beside `osmium fileinfo -e`.
+    Ingest(outdoor_cli::BenchPlanArgs),
     /// Outdoor grounding latency.
     Language(outdoor_language_cli::BenchLanguageArgs),
 }
@@ -108,6 +110,9 @@ fn main() -> std::process::ExitCode {
         Command::Bench {
             target: BenchTarget::Plan(a),
         } => outdoor_cli::bench(&a),
+        Command::Bench {
+            target: BenchTarget::Ingest(a),
+        } => outdoor_cli::bench_ingest(&a),
         Command::Bench {
             target: BenchTarget::Language(a),
         } => outdoor_language_cli::bench(&a),

@@ -221,15 +221,26 @@ pub fn plan(args: &PlanArgs) -> Result<()> {
     Ok(())
 }
 
-pub fn bench(args: &BenchPlanArgs) -> Result<()> {
-    if args.runs == 0 {
-        bail!("--runs must be at least 1");
-    }
-    let dir = args.osm_dir.clone().unwrap_or_else(|| {
+fn osm_dir(args: &BenchPlanArgs) -> PathBuf {
+    args.osm_dir.clone().unwrap_or_else(|| {
         std::env::var_os("AERIE_OSM_DIR").map_or_else(
             || Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/osm"),
             PathBuf::from,
         )
-    });
-    bench::run(&dir, args.runs)
+    })
+}
+
+pub fn bench(args: &BenchPlanArgs) -> Result<()> {
+    if args.runs == 0 {
+        bail!("--runs must be at least 1");
+    }
+    bench::run(&osm_dir(args), args.runs)
+}
+
+/// `bench ingest`: the ingest figures of `bench plan` alone.
+pub fn bench_ingest(args: &BenchPlanArgs) -> Result<()> {
+    if args.runs == 0 {
+        bail!("--runs must be at least 1");
+    }
+    bench::run_ingest(&osm_dir(args), args.runs)
 }

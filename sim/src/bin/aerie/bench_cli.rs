@@ -3,7 +3,7 @@
 
 use aerie_agent::world::World;
 use aerie_sim::bench;
-use aerie_sim::render::{RenderConfig, View};
+use aerie_sim::render::{RenderConfig, Shading, View};
 use clap::{Args, Subcommand};
 use std::time::Instant;
 
@@ -37,9 +37,12 @@ pub struct RenderArgs {
     /// 4x MSAA on the camera.
     #[arg(long)]
     msaa: bool,
-    /// Shadow maps on the light.
+    /// Shadow maps on the light (implies --pbr).
     #[arg(long)]
     shadows: bool,
+    /// bevy's PBR materials instead of the matte ones.
+    #[arg(long)]
+    pbr: bool,
     #[arg(long, default_value = "indoor")]
     world: String,
 }
@@ -92,10 +95,20 @@ fn render(a: RenderArgs) -> anyhow::Result<()> {
         height: a.height,
         msaa: a.msaa,
         shadows: a.shadows,
+        shading: if a.pbr || a.shadows {
+            Shading::Pbr
+        } else {
+            Shading::Matte
+        },
     };
     let mut renderer = bench::warm_renderer(&world, cfg)?;
+    // Baseline in the same run: the same frames drawn with nothing read back, so the ratio
+    // says what the copy to the CPU costs on this machine, whatever its load.
     let started = Instant::now();
-    let got = renderer.render_frames(View::Onboard, a.frames);
+    renderer.render_only(View::Onboard, a.frames);
+    let baseline_wall = started.elapsed().as_secs_f64();
+    let started = Instant::now();
+    let got = renderer.render_frames(View::Onboard, a.frames)?;
     let wall = started.elapsed().as_secs_f64();
     anyhow::ensure!(
         got == a.frames,
@@ -103,8 +116,16 @@ fn render(a: RenderArgs) -> anyhow::Result<()> {
         a.frames
     );
     println!("size: {}x{}", a.width, a.height);
-    println!("msaa: {} shadows: {}", a.msaa, a.shadows);
+    println!(
+        "msaa: {} shadows: {} shading: {:?}",
+        a.msaa, a.shadows, cfg.shading
+    );
     println!("frames: {}", a.frames);
+    println!(
+        "render_only_frames_per_second: {:.1}",
+        a.frames as f64 / baseline_wall
+    );
+    println!("read_back_over_render_only: {:.2}", wall / baseline_wall);
     println!("wall_seconds: {wall:.3}");
     println!("frames_per_second: {:.1}", a.frames as f64 / wall);
     Ok(())

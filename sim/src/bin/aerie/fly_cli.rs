@@ -24,6 +24,9 @@ pub struct FlyArgs {
     /// Render offscreen, with no window.
     #[arg(long)]
     headless: bool,
+    /// Photos with shadows and 4x MSAA (bevy's PBR materials; slower on a CPU renderer).
+    #[arg(long)]
+    shadows: bool,
     /// Where photos, trajectory.csv and summary.json go.
     #[arg(long, default_value = "aerie-out")]
     out: PathBuf,
@@ -51,7 +54,11 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
         world,
         command: a.command,
         seed: a.seed,
-        camera: Some(RenderConfig::default()),
+        camera: Some(if a.shadows {
+            RenderConfig::default().with_shadows()
+        } else {
+            RenderConfig::default()
+        }),
     };
     let flight = fly(&req, &ground);
     write_outputs(&flight, &a.out).with_context(|| format!("writing {}", a.out.display()))?;

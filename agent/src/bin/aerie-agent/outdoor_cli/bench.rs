@@ -2,7 +2,7 @@
 //! asserted; every task is seeded, so reruns time the same work.
 
 use aerie_agent::ltl::{self, Formula};
-use aerie_agent::map::{self, CityMap, LoadOptions, Region};
+use aerie_agent::map::{self, CityMap, LoadOptions, OsmData, Region};
 use aerie_agent::outdoor::{self, PartitionConfig, PartitionKind, Planner, Scene};
 use anyhow::Result;
 use rand::{Rng, SeedableRng};
@@ -32,12 +32,16 @@ fn time_ms<T>(f: impl FnOnce() -> T) -> (T, f64) {
     (v, t.elapsed().as_secs_f64() * 1e3)
 }
 
-/// Wall time of one `osmium fileinfo -e FILE`, if osmium is installed and reads the file.
-fn osmium_once_ms(path: &Path) -> Option<f64> {
+/// Wall time of one `osmium fileinfo -e FILE` (or, with no file, `osmium --version`: what
+/// starting the process costs), if osmium is installed and succeeds.
+fn osmium_once_ms(path: Option<&Path>) -> Option<f64> {
+    let args: Vec<&std::ffi::OsStr> = match path {
+        Some(p) => vec!["fileinfo".as_ref(), "-e".as_ref(), p.as_os_str()],
+        None => vec!["--version".as_ref()],
+    };
     let (status, ms) = time_ms(|| {
         Command::new("osmium")
-            .args(["fileinfo", "-e"])
-            .arg(path)
+            .args(&args)
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .status()
@@ -168,6 +172,58 @@ fn region(city: &CityMap) -> String {
     format!("{:.0} x {:.0} m", b[1][0] - b[0][0], b[1][1] - b[0][1])
 }
 
+/// Reads `path` `runs` times, ours (all tags, and only the tags a map needs) and osmium's
+/// interleaved run by run so that all of them see the same machine load; prints the figures
+/// and returns the extract.
+fn ingest(path: &Path, file: &str, runs: usize) -> Result<OsmData> {
+    let interest = map::tag_interest(&LoadOptions::default().filter);
+    let (mut ours, mut lean, mut theirs, mut start) = (vec![], vec![], vec![], vec![]);
+    let mut osm = None;
+    for _ in 0..runs {
+        let (r, ms) = time_ms(|| map::read_osm(path));
+        osm = Some(r?);
+        ours.push(ms);
+        lean.push(time_ms(|| map::read_osm_with(path, &interest)).1);
+        theirs.extend(osmium_once_ms(Some(path)));
+        start.extend(osmium_once_ms(None));
+    }
+    let (o, l) = (median_ms(ours), median_ms(lean.clone()));
+    if theirs.len() == runs && start.len() == runs {
+        let (t, s) = (median_ms(theirs.clone()), median_ms(start));
+        // osmium runs as a process; ours is timed in-process. `osmium --version` measures
+        // what starting the process costs, so the last ratio compares reading work alone.
+        println!(
+            "[{file}] ingest_ms: {o:.1} (map tags only: {l:.1})  osmium_fileinfo_e_ms: {t:.1} \
+             (start-up {s:.1})  osmium/ours: {:.2} (map tags only: {:.2}; best runs {:.2}; \
+             start-up taken off {:.2})",
+            t / o,
+            t / l,
+            min_ms(&theirs) / min_ms(&lean),
+            (t - s) / o
+        );
+    } else {
+        println!("[{file}] ingest_ms: {o:.1} (map tags only: {l:.1})  (osmium not installed)");
+    }
+    Ok(osm.expect("runs >= 1"))
+}
+
+/// `bench ingest`: only the ingest figures, for every extract.
+pub fn run_ingest(osm_dir: &Path, runs: usize) -> Result<()> {
+    println!(
+        "# bench ingest (osm dir {}), medians of {runs} runs",
+        osm_dir.display()
+    );
+    for (file, _) in EXTRACTS {
+        let path = osm_dir.join(file);
+        if path.exists() {
+            ingest(&path, file, runs)?;
+        } else {
+            println!("[{file}] skipped: not found");
+        }
+    }
+    Ok(())
+}
+
 pub fn run(osm_dir: &Path, runs: usize) -> Result<()> {
     println!(
         "# bench plan (osm dir {}), medians of {runs} runs",
@@ -184,31 +240,7 @@ pub fn run(osm_dir: &Path, runs: usize) -> Result<()> {
             println!("[{file}] skipped: not found");
             continue;
         }
-        // Ingest, ours (all tags, and only the tags a map needs) and osmium's, interleaved
-        // run by run so that all three see the same machine load.
-        let interest = map::tag_interest(&LoadOptions::default().filter);
-        let (mut ours, mut lean, mut theirs) = (Vec::new(), Vec::new(), Vec::new());
-        let mut osm = None;
-        for _ in 0..runs {
-            let (r, ms) = time_ms(|| map::read_osm(&path));
-            osm = Some(r?);
-            ours.push(ms);
-            lean.push(time_ms(|| map::read_osm_with(&path, &interest)).1);
-            theirs.extend(osmium_once_ms(&path));
-        }
-        let osm = osm.expect("runs >= 1");
-        let (o, l) = (median_ms(ours.clone()), median_ms(lean.clone()));
-        if theirs.len() == runs {
-            let t = median_ms(theirs.clone());
-            println!(
-                "[{file}] ingest_ms: {o:.1} (map tags only: {l:.1})  osmium_fileinfo_e_ms: {t:.1}  osmium/ours: {:.2} (map tags only: {:.2}; best runs {:.2})",
-                t / o,
-                t / l,
-                min_ms(&theirs) / min_ms(&lean)
-            );
-        } else {
-            println!("[{file}] ingest_ms: {o:.1} (map tags only: {l:.1})  (osmium not installed)");
-        }
+        let osm = ingest(&path, file, runs)?;
         let opts = |half: f64| LoadOptions {
             region: Some(Region::square(*centre, half)),
             ..Default::default()
