@@ -4,9 +4,8 @@
 //! runs on Mesa's lavapipe.
 //!
 //! The copy back is ours, not bevy's screenshot: one read-back buffer made once and reused,
-//! filled right after the frame that drew the image, so a capture costs one frame. (The
-//! screenshot path made a buffer per frame and delivered the image an update later; it held
-//! the bench to 47 frames per second where the frame itself takes under 16 ms.)
+//! filled and mapped right after the frame that drew the image, so the image is the pose just
+//! set and the copy costs a few percent of a frame (`aerie bench render` measures it).
 
 use crate::controller::BodyState;
 pub use crate::scene::Shading;
@@ -128,23 +127,26 @@ impl Renderer {
         // install, rather than a backtrace.
         let built = quietly_catch(|| {
             let mut app = App::new();
-            app.add_plugins(
-                DefaultPlugins
-                    .set(WindowPlugin {
-                        primary_window: None,
-                        exit_condition: ExitCondition::DontExit,
-                        ..default()
-                    })
-                    .set(RenderPlugin {
-                        synchronous_pipeline_compilation: true,
-                        ..default()
-                    })
-                    // Frames are rendered one at a time, on demand, so pipelining gains nothing
-                    // and would put the image one frame behind the pose.
-                    .disable::<bevy::render::pipelined_rendering::PipelinedRenderingPlugin>()
-                    // Several renderers may live in one process (tests); the first sets the logger.
-                    .disable::<bevy::log::LogPlugin>(),
-            );
+            let plugins = DefaultPlugins
+                .set(WindowPlugin {
+                    primary_window: None,
+                    exit_condition: ExitCondition::DontExit,
+                    ..default()
+                })
+                .set(RenderPlugin {
+                    synchronous_pipeline_compilation: true,
+                    ..default()
+                })
+                // Frames are rendered one at a time, on demand, so pipelining gains nothing
+                // and would put the image one frame behind the pose.
+                .disable::<bevy::render::pipelined_rendering::PipelinedRenderingPlugin>()
+                // Several renderers may live in one process (tests); the first sets the logger.
+                .disable::<bevy::log::LogPlugin>();
+            // winit allows one event loop per process, and the window (`--features window`)
+            // needs it; the offscreen renderer has no use for one.
+            #[cfg(feature = "window")]
+            let plugins = plugins.disable::<bevy::winit::WinitPlugin>();
+            app.add_plugins(plugins);
             crate::lambert::add_to(&mut app);
             app.finish();
             app.cleanup();
