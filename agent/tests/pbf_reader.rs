@@ -29,31 +29,21 @@ fn oracle(path: &Path) -> OsmData {
             .collect::<Vec<_>>()
     };
     let (mut nodes, mut tagged, mut ways, mut relations) = (vec![], vec![], vec![], vec![]);
+    let mut node = |id: i64, lat_lon: [f64; 2], t: Vec<(String, String)>| {
+        nodes.push((id, lat_lon));
+        if !t.is_empty() {
+            tagged.push(TaggedNode {
+                id,
+                lat_lon,
+                tags: t,
+            });
+        }
+    };
     ElementReader::from_path(path)
         .unwrap()
         .for_each(|e| match e {
-            Element::Node(n) => {
-                nodes.push((n.id(), [n.lat(), n.lon()]));
-                let t = tags(&mut n.tags());
-                if !t.is_empty() {
-                    tagged.push(TaggedNode {
-                        id: n.id(),
-                        lat_lon: [n.lat(), n.lon()],
-                        tags: t,
-                    });
-                }
-            }
-            Element::DenseNode(n) => {
-                nodes.push((n.id(), [n.lat(), n.lon()]));
-                let t = tags(&mut n.tags());
-                if !t.is_empty() {
-                    tagged.push(TaggedNode {
-                        id: n.id(),
-                        lat_lon: [n.lat(), n.lon()],
-                        tags: t,
-                    });
-                }
-            }
+            Element::Node(n) => node(n.id(), [n.lat(), n.lon()], tags(&mut n.tags())),
+            Element::DenseNode(n) => node(n.id(), [n.lat(), n.lon()], tags(&mut n.tags())),
             Element::Way(w) => ways.push(Way {
                 id: w.id(),
                 refs: w.refs().collect(),

@@ -233,14 +233,24 @@ fn node(
         }
     }
     key_value_pairs(keys, vals, raw)?;
-    let lat_lon = grid.lat_lon(lat, lon);
+    push_node(chunk, strings, id, grid.lat_lon(lat, lon), raw)
+}
+
+/// A node's coordinates, and its tags too if it has wanted ones.
+fn push_node(
+    chunk: &mut Chunk,
+    strings: &Strings<'_>,
+    id: i64,
+    lat_lon: [f64; 2],
+    raw_tags: &[(u32, u32)],
+) -> Result<(), WireError> {
     chunk.node_ids.push(id);
     chunk.node_lat_lon.push(lat_lon);
-    if !raw.is_empty() && strings.wants(raw) {
+    if !raw_tags.is_empty() && strings.wants(raw_tags) {
         chunk.tagged_nodes.push(TaggedNode {
             id,
             lat_lon,
-            tags: strings.tags(raw)?,
+            tags: strings.tags(raw_tags)?,
         });
     }
     Ok(())
@@ -282,15 +292,9 @@ fn dense(
         id = id.wrapping_add(zigzag(d_id));
         lat = lat.wrapping_add(zigzag(d_lat));
         lon = lon.wrapping_add(zigzag(d_lon));
-        let lat_lon = grid.lat_lon(lat, lon);
-        chunk.node_ids.push(id);
-        chunk.node_lat_lon.push(lat_lon);
-        if !has_tags {
-            continue;
-        }
-        // Each node's tags are key, value pairs ended by a 0.
+        // Each node's tags are key, value pairs ended by a 0 (and absent if no node has any).
         raw.clear();
-        loop {
+        while has_tags {
             match keys_vals.next_value()? {
                 Some(0) => break,
                 Some(k) => {
@@ -302,13 +306,7 @@ fn dense(
                 None => return Err(err("dense node tags end before the nodes do")),
             }
         }
-        if !raw.is_empty() && strings.wants(raw) {
-            chunk.tagged_nodes.push(TaggedNode {
-                id,
-                lat_lon,
-                tags: strings.tags(raw)?,
-            });
-        }
+        push_node(chunk, strings, id, grid.lat_lon(lat, lon), raw)?;
     }
     if lats.next_value()?.is_some() || lons.next_value()?.is_some() {
         return Err(err("dense nodes have more coordinates than ids"));
