@@ -373,7 +373,7 @@ pub fn floor_texture(world: &World) -> Image {
     image
 }
 
-/// An image the cameras render into and screenshots copy from.
+/// An image the cameras render into and the renderer copies back from.
 pub fn render_target(width: u32, height: u32) -> Image {
     let mut target = Image::new_uninit(
         Extent3d {
