@@ -1,6 +1,7 @@
 //! Which cells each landmark touches: a cell is "at" a landmark when its convex polygon
 //! meets the landmark's area (a point's square) or line. Visiting means entering such a cell;
-//! avoiding means entering none of them.
+//! avoiding means entering none of them. A landmark inside another's area (which is a hole,
+//! so no cell touches it) takes that area's cells.
 
 use super::geom::{self, P2};
 use super::partition::Cell;
@@ -88,7 +89,7 @@ pub(super) fn label(
         }
     }
     let (mut candidates, mut scratch) = (Vec::new(), Vec::new());
-    scene
+    let labels = scene
         .landmarks
         .iter()
         .map(|l| {
@@ -116,5 +117,54 @@ pub(super) fn label(
             touched.dedup();
             touched
         })
-        .collect()
+        .collect::<Vec<_>>();
+    inherit_enclosing_areas(scene, labels)
+}
+
+/// A landmark that no free cell touches lies inside another landmark's area, which is a hole
+/// in the free map: a shop in a named mall, a statue in a fenced park. Flying to it can only
+/// mean flying to that area, and avoiding it means avoiding the area, so it takes the cells of
+/// the smallest area around it that has cells.
+fn inherit_enclosing_areas(scene: &Scene, mut labels: Vec<Vec<u32>>) -> Vec<Vec<u32>> {
+    let areas: Vec<(usize, f64, [P2; 2])> = scene
+        .landmarks
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !labels[*i].is_empty())
+        .filter_map(|(i, l)| match &l.shape {
+            Shape::Area(rings) => {
+                let size: f64 = rings.iter().map(|r| geom::signed_area(r).abs()).sum();
+                geom::bbox(rings.iter().flatten().copied()).map(|bb| (i, size, bb))
+            }
+            _ => None,
+        })
+        .collect();
+    for (i, l) in scene.landmarks.iter().enumerate() {
+        if !labels[i].is_empty() {
+            continue;
+        }
+        let inside_at = match &l.shape {
+            Shape::Point(p) => *p,
+            Shape::Line(v) => v[0],
+            Shape::Area(rings) => match rings.first().and_then(|r| r.first()) {
+                Some(p) => *p,
+                None => continue,
+            },
+        };
+        let contains = |a: usize, bb: [P2; 2]| {
+            let Shape::Area(rings) = &scene.landmarks[a].shape else {
+                return false;
+            };
+            overlap(bb, [inside_at, inside_at])
+                && rings.iter().any(|r| geom::point_in_ring(inside_at, r))
+        };
+        let smallest = areas
+            .iter()
+            .filter(|&&(a, _, bb)| a != i && contains(a, bb))
+            .min_by(|x, y| x.1.total_cmp(&y.1));
+        if let Some(&(a, _, _)) = smallest {
+            labels[i] = labels[a].clone();
+        }
+    }
+    labels
 }

@@ -39,10 +39,19 @@ pub enum PlanError {
     // Not `#[from]`: that would also make it the source, and print the reason twice.
     #[error("cannot plan this formula: {0}")]
     Unsupported(AutomatonError),
-    #[error("no path on this map satisfies `{formula}` (from the start cell)")]
-    Unsatisfiable { formula: String },
+    #[error("no path on this map satisfies `{formula}` (from the start cell){}", notes_text(.notes))]
+    Unsatisfiable {
+        formula: String,
+        /// What may be why: atoms whose landmarks no cell touches, or that the start cannot
+        /// reach. Empty when every atom is reachable (the formula's parts then conflict).
+        notes: Vec<String>,
+    },
     #[error("found no patrol for `{formula}`: {why}")]
     NoPatrol { formula: String, why: String },
+}
+
+fn notes_text(notes: &[String]) -> String {
+    notes.iter().map(|n| format!("; {n}")).collect()
 }
 
 impl From<AutomatonError> for PlanError {
@@ -115,6 +124,44 @@ impl Planner {
         }
     }
 
+    /// For an unsatisfiable formula, says which atoms cannot be visited at all from `start`.
+    fn unreachable_atoms(
+        &self,
+        atoms: &[String],
+        atom_landmarks: &[Vec<usize>],
+        start: usize,
+    ) -> Vec<String> {
+        let mut reached = vec![false; self.graph.cells.len()];
+        let mut stack = vec![start];
+        reached[start] = true;
+        while let Some(c) = stack.pop() {
+            for e in &self.graph.edges[c] {
+                if !std::mem::replace(&mut reached[e.to as usize], true) {
+                    stack.push(e.to as usize);
+                }
+            }
+        }
+        let mut notes = Vec::new();
+        for (atom, landmarks) in atoms.iter().zip(atom_landmarks) {
+            let cells = || {
+                landmarks
+                    .iter()
+                    .flat_map(|&l| &self.graph.landmark_cells[l])
+            };
+            if cells().next().is_none() {
+                notes.push(format!(
+                    "`{atom}` touches no cell of the partition (it lies inside other \
+                     landmarks' footprints, or outside the region)"
+                ));
+            } else if !cells().any(|&c| reached[c as usize]) {
+                notes.push(format!(
+                    "`{atom}` cannot be reached: the free map around it is cut off from the start"
+                ));
+            }
+        }
+        notes
+    }
+
     fn plan_hovering(
         &self,
         formula: &Formula,
@@ -128,6 +175,7 @@ impl Planner {
         let path = product::search(&self.graph, &letters, &mut aut, start)?.ok_or_else(|| {
             PlanError::Unsatisfiable {
                 formula: formula.to_string(),
+                notes: self.unreachable_atoms(&atoms, &atom_landmarks, start),
             }
         })?;
         let found = Found {
