@@ -390,15 +390,11 @@ mod tests {
             let n = crate::vehicle::norm(d);
             let step = (self.speed * dt_s).min(n);
             let old = s.position_m;
-            for i in 0..3 {
-                if n > 0.0 {
-                    s.position_m[i] += d[i] / n * step;
-                }
+            if n > 0.0 {
+                s.position_m = std::array::from_fn(|i| s.position_m[i] + d[i] / n * step);
             }
             s.position_m[0] = s.position_m[0].min(self.wall_x);
-            for i in 0..3 {
-                s.velocity_m_s[i] = (s.position_m[i] - old[i]) / dt_s;
-            }
+            s.velocity_m_s = std::array::from_fn(|i| (s.position_m[i] - old[i]) / dt_s);
             s.on_ground = s.position_m[2] <= 1e-9;
             s.time_s += dt_s;
             Ok(*s)

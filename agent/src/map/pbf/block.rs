@@ -292,19 +292,9 @@ fn dense(
         id = id.wrapping_add(zigzag(d_id));
         lat = lat.wrapping_add(zigzag(d_lat));
         lon = lon.wrapping_add(zigzag(d_lon));
-        // Each node's tags are key, value pairs ended by a 0 (and absent if no node has any).
         raw.clear();
-        while has_tags {
-            match keys_vals.next_value()? {
-                Some(0) => break,
-                Some(k) => {
-                    let v = keys_vals
-                        .next_value()?
-                        .ok_or_else(|| err("a dense node's tag has a key and no value"))?;
-                    raw.push((k as u32, v as u32));
-                }
-                None => return Err(err("dense node tags end before the nodes do")),
-            }
+        if has_tags {
+            dense_node_tags(&mut keys_vals, raw)?;
         }
         push_node(chunk, strings, id, grid.lat_lon(lat, lon), raw)?;
     }
@@ -312,6 +302,23 @@ fn dense(
         return Err(err("dense nodes have more coordinates than ids"));
     }
     Ok(())
+}
+
+/// One dense node's tags: key, value pairs ended by a 0 (the list is absent when no node in
+/// the group has any).
+fn dense_node_tags(keys_vals: &mut Values<'_>, raw: &mut Vec<(u32, u32)>) -> Result<(), WireError> {
+    loop {
+        match keys_vals.next_value()? {
+            Some(0) => return Ok(()),
+            Some(k) => {
+                let v = keys_vals
+                    .next_value()?
+                    .ok_or_else(|| err("a dense node's tag has a key and no value"))?;
+                raw.push((k as u32, v as u32));
+            }
+            None => return Err(err("dense node tags end before the nodes do")),
+        }
+    }
 }
 
 /// A list of zigzag deltas, summed.
