@@ -55,7 +55,8 @@ pub enum ScenarioError {
     #[error("{path}: {source}")]
     Parse {
         path: PathBuf,
-        source: ron::error::SpannedError,
+        // Boxed: the error is large, and every `Result` of this type would carry its size.
+        source: Box<ron::error::SpannedError>,
     },
     #[error("{path}: world {world:?}: {why}")]
     World {
@@ -73,7 +74,7 @@ impl Scenario {
         })?;
         ron::from_str(&text).map_err(|source| ScenarioError::Parse {
             path: path.into(),
-            source,
+            source: Box::new(source),
         })
     }
 

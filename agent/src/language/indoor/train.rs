@@ -14,6 +14,9 @@ use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
+/// A model's weights by variable name, as saved.
+type NamedWeights = Vec<(String, candle_core::Tensor)>;
+
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TrainConfig {
     pub model: ModelConfig,
@@ -279,7 +282,8 @@ fn train_member(
     let mut order: Vec<usize> = (0..prepared.rows.len()).collect();
     let steps_per_epoch = order.len().div_ceil(config.batch_size);
     let mut reports = Vec::new();
-    let mut best: Option<(f64, usize, Vec<(String, candle_core::Tensor)>)> = None;
+    // (selection score, epoch, weights) of the best epoch so far.
+    let mut best: Option<(f64, usize, NamedWeights)> = None;
     for epoch in 1..=config.epochs {
         order.shuffle(&mut rng);
         let mut loss_sum = 0.0;

@@ -104,14 +104,14 @@ pub fn read_cleanup(path: &Path) -> Result<Vec<LiftedSentence>, CorpusError> {
         let mut i = 0;
         while i < tokens.len() {
             if COLOURS.contains(&tokens[i].as_str()) {
-                let mut end = i + 1;
                 // "green rectangular room": a room noun within two words closes the mention.
-                for j in (i + 1)..(i + 3).min(tokens.len()) {
-                    if ROOM_NOUNS.contains(&tokens[j].as_str()) {
-                        end = j + 1;
-                        break;
-                    }
-                }
+                let end = tokens
+                    .iter()
+                    .enumerate()
+                    .take(i + 3)
+                    .skip(i + 1)
+                    .find(|(_, t)| ROOM_NOUNS.contains(&t.as_str()))
+                    .map_or(i + 1, |(j, _)| j + 1);
                 pieces.push(Piece::Place {
                     atom: format!("{}_room", tokens[i]),
                     original: tokens[i..end].to_vec(),
