@@ -322,31 +322,34 @@ fn same_seed_same_partition_and_plan() {
     assert_eq!(x.length_m.to_bits(), y.length_m.to_bits());
 }
 
+fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Shape {
+    Shape::Area(vec![vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]])
+}
+
+fn landmark(name: &str, shape: Shape) -> SceneLandmark {
+    SceneLandmark {
+        name: name.into(),
+        shape,
+    }
+}
+
+fn sixty_metre_square(landmarks: Vec<SceneLandmark>) -> Scene {
+    Scene {
+        bounds: [[0.0, 0.0], [60.0, 60.0]],
+        landmarks,
+    }
+}
+
 #[test]
 fn a_landmark_inside_another_ones_area_is_reached_and_avoided_through_it() {
     // A shop in the middle of a named mall: the mall is a hole in the free map. A grid keeps
     // no square inside it, so no cell touches the shop itself and the shop takes the mall's
     // cells; Voronoi cells reach over holes, and those touching the shop touch the mall too.
-    let square = |c: P2, h: f64| {
-        vec![vec![
-            [c[0] - h, c[1] - h],
-            [c[0] + h, c[1] - h],
-            [c[0] + h, c[1] + h],
-            [c[0] - h, c[1] + h],
-        ]]
-    };
-    let landmark = |name: &str, shape| SceneLandmark {
-        name: name.into(),
-        shape,
-    };
-    let scene = Scene {
-        bounds: [[0.0, 0.0], [60.0, 60.0]],
-        landmarks: vec![
-            landmark("mall", Shape::Area(square([30.0, 30.0], 12.0))),
-            landmark("shop", Shape::Point([30.0, 30.0])),
-            landmark("kiosk", Shape::Point([55.0, 30.0])),
-        ],
-    };
+    let scene = sixty_metre_square(vec![
+        landmark("mall", rect(18.0, 18.0, 42.0, 42.0)),
+        landmark("shop", Shape::Point([30.0, 30.0])),
+        landmark("kiosk", Shape::Point([55.0, 30.0])),
+    ]);
     for kind in [PartitionKind::Voronoi, PartitionKind::Grid] {
         let cfg = PartitionConfig {
             kind,
@@ -371,7 +374,10 @@ fn a_landmark_inside_another_ones_area_is_reached_and_avoided_through_it() {
         let p = planner
             .plan(&ltl::parse("F kiosk & G ~ shop").unwrap(), [5.0, 30.0])
             .unwrap();
-        let mall = &square([30.0, 30.0], 12.0)[0];
+        let Shape::Area(mall) = rect(18.0, 18.0, 42.0, 42.0) else {
+            unreachable!()
+        };
+        let mall = &mall[0];
         for w in p.waypoints_en[1..].windows(2) {
             assert!(
                 !geom::point_in_ring(w[0], mall)
@@ -385,24 +391,14 @@ fn a_landmark_inside_another_ones_area_is_reached_and_avoided_through_it() {
 #[test]
 fn an_unreachable_landmark_is_named_in_the_refusal() {
     // Four walls (area landmarks, so holes) around a statue: the cells inside are cut off.
-    let rect = |x0: f64, y0: f64, x1: f64, y1: f64| {
-        Shape::Area(vec![vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]])
-    };
-    let landmark = |name: &str, shape| SceneLandmark {
-        name: name.into(),
-        shape,
-    };
-    let scene = Scene {
-        bounds: [[0.0, 0.0], [60.0, 60.0]],
-        landmarks: vec![
-            landmark("south_wall", rect(18.0, 18.0, 42.0, 21.0)),
-            landmark("north_wall", rect(18.0, 39.0, 42.0, 42.0)),
-            landmark("west_wall", rect(18.0, 18.0, 21.0, 42.0)),
-            landmark("east_wall", rect(39.0, 18.0, 42.0, 42.0)),
-            landmark("statue", Shape::Point([30.0, 30.0])),
-            landmark("kiosk", Shape::Point([5.0, 5.0])),
-        ],
-    };
+    let scene = sixty_metre_square(vec![
+        landmark("south_wall", rect(18.0, 18.0, 42.0, 21.0)),
+        landmark("north_wall", rect(18.0, 39.0, 42.0, 42.0)),
+        landmark("west_wall", rect(18.0, 18.0, 21.0, 42.0)),
+        landmark("east_wall", rect(39.0, 18.0, 42.0, 42.0)),
+        landmark("statue", Shape::Point([30.0, 30.0])),
+        landmark("kiosk", Shape::Point([5.0, 5.0])),
+    ]);
     let cfg = PartitionConfig {
         cell_size_m: 3.0,
         ..Default::default()
