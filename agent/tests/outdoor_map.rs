@@ -121,7 +121,7 @@ fn xml_nodes_ways_and_multipolygons() {
     assert_eq!(names, ["Hall & Tower", "Quiet Garden", "Taipan Bakery"]);
     assert!(matches!(city.landmarks[2].geometry, Geometry::Point(_)));
     match &city.landmarks[1].geometry {
-        Geometry::Polygons(rings) => assert_eq!(rings[0].len(), 3),
+        Geometry::Polygons(polygons) => assert_eq!(polygons[0].outer.len(), 3),
         g => panic!("garden should be a polygon, is {g:?}"),
     }
     let heights: Vec<(i64, f64)> = city

@@ -32,9 +32,12 @@ pub fn geometry_json(g: &Geometry) -> Value {
             "type": "LineString",
             "coordinates": l.iter().map(|&p| lon_lat(p)).collect::<Vec<_>>(),
         }),
-        Geometry::Polygons(rings) => json!({
+        Geometry::Polygons(polygons) => json!({
             "type": "MultiPolygon",
-            "coordinates": rings.iter().map(|r| vec![ring(r)]).collect::<Vec<_>>(),
+            "coordinates": polygons
+                .iter()
+                .map(|p| std::iter::once(&p.outer).chain(&p.holes).map(|r| ring(r)).collect::<Vec<_>>())
+                .collect::<Vec<_>>(),
         }),
     }
 }
@@ -74,4 +77,31 @@ pub fn buildings_geojson(city: &CityMap) -> Value {
         "enu_origin_lat_lon": city.frame.origin_lat_lon,
         "features": city.buildings.iter().map(building_feature).collect::<Vec<_>>(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::map::Polygon;
+
+    #[test]
+    fn a_polygon_with_a_courtyard_is_one_multipolygon_part_of_closed_rings() {
+        let square = |a: f64, b: f64| vec![[a, a], [a, b], [b, b], [b, a]];
+        let g = Geometry::Polygons(vec![Polygon {
+            outer: square(0.0, 3.0),
+            holes: vec![square(1.0, 2.0)],
+        }]);
+        let json = geometry_json(&g);
+        let parts = json["coordinates"].as_array().unwrap();
+        assert_eq!(parts.len(), 1);
+        let rings = parts[0].as_array().unwrap();
+        assert_eq!(rings.len(), 2, "outer ring, then the hole");
+        for r in rings {
+            let r = r.as_array().unwrap();
+            assert_eq!((r.len(), &r[0]), (5, &r[4]), "GeoJSON rings close");
+        }
+        // GeoJSON is [lon, lat].
+        assert_eq!(rings[1][2], json!([2.0, 2.0]));
+        assert_eq!(rings[0][1], json!([3.0, 0.0]));
+    }
 }

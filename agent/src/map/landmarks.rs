@@ -3,6 +3,7 @@
 //! projects it into the map's ENU frame.
 
 use super::osm::{tag, MemberKind, OsmData, Relation, Tags, Way};
+use crate::outdoor::geom::point_in_ring;
 use std::collections::{BTreeMap, HashMap};
 
 /// Which tagged objects count as landmarks. The default is the thesis's: it has a `name` and
@@ -48,8 +49,23 @@ pub enum OsmKind {
 pub enum Geometry {
     Point([f64; 2]),
     Line(Vec<[f64; 2]>),
-    /// Outer rings only: courtyards (inner rings) are not flown into anyway.
-    Polygons(Vec<Vec<[f64; 2]>>),
+    Polygons(Vec<Polygon>),
+}
+
+/// One outer ring and the inner rings (courtyards, clearings) cut out of it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Polygon {
+    pub outer: Vec<[f64; 2]>,
+    pub holes: Vec<Vec<[f64; 2]>>,
+}
+
+impl Polygon {
+    pub fn simple(outer: Vec<[f64; 2]>) -> Self {
+        Polygon {
+            outer,
+            holes: Vec::new(),
+        }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -66,7 +82,7 @@ pub struct Building {
     pub osm_id: i64,
     pub kind: OsmKind,
     pub name: Option<String>,
-    pub footprint: Vec<Vec<[f64; 2]>>,
+    pub footprint: Vec<Polygon>,
     pub height_m: f64,
 }
 
@@ -102,13 +118,21 @@ fn is_closed(way: &Way) -> bool {
     way.refs.len() >= 4 && way.refs.first() == way.refs.last()
 }
 
-/// Joins a multipolygon's outer ways end to end into closed rings of node ids; pieces that
-/// cannot be closed (members cut off by the extract) are dropped.
-fn outer_rings(rel: &Relation, ways: &HashMap<i64, &Way>) -> Vec<Vec<i64>> {
+/// Joins a multipolygon's ways of one role (`outer`, where an empty role counts as outer, or
+/// `inner`) end to end into closed rings of node ids; pieces that cannot be closed (members
+/// cut off by the extract) are dropped.
+fn join_rings(rel: &Relation, ways: &HashMap<i64, &Way>, inner: bool) -> Vec<Vec<i64>> {
     let mut pieces: Vec<Vec<i64>> = rel
         .members
         .iter()
-        .filter(|m| m.kind == MemberKind::Way && (m.role == "outer" || m.role.is_empty()))
+        .filter(|m| {
+            m.kind == MemberKind::Way
+                && if inner {
+                    m.role == "inner"
+                } else {
+                    m.role == "outer" || m.role.is_empty()
+                }
+        })
         .filter_map(|m| ways.get(&m.id).map(|w| w.refs.clone()))
         .filter(|r| r.len() >= 2)
         .collect();
@@ -135,6 +159,27 @@ fn outer_rings(rel: &Relation, ways: &HashMap<i64, &Way>) -> Vec<Vec<i64>> {
     rings
 }
 
+/// A multipolygon's polygons: each inner ring goes to the outer ring around it (inner rings
+/// inside none are dropped, as their outer was cut off by the extract).
+fn multipolygon(osm: &OsmData, rel: &Relation, ways: &HashMap<i64, &Way>) -> Vec<Polygon> {
+    let coords = |inner| -> Vec<Vec<[f64; 2]>> {
+        join_rings(rel, ways, inner)
+            .iter()
+            .filter_map(|ids| ring_coords(osm, ids))
+            .collect()
+    };
+    let mut polygons: Vec<Polygon> = coords(false).into_iter().map(Polygon::simple).collect();
+    for hole in coords(true) {
+        if let Some(p) = polygons
+            .iter_mut()
+            .find(|p| point_in_ring(hole[0], &p.outer))
+        {
+            p.holes.push(hole);
+        }
+    }
+    polygons
+}
+
 fn ring_coords(osm: &OsmData, ids: &[i64]) -> Option<Vec<[f64; 2]>> {
     // Drop the repeated closing vertex.
     ids[..ids.len() - 1].iter().map(|&r| osm.node(r)).collect()
@@ -146,14 +191,14 @@ fn tag_map(tags: &Tags) -> BTreeMap<String, String> {
 
 fn make_building(
     (kind, osm_id, tags): (OsmKind, i64, &Tags),
-    rings: &[Vec<[f64; 2]>],
+    polygons: &[Polygon],
     default_height_m: f64,
 ) -> Building {
     Building {
         osm_id,
         kind,
         name: tag(tags, "name").map(String::from),
-        footprint: rings.to_vec(),
+        footprint: polygons.to_vec(),
         height_m: building_height_m(tags, default_height_m),
     }
 }
@@ -195,7 +240,7 @@ pub fn extract(
             continue;
         };
         let geometry = if is_closed(w) {
-            Geometry::Polygons(vec![coords[..coords.len() - 1].to_vec()])
+            Geometry::Polygons(vec![Polygon::simple(coords[..coords.len() - 1].to_vec())])
         } else if coords.len() >= 2 {
             Geometry::Line(coords)
         } else {
@@ -203,8 +248,8 @@ pub fn extract(
         };
         let source = (OsmKind::Way, w.id, &w.tags);
         if building {
-            if let Geometry::Polygons(rings) = &geometry {
-                buildings.push(make_building(source, rings, default_height_m));
+            if let Geometry::Polygons(polygons) = &geometry {
+                buildings.push(make_building(source, polygons, default_height_m));
             }
         }
         if wanted {
@@ -221,19 +266,16 @@ pub fn extract(
         if !wanted && !building {
             continue;
         }
-        let rings: Vec<Vec<[f64; 2]>> = outer_rings(r, &ways_by_id)
-            .iter()
-            .filter_map(|ids| ring_coords(osm, ids))
-            .collect();
-        if rings.is_empty() {
+        let polygons = multipolygon(osm, r, &ways_by_id);
+        if polygons.is_empty() {
             continue;
         }
         let source = (OsmKind::Relation, r.id, &r.tags);
         if building {
-            buildings.push(make_building(source, &rings, default_height_m));
+            buildings.push(make_building(source, &polygons, default_height_m));
         }
         if wanted {
-            landmarks.push(make_landmark(source, Geometry::Polygons(rings)));
+            landmarks.push(make_landmark(source, Geometry::Polygons(polygons)));
         }
     }
     landmarks.sort_by(|a, b| (&a.name, a.kind, a.osm_id).cmp(&(&b.name, b.kind, b.osm_id)));
@@ -247,7 +289,12 @@ impl Geometry {
         match self {
             Geometry::Point(p) => Box::new(std::iter::once(*p)),
             Geometry::Line(l) => Box::new(l.iter().copied()),
-            Geometry::Polygons(rings) => Box::new(rings.iter().flatten().copied()),
+            Geometry::Polygons(polygons) => Box::new(
+                polygons
+                    .iter()
+                    .flat_map(|p| p.outer.iter().chain(p.holes.iter().flatten()))
+                    .copied(),
+            ),
         }
     }
 }
@@ -286,23 +333,40 @@ mod tests {
     }
 
     #[test]
-    fn multipolygon_outer_ways_join_into_a_ring() {
+    fn multipolygon_ways_join_into_an_outer_ring_with_its_courtyard() {
         use super::super::osm::{Member, Relation};
-        let nodes: Vec<(i64, [f64; 2])> = (1..=4).map(|i| (i, [i as f64, 0.0])).collect();
+        // A 3 x 3 square (nodes 1-4) with a small square courtyard (nodes 5-8) inside.
+        let nodes: Vec<(i64, [f64; 2])> = [
+            [0.0, 0.0],
+            [3.0, 0.0],
+            [3.0, 3.0],
+            [0.0, 3.0],
+            [1.0, 1.0],
+            [2.0, 1.0],
+            [2.0, 2.0],
+            [1.0, 2.0],
+        ]
+        .into_iter()
+        .enumerate()
+        .map(|(i, p)| (i as i64 + 1, p))
+        .collect();
         let w = |id, refs: Vec<i64>| Way {
             id,
             refs,
             tags: Vec::new(),
         };
+        let member = |id, role: &str| Member {
+            kind: MemberKind::Way,
+            id,
+            role: role.into(),
+        };
         let rel = Relation {
             id: 9,
-            members: [10, 11]
-                .map(|id| Member {
-                    kind: MemberKind::Way,
-                    id,
-                    role: "outer".into(),
-                })
-                .to_vec(),
+            members: vec![
+                member(10, "outer"),
+                member(11, "outer"),
+                member(12, "inner"),
+            ],
             tags: tags(&[
                 ("type", "multipolygon"),
                 ("name", "Quad"),
@@ -313,13 +377,24 @@ mod tests {
         let osm = OsmData::new(
             nodes,
             vec![],
-            vec![w(10, vec![1, 2, 3]), w(11, vec![1, 4, 3])],
+            vec![
+                w(10, vec![1, 2, 3]),
+                w(11, vec![1, 4, 3]),
+                w(12, vec![5, 6, 7, 8, 5]),
+            ],
             vec![rel],
         );
         let (lms, _) = extract(&osm, &LandmarkFilter::default(), 9.0);
         assert_eq!(lms.len(), 1);
         match &lms[0].geometry {
-            Geometry::Polygons(rings) => assert_eq!(rings[0].len(), 4),
+            Geometry::Polygons(polygons) => {
+                assert_eq!(polygons.len(), 1);
+                assert_eq!(polygons[0].outer.len(), 4);
+                assert_eq!(
+                    polygons[0].holes,
+                    [vec![[1.0, 1.0], [2.0, 1.0], [2.0, 2.0], [1.0, 2.0]]]
+                );
+            }
             g => panic!("{g:?}"),
         }
     }

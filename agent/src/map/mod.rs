@@ -16,7 +16,7 @@ mod pbf;
 mod xml;
 
 pub use enu::EnuFrame;
-pub use landmarks::{Building, Geometry, Landmark, LandmarkFilter, OsmKind};
+pub use landmarks::{Building, Geometry, Landmark, LandmarkFilter, OsmKind, Polygon};
 pub use osm::{OsmData, TagInterest};
 
 use std::io::Read;
@@ -181,8 +181,13 @@ impl CityMap {
         let buildings = buildings
             .into_iter()
             .filter(|b| {
-                bbox(b.footprint.iter().flatten().map(|&p| frame.to_en(p)))
-                    .is_some_and(|bb| overlaps(bb, bounds_en))
+                bbox(
+                    b.footprint
+                        .iter()
+                        .flat_map(|p| &p.outer)
+                        .map(|&p| frame.to_en(p)),
+                )
+                .is_some_and(|bb| overlaps(bb, bounds_en))
             })
             .collect();
         Ok(CityMap {

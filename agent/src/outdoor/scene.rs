@@ -38,9 +38,14 @@ impl Scene {
                 shape: match &l.geometry {
                     Geometry::Point(p) => Shape::Point(en(p)),
                     Geometry::Line(pts) => Shape::Line(pts.iter().map(en).collect()),
-                    Geometry::Polygons(rings) => {
-                        Shape::Area(rings.iter().map(|r| r.iter().map(en).collect()).collect())
-                    }
+                    // Outer rings only: a footprint is a hole in the free map, and a
+                    // courtyard is reached by flying over the footprint, which plans do not.
+                    Geometry::Polygons(polygons) => Shape::Area(
+                        polygons
+                            .iter()
+                            .map(|p| p.outer.iter().map(en).collect())
+                            .collect(),
+                    ),
                 },
             })
             .collect();
