@@ -218,15 +218,12 @@ impl Renderer {
         Err(RenderError::NoImage(MAX_FRAMES_PER_CAPTURE))
     }
 
-    /// Renders `n` frames from `view`, each read back to the CPU; returns how many images
-    /// arrived (the render bench).
-    pub fn render_frames(&mut self, view: View, n: usize) -> Result<usize, RenderError> {
-        let mut got = 0;
+    /// Renders `n` frames from `view`, each read back to the CPU (the render bench).
+    pub fn render_frames(&mut self, view: View, n: usize) -> Result<(), RenderError> {
         for _ in 0..n {
             self.capture(view)?;
-            got += 1;
         }
-        Ok(got)
+        Ok(())
     }
 
     /// Renders `n` frames from `view` and reads none back: the bench's baseline, what the
