@@ -150,11 +150,12 @@ pub struct World {
 
 #[derive(Debug, thiserror::Error)]
 pub enum WorldError {
-    #[error("cannot read world file {path}: {source}")]
+    // The reason is part of the message and not a `source`, so chained printing (`{:#}`)
+    // does not say it twice.
+    #[error("cannot read world file {path}: {reason}")]
     Io {
         path: String,
-        #[source]
-        source: std::io::Error,
+        reason: std::io::Error,
     },
     #[error("world file {path} is malformed: {message}")]
     Parse { path: String, message: String },
@@ -195,16 +196,19 @@ impl World {
 
     /// A built-in name or a path to a `.ron` world file.
     pub fn load(name_or_path: &str) -> Result<Self, WorldError> {
-        if BUILTIN_WORLDS.contains(&name_or_path) {
+        let path = Path::new(name_or_path);
+        // A bare word that is no file was meant as a built-in name: list those.
+        let bare_word = path.extension().is_none() && path.components().count() == 1;
+        if BUILTIN_WORLDS.contains(&name_or_path) || (bare_word && !path.exists()) {
             return Self::builtin(name_or_path);
         }
-        Self::from_file(Path::new(name_or_path))
+        Self::from_file(path)
     }
 
     pub fn from_file(path: &Path) -> Result<Self, WorldError> {
-        let text = std::fs::read_to_string(path).map_err(|source| WorldError::Io {
+        let text = std::fs::read_to_string(path).map_err(|reason| WorldError::Io {
             path: path.display().to_string(),
-            source,
+            reason,
         })?;
         Self::from_ron_str(&text, &path.display().to_string())
     }

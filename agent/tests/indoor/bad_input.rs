@@ -68,7 +68,12 @@ fn malformed_world_file_names_the_problem() {
     );
     refused(
         &["ground", "--world", "/nonexistent/world.ron", "go up"],
-        "cannot read world file /nonexistent/world.ron",
+        "cannot read world file /nonexistent/world.ron: No such file",
+    );
+    // A bare word is taken for a built-in name, and the refusal lists those.
+    refused(
+        &["ground", "--world", "indor", "go up"],
+        "unknown built-in world \"indor\"; built-ins are: indoor, indoor-7x7x4",
     );
 }
 

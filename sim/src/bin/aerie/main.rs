@@ -25,9 +25,17 @@ enum Verb {
     Bench(bench_cli::BenchVerb),
 }
 
-fn main() -> anyhow::Result<()> {
-    match Cli::parse().verb {
+fn main() -> std::process::ExitCode {
+    let result = match Cli::parse().verb {
         Verb::Fly(args) => fly_cli::run(args),
         Verb::Bench(verb) => bench_cli::run(verb),
+    };
+    // One line that says what is wrong (with its causes), as `aerie-agent` does; no backtrace.
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
     }
 }
