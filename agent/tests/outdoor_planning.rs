@@ -58,10 +58,7 @@ fn random_scene(rng: &mut ChaCha8Rng) -> Scene {
             });
         }
     }
-    Scene {
-        bounds: [[0.0, 0.0], [60.0, 60.0]],
-        landmarks,
-    }
+    sixty_metre_square(landmarks)
 }
 
 /// The atoms true in a cell, read straight from the partition's landmark cells.

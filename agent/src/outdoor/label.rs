@@ -126,6 +126,10 @@ pub(super) fn label(
 /// mean flying to that area, and avoiding it means avoiding the area, so it takes the cells of
 /// the smallest area around it that has cells.
 fn inherit_enclosing_areas(scene: &Scene, mut labels: Vec<Vec<u32>>) -> Vec<Vec<u32>> {
+    // Most partitions leave no landmark without cells; measure the areas only when one does.
+    if labels.iter().all(|l| !l.is_empty()) {
+        return labels;
+    }
     let areas: Vec<(usize, f64, [P2; 2])> = scene
         .landmarks
         .iter()
