@@ -1,14 +1,18 @@
 //! aerie's agent: grounds natural-language commands to tasks, plans them, and (through the
 //! `Vehicle` trait) flies them. Nothing here depends on bevy or rapier; the twin in `aerie-sim`
 //! is just another vehicle.
+//!
+//! Grouped by domain: [`indoor`] (the gridded room: its world, language, MDP and planner) and
+//! [`outdoor`] (OSM cities: map, language, planner), with the machinery both share beside them
+//! ([`ltl`], [`mdp`], [`geom`], [`text`], [`plan`], [`vehicle`], [`executive`]).
 
 pub mod executive;
+pub mod geom;
 pub mod indoor;
-pub mod language;
 pub mod ltl;
-pub mod map;
 pub mod mdp;
 pub mod outdoor;
 pub mod plan;
+pub mod seeded;
+pub mod text;
 pub mod vehicle;
-pub mod world;

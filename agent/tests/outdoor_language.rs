@@ -3,14 +3,14 @@
 //! that `scripts/fetch-minilm.sh` caches. Tests that need MiniLM fail, with the fetch command
 //! in the message, when it is missing: they never pass without having run.
 
-use aerie_agent::language::outdoor::embed::{dot, SentenceEncoder};
-use aerie_agent::language::outdoor::eval::{evaluate, read_eval_csv, MapCache, Outcome};
-use aerie_agent::language::outdoor::ground::{ground, GroundingError};
-use aerie_agent::language::outdoor::index::LandmarkIndex;
-use aerie_agent::language::outdoor::landmarks::{LandmarkMap, LandmarkMapError};
-use aerie_agent::language::outdoor::model_io::ModelError;
-use aerie_agent::language::outdoor::resolve::{resolve, ResolveError, ResolverKind};
-use aerie_agent::language::outdoor::translate::{Translator, TranslatorKind};
+use aerie_agent::outdoor::language::embed::{dot, SentenceEncoder};
+use aerie_agent::outdoor::language::eval::{evaluate, read_eval_csv, MapCache, Outcome};
+use aerie_agent::outdoor::language::ground::{ground, OutdoorGroundingError};
+use aerie_agent::outdoor::language::index::LandmarkIndex;
+use aerie_agent::outdoor::language::landmark_map::{LandmarkMap, LandmarkMapError};
+use aerie_agent::outdoor::language::model_io::LtlModelError;
+use aerie_agent::outdoor::language::resolve::{resolve, ResolveError, ResolverKind};
+use aerie_agent::outdoor::language::translate::{Translator, TranslatorKind};
 use std::path::{Path, PathBuf};
 
 fn assets() -> PathBuf {
@@ -63,9 +63,7 @@ fn tagger_grounds_the_three_thesis_shapes_with_lexical_resolution() {
 fn copynet_copies_unseen_names_into_a_formula() {
     let t = translator(TranslatorKind::Copynet);
     let lifted = t
-        .translate(&aerie_agent::language::text::tokenize(
-            "go to the zorbalicious kiosk",
-        ))
+        .translate(&aerie_agent::text::tokenize("go to the zorbalicious kiosk"))
         .unwrap();
     assert_eq!(lifted.formula.atoms().len(), 1);
     assert!(lifted.expressions[0].contains("zorbalicious"), "{lifted:?}");
@@ -79,14 +77,14 @@ fn a_command_without_a_landmark_is_refused() {
     assert!(
         matches!(
             err,
-            GroundingError::Translation(ModelError::NoExpression)
-                | GroundingError::Resolution(ResolveError::NoGoodMatch { .. })
+            OutdoorGroundingError::Translation(LtlModelError::NoExpression)
+                | OutdoorGroundingError::Resolution(ResolveError::NoGoodMatch { .. })
         ),
         "{err}"
     );
     assert!(matches!(
         ground(&t, ResolverKind::Lexical, &index, None, "  "),
-        Err(GroundingError::EmptyCommand)
+        Err(OutdoorGroundingError::EmptyCommand)
     ));
 }
 
@@ -218,7 +216,7 @@ fn minilm_matches_an_independent_numpy_forward_pass() {
 fn the_tagger_keeps_the_first_word_of_an_unknown_name() {
     let t = translator(TranslatorKind::Tagger);
     let lifted = t
-        .translate(&aerie_agent::language::text::tokenize(
+        .translate(&aerie_agent::text::tokenize(
             "fly to tai pan bakery and then to grand central",
         ))
         .unwrap();

@@ -1,7 +1,7 @@
 //! OSM ingest, landmark export and the `landmarks` / `plan` verbs, on the shipped Monaco
 //! extract and on small XML files written here.
 
-use aerie_agent::map::{self, export, Geometry, LoadOptions, MapError, OsmKind, Region};
+use aerie_agent::outdoor::map::{self, export, Geometry, LoadOptions, MapError, OsmKind, Region};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

@@ -1,10 +1,10 @@
 //! Outdoor planning against an independent trace checker and a brute-force search, on seeded
 //! random maps, and end to end on the shipped Monaco extract.
 
+use aerie_agent::geom::{self, P2};
 use aerie_agent::ltl::{self, trace, Formula};
-use aerie_agent::outdoor::geom::{self, P2};
-use aerie_agent::outdoor::scene::touch_rings;
-use aerie_agent::outdoor::{
+use aerie_agent::outdoor::planner::scene::touch_rings;
+use aerie_agent::outdoor::planner::{
     CellGraph, PartitionConfig, PartitionKind, PlanError, Planner, Scene, SceneLandmark, Shape,
 };
 use rand::{Rng, SeedableRng};

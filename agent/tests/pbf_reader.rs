@@ -1,8 +1,8 @@
 //! The `.osm.pbf` reader against an independent one (`osmpbf`), object by object, and on
 //! hand-written files that use the format's rarer corners and its broken ones.
 
-use aerie_agent::map::osm::{Member, MemberKind, Relation, TaggedNode, Way};
-use aerie_agent::map::{self, LoadOptions, OsmData, TagInterest};
+use aerie_agent::outdoor::map::osm::{Member, MemberKind, Relation, TaggedNode, Way};
+use aerie_agent::outdoor::map::{self, LoadOptions, OsmData, TagInterest};
 use osmpbf::{Element, ElementReader, RelMemberType};
 use std::path::{Path, PathBuf};
 

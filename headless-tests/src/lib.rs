@@ -2,10 +2,10 @@
 //! outcome expected; `run` flies it in the twin (offscreen) and `check` compares what the
 //! twin's ground truth and rendered photos say with what was expected.
 
-use aerie_agent::world::{Cell, World};
-use aerie_sim::fly::{fly, Flight, FlyRequest, GroundFn};
-use aerie_sim::photo;
+use aerie_agent::indoor::world::{Cell, World};
+use aerie_sim::render::photo;
 use aerie_sim::render::RenderConfig;
+use aerie_sim::verbs::fly::{fly, Flight, FlyRequest, GroundFn};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -157,8 +157,8 @@ pub fn check(scenario: &Scenario, world: &World, flight: &Flight) -> Vec<String>
             .map(|p| photo::colour_share(p, colour))
             .collect();
         let shown = flight.photos.iter().zip(&shares).any(|(p, share)| {
-            *share >= aerie_sim::fly::PHOTO_MIN_SHARE
-                && photo::dominant_box(world, p, aerie_sim::fly::PHOTO_MIN_SHARE)
+            *share >= aerie_sim::verbs::fly::PHOTO_MIN_SHARE
+                && photo::dominant_box(world, p, aerie_sim::verbs::fly::PHOTO_MIN_SHARE)
                     .is_some_and(|(i, _)| world.boxes[i].colour == *colour)
         });
         if !shown {

@@ -1,13 +1,13 @@
 //! A command the grounder cannot ground ends in a failure message that says so, and the drone
 //! never leaves the ground.
 
-use aerie_agent::world::World;
-use aerie_sim::fly::{fly, FlyRequest};
+use aerie_agent::indoor::world::World;
+use aerie_sim::verbs::fly::{fly, FlyRequest};
 
 #[test]
 fn an_ungroundable_command_fails_with_a_message_and_the_drone_stays_down() {
     let world = World::demo_room();
-    let ground = aerie_sim::grounding::neural().expect("the shipped grounder loads");
+    let ground = aerie_sim::verbs::grounding::neural().expect("the shipped grounder loads");
     for command in ["make me a sandwich", "fly to the purple room", ""] {
         let req = FlyRequest {
             start: world.start,

@@ -3,9 +3,9 @@
 //! tunnel through.
 
 use aerie_agent::executive::{Executive, ExecutiveConfig, StepStatus};
+use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::plan::{Frame, Plan, PlanStep};
 use aerie_agent::vehicle::Vehicle;
-use aerie_agent::world::{Cell, World};
 use aerie_sim::SimVehicle;
 use rapier3d::glamx::DVec3;
 
@@ -92,8 +92,8 @@ fn a_box_stops_a_drone_flying_low_into_its_side() {
         .unwrap();
     assert_eq!(run.failure.map(|f| f.status), Some(StepStatus::Blocked));
     let side = world.geometry.cell_side_m;
-    let box_face_x = x - side * aerie_sim::layout::BOX_FOOTPRINT / 2.0;
-    let half_width = aerie_sim::quad::QuadParams::default().half_extents_m[0];
+    let box_face_x = x - side * aerie_sim::scene::layout::BOX_FOOTPRINT / 2.0;
+    let half_width = aerie_sim::flight::quad::QuadParams::default().half_extents_m[0];
     assert!(
         furthest < box_face_x - half_width + 0.01,
         "the drone's centre reached x = {furthest:.3} m; the box face is at {box_face_x:.3} m"

@@ -2,8 +2,8 @@
 //! really in the loop, not ignored).
 
 use aerie_agent::executive::{Executive, ExecutiveConfig};
+use aerie_agent::indoor::world::World;
 use aerie_agent::indoor::{plan_task, CallableUnit, IndoorTask};
-use aerie_agent::world::World;
 use aerie_sim::SimVehicle;
 
 fn fly_to_blue_room(seed: u64) -> Vec<[u64; 7]> {

@@ -2,9 +2,9 @@
 //! fills a good share of the frame and beats every other box colour; above bare floor, no box
 //! colour does. Needs a Vulkan adapter and fails saying so without one.
 
-use aerie_agent::world::{Cell, World};
-use aerie_sim::controller::BodyState;
-use aerie_sim::photo::{colour_share, dominant_box, save_png};
+use aerie_agent::indoor::world::{Cell, World};
+use aerie_sim::flight::controller::BodyState;
+use aerie_sim::render::photo::{colour_share, dominant_box, save_png};
 use aerie_sim::render::{RenderConfig, Renderer, Shading, View};
 use rapier3d::glamx::{DQuat, DVec3};
 

@@ -5,7 +5,7 @@ use aerie_headless_tests::{check, run, scenario_files, scenarios_dir, Outcome, S
 
 #[test]
 fn every_indoor_scenario_flies_as_expected() {
-    let ground = aerie_sim::grounding::neural().expect("the shipped grounder loads");
+    let ground = aerie_sim::verbs::grounding::neural().expect("the shipped grounder loads");
     let files = scenario_files(&scenarios_dir().join("indoor")).unwrap();
     assert!(files.len() >= 12, "only {} scenarios", files.len());
     let mut failed = Vec::new();

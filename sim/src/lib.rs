@@ -1,24 +1,21 @@
-//! aerie's digital twin. The physics (`physics`, `quad`, `controller`, `autopilot`, `wind`) is
-//! rapier3d driven directly at a fixed 500 Hz, with no bevy App in the loop, so it is fast and
-//! bit-deterministic; the renderer (`render`, `scene`) is a bevy App pumped by hand that draws
-//! the same world (`layout`) offscreen and copies the onboard camera's image back to the CPU.
-//! `SimVehicle` puts one drone behind the agent's `Vehicle` trait; `fly` and `bench` are the
-//! library side of the `aerie` binary's verbs.
+//! aerie's digital twin, in four rooms:
+//! - [`flight`]: the physics (`physics`, `quad`, `controller`, `autopilot`, `wind`), rapier3d
+//!   driven directly at a fixed 500 Hz with no bevy App in the loop, so it is fast and
+//!   bit-deterministic;
+//! - [`scene`]: what the world looks like (`layout` from the world file, the `indoor` bevy
+//!   scene);
+//! - [`render`]: a bevy App pumped by hand that draws the scene offscreen and copies the
+//!   onboard camera's image back to the CPU (`renderer`), its matte shading (`lambert`), and
+//!   what a photo shows (`photo`);
+//! - [`verbs`]: the library side of the `aerie` binary's verbs (`fly`, `bench`).
+//!
+//! `SimVehicle` puts one drone behind the agent's `Vehicle` trait.
 
-pub mod autopilot;
-pub mod bench;
-pub mod controller;
-pub mod fly;
-pub mod grounding;
-pub mod lambert;
-pub mod layout;
-pub mod photo;
-pub mod physics;
-pub mod quad;
+pub mod flight;
 pub mod render;
 pub mod scene;
 pub mod vehicle;
-pub mod wind;
+pub mod verbs;
 #[cfg(feature = "window")]
 pub mod window;
 

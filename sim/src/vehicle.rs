@@ -2,12 +2,12 @@
 //! flies the twin exactly as it would a real drone. Time advances only when the agent asks, in
 //! whole physics steps; photos come from an attached onboard camera.
 
-use crate::controller::{BodyState, ControllerGains};
-use crate::layout;
-use crate::physics::{DroneId, TwinPhysics, PHYSICS_DT_S};
-use crate::quad::QuadParams;
+use crate::flight::controller::{BodyState, ControllerGains};
+use crate::flight::physics::{DroneId, TwinPhysics, PHYSICS_DT_S};
+use crate::flight::quad::QuadParams;
+use crate::scene::layout;
+use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::vehicle::{Image, Vehicle, VehicleCommand, VehicleError, VehicleState};
-use aerie_agent::world::{Cell, World};
 use rapier3d::glamx::{DVec3, EulerRot};
 
 /// Something that photographs the scene from the drone's pose (the offscreen renderer).
@@ -82,7 +82,7 @@ impl Vehicle for SimVehicle {
             position_m: b.position_m.to_array(),
             velocity_m_s: b.velocity_m_s.to_array(),
             attitude_rad: roll_pitch_yaw(&b),
-            armed: d.autopilot.mode() != crate::autopilot::Mode::Disarmed,
+            armed: d.autopilot.mode() != crate::flight::autopilot::Mode::Disarmed,
             on_ground: d.on_ground(),
         })
     }

@@ -3,9 +3,9 @@
 //! ground-truth trajectory in real time, seen from the chase camera. Replaying keeps winit's
 //! event loop (which must own the main thread) out of the stepped physics loop.
 
-use crate::fly::TrajectoryRow;
-use crate::scene::{self, SceneOptions};
-use aerie_agent::world::World;
+use crate::scene::indoor::{self, SceneOptions};
+use crate::verbs::fly::TrajectoryRow;
+use aerie_agent::indoor::world::World;
 use bevy::camera::RenderTarget;
 use bevy::prelude::*;
 use bevy::window::WindowRef;
@@ -29,13 +29,13 @@ pub fn replay(world: &World, trajectory: Vec<TrajectoryRow>) -> AppExit {
         ..default()
     }));
     // The window draws with shadows (bevy's PBR); the plugin is added so any scene builds.
-    crate::lambert::add_to(&mut app);
+    crate::render::lambert::add_to(&mut app);
     let opts = SceneOptions {
         shadows: true,
         msaa: true,
-        shading: scene::Shading::Pbr,
+        shading: indoor::Shading::Pbr,
     };
-    let entities = scene::build(
+    let entities = indoor::build(
         app.world_mut(),
         world,
         RenderTarget::Window(WindowRef::Primary),
@@ -75,6 +75,6 @@ fn follow_trajectory(time: Res<Time>, mut replay: ResMut<Replay>, mut q: Query<&
         *tf = Transform::from_translation(p).with_rotation(q_body);
     }
     if let Ok(mut tf) = q.get_mut(replay.chase) {
-        *tf = scene::chase_camera_transform(p);
+        *tf = indoor::chase_camera_transform(p);
     }
 }

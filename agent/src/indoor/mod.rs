@@ -1,9 +1,12 @@
-//! The indoor domain: tasks grounded from commands, the drone MDP over a world, and the
-//! planner that turns a task into a `Plan`.
+//! The indoor domain: the room (`world`: grid, rooms, boxes, floor), commands grounded to
+//! tasks (`language`), the drone MDP over the room (`mdp`), and the planner that turns a task
+//! into a `Plan` (`planner`).
 
-pub mod drone_mdp;
+pub mod language;
+pub mod mdp;
 pub mod planner;
 pub mod task;
+pub mod world;
 
 pub use planner::{plan_task, IndoorPlan, PlanningError};
 pub use task::{Action, CallableUnit, IndoorTask, TaskError};

@@ -2,11 +2,11 @@
 //! actions; either way the result is a list of actions, the cells they visit and a `Plan`
 //! in room metres.
 
-use super::drone_mdp::{DroneMdp, DroneState};
+use super::mdp::{DroneMdp, DroneState};
 use super::task::{Action, IndoorTask};
+use crate::indoor::world::{Blocked, Cell, World};
 use crate::mdp::{value_iteration, SolveError, SolverConfig};
 use crate::plan::{Frame, Plan, PlanStep};
-use crate::world::{Blocked, Cell, World};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct IndoorPlan {
@@ -131,7 +131,7 @@ fn to_plan(world: &World, actions: &[Action], cells: &[Cell]) -> Plan {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::world::Column;
+    use crate::indoor::world::Column;
 
     fn demo() -> World {
         World::demo_room()

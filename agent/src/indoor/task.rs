@@ -1,7 +1,7 @@
 //! What an indoor command asks for: a reward function (callable unit + argument, I-DRAGGN
 //! style) or a primitive action repeated a number of times.
 
-use crate::world::World;
+use crate::indoor::world::World;
 use serde::{Deserialize, Serialize};
 
 /// The callable units of the drone corpus. Goal units are reward functions; the others are

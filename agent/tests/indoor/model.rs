@@ -1,11 +1,11 @@
 //! The shipped model against the validation rows it was not trained on (the same seeded
 //! split `train drone --seed 0` makes), and grounding through the library API.
 
+use aerie_agent::indoor::language::drone_corpus::read_corpus;
+use aerie_agent::indoor::language::train::{accuracy, split};
+use aerie_agent::indoor::language::{Grounder, IndoorGroundingError};
+use aerie_agent::indoor::world::World;
 use aerie_agent::indoor::{CallableUnit, IndoorTask};
-use aerie_agent::language::indoor::corpus::read_corpus;
-use aerie_agent::language::indoor::train::{accuracy, split};
-use aerie_agent::language::indoor::{Grounder, GroundingError};
-use aerie_agent::world::World;
 
 use super::cli::corpus;
 
@@ -47,12 +47,12 @@ fn library_grounding_checks_the_world() {
     let err = grounder
         .ground("take a picture of the blue box", &no_blue)
         .unwrap_err();
-    assert!(matches!(err, GroundingError::Task(_)), "{err}");
+    assert!(matches!(err, IndoorGroundingError::Task(_)), "{err}");
     // An impossible threshold turns every answer into a refusal.
     let strict = Grounder::builtin().unwrap().with_threshold(1.01);
     assert!(matches!(
         strict.ground("go up 2", &world),
-        Err(GroundingError::LowConfidence { .. })
+        Err(IndoorGroundingError::LowConfidence { .. })
     ));
 }
 

@@ -1,14 +1,14 @@
 //! Indoor verbs: `ground`, `eval drone`, `train drone`, `bench indoor`.
 
-use aerie_agent::indoor::{plan_task, IndoorPlan, IndoorTask};
-use aerie_agent::language::indoor::corpus::{read_corpus, Example};
-use aerie_agent::language::indoor::model::{ModelConfig, Pooling};
-use aerie_agent::language::indoor::train::{
+use aerie_agent::indoor::language::drone_corpus::{read_corpus, DroneExample};
+use aerie_agent::indoor::language::model::{ModelConfig, Pooling};
+use aerie_agent::indoor::language::train::{
     split, train as train_model, Split, TrainConfig, TrainEvent,
 };
-use aerie_agent::language::indoor::Grounder;
-use aerie_agent::language::text::tokenize;
-use aerie_agent::world::{Cell, World};
+use aerie_agent::indoor::language::Grounder;
+use aerie_agent::indoor::world::{Cell, World};
+use aerie_agent::indoor::{plan_task, IndoorPlan, IndoorTask};
+use aerie_agent::text::tokenize;
 use anyhow::{bail, Context, Result};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -39,7 +39,7 @@ pub struct IndoorGroundArgs {
     #[arg(long)]
     model: Option<PathBuf>,
     /// Refuse to act below this confidence.
-    #[arg(long, default_value_t = aerie_agent::language::indoor::grounder::DEFAULT_CONFIDENCE_THRESHOLD)]
+    #[arg(long, default_value_t = aerie_agent::indoor::language::grounder::DEFAULT_CONFIDENCE_THRESHOLD)]
     threshold: f32,
 }
 
@@ -342,8 +342,8 @@ fn corpus_splits(
     validation_fraction: f64,
     seed: u64,
     holdout: &[(String, String)],
-) -> Result<(Vec<Split>, Vec<Example>)> {
-    let is_held_out = |e: &Example| {
+) -> Result<(Vec<Split>, Vec<DroneExample>)> {
+    let is_held_out = |e: &DroneExample| {
         holdout
             .iter()
             .any(|(u, a)| e.unit.name() == u && &e.argument == a)
@@ -351,7 +351,7 @@ fn corpus_splits(
     let mut splits = Vec::new();
     let mut held_out_rows = Vec::new();
     for (i, file) in files.iter().enumerate() {
-        let (held, kept): (Vec<Example>, Vec<Example>) =
+        let (held, kept): (Vec<DroneExample>, Vec<DroneExample>) =
             read_corpus(file)?.into_iter().partition(|e| is_held_out(e));
         held_out_rows.extend(held);
         let name = file
@@ -387,7 +387,7 @@ pub fn bench(args: &BenchIndoorArgs) -> Result<()> {
         .clone()
         .unwrap_or_else(|| default_corpus()[0].clone());
     let rows = read_corpus(&data)?;
-    let sample: Vec<&Example> = rows.iter().take(200).collect();
+    let sample: Vec<&DroneExample> = rows.iter().take(200).collect();
     // Warm up allocator and caches once.
     let _ = grounder.ground(&sample[0].command, &world);
     let t = Instant::now();
@@ -480,7 +480,7 @@ pub fn bench(args: &BenchIndoorArgs) -> Result<()> {
 
 /// Length of the shortest plan by breadth-first search over (cell, photo) states.
 fn bfs_plan_length(world: &World, task: &IndoorTask) -> Option<usize> {
-    use aerie_agent::indoor::drone_mdp::{DroneMdp, DroneState};
+    use aerie_agent::indoor::mdp::{DroneMdp, DroneState};
     use aerie_agent::indoor::Action;
     let mdp = DroneMdp::new(world, task.clone());
     let start = DroneState {

@@ -1,8 +1,8 @@
 //! Outdoor map and planning verbs: `landmarks`, `plan`, `bench plan`. (Issue 4.)
 
 use aerie_agent::ltl;
-use aerie_agent::map::{self, LoadOptions, Region};
-use aerie_agent::outdoor::{self, PartitionConfig, PartitionKind, Planner, Scene};
+use aerie_agent::outdoor::map::{self, LoadOptions, Region};
+use aerie_agent::outdoor::planner::{self, PartitionConfig, PartitionKind, Planner, Scene};
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -195,7 +195,7 @@ pub fn plan(args: &PlanArgs) -> Result<()> {
     };
     write_json(
         &args.out,
-        &outdoor::geojson::plan_geojson(&city, &result, &plan, name),
+        &planner::geojson::plan_geojson(&city, &result, &plan, name),
         false,
     )?;
     if let Some(p) = &args.plan_out {

@@ -1,16 +1,16 @@
 //! Outdoor language verbs: `ground --map`, `eval landmarks`, `train ltl`, `bench language`.
-//! Each is a thin shell over `aerie_agent::language::outdoor`.
+//! Each is a thin shell over `aerie_agent::outdoor::language`.
 
-use aerie_agent::language::outdoor::augment::Example;
-use aerie_agent::language::outdoor::dataset::{self, DatasetConfig};
-use aerie_agent::language::outdoor::embed::SentenceEncoder;
-use aerie_agent::language::outdoor::eval::{evaluate, read_eval_csv, MapCache, Outcome};
-use aerie_agent::language::outdoor::ground::ground as ground_command;
-use aerie_agent::language::outdoor::index::{cache_root, LandmarkIndex};
-use aerie_agent::language::outdoor::landmarks::LandmarkMap;
-use aerie_agent::language::outdoor::resolve::ResolverKind;
-use aerie_agent::language::outdoor::translate::{Translator, TranslatorKind};
-use aerie_agent::language::outdoor::{copynet, tagger};
+use aerie_agent::outdoor::language::augment::AugmentedExample;
+use aerie_agent::outdoor::language::dataset::{self, DatasetConfig};
+use aerie_agent::outdoor::language::embed::SentenceEncoder;
+use aerie_agent::outdoor::language::eval::{evaluate, read_eval_csv, MapCache, Outcome};
+use aerie_agent::outdoor::language::ground::ground as ground_command;
+use aerie_agent::outdoor::language::index::{cache_root, LandmarkIndex};
+use aerie_agent::outdoor::language::landmark_map::LandmarkMap;
+use aerie_agent::outdoor::language::resolve::ResolverKind;
+use aerie_agent::outdoor::language::translate::{Translator, TranslatorKind};
+use aerie_agent::outdoor::language::{copynet, tagger};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -309,7 +309,7 @@ pub fn train(args: &TrainLtlArgs) -> Result<()> {
 
 /// Share of held-out examples whose lifted formula and expressions both come out exactly,
 /// overall and per corpus (CleanUp holds the thesis's shapes).
-fn report_validation(translator: &Translator, examples: &[Example]) {
+fn report_validation(translator: &Translator, examples: &[AugmentedExample]) {
     let mut tally: std::collections::BTreeMap<&str, (usize, usize)> = Default::default();
     for ex in examples {
         let right = translator.translate(&ex.tokens).is_ok_and(|t| {
@@ -412,7 +412,7 @@ fn process_cpu_secs() -> Option<f64> {
 /// The most frequent words of the training corpora that are not places: expressions that
 /// should match nothing.
 fn junk_words(corpora: &Path) -> Result<Vec<String>> {
-    use aerie_agent::language::outdoor::corpus::{read_cleanup, read_lifted, Piece};
+    use aerie_agent::outdoor::language::ltl_corpus::{read_cleanup, read_lifted, Piece};
     let mut counts: std::collections::BTreeMap<String, usize> = Default::default();
     let sentences = read_cleanup(&corpora.join("cleanup_corlw.csv"))?
         .into_iter()
@@ -438,7 +438,7 @@ fn quantile(sorted: &[f32], q: f64) -> f32 {
 }
 
 fn sweep(maps: &[PathBuf]) -> Result<()> {
-    use aerie_agent::language::outdoor::tune;
+    use aerie_agent::outdoor::language::tune;
     let encoder = SentenceEncoder::load_default()?;
     let junk = junk_words(&default_assets().join("corpora"))?;
     let mut settings = Vec::new();

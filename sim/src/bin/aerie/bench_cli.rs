@@ -1,9 +1,9 @@
 //! `aerie bench physics|render`: the figures the targets are stated in. Timing lives
 //! here, in the binary, never in the library or the tests.
 
-use aerie_agent::world::World;
-use aerie_sim::bench;
+use aerie_agent::indoor::world::World;
 use aerie_sim::render::{RenderConfig, Shading, View};
+use aerie_sim::verbs::bench;
 use clap::{Args, Subcommand};
 use std::time::Instant;
 
@@ -60,7 +60,7 @@ fn physics(a: PhysicsArgs) -> anyhow::Result<()> {
         "need drones > 0 and seconds > 0"
     );
     let mut swarm = bench::hover_swarm(a.drones, a.seed);
-    let steps = (a.seconds * aerie_sim::physics::PHYSICS_HZ as f64).round() as u64;
+    let steps = (a.seconds * aerie_sim::flight::physics::PHYSICS_HZ as f64).round() as u64;
     let started = Instant::now();
     let cpu_started = thread_cpu_s();
     let drift = bench::run_hover(&mut swarm, steps);
@@ -70,10 +70,10 @@ fn physics(a: PhysicsArgs) -> anyhow::Result<()> {
         .map(|(end, start)| end - start);
     let drone_steps = steps as f64 * a.drones as f64;
     println!("drones: {}", a.drones);
-    println!("physics_hz: {}", aerie_sim::physics::PHYSICS_HZ);
+    println!("physics_hz: {}", aerie_sim::flight::physics::PHYSICS_HZ);
     println!(
         "simulated_seconds: {:.3}",
-        steps as f64 / aerie_sim::physics::PHYSICS_HZ as f64
+        steps as f64 / aerie_sim::flight::physics::PHYSICS_HZ as f64
     );
     println!("wall_seconds: {wall:.3}");
     println!("real_time_factor: {:.1}", a.seconds / wall);

@@ -1,10 +1,10 @@
 //! `aerie fly`: ground, plan and fly one command in the twin, write what happened, and end
 //! with `result: success` or `result: failure: <why>`.
 
-use aerie_agent::world::{Cell, World};
-use aerie_sim::fly::{fly, Flight, FlyRequest};
-use aerie_sim::photo;
+use aerie_agent::indoor::world::{Cell, World};
+use aerie_sim::render::photo;
 use aerie_sim::render::RenderConfig;
+use aerie_sim::verbs::fly::{fly, Flight, FlyRequest};
 use anyhow::Context;
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -48,7 +48,7 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
         anyhow::bail!("this build has no window (build with `--features window`); pass --headless");
     }
     let world = World::load(&a.world)?;
-    let ground = aerie_sim::grounding::neural().map_err(anyhow::Error::msg)?;
+    let ground = aerie_sim::verbs::grounding::neural().map_err(anyhow::Error::msg)?;
     let req = FlyRequest {
         start: a.start.unwrap_or(world.start),
         world,

@@ -2,8 +2,8 @@
 //! asserted; every task is seeded, so reruns time the same work.
 
 use aerie_agent::ltl::{self, Formula};
-use aerie_agent::map::{self, CityMap, LoadOptions, OsmData, Region};
-use aerie_agent::outdoor::{self, PartitionConfig, PartitionKind, Planner, Scene};
+use aerie_agent::outdoor::map::{self, CityMap, LoadOptions, OsmData, Region};
+use aerie_agent::outdoor::planner::{self, PartitionConfig, PartitionKind, Planner, Scene};
 use anyhow::Result;
 use rand::{Rng, SeedableRng};
 use std::collections::BTreeMap;
@@ -58,16 +58,16 @@ fn unique_landmarks(scene: &Scene) -> Vec<(String, [f64; 2])> {
     let mut by_name: BTreeMap<String, Vec<[f64; 2]>> = BTreeMap::new();
     for l in &scene.landmarks {
         let pts: Vec<[f64; 2]> = match &l.shape {
-            outdoor::Shape::Point(p) => vec![*p],
-            outdoor::Shape::Line(v) => v.clone(),
-            outdoor::Shape::Area(rings) => rings.iter().flatten().copied().collect(),
+            planner::Shape::Point(p) => vec![*p],
+            planner::Shape::Line(v) => v.clone(),
+            planner::Shape::Area(rings) => rings.iter().flatten().copied().collect(),
         };
         let n = pts.len() as f64;
         let c = pts
             .iter()
             .fold([0.0, 0.0], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n]);
         by_name
-            .entry(outdoor::normalize(&l.name))
+            .entry(aerie_agent::text::atom_name(&l.name))
             .or_default()
             .push(c);
     }
@@ -267,7 +267,7 @@ pub fn run(osm_dir: &Path, runs: usize) -> Result<()> {
             for i in 0..lms.len() {
                 for j in 0..lms.len() {
                     if i != j {
-                        let d = outdoor::geom::dist(lms[i].1, lms[j].1);
+                        let d = aerie_agent::geom::dist(lms[i].1, lms[j].1);
                         pairs.push(((d - 48.0).abs(), i, j));
                     }
                 }
@@ -283,7 +283,7 @@ pub fn run(osm_dir: &Path, runs: usize) -> Result<()> {
                         "[{file}] {name}_48m_ms: {ms:.3}  ({} -> {}, {:.0} m apart, path {len:.0} m)",
                         lms[i].0,
                         lms[j].0,
-                        outdoor::geom::dist(lms[i].1, lms[j].1)
+                        aerie_agent::geom::dist(lms[i].1, lms[j].1)
                     );
                     bump(
                         if name == "voronoi" {

@@ -1,0 +1,142 @@
+//! From a typed command to a checked indoor task: refuses empty commands, commands about
+//! things the world lacks, and guesses below a confidence threshold, before any planning.
+
+use super::predictor::{DroneModelError, Prediction, Predictor};
+use crate::indoor::world::{World, KNOWN_COLOUR_WORDS};
+use crate::indoor::{CallableUnit, IndoorTask, TaskError};
+use crate::text::tokenize;
+use std::path::Path;
+
+/// Below this probability the grounder refuses rather than guesses.
+pub const DEFAULT_CONFIDENCE_THRESHOLD: f32 = 0.5;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct IndoorGrounding {
+    pub unit: CallableUnit,
+    pub argument: String,
+    pub confidence: f32,
+    pub task: IndoorTask,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum IndoorGroundingError {
+    #[error("the command is empty")]
+    Empty,
+    #[error("no word of {command:?} is one the model knows")]
+    NoKnownWords { command: String },
+    #[error("the command mentions {word:?}, but this world has no {word} room or box ({known})")]
+    NotInWorld { word: String, known: String },
+    #[error(
+        "not confident enough to act: best guess `{unit} {argument}` has probability {confidence:.2} (threshold {threshold:.2}); please rephrase"
+    )]
+    LowConfidence {
+        unit: CallableUnit,
+        argument: String,
+        confidence: f32,
+        threshold: f32,
+    },
+    #[error(transparent)]
+    Task(#[from] TaskError),
+    #[error(transparent)]
+    Model(#[from] DroneModelError),
+}
+
+impl From<candle_core::Error> for IndoorGroundingError {
+    fn from(e: candle_core::Error) -> Self {
+        Self::Model(DroneModelError::Weights(e))
+    }
+}
+
+pub struct Grounder {
+    predictor: Predictor,
+    threshold: f32,
+}
+
+impl Grounder {
+    /// The shipped model, compiled into the binary so it works from any directory.
+    /// `train drone --out assets/models/drone-grounding` replaces it at the next build.
+    pub fn builtin() -> Result<Self, IndoorGroundingError> {
+        const CARD: &[u8] = include_bytes!("../../../../assets/models/drone-grounding/model.json");
+        const WEIGHTS: &[u8] =
+            include_bytes!("../../../../assets/models/drone-grounding/model.safetensors");
+        let predictor =
+            Predictor::from_bytes(CARD, WEIGHTS.to_vec(), "<built-in drone-grounding>")?;
+        Ok(Self {
+            predictor,
+            threshold: DEFAULT_CONFIDENCE_THRESHOLD,
+        })
+    }
+
+    pub fn load(dir: &Path) -> Result<Self, IndoorGroundingError> {
+        Ok(Self {
+            predictor: Predictor::load(dir)?,
+            threshold: DEFAULT_CONFIDENCE_THRESHOLD,
+        })
+    }
+
+    pub fn with_threshold(mut self, threshold: f32) -> Self {
+        self.threshold = threshold;
+        self
+    }
+
+    pub fn predictor(&self) -> &Predictor {
+        &self.predictor
+    }
+
+    pub fn ground(
+        &self,
+        command: &str,
+        world: &World,
+    ) -> Result<IndoorGrounding, IndoorGroundingError> {
+        let tokens = tokenize(command);
+        if tokens.is_empty() {
+            return Err(IndoorGroundingError::Empty);
+        }
+        if tokens
+            .iter()
+            .all(|t| self.predictor.vocab().id(t).is_none())
+        {
+            return Err(IndoorGroundingError::NoKnownWords {
+                command: command.to_string(),
+            });
+        }
+        check_colours_exist(&tokens, world)?;
+        let Prediction {
+            unit,
+            argument,
+            confidence,
+        } = self.predictor.predict(command)?;
+        if confidence < self.threshold {
+            return Err(IndoorGroundingError::LowConfidence {
+                unit,
+                argument,
+                confidence,
+                threshold: self.threshold,
+            });
+        }
+        let task = IndoorTask::from_grounding(unit, &argument, world)?;
+        Ok(IndoorGrounding {
+            unit,
+            argument,
+            confidence,
+            task,
+        })
+    }
+}
+
+/// A colour word the world has neither a room nor a box of means the command is about
+/// something absent; the model would otherwise map it to the nearest colour it knows.
+fn check_colours_exist(tokens: &[String], world: &World) -> Result<(), IndoorGroundingError> {
+    let present = world.colour_words();
+    for t in tokens {
+        if KNOWN_COLOUR_WORDS.contains(&t.as_str()) && !present.contains(t.as_str()) {
+            let rooms: Vec<&str> = world.rooms.iter().map(|r| r.colour.as_str()).collect();
+            let boxes: Vec<&str> = world.boxes.iter().map(|b| b.colour.as_str()).collect();
+            return Err(IndoorGroundingError::NotInWorld {
+                word: t.clone(),
+                known: format!("rooms: {}; boxes: {}", rooms.join(", "), boxes.join(", ")),
+            });
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,337 @@
+//! The evaluation contract: a CSV with header `nl_command,ltl,map_name`, maps in
+//! `DIR/<map key>.json`, a row correct when the grounded formula equals the reference after
+//! both are parsed, atoms normalised (case, whitespace, apostrophes) and `&`/`|` operands
+//! sorted. Failures are split as in the thesis's Table 3.1: wrong structure (the formula's
+//! skeleton differs) vs wrong landmark (same skeleton, another place).
+
+use super::embed::SentenceEncoder;
+use super::ground::{ground, OutdoorGroundingError};
+use super::index::{IndexError, LandmarkIndex};
+use super::landmark_map::{map_key, LandmarkMap, LandmarkMapError};
+use super::model_io::LtlModelError;
+use super::resolve::{ResolveError, ResolverKind};
+use super::translate::Translator;
+use crate::ltl::{parse, Formula};
+use crate::text::atom_name;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+pub enum EvalError {
+    #[error("cannot read {path}: {detail}")]
+    Read { path: PathBuf, detail: String },
+    #[error("{path}: the header must be nl_command,ltl,map_name (found {found})")]
+    Header { path: PathBuf, found: String },
+}
+
+/// One row of an evaluation file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EvalRow {
+    pub line: usize,
+    pub command: String,
+    pub reference: Formula,
+    pub map_key: String,
+}
+
+/// Rows read, and those that could not be (line, reason).
+#[derive(Debug, Clone, Default)]
+pub struct EvalData {
+    pub rows: Vec<EvalRow>,
+    pub unreadable: Vec<(usize, String)>,
+}
+
+pub fn read_eval_csv(path: &Path) -> Result<EvalData, EvalError> {
+    let read = |detail: String| EvalError::Read {
+        path: path.to_path_buf(),
+        detail,
+    };
+    let mut reader = csv::ReaderBuilder::new()
+        .flexible(true)
+        .from_path(path)
+        .map_err(|e| read(e.to_string()))?;
+    let headers: Vec<String> = reader
+        .headers()
+        .map_err(|e| read(e.to_string()))?
+        .iter()
+        .map(|h| h.trim().trim_start_matches('\u{feff}').to_string())
+        .collect();
+    if headers != ["nl_command", "ltl", "map_name"] {
+        return Err(EvalError::Header {
+            path: path.to_path_buf(),
+            found: headers.join(","),
+        });
+    }
+    let mut data = EvalData::default();
+    for (i, record) in reader.records().enumerate() {
+        let line = i + 2;
+        let record = match record {
+            Ok(r) => r,
+            Err(e) => {
+                data.unreadable.push((line, e.to_string()));
+                continue;
+            }
+        };
+        if record.len() != 3 {
+            data.unreadable
+                .push((line, format!("{} fields, expected 3", record.len())));
+            continue;
+        }
+        let reference = match parse(record[1].trim()) {
+            Ok(f) => f,
+            Err(e) => {
+                data.unreadable
+                    .push((line, format!("reference formula: {e}")));
+                continue;
+            }
+        };
+        if record[0].trim().is_empty() || record[2].trim().is_empty() {
+            data.unreadable
+                .push((line, "empty command or map name".into()));
+            continue;
+        }
+        data.rows.push(EvalRow {
+            line,
+            command: record[0].to_string(),
+            reference,
+            map_key: map_key(&record[2]),
+        });
+    }
+    Ok(data)
+}
+
+/// Atoms normalised, `&` and `|` chains flattened and sorted, so equal formulas compare equal.
+pub fn canonical(formula: &Formula) -> Formula {
+    use Formula::*;
+    fn chain(f: &Formula, is_and: bool, out: &mut Vec<Formula>) {
+        match (f, is_and) {
+            (And(a, b), true) | (Or(a, b), false) => {
+                chain(a, is_and, out);
+                chain(b, is_and, out);
+            }
+            _ => out.push(canonical(f)),
+        }
+    }
+    let b = |f: &Formula| Box::new(canonical(f));
+    match formula {
+        True | False => formula.clone(),
+        Atom(a) => Atom(atom_name(a)),
+        And(..) | Or(..) => {
+            let is_and = matches!(formula, And(..));
+            let mut operands = Vec::new();
+            chain(formula, is_and, &mut operands);
+            operands.sort();
+            operands.dedup();
+            let mut it = operands.into_iter();
+            let first = it.next().expect("a chain has operands");
+            it.fold(first, |acc, x| {
+                if is_and {
+                    And(Box::new(acc), Box::new(x))
+                } else {
+                    Or(Box::new(acc), Box::new(x))
+                }
+            })
+        }
+        Not(a) => Not(b(a)),
+        Next(a) => Next(b(a)),
+        Finally(a) => Finally(b(a)),
+        Globally(a) => Globally(b(a)),
+        Implies(x, y) => Implies(b(x), b(y)),
+        Iff(x, y) => Iff(b(x), b(y)),
+        Until(x, y) => Until(b(x), b(y)),
+        WeakUntil(x, y) => WeakUntil(b(x), b(y)),
+        Release(x, y) => Release(b(x), b(y)),
+        StrongRelease(x, y) => StrongRelease(b(x), b(y)),
+    }
+}
+
+/// The formula with atoms renamed `a`, `b`, ... by first appearance: its shape.
+pub fn shape(formula: &Formula) -> String {
+    let mut names: Vec<String> = Vec::new();
+    formula
+        .map_atoms(&mut |a| {
+            let i = names.iter().position(|n| n == a).unwrap_or_else(|| {
+                names.push(a.to_string());
+                names.len() - 1
+            });
+            super::augment::SLOTS
+                .get(i)
+                .map_or("z".into(), |s| s.to_string())
+        })
+        .to_string()
+}
+
+/// Every atom made the same, so only operators and nesting are compared.
+fn skeleton(formula: &Formula) -> Formula {
+    canonical(&formula.map_atoms(&mut |_| "x".into()))
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Outcome {
+    Correct,
+    WrongStructure,
+    WrongLandmark,
+    NoExpression,
+    NoGoodMatch,
+    MissingMap,
+    OtherError,
+}
+
+impl Outcome {
+    pub fn label(self) -> &'static str {
+        match self {
+            Outcome::Correct => "correct",
+            Outcome::WrongStructure => "wrong structure",
+            Outcome::WrongLandmark => "wrong landmark (structure right)",
+            Outcome::NoExpression => "no referring expression found",
+            Outcome::NoGoodMatch => "expression matched nothing well",
+            Outcome::MissingMap => "map file missing or unreadable",
+            Outcome::OtherError => "other error",
+        }
+    }
+}
+
+/// Judges one grounding result against its reference.
+pub fn judge(result: &Result<Formula, OutdoorGroundingError>, reference: &Formula) -> Outcome {
+    match result {
+        Ok(f) if canonical(f) == canonical(reference) => Outcome::Correct,
+        Ok(f) if skeleton(f) == skeleton(reference) => Outcome::WrongLandmark,
+        Ok(_) => Outcome::WrongStructure,
+        Err(OutdoorGroundingError::Translation(LtlModelError::NoExpression)) => {
+            Outcome::NoExpression
+        }
+        Err(OutdoorGroundingError::Resolution(ResolveError::NoGoodMatch { .. })) => {
+            Outcome::NoGoodMatch
+        }
+        Err(_) => Outcome::OtherError,
+    }
+}
+
+/// Counts of outcomes, overall and per reference shape.
+#[derive(Debug, Clone, Default)]
+pub struct Report {
+    pub outcomes: BTreeMap<Outcome, usize>,
+    pub per_shape: BTreeMap<String, (usize, usize)>,
+    pub n: usize,
+    pub map_errors: BTreeMap<String, String>,
+}
+
+impl Report {
+    pub fn correct(&self) -> usize {
+        self.outcomes.get(&Outcome::Correct).copied().unwrap_or(0)
+    }
+
+    pub fn accuracy(&self) -> f64 {
+        if self.n == 0 {
+            0.0
+        } else {
+            self.correct() as f64 / self.n as f64
+        }
+    }
+
+    fn add(&mut self, outcome: Outcome, shape: String) {
+        *self.outcomes.entry(outcome).or_default() += 1;
+        let entry = self.per_shape.entry(shape).or_default();
+        entry.1 += 1;
+        if outcome == Outcome::Correct {
+            entry.0 += 1;
+        }
+        self.n += 1;
+    }
+}
+
+/// Indexed maps of a directory, loaded on first use; a map that fails is remembered as failed.
+pub struct MapCache<'a> {
+    dir: PathBuf,
+    encoder: Option<&'a SentenceEncoder>,
+    cache_dir: Option<PathBuf>,
+    maps: BTreeMap<String, Result<LandmarkIndex, String>>,
+}
+
+impl<'a> MapCache<'a> {
+    pub fn new(
+        dir: &Path,
+        encoder: Option<&'a SentenceEncoder>,
+        cache_dir: Option<PathBuf>,
+    ) -> Self {
+        Self {
+            dir: dir.to_path_buf(),
+            encoder,
+            cache_dir,
+            maps: BTreeMap::new(),
+        }
+    }
+
+    pub fn get(&mut self, key: &str) -> &Result<LandmarkIndex, String> {
+        if !self.maps.contains_key(key) {
+            let path = self.dir.join(format!("{key}.json"));
+            let built = LandmarkMap::load(&path)
+                .map_err(|e: LandmarkMapError| e.to_string())
+                .and_then(|m| {
+                    LandmarkIndex::build(m, self.encoder, self.cache_dir.as_deref())
+                        .map_err(|e: IndexError| e.to_string())
+                });
+            self.maps.insert(key.to_string(), built);
+        }
+        &self.maps[key]
+    }
+}
+
+/// Grounds every row with one model and resolver and tallies the outcomes. `each` sees
+/// every row's outcome (for listing failures).
+pub fn evaluate(
+    data: &EvalData,
+    translator: &Translator,
+    resolver: ResolverKind,
+    maps: &mut MapCache,
+    mut each: impl FnMut(&EvalRow, Outcome, &Result<Formula, OutdoorGroundingError>),
+) -> Report {
+    let mut report = Report::default();
+    for row in &data.rows {
+        let shape = shape(&row.reference);
+        let encoder = maps.encoder;
+        let index = match maps.get(&row.map_key) {
+            Ok(index) => index,
+            Err(e) => {
+                report.map_errors.insert(row.map_key.clone(), e.clone());
+                report.add(Outcome::MissingMap, shape);
+                continue;
+            }
+        };
+        let result = ground(translator, resolver, index, encoder, &row.command).map(|g| g.grounded);
+        let outcome = judge(&result, &row.reference);
+        each(row, outcome, &result);
+        report.add(outcome, shape);
+    }
+    report
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ltl::parse_infix;
+
+    #[test]
+    fn conjunctions_commute_and_atoms_fold() {
+        let a = parse_infix("F ( cvs & ~ red_bridge )").unwrap();
+        let b = parse_infix("F ( ~ Red_Bridge & CVS )").unwrap();
+        assert_eq!(canonical(&a), canonical(&b));
+        let c = parse_infix("F ( cvs & F ( red_bridge ) )").unwrap();
+        assert_ne!(canonical(&a), canonical(&c));
+    }
+
+    #[test]
+    fn shapes_rename_atoms_by_appearance() {
+        let f = parse_infix("F ( cvs & F ( red_bridge ) )").unwrap();
+        assert_eq!(shape(&f), "F (a & F b)");
+    }
+
+    #[test]
+    fn a_wrong_place_is_told_from_a_wrong_structure() {
+        let reference = parse_infix("F ( cvs & ~ red_bridge )").unwrap();
+        let swapped = Ok(parse_infix("F ( cvs & ~ city_hall )").unwrap());
+        let sequenced = Ok(parse_infix("F ( cvs & F red_bridge )").unwrap());
+        assert_eq!(judge(&swapped, &reference), Outcome::WrongLandmark);
+        assert_eq!(judge(&sequenced, &reference), Outcome::WrongStructure);
+        assert_eq!(judge(&Ok(reference.clone()), &reference), Outcome::Correct);
+    }
+}

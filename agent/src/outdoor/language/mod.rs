@@ -1,0 +1,34 @@
+//! Outdoor commands to grounded LTL. A command about landmarks the models never saw ("go to
+//! the medicine store but avoid the red bridge") is translated to a *lifted* formula whose
+//! atoms are referring expressions copied from the input
+//! (`F ( lm( medicine store )lm & ~ lm( red bridge )lm )`); each expression is then resolved
+//! to the landmark of the map (name -> OSM tags) it most resembles, giving the grounded
+//! formula (`F ( cvs & ~ red_bridge )`).
+//!
+//! - map side: `landmarks` (map files, the evaluation contract's naming rules), `describe`
+//!   (name / address / description categories), `lexical` (trigrams, tf-idf), `embed`
+//!   (all-MiniLM-L6-v2 in candle), `index` (per-map vectors, cached on disk), `resolve` (the
+//!   resolvers), `tune` (choosing their constants on the augmentation maps);
+//! - language side: `corpus` (training corpora as lifted sentences), `augment` and `dataset`
+//!   (landmark substitution, splits), `encoder` (BiGRU), `tagger` (default model: expression
+//!   tagger + lifted-formula classifier), `copynet` (the thesis's copy-attention seq2seq),
+//!   `translate` (either, selectable), `model_io` (weights, metadata, training plumbing);
+//! - together: `ground` (command -> grounding) and `eval` (the `eval landmarks` contract).
+
+pub mod augment;
+pub mod copynet;
+pub mod dataset;
+pub mod describe;
+pub mod embed;
+pub mod encoder;
+pub mod eval;
+pub mod ground;
+pub mod index;
+pub mod landmark_map;
+pub mod lexical;
+pub mod ltl_corpus;
+pub mod model_io;
+pub mod resolve;
+pub mod tagger;
+pub mod translate;
+pub mod tune;

@@ -1,0 +1,243 @@
+//! Referring expression -> landmark: every landmark of the map is scored against the
+//! expression and the best wins, unless even the best is below the resolver's threshold
+//! (then the caller hears the closest candidates instead of being sent to a random place).
+//!
+//! Resolvers, selectable for comparison:
+//! - `name`: MiniLM cosine to the name alone (thesis baseline);
+//! - `uniform`: to the mean of the name, address and description vectors (thesis baseline);
+//! - `tfidf`: word tf-idf over all the landmark's text (thesis baseline);
+//! - `embedding`: to the mean of the vectors of every combination of the categories (thesis);
+//! - `lexical`: character trigrams against the name and the address;
+//! - `hybrid` (default): `embedding` and `lexical` mixed, so proper nouns and misspellings
+//!   resolve as well as descriptions.
+
+use super::embed::{dot, normalise, EmbedError, SentenceEncoder};
+use super::index::LandmarkIndex;
+use super::lexical::Trigrams;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, clap::ValueEnum)]
+pub enum ResolverKind {
+    Name,
+    Uniform,
+    Tfidf,
+    Embedding,
+    Lexical,
+    Hybrid,
+}
+
+impl ResolverKind {
+    pub const ALL: [ResolverKind; 6] = [
+        ResolverKind::Name,
+        ResolverKind::Uniform,
+        ResolverKind::Tfidf,
+        ResolverKind::Embedding,
+        ResolverKind::Lexical,
+        ResolverKind::Hybrid,
+    ];
+
+    pub fn label(self) -> &'static str {
+        match self {
+            ResolverKind::Name => "name",
+            ResolverKind::Uniform => "uniform",
+            ResolverKind::Tfidf => "tfidf",
+            ResolverKind::Embedding => "embedding",
+            ResolverKind::Lexical => "lexical",
+            ResolverKind::Hybrid => "hybrid",
+        }
+    }
+
+    pub fn needs_encoder(self) -> bool {
+        !matches!(self, ResolverKind::Tfidf | ResolverKind::Lexical)
+    }
+
+    /// Below this best score an expression is reported as matching nothing. Chosen on
+    /// the augmentation maps' probe expressions (`tune`), not on the dev set.
+    ///
+    /// On the probes of `bench language --sweep-maps` the hybrid's right answers score above
+    /// 0.58 in 95 % of cases and single non-place words ("then", "visit") 0.37-0.46 at their
+    /// 95th percentile. 0.35 sits below nearly every right answer (loosely worded descriptions
+    /// score lower than the probes), so it only refuses what resembles nothing; keeping
+    /// non-place words out of expressions is the tagger's job, not the threshold's.
+    pub fn threshold(self) -> f32 {
+        match self {
+            ResolverKind::Tfidf | ResolverKind::Lexical => 0.2,
+            _ => 0.35,
+        }
+    }
+}
+
+/// Weight of the embedding score in `hybrid`; the rest goes to the trigram score. Chosen with
+/// `aerie-agent bench language --sweep-maps` on the augmentation maps (sf-downtown,
+/// manhattan-midtown, porto-centre), never on the dev set.
+pub const HYBRID_EMBEDDING_WEIGHT: f32 = 0.8;
+
+#[derive(Debug, thiserror::Error)]
+pub enum ResolveError {
+    #[error("the referring expression is empty")]
+    EmptyExpression,
+    #[error(
+        "nothing on the map matches {expression:?} well enough (best score {best:.3} < \
+         {threshold:.2}); closest: {closest}"
+    )]
+    NoGoodMatch {
+        expression: String,
+        best: f32,
+        threshold: f32,
+        closest: String,
+    },
+    #[error("resolver `{0}` needs the MiniLM sentence encoder")]
+    NoEncoder(&'static str),
+    #[error(transparent)]
+    Embed(#[from] EmbedError),
+}
+
+/// One candidate landmark and its score.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Candidate {
+    pub name: String,
+    pub score: f32,
+}
+
+/// Words that open a referring expression without telling landmarks apart.
+const LEADING_FILLERS: [&str; 6] = ["the", "a", "an", "that", "this", "some"];
+
+/// The expression without a leading article ("the red bridge" -> "red bridge").
+pub fn trim_expression(expression: &str) -> String {
+    let mut words: Vec<&str> = expression.split_whitespace().collect();
+    while words.len() > 1 && LEADING_FILLERS.contains(&words[0].to_lowercase().as_str()) {
+        words.remove(0);
+    }
+    words.join(" ")
+}
+
+/// The two ingredients of the scores, each per landmark in the index's order: MiniLM cosine
+/// under `kind`'s scheme (when it uses one) and the trigram score against name and address.
+pub struct Components {
+    pub embedding: Option<Vec<f32>>,
+    pub lexical: Vec<f32>,
+}
+
+pub fn components(
+    kind: ResolverKind,
+    index: &LandmarkIndex,
+    encoder: Option<&SentenceEncoder>,
+    expression: &str,
+) -> Result<Components, ResolveError> {
+    let expression = trim_expression(expression);
+    if expression.is_empty() {
+        return Err(ResolveError::EmptyExpression);
+    }
+    let q = Trigrams::of(&expression);
+    let lexical = index
+        .trigrams
+        .iter()
+        .map(|grams| grams.iter().map(|g| q.cosine(g)).fold(0.0, f32::max))
+        .collect();
+    let embedding = if kind.needs_encoder() {
+        let encoder = encoder.ok_or(ResolveError::NoEncoder(kind.label()))?;
+        let mut query = encoder.embed(&[expression.as_str()])?.remove(0);
+        normalise(&mut query);
+        let vectors = match kind {
+            ResolverKind::Name => index.name_vectors(),
+            ResolverKind::Uniform => index.uniform_vectors(),
+            _ => index.combination_vectors(),
+        }
+        .ok_or(ResolveError::NoEncoder(kind.label()))?;
+        Some(vectors.iter().map(|v| dot(&query, v)).collect())
+    } else {
+        None
+    };
+    Ok(Components { embedding, lexical })
+}
+
+/// Trigram scores at or above this count as the name or address said as written.
+pub const NEAR_EXACT: f32 = 0.6;
+
+/// Mixes embedding and trigram scores with `weight` on the embedding; a near-exact spelling
+/// match (a name or an address said as written) keeps its trigram score whatever the
+/// embedding says, since MiniLM barely tells "97 Waterman Street" from "67 Waterman Street".
+/// Partial spelling overlaps ("greek restaurant" and "Louis Family Restaurant") get no floor.
+pub fn mix_with(components: &Components, weight: f32, near_exact: f32) -> Vec<f32> {
+    match &components.embedding {
+        Some(e) => e
+            .iter()
+            .zip(&components.lexical)
+            .map(|(e, l)| {
+                let mixed = weight * e + (1.0 - weight) * l;
+                if *l >= near_exact {
+                    mixed.max(*l)
+                } else {
+                    mixed
+                }
+            })
+            .collect(),
+        None => components.lexical.clone(),
+    }
+}
+
+pub fn mix(components: &Components, weight: f32) -> Vec<f32> {
+    mix_with(components, weight, NEAR_EXACT)
+}
+
+/// Scores of every landmark of the index for one expression, in the index's order.
+pub fn score_all(
+    kind: ResolverKind,
+    index: &LandmarkIndex,
+    encoder: Option<&SentenceEncoder>,
+    expression: &str,
+) -> Result<Vec<f32>, ResolveError> {
+    if kind == ResolverKind::Tfidf {
+        let expression = trim_expression(expression);
+        if expression.is_empty() {
+            return Err(ResolveError::EmptyExpression);
+        }
+        return Ok(index.tfidf.scores(&expression));
+    }
+    let c = components(kind, index, encoder, expression)?;
+    Ok(match kind {
+        ResolverKind::Lexical => c.lexical,
+        ResolverKind::Hybrid => mix(&c, HYBRID_EMBEDDING_WEIGHT),
+        _ => c
+            .embedding
+            .expect("an embedding resolver has embedding scores"),
+    })
+}
+
+/// The `k` best landmarks, best first; ties broken by name so the order is stable.
+pub fn top_k(index: &LandmarkIndex, scores: &[f32], k: usize) -> Vec<Candidate> {
+    let mut order: Vec<usize> = (0..scores.len()).collect();
+    order.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]).then(a.cmp(&b)));
+    order
+        .into_iter()
+        .take(k)
+        .map(|i| Candidate {
+            name: index.map.landmarks[i].name.clone(),
+            score: scores[i],
+        })
+        .collect()
+}
+
+/// The best landmark for an expression, or why there is none.
+pub fn resolve(
+    kind: ResolverKind,
+    index: &LandmarkIndex,
+    encoder: Option<&SentenceEncoder>,
+    expression: &str,
+) -> Result<Vec<Candidate>, ResolveError> {
+    let scores = score_all(kind, index, encoder, expression)?;
+    let top = top_k(index, &scores, 3);
+    let best = top.first().map_or(f32::MIN, |c| c.score);
+    if best < kind.threshold() {
+        return Err(ResolveError::NoGoodMatch {
+            expression: expression.to_string(),
+            best,
+            threshold: kind.threshold(),
+            closest: top
+                .iter()
+                .map(|c| format!("{} ({:.3})", c.name, c.score))
+                .collect::<Vec<_>>()
+                .join(", "),
+        });
+    }
+    Ok(top)
+}

@@ -1,0 +1,203 @@
+//! The twin's physics: a rapier3d world driven directly (no bevy App in the loop) with a fixed
+//! 500 Hz step, z up, holding the world's solids and any number of quadrotors. Each step runs
+//! every drone's autopilot, controller and motor lag, applies rotor thrust and torque, air drag
+//! and a seeded gust, then steps rapier once. Nothing reads a clock or an unseeded RNG, so a
+//! seed fixes the trajectory to the bit.
+
+use crate::flight::autopilot::{Autopilot, Drive, IDLE_ROTOR_SPEED_RAD_S};
+use crate::flight::controller::{BodyState, Controller, ControllerGains, GRAVITY_M_S2};
+use crate::flight::quad::{Motors, QuadParams};
+use crate::flight::wind::Gust;
+use crate::scene::layout::Solid;
+use rapier3d::glamx::{DQuat, DVec3};
+use rapier3d::prelude::*;
+
+pub const PHYSICS_HZ: u32 = 500;
+pub const PHYSICS_DT_S: f64 = 1.0 / PHYSICS_HZ as f64;
+
+/// Index of a drone in its `TwinPhysics`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct DroneId(pub usize);
+
+pub struct Drone {
+    pub params: QuadParams,
+    pub autopilot: Autopilot,
+    pub motors: Motors,
+    controller: Controller,
+    gust: Gust,
+    body: RigidBodyHandle,
+    collider: ColliderHandle,
+    on_ground: bool,
+}
+
+impl Drone {
+    pub fn on_ground(&self) -> bool {
+        self.on_ground
+    }
+}
+
+pub struct TwinPhysics {
+    world: PhysicsWorld,
+    drones: Vec<Drone>,
+    steps: u64,
+    seed: u64,
+}
+
+impl TwinPhysics {
+    /// A world holding `solids` (fixed) and no drones yet; `seed` drives the gusts.
+    pub fn new(solids: &[Solid], seed: u64) -> Self {
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::new(0.0, 0.0, -GRAVITY_M_S2 as f32);
+        world.integration_parameters.dt = PHYSICS_DT_S as f32;
+        let ground = world.insert_body(RigidBodyBuilder::fixed());
+        for s in solids {
+            let [hx, hy, hz] = s.half_extents_m.map(|v| v as f32);
+            let [x, y, z] = s.centre_m.map(|v| v as f32);
+            let collider = ColliderBuilder::cuboid(hx, hy, hz)
+                .translation(Vector::new(x, y, z))
+                .friction(0.8)
+                .build();
+            world.insert_collider(collider, Some(ground));
+        }
+        Self {
+            world,
+            drones: Vec::new(),
+            steps: 0,
+            seed,
+        }
+    }
+
+    /// Puts a disarmed drone at rest with its centre at `position_m`.
+    pub fn add_drone(
+        &mut self,
+        params: QuadParams,
+        gains: ControllerGains,
+        position_m: DVec3,
+    ) -> DroneId {
+        let id = DroneId(self.drones.len());
+        let [ix, iy, iz] = params.inertia_kg_m2.map(|v| v as f32);
+        let body = RigidBodyBuilder::dynamic()
+            .translation(position_m.as_vec3())
+            .additional_mass_properties(MassProperties::new(
+                Vector::ZERO,
+                params.mass_kg as f32,
+                Vector::new(ix, iy, iz),
+            ))
+            .can_sleep(false)
+            .ccd_enabled(true)
+            .build();
+        let [hx, hy, hz] = params.half_extents_m.map(|v| v as f32);
+        // Mass comes from the body alone, so the collider is massless.
+        let collider = ColliderBuilder::cuboid(hx, hy, hz)
+            .density(0.0)
+            .friction(0.8)
+            .build();
+        let (body, collider) = self.world.insert(body, collider);
+        self.drones.push(Drone {
+            params,
+            autopilot: Autopilot::default(),
+            motors: Motors::default(),
+            controller: Controller::new(params, gains),
+            gust: Gust::new(self.seed, id.0 as u64),
+            body,
+            collider,
+            on_ground: true,
+        });
+        id
+    }
+
+    pub fn drone(&self, id: DroneId) -> &Drone {
+        &self.drones[id.0]
+    }
+
+    pub fn drone_mut(&mut self, id: DroneId) -> &mut Drone {
+        &mut self.drones[id.0]
+    }
+
+    pub fn drone_count(&self) -> usize {
+        self.drones.len()
+    }
+
+    /// Simulated seconds since the world was made.
+    pub fn time_s(&self) -> f64 {
+        self.steps as f64 * PHYSICS_DT_S
+    }
+
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Ground-truth body state of a drone.
+    pub fn body_state(&self, id: DroneId) -> BodyState {
+        let b = &self.world.bodies[self.drones[id.0].body];
+        let q = b.rotation();
+        BodyState {
+            position_m: b.translation().as_dvec3(),
+            velocity_m_s: b.linvel().as_dvec3(),
+            attitude: DQuat::from_xyzw(q.x as f64, q.y as f64, q.z as f64, q.w as f64),
+            angular_velocity_rad_s: b.angvel().as_dvec3(),
+        }
+    }
+
+    /// Sets a drone's velocity: the collision tests throw drones at walls with it.
+    pub fn set_velocity(&mut self, id: DroneId, velocity_m_s: DVec3) {
+        self.world.bodies[self.drones[id.0].body].set_linvel(velocity_m_s.as_vec3(), true);
+    }
+
+    /// One fixed physics step for every drone.
+    pub fn step(&mut self) {
+        let dt = PHYSICS_DT_S;
+        for d in &mut self.drones {
+            let body = &mut self.world.bodies[d.body];
+            let q = body.rotation();
+            let state = BodyState {
+                position_m: body.translation().as_dvec3(),
+                velocity_m_s: body.linvel().as_dvec3(),
+                attitude: DQuat::from_xyzw(q.x as f64, q.y as f64, q.z as f64, q.w as f64),
+                angular_velocity_rad_s: body.angvel().as_dvec3(),
+            };
+            let command = match d.autopilot.drive(state.position_m, d.on_ground) {
+                Drive::Off => {
+                    d.controller.reset();
+                    [0.0; 4]
+                }
+                Drive::Idle => {
+                    d.controller.reset();
+                    [IDLE_ROTOR_SPEED_RAD_S; 4]
+                }
+                Drive::Steer(sp) => d.controller.update(&state, &sp, dt),
+            };
+            d.motors.step(&d.params, command, dt);
+            let (thrust, torque_body) = d.motors.wrench(&d.params);
+            let force = state.attitude * DVec3::new(0.0, 0.0, thrust)
+                - state.velocity_m_s * d.params.linear_drag_n_s_m
+                + d.gust.step(dt);
+            let torque = state.attitude * torque_body;
+            body.reset_forces(false);
+            body.reset_torques(false);
+            body.add_force(force.as_vec3(), true);
+            body.add_torque(torque.as_vec3(), true);
+        }
+        self.world.step();
+        self.steps += 1;
+        for d in &mut self.drones {
+            d.on_ground = self
+                .world
+                .narrow_phase
+                .contact_pairs_with(d.collider)
+                .any(|p| supports_from_below(p, d.collider));
+        }
+    }
+}
+
+/// Whether a contact holds the drone up (its normal is mostly vertical), as a floor or a box
+/// top does, rather than a wall it leans on.
+fn supports_from_below(pair: &ContactPair, drone: ColliderHandle) -> bool {
+    // Manifold normals point from collider1 to collider2.
+    let up_from_drone = if pair.collider1 == drone { -1.0 } else { 1.0 };
+    pair.has_any_active_contact()
+        && pair
+            .manifolds
+            .iter()
+            .any(|m| !m.points.is_empty() && m.data.normal.z * up_from_drone > 0.7)
+}

@@ -1,0 +1,391 @@
+//! The indoor scene in bevy, built from the same `layout::solids` the physics uses: a floor
+//! with a high-texture pattern tinted by room (the localiser will need texture), walls, boxes in
+//! their colours, light, a drone model and its cameras. Everything hangs under one root that
+//! turns the room frame (z up) into bevy's (y up), so the rest is written in room metres.
+
+use crate::render::lambert::{LambertMaterial, LambertParams};
+use crate::scene::layout::{self, Part};
+use aerie_agent::indoor::world::{colour_rgb, Column, World};
+use bevy::asset::RenderAssetUsages;
+use bevy::camera::RenderTarget;
+use bevy::image::{Image, ImageSampler};
+use bevy::light::{CascadeShadowConfigBuilder, DirectionalLightShadowMap, GlobalAmbientLight};
+use bevy::mesh::{Indices, PrimitiveTopology};
+use bevy::prelude::*;
+use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat, TextureUsages};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Floor texture pixels per metre: 2 mm texels, finer than the onboard camera resolves at
+/// flight height, so it always sees texture.
+const FLOOR_TEXELS_PER_M: f64 = 256.0;
+/// Share of the room colour in the floor tint. Kept low so a floor never looks like a box of
+/// the same colour: box pixels are saturated, floor pixels are not.
+const ROOM_TINT: f32 = 0.3;
+
+/// Entities the renderer moves or switches.
+pub struct SceneEntities {
+    pub root: Entity,
+    pub drone: Entity,
+    pub onboard_camera: Entity,
+    pub forward_camera: Entity,
+    pub chase_camera: Entity,
+}
+
+pub struct SceneOptions {
+    /// Needs `Shading::Pbr`: only bevy's PBR shader samples the shadow maps.
+    pub shadows: bool,
+    pub msaa: bool,
+    pub shading: Shading,
+}
+
+/// How surfaces are shaded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Shading {
+    /// Our Lambert material (`lambert`): one sun and ambient light, no shadows; several
+    /// times cheaper on a CPU renderer.
+    #[default]
+    Matte,
+    /// bevy's `StandardMaterial`, with shadows when they are on.
+    Pbr,
+}
+
+/// The sun, in the room frame: from above and a little to the side.
+const SUN_TOWARDS_GROUND: Vec3 = Vec3::new(0.3, 0.2, -1.0);
+const SUN_LUX: f32 = 2500.0;
+const AMBIENT_BRIGHTNESS: f32 = 250.0;
+/// bevy's default camera exposure (EV100 9.7), which turns the lights' photometric units into
+/// shader units: 1 / (1.2 * 2^9.7).
+const EXPOSURE: f32 = 1.0 / 997.4;
+
+/// The room frame (z up) in bevy's (y up).
+fn room_to_bevy() -> Quat {
+    Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2)
+}
+
+/// A surface's look in whichever material the scene is built with.
+#[derive(Clone)]
+enum Paint {
+    Pbr(Handle<StandardMaterial>),
+    Lambert(Handle<LambertMaterial>),
+}
+
+/// Makes materials in the scene's shading; the Lambert one is lit to match PBR's brightness
+/// for a matte surface.
+struct Painter {
+    shading: Shading,
+}
+
+impl Painter {
+    fn paint(
+        &self,
+        app_world: &mut bevy::prelude::World,
+        color: Color,
+        texture: Option<Handle<Image>>,
+    ) -> Paint {
+        if self.shading == Shading::Pbr {
+            let m = StandardMaterial {
+                base_color: color,
+                base_color_texture: texture,
+                perceptual_roughness: 0.9,
+                ..default()
+            };
+            return Paint::Pbr(app_world.resource_mut::<Assets<StandardMaterial>>().add(m));
+        }
+        let towards_sun = room_to_bevy() * -SUN_TOWARDS_GROUND.normalize();
+        // PBR's diffuse term is albedo / pi times the light; its ambient term is albedo times
+        // the brightness; both scaled by the exposure.
+        let m = LambertMaterial {
+            params: LambertParams {
+                color: color.to_linear().to_vec4(),
+                sun: towards_sun.extend(SUN_LUX * EXPOSURE / std::f32::consts::PI),
+                ambient: Vec4::new(AMBIENT_BRIGHTNESS * EXPOSURE, 0.0, 0.0, 0.0),
+            },
+            texture,
+        };
+        Paint::Lambert(app_world.resource_mut::<Assets<LambertMaterial>>().add(m))
+    }
+}
+
+fn spawn_painted(
+    app_world: &mut bevy::prelude::World,
+    bundle: impl Bundle,
+    paint: &Paint,
+) -> Entity {
+    let mut e = app_world.spawn(bundle);
+    match paint {
+        Paint::Pbr(h) => e.insert(MeshMaterial3d(h.clone())),
+        Paint::Lambert(h) => e.insert(MeshMaterial3d(h.clone())),
+    };
+    e.id()
+}
+
+/// Builds the scene into `app_world`, both cameras (inactive) drawing into `target`.
+pub fn build(
+    app_world: &mut bevy::prelude::World,
+    world: &World,
+    target: RenderTarget,
+    opts: &SceneOptions,
+) -> SceneEntities {
+    let floor_texture = floor_texture(world);
+    let floor_image = app_world.resource_mut::<Assets<Image>>().add(floor_texture);
+    let root = app_world
+        .spawn((
+            Transform::from_rotation(room_to_bevy()),
+            Visibility::default(),
+        ))
+        .id();
+    let unit_cube = app_world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Cuboid::new(1.0, 1.0, 1.0));
+    let painter = Painter {
+        shading: opts.shading,
+    };
+    let wall = painter.paint(app_world, Color::srgb(0.82, 0.82, 0.8), None);
+    let obstacle = painter.paint(app_world, Color::srgb(0.3, 0.3, 0.3), None);
+    let floor = painter.paint(app_world, Color::WHITE, Some(floor_image));
+    let floor_mesh = app_world
+        .resource_mut::<Assets<Mesh>>()
+        .add(floor_quad(world));
+    spawn_painted(app_world, (Mesh3d(floor_mesh), ChildOf(root)), &floor);
+    for s in layout::solids(world) {
+        let mat = match s.part {
+            // The floor is drawn as one textured quad; the ceiling is left out so the chase
+            // camera can look in from above.
+            Part::Floor | Part::Ceiling => continue,
+            Part::Wall => wall.clone(),
+            Part::Obstacle => obstacle.clone(),
+            Part::Box { index } => {
+                let [r, g, b] = colour_rgb(&world.boxes[index].colour).unwrap_or([0.5; 3]);
+                painter.paint(app_world, Color::linear_rgb(r, g, b), None)
+            }
+        };
+        let size = s.half_extents_m.map(|h| (2.0 * h) as f32);
+        let [x, y, z] = s.centre_m.map(|v| v as f32);
+        spawn_painted(
+            app_world,
+            (
+                Mesh3d(unit_cube.clone()),
+                Transform::from_xyz(x, y, z).with_scale(Vec3::from_array(size)),
+                ChildOf(root),
+            ),
+            &mat,
+        );
+    }
+    let drone = spawn_drone(app_world, root, &unit_cube, &painter);
+    app_world.insert_resource(GlobalAmbientLight {
+        brightness: AMBIENT_BRIGHTNESS,
+        ..default()
+    });
+    // A room is a few metres across: one shadow cascade over all of it, at 1024 texels (2-5
+    // mm each), costs a quarter of bevy's outdoor default (four cascades of 2048) to draw.
+    let s = world.geometry.cell_side_m as f32;
+    let room_extent_m = Vec3::new(
+        world.size.x as f32 * s,
+        world.size.y as f32 * s,
+        world.geometry.first_layer_altitude_m as f32
+            + world.size.z as f32 * world.geometry.layer_height_m as f32,
+    )
+    .length();
+    app_world.insert_resource(DirectionalLightShadowMap { size: 1024 });
+    app_world.spawn((
+        DirectionalLight {
+            illuminance: SUN_LUX,
+            shadow_maps_enabled: opts.shadows,
+            ..default()
+        },
+        CascadeShadowConfigBuilder {
+            num_cascades: 1,
+            minimum_distance: 0.02,
+            maximum_distance: room_extent_m + 3.0,
+            ..default()
+        }
+        .build(),
+        Transform::default().looking_to(SUN_TOWARDS_GROUND, Vec3::Y),
+        ChildOf(root),
+    ));
+    let camera = |app_world: &mut bevy::prelude::World, order: isize, fov: f32| {
+        app_world
+            .spawn((
+                Camera3d::default(),
+                Camera {
+                    is_active: false,
+                    order,
+                    ..default()
+                },
+                target.clone(),
+                Projection::Perspective(PerspectiveProjection {
+                    fov,
+                    near: 0.02,
+                    ..default()
+                }),
+                // A photo should show the colours as they are, not a film look.
+                bevy::core_pipeline::tonemapping::Tonemapping::None,
+                if opts.msaa { Msaa::Sample4 } else { Msaa::Off },
+                Transform::default(),
+                ChildOf(root),
+            ))
+            .id()
+    };
+    let onboard_camera = camera(app_world, 0, 70f32.to_radians());
+    let forward_camera = camera(app_world, 1, 70f32.to_radians());
+    let chase_camera = camera(app_world, 2, 60f32.to_radians());
+    SceneEntities {
+        root,
+        drone,
+        onboard_camera,
+        forward_camera,
+        chase_camera,
+    }
+}
+
+/// Where the chase camera looks from: above and behind a drone at `p` (room frame), steep
+/// enough to see over the near wall with the ceiling left out.
+pub fn chase_camera_transform(p: Vec3) -> Transform {
+    Transform::from_translation(p + Vec3::new(0.0, -0.5, 2.0)).looking_at(p, Vec3::Y)
+}
+
+fn spawn_drone(
+    app_world: &mut bevy::prelude::World,
+    root: Entity,
+    cube: &Handle<Mesh>,
+    painter: &Painter,
+) -> Entity {
+    let dark = painter.paint(app_world, Color::srgb(0.1, 0.1, 0.12), None);
+    let rotor = painter.paint(app_world, Color::srgb(0.6, 0.6, 0.65), None);
+    let drone = app_world
+        .spawn((Transform::default(), Visibility::default(), ChildOf(root)))
+        .id();
+    let body = (Vec3::ZERO, Vec3::new(0.08, 0.05, 0.03), dark.clone());
+    let mut parts = vec![body];
+    for (x, y) in crate::flight::quad::QuadParams::default().rotor_positions() {
+        let p = Vec3::new(x as f32, y as f32, 0.0);
+        parts.push((p * 0.5, Vec3::new(0.1, 0.012, 0.01), dark.clone()));
+        parts.push((
+            p + Vec3::Z * 0.015,
+            Vec3::new(0.07, 0.07, 0.004),
+            rotor.clone(),
+        ));
+    }
+    for (i, (centre, size, mat)) in parts.into_iter().enumerate() {
+        // Arms point from the centre to each rotor.
+        let turn = if i % 2 == 1 {
+            centre.y.atan2(centre.x)
+        } else {
+            0.0
+        };
+        spawn_painted(
+            app_world,
+            (
+                Mesh3d(cube.clone()),
+                Transform::from_translation(centre)
+                    .with_rotation(Quat::from_rotation_z(turn))
+                    .with_scale(size),
+                ChildOf(drone),
+            ),
+            &mat,
+        );
+    }
+    drone
+}
+
+/// One quad over the whole grid, textured so that image row 0 lies along the far (+y) edge.
+fn floor_quad(world: &World) -> Mesh {
+    let s = world.geometry.cell_side_m as f32;
+    let (w, d) = (world.size.x as f32 * s, world.size.y as f32 * s);
+    Mesh::new(
+        PrimitiveTopology::TriangleList,
+        RenderAssetUsages::RENDER_WORLD,
+    )
+    .with_inserted_attribute(
+        Mesh::ATTRIBUTE_POSITION,
+        vec![[0.0, 0.0, 0.0], [w, 0.0, 0.0], [w, d, 0.0], [0.0, d, 0.0]],
+    )
+    .with_inserted_attribute(Mesh::ATTRIBUTE_NORMAL, vec![[0.0, 0.0, 1.0]; 4])
+    .with_inserted_attribute(
+        Mesh::ATTRIBUTE_UV_0,
+        vec![[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]],
+    )
+    .with_inserted_indices(Indices::U32(vec![0, 1, 2, 0, 2, 3]))
+}
+
+/// The floor pattern: grey blocks of random brightness at two scales with dark speckles,
+/// seeded by the world so every run (and the localiser's map) sees the same floor, tinted
+/// by the room each texel lies in.
+pub fn floor_texture(world: &World) -> Image {
+    let side = world.geometry.cell_side_m;
+    let tex_w = (world.size.x as f64 * side * FLOOR_TEXELS_PER_M).round() as u32;
+    let tex_h = (world.size.y as f64 * side * FLOOR_TEXELS_PER_M).round() as u32;
+    let mut rng = ChaCha8Rng::seed_from_u64(world.floor_texture_seed);
+    let coarse = 32u32;
+    let fine = 8u32;
+    let grid = |rng: &mut ChaCha8Rng, cell: u32| -> Vec<f32> {
+        let n = (tex_w.div_ceil(cell) * tex_h.div_ceil(cell)) as usize;
+        (0..n).map(|_| rng.random::<f32>()).collect()
+    };
+    let big = grid(&mut rng, coarse);
+    let small = grid(&mut rng, fine);
+    let tints: Vec<[f32; 3]> = world
+        .rooms
+        .iter()
+        .map(|r| {
+            let c = colour_rgb(&r.colour).unwrap_or([1.0; 3]);
+            c.map(|v| (1.0 - ROOM_TINT) + ROOM_TINT * v)
+        })
+        .collect();
+    let mut data = Vec::with_capacity((tex_w * tex_h * 4) as usize);
+    for py in 0..tex_h {
+        for px in 0..tex_w {
+            let b = big[((py / coarse) * tex_w.div_ceil(coarse) + px / coarse) as usize];
+            let s = small[((py / fine) * tex_w.div_ceil(fine) + px / fine) as usize];
+            let speck = rng.random::<f32>() < 0.02;
+            let grey = if speck {
+                0.05
+            } else {
+                0.25 + 0.45 * b + 0.3 * s
+            };
+            let x = (px as f64 + 0.5) / FLOOR_TEXELS_PER_M;
+            let y = (tex_h as f64 - py as f64 - 0.5) / FLOOR_TEXELS_PER_M;
+            let column = Column {
+                x: (x / side) as i32,
+                y: (y / side) as i32,
+            };
+            let tint = world.room_of(column).map_or([1.0; 3], |r| tints[r]);
+            for t in tint {
+                data.push(((grey * t).clamp(0.0, 1.0) * 255.0) as u8);
+            }
+            data.push(255);
+        }
+    }
+    let mut image = Image::new(
+        Extent3d {
+            width: tex_w,
+            height: tex_h,
+            depth_or_array_layers: 1,
+        },
+        TextureDimension::D2,
+        data,
+        TextureFormat::Rgba8UnormSrgb,
+        RenderAssetUsages::RENDER_WORLD,
+    );
+    image.sampler = ImageSampler::nearest();
+    image
+}
+
+/// An image the cameras render into and the renderer copies back from.
+pub fn render_target(width: u32, height: u32) -> Image {
+    let mut target = Image::new_uninit(
+        Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        TextureDimension::D2,
+        TextureFormat::Rgba8UnormSrgb,
+        RenderAssetUsages::RENDER_WORLD,
+    );
+    target.texture_descriptor.usage |=
+        TextureUsages::RENDER_ATTACHMENT | TextureUsages::COPY_SRC | TextureUsages::TEXTURE_BINDING;
+    target
+}

@@ -1,0 +1,5 @@
+//! Scenes: the geometry the world file implies (`layout`: walls, boxes, floor, shared by the
+//! physics and the renderer) and the indoor bevy scene built from it (`indoor`).
+
+pub mod indoor;
+pub mod layout;

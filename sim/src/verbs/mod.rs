@@ -1,0 +1,7 @@
+//! The library side of the `aerie` binary's verbs, so tests call what the CLI calls: `fly`
+//! (ground, plan and fly one command, judged from ground truth) and `bench`. `grounding`
+//! loads the shipped grounder `fly` uses.
+
+pub mod bench;
+pub mod fly;
+pub mod grounding;
