@@ -61,6 +61,9 @@ enum EvalTarget {
     Drone(indoor_cli::EvalDroneArgs),
     /// Outdoor commands against landmark maps (CSV header `nl_command,ltl,map_name`).
     Landmarks(outdoor_language_cli::EvalLandmarksArgs),
+    /// Outdoor translation on a city the model never saw: trains minilm heads on some maps,
+    /// generates commands about another, grounds them there.
+    CrossCity(outdoor_language_cli::EvalCrossCityArgs),
 }
 
 #[derive(Subcommand)]
@@ -96,6 +99,9 @@ fn main() -> std::process::ExitCode {
         Command::Eval {
             target: EvalTarget::Landmarks(a),
         } => outdoor_language_cli::eval(&a),
+        Command::Eval {
+            target: EvalTarget::CrossCity(a),
+        } => outdoor_language_cli::cross_city(&a),
         Command::Train {
             target: TrainTarget::Drone(a),
         } => indoor_cli::train(&a),

@@ -1,18 +1,67 @@
-//! Outdoor language verbs: `ground --map`, `eval landmarks`, `train ltl`, `bench language`.
-//! Each is a thin shell over `aerie_agent::outdoor::language`.
+//! Outdoor language verbs: `ground --map`, `eval landmarks`, `eval cross-city`, `train ltl`,
+//! `bench language`. Each is a thin shell over `aerie_agent::outdoor::language`.
 
 use aerie_agent::outdoor::language::augment::AugmentedExample;
 use aerie_agent::outdoor::language::dataset::{self, DatasetConfig};
 use aerie_agent::outdoor::language::embed::SentenceEncoder;
-use aerie_agent::outdoor::language::eval::{evaluate, read_eval_csv, MapCache, Outcome};
+use aerie_agent::outdoor::language::eval::{
+    evaluate, read_eval_csv, shape, EvalData, MapCache, Outcome, Report,
+};
+use aerie_agent::outdoor::language::ground::OutdoorGroundingError;
+use aerie_agent::text::atom_name;
 use aerie_agent::outdoor::language::ground::ground as ground_command;
 use aerie_agent::outdoor::language::index::{cache_root, LandmarkIndex};
 use aerie_agent::outdoor::language::landmark_map::LandmarkMap;
 use aerie_agent::outdoor::language::resolve::ResolverKind;
 use aerie_agent::outdoor::language::translate::{Translator, TranslatorKind};
-use aerie_agent::outdoor::language::{copynet, tagger};
-use anyhow::{Context, Result};
+use aerie_agent::outdoor::language::{copynet, minilm, minilm_train, tagger};
+use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
+
+/// The translators as the command line names them.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LtlModelArg {
+    /// Frozen MiniLM word vectors + span and role heads (default).
+    Minilm,
+    /// BiGRU expression tagger + lifted-formula classifier.
+    Tagger,
+    /// CopyNet-style copy-attention sequence-to-sequence.
+    Copynet,
+}
+
+impl From<LtlModelArg> for TranslatorKind {
+    fn from(a: LtlModelArg) -> Self {
+        match a {
+            LtlModelArg::Minilm => TranslatorKind::Minilm,
+            LtlModelArg::Tagger => TranslatorKind::Tagger,
+            LtlModelArg::Copynet => TranslatorKind::Copynet,
+        }
+    }
+}
+
+/// The resolvers as the command line names them.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum ResolverArg {
+    Name,
+    Uniform,
+    Tfidf,
+    Embedding,
+    Lexical,
+    Hybrid,
+}
+
+impl From<ResolverArg> for ResolverKind {
+    fn from(a: ResolverArg) -> Self {
+        match a {
+            ResolverArg::Name => ResolverKind::Name,
+            ResolverArg::Uniform => ResolverKind::Uniform,
+            ResolverArg::Tfidf => ResolverKind::Tfidf,
+            ResolverArg::Embedding => ResolverKind::Embedding,
+            ResolverArg::Lexical => ResolverKind::Lexical,
+            ResolverArg::Hybrid => ResolverKind::Hybrid,
+        }
+    }
+}
 
 /// The repository's `assets/`: the working directory's, else the one beside this crate.
 fn default_assets() -> PathBuf {
@@ -32,14 +81,14 @@ fn embedding_cache() -> PathBuf {
 #[derive(clap::Args)]
 pub struct OutdoorGroundArgs {
     /// Translation model for outdoor commands.
-    #[arg(long, value_enum, default_value = "tagger")]
-    ltl_model: TranslatorKind,
+    #[arg(long, value_enum, default_value = "minilm")]
+    ltl_model: LtlModelArg,
     /// Folder of the translation model's weights (default: assets/models/ltl-<model>).
     #[arg(long)]
     ltl_model_dir: Option<PathBuf>,
     /// How referring expressions are matched to landmarks.
     #[arg(long, value_enum, default_value = "hybrid")]
-    resolver: ResolverKind,
+    resolver: ResolverArg,
 }
 
 #[derive(clap::Args)]
@@ -55,9 +104,9 @@ pub struct EvalLandmarksArgs {
         long,
         value_enum,
         value_delimiter = ',',
-        default_value = "copynet,tagger"
+        default_value = "copynet,tagger,minilm"
     )]
-    ltl_models: Vec<TranslatorKind>,
+    ltl_models: Vec<LtlModelArg>,
     /// Resolvers to measure; `all` is every resolver (the last one is the final line's).
     #[arg(long, value_delimiter = ',', default_value = "hybrid")]
     resolvers: Vec<String>,
@@ -67,14 +116,47 @@ pub struct EvalLandmarksArgs {
     /// Print up to this many failed rows per model and resolver.
     #[arg(long, default_value_t = 0)]
     show_failures: usize,
+    /// Read the minilm heads from this folder instead of the shipped ones.
+    #[arg(long)]
+    minilm_dir: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+pub struct EvalCrossCityArgs {
+    /// Maps whose landmarks the heads are trained on.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "assets/maps/landmarks/sf-downtown.json,assets/maps/landmarks/manhattan-midtown.json"
+    )]
+    train_maps: Vec<PathBuf>,
+    /// The unseen city: commands are generated about it (with every phrasing, a fifth of
+    /// which training never draws) and grounded on it.
+    #[arg(long, default_value = "assets/maps/landmarks/porto-centre.json")]
+    test_map: PathBuf,
+    /// Folder for the heads trained here and the generated commands; must not exist yet.
+    #[arg(long)]
+    out: PathBuf,
+    #[arg(long, default_value_t = 17)]
+    seed: u64,
+    /// Test commands per shape.
+    #[arg(long, default_value_t = 100)]
+    per_shape: usize,
+    /// Generated training commands per shape.
+    #[arg(long, default_value_t = 2500)]
+    generated_per_shape: usize,
+    /// Print up to this many failed rows.
+    #[arg(long, default_value_t = 0)]
+    show_failures: usize,
 }
 
 #[derive(clap::Args)]
 pub struct TrainLtlArgs {
     /// Which model to train.
-    #[arg(long, value_enum, default_value = "tagger")]
-    ltl_model: TranslatorKind,
-    /// Output folder (default: assets/models/ltl-<model>).
+    #[arg(long, value_enum, default_value = "minilm")]
+    ltl_model: LtlModelArg,
+    /// Output folder; required (the shipped models in assets/models/ltl-<model> are replaced
+    /// only when named here), and never one of the inputs.
     #[arg(long)]
     out: Option<PathBuf>,
     /// Folder with cleanup_corlw.csv and lifted_batch12_noperm.csv (default: assets/corpora).
@@ -98,6 +180,12 @@ pub struct TrainLtlArgs {
     /// Augmented copies of each lifted-corpus sentence.
     #[arg(long, default_value_t = 4)]
     lifted_copies: usize,
+    /// minilm: generated training commands per shape.
+    #[arg(long, default_value_t = 2500)]
+    generated_per_shape: usize,
+    /// minilm: passes over the training words.
+    #[arg(long)]
+    epochs: Option<usize>,
 }
 
 #[derive(clap::Args)]
@@ -113,10 +201,10 @@ pub struct BenchLanguageArgs {
     /// Commands to time, one per line (default: a few built-in ones).
     #[arg(long)]
     commands: Option<PathBuf>,
-    #[arg(long, value_enum, default_value = "tagger")]
-    ltl_model: TranslatorKind,
+    #[arg(long, value_enum, default_value = "minilm")]
+    ltl_model: LtlModelArg,
     #[arg(long, value_enum, default_value = "hybrid")]
-    resolver: ResolverKind,
+    resolver: ResolverArg,
     /// Times each command is grounded.
     #[arg(long, default_value_t = 20)]
     repeat: usize,
@@ -135,13 +223,14 @@ fn load_encoder(needed: bool) -> Result<Option<SentenceEncoder>> {
 }
 
 pub fn ground(command: &str, map: &Path, args: &OutdoorGroundArgs) -> Result<()> {
-    let translator = load_translator(args.ltl_model, args.ltl_model_dir.as_deref())?;
-    let encoder = load_encoder(args.resolver.needs_encoder())?;
+    let resolver = ResolverKind::from(args.resolver);
+    let translator = load_translator(args.ltl_model.into(), args.ltl_model_dir.as_deref())?;
+    let encoder = load_encoder(resolver.needs_encoder())?;
     let landmarks = LandmarkMap::load(map)?;
     let index = LandmarkIndex::build(landmarks, encoder.as_ref(), Some(&embedding_cache()))?;
     let g = ground_command(
         &translator,
-        args.resolver,
+        resolver,
         &index,
         encoder.as_ref(),
         command,
@@ -158,13 +247,12 @@ pub fn ground(command: &str, map: &Path, args: &OutdoorGroundArgs) -> Result<()>
 }
 
 fn parse_resolvers(names: &[String]) -> Result<Vec<ResolverKind>> {
-    use clap::ValueEnum;
     let mut out = Vec::new();
     for name in names {
         if name == "all" {
             out.extend(ResolverKind::ALL);
         } else {
-            out.push(ResolverKind::from_str(name, true).map_err(|e| anyhow::anyhow!(e))?);
+            out.push(name.parse::<ResolverKind>().map_err(|e| anyhow::anyhow!(e))?);
         }
     }
     Ok(out)
@@ -185,50 +273,22 @@ pub fn eval(args: &EvalLandmarksArgs) -> Result<()> {
     let mut maps = MapCache::new(&args.maps, encoder.as_ref(), Some(embedding_cache()));
     let assets = args.assets.clone().unwrap_or_else(default_assets);
     let mut last = None;
-    for &kind in &args.ltl_models {
-        let translator = load_translator(kind, Some(&kind.default_dir(&assets)))?;
+    for &arg in &args.ltl_models {
+        let kind = TranslatorKind::from(arg);
+        let dir = match (&args.minilm_dir, kind) {
+            (Some(dir), TranslatorKind::Minilm) => dir.clone(),
+            _ => kind.default_dir(&assets),
+        };
+        let translator = load_translator(kind, Some(&dir))?;
         for &resolver in &resolvers {
-            let mut shown = 0;
-            let report = evaluate(
+            let report = evaluate_and_print(
                 &data,
                 &translator,
                 resolver,
                 &mut maps,
-                |row, outcome, result| {
-                    if outcome != Outcome::Correct && shown < args.show_failures {
-                        shown += 1;
-                        let got = match result {
-                            Ok(f) => f.to_string(),
-                            Err(e) => format!("error: {e}"),
-                        };
-                        println!(
-                            "  FAIL line {} [{}] {:?}\n       want {}\n       got  {got}",
-                            row.line,
-                            outcome.label(),
-                            row.command,
-                            row.reference
-                        );
-                    }
-                },
+                &format!("model {} / resolver {}", kind.label(), resolver.label()),
+                args.show_failures,
             );
-            println!(
-                "== model {} / resolver {} ==",
-                kind.label(),
-                resolver.label()
-            );
-            for (shape, (correct, n)) in &report.per_shape {
-                println!(
-                    "  shape {shape:<28} {:.4} ({correct}/{n})",
-                    *correct as f64 / *n as f64
-                );
-            }
-            for (outcome, count) in &report.outcomes {
-                println!("  {:<36} {count}", outcome.label());
-            }
-            for (key, e) in &report.map_errors {
-                println!("  map {key}: {e}");
-            }
-            println!("  accuracy {:.4}", report.accuracy());
             last = Some(report);
         }
     }
@@ -242,13 +302,195 @@ pub fn eval(args: &EvalLandmarksArgs) -> Result<()> {
     Ok(())
 }
 
+/// Runs `evaluate` and prints accuracy per shape with each shape's failures, and the
+/// refusals: how many, of which kind, and how many were right (the reference names a place
+/// the map lacks).
+fn evaluate_and_print(
+    data: &EvalData,
+    translator: &Translator,
+    resolver: ResolverKind,
+    maps: &mut MapCache,
+    title: &str,
+    show_failures: usize,
+) -> Report {
+    use std::collections::BTreeMap;
+    let mut shown = 0;
+    let mut breakdown: BTreeMap<String, BTreeMap<Outcome, usize>> = BTreeMap::new();
+    let mut refused: Vec<(String, aerie_agent::ltl::Formula, &'static str)> = Vec::new();
+    let report = evaluate(data, translator, resolver, maps, |row, outcome, result| {
+        *breakdown
+            .entry(shape(&row.reference))
+            .or_default()
+            .entry(outcome)
+            .or_default() += 1;
+        if let Err(e) = result {
+            refused.push((row.map_key.clone(), row.reference.clone(), refusal_kind(e)));
+        }
+        if outcome != Outcome::Correct && shown < show_failures {
+            shown += 1;
+            let got = match result {
+                Ok(f) => f.to_string(),
+                Err(e) => format!("error: {e}"),
+            };
+            println!(
+                "  FAIL line {} [{}] {:?}\n       want {}\n       got  {got}",
+                row.line,
+                outcome.label(),
+                row.command,
+                row.reference
+            );
+        }
+    });
+    println!("== {title} ==");
+    for (shape, (correct, n)) in &report.per_shape {
+        let failures: Vec<String> = breakdown
+            .get(shape)
+            .into_iter()
+            .flatten()
+            .filter(|(o, _)| **o != Outcome::Correct)
+            .map(|(o, c)| format!("{}: {c}", o.label()))
+            .collect();
+        println!(
+            "  shape {shape:<28} {:.4} ({correct}/{n})  {}",
+            *correct as f64 / *n as f64,
+            failures.join(", ")
+        );
+    }
+    for (outcome, count) in &report.outcomes {
+        println!("  {:<36} {count}", outcome.label());
+    }
+    for (key, e) in &report.map_errors {
+        println!("  map {key}: {e}");
+    }
+    let mut kinds: BTreeMap<&str, usize> = BTreeMap::new();
+    let mut right = 0;
+    for (key, reference, kind) in &refused {
+        *kinds.entry(kind).or_default() += 1;
+        let mut on_map = |atom: &str| {
+            maps.get(key).as_ref().is_ok_and(|index| {
+                index
+                    .map
+                    .landmarks
+                    .iter()
+                    .any(|l| atom_name(&l.name) == atom_name(atom))
+            })
+        };
+        if !reference.atoms().iter().all(|a| on_map(a)) {
+            right += 1;
+        }
+    }
+    let kinds: Vec<String> = kinds.iter().map(|(k, c)| format!("{k} {c}")).collect();
+    println!(
+        "  refused {} of {} ({}); right to refuse (a reference place not on the map): {right}",
+        refused.len(),
+        report.n,
+        kinds.join(", ")
+    );
+    println!("  accuracy {:.4}", report.accuracy());
+    report
+}
+
+fn refusal_kind(e: &OutdoorGroundingError) -> &'static str {
+    match e {
+        OutdoorGroundingError::EmptyCommand => "empty",
+        OutdoorGroundingError::Translation(_) => "translation",
+        OutdoorGroundingError::Resolution(_) => "no good match",
+        OutdoorGroundingError::Ambiguous { .. } => "ambiguous",
+    }
+}
+
+/// Trains heads on some cities, generates commands about another and grounds them there.
+pub fn cross_city(args: &EvalCrossCityArgs) -> Result<()> {
+    use aerie_agent::outdoor::language::dataset::{landmark_pool, MinilmDatasetConfig};
+    use aerie_agent::outdoor::language::generate::{generate, plannable, Phrasing, Pool};
+    use rand::SeedableRng;
+    if args.out.exists() {
+        bail!(
+            "{} exists already; name a new folder for the cross-city model and commands",
+            args.out.display()
+        );
+    }
+    if args.train_maps.iter().any(|m| same_path(m, &args.test_map)) {
+        bail!("the test city {} is among the training maps", args.test_map.display());
+    }
+    let encoder = SentenceEncoder::load_default()?;
+    let started = std::time::Instant::now();
+    let config = MinilmDatasetConfig {
+        generated_per_shape: args.generated_per_shape,
+        ..MinilmDatasetConfig::new(
+            &default_assets().join("corpora"),
+            args.train_maps.clone(),
+            args.seed,
+        )
+    };
+    let settings = minilm::MinilmTraining {
+        seed: args.seed,
+        ..Default::default()
+    };
+    let (heads, varmap, _) =
+        minilm_train::train_heads(&config, &settings, &encoder, |line| println!("{line}"))?;
+    let model_dir = args.out.join("ltl-minilm");
+    minilm::save(&heads, &varmap, &model_dir)?;
+    println!("trained in {:.0} s", started.elapsed().as_secs_f64());
+    let key = args
+        .test_map
+        .file_stem()
+        .context("the test map needs a file name")?
+        .to_string_lossy()
+        .into_owned();
+    let pool = Pool::new(plannable(landmark_pool(std::slice::from_ref(&args.test_map))?));
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(args.seed ^ 0xc1_7e5);
+    let mut csv = String::from("nl_command,ltl,map_name\n");
+    for i in 0..3 * args.per_shape {
+        let g = generate(&mut rng, &pool, Phrasing::All, i % 3, true);
+        csv.push_str(&format!(
+            "\"{}\",{},{key}\n",
+            g.text.replace('"', "\"\""),
+            g.reference()
+        ));
+    }
+    let commands = args.out.join("commands.csv");
+    write_atomically(&commands, csv.as_bytes())?;
+    println!("{} commands about {key} in {}", 3 * args.per_shape, commands.display());
+    let data = read_eval_csv(&commands)?;
+    let maps_dir = args.test_map.parent().unwrap_or(Path::new("."));
+    let mut maps = MapCache::new(maps_dir, Some(&encoder), Some(embedding_cache()));
+    let translator = minilm_train::translator_of(&model_dir)?;
+    let report = evaluate_and_print(
+        &data,
+        &translator,
+        ResolverKind::Hybrid,
+        &mut maps,
+        &format!("cross-city: minilm trained without {key} / resolver hybrid"),
+        args.show_failures,
+    );
+    println!("accuracy: {:.4} (n={})", report.accuracy(), report.n);
+    Ok(())
+}
+
+fn same_path(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// Writes a file through a temporary beside it, so a reader never sees half of it.
+fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))?;
+    Ok(())
+}
+
 pub fn train(args: &TrainLtlArgs) -> Result<()> {
     let assets = default_assets();
+    let kind = TranslatorKind::from(args.ltl_model);
     let corpora = args
         .corpora
         .clone()
         .unwrap_or_else(|| assets.join("corpora"));
-    let maps = if args.augment_maps.is_empty() {
+    let maps: Vec<PathBuf> = if args.augment_maps.is_empty() {
         ["porto-centre", "manhattan-midtown", "sf-downtown"]
             .iter()
             .map(|m| assets.join("maps/landmarks").join(format!("{m}.json")))
@@ -256,7 +498,10 @@ pub fn train(args: &TrainLtlArgs) -> Result<()> {
     } else {
         args.augment_maps.clone()
     };
-    let mut config = DatasetConfig::new(&corpora, maps, args.seed);
+    if kind == TranslatorKind::Minilm {
+        return train_minilm(args, &corpora, maps);
+    }
+    let mut config = DatasetConfig::new(&corpora, maps.clone(), args.seed);
     config.cleanup_copies = args.cleanup_copies;
     config.lifted_copies = args.lifted_copies;
     let data = dataset::build(&config)?;
@@ -265,19 +510,13 @@ pub fn train(args: &TrainLtlArgs) -> Result<()> {
         data.train.len(),
         data.validation.len()
     );
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| args.ltl_model.default_dir(&assets));
     if let Some(dir) = &args.validate {
-        report_validation(
-            &load_translator(args.ltl_model, Some(dir))?,
-            &data.validation,
-        );
+        report_validation(&load_translator(kind, Some(dir))?, &data.validation);
         return Ok(());
     }
+    let out = checked_out(args, &corpora, &maps)?;
     let report = |step: usize, loss: f32| println!("step {step:>5}  loss {loss:.4}");
-    match args.ltl_model {
+    match kind {
         TranslatorKind::Tagger => {
             let mut settings = tagger::TaggerTraining {
                 seed: args.seed,
@@ -302,8 +541,129 @@ pub fn train(args: &TrainLtlArgs) -> Result<()> {
             copynet::save(&model, &varmap, &out)?;
             report_validation(&Translator::CopyNet(model), &data.validation);
         }
+        TranslatorKind::Minilm => unreachable!("trained above"),
     }
     println!("saved to {}", out.display());
+    Ok(())
+}
+
+/// The output folder, refused when missing (the shipped models are replaced only when
+/// named), when it is a file, or when it is one of the inputs or holds one.
+fn checked_out(args: &TrainLtlArgs, corpora: &Path, maps: &[PathBuf]) -> Result<PathBuf> {
+    let kind = TranslatorKind::from(args.ltl_model);
+    let Some(out) = args.out.clone() else {
+        bail!(
+            "--out is required: name a new folder (to replace the shipped model, name {} \
+             explicitly)",
+            kind.default_dir(&default_assets()).display()
+        );
+    };
+    if out.is_file() {
+        bail!("--out {} is a file, not a folder", out.display());
+    }
+    let inputs = std::iter::once(corpora).chain(maps.iter().map(PathBuf::as_path));
+    for input in inputs.chain(args.validate.as_deref()) {
+        let inside = match (input.canonicalize(), out.canonicalize()) {
+            (Ok(i), Ok(o)) => i.starts_with(&o),
+            _ => false,
+        };
+        if same_path(input, &out) || inside {
+            bail!(
+                "--out {} would overwrite the input {}",
+                out.display(),
+                input.display()
+            );
+        }
+    }
+    Ok(out)
+}
+
+fn train_minilm(args: &TrainLtlArgs, corpora: &Path, maps: Vec<PathBuf>) -> Result<()> {
+    use aerie_agent::outdoor::language::dataset::{build_minilm, MinilmDatasetConfig};
+    use aerie_agent::outdoor::language::ground::{JointSettings, JOINT};
+    let encoder = SentenceEncoder::load_default()?;
+    let config = MinilmDatasetConfig {
+        generated_per_shape: args.generated_per_shape,
+        ..MinilmDatasetConfig::new(corpora, maps.clone(), args.seed)
+    };
+    let dir = match &args.validate {
+        Some(dir) => dir.clone(),
+        None => {
+            let out = checked_out(args, corpora, &maps)?;
+            let started = std::time::Instant::now();
+            let mut settings = minilm::MinilmTraining {
+                seed: args.seed,
+                ..Default::default()
+            };
+            if let Some(e) = args.epochs {
+                settings.epochs = e;
+            }
+            let (heads, varmap, _) =
+                minilm_train::train_heads(&config, &settings, &encoder, |l| println!("{l}"))?;
+            minilm::save(&heads, &varmap, &out)?;
+            let wall = started.elapsed().as_secs_f64();
+            let command: Vec<String> = std::env::args().collect();
+            let record = format!(
+                "{}\n(seed {}; {} generated commands per shape over {}, {} copies of each \
+                 family sentence of assets/corpora; {} epochs, batch {}, lr {}, hidden {}; \
+                 frozen all-MiniLM-L6-v2; {wall:.0} s wall on this machine)\n",
+                command.join(" "),
+                args.seed,
+                config.generated_per_shape,
+                heads.meta.trained_on,
+                config.corpus_copies,
+                settings.epochs,
+                settings.batch,
+                settings.learning_rate,
+                settings.hidden
+            );
+            write_atomically(&out.join("TRAINING.txt"), record.as_bytes())?;
+            println!("saved to {} in {wall:.0} s", out.display());
+            out
+        }
+    };
+    // Calibration: the joint grounder's constants on validation commands generated over
+    // the training maps alone.
+    let data = build_minilm(&config)?;
+    let translator = minilm_train::translator_of(&dir)?;
+    let mut grid = Vec::new();
+    for joint_weight in [0.0, 2.0, 4.0, 8.0] {
+        for threshold in [0.3, 0.35, 0.4] {
+            grid.push(JointSettings {
+                joint_weight,
+                threshold: Some(threshold),
+                ..JOINT
+            });
+        }
+    }
+    for tie_margin in [0.0, 0.02] {
+        grid.push(JointSettings { tie_margin, ..JOINT });
+    }
+    let tallies = minilm_train::ground_generated(
+        &translator,
+        &encoder,
+        &data.validation,
+        &grid,
+        Some(&embedding_cache()),
+    )?;
+    println!("validation grounding ({} commands, training maps only):", data.validation.len());
+    for (s, t) in grid.iter().zip(&tallies) {
+        let [correct, refused, ambiguous, wrong, n] = t.total();
+        let per_shape: Vec<String> = t
+            .per_shape
+            .iter()
+            .map(|(k, v)| format!("{k} {:.3}", v[0] as f64 / v[4].max(1) as f64))
+            .collect();
+        println!(
+            "  weight {:.1} tie {:.3} threshold {:.2}: correct {:.4}, refused {refused}, \
+             ambiguous {ambiguous}, wrong {wrong} of {n}  [{}]",
+            s.joint_weight,
+            s.tie_margin,
+            s.threshold.unwrap_or(ResolverKind::Hybrid.threshold()),
+            correct as f64 / n.max(1) as f64,
+            per_shape.join(", ")
+        );
+    }
     Ok(())
 }
 
@@ -345,18 +705,13 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
     if !args.sweep_maps.is_empty() {
         return sweep(&args.sweep_maps);
     }
-    let translator = load_translator(args.ltl_model, None)?;
-    let encoder = load_encoder(args.resolver.needs_encoder())?;
-    let landmarks = LandmarkMap::load(&args.map)?;
-    let n_landmarks = landmarks.len();
-    let started = std::time::Instant::now();
-    let index = LandmarkIndex::build(landmarks, encoder.as_ref(), Some(&embedding_cache()))?;
-    println!(
-        "index of {n_landmarks} landmarks (cache read or built): {:.1} ms",
-        started.elapsed().as_secs_f64() * 1e3
-    );
+    if args.repeat == 0 {
+        bail!("--repeat 0 times nothing; give at least 1");
+    }
+    let resolver = ResolverKind::from(args.resolver);
     let commands: Vec<String> = match &args.commands {
-        Some(path) => std::fs::read_to_string(path)?
+        Some(path) => std::fs::read_to_string(path)
+            .with_context(|| format!("reading {}", path.display()))?
             .lines()
             .filter(|l| !l.trim().is_empty())
             .map(str::to_string)
@@ -367,35 +722,77 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
             "go to the library but avoid the parking garage".into(),
         ],
     };
-    let mut times = Vec::new();
-    let cpu_before = process_cpu_secs();
-    for _ in 0..args.repeat {
-        for c in &commands {
-            let t = std::time::Instant::now();
-            let _ = ground_command(&translator, args.resolver, &index, encoder.as_ref(), c);
-            times.push(t.elapsed().as_secs_f64() * 1e3);
-        }
+    if commands.is_empty() {
+        bail!("--commands names a file with no commands in it");
     }
-    let cpu = process_cpu_secs()
-        .zip(cpu_before)
-        .map(|(after, before)| after - before);
-    times.sort_by(f64::total_cmp);
-    let mean = times.iter().sum::<f64>() / times.len() as f64;
-    if let Some(cpu) = cpu {
-        // Wall time suffers when other processes share the cores; CPU time much less so.
+    let encoder = load_encoder(resolver.needs_encoder())?;
+    let landmarks = LandmarkMap::load(&args.map)?;
+    let n_landmarks = landmarks.len();
+    let started = std::time::Instant::now();
+    let index = LandmarkIndex::build(landmarks, encoder.as_ref(), Some(&embedding_cache()))?;
+    println!(
+        "index of {n_landmarks} landmarks (cache read or built): {:.1} ms",
+        started.elapsed().as_secs_f64() * 1e3
+    );
+    // The current tagger is timed in the same run, so the figure is a ratio on this machine.
+    let mut kinds = vec![TranslatorKind::from(args.ltl_model)];
+    if kinds[0] != TranslatorKind::Tagger {
+        kinds.push(TranslatorKind::Tagger);
+    }
+    let mut means = Vec::new();
+    for kind in kinds {
+        let translator = load_translator(kind, None)?;
+        let mut times = Vec::new();
+        let mut errors: std::collections::BTreeMap<&str, usize> = Default::default();
+        let cpu_before = process_cpu_secs();
+        for _ in 0..args.repeat {
+            for c in &commands {
+                let t = std::time::Instant::now();
+                let result = ground_command(&translator, resolver, &index, encoder.as_ref(), c);
+                times.push(t.elapsed().as_secs_f64() * 1e3);
+                if let Err(e) = &result {
+                    *errors.entry(refusal_kind(e)).or_default() += 1;
+                }
+            }
+        }
+        let cpu = process_cpu_secs()
+            .zip(cpu_before)
+            .map(|(after, before)| after - before);
+        times.sort_by(f64::total_cmp);
+        let mean = times.iter().sum::<f64>() / times.len() as f64;
+        if let Some(cpu) = cpu {
+            // Wall time suffers when other processes share the cores; CPU time much less so.
+            println!(
+                "{}: cpu time per command: {:.2} ms (all threads)",
+                kind.label(),
+                cpu * 1e3 / times.len() as f64
+            );
+        }
         println!(
-            "cpu time per command: {:.2} ms (all threads)",
-            cpu * 1e3 / times.len() as f64
+            "grounding ({} / {}): {} runs, mean {mean:.2} ms, median {:.2} ms, p95 {:.2} ms",
+            kind.label(),
+            resolver.label(),
+            times.len(),
+            times[times.len() / 2],
+            times[(times.len() * 95 / 100).min(times.len() - 1)]
+        );
+        let failed: usize = errors.values().sum();
+        let kinds: Vec<String> = errors.iter().map(|(k, c)| format!("{k} {c}")).collect();
+        println!(
+            "  grounding errors: {failed} of {} ({})",
+            times.len(),
+            if kinds.is_empty() { "none".into() } else { kinds.join(", ") }
+        );
+        means.push((kind, mean));
+    }
+    if let [(new, a), (old, b)] = means[..] {
+        println!(
+            "mean latency ratio {} / {}: {:.2}",
+            new.label(),
+            old.label(),
+            a / b
         );
     }
-    println!(
-        "grounding ({} / {}): {} runs, mean {mean:.2} ms, median {:.2} ms, p95 {:.2} ms",
-        args.ltl_model.label(),
-        args.resolver.label(),
-        times.len(),
-        times[times.len() / 2],
-        times[(times.len() * 95 / 100).min(times.len() - 1)]
-    );
     Ok(())
 }
 
@@ -409,44 +806,11 @@ fn process_cpu_secs() -> Option<f64> {
     Some(ticks / 100.0)
 }
 
-/// The most frequent words of the training corpora that are not places: expressions that
-/// should match nothing.
-fn junk_words(corpora: &Path) -> Result<Vec<String>> {
-    use aerie_agent::outdoor::language::ltl_corpus::{read_cleanup, read_lifted, Piece};
-    let mut counts: std::collections::BTreeMap<String, usize> = Default::default();
-    let sentences = read_cleanup(&corpora.join("cleanup_corlw.csv"))?
-        .into_iter()
-        .chain(read_lifted(&corpora.join("lifted_batch12_noperm.csv"))?);
-    for s in sentences {
-        for p in s.pieces {
-            if let Piece::Word(w) = p {
-                *counts.entry(w).or_default() += 1;
-            }
-        }
-    }
-    let mut words: Vec<(String, usize)> =
-        counts.into_iter().filter(|(w, _)| w.len() >= 3).collect();
-    words.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
-    Ok(words.into_iter().take(60).map(|(w, _)| w).collect())
-}
-
-fn quantile(sorted: &[f32], q: f64) -> f32 {
-    if sorted.is_empty() {
-        return f32::NAN;
-    }
-    sorted[((sorted.len() - 1) as f64 * q).round() as usize]
-}
-
 fn sweep(maps: &[PathBuf]) -> Result<()> {
-    use aerie_agent::outdoor::language::tune;
+    use aerie_agent::outdoor::language::tune::{self, quantile};
     let encoder = SentenceEncoder::load_default()?;
-    let junk = junk_words(&default_assets().join("corpora"))?;
-    let mut settings = Vec::new();
-    for w in [0.0, 0.4, 0.6, 0.7, 0.8, 0.9, 1.0] {
-        for near_exact in [0.0, 0.6, 0.75, 0.9, 1.01] {
-            settings.push((w, near_exact));
-        }
-    }
+    let junk = tune::junk_words(&default_assets().join("corpora"), 60)?;
+    let settings = tune::default_settings();
     for path in maps {
         let index = LandmarkIndex::build(
             LandmarkMap::load(path)?,

@@ -90,3 +90,114 @@ pub fn build(config: &DatasetConfig) -> Result<Dataset, DatasetError> {
     train.shuffle(&mut rng);
     Ok(Dataset { train, validation })
 }
+
+/// Examples for the MiniLM heads: commands from the generator over the maps' landmarks (the
+/// training share of its phrasings), plus the corpora's sentences whose formula is of the
+/// task family (`structure::roles_of`), filled with landmark expressions. Validation commands
+/// are generated apart, from a seed of their own, over the same maps.
+pub struct MinilmDataset {
+    pub train: Vec<super::minilm::TrainingExample>,
+    /// Validation commands with the map each was drawn from (and is grounded against).
+    pub validation: Vec<(PathBuf, super::generate::GeneratedCommand)>,
+}
+
+#[derive(Debug, Clone)]
+pub struct MinilmDatasetConfig {
+    pub corpora_dir: PathBuf,
+    pub maps: Vec<PathBuf>,
+    pub seed: u64,
+    /// Generated commands per shape (visit, sequence, avoidance).
+    pub generated_per_shape: usize,
+    /// Augmented copies of each corpus sentence of the family.
+    pub corpus_copies: usize,
+    pub validation_per_shape: usize,
+}
+
+impl MinilmDatasetConfig {
+    pub fn new(corpora_dir: &Path, maps: Vec<PathBuf>, seed: u64) -> Self {
+        Self {
+            corpora_dir: corpora_dir.to_path_buf(),
+            maps,
+            seed,
+            generated_per_shape: 2500,
+            corpus_copies: 2,
+            validation_per_shape: 150,
+        }
+    }
+}
+
+/// The landmarks of the given maps, as the generator draws them.
+pub fn landmark_pool(maps: &[PathBuf]) -> Result<Vec<Categories>, DatasetError> {
+    if maps.is_empty() {
+        return Err(DatasetError::NoMaps);
+    }
+    let mut pool = Vec::new();
+    for path in maps {
+        pool.extend(
+            LandmarkMap::load(path)?
+                .landmarks
+                .iter()
+                .map(Categories::of),
+        );
+    }
+    Ok(pool)
+}
+
+pub fn build_minilm(config: &MinilmDatasetConfig) -> Result<MinilmDataset, DatasetError> {
+    use super::generate::{generate, plannable, Phrasing, Pool};
+    use super::minilm::TrainingExample;
+    use super::structure::roles_of;
+    let categories = landmark_pool(&config.maps)?;
+    let pool = Pool::new(plannable(categories.clone()));
+    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+    let mut train = Vec::new();
+    for i in 0..3 * config.generated_per_shape {
+        let g = generate(&mut rng, &pool, Phrasing::Training, i % 3, false);
+        train.push(TrainingExample {
+            tokens: g.tokens,
+            spans: g.spans,
+        });
+    }
+    let sentences = read_cleanup(&config.corpora_dir.join("cleanup_corlw.csv"))?
+        .into_iter()
+        .chain(read_lifted(
+            &config.corpora_dir.join("lifted_batch12_noperm.csv"),
+        )?);
+    for sentence in sentences {
+        for _ in 0..config.corpus_copies {
+            let ex = augment(&mut rng, &sentence, &categories, 0.1);
+            let Some(roles) = roles_of(&ex.lifted) else {
+                break;
+            };
+            let role_of = |slot: usize| {
+                roles
+                    .iter()
+                    .find(|(a, _)| *a == super::augment::SLOTS[slot])
+                    .map(|(_, r)| *r)
+            };
+            let spans: Option<Vec<_>> = ex
+                .spans
+                .iter()
+                .map(|s| role_of(s.slot).map(|r| (s.start, s.end, r)))
+                .collect();
+            if let Some(spans) = spans {
+                train.push(TrainingExample {
+                    tokens: ex.tokens,
+                    spans,
+                });
+            }
+        }
+    }
+    train.shuffle(&mut rng);
+    let mut rng = ChaCha8Rng::seed_from_u64(config.seed ^ 0x7a11_da7e);
+    let mut validation = Vec::new();
+    for path in &config.maps {
+        let pool = Pool::new(plannable(landmark_pool(std::slice::from_ref(path))?));
+        let per_shape = config.validation_per_shape.div_ceil(config.maps.len());
+        for i in 0..3 * per_shape {
+            let g = generate(&mut rng, &pool, Phrasing::Training, i % 3, true);
+            validation.push((path.clone(), g));
+        }
+    }
+    Ok(MinilmDataset { train, validation })
+}

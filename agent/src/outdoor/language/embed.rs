@@ -150,6 +150,85 @@ impl SentenceEncoder {
     }
 }
 
+/// Contextual vectors of one pre-split sentence, one per word: the mean of the last layer's
+/// states over the word's pieces (the tokenizer may split a word into several).
+#[derive(Debug, Clone, PartialEq)]
+pub struct WordStates {
+    /// `words x EMBEDDING_DIM`, row-major.
+    pub vectors: Vec<f32>,
+    pub words: usize,
+    /// The mean over every piece of the sentence.
+    pub sentence: Vec<f32>,
+}
+
+impl WordStates {
+    pub fn word(&self, i: usize) -> &[f32] {
+        &self.vectors[i * EMBEDDING_DIM..(i + 1) * EMBEDDING_DIM]
+    }
+}
+
+impl SentenceEncoder {
+    /// Per-word contextual vectors of sentences given as words (`text::tokenize`'s output).
+    /// A word the truncation cut off gets the sentence vector.
+    pub fn word_states(&self, sentences: &[Vec<String>]) -> Result<Vec<WordStates>, EmbedError> {
+        if sentences.is_empty() {
+            return Ok(Vec::new());
+        }
+        let encodings = self
+            .tokenizer
+            .encode_batch(sentences.to_vec(), true)
+            .map_err(|e| EmbedError::Tokenizer(e.to_string()))?;
+        let rows = encodings.len();
+        let cols = encodings[0].get_ids().len();
+        let flat = |f: &dyn Fn(&tokenizers::Encoding) -> &[u32]| -> Vec<u32> {
+            encodings.iter().flat_map(|e| f(e).to_vec()).collect()
+        };
+        let ids = Tensor::from_vec(flat(&|e| e.get_ids()), (rows, cols), &self.device)?;
+        let types = Tensor::from_vec(flat(&|e| e.get_type_ids()), (rows, cols), &self.device)?;
+        let mask = Tensor::from_vec(
+            flat(&|e| e.get_attention_mask()),
+            (rows, cols),
+            &self.device,
+        )?;
+        let hidden: Vec<Vec<Vec<f32>>> = self.model.forward(&ids, &types, Some(&mask))?.to_vec3()?;
+        let mut out = Vec::with_capacity(rows);
+        for ((encoding, states), words) in encodings.iter().zip(hidden).zip(sentences) {
+            let n = words.len();
+            let mut sums = vec![0f32; n * EMBEDDING_DIM];
+            let mut counts = vec![0usize; n];
+            let mut sentence = vec![0f32; EMBEDDING_DIM];
+            let mut pieces = 0usize;
+            for (piece, word) in encoding.get_word_ids().iter().enumerate() {
+                let Some(w) = word.map(|w| w as usize).filter(|&w| w < n) else {
+                    continue;
+                };
+                let v = &states[piece];
+                for (s, x) in sums[w * EMBEDDING_DIM..(w + 1) * EMBEDDING_DIM].iter_mut().zip(v) {
+                    *s += x;
+                }
+                sentence.iter_mut().zip(v).for_each(|(s, x)| *s += x);
+                counts[w] += 1;
+                pieces += 1;
+            }
+            sentence.iter_mut().for_each(|s| *s /= pieces.max(1) as f32);
+            for (w, &c) in counts.iter().enumerate() {
+                let row = &mut sums[w * EMBEDDING_DIM..(w + 1) * EMBEDDING_DIM];
+                if c == 0 {
+                    row.copy_from_slice(&sentence);
+                } else {
+                    row.iter_mut().for_each(|s| *s /= c as f32);
+                }
+            }
+            out.push(WordStates {
+                vectors: sums,
+                words: n,
+                sentence,
+            });
+        }
+        Ok(out)
+    }
+}
+
 /// Dot product; equals cosine similarity for unit vectors.
 pub fn dot(a: &[f32], b: &[f32]) -> f32 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()

@@ -1,10 +1,20 @@
 //! The whole outdoor pipeline: command -> lifted formula (a translation model) -> each
 //! referring expression resolved on the map -> grounded formula over landmark atoms.
+//!
+//! Grounding is joint: the translator proposes several readings (spans and formula), every
+//! expression of every reading is resolved, and the reading whose expressions all resolve
+//! well wins by its translation log-probability plus `JOINT_WEIGHT` times its resolution
+//! scores. One badly cut span ("tai" + "bakery" for "Tai Pan Bakery", a stray "left") then
+//! costs that reading, not the command. Only when no reading resolves fully is the command
+//! refused, naming the expression of the likeliest reading that failed and its closest
+//! landmarks. Two landmarks that fit one expression equally well are never chosen between
+//! silently: the grounding is refused as ambiguous, listing both.
 
 use super::embed::SentenceEncoder;
 use super::index::LandmarkIndex;
 use super::model_io::LtlModelError;
-use super::resolve::{resolve, Candidate, ResolveError, ResolverKind};
+use super::resolve::{no_good_match, score_many, top_k, Candidate, ResolveError, ResolverKind};
+use super::minilm::Reading;
 use super::tagger::LiftedTranslation;
 use super::translate::Translator;
 use crate::ltl::Formula;
@@ -19,7 +29,36 @@ pub enum OutdoorGroundingError {
     Translation(#[from] LtlModelError),
     #[error(transparent)]
     Resolution(#[from] ResolveError),
+    #[error(
+        "{expression:?} fits more than one landmark equally well: {}; say which",
+        .candidates.iter().map(|c| format!("{} ({:.3})", c.name, c.score)).collect::<Vec<_>>().join(", ")
+    )]
+    Ambiguous {
+        expression: String,
+        candidates: Vec<Candidate>,
+    },
 }
+
+/// The joint grounder's constants.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointSettings {
+    /// Nats of translation log-probability one unit of resolution score is worth when
+    /// readings compete.
+    pub joint_weight: f32,
+    /// Two candidates closer than this in score are a tie the user must settle.
+    pub tie_margin: f32,
+    /// An expression whose best candidate scores below this resolves to nothing; `None`
+    /// takes the resolver's own (`ResolverKind::threshold`).
+    pub threshold: Option<f32>,
+}
+
+/// Chosen on generated validation commands over the training maps (`train ltl --ltl-model
+/// minilm` prints the grid it was chosen from), never on the dev or blind sets.
+pub const JOINT: JointSettings = JointSettings {
+    joint_weight: 4.0,
+    tie_margin: 0.005,
+    threshold: None,
+};
 
 /// One referring expression and the landmarks it may mean, best first.
 #[derive(Debug, Clone, PartialEq)]
@@ -59,8 +98,8 @@ fn slot_index(slot: &str) -> Option<usize> {
     super::augment::SLOTS.iter().position(|s| *s == slot)
 }
 
-/// Translates, then resolves every expression; the first expression that matches nothing
-/// well stops the grounding with the closest candidates in the error.
+/// Translates, resolves the expressions of every candidate reading, and keeps the best
+/// reading whose every expression resolves (see the module's notes).
 pub fn ground(
     translator: &Translator,
     resolver: ResolverKind,
@@ -68,19 +107,83 @@ pub fn ground(
     encoder: Option<&SentenceEncoder>,
     command: &str,
 ) -> Result<OutdoorGrounding, OutdoorGroundingError> {
+    ground_with(translator, resolver, index, encoder, command, &JOINT)
+}
+
+/// `ground` with the joint weight and tie margin given (for calibrating them).
+pub fn ground_with(
+    translator: &Translator,
+    resolver: ResolverKind,
+    index: &LandmarkIndex,
+    encoder: Option<&SentenceEncoder>,
+    command: &str,
+    settings: &JointSettings,
+) -> Result<OutdoorGrounding, OutdoorGroundingError> {
+    let JointSettings {
+        joint_weight,
+        tie_margin,
+        ..
+    } = *settings;
     let tokens = tokenize(command);
     if tokens.is_empty() {
         return Err(OutdoorGroundingError::EmptyCommand);
     }
-    let lifted = translator.translate(&tokens)?;
+    let readings = translator.readings(&tokens)?;
+    let mut texts: Vec<String> = Vec::new();
+    for r in &readings {
+        for e in &r.lifted.expressions {
+            if !texts.contains(e) {
+                texts.push(e.clone());
+            }
+        }
+    }
+    let scores = score_many(resolver, index, encoder, &texts)?;
+    let tops: Vec<Vec<Candidate>> = scores.iter().map(|s| top_k(index, s, 3)).collect();
+    let top_of = |e: &String| &tops[texts.iter().position(|t| t == e).expect("resolved")];
+    let threshold = settings.threshold.unwrap_or(resolver.threshold());
+    let mut best: Option<(f32, &Reading)> = None;
+    for r in &readings {
+        let mut total = r.log_prob;
+        let mut good = true;
+        for e in &r.lifted.expressions {
+            let score = top_of(e).first().map_or(f32::MIN, |c| c.score);
+            good &= score >= threshold;
+            total += joint_weight * score;
+        }
+        if good && best.as_ref().is_none_or(|b| total > b.0) {
+            best = Some((total, r));
+        }
+    }
+    let Some((_, reading)) = best else {
+        let first = &readings[0];
+        let failed = first
+            .lifted
+            .expressions
+            .iter()
+            .find(|e| top_of(e).first().is_none_or(|c| c.score < threshold))
+            .expect("a refused reading has a failed expression");
+        return Err(no_good_match(failed, threshold, top_of(failed)).into());
+    };
     let mut expressions = Vec::new();
-    for expression in &lifted.expressions {
-        let candidates = resolve(resolver, index, encoder, expression)?;
+    for e in &reading.lifted.expressions {
+        let candidates = top_of(e).clone();
+        let tied: Vec<Candidate> = candidates
+            .iter()
+            .filter(|c| c.score >= candidates[0].score - tie_margin)
+            .cloned()
+            .collect();
+        if tied.len() > 1 {
+            return Err(OutdoorGroundingError::Ambiguous {
+                expression: e.clone(),
+                candidates: tied,
+            });
+        }
         expressions.push(ResolvedExpression {
-            expression: expression.clone(),
+            expression: e.clone(),
             candidates,
         });
     }
+    let lifted = reading.lifted.clone();
     let grounded = lifted.formula.map_atoms(&mut |slot| {
         slot_index(slot)
             .and_then(|i| expressions.get(i))

@@ -38,7 +38,9 @@ pub fn load_meta<T: DeserializeOwned>(dir: &Path) -> Result<T, LtlModelError> {
 pub fn save_meta<T: Serialize>(dir: &Path, meta: &T) -> Result<(), LtlModelError> {
     let path = dir.join("meta.json");
     let text = serde_json::to_string(meta).map_err(|e| LtlModelError::Meta(e.to_string()))?;
-    std::fs::write(&path, text).map_err(|e| LtlModelError::Io(path, e))
+    let tmp = dir.join("meta.json.tmp");
+    std::fs::write(&tmp, text).map_err(|e| LtlModelError::Io(tmp.clone(), e))?;
+    std::fs::rename(&tmp, &path).map_err(|e| LtlModelError::Io(path, e))
 }
 
 /// Reads a model's weights, mapped from `dir/model.safetensors`.
@@ -60,7 +62,10 @@ pub fn save_model<T: Serialize>(
     dir: &Path,
 ) -> Result<(), LtlModelError> {
     std::fs::create_dir_all(dir).map_err(|e| LtlModelError::Io(dir.to_path_buf(), e))?;
-    varmap.save(dir.join("model.safetensors"))?;
+    // Through temporaries and renames, so an interrupted run never leaves half a model.
+    let (tmp, path) = (dir.join("model.safetensors.tmp"), dir.join("model.safetensors"));
+    varmap.save(&tmp)?;
+    std::fs::rename(&tmp, &path).map_err(|e| LtlModelError::Io(path, e))?;
     save_meta(dir, meta)
 }
 

@@ -15,7 +15,7 @@ use super::embed::{dot, normalise, EmbedError, SentenceEncoder};
 use super::index::LandmarkIndex;
 use super::lexical::Trigrams;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum ResolverKind {
     Name,
     Uniform,
@@ -63,6 +63,20 @@ impl ResolverKind {
             ResolverKind::Tfidf | ResolverKind::Lexical => 0.2,
             _ => 0.35,
         }
+    }
+}
+
+impl std::str::FromStr for ResolverKind {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.label().eq_ignore_ascii_case(s.trim()))
+            .ok_or_else(|| {
+                let known: Vec<&str> = Self::ALL.iter().map(|k| k.label()).collect();
+                format!("unknown resolver {s:?} (known: {})", known.join(", "))
+            })
     }
 }
 
@@ -117,6 +131,42 @@ pub struct Components {
     pub lexical: Vec<f32>,
 }
 
+/// Trigram cosine of the expression against each landmark's name and address, the better one.
+fn lexical_scores(index: &LandmarkIndex, expression: &str) -> Vec<f32> {
+    let q = Trigrams::of(expression);
+    index
+        .trigrams
+        .iter()
+        .map(|grams| grams.iter().map(|g| q.cosine(g)).fold(0.0, f32::max))
+        .collect()
+}
+
+/// MiniLM cosine of a unit query vector against each landmark under `kind`'s scheme.
+fn embedding_scores(
+    kind: ResolverKind,
+    index: &LandmarkIndex,
+    query: &[f32],
+) -> Result<Vec<f32>, ResolveError> {
+    let vectors = match kind {
+        ResolverKind::Name => index.name_vectors(),
+        ResolverKind::Uniform => index.uniform_vectors(),
+        _ => index.combination_vectors(),
+    }
+    .ok_or(ResolveError::NoEncoder(kind.label()))?;
+    Ok(vectors.iter().map(|v| dot(query, v)).collect())
+}
+
+/// The resolver's final scores from its ingredients.
+fn final_scores(kind: ResolverKind, c: Components) -> Vec<f32> {
+    match kind {
+        ResolverKind::Lexical => c.lexical,
+        ResolverKind::Hybrid => mix(&c, HYBRID_EMBEDDING_WEIGHT),
+        _ => c
+            .embedding
+            .expect("an embedding resolver has embedding scores"),
+    }
+}
+
 pub fn components(
     kind: ResolverKind,
     index: &LandmarkIndex,
@@ -127,23 +177,12 @@ pub fn components(
     if expression.is_empty() {
         return Err(ResolveError::EmptyExpression);
     }
-    let q = Trigrams::of(&expression);
-    let lexical = index
-        .trigrams
-        .iter()
-        .map(|grams| grams.iter().map(|g| q.cosine(g)).fold(0.0, f32::max))
-        .collect();
+    let lexical = lexical_scores(index, &expression);
     let embedding = if kind.needs_encoder() {
         let encoder = encoder.ok_or(ResolveError::NoEncoder(kind.label()))?;
         let mut query = encoder.embed(&[expression.as_str()])?.remove(0);
         normalise(&mut query);
-        let vectors = match kind {
-            ResolverKind::Name => index.name_vectors(),
-            ResolverKind::Uniform => index.uniform_vectors(),
-            _ => index.combination_vectors(),
-        }
-        .ok_or(ResolveError::NoEncoder(kind.label()))?;
-        Some(vectors.iter().map(|v| dot(&query, v)).collect())
+        Some(embedding_scores(kind, index, &query)?)
     } else {
         None
     };
@@ -194,13 +233,7 @@ pub fn score_all(
         return Ok(index.tfidf.scores(&expression));
     }
     let c = components(kind, index, encoder, expression)?;
-    Ok(match kind {
-        ResolverKind::Lexical => c.lexical,
-        ResolverKind::Hybrid => mix(&c, HYBRID_EMBEDDING_WEIGHT),
-        _ => c
-            .embedding
-            .expect("an embedding resolver has embedding scores"),
-    })
+    Ok(final_scores(kind, c))
 }
 
 /// The `k` best landmarks, best first; ties broken by name so the order is stable.
@@ -217,6 +250,53 @@ pub fn top_k(index: &LandmarkIndex, scores: &[f32], k: usize) -> Vec<Candidate> 
         .collect()
 }
 
+/// `score_all` for several expressions, the MiniLM queries embedded in one batch.
+pub fn score_many(
+    kind: ResolverKind,
+    index: &LandmarkIndex,
+    encoder: Option<&SentenceEncoder>,
+    expressions: &[String],
+) -> Result<Vec<Vec<f32>>, ResolveError> {
+    if !kind.needs_encoder() || expressions.len() <= 1 {
+        return expressions
+            .iter()
+            .map(|e| score_all(kind, index, encoder, e))
+            .collect();
+    }
+    let trimmed: Vec<String> = expressions.iter().map(|e| trim_expression(e)).collect();
+    if trimmed.iter().any(String::is_empty) {
+        return Err(ResolveError::EmptyExpression);
+    }
+    let encoder = encoder.ok_or(ResolveError::NoEncoder(kind.label()))?;
+    let queries = encoder.embed(&trimmed.iter().map(String::as_str).collect::<Vec<_>>())?;
+    trimmed
+        .iter()
+        .zip(queries)
+        .map(|(expression, mut query)| {
+            normalise(&mut query);
+            let c = Components {
+                embedding: Some(embedding_scores(kind, index, &query)?),
+                lexical: lexical_scores(index, expression),
+            };
+            Ok(final_scores(kind, c))
+        })
+        .collect()
+}
+
+/// The error for an expression whose best candidate is below the threshold.
+pub fn no_good_match(expression: &str, threshold: f32, top: &[Candidate]) -> ResolveError {
+    ResolveError::NoGoodMatch {
+        expression: expression.to_string(),
+        best: top.first().map_or(f32::MIN, |c| c.score),
+        threshold,
+        closest: top
+            .iter()
+            .map(|c| format!("{} ({:.3})", c.name, c.score))
+            .collect::<Vec<_>>()
+            .join(", "),
+    }
+}
+
 /// The best landmark for an expression, or why there is none.
 pub fn resolve(
     kind: ResolverKind,
@@ -228,16 +308,7 @@ pub fn resolve(
     let top = top_k(index, &scores, 3);
     let best = top.first().map_or(f32::MIN, |c| c.score);
     if best < kind.threshold() {
-        return Err(ResolveError::NoGoodMatch {
-            expression: expression.to_string(),
-            best,
-            threshold: kind.threshold(),
-            closest: top
-                .iter()
-                .map(|c| format!("{} ({:.3})", c.name, c.score))
-                .collect::<Vec<_>>()
-                .join(", "),
-        });
+        return Err(no_good_match(expression, kind.threshold(), &top));
     }
     Ok(top)
 }

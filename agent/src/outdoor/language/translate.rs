@@ -1,23 +1,31 @@
 //! The selectable translation models behind one call.
 
 use super::copynet::CopyNet;
+use super::minilm::{MinilmTranslator, Reading};
 use super::model_io::LtlModelError;
 use super::tagger::{LiftedTranslation, Tagger};
 use std::path::{Path, PathBuf};
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum TranslatorKind {
-    /// Referring-expression tagger + lifted-formula classifier (default).
+    /// Frozen MiniLM word vectors + span and role heads (default).
+    Minilm,
+    /// BiGRU referring-expression tagger + lifted-formula classifier, trained from scratch.
     Tagger,
     /// CopyNet-style GRU sequence-to-sequence with attention and copying (the thesis's).
     Copynet,
 }
 
 impl TranslatorKind {
-    pub const ALL: [TranslatorKind; 2] = [TranslatorKind::Copynet, TranslatorKind::Tagger];
+    pub const ALL: [TranslatorKind; 3] = [
+        TranslatorKind::Copynet,
+        TranslatorKind::Tagger,
+        TranslatorKind::Minilm,
+    ];
 
     pub fn label(self) -> &'static str {
         match self {
+            TranslatorKind::Minilm => "minilm",
             TranslatorKind::Tagger => "tagger",
             TranslatorKind::Copynet => "copynet",
         }
@@ -29,7 +37,22 @@ impl TranslatorKind {
     }
 }
 
+impl std::str::FromStr for TranslatorKind {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.label().eq_ignore_ascii_case(s.trim()))
+            .ok_or_else(|| {
+                let known: Vec<&str> = Self::ALL.iter().map(|k| k.label()).collect();
+                format!("unknown translator {s:?} (known: {})", known.join(", "))
+            })
+    }
+}
+
 pub enum Translator {
+    Minilm(Box<MinilmTranslator>),
     Tagger(Tagger),
     CopyNet(CopyNet),
 }
@@ -37,6 +60,7 @@ pub enum Translator {
 impl Translator {
     pub fn load(kind: TranslatorKind, dir: &Path) -> Result<Self, LtlModelError> {
         Ok(match kind {
+            TranslatorKind::Minilm => Translator::Minilm(Box::new(MinilmTranslator::load(dir)?)),
             TranslatorKind::Tagger => Translator::Tagger(Tagger::load(dir)?),
             TranslatorKind::Copynet => Translator::CopyNet(CopyNet::load(dir)?),
         })
@@ -44,8 +68,22 @@ impl Translator {
 
     pub fn translate(&self, tokens: &[String]) -> Result<LiftedTranslation, LtlModelError> {
         match self {
+            Translator::Minilm(m) => m.translate(tokens),
             Translator::Tagger(t) => t.translate(tokens),
             Translator::CopyNet(c) => c.translate(tokens),
+        }
+    }
+
+    /// Candidate readings, likeliest first: several for `minilm`, the one translation for
+    /// the others (they have no cheap way to propose alternatives).
+    pub fn readings(&self, tokens: &[String]) -> Result<Vec<Reading>, LtlModelError> {
+        match self {
+            Translator::Minilm(m) => m.readings(tokens),
+            other => Ok(vec![Reading {
+                lifted: other.translate(tokens)?,
+                spans: Vec::new(),
+                log_prob: 0.0,
+            }]),
         }
     }
 }

@@ -148,3 +148,46 @@ pub fn sweep(
     }
     Ok(out)
 }
+
+/// The most frequent words of the training corpora that are not places (`n` of them, three
+/// letters or more): expressions that should match nothing.
+pub fn junk_words(
+    corpora: &std::path::Path,
+    n: usize,
+) -> Result<Vec<String>, super::ltl_corpus::LtlCorpusError> {
+    use super::ltl_corpus::{read_cleanup, read_lifted, Piece};
+    let mut counts: BTreeMap<String, usize> = BTreeMap::new();
+    let sentences = read_cleanup(&corpora.join("cleanup_corlw.csv"))?
+        .into_iter()
+        .chain(read_lifted(&corpora.join("lifted_batch12_noperm.csv"))?);
+    for s in sentences {
+        for p in s.pieces {
+            if let Piece::Word(w) = p {
+                *counts.entry(w).or_default() += 1;
+            }
+        }
+    }
+    let mut words: Vec<(String, usize)> =
+        counts.into_iter().filter(|(w, _)| w.len() >= 3).collect();
+    words.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    Ok(words.into_iter().take(n).map(|(w, _)| w).collect())
+}
+
+/// The `q` quantile of sorted scores (NaN when there are none).
+pub fn quantile(sorted: &[f32], q: f64) -> f32 {
+    if sorted.is_empty() {
+        return f32::NAN;
+    }
+    sorted[((sorted.len() - 1) as f64 * q).round() as usize]
+}
+
+/// The grid `bench language --sweep-maps` walks: hybrid weights x near-exact floors.
+pub fn default_settings() -> Vec<(f32, f32)> {
+    let mut settings = Vec::new();
+    for w in [0.0, 0.4, 0.6, 0.7, 0.8, 0.9, 1.0] {
+        for near_exact in [0.0, 0.6, 0.75, 0.9, 1.01] {
+            settings.push((w, near_exact));
+        }
+    }
+    settings
+}

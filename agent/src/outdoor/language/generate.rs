@@ -1,0 +1,630 @@
+//! A seeded generator of outdoor commands the way people type them, for training and for the
+//! cross-city evaluation: many verbs, connectives and word orders for the three task shapes
+//! (visit; visit then visit; visit while avoiding), filler ("please", "make sure to"),
+//! manoeuvres that name no place ("turn left"), two sentences for one task, typos and odd
+//! capitals, and expressions that are names, misspelt or partial names, descriptions
+//! ("the chinese place", "the drug store") or addresses.
+//!
+//! Landmarks come from whatever maps the caller passes; training passes only the training
+//! cities. Every phrase list is split: `Phrasing::Training` never draws the last fifth of any
+//! list, `Phrasing::All` does, so a held-out evaluation meets wordings training never saw.
+
+use super::describe::Categories;
+use super::lexical::words;
+use super::noise::{draw_casing, recase, slip, slip_words};
+use super::structure::{formula_of, Role};
+use crate::ltl::Formula;
+use crate::text::{atom_name, tokenize};
+use rand::seq::IndexedRandom;
+use rand::Rng;
+use std::collections::BTreeMap;
+
+/// Which share of the phrase lists a command may use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phrasing {
+    Training,
+    All,
+}
+
+fn pick<'a>(rng: &mut impl Rng, list: &[&'a str], phrasing: Phrasing) -> &'a str {
+    let usable = match phrasing {
+        Phrasing::Training if list.len() >= 5 => &list[..list.len() - list.len() / 5],
+        _ => list,
+    };
+    usable.choose(rng).expect("a non-empty phrase list")
+}
+
+const OPENERS: [&str; 18] = [
+    "please", "hey drone", "ok", "alright", "i need you to", "can you", "could you please",
+    "i want you to", "drone", "make sure to", "you should", "now", "go ahead and", "hi",
+    "i'd like you to", "quick task", "would you", "so",
+];
+const CLOSERS: [&str; 14] = [
+    "please", "thanks", "thank you", "now", "asap", "and land there", "and hover there",
+    "and wait there", "quickly", "when you can", "and stay there", "if you can", "right away",
+    "and take a picture",
+];
+const VISIT: [&str; 45] = [
+    "go to", "fly to", "head to", "head over to", "take me to", "navigate to", "get to",
+    "travel to", "proceed to", "move to", "make your way to", "visit", "stop at", "stop by",
+    "drop by", "swing by", "land at", "find", "reach", "bring me to", "fly over to",
+    "go over to", "pay a visit to", "go and see", "fly towards", "arrive at", "end up at",
+    "go visit", "i want to go to", "i would like to go to", "lets go to", "get me to",
+    "go find", "fly me to", "check out", "go", "hover at", "fly over", "go down to",
+    "make a stop at", "run to", "go straight to", "find your way to", "take off for",
+    "aim for",
+];
+/// "first A ... B": connectives that keep the order of the words.
+const THEN: [&str; 22] = [
+    "then", "and then", "after that", "afterwards", "next", "and after that", "then after",
+    "and next", "followed by", "and finally", "once there", "when you are done", "and later",
+    "after which", "and once you are done", "subsequently", "after you get there",
+    "and after", "later", "then on to", "thereafter", "and when finished",
+];
+/// Words that open the second visit of a command in two sentences.
+const SENTENCE_THEN: [&str; 8] = [
+    "then", "after that", "next", "afterwards", "once done", "when done", "later", "and then",
+];
+/// Sequences written with the second place first: `{A}` is still visited first.
+const REVERSED: [&str; 12] = [
+    "{V} {B} but stop at {A} first",
+    "{V} {B} after visiting {A}",
+    "before going to {B} stop at {A}",
+    "{V} {B} but first {v} {A}",
+    "{V} {B} once you have been to {A}",
+    "{V} {B} after you {v} {A}",
+    "before you {v} {B} {v} {A}",
+    "{V} {B} but go to {A} before that",
+    "{V} {B} after stopping by {A}",
+    "prior to going to {B} {v} {A}",
+    "{V} {B} but before that {v} {A}",
+    "{V} {B} and visit {A} beforehand",
+];
+/// Sequences in the words' order, beyond "{V} A {then} {v} B".
+const FORWARD: [&str; 13] = [
+    "{V} {A} on the way to {B}",
+    "first {v} {A} then {v} {B}",
+    "{V} {A} before heading to {B}",
+    "{V} {A} and {B} in that order",
+    "turn right at {A} and {v} {B}",
+    "{V} {A} first and {B} second",
+    "start at {A} and end at {B}",
+    "{V} {A} and continue to {B}",
+    "{V} {A} then make your way to {B}",
+    "{V} {A} and from there {v} {B}",
+    "{V} {A} and then keep going to {B}",
+    "stop at {A} on your way to {B}",
+    "{V} {A} before you {v} {B}",
+];
+/// Avoidances: `{A}` is the goal, `{B}` is avoided.
+const AVOID: [&str; 40] = [
+    "{V} {A} but avoid {B}",
+    "{V} {A} while avoiding {B}",
+    "{V} {A} and avoid {B}",
+    "{V} {A} and stay away from {B}",
+    "{V} {A} without going near {B}",
+    "{V} {A} do not go near {B}",
+    "{V} {A} but dont pass {B}",
+    "{V} {A} without passing by {B}",
+    "{V} {A} keep clear of {B}",
+    "{V} {A} but steer clear of {B}",
+    "{V} {A} and make sure to avoid {B}",
+    "avoid {B} on the way to {A}",
+    "avoid {B} and {v} {A}",
+    "stay away from {B} and {v} {A}",
+    "go around {B} to get to {A}",
+    "make a loop around {B} before heading to {A}",
+    "{V} {A} but do not fly over {B}",
+    "{V} {A} never going through {B}",
+    "{V} {A} but not through {B}",
+    "{V} {A} but do not go by {B}",
+    "{V} {A} by going around {B}",
+    "circle around {B} and {v} {A}",
+    "{V} {A} but stay clear of {B}",
+    "{V} {A} while keeping away from {B}",
+    "{V} {A} but avoid going near {B}",
+    "without going through {B} {v} {A}",
+    "{V} {A} avoiding {B}",
+    "{V} {A} and do not go past {B}",
+    "go past {B} without stopping and {v} {A}",
+    "{V} {A} but make sure you avoid {B}",
+    "{V} {A} but keep away from {B}",
+    "{V} {A} and never enter {B}",
+    "{V} {A} but stay out of {B}",
+    "dont go near {B} when you {v} {A}",
+    "{V} {A} but skip {B}",
+    "{V} {A} while staying away from {B}",
+    "{V} {A} but not past {B}",
+    "{V} {A} and do not touch {B}",
+    "{V} {A} taking a route that avoids {B}",
+    "{V} {A} and keep out of {B}",
+];
+/// Second sentences that add an avoidance to a visit.
+const AVOID_SENTENCE: [&str; 8] = [
+    "avoid {B}",
+    "stay away from {B}",
+    "do not go near {B}",
+    "dont fly over {B}",
+    "make sure to avoid {B}",
+    "keep clear of {B}",
+    "never pass {B}",
+    "steer clear of {B}",
+];
+/// Manoeuvres that name no place, mixed in as their own clause.
+const MANOEUVRES: [&str; 18] = [
+    "turn left", "turn right", "take a sharp left", "take a sharp right", "go straight",
+    "head north", "go two blocks", "fly up a bit", "make a left", "continue straight",
+    "go down the street", "cross the street", "follow the road", "keep going straight",
+    "make a u turn", "head south", "bear left", "go east",
+];
+/// Everyday names for what OSM tags a place as, by the description's last words.
+const SYNONYMS: [(&str, &[&str]); 14] = [
+    ("pharmacy", &["drug store", "pharmacy", "medicine store", "chemist"]),
+    ("chemist shop", &["drug store", "chemist", "pharmacy"]),
+    ("cafe", &["coffee shop", "cafe", "coffee place"]),
+    ("fast food", &["fast food place", "burger joint", "fast food restaurant"]),
+    ("restaurant", &["restaurant", "place to eat", "eatery"]),
+    ("bar", &["bar", "pub"]),
+    ("pub", &["pub", "bar"]),
+    ("bank", &["bank"]),
+    ("supermarket shop", &["supermarket", "grocery store"]),
+    ("convenience shop", &["convenience store", "corner store"]),
+    ("place of worship", &["church", "place of worship"]),
+    ("cinema", &["movie theater", "cinema"]),
+    ("hotel", &["hotel"]),
+    ("clothes shop", &["clothing store", "clothes shop"]),
+];
+const GENERIC_LAST: [&str; 14] = [
+    "bakery", "cafe", "restaurant", "bar", "hotel", "pizza", "deli", "market", "store", "shop",
+    "grill", "kitchen", "house", "coffee",
+];
+
+/// How a place was referred to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum ExpressionKind {
+    Name,
+    Misspelt,
+    Partial,
+    Description,
+    Address,
+    NameAndKind,
+}
+
+/// A generated command: its text, tokens, the token span and role of each expression, and
+/// the landmark each expression names.
+#[derive(Debug, Clone)]
+pub struct GeneratedCommand {
+    pub text: String,
+    pub tokens: Vec<String>,
+    pub spans: Vec<(usize, usize, Role)>,
+    pub landmarks: Vec<String>,
+    pub kinds: Vec<ExpressionKind>,
+}
+
+impl GeneratedCommand {
+    /// The grounded reference formula (atoms `atom_name` of the landmarks).
+    pub fn reference(&self) -> Formula {
+        let atoms: Vec<(String, Role)> = self
+            .landmarks
+            .iter()
+            .zip(&self.spans)
+            .map(|(l, s)| (atom_name(l), s.2))
+            .collect();
+        formula_of(&atoms).expect("a generated command visits a place")
+    }
+}
+
+/// The landmarks a generator may name, with what tells each apart.
+pub struct Pool {
+    pub landmarks: Vec<Categories>,
+    /// How many landmarks share each description (a description names a place only when
+    /// it is unique).
+    description_counts: BTreeMap<String, usize>,
+    /// How many landmark names contain each word.
+    word_counts: BTreeMap<String, usize>,
+}
+
+impl Pool {
+    pub fn new(landmarks: Vec<Categories>) -> Self {
+        let mut description_counts: BTreeMap<String, usize> = BTreeMap::new();
+        let mut word_counts: BTreeMap<String, usize> = BTreeMap::new();
+        for c in &landmarks {
+            for d in descriptions(c) {
+                *description_counts.entry(d).or_default() += 1;
+            }
+            let mut seen = words(&c.name);
+            seen.sort();
+            seen.dedup();
+            for w in seen {
+                *word_counts.entry(w).or_default() += 1;
+            }
+        }
+        Self {
+            landmarks,
+            description_counts,
+            word_counts,
+        }
+    }
+}
+
+/// The spoken descriptions of a landmark: its description's last one or two words and their
+/// everyday synonyms, "the <cuisine> place".
+fn descriptions(c: &Categories) -> Vec<String> {
+    let Some(d) = c.description.as_deref() else {
+        return Vec::new();
+    };
+    let w = words(d);
+    let mut out = Vec::new();
+    if let Some(last) = w.last() {
+        out.push(last.clone());
+    }
+    if w.len() >= 2 {
+        out.push(w[w.len() - 2..].join(" "));
+    }
+    for (key, syn) in SYNONYMS {
+        if d.ends_with(key) {
+            out.extend(syn.iter().map(|s| s.to_string()));
+        }
+    }
+    out.sort();
+    out.dedup();
+    out
+}
+
+/// A referring expression for `c`. `unique` asks for one that names only this landmark of
+/// the pool (for evaluation rows); training does not care.
+fn expression(
+    rng: &mut impl Rng,
+    pool: &Pool,
+    c: &Categories,
+    unique: bool,
+) -> (String, ExpressionKind, bool) {
+    let spoken = if c.name.contains('&') && rng.random_bool(0.5) {
+        c.name.replace('&', " and ")
+    } else {
+        c.name.clone()
+    };
+    let name = words(&spoken);
+    let raw_name = if rng.random_bool(0.5) {
+        name.join(" ")
+    } else {
+        spoken.replace('\'', "")
+    };
+    for _ in 0..4 {
+        let roll = rng.random_range(0..100);
+        match roll {
+            0..=17 => {
+                let options: Vec<String> = descriptions(c)
+                    .into_iter()
+                    .filter(|d| !unique || pool.description_counts.get(d) == Some(&1))
+                    .collect();
+                if let Some(d) = options.choose(rng) {
+                    return (d.clone(), ExpressionKind::Description, true);
+                }
+            }
+            18..=24 => {
+                if let Some(a) = &c.address {
+                    let a = a.to_lowercase();
+                    let text = if rng.random_bool(0.5) {
+                        format!("building at {a}")
+                    } else {
+                        a
+                    };
+                    return (text, ExpressionKind::Address, rng.random_bool(0.7));
+                }
+            }
+            25..=36 if name.len() >= 2 => {
+                // A partial name: the distinctive words without the kind ("tai pan" for
+                // "Tai Pan Bakery"), or the first word.
+                let part = if GENERIC_LAST.contains(&name[name.len() - 1].as_str()) {
+                    name[..name.len() - 1].to_vec()
+                } else {
+                    name[..1].to_vec()
+                };
+                let distinctive = part
+                    .iter()
+                    .all(|w| pool.word_counts.get(w).is_some_and(|&n| n == 1) && w.len() > 2);
+                if !unique || distinctive {
+                    return (part.join(" "), ExpressionKind::Partial, rng.random_bool(0.3));
+                }
+            }
+            37..=52 => {
+                let misspelt: Vec<String> = name.iter().map(|w| w.to_string()).collect();
+                let i = rng.random_range(0..misspelt.len().max(1));
+                let mut misspelt = misspelt;
+                if let Some(w) = misspelt.get_mut(i) {
+                    if w.len() >= 4 {
+                        *w = slip(rng, w);
+                        return (misspelt.join(" "), ExpressionKind::Misspelt, rng.random_bool(0.4));
+                    }
+                }
+            }
+            53..=60 => {
+                if let Some(d) = c.description.as_deref().map(words) {
+                    if let Some(kind) = d.last() {
+                        return (
+                            format!("{} {kind}", name.join(" ")),
+                            ExpressionKind::NameAndKind,
+                            rng.random_bool(0.6),
+                        );
+                    }
+                }
+            }
+            _ => return (raw_name, ExpressionKind::Name, rng.random_bool(0.4)),
+        }
+    }
+    (raw_name, ExpressionKind::Name, rng.random_bool(0.4))
+}
+
+/// Builds a command from pieces: literal text and expression slots.
+struct Builder {
+    pieces: Vec<(String, Option<usize>)>,
+}
+
+impl Builder {
+    fn text(&mut self, t: &str) {
+        if !t.is_empty() {
+            self.pieces.push((t.to_string(), None));
+        }
+    }
+
+    /// A template with `{A}`/`{B}` slots, `{V}`/`{v}` visit verbs.
+    fn template(&mut self, rng: &mut impl Rng, t: &str, phrasing: Phrasing, slots: [usize; 2]) {
+        for word in t.split(' ') {
+            match word {
+                "{A}" => self.pieces.push((String::new(), Some(slots[0]))),
+                "{B}" => self.pieces.push((String::new(), Some(slots[1]))),
+                "{V}" | "{v}" => self.text(pick(rng, &VISIT, phrasing)),
+                w => self.text(w),
+            }
+        }
+    }
+}
+
+/// One command about `targets` (landmark indices into the pool) with `roles`.
+fn compose(
+    rng: &mut impl Rng,
+    phrasing: Phrasing,
+    shape: usize,
+) -> (Builder, Vec<Role>) {
+    let mut b = Builder { pieces: Vec::new() };
+    if rng.random_bool(0.25) {
+        b.text(pick(rng, &OPENERS, phrasing));
+    }
+    let manoeuvre = rng.random_bool(0.12);
+    if manoeuvre && rng.random_bool(0.5) {
+        b.text(pick(rng, &MANOEUVRES, phrasing));
+        b.text(if rng.random_bool(0.5) { "and" } else { "then" });
+    }
+    let roles = match shape {
+        0 => {
+            b.text(pick(rng, &VISIT, phrasing));
+            b.pieces.push((String::new(), Some(0)));
+            vec![Role::First]
+        }
+        1 => {
+            // slot 0 is visited first whatever the wording's order.
+            match rng.random_range(0..100) {
+                0..=44 => {
+                    b.text(pick(rng, &VISIT, phrasing));
+                    b.pieces.push((String::new(), Some(0)));
+                    if rng.random_bool(0.2) {
+                        b.text(".");
+                        b.text(pick(rng, &SENTENCE_THEN, phrasing));
+                    } else {
+                        b.text(pick(rng, &THEN, phrasing));
+                    }
+                    if rng.random_bool(0.6) {
+                        b.text(pick(rng, &VISIT, phrasing));
+                    }
+                    b.pieces.push((String::new(), Some(1)));
+                }
+                45..=69 => {
+                    let t = pick(rng, &FORWARD, phrasing);
+                    b.template(rng, t, phrasing, [0, 1]);
+                }
+                _ => {
+                    let t = pick(rng, &REVERSED, phrasing);
+                    b.template(rng, t, phrasing, [0, 1]);
+                }
+            }
+            vec![Role::First, Role::Second]
+        }
+        _ => {
+            if rng.random_bool(0.15) {
+                // Two sentences: the visit, then the avoidance (or the reverse).
+                let avoid = pick(rng, &AVOID_SENTENCE, phrasing);
+                let first_avoid = rng.random_bool(0.3);
+                if first_avoid {
+                    b.template(rng, avoid, phrasing, [0, 1]);
+                    b.text(".");
+                }
+                b.text(pick(rng, &VISIT, phrasing));
+                b.pieces.push((String::new(), Some(0)));
+                if !first_avoid {
+                    b.text(".");
+                    b.template(rng, avoid, phrasing, [0, 1]);
+                }
+            } else {
+                let t = pick(rng, &AVOID, phrasing);
+                b.template(rng, t, phrasing, [0, 1]);
+            }
+            vec![Role::First, Role::Avoid]
+        }
+    };
+    if manoeuvre && b.pieces.len() > 2 && rng.random_bool(0.5) {
+        let at = rng.random_range(1..b.pieces.len());
+        if b.pieces[at - 1].1.is_some() {
+            let m = pick(rng, &MANOEUVRES, phrasing);
+            b.pieces.insert(at, (format!(", {m},"), None));
+        }
+    }
+    if rng.random_bool(0.2) {
+        b.text(pick(rng, &CLOSERS, phrasing));
+    }
+    (b, roles)
+}
+
+/// Draws one command over the pool. `shape` 0: visit, 1: sequence, 2: avoidance.
+pub fn generate(
+    rng: &mut impl Rng,
+    pool: &Pool,
+    phrasing: Phrasing,
+    shape: usize,
+    unique: bool,
+) -> GeneratedCommand {
+    let (builder, roles) = compose(rng, phrasing, shape);
+    let mut chosen: Vec<usize> = Vec::new();
+    while chosen.len() < roles.len() {
+        let i = rng.random_range(0..pool.landmarks.len());
+        if !chosen.contains(&i) {
+            chosen.push(i);
+        }
+    }
+    let casing = draw_casing(rng);
+    let typo_rate = if rng.random_bool(0.3) { 0.06 } else { 0.0 };
+    let mut text = String::new();
+    let mut tokens = Vec::new();
+    let mut spans = Vec::new();
+    let mut landmarks = Vec::new();
+    let mut kinds = Vec::new();
+    let mut expressions: Vec<Option<(String, ExpressionKind, bool)>> = vec![None; roles.len()];
+    let mut order = Vec::new();
+    for (piece, slot) in &builder.pieces {
+        let first = text.is_empty();
+        let piece_text = match slot {
+            None => {
+                let t = slip_words(rng, piece, typo_rate);
+                recase(rng, &t, casing, first)
+            }
+            Some(s) => {
+                let e = expressions[*s]
+                    .get_or_insert_with(|| {
+                        expression(rng, pool, &pool.landmarks[chosen[*s]], unique)
+                    })
+                    .clone();
+                let (expr, _, article) = &e;
+                let previous_is_article = tokens
+                    .last()
+                    .is_some_and(|t: &String| t == "the" || t == "a");
+                if *article && !previous_is_article {
+                    let the = recase(rng, "the", casing, first);
+                    push_text(&mut text, &the);
+                    tokens.extend(tokenize(&the));
+                }
+                let shown = match casing {
+                    super::noise::Casing::Shouting => expr.to_uppercase(),
+                    super::noise::Casing::Lower => expr.to_lowercase(),
+                    _ if rng.random_bool(0.5) => title_case(expr),
+                    _ => expr.clone(),
+                };
+                let start = tokens.len();
+                let expr_tokens = tokenize(&shown);
+                push_text(&mut text, &shown);
+                tokens.extend(expr_tokens);
+                spans.push((start, tokens.len(), roles[*s]));
+                landmarks.push(pool.landmarks[chosen[*s]].name.clone());
+                kinds.push(e.1);
+                order.push(*s);
+                continue;
+            }
+        };
+        push_text(&mut text, &piece_text);
+        tokens.extend(tokenize(&piece_text));
+    }
+    if rng.random_bool(0.3) {
+        text.push_str(if rng.random_bool(0.8) { "." } else { "!" });
+    }
+    GeneratedCommand {
+        text,
+        tokens,
+        spans,
+        landmarks,
+        kinds,
+    }
+}
+
+fn push_text(text: &mut String, piece: &str) {
+    let glue = piece.starts_with(['.', ',']) || text.is_empty();
+    if !glue {
+        text.push(' ');
+    }
+    text.push_str(piece);
+}
+
+fn title_case(s: &str) -> String {
+    s.split(' ')
+        .map(|w| {
+            let mut c = w.chars();
+            match c.next() {
+                Some(f) => f.to_uppercase().chain(c).collect(),
+                None => String::new(),
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The landmarks of a pool whose name survives as one formula atom (the planner and the
+/// evaluation both read atoms back).
+pub fn plannable(landmarks: Vec<Categories>) -> Vec<Categories> {
+    landmarks
+        .into_iter()
+        .filter(|c| {
+            let atom = atom_name(&c.name);
+            !atom.is_empty()
+                && words(&c.name).len() <= 5
+                && crate::ltl::parse(&atom).is_ok_and(|f| f == Formula::Atom(atom.clone()))
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    fn pool() -> Pool {
+        let c = |name: &str, d: &str| Categories {
+            name: name.into(),
+            address: Some("12 Market Street".into()),
+            description: Some(d.into()),
+        };
+        Pool::new(vec![
+            c("Tai Pan Bakery", "bakery shop"),
+            c("Golden Gate Pharmacy", "pharmacy"),
+            c("Blue Bottle", "cafe"),
+            c("City Hall", "townhall"),
+        ])
+    }
+
+    #[test]
+    fn spans_cover_the_expressions_and_roles_give_the_reference() {
+        let pool = pool();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for i in 0..300 {
+            let g = generate(&mut rng, &pool, Phrasing::All, i % 3, true);
+            assert_eq!(g.tokens, tokenize(&g.text), "{}", g.text);
+            assert_eq!(g.spans.len(), [1, 2, 2][i % 3], "{}", g.text);
+            for &(s, e, _) in &g.spans {
+                assert!(s < e && e <= g.tokens.len(), "{}", g.text);
+            }
+            let shape = super::super::eval::shape(&g.reference());
+            let want = ["F a", "F (a & F b)", "F (a & ~ b)"][i % 3];
+            assert!(
+                shape == want || (i % 3 > 0 && shape.len() == want.len()),
+                "{shape} {}",
+                g.text
+            );
+        }
+    }
+
+    #[test]
+    fn training_phrasing_never_uses_the_held_out_fifth() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        let held_out = &AVOID[AVOID.len() - AVOID.len() / 5..];
+        for _ in 0..500 {
+            assert!(!held_out.contains(&pick(&mut rng, &AVOID, Phrasing::Training)));
+        }
+    }
+}

@@ -1,0 +1,560 @@
+//! The default translator: all-MiniLM-L6-v2's contextual word vectors, frozen, under two small
+//! heads trained here. The *span head* tags each word B/I/O (a word's vector is the mean of
+//! its pieces', seen beside its neighbours'); decoding is Viterbi with I never after O, so
+//! every expression is a contiguous span of the command. The *role head* reads each distinct
+//! expression (its words, the words either side, the whole sentence) and says whether it is
+//! visited first, second, third or avoided; the roles are chosen jointly so that the visits
+//! form one order and at least one place is visited, and `structure::formula_of` builds the
+//! formula, which therefore can only be one of the task family's shapes, each atom once.
+//!
+//! A pretrained encoder reads words the heads never saw in training ("pharmacy", "tealuxe")
+//! much as it reads seen ones, which a vocabulary trained from scratch cannot.
+
+use super::embed::{minilm_dir, EmbedError, SentenceEncoder, WordStates, EMBEDDING_DIM};
+use super::model_io::{
+    load_meta, load_weights, optimizer, save_model, seeded_init, Batches, LtlModelError,
+};
+use super::structure::{formula_of, Role};
+use super::tagger::LiftedTranslation;
+use candle_core::{DType, Device, Module, Tensor, D};
+use candle_nn::{Linear, Optimizer, VarBuilder, VarMap};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+const O: usize = 0;
+const B: usize = 1;
+const I: usize = 2;
+const TAG_INPUT: usize = 3 * EMBEDDING_DIM;
+const ROLE_EXTRA: usize = 6;
+const ROLE_INPUT: usize = 4 * EMBEDDING_DIM + ROLE_EXTRA;
+/// The most distinct expressions a command may hold (4^n role assignments are tried).
+pub const MAX_EXPRESSIONS: usize = 5;
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MinilmMeta {
+    pub hidden: usize,
+    pub seed: u64,
+    pub epochs: usize,
+    /// What the heads were trained on, for the record.
+    pub trained_on: String,
+}
+
+struct Mlp {
+    first: Linear,
+    second: Linear,
+}
+
+impl Mlp {
+    fn new(input: usize, hidden: usize, output: usize, vb: VarBuilder) -> candle_core::Result<Self> {
+        Ok(Self {
+            first: candle_nn::linear(input, hidden, vb.pp("l1"))?,
+            second: candle_nn::linear(hidden, output, vb.pp("l2"))?,
+        })
+    }
+
+    fn forward(&self, x: &Tensor) -> candle_core::Result<Tensor> {
+        self.second.forward(&self.first.forward(x)?.relu()?)
+    }
+}
+
+/// The two heads, without the encoder (what `train` makes and `save` writes).
+pub struct Heads {
+    pub meta: MinilmMeta,
+    tag: Mlp,
+    role: Mlp,
+    device: Device,
+}
+
+impl Heads {
+    fn build(meta: MinilmMeta, vb: VarBuilder, device: Device) -> Result<Self, LtlModelError> {
+        Ok(Self {
+            tag: Mlp::new(TAG_INPUT, meta.hidden, 3, vb.pp("tag"))?,
+            role: Mlp::new(ROLE_INPUT, meta.hidden, Role::ALL.len(), vb.pp("role"))?,
+            meta,
+            device,
+        })
+    }
+
+    pub fn load(dir: &Path) -> Result<Self, LtlModelError> {
+        let meta: MinilmMeta = load_meta(dir)?;
+        let device = Device::Cpu;
+        let vb = load_weights(dir, &device)?;
+        Self::build(meta, vb, device)
+    }
+
+    fn log_probs(&self, head: &Mlp, rows: Vec<f32>, width: usize) -> Result<Vec<Vec<f32>>, LtlModelError> {
+        let n = rows.len() / width;
+        let x = Tensor::from_vec(rows, (n, width), &self.device)?;
+        Ok(candle_nn::ops::log_softmax(&head.forward(&x)?, D::Minus1)?.to_vec2()?)
+    }
+
+    /// log P(O), log P(B), log P(I) of every word.
+    pub fn tag_log_probs(&self, states: &WordStates) -> Result<Vec<Vec<f32>>, LtlModelError> {
+        if states.words == 0 {
+            return Ok(Vec::new());
+        }
+        let rows = (0..states.words).flat_map(|i| tag_features(states, i)).collect();
+        self.log_probs(&self.tag, rows, TAG_INPUT)
+    }
+
+    /// log P(role) of each span (`spans` are the distinct expressions, in order).
+    pub fn role_log_probs(
+        &self,
+        states: &WordStates,
+        spans: &[(usize, usize)],
+    ) -> Result<Vec<Vec<f32>>, LtlModelError> {
+        if spans.is_empty() {
+            return Ok(Vec::new());
+        }
+        let rows = (0..spans.len())
+            .flat_map(|k| role_features(states, spans, k))
+            .collect();
+        self.log_probs(&self.role, rows, ROLE_INPUT)
+    }
+}
+
+fn push_mean(out: &mut Vec<f32>, states: &WordStates, from: usize, to: usize) {
+    let start = out.len();
+    out.resize(start + EMBEDDING_DIM, 0.0);
+    if to <= from {
+        return;
+    }
+    for w in from..to {
+        for (o, x) in out[start..].iter_mut().zip(states.word(w)) {
+            *o += x;
+        }
+    }
+    let n = (to - from) as f32;
+    out[start..].iter_mut().for_each(|o| *o /= n);
+}
+
+/// A word's vector beside its neighbours' (zeros past either end).
+fn tag_features(states: &WordStates, i: usize) -> Vec<f32> {
+    let mut out = Vec::with_capacity(TAG_INPUT);
+    push_mean(&mut out, states, i, i + 1);
+    push_mean(&mut out, states, i.saturating_sub(1), i);
+    push_mean(&mut out, states, i + 1, (i + 2).min(states.words));
+    out
+}
+
+/// An expression's words, up to three words either side, the sentence, and where it sits.
+fn role_features(states: &WordStates, spans: &[(usize, usize)], k: usize) -> Vec<f32> {
+    let (start, end) = spans[k];
+    let n = states.words.max(1) as f32;
+    let mut out = Vec::with_capacity(ROLE_INPUT);
+    push_mean(&mut out, states, start, end);
+    push_mean(&mut out, states, start.saturating_sub(3), start);
+    push_mean(&mut out, states, end, (end + 3).min(states.words));
+    out.extend_from_slice(&states.sentence);
+    out.extend_from_slice(&[
+        start as f32 / n,
+        end as f32 / n,
+        k as f32 / spans.len() as f32,
+        f32::from(spans.len() == 1),
+        f32::from(spans.len() == 2),
+        f32::from(spans.len() >= 3),
+    ]);
+    out
+}
+
+/// The best B/I/O path (no I after O or at the start) as spans, and its log-probability.
+pub fn viterbi(log_probs: &[Vec<f32>]) -> (Vec<(usize, usize)>, f32) {
+    let n = log_probs.len();
+    if n == 0 {
+        return (Vec::new(), 0.0);
+    }
+    let allowed = |from: usize, to: usize| !(to == I && from == O);
+    let mut score = vec![[f32::NEG_INFINITY; 3]; n];
+    let mut back = vec![[0usize; 3]; n];
+    score[0][O] = log_probs[0][O];
+    score[0][B] = log_probs[0][B];
+    for t in 1..n {
+        for to in 0..3 {
+            for from in 0..3 {
+                let s = score[t - 1][from] + log_probs[t][to];
+                if allowed(from, to) && s > score[t][to] {
+                    score[t][to] = s;
+                    back[t][to] = from;
+                }
+            }
+        }
+    }
+    let mut tag = (0..3)
+        .max_by(|&a, &b| score[n - 1][a].total_cmp(&score[n - 1][b]))
+        .expect("three tags");
+    let best = score[n - 1][tag];
+    let mut tags = vec![O; n];
+    for t in (0..n).rev() {
+        tags[t] = tag;
+        tag = back[t][tag];
+    }
+    (spans_of(&tags), best)
+}
+
+fn spans_of(tags: &[usize]) -> Vec<(usize, usize)> {
+    let mut spans: Vec<(usize, usize)> = Vec::new();
+    for (i, &t) in tags.iter().enumerate() {
+        match t {
+            B => spans.push((i, i + 1)),
+            I => {
+                if let Some(last) = spans.last_mut() {
+                    last.1 = i + 1;
+                }
+            }
+            _ => {}
+        }
+    }
+    spans
+}
+
+/// log-probability of the tags that `spans` stand for.
+pub fn path_log_prob(log_probs: &[Vec<f32>], spans: &[(usize, usize)]) -> f32 {
+    let mut tags = vec![O; log_probs.len()];
+    for &(s, e) in spans {
+        tags[s] = B;
+        tags[s + 1..e].iter_mut().for_each(|t| *t = I);
+    }
+    tags.iter().zip(log_probs).map(|(&t, lp)| lp[t]).sum()
+}
+
+/// The best joint roles for the distinct expressions: visits ranked 0..k without gaps, at
+/// least one visit. Returns the roles and their summed log-probability.
+pub fn assign_roles(log_probs: &[Vec<f32>]) -> Option<(Vec<Role>, f32)> {
+    let n = log_probs.len();
+    if n == 0 || n > MAX_EXPRESSIONS {
+        return None;
+    }
+    let mut best: Option<(Vec<Role>, f32)> = None;
+    let mut roles = vec![Role::First; n];
+    for code in 0..Role::ALL.len().pow(n as u32) {
+        let mut c = code;
+        for r in roles.iter_mut() {
+            *r = Role::ALL[c % Role::ALL.len()];
+            c /= Role::ALL.len();
+        }
+        let mut ranks: Vec<usize> = roles.iter().filter_map(|r| r.rank()).collect();
+        ranks.sort();
+        if ranks.is_empty() || ranks.iter().enumerate().any(|(i, &r)| i != r) {
+            continue;
+        }
+        let score: f32 = roles
+            .iter()
+            .zip(log_probs)
+            .map(|(r, lp)| lp[r.index()])
+            .sum();
+        if best.as_ref().is_none_or(|b| score > b.1) {
+            best = Some((roles.clone(), score));
+        }
+    }
+    best
+}
+
+/// One way to read a command: its expressions and formula, and how likely the heads find it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reading {
+    pub lifted: LiftedTranslation,
+    /// Token span of each expression (the first mention).
+    pub spans: Vec<(usize, usize)>,
+    /// log P(tags) + log P(roles).
+    pub log_prob: f32,
+}
+
+/// A command read once by the encoder; readings of any spans come from it cheaply.
+pub struct Analysis {
+    pub tokens: Vec<String>,
+    pub states: WordStates,
+    pub tag_log_probs: Vec<Vec<f32>>,
+}
+
+pub struct MinilmTranslator {
+    pub heads: Heads,
+    encoder: SentenceEncoder,
+}
+
+impl MinilmTranslator {
+    /// Heads from `dir`, the encoder from its cache (`embed::minilm_dir`).
+    pub fn load(dir: &Path) -> Result<Self, LtlModelError> {
+        let heads = Heads::load(dir)?;
+        let encoder = SentenceEncoder::load(&minilm_dir()).map_err(encoder_error)?;
+        Ok(Self { heads, encoder })
+    }
+
+    pub fn analyse(&self, tokens: &[String]) -> Result<Analysis, LtlModelError> {
+        let states = self
+            .encoder
+            .word_states(&[tokens.to_vec()])
+            .map_err(encoder_error)?
+            .remove(0);
+        let tag_log_probs = self.heads.tag_log_probs(&states)?;
+        Ok(Analysis {
+            tokens: tokens.to_vec(),
+            states,
+            tag_log_probs,
+        })
+    }
+
+    /// The reading of `spans`: equal expressions share one atom, roles chosen jointly.
+    pub fn read(&self, a: &Analysis, spans: &[(usize, usize)]) -> Result<Reading, LtlModelError> {
+        if spans.is_empty() {
+            return Err(LtlModelError::NoExpression);
+        }
+        let mut expressions: Vec<String> = Vec::new();
+        let mut firsts = Vec::new();
+        for &(s, e) in spans {
+            let text = a.tokens[s..e].join(" ");
+            if !expressions.contains(&text) {
+                expressions.push(text);
+                firsts.push((s, e));
+            }
+        }
+        if expressions.len() > MAX_EXPRESSIONS {
+            return Err(LtlModelError::TooManyExpressions(MAX_EXPRESSIONS));
+        }
+        let role_lp = self.heads.role_log_probs(&a.states, &firsts)?;
+        let (roles, role_score) =
+            assign_roles(&role_lp).ok_or(LtlModelError::NoTemplate(expressions.len()))?;
+        let slots: Vec<(String, Role)> = roles
+            .iter()
+            .enumerate()
+            .map(|(i, &r)| (super::augment::SLOTS[i].to_string(), r))
+            .collect();
+        let formula = formula_of(&slots).ok_or(LtlModelError::NoTemplate(expressions.len()))?;
+        Ok(Reading {
+            lifted: LiftedTranslation {
+                expressions,
+                formula,
+            },
+            spans: firsts,
+            log_prob: path_log_prob(&a.tag_log_probs, spans) + role_score,
+        })
+    }
+
+    /// The best reading, then variants of its spans (each trimmed or widened by a word, two
+    /// neighbours joined over the word between them, one left out), best first.
+    pub fn readings(&self, tokens: &[String]) -> Result<Vec<Reading>, LtlModelError> {
+        let a = self.analyse(tokens)?;
+        let (best, _) = viterbi(&a.tag_log_probs);
+        let mut variants = vec![best.clone()];
+        let n = tokens.len();
+        for k in 0..best.len() {
+            let (s, e) = best[k];
+            let lo = if k == 0 { 0 } else { best[k - 1].1 };
+            let hi = if k + 1 == best.len() { n } else { best[k + 1].0 };
+            let mut with = |span: (usize, usize)| {
+                let mut v = best.clone();
+                v[k] = span;
+                variants.push(v);
+            };
+            if e - s >= 2 {
+                with((s + 1, e));
+                with((s, e - 1));
+            }
+            if s > lo {
+                with((s - 1, e));
+            }
+            if e < hi {
+                with((s, e + 1));
+            }
+            if k + 1 < best.len() && best[k + 1].0 - e <= 1 {
+                let mut v = best.clone();
+                v[k] = (s, best[k + 1].1);
+                v.remove(k + 1);
+                variants.push(v);
+            }
+            if best.len() >= 2 {
+                let mut v = best.clone();
+                v.remove(k);
+                variants.push(v);
+            }
+        }
+        let mut out = Vec::new();
+        for v in variants {
+            match self.read(&a, &v) {
+                Ok(r) => out.push(r),
+                Err(e) if out.is_empty() && v == best => return Err(e),
+                Err(_) => {}
+            }
+        }
+        out.sort_by(|x, y| y.log_prob.total_cmp(&x.log_prob));
+        out.dedup_by(|x, y| x.spans == y.spans && x.lifted == y.lifted);
+        Ok(out)
+    }
+
+    pub fn translate(&self, tokens: &[String]) -> Result<LiftedTranslation, LtlModelError> {
+        let a = self.analyse(tokens)?;
+        let (best, _) = viterbi(&a.tag_log_probs);
+        Ok(self.read(&a, &best)?.lifted)
+    }
+
+    /// The encoder the translator runs, for precomputing training features.
+    pub fn encoder(&self) -> &SentenceEncoder {
+        &self.encoder
+    }
+}
+
+fn encoder_error(e: EmbedError) -> LtlModelError {
+    LtlModelError::Meta(format!("the MiniLM encoder: {e}"))
+}
+
+/// One training sentence: words and each expression's span and role.
+#[derive(Debug, Clone)]
+pub struct TrainingExample {
+    pub tokens: Vec<String>,
+    pub spans: Vec<(usize, usize, Role)>,
+}
+
+impl TrainingExample {
+    fn tags(&self) -> Vec<usize> {
+        let mut tags = vec![O; self.tokens.len()];
+        for &(s, e, _) in &self.spans {
+            tags[s] = B;
+            tags[s + 1..e].iter_mut().for_each(|t| *t = I);
+        }
+        tags
+    }
+
+    /// The distinct expressions' spans and roles, as `read` sees them.
+    fn distinct(&self) -> (Vec<(usize, usize)>, Vec<Role>) {
+        let mut texts: Vec<String> = Vec::new();
+        let mut spans = Vec::new();
+        let mut roles = Vec::new();
+        for &(s, e, r) in &self.spans {
+            let text = self.tokens[s..e].join(" ");
+            if !texts.contains(&text) {
+                texts.push(text);
+                spans.push((s, e));
+                roles.push(r);
+            }
+        }
+        (spans, roles)
+    }
+}
+
+/// Training settings; the defaults are what the shipped heads were trained with.
+#[derive(Debug, Clone)]
+pub struct MinilmTraining {
+    pub hidden: usize,
+    pub epochs: usize,
+    pub batch: usize,
+    pub learning_rate: f64,
+    pub seed: u64,
+}
+
+impl Default for MinilmTraining {
+    fn default() -> Self {
+        Self {
+            hidden: 192,
+            epochs: 4,
+            batch: 128,
+            learning_rate: 1e-3,
+            seed: 17,
+        }
+    }
+}
+
+/// Trains both heads on precomputed word states (`states[i]` for `examples[i]`); `report`
+/// hears (step, loss) now and then.
+pub fn train(
+    examples: &[TrainingExample],
+    states: &[WordStates],
+    settings: &MinilmTraining,
+    trained_on: String,
+    mut report: impl FnMut(usize, f32),
+) -> Result<(Heads, VarMap), LtlModelError> {
+    let device = Device::Cpu;
+    let varmap = VarMap::new();
+    let vb = VarBuilder::from_varmap(&varmap, DType::F32, &device);
+    let meta = MinilmMeta {
+        hidden: settings.hidden,
+        seed: settings.seed,
+        epochs: settings.epochs,
+        trained_on,
+    };
+    let heads = Heads::build(meta, vb, device.clone())?;
+    seeded_init(&varmap, settings.seed)?;
+    let mut opt = optimizer(&varmap, settings.learning_rate)?;
+    let words: Vec<(usize, usize, usize)> = examples
+        .iter()
+        .enumerate()
+        .flat_map(|(i, ex)| ex.tags().into_iter().enumerate().map(move |(w, t)| (i, w, t)))
+        .collect();
+    let spans: Vec<(usize, usize, Role)> = examples
+        .iter()
+        .enumerate()
+        .flat_map(|(i, ex)| {
+            let (_, roles) = ex.distinct();
+            roles.into_iter().enumerate().map(move |(k, r)| (i, k, r))
+        })
+        .collect();
+    let distinct: Vec<Vec<(usize, usize)>> = examples.iter().map(|e| e.distinct().0).collect();
+    let steps = settings.epochs * words.len().div_ceil(settings.batch);
+    let mut word_batches = Batches::new(words.len(), settings.seed);
+    let mut span_batches = Batches::new(spans.len(), settings.seed ^ 1);
+    let span_batch = (settings.batch * spans.len() / words.len().max(1)).max(8);
+    for step in 0..steps {
+        let picked = word_batches.next(settings.batch);
+        let rows: Vec<f32> = picked
+            .iter()
+            .flat_map(|&j| tag_features(&states[words[j].0], words[j].1))
+            .collect();
+        let targets: Vec<u32> = picked.iter().map(|&j| words[j].2 as u32).collect();
+        let x = Tensor::from_vec(rows, (picked.len(), TAG_INPUT), &device)?;
+        let y = Tensor::from_vec(targets, picked.len(), &device)?;
+        let tag_loss = candle_nn::loss::cross_entropy(&heads.tag.forward(&x)?, &y)?;
+        let picked = span_batches.next(span_batch);
+        let rows: Vec<f32> = picked
+            .iter()
+            .flat_map(|&j| role_features(&states[spans[j].0], &distinct[spans[j].0], spans[j].1))
+            .collect();
+        let targets: Vec<u32> = picked.iter().map(|&j| spans[j].2.index() as u32).collect();
+        let x = Tensor::from_vec(rows, (picked.len(), ROLE_INPUT), &device)?;
+        let y = Tensor::from_vec(targets, picked.len(), &device)?;
+        let role_loss = candle_nn::loss::cross_entropy(&heads.role.forward(&x)?, &y)?;
+        let loss = (tag_loss + role_loss)?;
+        opt.backward_step(&loss)?;
+        if step % 500 == 0 || step + 1 == steps {
+            report(step, loss.to_scalar::<f32>()?);
+        }
+    }
+    Ok((heads, varmap))
+}
+
+/// Writes `model.safetensors` and `meta.json` to `dir`.
+pub fn save(heads: &Heads, varmap: &VarMap, dir: &Path) -> Result<(), LtlModelError> {
+    save_model(varmap, &heads.meta, dir)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lp(rows: &[[f32; 3]]) -> Vec<Vec<f32>> {
+        rows.iter().map(|r| r.iter().map(|p| p.ln()).collect()).collect()
+    }
+
+    #[test]
+    fn viterbi_never_starts_a_span_with_i() {
+        // "go tai pan bakery": the tagger likes I for "pan" after an O-ish "tai".
+        let (spans, _) = viterbi(&lp(&[
+            [0.9, 0.05, 0.05],
+            [0.5, 0.1, 0.4],
+            [0.2, 0.1, 0.7],
+            [0.2, 0.1, 0.7],
+        ]));
+        assert_eq!(spans, vec![(1, 4)]);
+    }
+
+    #[test]
+    fn roles_are_one_order_with_a_visit() {
+        let l = |p: [f32; 4]| p.iter().map(|x| x.ln()).collect::<Vec<f32>>();
+        // Both look like first visits: one must become the second.
+        let (roles, _) = assign_roles(&[l([0.6, 0.3, 0.05, 0.05]), l([0.5, 0.4, 0.05, 0.05])])
+            .unwrap();
+        assert_eq!(roles, vec![Role::First, Role::Second]);
+        // Both look like avoidances: the likelier visit is visited.
+        let (roles, _) = assign_roles(&[l([0.3, 0.05, 0.05, 0.6]), l([0.1, 0.05, 0.05, 0.8])])
+            .unwrap();
+        assert_eq!(roles, vec![Role::First, Role::Avoid]);
+    }
+}
