@@ -69,11 +69,8 @@ fn copynet_copies_unseen_names_into_a_formula() {
     assert!(lifted.expressions[0].contains("zorbalicious"), "{lifted:?}");
 }
 
-#[test]
-fn a_command_without_a_landmark_is_refused() {
-    let t = translator(TranslatorKind::Tagger);
-    let index = LandmarkIndex::build(devset_map("baltimore"), None, None).unwrap();
-    let err = ground(&t, ResolverKind::Lexical, &index, None, "hello there").unwrap_err();
+/// A command that names no place is refused as such, with no formula.
+fn assert_placeless(err: OutdoorGroundingError) {
     assert!(
         matches!(
             err,
@@ -82,6 +79,13 @@ fn a_command_without_a_landmark_is_refused() {
         ),
         "{err}"
     );
+}
+
+#[test]
+fn a_command_without_a_landmark_is_refused() {
+    let t = translator(TranslatorKind::Tagger);
+    let index = LandmarkIndex::build(devset_map("baltimore"), None, None).unwrap();
+    assert_placeless(ground(&t, ResolverKind::Lexical, &index, None, "hello there").unwrap_err());
     assert!(matches!(
         ground(&t, ResolverKind::Lexical, &index, None, "  "),
         Err(OutdoorGroundingError::EmptyCommand)
@@ -221,4 +225,132 @@ fn the_tagger_keeps_the_first_word_of_an_unknown_name() {
         ))
         .unwrap();
     assert_eq!(lifted.expressions[0], "tai pan bakery", "{lifted:?}");
+}
+
+fn providence_hybrid(e: &SentenceEncoder) -> LandmarkIndex {
+    LandmarkIndex::build(devset_map("providence"), Some(e), None).unwrap()
+}
+
+#[test]
+fn minilm_grounds_the_three_shapes_in_either_word_order() {
+    let t = translator(TranslatorKind::Minilm);
+    let e = encoder();
+    let index = providence_hybrid(&e);
+    let cases = [
+        ("Please fly to the Avon Cinema", "F avon_cinema"),
+        (
+            "visit the avon cinema and after that go to sayles hall",
+            "F (avon_cinema & F sayles_hall)",
+        ),
+        (
+            "before going to sayles hall stop at the avon cinema",
+            "F (avon_cinema & F sayles_hall)",
+        ),
+        (
+            "go to andreas but avoid starbucks",
+            "F (andreas & ~ starbucks)",
+        ),
+        (
+            "avoid starbucks on the way to andreas",
+            "F (andreas & ~ starbucks)",
+        ),
+    ];
+    for (command, want) in cases {
+        let g = ground(&t, ResolverKind::Hybrid, &index, Some(&e), command)
+            .unwrap_or_else(|err| panic!("{command}: {err}"));
+        let want = aerie_agent::ltl::parse_infix(want).unwrap();
+        assert_eq!(g.grounded, want, "{command}: lifted {}", g.lifted_text());
+    }
+}
+
+#[test]
+fn two_landmarks_of_one_kind_are_reported_as_ambiguous() {
+    let t = translator(TranslatorKind::Minilm);
+    let e = encoder();
+    let map = LandmarkMap::from_json(
+        r#"{
+        "Golden Crust": {"shop": "bakery"},
+        "Sunrise Loaves": {"shop": "bakery"},
+        "City Hall": {"amenity": "townhall"}
+    }"#,
+    )
+    .unwrap();
+    let index = LandmarkIndex::build(map, Some(&e), None).unwrap();
+    match ground(&t, ResolverKind::Hybrid, &index, Some(&e), "go to the bakery") {
+        Err(OutdoorGroundingError::Ambiguous {
+            expression,
+            candidates,
+        }) => {
+            assert!(expression.contains("bakery"), "{expression}");
+            let names: Vec<&str> = candidates.iter().map(|c| c.name.as_str()).collect();
+            assert!(names.contains(&"Golden Crust") && names.contains(&"Sunrise Loaves"));
+        }
+        other => panic!("expected Ambiguous, got {other:?}"),
+    }
+    // Named, the same landmark is no longer ambiguous.
+    let g = ground(&t, ResolverKind::Hybrid, &index, Some(&e), "go to golden crust").unwrap();
+    assert_eq!(g.grounded.to_string(), "F golden_crust");
+}
+
+#[test]
+fn minilm_refuses_empty_and_placeless_commands() {
+    let t = translator(TranslatorKind::Minilm);
+    let e = encoder();
+    let index = providence_hybrid(&e);
+    assert!(matches!(
+        ground(&t, ResolverKind::Hybrid, &index, Some(&e), " ... "),
+        Err(OutdoorGroundingError::EmptyCommand)
+    ));
+    assert_placeless(
+        ground(&t, ResolverKind::Hybrid, &index, Some(&e), "hello how are you today").unwrap_err(),
+    );
+}
+
+#[test]
+fn word_states_give_one_contextual_vector_per_word() {
+    let e = encoder();
+    let words = |s: &str| aerie_agent::text::tokenize(s);
+    let states = e
+        .word_states(&[words("go to tealuxe"), words("tealuxe is closed today")])
+        .unwrap();
+    assert_eq!(states[0].words, 3);
+    assert_eq!(states[1].words, 4);
+    // "tealuxe" is several word pieces; its vector depends on the sentence around it.
+    let (a, b) = (states[0].word(2), states[1].word(0));
+    let diff: f32 = a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum();
+    assert!(diff > 1.0, "{diff}");
+}
+
+fn cli(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_aerie-agent"))
+        .args(args)
+        .current_dir(assets().join(".."))
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn train_ltl_never_overwrites_silently() {
+    let out = cli(&["train", "ltl", "--ltl-model", "tagger", "--steps", "1"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("--out is required"), "{err}");
+    let out = cli(&[
+        "train", "ltl", "--ltl-model", "tagger", "--steps", "1", "--out", "assets/corpora",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("would overwrite"), "{err}");
+}
+
+#[test]
+fn bench_language_refuses_nothing_to_time() {
+    let map = "assets/devset/maps/providence.json";
+    let out = cli(&["bench", "language", "--map", map, "--repeat", "0"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("--repeat 0"), "{err}");
+    let dir = tempfile::tempdir().unwrap();
+    let empty = dir.path().join("none.txt");
+    std::fs::write(&empty, "\n  \n").unwrap();
+    let out = cli(&["bench", "language", "--map", map, "--commands", empty.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("no commands"), "{err}");
 }

@@ -18,51 +18,6 @@ use aerie_agent::outdoor::language::{copynet, minilm, minilm_train, tagger};
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 
-/// The translators as the command line names them.
-#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum LtlModelArg {
-    /// Frozen MiniLM word vectors + span and role heads (default).
-    Minilm,
-    /// BiGRU expression tagger + lifted-formula classifier.
-    Tagger,
-    /// CopyNet-style copy-attention sequence-to-sequence.
-    Copynet,
-}
-
-impl From<LtlModelArg> for TranslatorKind {
-    fn from(a: LtlModelArg) -> Self {
-        match a {
-            LtlModelArg::Minilm => TranslatorKind::Minilm,
-            LtlModelArg::Tagger => TranslatorKind::Tagger,
-            LtlModelArg::Copynet => TranslatorKind::Copynet,
-        }
-    }
-}
-
-/// The resolvers as the command line names them.
-#[derive(Clone, Copy, clap::ValueEnum)]
-pub enum ResolverArg {
-    Name,
-    Uniform,
-    Tfidf,
-    Embedding,
-    Lexical,
-    Hybrid,
-}
-
-impl From<ResolverArg> for ResolverKind {
-    fn from(a: ResolverArg) -> Self {
-        match a {
-            ResolverArg::Name => ResolverKind::Name,
-            ResolverArg::Uniform => ResolverKind::Uniform,
-            ResolverArg::Tfidf => ResolverKind::Tfidf,
-            ResolverArg::Embedding => ResolverKind::Embedding,
-            ResolverArg::Lexical => ResolverKind::Lexical,
-            ResolverArg::Hybrid => ResolverKind::Hybrid,
-        }
-    }
-}
-
 /// The repository's `assets/`: the working directory's, else the one beside this crate.
 fn default_assets() -> PathBuf {
     let here = PathBuf::from("assets");
@@ -80,15 +35,16 @@ fn embedding_cache() -> PathBuf {
 /// Options of `ground` that only apply with `--map`.
 #[derive(clap::Args)]
 pub struct OutdoorGroundArgs {
-    /// Translation model for outdoor commands.
-    #[arg(long, value_enum, default_value = "minilm")]
-    ltl_model: LtlModelArg,
+    /// Translation model for outdoor commands: minilm, tagger or copynet.
+    #[arg(long, default_value = "minilm")]
+    ltl_model: TranslatorKind,
     /// Folder of the translation model's weights (default: assets/models/ltl-<model>).
     #[arg(long)]
     ltl_model_dir: Option<PathBuf>,
-    /// How referring expressions are matched to landmarks.
-    #[arg(long, value_enum, default_value = "hybrid")]
-    resolver: ResolverArg,
+    /// How referring expressions are matched to landmarks: hybrid, embedding, uniform,
+    /// tfidf, name or lexical.
+    #[arg(long, default_value = "hybrid")]
+    resolver: ResolverKind,
 }
 
 #[derive(clap::Args)]
@@ -102,11 +58,10 @@ pub struct EvalLandmarksArgs {
     /// Translation models to measure (the last one listed is reported in the final line).
     #[arg(
         long,
-        value_enum,
         value_delimiter = ',',
         default_value = "copynet,tagger,minilm"
     )]
-    ltl_models: Vec<LtlModelArg>,
+    ltl_models: Vec<TranslatorKind>,
     /// Resolvers to measure; `all` is every resolver (the last one is the final line's).
     #[arg(long, value_delimiter = ',', default_value = "hybrid")]
     resolvers: Vec<String>,
@@ -153,8 +108,8 @@ pub struct EvalCrossCityArgs {
 #[derive(clap::Args)]
 pub struct TrainLtlArgs {
     /// Which model to train.
-    #[arg(long, value_enum, default_value = "minilm")]
-    ltl_model: LtlModelArg,
+    #[arg(long, default_value = "minilm")]
+    ltl_model: TranslatorKind,
     /// Output folder; required (the shipped models in assets/models/ltl-<model> are replaced
     /// only when named here), and never one of the inputs.
     #[arg(long)]
@@ -201,10 +156,10 @@ pub struct BenchLanguageArgs {
     /// Commands to time, one per line (default: a few built-in ones).
     #[arg(long)]
     commands: Option<PathBuf>,
-    #[arg(long, value_enum, default_value = "minilm")]
-    ltl_model: LtlModelArg,
-    #[arg(long, value_enum, default_value = "hybrid")]
-    resolver: ResolverArg,
+    #[arg(long, default_value = "minilm")]
+    ltl_model: TranslatorKind,
+    #[arg(long, default_value = "hybrid")]
+    resolver: ResolverKind,
     /// Times each command is grounded.
     #[arg(long, default_value_t = 20)]
     repeat: usize,
@@ -223,8 +178,8 @@ fn load_encoder(needed: bool) -> Result<Option<SentenceEncoder>> {
 }
 
 pub fn ground(command: &str, map: &Path, args: &OutdoorGroundArgs) -> Result<()> {
-    let resolver = ResolverKind::from(args.resolver);
-    let translator = load_translator(args.ltl_model.into(), args.ltl_model_dir.as_deref())?;
+    let resolver = args.resolver;
+    let translator = load_translator(args.ltl_model, args.ltl_model_dir.as_deref())?;
     let encoder = load_encoder(resolver.needs_encoder())?;
     let landmarks = LandmarkMap::load(map)?;
     let index = LandmarkIndex::build(landmarks, encoder.as_ref(), Some(&embedding_cache()))?;
@@ -273,8 +228,7 @@ pub fn eval(args: &EvalLandmarksArgs) -> Result<()> {
     let mut maps = MapCache::new(&args.maps, encoder.as_ref(), Some(embedding_cache()));
     let assets = args.assets.clone().unwrap_or_else(default_assets);
     let mut last = None;
-    for &arg in &args.ltl_models {
-        let kind = TranslatorKind::from(arg);
+    for &kind in &args.ltl_models {
         let dir = match (&args.minilm_dir, kind) {
             (Some(dir), TranslatorKind::Minilm) => dir.clone(),
             _ => kind.default_dir(&assets),
@@ -485,7 +439,7 @@ fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
 
 pub fn train(args: &TrainLtlArgs) -> Result<()> {
     let assets = default_assets();
-    let kind = TranslatorKind::from(args.ltl_model);
+    let kind = args.ltl_model;
     let corpora = args
         .corpora
         .clone()
@@ -550,7 +504,7 @@ pub fn train(args: &TrainLtlArgs) -> Result<()> {
 /// The output folder, refused when missing (the shipped models are replaced only when
 /// named), when it is a file, or when it is one of the inputs or holds one.
 fn checked_out(args: &TrainLtlArgs, corpora: &Path, maps: &[PathBuf]) -> Result<PathBuf> {
-    let kind = TranslatorKind::from(args.ltl_model);
+    let kind = args.ltl_model;
     let Some(out) = args.out.clone() else {
         bail!(
             "--out is required: name a new folder (to replace the shipped model, name {} \
@@ -602,9 +556,9 @@ fn train_minilm(args: &TrainLtlArgs, corpora: &Path, maps: Vec<PathBuf>) -> Resu
                 minilm_train::train_heads(&config, &settings, &encoder, |l| println!("{l}"))?;
             minilm::save(&heads, &varmap, &out)?;
             let wall = started.elapsed().as_secs_f64();
-            let command: Vec<String> = std::env::args().collect();
+            let command: Vec<String> = std::env::args().skip(1).collect();
             let record = format!(
-                "{}\n(seed {}; {} generated commands per shape over {}, {} copies of each \
+                "aerie-agent {}\n(seed {}; {} generated commands per shape over {}, {} copies of each \
                  family sentence of assets/corpora; {} epochs, batch {}, lr {}, hidden {}; \
                  frozen all-MiniLM-L6-v2; {wall:.0} s wall on this machine)\n",
                 command.join(" "),
@@ -708,7 +662,7 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
     if args.repeat == 0 {
         bail!("--repeat 0 times nothing; give at least 1");
     }
-    let resolver = ResolverKind::from(args.resolver);
+    let resolver = args.resolver;
     let commands: Vec<String> = match &args.commands {
         Some(path) => std::fs::read_to_string(path)
             .with_context(|| format!("reading {}", path.display()))?
@@ -735,7 +689,7 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
         started.elapsed().as_secs_f64() * 1e3
     );
     // The current tagger is timed in the same run, so the figure is a ratio on this machine.
-    let mut kinds = vec![TranslatorKind::from(args.ltl_model)];
+    let mut kinds = vec![args.ltl_model];
     if kinds[0] != TranslatorKind::Tagger {
         kinds.push(TranslatorKind::Tagger);
     }

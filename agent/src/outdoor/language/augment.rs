@@ -47,14 +47,7 @@ pub fn misspell(rng: &mut impl Rng, words: &[String]) -> Vec<String> {
     let i = rng.random_range(0..words.len());
     let mut chars: Vec<char> = words[i].chars().collect();
     if chars.len() >= 4 {
-        let j = rng.random_range(1..chars.len() - 1);
-        match rng.random_range(0..3) {
-            0 => {
-                chars.remove(j);
-            }
-            1 => chars.insert(j, chars[j]),
-            _ => chars.swap(j, j + 1),
-        }
+        super::noise::edit_letter(rng, &mut chars);
     }
     words[i] = chars.into_iter().collect();
     words

@@ -105,15 +105,8 @@ impl SentenceEncoder {
         })
     }
 
-    /// Unit-length sentence vectors, one per text, in order.
-    pub fn embed(&self, texts: &[&str]) -> Result<Vec<Vec<f32>>, EmbedError> {
-        if texts.is_empty() {
-            return Ok(Vec::new());
-        }
-        let encodings = self
-            .tokenizer
-            .encode_batch(texts.to_vec(), true)
-            .map_err(|e| EmbedError::Tokenizer(e.to_string()))?;
+    /// The last layer's states of a padded batch, and its attention mask.
+    fn forward(&self, encodings: &[tokenizers::Encoding]) -> Result<(Tensor, Tensor), EmbedError> {
         let rows = encodings.len();
         let cols = encodings[0].get_ids().len();
         let flat = |f: &dyn Fn(&tokenizers::Encoding) -> &[u32]| -> Vec<u32> {
@@ -127,6 +120,19 @@ impl SentenceEncoder {
             &self.device,
         )?;
         let hidden = self.model.forward(&ids, &types, Some(&mask))?;
+        Ok((hidden, mask))
+    }
+
+    /// Unit-length sentence vectors, one per text, in order.
+    pub fn embed(&self, texts: &[&str]) -> Result<Vec<Vec<f32>>, EmbedError> {
+        if texts.is_empty() {
+            return Ok(Vec::new());
+        }
+        let encodings = self
+            .tokenizer
+            .encode_batch(texts.to_vec(), true)
+            .map_err(|e| EmbedError::Tokenizer(e.to_string()))?;
+        let (hidden, mask) = self.forward(&encodings)?;
         let mask = mask.to_dtype(DType::F32)?.unsqueeze(2)?;
         let summed = hidden.broadcast_mul(&mask)?.sum(1)?;
         let counts = mask.sum(1)?.clamp(1e-9, f64::MAX)?;
@@ -178,20 +184,8 @@ impl SentenceEncoder {
             .tokenizer
             .encode_batch(sentences.to_vec(), true)
             .map_err(|e| EmbedError::Tokenizer(e.to_string()))?;
-        let rows = encodings.len();
-        let cols = encodings[0].get_ids().len();
-        let flat = |f: &dyn Fn(&tokenizers::Encoding) -> &[u32]| -> Vec<u32> {
-            encodings.iter().flat_map(|e| f(e).to_vec()).collect()
-        };
-        let ids = Tensor::from_vec(flat(&|e| e.get_ids()), (rows, cols), &self.device)?;
-        let types = Tensor::from_vec(flat(&|e| e.get_type_ids()), (rows, cols), &self.device)?;
-        let mask = Tensor::from_vec(
-            flat(&|e| e.get_attention_mask()),
-            (rows, cols),
-            &self.device,
-        )?;
-        let hidden: Vec<Vec<Vec<f32>>> = self.model.forward(&ids, &types, Some(&mask))?.to_vec3()?;
-        let mut out = Vec::with_capacity(rows);
+        let hidden: Vec<Vec<Vec<f32>>> = self.forward(&encodings)?.0.to_vec3()?;
+        let mut out = Vec::with_capacity(encodings.len());
         for ((encoding, states), words) in encodings.iter().zip(hidden).zip(sentences) {
             let n = words.len();
             let mut sums = vec![0f32; n * EMBEDDING_DIM];

@@ -39,6 +39,12 @@ const OPENERS: [&str; 18] = [
     "i want you to", "drone", "make sure to", "you should", "now", "go ahead and", "hi",
     "i'd like you to", "quick task", "would you", "so",
 ];
+/// Clauses that say why, naming no place ("i want pizza, go to nice slice").
+const ASIDES: [&str; 12] = [
+    "i want pizza", "im hungry", "i need coffee", "its urgent", "i am late", "the package is ready",
+    "we need supplies", "it is raining", "i want to buy a book", "my friend is waiting",
+    "i need medicine", "time to shop",
+];
 const CLOSERS: [&str; 14] = [
     "please", "thanks", "thank you", "now", "asap", "and land there", "and hover there",
     "and wait there", "quickly", "when you can", "and stay there", "if you can", "right away",
@@ -222,13 +228,19 @@ pub struct Pool {
     description_counts: BTreeMap<String, usize>,
     /// How many landmark names contain each word.
     word_counts: BTreeMap<String, usize>,
+    /// How many landmarks share each address.
+    address_counts: BTreeMap<String, usize>,
 }
 
 impl Pool {
     pub fn new(landmarks: Vec<Categories>) -> Self {
         let mut description_counts: BTreeMap<String, usize> = BTreeMap::new();
         let mut word_counts: BTreeMap<String, usize> = BTreeMap::new();
+        let mut address_counts: BTreeMap<String, usize> = BTreeMap::new();
         for c in &landmarks {
+            if let Some(a) = &c.address {
+                *address_counts.entry(a.to_lowercase()).or_default() += 1;
+            }
             for d in descriptions(c) {
                 *description_counts.entry(d).or_default() += 1;
             }
@@ -243,6 +255,7 @@ impl Pool {
             landmarks,
             description_counts,
             word_counts,
+            address_counts,
         }
     }
 }
@@ -303,7 +316,8 @@ fn expression(
                 }
             }
             18..=24 => {
-                if let Some(a) = &c.address {
+                let shared = |a: &String| pool.address_counts.get(&a.to_lowercase()) != Some(&1);
+                if let Some(a) = c.address.as_ref().filter(|a| !unique || !shared(a)) {
                     let a = a.to_lowercase();
                     let text = if rng.random_bool(0.5) {
                         format!("building at {a}")
@@ -388,6 +402,10 @@ fn compose(
     shape: usize,
 ) -> (Builder, Vec<Role>) {
     let mut b = Builder { pieces: Vec::new() };
+    if rng.random_bool(0.08) {
+        b.text(pick(rng, &ASIDES, phrasing));
+        b.text(if rng.random_bool(0.5) { "," } else { "so" });
+    }
     if rng.random_bool(0.25) {
         b.text(pick(rng, &OPENERS, phrasing));
     }

@@ -13,7 +13,11 @@
 use super::embed::SentenceEncoder;
 use super::index::LandmarkIndex;
 use super::model_io::LtlModelError;
-use super::resolve::{no_good_match, score_many, top_k, Candidate, ResolveError, ResolverKind};
+use super::lexical::Trigrams;
+use super::resolve::{
+    no_good_match, score_many, top_k, trim_expression, Candidate, ResolveError, ResolverKind,
+    NEAR_EXACT,
+};
 use super::minilm::Reading;
 use super::tagger::LiftedTranslation;
 use super::translate::Translator;
@@ -30,7 +34,7 @@ pub enum OutdoorGroundingError {
     #[error(transparent)]
     Resolution(#[from] ResolveError),
     #[error(
-        "{expression:?} fits more than one landmark equally well: {}; say which",
+        "{expression:?} fits more than one landmark about equally well: {}; say which",
         .candidates.iter().map(|c| format!("{} ({:.3})", c.name, c.score)).collect::<Vec<_>>().join(", ")
     )]
     Ambiguous {
@@ -145,10 +149,18 @@ pub fn ground_with(
     for r in &readings {
         let mut total = r.log_prob;
         let mut good = true;
+        let mut places: Vec<&str> = Vec::new();
         for e in &r.lifted.expressions {
-            let score = top_of(e).first().map_or(f32::MIN, |c| c.score);
+            let best = top_of(e).first();
+            let score = best.map_or(f32::MIN, |c| c.score);
             good &= score >= threshold;
             total += joint_weight * score;
+            // Two expressions on one landmark would repeat an atom ("i want pizza, go to
+            // nice slice"): some other reading says it better.
+            if let Some(c) = best {
+                good &= !places.contains(&c.name.as_str());
+                places.push(&c.name);
+            }
         }
         if good && best.as_ref().is_none_or(|b| total > b.0) {
             best = Some((total, r));
@@ -167,11 +179,7 @@ pub fn ground_with(
     let mut expressions = Vec::new();
     for e in &reading.lifted.expressions {
         let candidates = top_of(e).clone();
-        let tied: Vec<Candidate> = candidates
-            .iter()
-            .filter(|c| c.score >= candidates[0].score - tie_margin)
-            .cloned()
-            .collect();
+        let tied = ties(index, e, &candidates, tie_margin);
         if tied.len() > 1 {
             return Err(OutdoorGroundingError::Ambiguous {
                 expression: e.clone(),
@@ -194,4 +202,47 @@ pub fn ground_with(
         expressions,
         grounded,
     })
+}
+
+/// A description shared by landmarks ("bakery") ties them within this margin when the
+/// expression does not spell the best one's name.
+pub const DESCRIPTION_TIE: f32 = 0.05;
+
+/// The candidates the best one cannot be told from: any within `tie_margin`, and, when the
+/// expression does not spell the best one's name, those within `DESCRIPTION_TIE` that share
+/// its description (two bakeries for "the bakery").
+fn ties(
+    index: &LandmarkIndex,
+    expression: &str,
+    candidates: &[Candidate],
+    tie_margin: f32,
+) -> Vec<Candidate> {
+    let Some(best) = candidates.first() else {
+        return Vec::new();
+    };
+    let categories = |name: &str| {
+        index
+            .map
+            .landmarks
+            .iter()
+            .position(|l| l.name == name)
+            .map(|i| &index.categories[i])
+    };
+    let best_categories = categories(&best.name);
+    let spelt = Trigrams::of(&trim_expression(expression)).cosine(&Trigrams::of(&best.name))
+        >= NEAR_EXACT;
+    candidates
+        .iter()
+        .filter(|c| {
+            let gap = best.score - c.score;
+            let same_kind = !spelt
+                && gap <= DESCRIPTION_TIE
+                && best_categories.is_some_and(|b| {
+                    b.description.is_some()
+                        && categories(&c.name).is_some_and(|o| o.description == b.description)
+                });
+            gap <= tie_margin || same_kind
+        })
+        .cloned()
+        .collect()
 }

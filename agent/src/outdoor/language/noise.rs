@@ -28,6 +28,12 @@ pub fn slip(rng: &mut impl Rng, word: &str) -> String {
     if chars.len() < 3 {
         return word.to_string();
     }
+    edit_letter(rng, &mut chars);
+    chars.into_iter().collect()
+}
+
+/// Drops, doubles or swaps one inner letter of a word of three letters or more.
+pub fn edit_letter(rng: &mut impl Rng, chars: &mut Vec<char>) {
     let j = rng.random_range(1..chars.len() - 1);
     match rng.random_range(0..3) {
         0 => {
@@ -36,7 +42,6 @@ pub fn slip(rng: &mut impl Rng, word: &str) -> String {
         1 => chars.insert(j, chars[j]),
         _ => chars.swap(j, j + 1),
     }
-    chars.into_iter().collect()
 }
 
 /// The words of `text` each slipped with chance `p`.

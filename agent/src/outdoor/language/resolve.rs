@@ -70,13 +70,7 @@ impl std::str::FromStr for ResolverKind {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Self::ALL
-            .into_iter()
-            .find(|k| k.label().eq_ignore_ascii_case(s.trim()))
-            .ok_or_else(|| {
-                let known: Vec<&str> = Self::ALL.iter().map(|k| k.label()).collect();
-                format!("unknown resolver {s:?} (known: {})", known.join(", "))
-            })
+        super::translate::by_label(&Self::ALL, Self::label, "resolver", s)
     }
 }
 

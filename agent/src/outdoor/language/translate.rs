@@ -41,14 +41,24 @@ impl std::str::FromStr for TranslatorKind {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Self::ALL
-            .into_iter()
-            .find(|k| k.label().eq_ignore_ascii_case(s.trim()))
-            .ok_or_else(|| {
-                let known: Vec<&str> = Self::ALL.iter().map(|k| k.label()).collect();
-                format!("unknown translator {s:?} (known: {})", known.join(", "))
-            })
+        by_label(&Self::ALL, Self::label, "translator", s)
     }
+}
+
+/// The one of `all` whose label is `s` (any case), or an error listing the labels.
+pub fn by_label<T: Copy>(
+    all: &[T],
+    label: fn(T) -> &'static str,
+    what: &str,
+    s: &str,
+) -> Result<T, String> {
+    all.iter()
+        .copied()
+        .find(|k| label(*k).eq_ignore_ascii_case(s.trim()))
+        .ok_or_else(|| {
+            let known: Vec<&str> = all.iter().map(|k| label(*k)).collect();
+            format!("unknown {what} {s:?} (known: {})", known.join(", "))
+        })
 }
 
 pub enum Translator {
