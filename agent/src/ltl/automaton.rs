@@ -44,6 +44,13 @@ pub enum AutomatonError {
     Recurrence { part: String },
     #[error("the automaton passed {limit} states; the formula is too large")]
     TooManyStates { limit: usize },
+    #[error("the formula nests {depth} levels deep; at most {limit} are supported")]
+    TooDeep { depth: usize, limit: usize },
+    #[error(
+        "an automaton state passed {limit} alternatives (clauses of its normal form); \
+         the formula is too large"
+    )]
+    TooManyClauses { limit: usize },
 }
 
 /// The deterministic automaton, grown on demand.
@@ -62,6 +69,9 @@ pub struct Automaton {
 
 /// Drops clauses that another clause absorbs (a subset of them) and duplicates.
 fn minimise(dnf: Dnf) -> Dnf {
+    if dnf.len() < 2 {
+        return dnf;
+    }
     let mut by_size: Vec<Clause> = dnf.into_iter().collect();
     by_size.sort_by_key(|c| c.len());
     let mut kept: Vec<Clause> = Vec::new();
@@ -73,11 +83,35 @@ fn minimise(dnf: Dnf) -> Dnf {
     kept.into_iter().collect()
 }
 
+/// A normal form within [`Automaton::CLAUSE_LIMIT`], or the error that says it is not.
+fn bounded(dnf: Dnf) -> Result<Dnf, AutomatonError> {
+    if dnf.len() > Automaton::CLAUSE_LIMIT {
+        return Err(AutomatonError::TooManyClauses {
+            limit: Automaton::CLAUSE_LIMIT,
+        });
+    }
+    Ok(dnf)
+}
+
 impl Automaton {
     /// Most states a formula may need before it is refused.
     pub const DEFAULT_STATE_LIMIT: usize = 100_000;
 
+    /// Most clauses one state's normal form may hold: a conjunction of many disjunctions
+    /// (`(a | b) & (c | d) & …`) multiplies out, and would otherwise eat all memory.
+    pub const CLAUSE_LIMIT: usize = 1_024;
+
+    /// Refuses, before any recursive walk, formulas deeper than [`crate::ltl::MAX_DEPTH`]
+    /// (the parsers build none; this covers formulas built in code) and with more than 64
+    /// atoms.
     pub fn new(formula: &Formula) -> Result<Self, AutomatonError> {
+        let depth = formula.depth();
+        if depth > super::MAX_DEPTH {
+            return Err(AutomatonError::TooDeep {
+                depth,
+                limit: super::MAX_DEPTH,
+            });
+        }
         let atoms: Vec<String> = formula.atoms().into_iter().collect();
         if atoms.len() > 64 {
             return Err(AutomatonError::TooManyAtoms { count: atoms.len() });
@@ -98,7 +132,7 @@ impl Automaton {
             transitions: HashMap::new(),
             state_limit: Self::DEFAULT_STATE_LIMIT,
         };
-        let q0 = aut.dnf(&initial);
+        let q0 = aut.dnf(&initial)?;
         aut.index.insert(q0.clone(), 0);
         aut.states.push(q0);
         Ok(aut)
@@ -123,40 +157,46 @@ impl Automaton {
         })
     }
 
-    fn conjoin(&self, a: &Dnf, b: &Dnf) -> Dnf {
+    fn conjoin(&self, a: &Dnf, b: &Dnf) -> Result<Dnf, AutomatonError> {
         let mut out = Dnf::new();
         for x in a {
             for y in b {
                 let c: Clause = x.union(y).copied().collect();
                 if self.consistent(&c) {
                     out.insert(c);
+                    // Checked before minimising too: the product itself can be huge.
+                    if out.len() > Self::CLAUSE_LIMIT * 4 {
+                        return Err(AutomatonError::TooManyClauses {
+                            limit: Self::CLAUSE_LIMIT,
+                        });
+                    }
                 }
             }
         }
-        minimise(out)
+        bounded(minimise(out))
     }
 
-    fn dnf(&mut self, n: &Nnf) -> Dnf {
-        match n {
+    fn dnf(&mut self, n: &Nnf) -> Result<Dnf, AutomatonError> {
+        Ok(match n {
             Nnf::True => Dnf::from([Clause::new()]),
             Nnf::False => Dnf::new(),
             Nnf::And(xs) => {
                 let mut acc = Dnf::from([Clause::new()]);
                 for x in xs {
-                    let d = self.dnf(x);
-                    acc = self.conjoin(&acc, &d);
+                    let d = self.dnf(x)?;
+                    acc = self.conjoin(&acc, &d)?;
                 }
                 acc
             }
             Nnf::Or(xs) => {
                 let mut acc = Dnf::new();
                 for x in xs {
-                    acc.extend(self.dnf(x));
+                    acc.extend(self.dnf(x)?);
                 }
-                minimise(acc)
+                bounded(minimise(acc))?
             }
             other => Dnf::from([Clause::from([self.intern(other)])]),
-        }
+        })
     }
 
     /// The formula's atoms, sorted; bit `i` of a [`Letter`] is `atoms()[i]`.
@@ -185,14 +225,14 @@ impl Automaton {
         self.states[q].is_empty()
     }
 
-    fn step_elem(&mut self, e: Elem, letter: Letter) -> Dnf {
+    fn step_elem(&mut self, e: Elem, letter: Letter) -> Result<Dnf, AutomatonError> {
         if let Some(d) = self.elem_steps.get(&(e, letter)) {
-            return d.clone();
+            return Ok(d.clone());
         }
         let p = self.elems[e as usize].progress(letter);
-        let d = self.dnf(&p);
+        let d = self.dnf(&p)?;
         self.elem_steps.insert((e, letter), d.clone());
-        d
+        Ok(d)
     }
 
     /// The state after reading `letter` in state `q`.
@@ -204,15 +244,20 @@ impl Automaton {
         for clause in self.states[q].clone() {
             let mut acc = Dnf::from([Clause::new()]);
             for e in clause {
-                let d = self.step_elem(e, letter);
-                acc = self.conjoin(&acc, &d);
+                let d = self.step_elem(e, letter)?;
+                acc = self.conjoin(&acc, &d)?;
                 if acc.is_empty() {
                     break;
                 }
             }
             next.extend(acc);
+            if next.len() > Self::CLAUSE_LIMIT * 4 {
+                return Err(AutomatonError::TooManyClauses {
+                    limit: Self::CLAUSE_LIMIT,
+                });
+            }
         }
-        let next = minimise(next);
+        let next = bounded(minimise(next))?;
         let id = match self.index.get(&next) {
             Some(&id) => id,
             None => {

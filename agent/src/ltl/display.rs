@@ -1,6 +1,7 @@
 //! Writing formulas back out: infix through `Display` (every binary operand that is itself
 //! binary gets parentheses, so the text never depends on precedence rules) and prefix
-//! through [`Formula::to_prefix`].
+//! through [`Formula::to_prefix`]. Both walk the tree with a heap stack, so a formula of any
+//! depth prints.
 
 use super::Formula;
 use std::fmt;
@@ -36,49 +37,66 @@ impl Formula {
 
     /// Prefix (Polish) notation as in the lifted corpus: `F & a F b`.
     pub fn to_prefix(&self) -> String {
-        let mut out = Vec::new();
-        self.push_prefix(&mut out);
+        let mut out: Vec<&str> = Vec::new();
+        let mut stack = vec![self];
+        while let Some(f) = stack.pop() {
+            match f.shape() {
+                Shape::Leaf(s) => out.push(s),
+                Shape::Unary(_, p, a) => {
+                    out.push(p);
+                    stack.push(a);
+                }
+                Shape::Binary(_, p, a, b) => {
+                    out.push(p);
+                    stack.push(b);
+                    stack.push(a);
+                }
+            }
+        }
         out.join(" ")
     }
+}
 
-    fn push_prefix<'a>(&'a self, out: &mut Vec<&'a str>) {
-        match self.shape() {
-            Shape::Leaf(s) => out.push(s),
-            Shape::Unary(_, p, a) => {
-                out.push(p);
-                a.push_prefix(out);
-            }
-            Shape::Binary(_, p, a, b) => {
-                out.push(p);
-                a.push_prefix(out);
-                b.push_prefix(out);
-            }
-        }
-    }
-
-    fn fmt_operand(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.shape() {
-            Shape::Binary(..) => write!(f, "({self})"),
-            _ => write!(f, "{self}"),
-        }
-    }
+/// One piece of infix output still to write.
+enum Piece<'a> {
+    Text(&'static str),
+    /// A formula; `operand` when it is a binary operator's operand (parenthesised if binary).
+    Node(&'a Formula, bool),
 }
 
 impl fmt::Display for Formula {
     /// Infix, e.g. `F (a & F b)`; [`super::parse_infix`] reads it back to the same formula.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.shape() {
-            Shape::Leaf(s) => f.write_str(s),
-            Shape::Unary(op, _, a) => {
-                write!(f, "{op} ")?;
-                a.fmt_operand(f)
-            }
-            Shape::Binary(op, _, a, b) => {
-                a.fmt_operand(f)?;
-                write!(f, " {op} ")?;
-                b.fmt_operand(f)
+        let mut stack = vec![Piece::Node(self, false)];
+        while let Some(piece) = stack.pop() {
+            let (node, operand) = match piece {
+                Piece::Text(t) => {
+                    f.write_str(t)?;
+                    continue;
+                }
+                Piece::Node(node, operand) => (node, operand),
+            };
+            match node.shape() {
+                Shape::Leaf(s) => f.write_str(s)?,
+                Shape::Unary(op, _, a) => {
+                    f.write_str(op)?;
+                    f.write_str(" ")?;
+                    stack.push(Piece::Node(a, true));
+                }
+                Shape::Binary(op, _, a, b) => {
+                    if operand {
+                        f.write_str("(")?;
+                        stack.push(Piece::Text(")"));
+                    }
+                    stack.push(Piece::Node(b, true));
+                    stack.push(Piece::Text(" "));
+                    stack.push(Piece::Text(op));
+                    stack.push(Piece::Text(" "));
+                    stack.push(Piece::Node(a, true));
+                }
             }
         }
+        Ok(())
     }
 }
 

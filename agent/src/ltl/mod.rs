@@ -8,9 +8,17 @@
 //! - `Display` writes infix that [`parse_infix`] reads back to the same [`Formula`];
 //!   [`Formula::to_prefix`] writes prefix.
 //!
-//! Atoms are landmark names: letters, digits and `_ ' - . & @` (so `Barnes_&_Noble` is one
-//! atom; a lone `&` is the operator). The planning-side pieces are [`automaton`] (formula
-//! progression to a deterministic automaton) and [`trace`] (an independent checker).
+//! Atoms are landmark names: letters, digits and `_ ' - . & @ ( )`. Tokens are separated by
+//! whitespace, and any token that is not an operator or a lone parenthesis is an atom
+//! (`central_library_(main)`, `Barnes_&_Noble`; a lone `&` is the operator); compact forms
+//! such as `F(a)` still read, by the rules in `lex`. The planning-side pieces are
+//! [`automaton`] (formula progression to a deterministic automaton) and [`trace`] (an
+//! independent checker).
+//!
+//! Depth: the parsers build nothing deeper than [`MAX_DEPTH`]. Dropping, printing
+//! (`Display`, [`Formula::to_prefix`]), [`Formula::atoms`] and [`Formula::depth`] walk the
+//! tree with a heap stack, so they take a formula of any depth, built in code or not; the
+//! automaton and the trace checker refuse one deeper than [`MAX_DEPTH`] before they recurse.
 
 pub mod automaton;
 mod display;
@@ -19,7 +27,7 @@ pub mod nnf;
 mod parse;
 pub mod trace;
 
-pub use parse::{parse, parse_infix, parse_prefix, ParseError};
+pub use parse::{parse, parse_infix, parse_prefix, ParseError, MAX_DEPTH, MAX_TOKENS};
 
 /// An LTL formula whose atoms are landmark names (or lifted placeholders `a`, `b`, ...).
 ///
@@ -51,26 +59,88 @@ pub enum Formula {
     StrongRelease(Box<Formula>, Box<Formula>),
 }
 
+/// Dropping walks the tree with a heap stack: the default recursive drop of a deep `Box`
+/// chain (a formula built in code, say) would overflow the thread's stack.
+impl Drop for Formula {
+    fn drop(&mut self) {
+        let mut stack = Vec::new();
+        self.take_children(&mut stack);
+        while let Some(mut f) = stack.pop() {
+            f.take_children(&mut stack);
+        }
+    }
+}
+
 impl Formula {
     pub fn atom(name: impl Into<String>) -> Self {
         Formula::Atom(name.into())
     }
 
+    /// The direct subformulas: none, one or two.
+    pub fn children(&self) -> impl Iterator<Item = &Formula> {
+        let (a, b): (Option<&Formula>, Option<&Formula>) = match self {
+            Formula::True | Formula::False | Formula::Atom(_) => (None, None),
+            Formula::Not(a) | Formula::Next(a) | Formula::Finally(a) | Formula::Globally(a) => {
+                (Some(a), None)
+            }
+            Formula::And(a, b)
+            | Formula::Or(a, b)
+            | Formula::Implies(a, b)
+            | Formula::Iff(a, b)
+            | Formula::Until(a, b)
+            | Formula::WeakUntil(a, b)
+            | Formula::Release(a, b)
+            | Formula::StrongRelease(a, b) => (Some(a), Some(b)),
+        };
+        a.into_iter().chain(b)
+    }
+
     /// The distinct atom names, sorted.
     pub fn atoms(&self) -> std::collections::BTreeSet<String> {
         let mut out = std::collections::BTreeSet::new();
-        self.collect_atoms(&mut out);
+        let mut stack = vec![self];
+        while let Some(f) = stack.pop() {
+            if let Formula::Atom(a) = f {
+                out.insert(a.clone());
+            }
+            stack.extend(f.children());
+        }
         out
     }
 
-    fn collect_atoms(&self, out: &mut std::collections::BTreeSet<String>) {
-        match self {
-            Formula::True | Formula::False => {}
-            Formula::Atom(a) => {
-                out.insert(a.clone());
+    /// Height of the tree: 1 for an atom or constant. Iterative, so any depth is measured.
+    pub fn depth(&self) -> usize {
+        let mut deepest = 0;
+        let mut stack = vec![(self, 1)];
+        while let Some((f, d)) = stack.pop() {
+            deepest = deepest.max(d);
+            stack.extend(f.children().map(|c| (c, d + 1)));
+        }
+        deepest
+    }
+
+    /// Number of nodes (atoms, constants and operators).
+    pub fn size(&self) -> usize {
+        let mut n = 0;
+        let mut stack = vec![self];
+        while let Some(f) = stack.pop() {
+            n += 1;
+            stack.extend(f.children());
+        }
+        n
+    }
+
+    /// Moves the direct subformulas out (leaving `True` behind), for the iterative `Drop`.
+    fn take_children(&mut self, out: &mut Vec<Formula>) {
+        let mut take = |b: &mut Box<Formula>| {
+            if b.children().next().is_some() {
+                out.push(std::mem::replace(&mut **b, Formula::True));
             }
+        };
+        match self {
+            Formula::True | Formula::False | Formula::Atom(_) => {}
             Formula::Not(a) | Formula::Next(a) | Formula::Finally(a) | Formula::Globally(a) => {
-                a.collect_atoms(out)
+                take(a)
             }
             Formula::And(a, b)
             | Formula::Or(a, b)
@@ -80,34 +150,55 @@ impl Formula {
             | Formula::WeakUntil(a, b)
             | Formula::Release(a, b)
             | Formula::StrongRelease(a, b) => {
-                a.collect_atoms(out);
-                b.collect_atoms(out);
+                take(a);
+                take(b);
             }
         }
+    }
+
+    /// Folds the tree bottom-up without recursion: `combine` gets each node and its
+    /// children's results, in order. What the walks that must take any depth are built on.
+    pub fn fold<T>(&self, mut combine: impl FnMut(&Formula, Vec<T>) -> T) -> T {
+        // (node, children already pushed): a node's results follow its children's.
+        let mut work = vec![(self, false)];
+        let mut results: Vec<T> = Vec::new();
+        while let Some((node, expanded)) = work.pop() {
+            if expanded {
+                let n = node.children().count();
+                let kids = results.split_off(results.len() - n);
+                results.push(combine(node, kids));
+            } else {
+                work.push((node, true));
+                let kids: Vec<&Formula> = node.children().collect();
+                work.extend(kids.into_iter().rev().map(|c| (c, false)));
+            }
+        }
+        results.pop().expect("the root leaves one result")
     }
 
     /// The same formula with every atom renamed by `f` (e.g. placeholder -> landmark).
     pub fn map_atoms(&self, f: &mut dyn FnMut(&str) -> String) -> Formula {
         use Formula::*;
-        fn un(a: &Formula, f: &mut dyn FnMut(&str) -> String) -> Box<Formula> {
-            Box::new(a.map_atoms(f))
-        }
-        match self {
-            True => True,
-            False => False,
-            Atom(a) => Atom(f(a)),
-            Not(a) => Not(un(a, f)),
-            Next(a) => Next(un(a, f)),
-            Finally(a) => Finally(un(a, f)),
-            Globally(a) => Globally(un(a, f)),
-            And(a, b) => And(un(a, f), un(b, f)),
-            Or(a, b) => Or(un(a, f), un(b, f)),
-            Implies(a, b) => Implies(un(a, f), un(b, f)),
-            Iff(a, b) => Iff(un(a, f), un(b, f)),
-            Until(a, b) => Until(un(a, f), un(b, f)),
-            WeakUntil(a, b) => WeakUntil(un(a, f), un(b, f)),
-            Release(a, b) => Release(un(a, f), un(b, f)),
-            StrongRelease(a, b) => StrongRelease(un(a, f), un(b, f)),
-        }
+        self.fold(|node, kids| {
+            let mut kids = kids.into_iter().map(Box::new);
+            let mut next = || kids.next().expect("the node's own children");
+            match node {
+                True => True,
+                False => False,
+                Atom(a) => Atom(f(a)),
+                Not(_) => Not(next()),
+                Next(_) => Next(next()),
+                Finally(_) => Finally(next()),
+                Globally(_) => Globally(next()),
+                And(..) => And(next(), next()),
+                Or(..) => Or(next(), next()),
+                Implies(..) => Implies(next(), next()),
+                Iff(..) => Iff(next(), next()),
+                Until(..) => Until(next(), next()),
+                WeakUntil(..) => WeakUntil(next(), next()),
+                Release(..) => Release(next(), next()),
+                StrongRelease(..) => StrongRelease(next(), next()),
+            }
+        })
     }
 }

@@ -1,8 +1,22 @@
-//! Parsers for the two notations in our corpora: infix (thesis, Spot-style precedence) and
-//! prefix (the lifted corpus). Both yield the same [`Formula`].
+//! Parsers for the two notations in our corpora: infix (Lang2LTL's and PiDrone's, with
+//! Spot-style precedence) and prefix (the lifted corpus). Both yield the same [`Formula`].
+//!
+//! Both refuse, with an error that says so, a formula nested deeper than [`MAX_DEPTH`] or
+//! longer than [`MAX_TOKENS`] tokens, so no text can make them (or anything that walks a
+//! parsed formula recursively) run out of stack.
 
-use super::lex::{lex, Token};
+use super::lex::{lex, LexError, Token};
 use super::Formula;
+
+/// Greatest height (operators along any root-to-atom path, plus one) of a formula the parsers
+/// build; infix parentheses may nest up to four times as deep. The corpora nest below 20;
+/// 256 leaves room while keeping every recursive walk of a parsed formula far from the
+/// stack's end.
+pub const MAX_DEPTH: usize = 256;
+
+/// Most tokens, parentheses aside, the parsers accept. It bounds the formula's size, and so the longest chain
+/// that flattening `&`/`|` operands (as the evaluation does) can build.
+pub const MAX_TOKENS: usize = 1024;
 
 /// Why a formula could not be read.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -24,6 +38,15 @@ pub enum ParseError {
     },
     #[error("formula is complete before `{token}` at offset {offset}; the rest is left over")]
     Trailing { token: String, offset: usize },
+    #[error(
+        "atom {atom:?} at offset {offset} has an unbalanced parenthesis; the formula's own \
+         parentheses must stand as separate tokens"
+    )]
+    UnbalancedAtom { offset: usize, atom: String },
+    #[error("formula nests deeper than {limit} levels (at offset {offset})")]
+    TooDeep { offset: usize, limit: usize },
+    #[error("formula has {tokens} tokens besides parentheses; at most {limit} are accepted")]
+    TooLong { tokens: usize, limit: usize },
     #[error("neither notation fits: as prefix, {prefix}; as infix, {infix}")]
     Neither {
         prefix: Box<ParseError>,
@@ -130,11 +153,40 @@ fn constant(word: &str) -> Option<Formula> {
 }
 
 fn tokens(input: &str) -> Result<Vec<Token>, ParseError> {
-    let toks = lex(input).map_err(|(offset, ch)| ParseError::BadCharacter { offset, ch })?;
+    let toks = lex(input).map_err(|e| match e {
+        LexError::BadCharacter { offset, ch } => ParseError::BadCharacter { offset, ch },
+        LexError::Unbalanced { offset, atom } => ParseError::UnbalancedAtom { offset, atom },
+    })?;
     if toks.is_empty() {
         return Err(ParseError::Empty);
     }
+    // Parentheses are not counted: they add no node, and `Display` adds its own.
+    let counted = toks
+        .iter()
+        .filter(|t| t.text != "(" && t.text != ")")
+        .count();
+    if counted > MAX_TOKENS {
+        return Err(ParseError::TooLong {
+            tokens: counted,
+            limit: MAX_TOKENS,
+        });
+    }
     Ok(toks)
+}
+
+/// Infix recursion allowed per level of height: a binary operand in parentheses costs three
+/// calls, so every formula of height [`MAX_DEPTH`] that `Display` prints reads back.
+const INFIX_CALLS_PER_LEVEL: usize = 4;
+
+/// Refuses to go deeper than `limit`; `depth` counts from 1 at the root.
+fn check(depth: usize, limit: usize, toks: &[Token], pos: usize) -> Result<(), ParseError> {
+    if depth > limit {
+        return Err(ParseError::TooDeep {
+            offset: toks.get(pos).or(toks.last()).map_or(0, |t| t.offset),
+            limit: MAX_DEPTH,
+        });
+    }
+    Ok(())
 }
 
 fn is_operator(word: &str, prefix: bool) -> bool {
@@ -145,7 +197,7 @@ fn is_operator(word: &str, prefix: bool) -> bool {
 pub fn parse_prefix(input: &str) -> Result<Formula, ParseError> {
     let toks = tokens(input)?;
     let mut pos = 0;
-    let f = prefix_expr(&toks, &mut pos, None)?;
+    let f = prefix_expr(&toks, &mut pos, None, 1)?;
     match toks.get(pos) {
         None => Ok(f),
         Some(t) => Err(ParseError::Trailing {
@@ -155,11 +207,15 @@ pub fn parse_prefix(input: &str) -> Result<Formula, ParseError> {
     }
 }
 
+/// One operand; in prefix notation the formula's height is the recursion depth, so the depth
+/// check bounds both.
 fn prefix_expr(
     toks: &[Token],
     pos: &mut usize,
     parent: Option<&str>,
+    depth: usize,
 ) -> Result<Formula, ParseError> {
+    check(depth, MAX_DEPTH, toks, *pos)?;
     let Some(tok) = toks.get(*pos) else {
         return Err(ParseError::UnexpectedEnd {
             after: parent.unwrap_or("").to_string(),
@@ -169,11 +225,11 @@ fn prefix_expr(
     *pos += 1;
     let word = tok.text.as_str();
     if let Some(op) = Unary::of(word) {
-        return Ok(op.apply(prefix_expr(toks, pos, Some(word))?));
+        return Ok(op.apply(prefix_expr(toks, pos, Some(word), depth + 1)?));
     }
     if let Some(op) = Binary::of(word, true) {
-        let a = prefix_expr(toks, pos, Some(word))?;
-        let b = prefix_expr(toks, pos, Some(word))?;
+        let a = prefix_expr(toks, pos, Some(word), depth + 1)?;
+        let b = prefix_expr(toks, pos, Some(word), depth + 1)?;
         return Ok(op.apply(a, b));
     }
     if word == "(" || word == ")" {
@@ -190,7 +246,7 @@ fn prefix_expr(
 pub fn parse_infix(input: &str) -> Result<Formula, ParseError> {
     let toks = tokens(input)?;
     let mut pos = 0;
-    let f = infix_expr(&toks, &mut pos, 0)?;
+    let (f, _) = infix_expr(&toks, &mut pos, 0, 1)?;
     match toks.get(pos) {
         None => Ok(f),
         Some(t) => Err(ParseError::Trailing {
@@ -200,9 +256,20 @@ pub fn parse_infix(input: &str) -> Result<Formula, ParseError> {
     }
 }
 
-/// Precedence climbing: parses operators binding at least as tightly as `min_prec`.
-fn infix_expr(toks: &[Token], pos: &mut usize, min_prec: u8) -> Result<Formula, ParseError> {
-    let mut lhs = infix_unary(toks, pos)?;
+/// A parsed operand and its height (1 for an atom).
+type Sized = (Formula, usize);
+
+/// Precedence climbing: parses operators binding at least as tightly as `min_prec`. `depth`
+/// bounds the recursion; the height check bounds left-nested chains (`a & b & c ...`),
+/// which the loop builds without recursing.
+fn infix_expr(
+    toks: &[Token],
+    pos: &mut usize,
+    min_prec: u8,
+    depth: usize,
+) -> Result<Sized, ParseError> {
+    check(depth, MAX_DEPTH * INFIX_CALLS_PER_LEVEL, toks, *pos)?;
+    let (mut lhs, mut height) = infix_unary(toks, pos, depth + 1)?;
     while let Some(tok) = toks.get(*pos) {
         let Some(op) = Binary::of(&tok.text, false) else {
             if tok.text == ")" {
@@ -220,13 +287,16 @@ fn infix_expr(toks: &[Token], pos: &mut usize, min_prec: u8) -> Result<Formula, 
         }
         *pos += 1;
         let next_min = if op.right_assoc() { prec } else { prec + 1 };
-        let rhs = infix_expr(toks, pos, next_min)?;
+        let (rhs, rhs_height) = infix_expr(toks, pos, next_min, depth + 1)?;
+        height = height.max(rhs_height) + 1;
+        check(height, MAX_DEPTH, toks, *pos)?;
         lhs = op.apply(lhs, rhs);
     }
-    Ok(lhs)
+    Ok((lhs, height))
 }
 
-fn infix_unary(toks: &[Token], pos: &mut usize) -> Result<Formula, ParseError> {
+fn infix_unary(toks: &[Token], pos: &mut usize, depth: usize) -> Result<Sized, ParseError> {
+    check(depth, MAX_DEPTH * INFIX_CALLS_PER_LEVEL, toks, *pos)?;
     let Some(tok) = toks.get(*pos) else {
         let after = pos
             .checked_sub(1)
@@ -240,10 +310,12 @@ fn infix_unary(toks: &[Token], pos: &mut usize) -> Result<Formula, ParseError> {
     *pos += 1;
     let word = tok.text.as_str();
     if let Some(op) = Unary::of(word) {
-        return Ok(op.apply(infix_unary(toks, pos)?));
+        let (a, height) = infix_unary(toks, pos, depth + 1)?;
+        check(height + 1, MAX_DEPTH, toks, *pos)?;
+        return Ok((op.apply(a), height + 1));
     }
     if word == "(" {
-        let inner = infix_expr(toks, pos, 0)?;
+        let inner = infix_expr(toks, pos, 0, depth + 1)?;
         return match toks.get(*pos) {
             Some(t) if t.text == ")" => {
                 *pos += 1;
@@ -267,7 +339,10 @@ fn infix_unary(toks: &[Token], pos: &mut usize) -> Result<Formula, ParseError> {
             expected: "an atom, `(` or a unary operator",
         });
     }
-    Ok(constant(word).unwrap_or_else(|| Formula::Atom(word.to_string())))
+    Ok((
+        constant(word).unwrap_or_else(|| Formula::Atom(word.to_string())),
+        1,
+    ))
 }
 
 /// Reads either notation: prefix first (the corpus's), then infix. Formulas valid in both
@@ -276,7 +351,15 @@ pub fn parse(input: &str) -> Result<Formula, ParseError> {
     match parse_prefix(input) {
         Ok(f) => Ok(f),
         Err(prefix) => parse_infix(input).map_err(|infix| match (&prefix, &infix) {
-            (ParseError::Empty, _) | (ParseError::BadCharacter { .. }, _) => prefix,
+            // Errors of the text itself, the same whichever notation reads it.
+            (
+                ParseError::Empty
+                | ParseError::BadCharacter { .. }
+                | ParseError::UnbalancedAtom { .. }
+                | ParseError::TooLong { .. },
+                _,
+            )
+            | (ParseError::TooDeep { .. }, ParseError::TooDeep { .. }) => prefix,
             _ => ParseError::Neither {
                 prefix: Box::new(prefix),
                 infix: Box::new(infix),

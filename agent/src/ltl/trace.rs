@@ -1,6 +1,7 @@
 //! An independent checker: does a finite trace, hovering in its last step for ever, satisfy
 //! a formula? It evaluates the textbook semantics position by position on the [`Formula`]
-//! itself (no normal form, no progression), so tests can hold the planner to it.
+//! itself (no normal form, no progression), so tests can hold the planner to it. Both
+//! checkers fold the formula bottom-up with a heap stack: any depth is checked.
 
 use super::Formula;
 use std::collections::BTreeSet;
@@ -9,50 +10,55 @@ use std::collections::BTreeSet;
 pub type Step = BTreeSet<String>;
 
 /// Truth of `f` at every position of `trace`; the last position stands for the constant
-/// suffix `last last last …`, so every future operator looks no further than it.
+/// suffix `last last last …`, so every future operator looks no further than it. Folded
+/// bottom-up without recursion, so a formula of any depth is checked.
 fn eval(f: &Formula, trace: &[Step]) -> Vec<bool> {
     let n = trace.len();
     let last = n - 1;
-    match f {
-        Formula::True => vec![true; n],
-        Formula::False => vec![false; n],
-        Formula::Atom(a) => trace.iter().map(|s| s.contains(a)).collect(),
-        Formula::Not(a) => eval(a, trace).into_iter().map(|v| !v).collect(),
-        Formula::And(a, b) => zip(eval(a, trace), eval(b, trace), |x, y| x && y),
-        Formula::Or(a, b) => zip(eval(a, trace), eval(b, trace), |x, y| x || y),
-        Formula::Implies(a, b) => zip(eval(a, trace), eval(b, trace), |x, y| !x || y),
-        Formula::Iff(a, b) => zip(eval(a, trace), eval(b, trace), |x, y| x == y),
-        Formula::Next(a) => {
-            let v = eval(a, trace);
-            (0..n).map(|i| v[(i + 1).min(last)]).collect()
+    f.fold(|node, kids: Vec<Vec<bool>>| {
+        let mut kids = kids.into_iter();
+        let mut next = || kids.next().expect("the node's own children");
+        match node {
+            Formula::True => vec![true; n],
+            Formula::False => vec![false; n],
+            Formula::Atom(a) => trace.iter().map(|s| s.contains(a)).collect(),
+            Formula::Not(_) => next().into_iter().map(|v| !v).collect(),
+            Formula::And(..) => zip(next(), next(), |x, y| x && y),
+            Formula::Or(..) => zip(next(), next(), |x, y| x || y),
+            Formula::Implies(..) => zip(next(), next(), |x, y| !x || y),
+            Formula::Iff(..) => zip(next(), next(), |x, y| x == y),
+            Formula::Next(_) => {
+                let v = next();
+                (0..n).map(|i| v[(i + 1).min(last)]).collect()
+            }
+            Formula::Finally(_) => {
+                let v = next();
+                (0..n).map(|i| v[i..].iter().any(|&x| x)).collect()
+            }
+            Formula::Globally(_) => {
+                let v = next();
+                (0..n).map(|i| v[i..].iter().all(|&x| x)).collect()
+            }
+            Formula::Until(..) => until(&next(), &next()),
+            Formula::WeakUntil(..) => {
+                let (va, vb) = (next(), next());
+                let u = until(&va, &vb);
+                (0..n).map(|i| u[i] || va[i..].iter().all(|&x| x)).collect()
+            }
+            // a R b  ==  !(!a U !b)
+            Formula::Release(..) => {
+                let na: Vec<bool> = next().into_iter().map(|v| !v).collect();
+                let nb: Vec<bool> = next().into_iter().map(|v| !v).collect();
+                until(&na, &nb).into_iter().map(|v| !v).collect()
+            }
+            // a M b  ==  b U (a & b)
+            Formula::StrongRelease(..) => {
+                let (va, vb) = (next(), next());
+                let both = zip(va, vb.clone(), |x, y| x && y);
+                until(&vb, &both)
+            }
         }
-        Formula::Finally(a) => {
-            let v = eval(a, trace);
-            (0..n).map(|i| v[i..].iter().any(|&x| x)).collect()
-        }
-        Formula::Globally(a) => {
-            let v = eval(a, trace);
-            (0..n).map(|i| v[i..].iter().all(|&x| x)).collect()
-        }
-        Formula::Until(a, b) => until(&eval(a, trace), &eval(b, trace)),
-        Formula::WeakUntil(a, b) => {
-            let (va, vb) = (eval(a, trace), eval(b, trace));
-            let u = until(&va, &vb);
-            (0..n).map(|i| u[i] || va[i..].iter().all(|&x| x)).collect()
-        }
-        // a R b  ==  !(!a U !b)
-        Formula::Release(a, b) => {
-            let na: Vec<bool> = eval(a, trace).into_iter().map(|v| !v).collect();
-            let nb: Vec<bool> = eval(b, trace).into_iter().map(|v| !v).collect();
-            until(&na, &nb).into_iter().map(|v| !v).collect()
-        }
-        // a M b  ==  b U (a & b)
-        Formula::StrongRelease(a, b) => {
-            let (va, vb) = (eval(a, trace), eval(b, trace));
-            let both = zip(va, vb.clone(), |x, y| x && y);
-            until(&vb, &both)
-        }
-    }
+    })
 }
 
 fn zip(a: Vec<bool>, b: Vec<bool>, op: impl Fn(bool, bool) -> bool) -> Vec<bool> {
@@ -74,11 +80,10 @@ pub fn satisfies(f: &Formula, trace: &[Step]) -> bool {
 
 /// Truth of `f` at every position of the lasso `prefix cycle cycle …`; position `k`'s
 /// successor is `k + 1`, and the last one's is the cycle's first. `U` is a least and `R` a
-/// greatest fixpoint over that successor relation.
+/// greatest fixpoint over that successor relation. Folded without recursion, like [`eval`].
 fn eval_lasso(f: &Formula, steps: &[Step], loop_start: usize) -> Vec<bool> {
     let n = steps.len();
     let succ = |i: usize| if i + 1 < n { i + 1 } else { loop_start };
-    let ev = |g: &Formula| eval_lasso(g, steps, loop_start);
     let until = |a: &[bool], b: &[bool]| {
         let mut s = b.to_vec();
         for _ in 0..n {
@@ -101,34 +106,38 @@ fn eval_lasso(f: &Formula, steps: &[Step], loop_start: usize) -> Vec<bool> {
         }
         s
     };
-    match f {
-        Formula::True => vec![true; n],
-        Formula::False => vec![false; n],
-        Formula::Atom(a) => steps.iter().map(|s| s.contains(a)).collect(),
-        Formula::Not(a) => ev(a).into_iter().map(|v| !v).collect(),
-        Formula::And(a, b) => zip(ev(a), ev(b), |x, y| x && y),
-        Formula::Or(a, b) => zip(ev(a), ev(b), |x, y| x || y),
-        Formula::Implies(a, b) => zip(ev(a), ev(b), |x, y| !x || y),
-        Formula::Iff(a, b) => zip(ev(a), ev(b), |x, y| x == y),
-        Formula::Next(a) => {
-            let v = ev(a);
-            (0..n).map(|i| v[succ(i)]).collect()
+    f.fold(|node, kids: Vec<Vec<bool>>| {
+        let mut kids = kids.into_iter();
+        let mut next = || kids.next().expect("the node's own children");
+        match node {
+            Formula::True => vec![true; n],
+            Formula::False => vec![false; n],
+            Formula::Atom(a) => steps.iter().map(|s| s.contains(a)).collect(),
+            Formula::Not(_) => next().into_iter().map(|v| !v).collect(),
+            Formula::And(..) => zip(next(), next(), |x, y| x && y),
+            Formula::Or(..) => zip(next(), next(), |x, y| x || y),
+            Formula::Implies(..) => zip(next(), next(), |x, y| !x || y),
+            Formula::Iff(..) => zip(next(), next(), |x, y| x == y),
+            Formula::Next(_) => {
+                let v = next();
+                (0..n).map(|i| v[succ(i)]).collect()
+            }
+            Formula::Finally(_) => until(&vec![true; n], &next()),
+            Formula::Globally(_) => release(&vec![false; n], &next()),
+            Formula::Until(..) => until(&next(), &next()),
+            Formula::Release(..) => release(&next(), &next()),
+            Formula::WeakUntil(..) => {
+                let (va, vb) = (next(), next());
+                let g = release(&vec![false; n], &va);
+                zip(until(&va, &vb), g, |x, y| x || y)
+            }
+            Formula::StrongRelease(..) => {
+                let (va, vb) = (next(), next());
+                let both = zip(va, vb.clone(), |x, y| x && y);
+                until(&vb, &both)
+            }
         }
-        Formula::Finally(a) => until(&vec![true; n], &ev(a)),
-        Formula::Globally(a) => release(&vec![false; n], &ev(a)),
-        Formula::Until(a, b) => until(&ev(a), &ev(b)),
-        Formula::Release(a, b) => release(&ev(a), &ev(b)),
-        Formula::WeakUntil(a, b) => {
-            let (va, vb) = (ev(a), ev(b));
-            let g = release(&vec![false; n], &va);
-            zip(until(&va, &vb), g, |x, y| x || y)
-        }
-        Formula::StrongRelease(a, b) => {
-            let (va, vb) = (ev(a), ev(b));
-            let both = zip(va, vb.clone(), |x, y| x && y);
-            until(&vb, &both)
-        }
-    }
+    })
 }
 
 /// Whether the infinite trace `prefix cycle cycle cycle …` satisfies `f` (a patrol).
