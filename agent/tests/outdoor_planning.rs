@@ -5,7 +5,8 @@ use aerie_agent::geom::{self, P2};
 use aerie_agent::ltl::{self, trace, Formula};
 use aerie_agent::outdoor::planner::scene::touch_rings;
 use aerie_agent::outdoor::planner::{
-    CellGraph, PartitionConfig, PartitionKind, PlanError, Planner, Scene, SceneLandmark, Shape,
+    CellGraph, PartitionConfig, PartitionError, PartitionKind, PlanError, Planner, Scene,
+    SceneLandmark, Shape,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -418,4 +419,38 @@ fn an_unreachable_landmark_is_named_in_the_refusal() {
         .plan(&ltl::parse("F kiosk & G ~ kiosk").unwrap(), [5.0, 55.0])
         .unwrap_err();
     assert!(matches!(e, PlanError::Unsatisfiable { notes, .. } if notes.is_empty()));
+}
+
+#[test]
+fn a_one_node_extract_is_refused_with_a_reason_not_a_panic_in_random_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let osm = dir.path().join("one-node.osm");
+    std::fs::write(
+        &osm,
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<osm version="0.6"><node id="1" lat="43.7393" lon="7.4279"><tag k="name" v="Kiosk"/><tag k="shop" v="kiosk"/></node></osm>"#,
+    )
+    .unwrap();
+    let city = aerie_agent::outdoor::map::load(&osm, &Default::default()).unwrap();
+    for kind in [PartitionKind::Voronoi, PartitionKind::Grid] {
+        let cfg = PartitionConfig {
+            kind,
+            ..Default::default()
+        };
+        let err = Planner::new(Scene::from_city(&city), &cfg).unwrap_err();
+        assert!(
+            matches!(err, PartitionError::NoArea { .. }),
+            "{kind:?}: {err}"
+        );
+        assert!(err.to_string().contains("no area to plan over"), "{err}");
+    }
+    // Nodes on one meridian: a line, not an area.
+    let line = Scene {
+        bounds: [[0.0, 0.0], [0.0, 50.0]],
+        landmarks: vec![landmark("a", Shape::Point([0.0, 10.0]))],
+    };
+    assert!(matches!(
+        Planner::new(line, &PartitionConfig::default()),
+        Err(PartitionError::NoArea { .. })
+    ));
 }

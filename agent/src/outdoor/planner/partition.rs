@@ -57,6 +57,12 @@ pub enum PartitionError {
         cells: usize,
         limit: usize,
     },
+    #[error(
+        "the region is {width_m} x {height_m} m: it has no area to plan over (an extract \
+         whose nodes share a latitude or longitude, such as a single node); plan over a \
+         larger extract or region"
+    )]
+    NoArea { width_m: f64, height_m: f64 },
     #[error("no free space: landmark footprints cover the whole region")]
     NoFreeSpace,
     #[error("triangulating the Voronoi sites failed: {0}")]
@@ -113,6 +119,13 @@ pub fn build(scene: &Scene, cfg: &PartitionConfig) -> Result<CellGraph, Partitio
     }
     let [lo, hi] = scene.bounds;
     let (w, h) = (hi[0] - lo[0], hi[1] - lo[1]);
+    // Sites are drawn from `lo..hi`, which must not be empty (nor NaN).
+    if !(w > 0.0 && h > 0.0 && w.is_finite() && h.is_finite()) {
+        return Err(PartitionError::NoArea {
+            width_m: w,
+            height_m: h,
+        });
+    }
     let cells_wanted = ((w / s).ceil() * (h / s).ceil()) as usize;
     if cells_wanted > MAX_CELLS {
         return Err(PartitionError::TooManyCells {
