@@ -227,9 +227,13 @@ impl World {
 
     fn validate(&self) -> Result<(), String> {
         let s = self.size;
-        if s.x <= 0 || s.y <= 0 || s.z <= 0 || s.x * s.y * s.z > 1_000_000 {
+        let cells = [s.x, s.y, s.z]
+            .iter()
+            .try_fold(1i64, |n, &d| (d > 0).then(|| n * i64::from(d)))
+            .filter(|&n| n <= MAX_CELLS);
+        if cells.is_none() {
             return Err(format!(
-                "size {}x{}x{} must be positive and at most a million cells",
+                "size {}x{}x{} must be positive and at most {MAX_CELLS} cells",
                 s.x, s.y, s.z
             ));
         }
@@ -240,8 +244,10 @@ impl World {
             ("first_layer_altitude_m", g.first_layer_altitude_m),
             ("box_height_m", g.box_height_m),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("geometry.{name} = {v} must be a positive number"));
+            if !(v.is_finite() && v > 0.0 && v <= MAX_LENGTH_M) {
+                return Err(format!(
+                    "geometry.{name} = {v} must be a positive number of at most {MAX_LENGTH_M} m"
+                ));
             }
         }
         let in_plan = |c: Column| c.x >= 0 && c.y >= 0 && c.x < s.x && c.y < s.y;
@@ -263,19 +269,7 @@ impl World {
                 }
             }
         }
-        for x in 0..s.x {
-            for y in 0..s.y {
-                let c = Column { x, y };
-                let n = self
-                    .rooms
-                    .iter()
-                    .filter(|r| r.cells.iter().any(|q| q.contains(c)))
-                    .count();
-                if n > 1 {
-                    return Err(format!("cell ({x},{y}) belongs to {n} rooms"));
-                }
-            }
-        }
+        self.check_rooms_are_disjoint()?;
         for d in &self.doors {
             if !in_plan(d.a) || !in_plan(d.b) || (d.a.x - d.b.x).abs() + (d.a.y - d.b.y).abs() != 1
             {
@@ -308,6 +302,34 @@ impl World {
                 "start {} is outside the grid or blocked",
                 self.start
             ));
+        }
+        Ok(())
+    }
+
+    /// Paints each column with its rectangle's room; the first column painted twice is the
+    /// error. Stopping there bounds the work by the grid's columns, however many rectangles a
+    /// file lists.
+    fn check_rooms_are_disjoint(&self) -> Result<(), String> {
+        let (sx, sy) = (self.size.x as usize, self.size.y as usize);
+        let mut owner: Vec<Option<usize>> = vec![None; sx * sy];
+        for (i, room) in self.rooms.iter().enumerate() {
+            for r in &room.cells {
+                for y in r.min.y..=r.max.y {
+                    for x in r.min.x..=r.max.x {
+                        let slot = &mut owner[y as usize * sx + x as usize];
+                        match *slot {
+                            None => *slot = Some(i),
+                            Some(j) if j == i => {
+                                return Err(format!(
+                                    "cell ({x},{y}) is in two rectangles of room {:?}",
+                                    room.colour
+                                ))
+                            }
+                            Some(_) => return Err(format!("cell ({x},{y}) belongs to 2 rooms")),
+                        }
+                    }
+                }
+            }
         }
         Ok(())
     }
@@ -419,8 +441,13 @@ impl World {
 }
 
 fn check_colour_word(word: &str) -> Result<(), String> {
-    if word.is_empty() || !word.bytes().all(|b| b.is_ascii_lowercase()) {
-        return Err(format!("colour {word:?} must be a lowercase word"));
+    if colour_rgb(word).is_none() {
+        let known: Vec<&str> = PALETTE.iter().map(|c| c.word).collect();
+        return Err(format!(
+            "colour {word:?} is not in the palette ({}): the twin could not paint it or tell it \
+             apart in a photo",
+            known.join(", ")
+        ));
     }
     Ok(())
 }
@@ -436,28 +463,69 @@ pub enum Blocked {
     Wall { from: Cell, to: Cell },
 }
 
-/// Named RGB for colour words, used by the renderer and photo checks (linear 0..1).
-pub fn colour_rgb(word: &str) -> Option<[f32; 3]> {
-    Some(match word {
-        "red" => [0.85, 0.08, 0.08],
-        "green" => [0.08, 0.7, 0.12],
-        "blue" => [0.08, 0.2, 0.9],
-        "yellow" => [0.9, 0.85, 0.1],
-        "purple" => [0.55, 0.1, 0.75],
-        "orange" => [0.95, 0.5, 0.05],
-        "white" => [0.95, 0.95, 0.95],
-        "black" => [0.05, 0.05, 0.05],
-        "pink" => [0.95, 0.5, 0.7],
-        _ => return None,
-    })
+/// The most cells a world may have: value iteration sweeps every (cell, photo) state.
+pub const MAX_CELLS: i64 = 1_000_000;
+/// The longest length a world's geometry may give (a cell side, a layer height...).
+pub const MAX_LENGTH_M: f64 = 100.0;
+
+/// A colour a room or box may have: the word people call it by and its paint (linear RGB,
+/// 0..1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaletteColour {
+    pub word: &'static str,
+    pub rgb: [f32; 3],
 }
 
-/// Colour words people may use for rooms and boxes; a command naming one the world lacks is
-/// refused rather than guessed.
-pub const KNOWN_COLOUR_WORDS: [&str; 14] = [
-    "red", "green", "blue", "yellow", "purple", "orange", "white", "black", "pink", "brown",
-    "grey", "gray", "violet", "cyan",
+/// The one list of colours a world may use. The twin paints with these, the photo judge
+/// tells boxes apart by their hues (so each is saturated, and its hue further from every
+/// other's than the judge's tolerance), and the grounder knows each word.
+pub const PALETTE: [PaletteColour; 7] = [
+    PaletteColour {
+        word: "red",
+        rgb: [0.85, 0.08, 0.08],
+    },
+    PaletteColour {
+        word: "green",
+        rgb: [0.08, 0.7, 0.12],
+    },
+    PaletteColour {
+        word: "blue",
+        rgb: [0.08, 0.2, 0.9],
+    },
+    PaletteColour {
+        word: "yellow",
+        rgb: [0.9, 0.9, 0.05],
+    },
+    PaletteColour {
+        word: "purple",
+        rgb: [0.55, 0.1, 0.75],
+    },
+    PaletteColour {
+        word: "orange",
+        rgb: [0.95, 0.3, 0.02],
+    },
+    PaletteColour {
+        word: "cyan",
+        rgb: [0.05, 0.6, 0.75],
+    },
 ];
+
+/// Colour words people use that no world may paint: a photo cannot tell white, black or grey
+/// boxes from the grey floor, nor brown from orange, nor pink from red. A command naming one
+/// is refused as being about something the world lacks, not mapped to a colour it has.
+pub const UNPAINTABLE_COLOUR_WORDS: [&str; 7] =
+    ["white", "black", "grey", "gray", "brown", "pink", "violet"];
+
+/// The paint of a palette colour (linear 0..1), `None` for any other word.
+pub fn colour_rgb(word: &str) -> Option<[f32; 3]> {
+    PALETTE.iter().find(|c| c.word == word).map(|c| c.rgb)
+}
+
+/// Whether a word names a colour, paintable or not: the language side refuses a command
+/// naming one the world lacks rather than guessing.
+pub fn is_colour_word(word: &str) -> bool {
+    colour_rgb(word).is_some() || UNPAINTABLE_COLOUR_WORDS.contains(&word)
+}
 
 #[cfg(test)]
 mod tests {
@@ -504,6 +572,50 @@ mod tests {
         let text = DEMO_ROOM_RON.replacen("name:", "colour_scheme: 1, name:", 1);
         let err = World::from_ron_str(&text, "x.ron").unwrap_err().to_string();
         assert!(err.contains("colour_scheme"), "{err}");
+    }
+
+    #[test]
+    fn a_size_whose_cell_count_overflows_i32_is_invalid_not_a_panic() {
+        // 2000^3 overflows i32; the check must say so rather than wrap or panic.
+        let text = DEMO_ROOM_RON.replacen(
+            "size: (x: 4, y: 4, z: 2)",
+            "size: (x: 2000, y: 2000, z: 2000)",
+            1,
+        );
+        assert_ne!(text, DEMO_ROOM_RON);
+        let err = World::from_ron_str(&text, "x.ron").unwrap_err().to_string();
+        assert!(err.contains("at most 1000000 cells"), "{err}");
+        let text = DEMO_ROOM_RON.replacen(
+            "size: (x: 4, y: 4, z: 2)",
+            "size: (x: -65536, y: 65536, z: -1)",
+            1,
+        );
+        let err = World::from_ron_str(&text, "x.ron").unwrap_err().to_string();
+        assert!(err.contains("must be positive"), "{err}");
+    }
+
+    #[test]
+    fn absurd_geometry_is_invalid() {
+        let text = DEMO_ROOM_RON.replacen("name:", "geometry: (cell_side_m: 1e300), name:", 1);
+        let err = World::from_ron_str(&text, "x.ron").unwrap_err().to_string();
+        assert!(err.contains("geometry.cell_side_m"), "{err}");
+    }
+
+    #[test]
+    fn a_colour_outside_the_palette_is_invalid_by_name() {
+        let text = DEMO_ROOM_RON.replacen("colour: \"blue\"", "colour: \"white\"", 1);
+        assert_ne!(text, DEMO_ROOM_RON);
+        let err = World::from_ron_str(&text, "x.ron").unwrap_err().to_string();
+        assert!(err.contains("\"white\" is not in the palette"), "{err}");
+    }
+
+    #[test]
+    fn every_palette_colour_is_a_colour_word_and_distinct() {
+        for (i, c) in PALETTE.iter().enumerate() {
+            assert!(is_colour_word(c.word));
+            assert!(!UNPAINTABLE_COLOUR_WORDS.contains(&c.word), "{}", c.word);
+            assert!(PALETTE[..i].iter().all(|d| d.word != c.word), "{}", c.word);
+        }
     }
 
     #[test]

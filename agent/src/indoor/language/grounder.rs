@@ -2,7 +2,7 @@
 //! things the world lacks, and guesses below a confidence threshold, before any planning.
 
 use super::predictor::{DroneModelError, Prediction, Predictor};
-use crate::indoor::world::{World, KNOWN_COLOUR_WORDS};
+use crate::indoor::world::{is_colour_word, World};
 use crate::indoor::{CallableUnit, IndoorTask, TaskError};
 use crate::text::tokenize;
 use std::path::Path;
@@ -129,7 +129,7 @@ impl Grounder {
 fn check_colours_exist(tokens: &[String], world: &World) -> Result<(), IndoorGroundingError> {
     let present = world.colour_words();
     for t in tokens {
-        if KNOWN_COLOUR_WORDS.contains(&t.as_str()) && !present.contains(t.as_str()) {
+        if is_colour_word(t) && !present.contains(t.as_str()) {
             let rooms: Vec<&str> = world.rooms.iter().map(|r| r.colour.as_str()).collect();
             let boxes: Vec<&str> = world.boxes.iter().map(|b| b.colour.as_str()).collect();
             return Err(IndoorGroundingError::NotInWorld {
@@ -139,4 +139,28 @@ fn check_colours_exist(tokens: &[String], world: &World) -> Result<(), IndoorGro
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::indoor::world::{PALETTE, UNPAINTABLE_COLOUR_WORDS};
+
+    #[test]
+    fn every_colour_word_a_world_lacks_is_refused_by_name() {
+        let grounder = Grounder::builtin().unwrap();
+        let world = World::demo_room();
+        let present = world.colour_words();
+        let words = PALETTE
+            .iter()
+            .map(|c| c.word)
+            .chain(UNPAINTABLE_COLOUR_WORDS);
+        for word in words.filter(|w| !present.contains(w)) {
+            let command = format!("go to the {word} room");
+            match grounder.ground(&command, &world) {
+                Err(IndoorGroundingError::NotInWorld { word: w, .. }) => assert_eq!(w, word),
+                other => panic!("{command:?} gave {other:?}"),
+            }
+        }
+    }
 }
