@@ -95,6 +95,29 @@ pub fn value_iteration(mdp: &dyn FiniteMdp, config: SolverConfig) -> Result<Solu
     })
 }
 
+/// Which states can occur from `start` (each outcome with a positive probability is an edge;
+/// terminal states are reached but not left): a breadth-first search over the transitions,
+/// so reachability never depends on how far discounting has shrunk a goal's value.
+pub fn reachable_states(mdp: &dyn FiniteMdp, start: usize) -> Vec<bool> {
+    let mut seen = vec![false; mdp.num_states()];
+    let mut queue = std::collections::VecDeque::from([start]);
+    seen[start] = true;
+    while let Some(s) = queue.pop_front() {
+        if mdp.is_terminal(s) {
+            continue;
+        }
+        for a in 0..mdp.num_actions() {
+            mdp.outcomes(s, a, &mut |p, next, _| {
+                if p > 0.0 && !seen[next] {
+                    seen[next] = true;
+                    queue.push_back(next);
+                }
+            });
+        }
+    }
+    seen
+}
+
 /// The best Q-value of a state and the lowest-numbered action achieving it (ties go to the
 /// lower number so policies are deterministic).
 fn best_action(
@@ -181,6 +204,14 @@ mod tests {
             let (q, _) = best_action(&mdp, &sol.values, s, 0.95).unwrap();
             assert!((q - sol.values[s]).abs() < 1e-8);
         }
+    }
+
+    #[test]
+    fn reachability_follows_transitions_and_stops_at_terminals() {
+        let mdp = Corridor { n: 4, slip: 0.0 };
+        assert_eq!(reachable_states(&mdp, 0), vec![true; 4]);
+        // From the terminal goal nothing else can occur.
+        assert_eq!(reachable_states(&mdp, 3), vec![false, false, false, true]);
     }
 
     #[test]

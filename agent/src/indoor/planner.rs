@@ -5,7 +5,7 @@
 use super::mdp::{DroneMdp, DroneState};
 use super::task::{Action, IndoorTask};
 use crate::indoor::world::{Blocked, Cell, World};
-use crate::mdp::{value_iteration, SolveError, SolverConfig};
+use crate::mdp::{reachable_states, value_iteration, FiniteMdp, SolveError, SolverConfig};
 use crate::plan::{Frame, Plan, PlanStep};
 
 #[derive(Debug, Clone, PartialEq)]
@@ -26,6 +26,11 @@ pub enum PlanningError {
     BadStart(Cell),
     #[error("the goal cannot be reached from {0}")]
     Unreachable(Cell),
+    #[error(
+        "the goal is reachable from {0}, but so far away that the discounted values no longer \
+         point the way"
+    )]
+    TooFar(Cell),
     #[error(transparent)]
     Solver(#[from] SolveError),
 }
@@ -81,20 +86,26 @@ fn run_primitive(world: &World, start: Cell, action: Action, count: u32) -> Indo
 
 fn plan_goal(world: &World, task: IndoorTask, start: Cell) -> Result<IndoorPlan, PlanningError> {
     let mdp = DroneMdp::new(world, task);
-    let solution = value_iteration(&mdp, SolverConfig::default())?;
     let mut state = DroneState {
         cell: start,
         photo: None,
     };
+    // Whether a goal can be reached is a question about the graph. The values cannot answer
+    // it: with reward 1000, step -1 and discount 0.99, a goal more than about 239 moves away
+    // has a negative value though it is reachable.
+    let reachable = reachable_states(&mdp, mdp.index(state));
+    if !(0..mdp.num_states()).any(|i| reachable[i] && mdp.is_goal(mdp.state(i))) {
+        return Err(PlanningError::Unreachable(start));
+    }
+    let solution = value_iteration(&mdp, SolverConfig::default())?;
     let mut actions = Vec::new();
     let mut cells = vec![start];
     // A deterministic policy that reaches the goal does so within one visit per state.
-    let limit = crate::mdp::FiniteMdp::num_states(&mdp);
+    let limit = mdp.num_states();
     while !mdp.is_goal(state) {
-        let index = mdp.index(state);
-        let action = match solution.policy[index] {
-            Some(a) if solution.values[index] > 0.0 && actions.len() < limit => Action::ALL[a],
-            _ => return Err(PlanningError::Unreachable(start)),
+        let action = match solution.policy[mdp.index(state)] {
+            Some(a) if actions.len() < limit => Action::ALL[a],
+            _ => return Err(PlanningError::TooFar(start)),
         };
         state = mdp
             .successor(state, action)
@@ -195,6 +206,39 @@ mod tests {
         assert_eq!(p.actions.len(), 1);
         assert!(matches!(p.stopped, Some(Blocked::Wall { .. })));
         assert_eq!(p.plan.steps.len(), 1);
+    }
+
+    /// A 1 x `length` corridor: red on the left half, green on the right, one door between.
+    fn corridor(length: i32) -> World {
+        let half = length / 2;
+        let text = format!(
+            "(name: \"corridor\", size: (x: {length}, y: 1, z: 1), rooms: [
+                (colour: \"red\", cells: [(min: (x: 0, y: 0), max: (x: {}, y: 0))]),
+                (colour: \"green\", cells: [(min: (x: {half}, y: 0), max: (x: {}, y: 0))]),
+             ],
+             doors: [(a: (x: {}, y: 0), b: (x: {half}, y: 0))],
+             start: (x: 0, y: 0, z: 0))",
+            half - 1,
+            length - 1,
+            half - 1,
+        );
+        World::from_ron_str(&text, "<corridor>").unwrap()
+    }
+
+    #[test]
+    fn a_goal_300_moves_away_is_reachable_though_its_value_is_negative() {
+        let w = corridor(600);
+        let task = IndoorTask::AgentInRoom {
+            room: w.room_index("green").unwrap(),
+        };
+        let p = plan_task(&w, &task, w.start).unwrap();
+        assert_eq!(p.actions.len(), 300);
+        assert!(
+            p.actions.iter().all(|a| *a == Action::Right),
+            "{:?}",
+            p.actions
+        );
+        assert_eq!(p.cells.last(), Some(&Cell::new(300, 0, 0)));
     }
 
     #[test]
