@@ -252,6 +252,7 @@ impl Run<'_> {
     }
 
     fn hold(&mut self, seconds: f64) -> Result<StepReport, ExecutiveError> {
+        crate::vehicle::check_duration("hold", seconds)?;
         self.vehicle.hold()?;
         let start = self.vehicle.state()?;
         let mut state = start;

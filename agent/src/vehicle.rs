@@ -51,6 +51,51 @@ pub enum VehicleCommand {
     Land,
 }
 
+impl VehicleCommand {
+    /// Refuses coordinates that are not finite numbers: a NaN setpoint would poison the
+    /// controller's state, and an infinite one would fly forever.
+    pub fn check(&self) -> Result<(), VehicleError> {
+        let bad = |why: String| {
+            Err(VehicleError::Refused {
+                command: format!("{self:?}"),
+                why,
+            })
+        };
+        let finite = |p: &[f64; 3]| p.iter().all(|v| v.is_finite());
+        match self {
+            VehicleCommand::TakeOff { altitude_m } if !altitude_m.is_finite() => {
+                bad(format!("altitude {altitude_m} m is not a finite number"))
+            }
+            VehicleCommand::GoTo { position_m } if !finite(position_m) => {
+                bad(format!("position {position_m:?} m is not finite"))
+            }
+            VehicleCommand::FollowWaypoints { waypoints_m } => {
+                match waypoints_m.iter().position(|p| !finite(p)) {
+                    Some(i) => bad(format!("waypoint {i} {:?} m is not finite", waypoints_m[i])),
+                    None => Ok(()),
+                }
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+/// The longest span one `advance` or hold may ask for: a day of the vehicle's time. Anything
+/// longer (or infinite) is a mistake that would otherwise run forever.
+pub const MAX_DURATION_S: f64 = 86_400.0;
+
+/// A span of vehicle time, checked: finite, not negative, at most [`MAX_DURATION_S`].
+pub fn check_duration(what: &str, seconds: f64) -> Result<f64, VehicleError> {
+    if seconds.is_finite() && (0.0..=MAX_DURATION_S).contains(&seconds) {
+        Ok(seconds)
+    } else {
+        Err(VehicleError::Refused {
+            command: format!("{what} {seconds} s"),
+            why: format!("a duration must be a number of seconds from 0 to {MAX_DURATION_S}"),
+        })
+    }
+}
+
 /// An RGBA8 image (sRGB), rows top to bottom, no padding.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Image {
@@ -128,4 +173,31 @@ pub(crate) fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 
 pub(crate) fn norm(a: [f64; 3]) -> f64 {
     (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn infinite_negative_and_absurd_durations_are_refused() {
+        for s in [f64::INFINITY, f64::NAN, -1.0, 1e9] {
+            let err = check_duration("advance", s).unwrap_err().to_string();
+            assert!(err.contains("a duration must be"), "{s}: {err}");
+        }
+        assert_eq!(check_duration("advance", 0.01).unwrap(), 0.01);
+    }
+
+    #[test]
+    fn non_finite_setpoints_are_refused() {
+        let nan = VehicleCommand::GoTo {
+            position_m: [0.0, f64::NAN, 1.0],
+        };
+        assert!(nan.check().unwrap_err().to_string().contains("not finite"));
+        let inf = VehicleCommand::FollowWaypoints {
+            waypoints_m: vec![[0.0; 3], [f64::INFINITY, 0.0, 0.0]],
+        };
+        assert!(inf.check().unwrap_err().to_string().contains("waypoint 1"));
+        assert!(VehicleCommand::TakeOff { altitude_m: 1.0 }.check().is_ok());
+    }
 }

@@ -7,7 +7,9 @@ use crate::flight::physics::{DroneId, TwinPhysics, PHYSICS_DT_S};
 use crate::flight::quad::QuadParams;
 use crate::scene::layout;
 use aerie_agent::indoor::world::{Cell, World};
-use aerie_agent::vehicle::{Image, Vehicle, VehicleCommand, VehicleError, VehicleState};
+use aerie_agent::vehicle::{
+    check_duration, Image, Vehicle, VehicleCommand, VehicleError, VehicleState,
+};
 use rapier3d::glamx::{DVec3, EulerRot};
 
 /// Something that photographs the scene from the drone's pose (the offscreen renderer).
@@ -88,6 +90,7 @@ impl Vehicle for SimVehicle {
     }
 
     fn command(&mut self, cmd: VehicleCommand) -> Result<(), VehicleError> {
+        cmd.check()?;
         let here = self.body_state().position_m;
         let armed = self.state()?.armed;
         let needs_arm = !matches!(cmd, VehicleCommand::Arm | VehicleCommand::Disarm);
@@ -112,7 +115,7 @@ impl Vehicle for SimVehicle {
     }
 
     fn advance(&mut self, dt_s: f64) -> Result<VehicleState, VehicleError> {
-        self.carry_s += dt_s;
+        self.carry_s += check_duration("advance", dt_s)?;
         // Half a step of slack so 0.01 s is 5 steps, not 4 and a rounding error.
         while self.carry_s >= PHYSICS_DT_S * 0.5 {
             self.physics.step();
@@ -129,5 +132,49 @@ impl Vehicle for SimVehicle {
                 "this twin was built without a renderer".into(),
             )),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use aerie_agent::executive::{Executive, ExecutiveConfig};
+    use aerie_agent::plan::{Frame, Plan, PlanStep};
+
+    #[test]
+    fn advance_by_an_infinite_or_negative_time_is_refused() {
+        let world = World::demo_room();
+        let mut v = SimVehicle::new(&world, world.start, 1);
+        for dt in [f64::INFINITY, f64::NAN, -0.5] {
+            let err = v.advance(dt).unwrap_err().to_string();
+            assert!(err.contains("a duration must be"), "{dt}: {err}");
+        }
+        // Nothing was stepped by the refused calls.
+        assert_eq!(v.state().unwrap().time_s, 0.0);
+    }
+
+    #[test]
+    fn a_plan_holding_forever_is_refused_not_flown_forever() {
+        let world = World::demo_room();
+        let mut v = SimVehicle::new(&world, world.start, 1);
+        let plan = Plan {
+            frame: Frame::Room,
+            steps: vec![PlanStep::Hold {
+                seconds: f64::INFINITY,
+            }],
+        };
+        let err = Executive::new(ExecutiveConfig::default())
+            .execute(&plan, 0.5, &mut v, &mut |_| {})
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("hold inf s"), "{err}");
+    }
+
+    #[test]
+    fn a_nan_setpoint_is_refused() {
+        let world = World::demo_room();
+        let mut v = SimVehicle::new(&world, world.start, 1);
+        v.arm().unwrap();
+        assert!(v.go_to([f64::NAN, 0.0, 1.0]).is_err());
     }
 }
