@@ -226,6 +226,7 @@ impl From<PoolingArg> for Pooling {
 }
 
 pub fn train(args: &TrainDroneArgs) -> Result<()> {
+    aerie_agent::indoor::language::train::check_validation_fraction(args.validation_fraction)?;
     let files = if args.data.is_empty() {
         default_corpus()
     } else {

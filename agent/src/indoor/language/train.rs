@@ -52,6 +52,54 @@ impl Default for TrainConfig {
     }
 }
 
+impl TrainConfig {
+    /// Refuses settings that cannot train: no epochs, no members, empty batches, a learning
+    /// rate or dropout that is not a usable number.
+    pub fn check(&self) -> Result<(), TrainError> {
+        let bad =
+            |field: &'static str, problem: String| Err(TrainError::BadConfig { field, problem });
+        if self.epochs == 0 {
+            return bad("epochs", "must be at least 1".into());
+        }
+        if self.members == 0 {
+            return bad(
+                "members",
+                "must be at least 1 (the ensemble needs a network)".into(),
+            );
+        }
+        if self.batch_size == 0 {
+            return bad("batch_size", "must be at least 1".into());
+        }
+        if !(self.learning_rate.is_finite() && self.learning_rate > 0.0) {
+            return bad(
+                "learning_rate",
+                format!("{} must be a positive number", self.learning_rate),
+            );
+        }
+        for (field, p) in [
+            ("word_dropout", self.word_dropout),
+            ("argument_word_dropout", self.argument_word_dropout),
+        ] {
+            if !(0.0..1.0).contains(&p) {
+                return bad(field, format!("{p} must be a probability in [0, 1)"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Refuses a validation share that leaves no training rows or is not a share at all.
+pub fn check_validation_fraction(fraction: f64) -> Result<f64, TrainError> {
+    if (0.0..1.0).contains(&fraction) {
+        Ok(fraction)
+    } else {
+        Err(TrainError::BadConfig {
+            field: "validation_fraction",
+            problem: format!("{fraction} must be in [0, 1) so that rows are left to train on"),
+        })
+    }
+}
+
 /// A named corpus file's rows, split into training and validation parts.
 #[derive(Debug, Clone)]
 pub struct Split {
@@ -101,6 +149,11 @@ pub struct TrainedModel {
 pub enum TrainError {
     #[error("no training rows")]
     NoData,
+    #[error("training setting {field}: {problem}")]
+    BadConfig {
+        field: &'static str,
+        problem: String,
+    },
     #[error(transparent)]
     Candle(#[from] candle_core::Error),
     #[error("cannot write {path}: {source}")]
@@ -168,6 +221,7 @@ pub fn train(
     config: &TrainConfig,
     on_event: &mut dyn FnMut(TrainEvent),
 ) -> Result<TrainedModel, TrainError> {
+    config.check()?;
     let prepared = prepare(splits)?;
     let device = Device::Cpu;
     let steps_per_member = prepared.rows.len().div_ceil(config.batch_size) * config.epochs;
@@ -388,5 +442,58 @@ impl TrainedModel {
 
     pub fn card(&self) -> &ModelCard {
         &self.card
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn refused(config: TrainConfig, field: &str) {
+        match config.check() {
+            Err(TrainError::BadConfig { field: f, .. }) => assert_eq!(f, field),
+            other => panic!("{field}: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn zero_epochs_or_members_and_bad_rates_are_named_errors() {
+        let d = TrainConfig::default();
+        assert!(d.check().is_ok());
+        refused(TrainConfig { epochs: 0, ..d }, "epochs");
+        refused(TrainConfig { members: 0, ..d }, "members");
+        refused(TrainConfig { batch_size: 0, ..d }, "batch_size");
+        refused(
+            TrainConfig {
+                learning_rate: f64::NAN,
+                ..d
+            },
+            "learning_rate",
+        );
+        refused(
+            TrainConfig {
+                word_dropout: 1.0,
+                ..d
+            },
+            "word_dropout",
+        );
+    }
+
+    #[test]
+    fn train_refuses_zero_epochs_before_touching_data() {
+        let config = TrainConfig {
+            epochs: 0,
+            ..TrainConfig::default()
+        };
+        let err = train(&[], &config, &mut |_| {}).err().unwrap().to_string();
+        assert!(err.contains("epochs"), "{err}");
+    }
+
+    #[test]
+    fn a_validation_fraction_outside_zero_to_one_is_refused() {
+        for f in [1.5, 1.0, -0.1, f64::NAN] {
+            assert!(check_validation_fraction(f).is_err(), "{f}");
+        }
+        assert_eq!(check_validation_fraction(0.1).unwrap(), 0.1);
     }
 }
