@@ -318,3 +318,63 @@ fn broken_files_say_what_and_where() {
     let e = error_of(&dir, "index.osm.pbf", &bad_index);
     assert!(e.contains("string index 9"), "{e}");
 }
+
+/// A block of one plain node at `(lat, lon)` on a grid of `granularity` nanodegrees.
+fn one_node_block(granularity: u64, lat: i64, lon: i64) -> Vec<u8> {
+    let mut node = vec![];
+    field_varint(1, zz(1), &mut node);
+    field_varint(8, zz(lat), &mut node);
+    field_varint(9, zz(lon), &mut node);
+    let mut group = vec![];
+    field_bytes(1, &node, &mut group);
+    let mut block = vec![];
+    field_bytes(1, &[], &mut block);
+    field_bytes(2, &group, &mut block);
+    field_varint(17, granularity, &mut block);
+    block
+}
+
+#[test]
+fn granularity_times_latitude_overflowing_i64_is_an_error_not_a_panic() {
+    // i32::MAX * (i64::MAX / 1000) overflows i64: osmpbf's arithmetic would panic here.
+    let block = one_node_block(i32::MAX as u64, i64::MAX / 1000, 0);
+    let e = map::decode_pbf_block(&block, &TagInterest::All).unwrap_err();
+    assert!(e.contains("off the globe"), "{e}");
+    let dir = tempfile::tempdir().unwrap();
+    let mut file = header_block(&["OsmSchema-V0.6"]);
+    file.extend(frame("OSMData", &raw_blob(&block)));
+    let e = error_of(&dir, "overflow.osm.pbf", &file);
+    assert!(e.contains("blob 1") && e.contains("off the globe"), "{e}");
+}
+
+#[test]
+fn a_node_off_the_globe_is_an_error() {
+    // 100 degrees north at the default 100-nanodegree grid.
+    let block = one_node_block(100, 1_000_000_000, 0);
+    let e = map::decode_pbf_block(&block, &TagInterest::All).unwrap_err();
+    assert!(e.contains("node 1") && e.contains("off the globe"), "{e}");
+    let ok = map::decode_pbf_block(
+        &one_node_block(100, 418_268_000, -714_025_000),
+        &TagInterest::All,
+    )
+    .unwrap();
+    assert_eq!(ok.node_count(), 1);
+}
+
+#[test]
+fn a_blob_claiming_more_bytes_than_the_file_holds_is_truncated() {
+    // A header claiming 30 MiB of data, followed by three bytes.
+    let mut header = vec![];
+    field_bytes(1, b"OSMData", &mut header);
+    field_varint(3, 30 << 20, &mut header);
+    let mut file = (header.len() as u32).to_be_bytes().to_vec();
+    file.extend(header);
+    file.extend(b"abc");
+    let e = map::read_osm_bytes(&file, Path::new("claim.osm.pbf"), &TagInterest::All)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("claim.osm.pbf") && e.contains("truncated"),
+        "{e}"
+    );
+}

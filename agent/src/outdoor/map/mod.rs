@@ -110,6 +110,26 @@ pub fn read_osm_with(path: &Path, interest: &TagInterest) -> Result<OsmData, Map
     }
 }
 
+/// [`read_osm_with`] on an extract held in memory; `origin` names it in errors and, by its
+/// extension, may pick the reader as a path would.
+pub fn read_osm_bytes(
+    bytes: &[u8],
+    origin: &Path,
+    interest: &TagInterest,
+) -> Result<OsmData, MapError> {
+    if osm::is_pbf(origin, &bytes[..bytes.len().min(64)]) {
+        pbf::read_pbf_bytes(bytes, origin, interest)
+    } else {
+        xml::read_xml_bytes(bytes, origin, interest)
+    }
+}
+
+/// Decodes one uncompressed PBF `PrimitiveBlock` (no frame, no blob around it): the block
+/// decoder on its own, for the fuzz targets and tests.
+pub fn decode_pbf_block(data: &[u8], interest: &TagInterest) -> Result<OsmData, String> {
+    pbf::decode_block(data, interest)
+}
+
 /// Reads an extract and cuts out the region's landmarks and buildings.
 pub fn load(path: &Path, opts: &LoadOptions) -> Result<CityMap, MapError> {
     let osm = read_osm_with(path, &tag_interest(&opts.filter))?;

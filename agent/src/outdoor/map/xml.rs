@@ -5,6 +5,7 @@ use super::osm::{Member, MemberKind, OsmData, Relation, TagInterest, TaggedNode,
 use super::MapError;
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::Reader;
+use std::io::BufRead;
 use std::path::Path;
 
 /// The object whose children (`tag`, `nd`, `member`) are being read.
@@ -140,7 +141,7 @@ fn start(
 
 /// Reads a whole OSM XML file.
 pub fn read_xml(path: &Path, interest: &TagInterest) -> Result<OsmData, MapError> {
-    let mut reader = Reader::from_file(path).map_err(|e| match e {
+    let reader = Reader::from_file(path).map_err(|e| match e {
         quick_xml::Error::Io(io) => MapError::Io {
             path: path.to_path_buf(),
             source: std::io::Error::new(io.kind(), io.to_string()),
@@ -150,14 +151,37 @@ pub fn read_xml(path: &Path, interest: &TagInterest) -> Result<OsmData, MapError
             what: other.to_string(),
         },
     })?;
+    // A syntax error at the very end of the file means the file was cut short.
+    let file_len = std::fs::metadata(path).map_or(u64::MAX, |m| m.len());
+    parse_xml(reader, file_len, path, interest)
+}
+
+/// Reads OSM XML held in memory; `origin` names it in errors.
+pub fn read_xml_bytes(
+    bytes: &[u8],
+    origin: &Path,
+    interest: &TagInterest,
+) -> Result<OsmData, MapError> {
+    parse_xml(
+        Reader::from_reader(bytes),
+        bytes.len() as u64,
+        origin,
+        interest,
+    )
+}
+
+fn parse_xml<R: BufRead>(
+    mut reader: Reader<R>,
+    file_len: u64,
+    path: &Path,
+    interest: &TagInterest,
+) -> Result<OsmData, MapError> {
     let mut out = Parsed {
         nodes: Vec::new(),
         tagged_nodes: Vec::new(),
         ways: Vec::new(),
         relations: Vec::new(),
     };
-    // A syntax error at the very end of the file means the file was cut short.
-    let file_len = std::fs::metadata(path).map_or(u64::MAX, |m| m.len());
     let mut open = Open::None;
     let mut seen_root = false;
     let mut closed_root = false;

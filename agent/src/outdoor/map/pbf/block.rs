@@ -133,13 +133,29 @@ struct Grid {
 }
 
 impl Grid {
-    // The same arithmetic as osmpbf's, so the two readers agree to the bit.
+    // The same arithmetic as osmpbf's, so the two readers agree to the bit, but checked: a
+    // corrupt block's stored integers can overflow `i64` (osmpbf panics in a debug build and
+    // wraps in release), and a coordinate off the globe is no coordinate.
     #[inline]
-    fn lat_lon(&self, lat: i64, lon: i64) -> [f64; 2] {
-        [
-            1e-9 * (self.lat_offset + self.granularity * lat) as f64,
-            1e-9 * (self.lon_offset + self.granularity * lon) as f64,
-        ]
+    fn lat_lon(&self, id: i64, lat: i64, lon: i64) -> Result<[f64; 2], WireError> {
+        let nanodegrees = |offset: i64, v: i64| {
+            self.granularity
+                .checked_mul(v)
+                .and_then(|g| g.checked_add(offset))
+        };
+        match (
+            nanodegrees(self.lat_offset, lat),
+            nanodegrees(self.lon_offset, lon),
+        ) {
+            (Some(a), Some(b)) if a.abs() <= 90_000_000_000 && b.abs() <= 180_000_000_000 => {
+                Ok([1e-9 * a as f64, 1e-9 * b as f64])
+            }
+            _ => Err(err(format!(
+                "node {id}'s coordinates (stored {lat}, {lon} at granularity {} with offsets \
+                 {}, {}) are off the globe",
+                self.granularity, self.lat_offset, self.lon_offset
+            ))),
+        }
     }
 }
 
@@ -233,7 +249,7 @@ fn node(
         }
     }
     key_value_pairs(keys, vals, raw)?;
-    push_node(chunk, strings, id, grid.lat_lon(lat, lon), raw)
+    push_node(chunk, strings, id, grid.lat_lon(id, lat, lon)?, raw)
 }
 
 /// A node's coordinates, and its tags too if it has wanted ones.
@@ -296,7 +312,7 @@ fn dense(
         if has_tags {
             dense_node_tags(&mut keys_vals, raw)?;
         }
-        push_node(chunk, strings, id, grid.lat_lon(lat, lon), raw)?;
+        push_node(chunk, strings, id, grid.lat_lon(id, lat, lon)?, raw)?;
     }
     if lats.next_value()?.is_some() || lons.next_value()?.is_some() {
         return Err(err("dense nodes have more coordinates than ids"));

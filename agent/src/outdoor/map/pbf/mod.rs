@@ -80,8 +80,18 @@ impl<R: Read> Frames<R> {
                 "blob {index} claims {size} bytes, over the format's {MAX_BLOB_BYTES}"
             ));
         }
-        blob.resize(size, 0);
-        self.read_exact(blob, index, "data")?;
+        // Read what is there rather than allocating the claimed size up front: a header may
+        // claim 32 MiB in a file of a few bytes.
+        blob.clear();
+        let got = (&mut self.reader)
+            .take(size as u64)
+            .read_to_end(blob)
+            .map_err(|e| format!("reading blob {index}: {e}"))?;
+        if got != size {
+            return Err(format!(
+                "truncated: the file ends {got} bytes into the {size}-byte data of blob {index}"
+            ));
+        }
         self.index += 1;
         Ok(Some((index, kind)))
     }
@@ -226,9 +236,9 @@ struct Worker {
 }
 
 impl Worker {
-    fn run(
+    fn run<R: Read>(
         &mut self,
-        frames: &Mutex<Frames<BufReader<File>>>,
+        frames: &Mutex<Frames<R>>,
         interest: &TagInterest,
     ) -> Result<Vec<(usize, Chunk)>, BlobError> {
         let mut done = Vec::new();
@@ -259,41 +269,77 @@ impl Worker {
 
 /// Reads a whole `.osm.pbf` file.
 pub fn read_pbf(path: &Path, interest: &TagInterest) -> Result<OsmData, MapError> {
-    let bad = |what: String| MapError::Malformed {
-        path: path.to_path_buf(),
-        what,
-    };
     let file = File::open(path).map_err(|source| MapError::Io {
         path: path.to_path_buf(),
         source,
     })?;
+    let workers = std::thread::available_parallelism().map_or(2, |n| n.get().min(8));
+    read_frames(BufReader::with_capacity(1 << 16, file), workers, interest).map_err(|what| {
+        MapError::Malformed {
+            path: path.to_path_buf(),
+            what,
+        }
+    })
+}
+
+/// Reads `.osm.pbf` bytes held in memory on the calling thread; `origin` names them in errors.
+pub fn read_pbf_bytes(
+    bytes: &[u8],
+    origin: &Path,
+    interest: &TagInterest,
+) -> Result<OsmData, MapError> {
+    read_frames(bytes, 1, interest).map_err(|what| MapError::Malformed {
+        path: origin.to_path_buf(),
+        what,
+    })
+}
+
+/// Decodes one uncompressed `PrimitiveBlock`, for checking the block decoder on its own.
+pub fn decode_block(data: &[u8], interest: &TagInterest) -> Result<OsmData, String> {
+    let mut c = Chunk::default();
+    block::decode(data, interest, &mut c).map_err(|e| e.to_string())?;
+    Ok(OsmData::from_columns(
+        c.node_ids,
+        c.node_lat_lon,
+        c.tagged_nodes,
+        c.ways,
+        c.relations,
+    ))
+}
+
+/// Frames decoded by `workers` threads (the caller's own when one), merged in file order.
+fn read_frames<R: Read + Send>(
+    reader: R,
+    workers: usize,
+    interest: &TagInterest,
+) -> Result<OsmData, String> {
     let frames = Mutex::new(Frames {
-        reader: BufReader::with_capacity(1 << 16, file),
+        reader,
         index: 0,
         done: false,
     });
-    let workers = std::thread::available_parallelism().map_or(2, |n| n.get().min(8));
-    let results: Vec<Result<Vec<(usize, Chunk)>, BlobError>> = std::thread::scope(|s| {
-        let handles: Vec<_> = (0..workers)
-            .map(|_| {
-                s.spawn(|| {
-                    Worker {
-                        blob: Vec::new(),
-                        inflated: Vec::new(),
-                        inflater: Decompress::new(true),
-                    }
-                    .run(&frames, interest)
+    let worker = || {
+        Worker {
+            blob: Vec::new(),
+            inflated: Vec::new(),
+            inflater: Decompress::new(true),
+        }
+        .run(&frames, interest)
+    };
+    let results: Vec<Result<Vec<(usize, Chunk)>, BlobError>> = if workers <= 1 {
+        vec![worker()]
+    } else {
+        std::thread::scope(|s| {
+            let handles: Vec<_> = (0..workers).map(|_| s.spawn(worker)).collect();
+            handles
+                .into_iter()
+                .map(|h| {
+                    h.join()
+                        .unwrap_or_else(|_| Err(BlobError::unplaced("a decoder thread panicked")))
                 })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| {
-                h.join()
-                    .unwrap_or_else(|_| Err(BlobError::unplaced("a decoder thread panicked")))
-            })
-            .collect()
-    });
+                .collect()
+        })
+    };
     let mut chunks = Vec::new();
     let mut first_error: Option<BlobError> = None;
     for r in results {
@@ -306,10 +352,10 @@ pub fn read_pbf(path: &Path, interest: &TagInterest) -> Result<OsmData, MapError
         }
     }
     if let Some(e) = first_error {
-        return Err(bad(e.message));
+        return Err(e.message);
     }
     if chunks.is_empty() {
-        return Err(bad("no OSM blocks (empty file?)".into()));
+        return Err("no OSM blocks (empty file?)".into());
     }
     chunks.sort_by_key(|c| c.0);
     let total = |f: fn(&Chunk) -> usize| chunks.iter().map(|(_, c)| f(c)).sum::<usize>();
