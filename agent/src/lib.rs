@@ -4,11 +4,12 @@
 //!
 //! Grouped by domain: [`indoor`] (the gridded room: its world, language, MDP and planner) and
 //! [`outdoor`] (OSM cities: map, language, planner), with the machinery both share beside them
-//! ([`ltl`], [`mdp`], [`geom`], [`text`], [`plan`], [`vehicle`], [`executive`]).
+//! ([`ltl`], [`mdp`], [`geom`], [`text`], [`plan`], [`vehicle`], [`executive`]), and [`io`], which writes outputs without ever overwriting an input.
 
 pub mod executive;
 pub mod geom;
 pub mod indoor;
+pub mod io;
 pub mod ltl;
 pub mod mdp;
 pub mod outdoor;
