@@ -3,6 +3,7 @@
 
 use aerie_agent::geom::{self, P2};
 use aerie_agent::ltl::{self, trace, Formula};
+use aerie_agent::outdoor::planner::avoid;
 use aerie_agent::outdoor::planner::scene::touch_rings;
 use aerie_agent::outdoor::planner::{
     CellGraph, PartitionConfig, PartitionError, PartitionKind, PlanError, Planner, Scene,
@@ -148,10 +149,13 @@ fn plans_satisfy_the_formula_and_are_as_short_as_brute_force() {
                 let f = instantiate(pattern, &mut rng);
                 let start_en = [rng.random_range(0.0..60.0), rng.random_range(0.0..60.0)];
                 let start = graph.cell_at(start_en) as u32;
-                let brute = brute_force(&f, &scene, graph, start, MAX_EDGES);
+                // The planner plans for avoidance as people mean it; hold it to that.
+                let goal = avoid::rewrite(&f);
+                let brute = brute_force(&goal, &scene, graph, start, MAX_EDGES);
                 match planner.plan(&f, start_en) {
                     Ok(p) => {
                         planned += 1;
+                        assert_eq!((&p.formula, &p.planned), (&f, &goal));
                         assert_eq!(p.cells[0], start);
                         let steps: Vec<trace::Step> = p
                             .cells
@@ -159,6 +163,7 @@ fn plans_satisfy_the_formula_and_are_as_short_as_brute_force() {
                             .map(|&c| cell_atoms(&scene, graph, c))
                             .collect();
                         assert!(trace::satisfies(&f, &steps), "{f} on {steps:?} ({kind:?})");
+                        assert!(trace::satisfies(&goal, &steps), "{goal} on {steps:?}");
                         let cost: f64 = p
                             .cells
                             .windows(2)
@@ -453,4 +458,123 @@ fn a_one_node_extract_is_refused_with_a_reason_not_a_panic_in_random_range() {
         Planner::new(line, &PartitionConfig::default()),
         Err(PartitionError::NoArea { .. })
     ));
+}
+
+/// Cells of every landmark called `name`.
+fn cells_named(scene: &Scene, graph: &CellGraph, name: &str) -> Vec<u32> {
+    scene
+        .landmarks
+        .iter()
+        .zip(&graph.landmark_cells)
+        .filter(|(l, _)| l.name == name)
+        .flat_map(|(_, cells)| cells.iter().copied())
+        .collect()
+}
+
+#[test]
+fn go_to_x_but_avoid_y_never_enters_y_on_the_way() {
+    // Y stands on the straight line from the start to X: the corpus's `F ( x & ~ y )` alone
+    // would let the cheapest plan fly through it.
+    let scene = sixty_metre_square(vec![
+        landmark("x", Shape::Point([55.0, 30.0])),
+        landmark("y", Shape::Point([30.0, 30.0])),
+    ]);
+    for kind in [PartitionKind::Voronoi, PartitionKind::Grid] {
+        let cfg = PartitionConfig {
+            kind,
+            cell_size_m: 4.0,
+            ..Default::default()
+        };
+        let planner = Planner::new(scene.clone(), &cfg).unwrap();
+        let graph = &planner.graph;
+        let y_cells = cells_named(&scene, graph, "y");
+        assert!(!y_cells.is_empty());
+        let direct = planner
+            .plan(&ltl::parse("F x").unwrap(), [5.0, 30.0])
+            .unwrap();
+        assert!(
+            direct.cells.iter().any(|c| y_cells.contains(c)),
+            "{kind:?}: the scene must put y in the way for the test to mean anything"
+        );
+        let f = ltl::parse_infix("F ( x & ~ y )").unwrap();
+        let p = planner.plan(&f, [5.0, 30.0]).unwrap();
+        assert_eq!(p.formula, f, "the plan reports the formula as asked");
+        assert_eq!(p.planned, ltl::parse_infix("~ y U ( x & ~ y )").unwrap());
+        assert!(
+            p.cells.iter().all(|c| !y_cells.contains(c)),
+            "{kind:?}: the path {:?} enters y's cells {y_cells:?}",
+            p.cells
+        );
+        assert!(p.visited.contains_key("x") && !p.visited.contains_key("y"));
+        assert!(p.length_m > direct.length_m, "going round costs something");
+        let steps: Vec<trace::Step> = p
+            .cells
+            .iter()
+            .map(|&c| cell_atoms(&scene, graph, c))
+            .collect();
+        assert!(trace::satisfies(&p.planned, &steps));
+        assert!(trace::satisfies(&f, &steps));
+        // The direct path satisfies the corpus's formula but not the rewritten one.
+        let direct_steps: Vec<trace::Step> = direct
+            .cells
+            .iter()
+            .map(|&c| cell_atoms(&scene, graph, c))
+            .collect();
+        assert!(trace::satisfies(&f, &direct_steps));
+        assert!(!trace::satisfies(&p.planned, &direct_steps));
+    }
+}
+
+#[test]
+fn avoidance_in_random_maps_and_sequences_never_enters_the_avoided_cells() {
+    let mut rng = ChaCha8Rng::seed_from_u64(99);
+    let mut checked = 0;
+    for seed in 0..16 {
+        let scene = random_scene(&mut rng);
+        let kind = [PartitionKind::Voronoi, PartitionKind::Grid][seed as usize % 2];
+        let cfg = PartitionConfig {
+            kind,
+            cell_size_m: 6.0,
+            seed,
+            ..Default::default()
+        };
+        let planner = Planner::new(scene.clone(), &cfg).unwrap();
+        // (formula, landmarks it avoids on the way to `a`; none checked cell by cell for
+        // the sequence, whose avoided stretch starts wherever the plan meets c).
+        for (text, avoided) in [
+            ("F ( a & ~ b )", &["b"][..]),
+            ("F ( a & ~ b & ~ c )", &["b", "c"][..]),
+            ("F ( c & F ( a & ~ b ) )", &[][..]),
+        ] {
+            let f = ltl::parse_infix(text).unwrap();
+            let Ok(p) = planner.plan(&f, [30.0, 30.0]) else {
+                continue;
+            };
+            let a_cells = cells_named(&scene, &planner.graph, "a");
+            let avoided_cells: Vec<u32> = avoided
+                .iter()
+                .flat_map(|n| cells_named(&scene, &planner.graph, n))
+                .collect();
+            // Up to the first cell of a that is free of them, none of them is entered.
+            let reach = p
+                .cells
+                .iter()
+                .position(|c| a_cells.contains(c) && !avoided_cells.contains(c))
+                .expect("the plan reaches a");
+            assert!(
+                p.cells[..=reach].iter().all(|c| !avoided_cells.contains(c)),
+                "{text}: {:?} enters {avoided:?} at {avoided_cells:?}",
+                p.cells
+            );
+            let steps: Vec<trace::Step> = p
+                .cells
+                .iter()
+                .map(|&c| cell_atoms(&scene, &planner.graph, c))
+                .collect();
+            assert!(trace::satisfies(&p.planned, &steps), "{text}");
+            assert!(trace::satisfies(&f, &steps), "{text}");
+            checked += 1;
+        }
+    }
+    assert!(checked >= 20, "only {checked} plans");
 }

@@ -202,6 +202,9 @@ pub fn plan(args: &PlanArgs) -> Result<()> {
         write_json(p, &plan, true)?;
     }
     println!("formula: {}", result.formula);
+    if result.planned != result.formula {
+        println!("planned as: {} (avoiding all the way)", result.planned);
+    }
     for (atom, hits) in &result.visited {
         println!("  {atom}: {} landmark(s) reached", hits.len());
     }

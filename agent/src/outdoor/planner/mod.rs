@@ -14,6 +14,7 @@
 //! ```
 
 pub mod atoms;
+pub mod avoid;
 pub mod geojson;
 mod label;
 pub mod partition;
@@ -46,6 +47,11 @@ pub enum PlanError {
         /// reach. Empty when every atom is reachable (the formula's parts then conflict).
         notes: Vec<String>,
     },
+    #[error(
+        "the search passed {limit} (cell, automaton state) pairs: the formula asks for too \
+         many places at once on this map"
+    )]
+    SearchTooLarge { limit: usize },
     #[error("found no patrol for `{formula}`: {why}")]
     NoPatrol { formula: String, why: String },
 }
@@ -73,6 +79,9 @@ pub struct Planner {
 pub struct OutdoorPlan {
     /// The formula with atoms as written.
     pub formula: Formula,
+    /// What the automaton read: `formula` with "go to X but avoid Y" made to avoid Y all the
+    /// way to X (see [`avoid`]); equal to `formula` when that shape does not occur.
+    pub planned: Formula,
     /// Start point, then for each move the border point and the next site (ENU metres);
     /// for a patrol, one round of the loop ends back at `waypoints_en[loop_waypoint]`.
     pub waypoints_en: Vec<P2>,
@@ -113,15 +122,19 @@ impl Planner {
 
     /// The cheapest flight from `start_en` whose cells satisfy `formula`, hovering at the
     /// end; a patrol (`G F a & G F b`, with optional other conjuncts) gets a lasso instead,
-    /// see [`patrol`].
+    /// see [`patrol`]. "Go to X but avoid Y" (`F ( x & ~ y )`) is planned as avoiding Y all
+    /// the way ([`avoid::rewrite`]).
     pub fn plan(&self, formula: &Formula, start_en: P2) -> Result<OutdoorPlan, PlanError> {
-        match Automaton::new(formula) {
-            Err(AutomatonError::Recurrence { .. }) if patrol::split(formula).is_some() => {
-                patrol::plan(self, formula, start_en)
+        let planned = avoid::rewrite(formula);
+        let mut result = match Automaton::new(&planned) {
+            Err(AutomatonError::Recurrence { .. }) if patrol::split(&planned).is_some() => {
+                patrol::plan(self, &planned, start_en)
             }
             Err(e) => Err(e.into()),
-            Ok(aut) => self.plan_hovering(formula, aut, start_en),
-        }
+            Ok(aut) => self.plan_hovering(&planned, aut, start_en),
+        }?;
+        result.formula = formula.clone();
+        Ok(result)
     }
 
     /// For an unsatisfiable formula, says which atoms cannot be visited at all from `start`.
@@ -243,6 +256,7 @@ impl Planner {
         }
         OutdoorPlan {
             formula: formula.clone(),
+            planned: formula.clone(),
             length_m,
             waypoints_en,
             loop_waypoint: loop_start.map(|l| 1 + 2 * l),

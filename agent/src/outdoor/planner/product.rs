@@ -3,7 +3,8 @@
 //! (cell, obligation) pairs the search reaches are ever made.
 
 use super::partition::CellGraph;
-use crate::ltl::automaton::{Automaton, AutomatonError, Letter, StateId};
+use super::PlanError;
+use crate::ltl::automaton::{Automaton, Letter, StateId};
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
 
@@ -57,6 +58,11 @@ impl Ord for Queued {
     }
 }
 
+/// Most (cell, automaton state) pairs one search may make: about 100 MB of bookkeeping. Many
+/// distinct atoms under `F` multiply the states the map can reach; past this the formula is
+/// refused rather than left to eat the machine's memory.
+pub const NODE_LIMIT: usize = 2_000_000;
+
 /// Dijkstra over (cell, automaton state) from `start`; `Ok(None)` when no path is accepted
 /// (the formula cannot be met on this map from there).
 pub fn search(
@@ -64,7 +70,7 @@ pub fn search(
     letters: &[Letter],
     aut: &mut Automaton,
     start: usize,
-) -> Result<Option<CellPath>, AutomatonError> {
+) -> Result<Option<CellPath>, PlanError> {
     // Node = (cell, obligation before reading that cell's letter).
     let mut nodes: Vec<(u32, StateId)> = Vec::new();
     let mut ids: HashMap<(u32, StateId), usize> = HashMap::new();
@@ -102,7 +108,7 @@ pub fn search(
                 settled,
             }));
         }
-        let next_q = aut.step(q, letter)?;
+        let next_q = aut.step(q, letter).map_err(PlanError::Unsupported)?;
         if aut.is_dead(next_q) {
             continue;
         }
@@ -116,6 +122,9 @@ pub fn search(
                 done.push(false);
                 nodes.len() - 1
             });
+            if nodes.len() > NODE_LIMIT {
+                return Err(PlanError::SearchTooLarge { limit: NODE_LIMIT });
+            }
             if c < best[id] {
                 best[id] = c;
                 parent[id] = node;
