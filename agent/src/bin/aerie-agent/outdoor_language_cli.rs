@@ -225,19 +225,21 @@ pub fn eval(args: &EvalLandmarksArgs) -> Result<()> {
             for (outcome, count) in &report.outcomes {
                 println!("  {:<36} {count}", outcome.label());
             }
+            for (category, count) in report.categories() {
+                println!("  = {:<34} {count}", category.label());
+            }
             for (key, e) in &report.map_errors {
                 println!("  map {key}: {e}");
             }
-            println!("  accuracy {:.4}", report.accuracy());
+            println!("  {}", report.accuracy_line());
             last = Some(report);
         }
     }
     if let Some(report) = last {
-        println!(
-            "accuracy: {:.4} (n={})",
-            report.accuracy(),
-            report.n + data.unreadable.len()
-        );
+        for (line, why) in &report.unreadable {
+            println!("FAIL line {line} [unreadable] {why}");
+        }
+        println!("{}", report.accuracy_line());
     }
     Ok(())
 }

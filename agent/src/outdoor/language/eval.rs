@@ -2,7 +2,13 @@
 //! `DIR/<map key>.json`, a row correct when the grounded formula equals the reference after
 //! both are parsed, atoms normalised (case, whitespace, apostrophes) and `&`/`|` operands
 //! sorted. Failures are split as in the thesis's Table 3.1: wrong structure (the formula's
-//! skeleton differs) vs wrong landmark (same skeleton, another place).
+//! skeleton differs) vs wrong landmark (same skeleton, another place), plus refused (the
+//! model or resolver gave no formula) and unreadable.
+//!
+//! Every row counts: a row that cannot be read (bad CSV, a reference formula that does not
+//! parse, a map that is missing or unreadable) is a failure, listed with its line and
+//! reason, and is in `n`. The final figure is [`Report::accuracy_line`]:
+//! `accuracy: 660/1540 = 0.4286 (n=1540)`.
 
 use super::embed::SentenceEncoder;
 use super::ground::{ground, OutdoorGroundingError};
@@ -174,9 +180,45 @@ pub enum Outcome {
     NoGoodMatch,
     MissingMap,
     OtherError,
+    /// The row itself: bad CSV, or a reference formula that does not parse.
+    Unreadable,
+}
+
+/// The failure breakdown the outcomes fall into.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Category {
+    Correct,
+    WrongStructure,
+    WrongLandmark,
+    /// The model or the resolver gave no formula.
+    Refused,
+    /// The row, its reference or its map could not be read.
+    Unreadable,
+}
+
+impl Category {
+    pub fn label(self) -> &'static str {
+        match self {
+            Category::Correct => "correct",
+            Category::WrongStructure => "wrong structure",
+            Category::WrongLandmark => "wrong landmark",
+            Category::Refused => "refused",
+            Category::Unreadable => "unreadable",
+        }
+    }
 }
 
 impl Outcome {
+    pub fn category(self) -> Category {
+        match self {
+            Outcome::Correct => Category::Correct,
+            Outcome::WrongStructure => Category::WrongStructure,
+            Outcome::WrongLandmark => Category::WrongLandmark,
+            Outcome::NoExpression | Outcome::NoGoodMatch | Outcome::OtherError => Category::Refused,
+            Outcome::MissingMap | Outcome::Unreadable => Category::Unreadable,
+        }
+    }
+
     pub fn label(self) -> &'static str {
         match self {
             Outcome::Correct => "correct",
@@ -186,6 +228,7 @@ impl Outcome {
             Outcome::NoGoodMatch => "expression matched nothing well",
             Outcome::MissingMap => "map file missing or unreadable",
             Outcome::OtherError => "other error",
+            Outcome::Unreadable => "row unreadable (CSV or reference formula)",
         }
     }
 }
@@ -206,13 +249,19 @@ pub fn judge(result: &Result<Formula, OutdoorGroundingError>, reference: &Formul
     }
 }
 
-/// Counts of outcomes, overall and per reference shape.
+/// Shape under which rows without a readable reference are counted.
+pub const UNREADABLE_SHAPE: &str = "(unreadable)";
+
+/// Counts of outcomes, overall and per reference shape. `n` is every data row of the file.
 #[derive(Debug, Clone, Default)]
 pub struct Report {
     pub outcomes: BTreeMap<Outcome, usize>,
     pub per_shape: BTreeMap<String, (usize, usize)>,
     pub n: usize,
     pub map_errors: BTreeMap<String, String>,
+    /// Rows that could not be judged (line, reason), in line order: unreadable rows and
+    /// rows whose map is missing.
+    pub unreadable: Vec<(usize, String)>,
 }
 
 impl Report {
@@ -220,12 +269,33 @@ impl Report {
         self.outcomes.get(&Outcome::Correct).copied().unwrap_or(0)
     }
 
+    /// Correct over every row, unreadable ones included.
     pub fn accuracy(&self) -> f64 {
         if self.n == 0 {
             0.0
         } else {
             self.correct() as f64 / self.n as f64
         }
+    }
+
+    /// The one line the evaluation ends with: `accuracy: 660/1540 = 0.4286 (n=1540)`.
+    pub fn accuracy_line(&self) -> String {
+        format!(
+            "accuracy: {}/{} = {:.4} (n={})",
+            self.correct(),
+            self.n,
+            self.accuracy(),
+            self.n
+        )
+    }
+
+    /// Rows per failure category (correct included).
+    pub fn categories(&self) -> BTreeMap<Category, usize> {
+        let mut out = BTreeMap::new();
+        for (outcome, count) in &self.outcomes {
+            *out.entry(outcome.category()).or_default() += count;
+        }
+        out
     }
 
     fn add(&mut self, outcome: Outcome, shape: String) {
@@ -276,8 +346,44 @@ impl<'a> MapCache<'a> {
     }
 }
 
+/// What became of one readable row.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum RowJudged {
+    Judged(Outcome),
+    /// Its map could not be loaded.
+    NoMap {
+        key: String,
+        reason: String,
+    },
+}
+
+/// Tallies every row of `data`: the unreadable ones as failures, the others as `judge_row`
+/// says. `n` is all of them.
+pub fn tally(data: &EvalData, mut judge_row: impl FnMut(&EvalRow) -> RowJudged) -> Report {
+    let mut report = Report::default();
+    for (line, why) in &data.unreadable {
+        report.add(Outcome::Unreadable, UNREADABLE_SHAPE.to_string());
+        report.unreadable.push((*line, why.clone()));
+    }
+    for row in &data.rows {
+        let shape = shape(&row.reference);
+        match judge_row(row) {
+            RowJudged::Judged(outcome) => report.add(outcome, shape),
+            RowJudged::NoMap { key, reason } => {
+                report
+                    .unreadable
+                    .push((row.line, format!("map {key}: {reason}")));
+                report.map_errors.insert(key, reason);
+                report.add(Outcome::MissingMap, shape);
+            }
+        }
+    }
+    report.unreadable.sort();
+    report
+}
+
 /// Grounds every row with one model and resolver and tallies the outcomes. `each` sees
-/// every row's outcome (for listing failures).
+/// every judged row's outcome (for listing failures).
 pub fn evaluate(
     data: &EvalData,
     translator: &Translator,
@@ -285,24 +391,22 @@ pub fn evaluate(
     maps: &mut MapCache,
     mut each: impl FnMut(&EvalRow, Outcome, &Result<Formula, OutdoorGroundingError>),
 ) -> Report {
-    let mut report = Report::default();
-    for row in &data.rows {
-        let shape = shape(&row.reference);
+    tally(data, |row| {
         let encoder = maps.encoder;
         let index = match maps.get(&row.map_key) {
             Ok(index) => index,
             Err(e) => {
-                report.map_errors.insert(row.map_key.clone(), e.clone());
-                report.add(Outcome::MissingMap, shape);
-                continue;
+                return RowJudged::NoMap {
+                    key: row.map_key.clone(),
+                    reason: e.clone(),
+                }
             }
         };
         let result = ground(translator, resolver, index, encoder, &row.command).map(|g| g.grounded);
         let outcome = judge(&result, &row.reference);
         each(row, outcome, &result);
-        report.add(outcome, shape);
-    }
-    report
+        RowJudged::Judged(outcome)
+    })
 }
 
 #[cfg(test)]
@@ -333,5 +437,70 @@ mod tests {
         assert_eq!(judge(&swapped, &reference), Outcome::WrongLandmark);
         assert_eq!(judge(&sequenced, &reference), Outcome::WrongStructure);
         assert_eq!(judge(&Ok(reference.clone()), &reference), Outcome::Correct);
+    }
+
+    #[test]
+    fn every_row_counts_and_the_accuracy_line_is_pinned() {
+        let dir = tempfile::tempdir().unwrap();
+        let csv = dir.path().join("eval.csv");
+        std::fs::write(
+            &csv,
+            "nl_command,ltl,map_name\n\
+             go to the library,F ( central_library_(main) ),Boston\n\
+             go to sushi,F ( sushi&ramen & ~ b.b._king's ),Boston\n\
+             broken,F ( a &,Boston\n\
+             half an atom,F ( central_library_(main ),Boston\n\
+             too,many,fields,here\n\
+             no map,F cvs,Atlantis\n\
+             wrong,F cvs,Boston\n",
+        )
+        .unwrap();
+        let data = read_eval_csv(&csv).unwrap();
+        assert_eq!(data.rows.len(), 4);
+        let lines: Vec<usize> = data.unreadable.iter().map(|(l, _)| *l).collect();
+        assert_eq!(lines, [4, 5, 6]);
+        assert!(
+            data.unreadable[1].1.contains("unbalanced"),
+            "{:?}",
+            data.unreadable
+        );
+        // The corpus's atoms read as whole atoms.
+        assert_eq!(
+            data.rows[1]
+                .reference
+                .atoms()
+                .into_iter()
+                .collect::<Vec<_>>(),
+            ["b.b._king's", "sushi&ramen"]
+        );
+        let report = tally(&data, |row| match row.map_key.as_str() {
+            "atlantis" => RowJudged::NoMap {
+                key: row.map_key.clone(),
+                reason: "no such file".into(),
+            },
+            _ if row.command == "wrong" => RowJudged::Judged(Outcome::WrongLandmark),
+            _ => RowJudged::Judged(Outcome::Correct),
+        });
+        assert_eq!(report.n, 7, "every data row counts");
+        assert_eq!(report.accuracy_line(), "accuracy: 2/7 = 0.2857 (n=7)");
+        let lines: Vec<usize> = report.unreadable.iter().map(|(l, _)| *l).collect();
+        assert_eq!(lines, [4, 5, 6, 7]);
+        assert!(report.unreadable[3]
+            .1
+            .contains("map atlantis: no such file"));
+        let cats = report.categories();
+        assert_eq!(cats[&Category::Correct], 2);
+        assert_eq!(cats[&Category::WrongLandmark], 1);
+        assert_eq!(cats[&Category::Unreadable], 4);
+        assert_eq!(report.per_shape[UNREADABLE_SHAPE], (0, 3));
+        assert_eq!(report.per_shape["F a"], (1, 3));
+    }
+
+    #[test]
+    fn an_empty_file_reads_as_no_accuracy_not_a_division_by_zero() {
+        assert_eq!(
+            Report::default().accuracy_line(),
+            "accuracy: 0/0 = 0.0000 (n=0)"
+        );
     }
 }
