@@ -39,8 +39,8 @@ fn linear_to_srgb_u8(v: f32) -> u8 {
     (s.clamp(0.0, 1.0) * 255.0).round() as u8
 }
 
-/// Share of the image's pixels that show colour `word` (0 for an unknown or unsaturated
-/// colour word, which this count cannot tell from the floor).
+/// Share of the image's pixels that show colour `word` (0 for a word outside the world
+/// palette, which no valid world can paint).
 pub fn colour_share(image: &Image, word: &str) -> f64 {
     let Some(rgb) = colour_rgb(word) else {
         return 0.0;
@@ -100,6 +100,24 @@ mod tests {
         assert_eq!(colour_share(&red, "red"), 1.0);
         assert_eq!(colour_share(&red, "green"), 0.0);
         assert_eq!(colour_share(&red, "blue"), 0.0);
+    }
+
+    #[test]
+    fn every_palette_colour_is_photographable_and_told_apart() {
+        use aerie_agent::indoor::world::PALETTE;
+        for c in PALETTE {
+            let patch = solid(c.rgb.map(linear_to_srgb_u8), 4);
+            for other in PALETTE {
+                let want = if other.word == c.word { 1.0 } else { 0.0 };
+                assert_eq!(
+                    colour_share(&patch, other.word),
+                    want,
+                    "a {} patch read as {}",
+                    c.word,
+                    other.word
+                );
+            }
+        }
     }
 
     #[test]

@@ -8,6 +8,7 @@
 //! set and the copy costs a few percent of a frame (`aerie bench render` measures it).
 
 use crate::flight::controller::BodyState;
+use crate::render::adapter::adapter;
 pub use crate::scene::indoor::Shading;
 use crate::scene::indoor::{self, SceneEntities, SceneOptions};
 use crate::vehicle::OnboardCamera;
@@ -81,6 +82,10 @@ pub enum RenderError {
     ShadowsNeedPbr,
     #[error("a {0}x{1} image has no pixels")]
     EmptyImage(u32, u32),
+    #[error(
+        "a {width}x{height} image is larger than the adapter's largest texture ({max} a side)"
+    )]
+    TooLarge { width: u32, height: u32, max: u32 },
 }
 
 /// Which camera to capture.
@@ -123,9 +128,20 @@ impl Renderer {
         if cfg.width == 0 || cfg.height == 0 {
             return Err(RenderError::EmptyImage(cfg.width, cfg.height));
         }
-        // bevy panics when it finds no adapter; turn that into an error that says what to
-        // install, rather than a backtrace.
-        let built = quietly_catch(|| {
+        // bevy panics when it finds no adapter: ask first, so that is an error that says what
+        // to install rather than a backtrace.
+        let facts = adapter().map_err(RenderError::NoAdapter)?;
+        let max = facts.max_texture_side;
+        if cfg.width > max || cfg.height > max {
+            return Err(RenderError::TooLarge {
+                width: cfg.width,
+                height: cfg.height,
+                max,
+            });
+        }
+        // Anything else bevy panics on while starting still becomes an error; the default hook
+        // prints its message (no process-wide hook is swapped, which raced in parallel tests).
+        let built = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             let mut app = App::new();
             let plugins = DefaultPlugins
                 .set(WindowPlugin {
@@ -151,7 +167,7 @@ impl Renderer {
             app.finish();
             app.cleanup();
             std::mem::take(app.sub_apps_mut())
-        });
+        }));
         let mut apps = built.map_err(|e| RenderError::NoAdapter(panic_text(&e)))?;
         let target = apps
             .main
@@ -385,24 +401,6 @@ impl OnboardCamera for LazyCamera {
     }
 }
 
-/// `catch_unwind` that keeps this thread's panic off stderr (its message goes into the error
-/// instead); panics on other threads still reach the previous hook.
-fn quietly_catch<T>(f: impl FnOnce() -> T) -> std::thread::Result<T> {
-    type Hook = dyn Fn(&std::panic::PanicHookInfo<'_>) + Send + Sync;
-    let previous: Arc<Hook> = Arc::from(std::panic::take_hook());
-    let me = std::thread::current().id();
-    let others = previous.clone();
-    std::panic::set_hook(Box::new(move |info| {
-        if std::thread::current().id() != me {
-            others(info)
-        }
-    }));
-    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
-    drop(std::panic::take_hook());
-    std::panic::set_hook(Box::new(move |info| previous(info)));
-    result
-}
-
 fn panic_text(e: &Box<dyn std::any::Any + Send>) -> String {
     e.downcast_ref::<String>()
         .cloned()
@@ -433,5 +431,21 @@ mod tests {
             Renderer::new(&world, empty),
             Err(RenderError::EmptyImage(0, 240))
         ));
+    }
+
+    #[test]
+    fn an_image_wider_than_the_largest_texture_is_refused_before_allocating() {
+        let world = World::demo_room();
+        let huge = RenderConfig {
+            width: 100_000,
+            ..RenderConfig::default()
+        };
+        match Renderer::new(&world, huge) {
+            Err(RenderError::TooLarge { width, max, .. }) => assert!(width > max),
+            // Without an adapter the renderer cannot start at all; say so, not pass.
+            Err(RenderError::NoAdapter(why)) => panic!("this test needs an adapter: {why}"),
+            Err(other) => panic!("{other}"),
+            Ok(_) => panic!("a 100000-pixel-wide image was accepted"),
+        }
     }
 }

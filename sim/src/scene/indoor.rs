@@ -16,9 +16,12 @@ use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat, T
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// Floor texture pixels per metre: 2 mm texels, finer than the onboard camera resolves at
-/// flight height, so it always sees texture.
+/// Floor texture pixels per metre: 4 mm texels, finer than the onboard camera resolves at
+/// flight height, so it always sees texture. A floor too big for the adapter's largest
+/// texture at this density gets fewer texels per metre instead (see `floor_texture`).
 const FLOOR_TEXELS_PER_M: f64 = 256.0;
+/// The largest texture side every WebGPU adapter takes, used when there is no adapter to ask.
+const WEBGPU_MAX_TEXTURE_SIDE: u32 = 8192;
 /// Share of the room colour in the floor tint. Kept low so a floor never looks like a box of
 /// the same colour: box pixels are saturated, floor pixels are not.
 const ROOM_TINT: f32 = 0.3;
@@ -128,7 +131,9 @@ pub fn build(
     target: RenderTarget,
     opts: &SceneOptions,
 ) -> SceneEntities {
-    let floor_texture = floor_texture(world);
+    let max_side =
+        crate::render::adapter::adapter().map_or(WEBGPU_MAX_TEXTURE_SIDE, |a| a.max_texture_side);
+    let floor_texture = floor_texture(world, max_side);
     let floor_image = app_world.resource_mut::<Assets<Image>>().add(floor_texture);
     let root = app_world
         .spawn((
@@ -310,18 +315,28 @@ fn floor_quad(world: &World) -> Mesh {
     .with_inserted_indices(Indices::U32(vec![0, 1, 2, 0, 2, 3]))
 }
 
+/// Texels along a floor of `length_m`: [`FLOOR_TEXELS_PER_M`] where that fits in `max_side`
+/// (wgpu panics on a bigger texture), else `max_side`; never zero. In `u32` arithmetic the
+/// old product could overflow for a big world; here it is computed in `f64` and clamped.
+pub fn floor_texels(length_m: f64, max_side: u32) -> u32 {
+    (length_m * FLOOR_TEXELS_PER_M)
+        .round()
+        .clamp(1.0, f64::from(max_side.max(1))) as u32
+}
+
 /// The floor pattern: grey blocks of random brightness at two scales with dark speckles,
 /// seeded by the world so every run (and the localiser's map) sees the same floor, tinted
-/// by the room each texel lies in.
-pub fn floor_texture(world: &World) -> Image {
+/// by the room each texel lies in. At most `max_side` texels along either side.
+pub fn floor_texture(world: &World, max_side: u32) -> Image {
     let side = world.geometry.cell_side_m;
-    let tex_w = (world.size.x as f64 * side * FLOOR_TEXELS_PER_M).round() as u32;
-    let tex_h = (world.size.y as f64 * side * FLOOR_TEXELS_PER_M).round() as u32;
+    let (width_m, depth_m) = (world.size.x as f64 * side, world.size.y as f64 * side);
+    let tex_w = floor_texels(width_m, max_side);
+    let tex_h = floor_texels(depth_m, max_side);
     let mut rng = ChaCha8Rng::seed_from_u64(world.floor_texture_seed);
     let coarse = 32u32;
     let fine = 8u32;
     let grid = |rng: &mut ChaCha8Rng, cell: u32| -> Vec<f32> {
-        let n = (tex_w.div_ceil(cell) * tex_h.div_ceil(cell)) as usize;
+        let n = tex_w.div_ceil(cell) as usize * tex_h.div_ceil(cell) as usize;
         (0..n).map(|_| rng.random::<f32>()).collect()
     };
     let big = grid(&mut rng, coarse);
@@ -334,19 +349,22 @@ pub fn floor_texture(world: &World) -> Image {
             c.map(|v| (1.0 - ROOM_TINT) + ROOM_TINT * v)
         })
         .collect();
-    let mut data = Vec::with_capacity((tex_w * tex_h * 4) as usize);
+    let mut data = Vec::with_capacity(tex_w as usize * tex_h as usize * 4);
     for py in 0..tex_h {
         for px in 0..tex_w {
-            let b = big[((py / coarse) * tex_w.div_ceil(coarse) + px / coarse) as usize];
-            let s = small[((py / fine) * tex_w.div_ceil(fine) + px / fine) as usize];
+            let at = |cell: u32| {
+                (py / cell) as usize * tex_w.div_ceil(cell) as usize + (px / cell) as usize
+            };
+            let (b, s) = (big[at(coarse)], small[at(fine)]);
             let speck = rng.random::<f32>() < 0.02;
             let grey = if speck {
                 0.05
             } else {
                 0.25 + 0.45 * b + 0.3 * s
             };
-            let x = (px as f64 + 0.5) / FLOOR_TEXELS_PER_M;
-            let y = (tex_h as f64 - py as f64 - 0.5) / FLOOR_TEXELS_PER_M;
+            // The texture stretches over the whole floor, whatever its density.
+            let x = (px as f64 + 0.5) * width_m / tex_w as f64;
+            let y = (tex_h as f64 - py as f64 - 0.5) * depth_m / tex_h as f64;
             let column = Column {
                 x: (x / side) as i32,
                 y: (y / side) as i32,
@@ -388,4 +406,28 @@ pub fn render_target(width: u32, height: u32) -> Image {
     target.texture_descriptor.usage |=
         TextureUsages::RENDER_ATTACHMENT | TextureUsages::COPY_SRC | TextureUsages::TEXTURE_BINDING;
     target
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_floor_wider_than_the_largest_texture_gets_fewer_texels_not_a_panic() {
+        assert_eq!(floor_texels(2.0, 8192), 512);
+        // 1000 cells of 0.5 m at 256 texels/m would be 128000 texels, past any adapter.
+        assert_eq!(floor_texels(500.0, 8192), 8192);
+        // Past u32 entirely, and a floor too small for one texel.
+        assert_eq!(floor_texels(1e12, 16384), 16384);
+        assert_eq!(floor_texels(1e-6, 8192), 1);
+    }
+
+    #[test]
+    fn the_floor_texture_fits_the_side_it_is_given() {
+        let world = World::large_room();
+        let image = floor_texture(&world, 64);
+        let size = image.texture_descriptor.size;
+        assert_eq!((size.width, size.height), (64, 64));
+        assert_eq!(image.data.as_ref().map(Vec::len), Some(64 * 64 * 4));
+    }
 }
