@@ -1,6 +1,9 @@
 //! A seeded gust on each drone: an Ornstein-Uhlenbeck force (zero mean, slowly wandering), so
 //! hover is tested against a disturbance and the scenario's seed matters to the trajectory.
 
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
 use rapier3d::glamx::DVec3;
 
 /// Standard deviation of the gust force (N): about 1 % of a small quad's weight.
@@ -14,7 +17,7 @@ pub const GUST_UPDATE_EVERY: u32 = 5;
 
 #[derive(Debug, Clone)]
 pub struct Gust {
-    rng: SplitMix64,
+    rng: ChaCha8Rng,
     force_n: DVec3,
     calls: u32,
 }
@@ -23,10 +26,7 @@ impl Gust {
     /// Gusts for drone `index` of a world seeded with `seed`.
     pub fn new(seed: u64, index: u64) -> Self {
         Self {
-            // Distinct, well-mixed streams per drone from one world seed.
-            rng: SplitMix64(
-                SplitMix64(seed).next_u64() ^ index.wrapping_mul(0xA076_1D64_78BD_642F),
-            ),
+            rng: drone_stream(seed, index),
             force_n: DVec3::ZERO,
             calls: 0,
         }
@@ -46,33 +46,18 @@ impl Gust {
         self.force_n
     }
 
-    /// A standard normal sample (Box-Muller; one of the pair is dropped for simplicity).
     fn normal(&mut self) -> f64 {
-        let u1 = self.rng.next_f64().max(f64::MIN_POSITIVE);
-        let u2 = self.rng.next_f64();
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+        self.rng.sample(StandardNormal)
     }
 }
 
-/// SplitMix64 (Steele, Lea, Flood 2014): a tiny, fast, seedable generator. The gust runs in
-/// the physics hot loop, where a cryptographic-quality generator costs more than the rest of
-/// the drone's step; noise for a disturbance needs only good mixing and a fixed sequence.
-#[derive(Debug, Clone)]
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1) with 53 random bits.
-    fn next_f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
+/// Distinct streams per drone from one world seed: ChaCha's stream number is the drone's
+/// index, so drones never share a sequence. It runs at 100 Hz (see [`GUST_UPDATE_EVERY`]),
+/// where ChaCha8's cost is negligible beside the physics.
+fn drone_stream(seed: u64, index: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(index);
+    rng
 }
 
 #[cfg(test)]
