@@ -5,6 +5,7 @@
 mod bad_input;
 mod collision;
 mod dependencies;
+mod fuzz_scenarios;
 mod determinism;
 mod invalid_files;
 mod photos;
