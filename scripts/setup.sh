@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Installs what aerie needs beyond the Rust toolchain; safe to run again (does nothing when
 # everything is there).
-#  - Debian packages: Mesa's lavapipe (offscreen rendering on the CPU) and pkg-config.
+#  - Debian packages: Mesa's lavapipe (offscreen rendering on the CPU), pkg-config, and g++
+#    (libFuzzer's runtime, built for scripts/fuzz.sh).
 #  - The all-MiniLM-L6-v2 sentence encoder for outdoor landmark resolution (90 MB, cached).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-packages=(mesa-vulkan-drivers libvulkan1 pkg-config)
+packages=(mesa-vulkan-drivers libvulkan1 pkg-config g++)
 missing=()
 for p in "${packages[@]}"; do
     dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")

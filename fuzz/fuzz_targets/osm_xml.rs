@@ -1,0 +1,12 @@
+//! The OSM XML reader on arbitrary bytes, and the map built from whatever it reads.
+#![no_main]
+use aerie_agent::outdoor::map::{read_osm_bytes, CityMap, LoadOptions, TagInterest};
+use libfuzzer_sys::fuzz_target;
+use std::path::Path;
+
+fuzz_target!(|data: &[u8]| {
+    let origin = Path::new("fuzz.osm");
+    if let Ok(osm) = read_osm_bytes(data, origin, &TagInterest::All) {
+        let _ = CityMap::from_osm(&osm, &LoadOptions::default());
+    }
+});
