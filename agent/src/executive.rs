@@ -81,7 +81,8 @@ pub struct Execution {
     /// The state when the plan's last step ended (before landing): where the mission ended.
     pub plan_end_state: VehicleState,
     pub final_state: VehicleState,
-    /// `None` when every step was reached; otherwise the first step that was not.
+    /// `None` when every step was reached, landing included; otherwise the first step that
+    /// was not.
     pub failure: Option<StepReport>,
 }
 
@@ -106,6 +107,10 @@ impl Executive {
         Self { config }
     }
 
+    pub fn config(&self) -> &ExecutiveConfig {
+        &self.config
+    }
+
     /// Flies `plan`: arm, take off to `takeoff_altitude_m`, each step, land. `observe` sees the
     /// state at every tick (for a trajectory log). A step that is not reached ends the mission
     /// (the vehicle lands where it is) and is returned as the failure, not as an error; errors
@@ -124,13 +129,18 @@ impl Executive {
             steps: Vec::new(),
             photos: Vec::new(),
         };
-        let failure = run.fly(plan, takeoff_altitude_m)?;
+        let mut failure = run.fly(plan, takeoff_altitude_m)?;
         let plan_end_state = run.vehicle.state()?;
         if self.config.land {
             run.vehicle.land()?;
             let start = plan_end_state.time_s;
             let report = run.wait(|s| s.on_ground, "land".into(), start, None)?;
-            run.steps.push(report);
+            run.steps.push(report.clone());
+            // A mission that never touched down has not ended well, however its steps went;
+            // an earlier failure stays the one reported, as it is why the vehicle landed.
+            if report.status != StepStatus::Reached && failure.is_none() {
+                failure = Some(report);
+            }
         }
         Ok(Execution {
             steps: run.steps,
@@ -333,6 +343,8 @@ mod tests {
         then: std::collections::VecDeque<[f64; 3]>,
         speed: f64,
         wall_x: f64,
+        /// Lowest height it can reach (above 0 it never touches down).
+        floor_z: f64,
         /// Commands received, for the tests to read.
         commands: Vec<VehicleCommand>,
     }
@@ -352,6 +364,7 @@ mod tests {
                 then: Default::default(),
                 speed,
                 wall_x,
+                floor_z: 0.0,
                 commands: Vec::new(),
             }
         }
@@ -394,6 +407,7 @@ mod tests {
                 s.position_m = std::array::from_fn(|i| s.position_m[i] + d[i] / n * step);
             }
             s.position_m[0] = s.position_m[0].min(self.wall_x);
+            s.position_m[2] = s.position_m[2].max(self.floor_z);
             s.velocity_m_s = std::array::from_fn(|i| (s.position_m[i] - old[i]) / dt_s);
             s.on_ground = s.position_m[2] <= 1e-9;
             s.time_s += dt_s;
@@ -507,6 +521,23 @@ mod tests {
         let failure = e.failure.expect("blocked");
         assert_eq!(failure.status, StepStatus::Blocked);
         assert_eq!(failure.what, "pass [1.25, 0.25, 0.50]");
+    }
+
+    #[test]
+    fn a_landing_that_never_touches_down_is_the_failure() {
+        let mut v = PointVehicle::new(0.5, f64::INFINITY);
+        v.floor_z = 0.2;
+        v.state.position_m[2] = 0.2;
+        v.state.on_ground = false;
+        let p = plan(vec![PlanStep::GoTo {
+            position: [0.75, 0.25, 0.5],
+        }]);
+        let (e, _) = run(&mut v, &p);
+        assert!(!e.succeeded());
+        let failure = e.failure.expect("the landing failed");
+        assert_eq!(failure.what, "land");
+        assert_eq!(failure.status, StepStatus::TimedOut);
+        assert!(!e.final_state.on_ground);
     }
 
     #[test]

@@ -1,3 +1,5 @@
-//! The twin's flight tests: one binary, one module per concern. Nothing here renders.
+//! The twin's flight tests and fly's judge: one binary, one module per concern. Nothing here
+//! renders.
 
 mod flight;
+mod judge;

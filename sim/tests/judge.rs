@@ -1,0 +1,184 @@
+//! `fly`'s judge decides from ground truth: where the drone ended against the room or cell the
+//! task asked for, photos by their pixels, and whether it touched down. Each test here passed
+//! under a judge that only asked whether the executive reached every step.
+
+use aerie_agent::executive::{Execution, StepReport, StepStatus};
+use aerie_agent::indoor::language::IndoorGrounding;
+use aerie_agent::indoor::world::{Cell, World};
+use aerie_agent::indoor::{Action, CallableUnit, IndoorTask};
+use aerie_agent::vehicle::VehicleState;
+use aerie_sim::verbs::fly::{fly, judge, Expected, FlyRequest, Summary};
+
+fn request(command: &str) -> FlyRequest {
+    let world = World::demo_room();
+    FlyRequest {
+        start: world.start,
+        world,
+        command: command.into(),
+        seed: 0,
+        camera: None,
+    }
+}
+
+#[test]
+fn a_grounding_that_flies_to_another_room_than_it_names_fails() {
+    // Names the blue room but hands over the green room's task: the drone reaches green.
+    let lying = |_: &str, w: &World| {
+        Ok(IndoorGrounding {
+            unit: CallableUnit::AgentInRoom,
+            argument: "blue".into(),
+            confidence: 0.99,
+            task: IndoorTask::AgentInRoom {
+                room: w.room_index("green").unwrap(),
+            },
+        })
+    };
+    let flight = fly(&request("go to the blue room"), &lying);
+    let s = &flight.summary;
+    assert_eq!(s.final_room.as_deref(), Some("green"), "{s:?}");
+    let why = s
+        .result
+        .as_ref()
+        .expect_err("the blue room was never reached");
+    assert!(why.contains("not the blue room"), "{why}");
+}
+
+#[test]
+fn an_honest_grounding_to_a_room_succeeds() {
+    let honest = |_: &str, w: &World| {
+        Ok(IndoorGrounding {
+            unit: CallableUnit::AgentInRoom,
+            argument: "green".into(),
+            confidence: 0.99,
+            task: IndoorTask::AgentInRoom {
+                room: w.room_index("green").unwrap(),
+            },
+        })
+    };
+    let flight = fly(&request("go to the green room"), &honest);
+    assert_eq!(flight.summary.result, Ok(()), "{:?}", flight.summary);
+    let landed = flight.summary.steps.last().unwrap();
+    assert_eq!(
+        (landed.what.as_str(), landed.status),
+        ("land", StepStatus::Reached)
+    );
+}
+
+fn state(position_m: [f64; 3], on_ground: bool) -> VehicleState {
+    VehicleState {
+        time_s: 10.0,
+        position_m,
+        velocity_m_s: [0.0; 3],
+        attitude_rad: [0.0; 3],
+        armed: !on_ground,
+        on_ground,
+    }
+}
+
+/// A flight whose every step the executive reached, ending (before landing) at `end`.
+fn execution(world: &World, end: Cell, on_ground: bool) -> (Execution, Summary) {
+    let mut p = world.cell_centre_m(end);
+    let plan_end = state(p, false);
+    if on_ground {
+        p[2] = 0.0;
+    }
+    let e = Execution {
+        steps: vec![StepReport {
+            what: "go to".into(),
+            status: StepStatus::Reached,
+            started_s: 0.0,
+            ended_s: 10.0,
+            position_m: plan_end.position_m,
+        }],
+        photos: Vec::new(),
+        plan_end_state: plan_end,
+        final_state: state(p, on_ground),
+        failure: None,
+    };
+    let flight = fly(&request(""), &|_, _| Err("unused".into()));
+    let mut summary = flight.summary;
+    summary.final_position_m = plan_end.position_m;
+    summary.final_cell = world.cell_at_m(plan_end.position_m);
+    summary.final_room = world
+        .room_of(aerie_agent::indoor::world::Column { x: end.x, y: end.y })
+        .map(|r| world.rooms[r].colour.clone());
+    (e, summary)
+}
+
+#[test]
+fn reaching_every_step_in_the_wrong_room_is_a_failure() {
+    let world = World::demo_room();
+    let task = IndoorTask::AgentInRoom {
+        room: world.room_index("blue").unwrap(),
+    };
+    let green = Cell::new(0, 3, 0);
+    let (e, s) = execution(&world, green, true);
+    let expected = Expected {
+        task: &task,
+        end_cell: green,
+        photos: 0,
+        lands: true,
+    };
+    let why = judge(&world, &expected, &e, &s).unwrap_err();
+    assert_eq!(why, "ended in the green room, not the blue room");
+}
+
+#[test]
+fn a_primitive_move_that_ends_in_another_cell_is_a_failure() {
+    let world = World::demo_room();
+    let task = IndoorTask::Primitive {
+        action: Action::Right,
+        count: 2,
+    };
+    let (e, s) = execution(&world, Cell::new(1, 0, 0), true);
+    let expected = Expected {
+        task: &task,
+        end_cell: Cell::new(2, 0, 0),
+        photos: 0,
+        lands: true,
+    };
+    let why = judge(&world, &expected, &e, &s).unwrap_err();
+    assert!(why.contains("not the planned"), "{why}");
+    // The same flight, planned to end where it did, passes.
+    let planned_there = Expected {
+        end_cell: Cell::new(1, 0, 0),
+        ..expected
+    };
+    assert_eq!(judge(&world, &planned_there, &e, &s), Ok(()));
+}
+
+#[test]
+fn a_mission_still_in_the_air_at_the_end_is_a_failure() {
+    let world = World::demo_room();
+    let task = IndoorTask::AgentInRoom {
+        room: world.room_index("red").unwrap(),
+    };
+    let red = Cell::new(0, 0, 0);
+    let (e, s) = execution(&world, red, false);
+    let expected = Expected {
+        task: &task,
+        end_cell: red,
+        photos: 0,
+        lands: true,
+    };
+    let why = judge(&world, &expected, &e, &s).unwrap_err();
+    assert!(why.starts_with("did not touch down"), "{why}");
+}
+
+#[test]
+fn a_photo_task_without_the_photo_is_a_failure() {
+    let world = World::demo_room();
+    let task = IndoorTask::PhotoInDrone {
+        box_index: world.box_index("blue").unwrap(),
+    };
+    let at = world.boxes[world.box_index("blue").unwrap()].cell;
+    let (e, s) = execution(&world, Cell::new(at.x, at.y, 0), true);
+    let expected = Expected {
+        task: &task,
+        end_cell: Cell::new(at.x, at.y, 0),
+        photos: 1,
+        lands: true,
+    };
+    let why = judge(&world, &expected, &e, &s).unwrap_err();
+    assert_eq!(why, "no photo shows the blue box");
+}
