@@ -1,8 +1,10 @@
-//! The shipped model against the validation rows it was not trained on (the same seeded
-//! split `train drone --seed 0` makes), and grounding through the library API.
+//! The shipped model against the test rows its training never touched (the corpus's one
+//! split rule, `splits::corpus_splits`, as `train drone --seed 0` used it: test commands are
+//! neither trained on nor used to choose an epoch), and grounding through the library API.
 
 use aerie_agent::indoor::language::drone_corpus::read_corpus;
-use aerie_agent::indoor::language::train::{accuracy, split};
+use aerie_agent::indoor::language::splits::corpus_splits;
+use aerie_agent::indoor::language::train::accuracy;
 use aerie_agent::indoor::language::{Grounder, IndoorGroundingError};
 use aerie_agent::indoor::world::World;
 use aerie_agent::indoor::{CallableUnit, IndoorTask};
@@ -16,15 +18,38 @@ const FILES: [&str; 3] = [
 ];
 
 #[test]
-fn shipped_model_is_accurate_on_its_validation_splits() {
+fn shipped_model_is_accurate_on_test_rows_training_never_saw() {
     let grounder = Grounder::builtin().unwrap();
-    for (i, file) in FILES.iter().enumerate() {
-        let s = split(file, read_corpus(&corpus(file)).unwrap(), 0.1, i as u64);
-        let acc = accuracy(grounder.predictor(), &s.validation).unwrap();
+    let files: Vec<_> = FILES.iter().map(|f| corpus(f)).collect();
+    let splits = corpus_splits(&files, 0.1, 0, &[]).unwrap();
+    // The shipped model's card lists its training splits; they must be this rule's.
+    let card_path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../assets/models/drone-grounding/model.json");
+    let card: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(card_path).unwrap()).unwrap();
+    let card = &card["training"];
+    for (card_split, s) in card["splits"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(&splits.splits)
+    {
+        assert_eq!(card_split["name"], s.name.as_str());
+        assert_eq!(
+            card_split["train"],
+            s.train.len(),
+            "{}: retrain the shipped model",
+            s.name
+        );
+        assert_eq!(card_split["validation"], s.validation.len(), "{}", s.name);
+    }
+    for (name, rows) in &splits.test {
+        assert!(rows.len() >= 90, "{name}: only {} test rows", rows.len());
+        let acc = accuracy(grounder.predictor(), rows).unwrap();
         assert!(
             acc >= 0.95,
-            "{file}: validation accuracy {acc:.4} < 0.95 (n={})",
-            s.validation.len()
+            "{name}: test accuracy {acc:.4} < 0.95 (n={})",
+            rows.len()
         );
     }
 }

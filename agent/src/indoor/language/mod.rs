@@ -6,6 +6,7 @@ pub mod fast;
 pub mod grounder;
 pub mod model;
 pub mod predictor;
+pub mod splits;
 pub mod train;
 
 pub use grounder::{Grounder, IndoorGrounding, IndoorGroundingError};

@@ -4,6 +4,7 @@ use super::drone_corpus::DroneExample;
 use super::model::{batch_tensors, DropoutRng, GroundingNet, ModelConfig};
 use super::predictor::{targets, ModelCard, Predictor, CARD_FILE, WEIGHTS_FILE};
 use crate::indoor::CallableUnit;
+use crate::io::{OutputError, Outputs};
 use crate::text::{tokenize, Vocab};
 use candle_core::{DType, Device};
 use candle_nn::{Optimizer, VarBuilder, VarMap};
@@ -88,6 +89,7 @@ pub enum TrainEvent<'a> {
 
 pub struct TrainedModel {
     members: Vec<VarMap>,
+    ensemble: Predictor,
     card: ModelCard,
     /// Every epoch of every member.
     pub epochs: Vec<EpochReport>,
@@ -103,12 +105,8 @@ pub enum TrainError {
     NoData,
     #[error(transparent)]
     Candle(#[from] candle_core::Error),
-    #[error("cannot write {path}: {source}")]
-    Io {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Output(#[from] OutputError),
 }
 
 struct Encoded {
@@ -233,6 +231,7 @@ pub fn train(
     };
     Ok(TrainedModel {
         members,
+        ensemble,
         card,
         epochs,
         best_epochs,
@@ -367,23 +366,27 @@ pub fn accuracy(predictor: &Predictor, rows: &[DroneExample]) -> candle_core::Re
 }
 
 impl TrainedModel {
-    pub fn save(&self, dir: &Path) -> Result<(), TrainError> {
-        let io = |path: &Path, source| TrainError::Io {
-            path: path.display().to_string(),
-            source,
-        };
-        std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
-        let card_path = dir.join(CARD_FILE);
+    /// Writes `model.json` and `model.safetensors` into `dir`, each atomically and never over
+    /// one of `outputs`' inputs.
+    pub fn save(&self, dir: &Path, outputs: &Outputs) -> Result<(), TrainError> {
+        outputs.create_dir(dir)?;
         let card = serde_json::to_string_pretty(&self.card).expect("card serialises");
-        std::fs::write(&card_path, card + "\n").map_err(|e| io(&card_path, e))?;
+        outputs.write(&dir.join(CARD_FILE), (card + "\n").as_bytes())?;
         let mut tensors = std::collections::HashMap::new();
         for (i, member) in self.members.iter().enumerate() {
             for (name, var) in member.data().lock().expect("varmap lock").iter() {
                 tensors.insert(format!("member{i}.{name}"), var.as_tensor().clone());
             }
         }
-        candle_core::safetensors::save(&tensors, dir.join(WEIGHTS_FILE))?;
+        outputs.write_via_path(&dir.join(WEIGHTS_FILE), |temp| {
+            candle_core::safetensors::save(&tensors, temp).map_err(std::io::Error::other)
+        })?;
         Ok(())
+    }
+
+    /// The trained ensemble, to measure it on rows training never saw.
+    pub fn predictor(&self) -> &Predictor {
+        &self.ensemble
     }
 
     pub fn card(&self) -> &ModelCard {
