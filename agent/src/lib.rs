@@ -6,6 +6,8 @@
 //! [`outdoor`] (OSM cities: map, language, planner), with the machinery both share beside them
 //! ([`ltl`], [`mdp`], [`geom`], [`text`], [`plan`], [`vehicle`], [`executive`]), and [`io`], which writes outputs without ever overwriting an input.
 
+pub mod assets;
+pub mod cpu_time;
 pub mod executive;
 pub mod geom;
 pub mod indoor;
@@ -13,6 +15,7 @@ pub mod io;
 pub mod ltl;
 pub mod mdp;
 pub mod outdoor;
+pub mod picture;
 pub mod plan;
 pub mod seeded;
 pub mod text;
