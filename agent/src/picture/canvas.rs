@@ -1,0 +1,245 @@
+//! An RGB canvas with the few primitives the pictures need — filled rectangles, thick lines,
+//! discs, rings, text — and PNG encoding through `image`. Drawn by hand rather than with
+//! imageproc: these are a hundred lines, and imageproc would add its own dependency tree and
+//! still need a font file for text.
+
+use super::font;
+use crate::io::{OutputError, Outputs};
+use std::path::Path;
+
+pub type Rgb = [u8; 3];
+
+#[derive(Debug, Clone)]
+pub struct Canvas {
+    pub width: u32,
+    pub height: u32,
+    /// Row-major RGB, top row first.
+    pub pixels: Vec<u8>,
+}
+
+impl Canvas {
+    pub fn new(width: u32, height: u32, background: Rgb) -> Self {
+        let pixels = background
+            .iter()
+            .copied()
+            .cycle()
+            .take(width as usize * height as usize * 3)
+            .collect();
+        Self {
+            width,
+            height,
+            pixels,
+        }
+    }
+
+    pub fn get(&self, x: u32, y: u32) -> Option<Rgb> {
+        (x < self.width && y < self.height).then(|| {
+            let i = (y as usize * self.width as usize + x as usize) * 3;
+            [self.pixels[i], self.pixels[i + 1], self.pixels[i + 2]]
+        })
+    }
+
+    /// Sets a pixel; points off the canvas are ignored.
+    pub fn put(&mut self, x: i64, y: i64, c: Rgb) {
+        if x >= 0 && y >= 0 && (x as u32) < self.width && (y as u32) < self.height {
+            let i = (y as usize * self.width as usize + x as usize) * 3;
+            self.pixels[i..i + 3].copy_from_slice(&c);
+        }
+    }
+
+    /// Fills the rectangle between two corners (inclusive of the first, exclusive of the
+    /// second), clipped to the canvas.
+    pub fn fill_rect(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, c: Rgb) {
+        let (xa, xb) = (x0.min(x1).round() as i64, x0.max(x1).round() as i64);
+        let (ya, yb) = (y0.min(y1).round() as i64, y0.max(y1).round() as i64);
+        for y in ya..yb {
+            for x in xa..xb {
+                self.put(x, y, c);
+            }
+        }
+    }
+
+    pub fn disc(&mut self, cx: f64, cy: f64, radius: f64, c: Rgb) {
+        let r = radius.ceil() as i64;
+        let (ix, iy) = (cx.round() as i64, cy.round() as i64);
+        for y in iy - r..=iy + r {
+            for x in ix - r..=ix + r {
+                let (dx, dy) = (x as f64 - cx, y as f64 - cy);
+                if dx * dx + dy * dy <= radius * radius {
+                    self.put(x, y, c);
+                }
+            }
+        }
+    }
+
+    /// A circle outline `width` pixels wide, centred on `radius`.
+    pub fn ring(&mut self, cx: f64, cy: f64, radius: f64, width: f64, c: Rgb) {
+        let outer = radius + width / 2.0;
+        let inner = (radius - width / 2.0).max(0.0);
+        let r = outer.ceil() as i64;
+        let (ix, iy) = (cx.round() as i64, cy.round() as i64);
+        for y in iy - r..=iy + r {
+            for x in ix - r..=ix + r {
+                let d2 = (x as f64 - cx).powi(2) + (y as f64 - cy).powi(2);
+                if d2 <= outer * outer && d2 >= inner * inner {
+                    self.put(x, y, c);
+                }
+            }
+        }
+    }
+
+    /// A line `width` pixels thick with round ends.
+    pub fn line(&mut self, a: [f64; 2], b: [f64; 2], width: f64, c: Rgb) {
+        let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+        let steps = (len * 2.0).ceil().max(1.0) as usize;
+        for i in 0..=steps {
+            let t = i as f64 / steps as f64;
+            let p = [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t];
+            self.disc(p[0], p[1], width / 2.0, c);
+        }
+    }
+
+    /// A dashed line: `dash` pixels drawn, `dash` skipped.
+    pub fn dashed_line(&mut self, a: [f64; 2], b: [f64; 2], width: f64, dash: f64, c: Rgb) {
+        let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+        let mut s = 0.0;
+        while s < len {
+            let e = (s + dash).min(len);
+            let at = |d: f64| {
+                [
+                    a[0] + (b[0] - a[0]) * d / len,
+                    a[1] + (b[1] - a[1]) * d / len,
+                ]
+            };
+            self.line(at(s), at(e), width, c);
+            s += 2.0 * dash;
+        }
+    }
+
+    pub fn polyline(&mut self, points: &[[f64; 2]], width: f64, c: Rgb) {
+        for w in points.windows(2) {
+            self.line(w[0], w[1], width, c);
+        }
+        if let [p] = points {
+            self.disc(p[0], p[1], width / 2.0, c);
+        }
+    }
+
+    /// Fills the area inside `rings` by the even-odd rule (so inner rings are holes),
+    /// sampling each row at its pixel centres.
+    pub fn fill_polygon(&mut self, rings: &[Vec<[f64; 2]>], c: Rgb) {
+        let ys = rings.iter().flatten().map(|p| p[1]);
+        let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| {
+            (lo.min(y), hi.max(y))
+        });
+        if !lo.is_finite() {
+            return;
+        }
+        let (y0, y1) = (
+            lo.floor().max(0.0) as i64,
+            hi.ceil().min(self.height as f64) as i64,
+        );
+        let mut xs = Vec::new();
+        for y in y0..y1 {
+            let sy = y as f64 + 0.5;
+            xs.clear();
+            for ring in rings {
+                for (i, a) in ring.iter().enumerate() {
+                    let b = ring[(i + 1) % ring.len()];
+                    if (a[1] <= sy) != (b[1] <= sy) {
+                        xs.push(a[0] + (sy - a[1]) / (b[1] - a[1]) * (b[0] - a[0]));
+                    }
+                }
+            }
+            xs.sort_by(f64::total_cmp);
+            for span in xs.chunks_exact(2) {
+                let (xa, xb) = (span[0].round() as i64, span[1].round() as i64);
+                for x in xa.max(0)..xb.min(self.width as i64) {
+                    self.put(x, y, c);
+                }
+            }
+        }
+    }
+
+    /// Outlines a closed ring.
+    pub fn ring_outline(&mut self, ring: &[[f64; 2]], width: f64, c: Rgb) {
+        for (i, &a) in ring.iter().enumerate() {
+            self.line(a, ring[(i + 1) % ring.len()], width, c);
+        }
+    }
+
+    /// Draws `text` with its top-left corner at `(x, y)`, each font pixel `scale` pixels
+    /// square; returns the width drawn.
+    pub fn text(&mut self, x: f64, y: f64, scale: u32, text: &str, c: Rgb) -> f64 {
+        let s = scale as f64;
+        for (i, ch) in text.chars().enumerate() {
+            let left = x + (i as u32 * font::ADVANCE) as f64 * s;
+            for (row, bits) in font::glyph(ch).iter().enumerate() {
+                for (col, bit) in bits.bytes().enumerate() {
+                    if bit == b'#' {
+                        let (px, py) = (left + col as f64 * s, y + row as f64 * s);
+                        self.fill_rect(px, py, px + s, py + s, c);
+                    }
+                }
+            }
+        }
+        Self::text_width(text, scale)
+    }
+
+    pub fn text_width(text: &str, scale: u32) -> f64 {
+        (text.chars().count() as u32 * font::ADVANCE * scale) as f64
+    }
+
+    /// PNG bytes of the canvas.
+    pub fn to_png(&self) -> Vec<u8> {
+        let image = image::RgbImage::from_raw(self.width, self.height, self.pixels.clone())
+            .expect("the buffer is width x height x 3");
+        let mut bytes = std::io::Cursor::new(Vec::new());
+        image
+            .write_to(&mut bytes, image::ImageFormat::Png)
+            .expect("PNG encoding into memory does not fail");
+        bytes.into_inner()
+    }
+
+    /// Writes the canvas as a PNG, never over one of `outputs`' inputs.
+    pub fn save_png(&self, path: &Path, outputs: &Outputs) -> Result<(), OutputError> {
+        outputs.write(path, &self.to_png())
+    }
+}
+
+/// `c` mixed with white: `amount` 0 keeps `c`, 1 gives white.
+pub fn tint(c: Rgb, amount: f64) -> Rgb {
+    c.map(|v| (v as f64 + (255.0 - v as f64) * amount).round() as u8)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn primitives_land_where_they_are_drawn_and_png_round_trips() {
+        let mut c = Canvas::new(40, 30, [255; 3]);
+        c.fill_rect(0.0, 0.0, 10.0, 10.0, [255, 0, 0]);
+        c.line([20.0, 5.0], [35.0, 5.0], 3.0, [0, 0, 255]);
+        c.text(2.0, 15.0, 1, "A1", [0; 3]);
+        assert_eq!(c.get(5, 5), Some([255, 0, 0]));
+        assert_eq!(c.get(28, 5), Some([0, 0, 255]));
+        assert_eq!(c.get(28, 9), Some([255; 3]));
+        // The A's apex is the middle of its top row.
+        assert_eq!(c.get(4, 15), Some([0; 3]));
+        let png = c.to_png();
+        let back = image::load_from_memory(&png).unwrap().to_rgb8();
+        assert_eq!(back.dimensions(), (40, 30));
+        assert_eq!(back.get_pixel(28, 5).0, [0, 0, 255]);
+    }
+
+    #[test]
+    fn a_polygon_with_a_hole_is_filled_around_the_hole() {
+        let mut c = Canvas::new(30, 30, [255; 3]);
+        let outer = vec![[0.0, 0.0], [30.0, 0.0], [30.0, 30.0], [0.0, 30.0]];
+        let hole = vec![[10.0, 10.0], [20.0, 10.0], [20.0, 20.0], [10.0, 20.0]];
+        c.fill_polygon(&[outer, hole], [0; 3]);
+        assert_eq!(c.get(5, 5), Some([0; 3]));
+        assert_eq!(c.get(15, 15), Some([255; 3]));
+    }
+}

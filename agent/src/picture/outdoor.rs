@@ -1,0 +1,294 @@
+//! `map.png` of an outdoor plan, seen from above in the map's east-north frame: building
+//! footprints, landmarks (the ones the formula avoids in red, the ones the path visits in
+//! green), the planned path, a legend, a scale bar and the OpenStreetMap attribution the
+//! licence asks for.
+
+use super::canvas::{Canvas, Rgb};
+use crate::ltl::Formula;
+use crate::outdoor::map::landmarks::{Geometry, Polygon};
+use crate::outdoor::map::CityMap;
+use std::collections::BTreeSet;
+
+pub const PATH: Rgb = [230, 0, 230];
+const BACKGROUND: Rgb = [246, 244, 238];
+const BUILDING: Rgb = [218, 214, 208];
+const BUILDING_EDGE: Rgb = [175, 170, 165];
+const LANDMARK: Rgb = [150, 175, 230];
+const LANDMARK_EDGE: Rgb = [50, 80, 170];
+const AVOIDED: Rgb = [245, 150, 150];
+const AVOIDED_EDGE: Rgb = [200, 0, 0];
+const VISITED: Rgb = [150, 220, 150];
+const VISITED_EDGE: Rgb = [0, 130, 0];
+const INK: Rgb = [0, 0, 0];
+const WHITE: Rgb = [255, 255, 255];
+
+pub const ATTRIBUTION: &str = "© OpenStreetMap contributors";
+
+/// What one outdoor plan shows.
+#[derive(Debug, Clone, Copy)]
+pub struct OutdoorPlanView<'a> {
+    pub city: &'a CityMap,
+    /// The path, east-north metres in the city's frame.
+    pub path_en: &'a [[f64; 2]],
+    /// Indices into `city.landmarks` of the landmarks the formula must avoid.
+    pub avoided: &'a BTreeSet<usize>,
+    /// Indices of the landmarks the path visits.
+    pub visited: &'a BTreeSet<usize>,
+    /// The formula, printed above the map.
+    pub title: &'a str,
+}
+
+/// Where the map's square sits on the canvas.
+#[derive(Debug, Clone, Copy)]
+pub struct Layout {
+    pub left: f64,
+    pub top: f64,
+    pub px_per_m: f64,
+    pub min_en: [f64; 2],
+    pub max_n: f64,
+}
+
+const MAP_PX: f64 = 800.0;
+const LEGEND_W: f64 = 280.0;
+
+impl Layout {
+    /// The city's bounds, widened to hold the whole path.
+    pub fn new(city: &CityMap, path_en: &[[f64; 2]]) -> Self {
+        let [mut lo, mut hi] = city.bounds_en;
+        for p in path_en {
+            for i in 0..2 {
+                lo[i] = lo[i].min(p[i]);
+                hi[i] = hi[i].max(p[i]);
+            }
+        }
+        let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1.0);
+        Self {
+            left: 20.0,
+            top: 50.0,
+            px_per_m: MAP_PX / extent,
+            min_en: lo,
+            max_n: lo[1] + extent,
+        }
+    }
+
+    pub fn px(&self, en: [f64; 2]) -> [f64; 2] {
+        [
+            self.left + (en[0] - self.min_en[0]) * self.px_per_m,
+            self.top + (self.max_n - en[1]) * self.px_per_m,
+        ]
+    }
+}
+
+/// The atoms a formula says to stay away from: those under an odd number of `~` (an
+/// implication's premise is a condition, not something to avoid, so it does not count).
+pub fn avoided_atoms(f: &Formula) -> BTreeSet<String> {
+    fn walk(f: &Formula, negative: bool, out: &mut BTreeSet<String>) {
+        use Formula::*;
+        match f {
+            True | False => {}
+            Atom(a) => {
+                if negative {
+                    out.insert(a.clone());
+                }
+            }
+            Not(a) => walk(a, !negative, out),
+            Next(a) | Finally(a) | Globally(a) => walk(a, negative, out),
+            And(a, b)
+            | Implies(a, b)
+            | Iff(a, b)
+            | Or(a, b)
+            | Until(a, b)
+            | WeakUntil(a, b)
+            | Release(a, b)
+            | StrongRelease(a, b) => {
+                walk(a, negative, out);
+                walk(b, negative, out);
+            }
+        }
+    }
+    let mut out = BTreeSet::new();
+    walk(f, false, &mut out);
+    out
+}
+
+pub fn draw(v: &OutdoorPlanView<'_>) -> Canvas {
+    let layout = Layout::new(v.city, v.path_en);
+    let width = (layout.left + MAP_PX + 20.0 + LEGEND_W) as u32;
+    let height = (layout.top + MAP_PX + 50.0) as u32;
+    let mut c = Canvas::new(width, height, WHITE);
+    c.fill_rect(
+        layout.left,
+        layout.top,
+        layout.left + MAP_PX,
+        layout.top + MAP_PX,
+        BACKGROUND,
+    );
+    let to_px = |lat_lon: [f64; 2]| layout.px(v.city.frame.to_en(lat_lon));
+    let rings = |p: &Polygon| -> Vec<Vec<[f64; 2]>> {
+        std::iter::once(&p.outer)
+            .chain(&p.holes)
+            .map(|r| r.iter().map(|&q| to_px(q)).collect())
+            .collect()
+    };
+    for b in &v.city.buildings {
+        for p in &b.footprint {
+            let r = rings(p);
+            c.fill_polygon(&r, BUILDING);
+            c.ring_outline(&r[0], 1.0, BUILDING_EDGE);
+        }
+    }
+    // Plain landmarks first, so avoided and visited ones are drawn over them.
+    let order = (0..v.city.landmarks.len())
+        .filter(|i| !v.avoided.contains(i) && !v.visited.contains(i))
+        .chain(v.visited.iter().copied())
+        .chain(v.avoided.iter().copied());
+    for i in order {
+        let (fill, edge) = if v.avoided.contains(&i) {
+            (AVOIDED, AVOIDED_EDGE)
+        } else if v.visited.contains(&i) {
+            (VISITED, VISITED_EDGE)
+        } else {
+            (LANDMARK, LANDMARK_EDGE)
+        };
+        let emphasised = fill != LANDMARK;
+        match &v.city.landmarks[i].geometry {
+            Geometry::Point(p) => {
+                let [x, y] = to_px(*p);
+                let r = if emphasised { 7.0 } else { 3.5 };
+                c.disc(x, y, r + 1.5, edge);
+                c.disc(x, y, r, fill);
+            }
+            Geometry::Line(points) => {
+                let pts: Vec<[f64; 2]> = points.iter().map(|&q| to_px(q)).collect();
+                c.polyline(&pts, if emphasised { 4.0 } else { 2.0 }, edge);
+            }
+            Geometry::Polygons(polys) => {
+                for p in polys {
+                    let r = rings(p);
+                    c.fill_polygon(&r, fill);
+                    c.ring_outline(&r[0], if emphasised { 2.5 } else { 1.0 }, edge);
+                }
+            }
+        }
+    }
+    c.polyline(
+        v.path_en
+            .iter()
+            .map(|&p| layout.px(p))
+            .collect::<Vec<_>>()
+            .as_slice(),
+        3.0,
+        PATH,
+    );
+    if let (Some(&first), Some(&last)) = (v.path_en.first(), v.path_en.last()) {
+        let [x, y] = layout.px(first);
+        c.disc(x, y, 7.0, INK);
+        c.disc(x, y, 5.0, WHITE);
+        let [x, y] = layout.px(last);
+        c.disc(x, y, 6.0, INK);
+    }
+    // Labels of the landmarks the task is about, on a white patch so they read over anything.
+    for &i in v.visited.iter().chain(v.avoided) {
+        let l = &v.city.landmarks[i];
+        let [x, y] = to_px(anchor(&l.geometry));
+        let w = Canvas::text_width(&l.name, 2);
+        c.fill_rect(x + 8.0, y - 9.0, x + 12.0 + w, y + 9.0, WHITE);
+        let ink = if v.avoided.contains(&i) {
+            AVOIDED_EDGE
+        } else {
+            VISITED_EDGE
+        };
+        c.text(x + 10.0, y - 7.0, 2, &l.name, ink);
+    }
+    c.text(layout.left, 14.0, 2, v.title, INK);
+    legend(&mut c, layout.left + MAP_PX + 20.0, layout.top);
+    scale_bar(&mut c, &layout);
+    let w = Canvas::text_width(ATTRIBUTION, 2);
+    let (ax, ay) = (layout.left + MAP_PX - w - 6.0, layout.top + MAP_PX - 20.0);
+    c.fill_rect(ax - 4.0, ay - 4.0, ax + w + 2.0, ay + 18.0, WHITE);
+    c.text(ax, ay, 2, ATTRIBUTION, INK);
+    c
+}
+
+/// A point to hang a label on: the point itself, a line's first vertex, a polygon's mean vertex.
+fn anchor(g: &Geometry) -> [f64; 2] {
+    match g {
+        Geometry::Point(p) => *p,
+        Geometry::Line(points) => points[0],
+        Geometry::Polygons(polys) => {
+            let ring = &polys[0].outer;
+            let n = ring.len() as f64;
+            let sum = ring
+                .iter()
+                .fold([0.0, 0.0], |s, p| [s[0] + p[0], s[1] + p[1]]);
+            [sum[0] / n, sum[1] / n]
+        }
+    }
+}
+
+fn legend(c: &mut Canvas, x: f64, y: f64) {
+    let row = 30.0;
+    let mut at = y;
+    c.text(x, at, 2, "LEGEND", INK);
+    at += row;
+    c.line([x, at + 7.0], [x + 40.0, at + 7.0], 3.0, PATH);
+    c.text(x + 50.0, at, 2, "PATH", INK);
+    for (fill, edge, label) in [
+        (VISITED, VISITED_EDGE, "VISITED"),
+        (AVOIDED, AVOIDED_EDGE, "AVOIDED"),
+        (LANDMARK, LANDMARK_EDGE, "LANDMARK"),
+        (BUILDING, BUILDING_EDGE, "BUILDING"),
+    ] {
+        at += row;
+        c.fill_rect(x + 8.0, at - 2.0, x + 32.0, at + 16.0, edge);
+        c.fill_rect(x + 10.0, at, x + 30.0, at + 14.0, fill);
+        c.text(x + 50.0, at, 2, label, INK);
+    }
+    at += row;
+    c.disc(x + 20.0, at + 7.0, 7.0, INK);
+    c.disc(x + 20.0, at + 7.0, 5.0, WHITE);
+    c.text(x + 50.0, at, 2, "START", INK);
+    at += row;
+    c.disc(x + 20.0, at + 7.0, 6.0, INK);
+    c.text(x + 50.0, at, 2, "END", INK);
+    at += row;
+    c.line([x + 20.0, at + 24.0], [x + 20.0, at], 3.0, INK);
+    c.line([x + 20.0, at], [x + 14.0, at + 8.0], 3.0, INK);
+    c.line([x + 20.0, at], [x + 26.0, at + 8.0], 3.0, INK);
+    c.text(x + 50.0, at + 6.0, 2, "NORTH", INK);
+}
+
+/// A bar of a round length (1, 2 or 5 times a power of ten metres) near a fifth of the map.
+fn scale_bar(c: &mut Canvas, layout: &Layout) {
+    let target_m = MAP_PX / 5.0 / layout.px_per_m;
+    let power = 10f64.powf(target_m.log10().floor());
+    let metres = [5.0, 2.0, 1.0]
+        .into_iter()
+        .map(|k| k * power)
+        .find(|&m| m <= target_m)
+        .unwrap_or(power);
+    let (x0, y) = (layout.left, layout.top + MAP_PX + 25.0);
+    let x1 = x0 + metres * layout.px_per_m;
+    c.line([x0, y], [x1, y], 3.0, INK);
+    c.line([x0, y - 6.0], [x0, y + 6.0], 2.0, INK);
+    c.line([x1, y - 6.0], [x1, y + 6.0], 2.0, INK);
+    let label = if metres >= 1000.0 {
+        format!("{} KM", metres / 1000.0)
+    } else {
+        format!("{metres} M")
+    };
+    c.text(x1 + 8.0, y - 7.0, 2, &label, INK);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn avoided_atoms_are_the_negated_ones() {
+        let f = crate::ltl::parse("F ( casino & ~ cafe ) & G ( ~ bank ) & ( park -> F museum )")
+            .unwrap();
+        let avoided: Vec<String> = avoided_atoms(&f).into_iter().collect();
+        assert_eq!(avoided, ["bank", "cafe"]);
+    }
+}
