@@ -14,6 +14,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 pub enum OutputError {
     #[error("refusing to write {output}: it is the input {input} (choose another output path)")]
     IsInput { output: PathBuf, input: PathBuf },
+    #[error("{output} is named as two outputs (give each its own path)")]
+    Twice { output: PathBuf },
     #[error("cannot write {path}: {source}")]
     Io {
         path: PathBuf,
@@ -57,6 +59,20 @@ impl Outputs {
         Ok(())
     }
 
+    /// Checks every output of a command before any work is done: none is an input, and no two
+    /// are the same file (the second would silently replace the first).
+    pub fn check_all(&self, outputs: &[&Path]) -> Result<(), OutputError> {
+        for (i, out) in outputs.iter().enumerate() {
+            self.check(out)?;
+            if outputs[..i].iter().any(|earlier| same_file(earlier, out)) {
+                return Err(OutputError::Twice {
+                    output: out.to_path_buf(),
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// Checks `output`, then writes `bytes` to it atomically.
     pub fn write(&self, output: &Path, bytes: &[u8]) -> Result<(), OutputError> {
         self.write_with(output, |w| w.write_all(bytes))
@@ -71,6 +87,25 @@ impl Outputs {
     ) -> Result<(), OutputError> {
         self.check(output)?;
         write_atomic(output, fill)
+    }
+
+    /// Checks `output`, then lets `fill` write a whole file at a temporary path (for writers
+    /// that only take a path), which is renamed into place only when `fill` succeeds.
+    pub fn write_via_path(
+        &self,
+        output: &Path,
+        fill: impl FnOnce(&Path) -> std::io::Result<()>,
+    ) -> Result<(), OutputError> {
+        self.check(output)?;
+        let temp = temp_path(output);
+        let result = fill(&temp).and_then(|()| std::fs::rename(&temp, output));
+        if result.is_err() {
+            let _ = std::fs::remove_file(&temp);
+        }
+        result.map_err(|source| OutputError::Io {
+            path: output.to_path_buf(),
+            source,
+        })
     }
 
     /// Checks `dir` and creates it (and its parents) if missing.
@@ -232,6 +267,16 @@ mod tests {
         assert!(err.to_string().contains("encoder failed"), "{err}");
         assert_eq!(std::fs::read(&out).unwrap(), b"old");
         assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn two_outputs_on_one_path_are_refused() {
+        let d = dir();
+        let (a, b) = (d.path().join("a.json"), d.path().join("b.json"));
+        let outputs = Outputs::default();
+        assert!(outputs.check_all(&[&a, &b]).is_ok());
+        let err = outputs.check_all(&[&a, &b, &a]).unwrap_err();
+        assert!(matches!(err, OutputError::Twice { .. }), "{err}");
     }
 
     #[test]

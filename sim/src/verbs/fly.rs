@@ -10,6 +10,7 @@ use aerie_agent::executive::{Execution, Executive, ExecutiveConfig, StepReport};
 use aerie_agent::indoor::language::IndoorGrounding;
 use aerie_agent::indoor::world::{Cell, Column, World};
 use aerie_agent::indoor::{plan_task, IndoorTask};
+use aerie_agent::picture::{self, indoor::IndoorFlightView, Canvas};
 use aerie_agent::plan::Plan;
 use aerie_agent::vehicle::{Image, Vehicle, VehicleState};
 use serde::Serialize;
@@ -73,6 +74,8 @@ pub struct Summary {
     pub confidence: Option<f32>,
     pub task: Option<String>,
     pub plan: Option<Plan>,
+    /// The cells the plan visits, from the start cell (empty when nothing was planned).
+    pub planned_cells: Vec<Cell>,
     pub steps: Vec<StepReport>,
     pub photos: Vec<PhotoSummary>,
     /// Where the plan ended (before landing), from ground truth.
@@ -121,6 +124,7 @@ pub fn fly(req: &FlyRequest, ground: GroundFn<'_>) -> Flight {
         confidence: None,
         task: None,
         plan: None,
+        planned_cells: Vec::new(),
         steps: Vec::new(),
         photos: Vec::new(),
         final_position_m: first.position_m,
@@ -138,8 +142,18 @@ pub fn fly(req: &FlyRequest, ground: GroundFn<'_>) -> Flight {
         summary.argument = Some(g.argument.clone());
         summary.confidence = Some(g.confidence);
         summary.task = Some(g.task.describe(&req.world));
+        // What the summary says was asked is the unit and argument; the flight is judged
+        // against the task they name in this world, so a grounding whose task disagrees
+        // with its own words cannot pass.
+        let asked = IndoorTask::from_grounding(g.unit, &g.argument, &req.world)
+            .map_err(|e| format!("cannot ground {:?}: {e}", req.command))?;
         let planned = plan_task(&req.world, &g.task, req.start).map_err(|e| e.to_string())?;
         summary.plan = Some(planned.plan.clone());
+        summary.planned_cells = planned.cells.clone();
+        let end_cell = *planned
+            .cells
+            .last()
+            .expect("a plan starts at its start cell");
         let altitude = req.world.cell_centre_m(req.start)[2];
         let executive = Executive::new(ExecutiveConfig::default());
         let execution = executive
@@ -148,7 +162,14 @@ pub fn fly(req: &FlyRequest, ground: GroundFn<'_>) -> Flight {
             })
             .map_err(|e| e.to_string())?;
         photos = execution.photos.iter().map(|p| p.image.clone()).collect();
-        let result = judge(req, &g.task, &execution, &mut summary);
+        fill_ground_truth(&req.world, &execution, &mut summary);
+        let expected = Expected {
+            task: &asked,
+            end_cell,
+            photos: planned.plan.photo_count(),
+            lands: executive.config().land,
+        };
+        let result = judge(&req.world, &expected, &execution, &summary);
         if let Some(why) = planned.stopped {
             result?;
             return Err(format!("stopped short of the command: {why}"));
@@ -167,14 +188,9 @@ pub fn fly(req: &FlyRequest, ground: GroundFn<'_>) -> Flight {
     }
 }
 
-/// Fills the ground-truth parts of the summary and decides success.
-fn judge(
-    req: &FlyRequest,
-    task: &IndoorTask,
-    execution: &Execution,
-    summary: &mut Summary,
-) -> Result<(), String> {
-    let world = &req.world;
+/// Fills the ground-truth parts of the summary: steps, where the plan ended, what each photo
+/// shows by its pixels.
+fn fill_ground_truth(world: &World, execution: &Execution, summary: &mut Summary) {
     let end = execution.plan_end_state.position_m;
     summary.steps = execution.steps.clone();
     summary.final_position_m = end;
@@ -192,19 +208,48 @@ fn judge(
             }
         })
         .collect();
+}
+
+/// What a flight must show to count as done.
+#[derive(Debug, Clone, Copy)]
+pub struct Expected<'a> {
+    /// The task the command was grounded to.
+    pub task: &'a IndoorTask,
+    /// The cell the plan ends in (a primitive move must end exactly there).
+    pub end_cell: Cell,
+    /// Photos the plan takes.
+    pub photos: usize,
+    /// Whether the mission ends with a landing, which must touch down.
+    pub lands: bool,
+}
+
+/// Decides success from ground truth alone (the summary's final room and cell, the photos'
+/// pixels, whether the vehicle is on the ground), never from the executive's word that each
+/// step was reached.
+pub fn judge(
+    world: &World,
+    expected: &Expected<'_>,
+    execution: &Execution,
+    summary: &Summary,
+) -> Result<(), String> {
     if let Some(f) = &execution.failure {
         return Err(format!(
             "{} {:?} at t = {:.2} s, at {:.2?}",
             f.what, f.status, f.ended_s, f.position_m
         ));
     }
-    let wanted_box = match task {
-        IndoorTask::PhotoInDrone { box_index } | IndoorTask::PhotoThenRoom { box_index, .. } => {
-            Some(world.boxes[*box_index].colour.as_str())
-        }
-        _ => None,
+    if expected.lands && !execution.final_state.on_ground {
+        let p = execution.final_state.position_m;
+        return Err(format!("did not touch down: still in the air at {p:.2?}"));
+    }
+    let (wanted_box, wanted_room) = match *expected.task {
+        IndoorTask::PhotoInDrone { box_index } => (Some(box_index), None),
+        IndoorTask::PhotoThenRoom { box_index, room } => (Some(box_index), Some(room)),
+        IndoorTask::AgentInRoom { room } => (None, Some(room)),
+        IndoorTask::Primitive { .. } => (None, None),
     };
-    if let Some(colour) = wanted_box {
+    if let Some(b) = wanted_box {
+        let colour = world.boxes[b].colour.as_str();
         if !summary
             .photos
             .iter()
@@ -213,7 +258,45 @@ fn judge(
             return Err(format!("no photo shows the {colour} box"));
         }
     }
+    if let Some(r) = wanted_room {
+        let colour = world.rooms[r].colour.as_str();
+        if summary.final_room.as_deref() != Some(colour) {
+            let at = summary.final_room.as_deref().unwrap_or("no");
+            return Err(format!("ended in the {at} room, not the {colour} room"));
+        }
+    }
+    if matches!(expected.task, IndoorTask::Primitive { .. })
+        && summary.final_cell != Some(expected.end_cell)
+    {
+        return Err(format!(
+            "ended in cell {:?}, not the planned {}",
+            summary.final_cell, expected.end_cell
+        ));
+    }
+    if summary.photos.len() != expected.photos {
+        return Err(format!(
+            "took {} photo(s), the plan has {}",
+            summary.photos.len(),
+            expected.photos
+        ));
+    }
     Ok(())
+}
+
+/// The flight seen from above (`map.png`): rooms, boxes, the plan, the path flown and the
+/// photo spots, from the summary and the ground-truth trajectory.
+pub fn map_picture(world: &World, flight: &Flight) -> Canvas {
+    let s = &flight.summary;
+    let flown: Vec<[f64; 3]> = flight.trajectory.iter().map(|r| [r.x, r.y, r.z]).collect();
+    let photos: Vec<[f64; 3]> = s.photos.iter().map(|p| p.position_m).collect();
+    picture::indoor::draw(&IndoorFlightView {
+        world,
+        planned: &s.planned_cells,
+        flown_m: &flown,
+        photos_m: &photos,
+        command: &s.command,
+        result: &s.result_line(),
+    })
 }
 
 /// A photo shows a box when the box's colour covers at least this share of it.

@@ -1,30 +1,34 @@
 //! Indoor verbs: `ground`, `eval drone`, `train drone`, `bench indoor`.
 
+use aerie_agent::indoor::bfs::shortest_plan_length;
 use aerie_agent::indoor::language::drone_corpus::{read_corpus, DroneExample};
 use aerie_agent::indoor::language::model::{ModelConfig, Pooling};
+use aerie_agent::indoor::language::predictor::{CARD_FILE, WEIGHTS_FILE};
+use aerie_agent::indoor::language::splits::{corpus_splits, CorpusSplits};
 use aerie_agent::indoor::language::train::{
-    split, train as train_model, Split, TrainConfig, TrainEvent,
+    accuracy, train as train_model, Split, TrainConfig, TrainEvent,
 };
-use aerie_agent::indoor::language::Grounder;
+use aerie_agent::indoor::language::{Grounder, IndoorGroundingError};
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::indoor::{plan_task, IndoorPlan, IndoorTask};
+use aerie_agent::io::Outputs;
 use aerie_agent::text::tokenize;
 use anyhow::{bail, Context, Result};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// The shipped drone corpus (training files only).
-fn default_corpus() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/corpora/drone");
-    [
+/// The shipped drone corpus (training files only), from the assets folder found at run time.
+fn default_corpus() -> Result<Vec<PathBuf>> {
+    let dir = aerie_agent::assets::asset("corpora/drone")?;
+    Ok([
         "vanilla_pruned_goals_train.csv",
         "vanilla_pruned_actions_train.csv",
         "unseen_pruned_unseen_actions_train.csv",
     ]
     .iter()
     .map(|f| dir.join(f))
-    .collect()
+    .collect())
 }
 
 #[derive(clap::Args)]
@@ -34,7 +38,7 @@ pub struct IndoorGroundArgs {
     world: String,
     /// Start cell `x,y,z` (default: the world's start).
     #[arg(long)]
-    start: Option<String>,
+    start: Option<Cell>,
     /// Model directory (default: the shipped model).
     #[arg(long)]
     model: Option<PathBuf>,
@@ -51,26 +55,9 @@ fn load_grounder(model: Option<&Path>) -> Result<Grounder> {
     }
 }
 
-fn parse_cell(text: &str) -> Result<Cell> {
-    let parts: Vec<i32> = text
-        .split(',')
-        .map(|p| p.trim().parse::<i32>())
-        .collect::<Result<_, _>>()
-        .with_context(|| format!("start cell {text:?} must be three integers `x,y,z`"))?;
-    let [x, y, z] = parts[..] else {
-        bail!("start cell {text:?} must be three integers `x,y,z`")
-    };
-    Ok(Cell::new(x, y, z))
-}
-
 pub fn ground(command: &str, args: &IndoorGroundArgs) -> Result<()> {
     let world = World::load(&args.world)?;
-    let start = args
-        .start
-        .as_deref()
-        .map(parse_cell)
-        .transpose()?
-        .unwrap_or(world.start);
+    let start = args.start.unwrap_or(world.start);
     let grounder = load_grounder(args.model.as_deref())?.with_threshold(args.threshold);
     let g = grounder.ground(command, &world)?;
     println!("command: {command}");
@@ -227,10 +214,15 @@ impl From<PoolingArg> for Pooling {
 
 pub fn train(args: &TrainDroneArgs) -> Result<()> {
     let files = if args.data.is_empty() {
-        default_corpus()
+        default_corpus()?
     } else {
         args.data.clone()
     };
+    // The model is written into --out: refuse before training if that would replace a corpus.
+    let outputs = Outputs::new(&files);
+    for name in [CARD_FILE, WEIGHTS_FILE] {
+        outputs.check(&args.out.join(name))?;
+    }
     let holdout: Vec<(String, String)> = match &args.holdout_pairs {
         None => Vec::new(),
         Some(text) => text
@@ -244,8 +236,11 @@ pub fn train(args: &TrainDroneArgs) -> Result<()> {
             })
             .collect::<Result<_>>()?,
     };
-    let (mut splits, held_out_rows) =
-        corpus_splits(&files, args.validation_fraction, args.seed, &holdout)?;
+    let CorpusSplits {
+        mut splits,
+        test,
+        held_out: held_out_rows,
+    } = corpus_splits(&files, args.validation_fraction, args.seed, &holdout)?;
     if !holdout.is_empty() {
         if held_out_rows.is_empty() {
             bail!(
@@ -259,12 +254,13 @@ pub fn train(args: &TrainDroneArgs) -> Result<()> {
             validation: held_out_rows,
         });
     }
-    for s in &splits {
+    for (s, (_, t)) in splits.iter().zip(&test) {
         println!(
-            "{}: {} train, {} validation",
+            "{}: {} train, {} validation, {} test (never used in training)",
             s.name,
             s.train.len(),
-            s.validation.len()
+            s.validation.len(),
+            t.len()
         );
     }
     let config = TrainConfig {
@@ -317,7 +313,7 @@ pub fn train(args: &TrainDroneArgs) -> Result<()> {
         }
     })?;
     bar.finish_and_clear();
-    model.save(&args.out)?;
+    model.save(&args.out, &outputs)?;
     let ensemble: Vec<String> = model
         .validation
         .iter()
@@ -332,39 +328,6 @@ pub fn train(args: &TrainDroneArgs) -> Result<()> {
         args.out.display()
     );
     Ok(())
-}
-
-/// Reads each corpus file and splits it (the `i`th file's shuffle seeded by `seed + i`, as
-/// the shipped model's validation test expects), after taking out the rows of held-out
-/// `(unit, argument)` pairs, which come back apart.
-fn corpus_splits(
-    files: &[PathBuf],
-    validation_fraction: f64,
-    seed: u64,
-    holdout: &[(String, String)],
-) -> Result<(Vec<Split>, Vec<DroneExample>)> {
-    let is_held_out = |e: &DroneExample| {
-        holdout
-            .iter()
-            .any(|(u, a)| e.unit.name() == u && &e.argument == a)
-    };
-    let mut splits = Vec::new();
-    let mut held_out_rows = Vec::new();
-    for (i, file) in files.iter().enumerate() {
-        let (held, kept): (Vec<DroneExample>, Vec<DroneExample>) =
-            read_corpus(file)?.into_iter().partition(|e| is_held_out(e));
-        held_out_rows.extend(held);
-        let name = file
-            .file_stem()
-            .map_or_else(|| format!("file{i}"), |s| s.to_string_lossy().into_owned());
-        splits.push(split(
-            &name,
-            kept,
-            validation_fraction,
-            seed.wrapping_add(i as u64),
-        ));
-    }
-    Ok((splits, held_out_rows))
 }
 
 #[derive(clap::Args)]
@@ -382,28 +345,43 @@ pub struct BenchIndoorArgs {
 pub fn bench(args: &BenchIndoorArgs) -> Result<()> {
     let grounder = load_grounder(None)?;
     let world = World::demo_room();
-    let data = args
-        .data
-        .clone()
-        .unwrap_or_else(|| default_corpus()[0].clone());
+    let data = match &args.data {
+        Some(d) => d.clone(),
+        None => default_corpus()?[0].clone(),
+    };
     let rows = read_corpus(&data)?;
     let sample: Vec<&DroneExample> = rows.iter().take(200).collect();
     // Warm up allocator and caches once.
-    let _ = grounder.ground(&sample[0].command, &world);
+    std::hint::black_box(grounder.ground(&sample[0].command, &world).ok());
     let t = Instant::now();
-    for e in &sample {
-        let _ = grounder.ground(&e.command, &world);
-    }
+    let results: Vec<_> = sample
+        .iter()
+        .map(|e| grounder.ground(&e.command, &world))
+        .collect();
     let per_command_ms = t.elapsed().as_secs_f64() * 1e3 / sample.len() as f64;
+    // A refusal is timed like an answer, so the figure is only honest if the reader knows
+    // how many there were and why.
+    let mut refusals: BTreeMap<String, usize> = BTreeMap::new();
+    for r in &results {
+        if let Err(e) = r {
+            *refusals.entry(refusal_kind(e).into()).or_default() += 1;
+        }
+    }
     // Baseline in the same run: the same ensemble through candle's tensor operations.
     let t = Instant::now();
+    let mut candle_errors = 0;
     for e in &sample {
-        let _ = grounder.predictor().predict_with_candle(&e.command);
+        candle_errors += usize::from(
+            grounder
+                .predictor()
+                .predict_with_candle(&e.command)
+                .is_err(),
+        );
     }
     let candle_ms = t.elapsed().as_secs_f64() * 1e3 / sample.len() as f64;
     let t = Instant::now();
     for e in &sample {
-        let _ = tokenize(&e.command);
+        std::hint::black_box(tokenize(&e.command));
     }
     let tokenize_ms = t.elapsed().as_secs_f64() * 1e3 / sample.len() as f64;
     println!(
@@ -416,8 +394,19 @@ pub fn bench(args: &BenchIndoorArgs) -> Result<()> {
         sample.len(),
         per_command_ms / 5.0
     );
+    let refused: usize = refusals.values().sum();
+    let kinds: Vec<String> = refusals.iter().map(|(k, n)| format!("{k} {n}")).collect();
     println!(
-        "candle_path_ms_per_command: {candle_ms:.3} (the fast path takes {:.2}x of it)",
+        "grounding_errors: {refused} of {} ({})",
+        sample.len(),
+        if kinds.is_empty() {
+            "none".into()
+        } else {
+            kinds.join(", ")
+        }
+    );
+    println!(
+        "candle_path_ms_per_command: {candle_ms:.3} (the fast path takes {:.2}x of it; {candle_errors} errors)",
         per_command_ms / candle_ms
     );
     println!("tokenize_ms_per_command: {tokenize_ms:.4}");
@@ -426,42 +415,10 @@ pub fn bench(args: &BenchIndoorArgs) -> Result<()> {
         ("4x4x2", World::demo_room()),
         ("7x7x4", World::large_room()),
     ] {
-        let tasks: Vec<IndoorTask> = (0..world.rooms.len())
-            .map(|room| IndoorTask::AgentInRoom { room })
-            .chain((0..world.boxes.len()).map(|box_index| IndoorTask::PhotoInDrone { box_index }))
-            .chain((0..world.boxes.len()).flat_map(|b| {
-                (0..world.rooms.len()).map(move |r| IndoorTask::PhotoThenRoom {
-                    box_index: b,
-                    room: r,
-                })
-            }))
-            .collect();
-        let t = Instant::now();
-        let mut sweeps = 0;
-        for _ in 0..args.repeats {
-            for task in &tasks {
-                sweeps += plan_task(&world, task, world.start)?.sweeps;
-            }
-        }
-        let runs = (args.repeats * tasks.len()) as f64;
-        let vi_ms = t.elapsed().as_secs_f64() * 1e3 / runs;
-        // Baseline in the same run: breadth-first search over the same state graph, which
-        // finds the same shortest plans without values.
-        let t = Instant::now();
-        for _ in 0..args.repeats {
-            for task in &tasks {
-                std::hint::black_box(bfs_plan_length(&world, task));
-            }
-        }
-        let bfs_ms = t.elapsed().as_secs_f64() * 1e3 / runs;
-        println!(
-            "value_iteration_{name}_ms: {vi_ms:.3} (mean sweeps {:.1}; bfs baseline {bfs_ms:.4} ms; ratio {:.1}x)",
-            sweeps as f64 / runs,
-            vi_ms / bfs_ms
-        );
+        bench_planning(name, &world, args.repeats)?;
     }
     if args.train {
-        let (splits, _) = corpus_splits(&default_corpus(), 0.1, 0, &[])?;
+        let CorpusSplits { splits, test, .. } = corpus_splits(&default_corpus()?, 0.1, 0, &[])?;
         let t = Instant::now();
         let model = train_model(&splits, &TrainConfig::default(), &mut |_| {})?;
         let secs = t.elapsed().as_secs_f64();
@@ -474,32 +431,85 @@ pub fn bench(args: &BenchIndoorArgs) -> Result<()> {
             secs / 300.0
         );
         println!("training_validation: {:?}", model.validation);
+        for (name, rows) in &test {
+            println!(
+                "training_test_{name}: {:.4} (n={})",
+                accuracy(model.predictor(), rows)?,
+                rows.len()
+            );
+        }
     }
     Ok(())
 }
 
-/// Length of the shortest plan by breadth-first search over (cell, photo) states.
-fn bfs_plan_length(world: &World, task: &IndoorTask) -> Option<usize> {
-    use aerie_agent::indoor::mdp::{DroneMdp, DroneState};
-    use aerie_agent::indoor::Action;
-    let mdp = DroneMdp::new(world, task.clone());
-    let start = DroneState {
-        cell: world.start,
-        photo: None,
-    };
-    let mut seen = std::collections::HashSet::from([start]);
-    let mut frontier = std::collections::VecDeque::from([(start, 0)]);
-    while let Some((s, d)) = frontier.pop_front() {
-        if mdp.is_goal(s) {
-            return Some(d);
-        }
-        for a in Action::ALL {
-            if let Some(n) = mdp.successor(s, a) {
-                if seen.insert(n) {
-                    frontier.push_back((n, d + 1));
-                }
-            }
+/// A grounding error's kind, for counting.
+fn refusal_kind(e: &IndoorGroundingError) -> &'static str {
+    match e {
+        IndoorGroundingError::Empty => "empty",
+        IndoorGroundingError::NoKnownWords { .. } => "no_known_words",
+        IndoorGroundingError::LowConfidence { .. } => "low_confidence",
+        IndoorGroundingError::NotInWorld { .. } | IndoorGroundingError::Task(_) => "not_in_world",
+        IndoorGroundingError::Model(_) => "model",
+    }
+}
+
+/// Value iteration on every goal task of `world`, timed beside the breadth-first baseline,
+/// and the two plans' lengths compared (they must agree: both are shortest plans).
+fn bench_planning(name: &str, world: &World, repeats: usize) -> Result<()> {
+    let tasks: Vec<IndoorTask> = (0..world.rooms.len())
+        .map(|room| IndoorTask::AgentInRoom { room })
+        .chain((0..world.boxes.len()).map(|box_index| IndoorTask::PhotoInDrone { box_index }))
+        .chain((0..world.boxes.len()).flat_map(|b| {
+            (0..world.rooms.len()).map(move |r| IndoorTask::PhotoThenRoom {
+                box_index: b,
+                room: r,
+            })
+        }))
+        .collect();
+    let t = Instant::now();
+    let mut sweeps = 0;
+    let mut vi_lengths = Vec::new();
+    for _ in 0..repeats {
+        vi_lengths.clear();
+        for task in &tasks {
+            let p = plan_task(world, task, world.start)?;
+            sweeps += p.sweeps;
+            vi_lengths.push(p.actions.len());
         }
     }
-    None
+    let runs = (repeats * tasks.len()) as f64;
+    let vi_ms = t.elapsed().as_secs_f64() * 1e3 / runs;
+    // Baseline in the same run: breadth-first search over the same state graph.
+    let t = Instant::now();
+    let mut bfs_lengths = Vec::new();
+    for _ in 0..repeats {
+        bfs_lengths.clear();
+        for task in &tasks {
+            bfs_lengths.push(shortest_plan_length(world, task, world.start));
+        }
+    }
+    let bfs_ms = t.elapsed().as_secs_f64() * 1e3 / runs;
+    println!(
+        "value_iteration_{name}_ms: {vi_ms:.3} (mean sweeps {:.1}; bfs baseline {bfs_ms:.4} ms; ratio {:.1}x)",
+        sweeps as f64 / runs,
+        vi_ms / bfs_ms
+    );
+    let differ: Vec<String> = tasks
+        .iter()
+        .zip(vi_lengths.iter().zip(&bfs_lengths))
+        .filter(|(_, (vi, bfs))| Some(**vi) != **bfs)
+        .map(|(task, (vi, bfs))| format!("{} vi {vi} bfs {bfs:?}", task.describe(world)))
+        .collect();
+    println!(
+        "plan_lengths_{name}: {} of {} tasks as short as bfs (mean {:.2} actions){}",
+        tasks.len() - differ.len(),
+        tasks.len(),
+        vi_lengths.iter().sum::<usize>() as f64 / tasks.len().max(1) as f64,
+        if differ.is_empty() {
+            String::new()
+        } else {
+            format!("; differ: {}", differ.join("; "))
+        }
+    );
+    Ok(())
 }

@@ -1,9 +1,13 @@
-//! Outdoor map and planning verbs: `landmarks`, `plan`, `bench plan`. (Issue 4.)
+//! Outdoor map and planning verbs: `landmarks`, `plan`, `bench plan`, `bench ingest`.
 
+use aerie_agent::io::Outputs;
 use aerie_agent::ltl;
 use aerie_agent::outdoor::map::{self, LoadOptions, Region};
 use aerie_agent::outdoor::planner::{self, PartitionConfig, PartitionKind, Planner, Scene};
+use aerie_agent::picture::outdoor::{avoided_atoms, OutdoorPlanView};
+use aerie_agent::picture::{self, Canvas};
 use anyhow::{bail, Context, Result};
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -51,14 +55,26 @@ impl RegionArgs {
     }
 }
 
-/// Pretty JSON for what people read (name -> tags), compact for bulky geometry.
-fn write_json(path: &Path, value: &impl serde::Serialize, pretty: bool) -> Result<()> {
+/// Pretty JSON for what people read (name -> tags), compact for bulky geometry; written
+/// atomically and never over an input.
+fn write_json(
+    outputs: &Outputs,
+    path: &Path,
+    value: &impl serde::Serialize,
+    pretty: bool,
+) -> Result<()> {
     let text = if pretty {
         serde_json::to_string_pretty(value)?
     } else {
         serde_json::to_string(value)?
     };
-    std::fs::write(path, text + "\n").with_context(|| format!("writing {}", path.display()))
+    Ok(outputs.write(path, (text + "\n").as_bytes())?)
+}
+
+/// An output flag's old name, kept only to say the new one (it once wrote over the extract
+/// when given the input's path).
+fn renamed(old: &str, new: &str) -> anyhow::Error {
+    anyhow::anyhow!("--{old} was renamed --{new} (it names a file to write)")
 }
 
 #[derive(clap::Args)]
@@ -70,23 +86,44 @@ pub struct LandmarksArgs {
     out: PathBuf,
     /// GeoJSON of every landmark's geometry; default: beside --out as `<stem>.geojson`.
     #[arg(long)]
-    geometry: Option<PathBuf>,
+    geometry_out: Option<PathBuf>,
     /// Also write building footprints and heights (GeoJSON) here.
     #[arg(long)]
+    buildings_out: Option<PathBuf>,
+    /// Old name of --geometry-out.
+    #[arg(long, hide = true)]
+    geometry: Option<PathBuf>,
+    /// Old name of --buildings-out.
+    #[arg(long, hide = true)]
     buildings: Option<PathBuf>,
 }
 
 pub fn landmarks(args: &LandmarksArgs) -> Result<()> {
-    let city = args.region.load()?;
-    let names = map::export::name_to_tags(&city);
-    write_json(&args.out, &names, true)?;
+    if args.geometry.is_some() {
+        return Err(renamed("geometry", "geometry-out"));
+    }
+    if args.buildings.is_some() {
+        return Err(renamed("buildings", "buildings-out"));
+    }
     let geometry = args
-        .geometry
+        .geometry_out
         .clone()
         .unwrap_or_else(|| args.out.with_extension("geojson"));
-    write_json(&geometry, &map::export::landmarks_geojson(&city), false)?;
-    if let Some(b) = &args.buildings {
-        write_json(b, &map::export::buildings_geojson(&city), false)?;
+    let outputs = Outputs::new([&args.region.osm]);
+    let mut all = vec![args.out.as_path(), geometry.as_path()];
+    all.extend(args.buildings_out.as_deref());
+    outputs.check_all(&all)?;
+    let city = args.region.load()?;
+    let names = map::export::name_to_tags(&city);
+    write_json(&outputs, &args.out, &names, true)?;
+    write_json(
+        &outputs,
+        &geometry,
+        &map::export::landmarks_geojson(&city),
+        false,
+    )?;
+    if let Some(b) = &args.buildings_out {
+        write_json(&outputs, b, &map::export::buildings_geojson(&city), false)?;
     }
     println!(
         "{} landmarks ({} distinct names), {} buildings -> {} and {}",
@@ -152,6 +189,9 @@ pub struct PlanArgs {
     /// Also write the `Plan` (WGS84 waypoints) as JSON here.
     #[arg(long)]
     plan_out: Option<PathBuf>,
+    /// The plan drawn from above (PNG); default: `map.png` beside --out.
+    #[arg(long)]
+    map_out: Option<PathBuf>,
 }
 
 fn ms(d: Duration) -> f64 {
@@ -159,6 +199,14 @@ fn ms(d: Duration) -> f64 {
 }
 
 pub fn plan(args: &PlanArgs) -> Result<()> {
+    let map_png = args
+        .map_out
+        .clone()
+        .unwrap_or_else(|| args.out.with_file_name("map.png"));
+    let outputs = Outputs::new([&args.osm]);
+    let mut all = vec![args.out.as_path(), map_png.as_path()];
+    all.extend(args.plan_out.as_deref());
+    outputs.check_all(&all)?;
     let formula = ltl::parse(&args.ltl).with_context(|| format!("reading --ltl {:?}", args.ltl))?;
     let opts = LoadOptions {
         region: args
@@ -194,13 +242,15 @@ pub fn plan(args: &PlanArgs) -> Result<()> {
         PartitionArg::Grid => "grid",
     };
     write_json(
+        &outputs,
         &args.out,
         &planner::geojson::plan_geojson(&city, &result, &plan, name),
         false,
     )?;
     if let Some(p) = &args.plan_out {
-        write_json(p, &plan, true)?;
+        write_json(&outputs, p, &plan, true)?;
     }
+    plan_picture(&planner, &city, &result).save_png(&map_png, &outputs)?;
     println!("formula: {}", result.formula);
     for (atom, hits) in &result.visited {
         println!("  {atom}: {} landmark(s) reached", hits.len());
@@ -217,24 +267,52 @@ pub fn plan(args: &PlanArgs) -> Result<()> {
         result.settled
     );
     println!("load_ms: {load_ms:.1}  partition_ms: {build_ms:.1}  planning_ms: {plan_ms:.3}");
-    println!("wrote {}", args.out.display());
+    println!("wrote {} and {}", args.out.display(), map_png.display());
     Ok(())
 }
 
-fn osm_dir(args: &BenchPlanArgs) -> PathBuf {
-    args.osm_dir.clone().unwrap_or_else(|| {
-        std::env::var_os("AERIE_OSM_DIR").map_or_else(
-            || Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/osm"),
-            PathBuf::from,
-        )
+/// The plan seen from above: the landmarks the formula avoids in red, those it visits in
+/// green, the path in magenta.
+fn plan_picture(planner: &Planner, city: &map::CityMap, result: &planner::OutdoorPlan) -> Canvas {
+    let avoided_atoms: Vec<String> = avoided_atoms(&result.formula).into_iter().collect();
+    let avoided: BTreeSet<usize> = planner
+        .ground(&avoided_atoms)
+        .map(|ls| ls.into_iter().flatten().collect())
+        .unwrap_or_default();
+    let visited: BTreeSet<usize> = result
+        .visited
+        .values()
+        .flat_map(|hits| hits.iter().map(|&(l, _)| l))
+        .collect();
+    let path: Vec<[f64; 2]> = result.waypoints_en.iter().map(|p| [p[0], p[1]]).collect();
+    picture::outdoor::draw(&OutdoorPlanView {
+        city,
+        path_en: &path,
+        avoided: &avoided,
+        visited: &visited,
+        title: &result.formula.to_string(),
     })
+}
+
+/// `--osm-dir`, else `$AERIE_OSM_DIR`, else `shared/data/osm` beside the repository whose
+/// assets this binary found.
+fn osm_dir(args: &BenchPlanArgs) -> Result<PathBuf> {
+    if let Some(d) = args
+        .osm_dir
+        .clone()
+        .or_else(|| std::env::var_os("AERIE_OSM_DIR").map(PathBuf::from))
+    {
+        return Ok(d);
+    }
+    let assets = aerie_agent::assets::assets_dir()?;
+    Ok(assets.join("../../shared/data/osm"))
 }
 
 pub fn bench(args: &BenchPlanArgs) -> Result<()> {
     if args.runs == 0 {
         bail!("--runs must be at least 1");
     }
-    bench::run(&osm_dir(args), args.runs)
+    bench::run(&osm_dir(args)?, args.runs)
 }
 
 /// `bench ingest`: the ingest figures of `bench plan` alone.
@@ -242,5 +320,5 @@ pub fn bench_ingest(args: &BenchPlanArgs) -> Result<()> {
     if args.runs == 0 {
         bail!("--runs must be at least 1");
     }
-    bench::run_ingest(&osm_dir(args), args.runs)
+    bench::run_ingest(&osm_dir(args)?, args.runs)
 }

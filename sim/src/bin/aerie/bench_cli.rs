@@ -1,6 +1,7 @@
 //! `aerie bench physics|render`: the figures the targets are stated in. Timing lives
 //! here, in the binary, never in the library or the tests.
 
+use aerie_agent::cpu_time::thread_cpu_s;
 use aerie_agent::indoor::world::World;
 use aerie_sim::render::{RenderConfig, Shading, View};
 use aerie_sim::verbs::bench;
@@ -125,11 +126,4 @@ fn render(a: RenderArgs) -> anyhow::Result<()> {
     println!("wall_seconds: {wall:.3}");
     println!("frames_per_second: {:.1}", a.frames as f64 / wall);
     Ok(())
-}
-
-/// This thread's CPU time from Linux's schedstat (nanoseconds on the CPU), if readable.
-fn thread_cpu_s() -> Option<f64> {
-    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
-    Some(ns * 1e-9)
 }

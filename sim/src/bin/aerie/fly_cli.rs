@@ -2,8 +2,9 @@
 //! with `result: success` or `result: failure: <why>`.
 
 use aerie_agent::indoor::world::{Cell, World};
-use aerie_sim::render::photo;
+use aerie_agent::io::Outputs;
 use aerie_sim::render::RenderConfig;
+use aerie_sim::verbs::fly::map_picture;
 use aerie_sim::verbs::fly::{fly, Flight, FlyRequest};
 use anyhow::Context;
 use clap::Args;
@@ -17,7 +18,7 @@ pub struct FlyArgs {
     #[arg(long, default_value = "indoor")]
     world: String,
     /// Start cell as x,y,z (default: the world's start).
-    #[arg(long, value_parser = parse_cell)]
+    #[arg(long)]
     start: Option<Cell>,
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -27,20 +28,9 @@ pub struct FlyArgs {
     /// Photos with shadows and 4x MSAA (bevy's PBR materials; slower on a CPU renderer).
     #[arg(long)]
     shadows: bool,
-    /// Where photos, trajectory.csv and summary.json go.
+    /// Where photos, trajectory.csv, summary.json and map.png go.
     #[arg(long, default_value = "aerie-out")]
     out: PathBuf,
-}
-
-fn parse_cell(s: &str) -> Result<Cell, String> {
-    let v: Vec<i32> = s
-        .split(',')
-        .map(|p| p.trim().parse::<i32>().map_err(|e| format!("{s:?}: {e}")))
-        .collect::<Result<_, _>>()?;
-    match v[..] {
-        [x, y, z] => Ok(Cell::new(x, y, z)),
-        _ => Err(format!("{s:?}: a cell is x,y,z")),
-    }
 }
 
 pub fn run(a: FlyArgs) -> anyhow::Result<()> {
@@ -48,6 +38,9 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
         anyhow::bail!("this build has no window (build with `--features window`); pass --headless");
     }
     let world = World::load(&a.world)?;
+    // A world file is the one input; nothing written into --out may replace it.
+    let outputs = Outputs::new(Path::new(&a.world).is_file().then_some(Path::new(&a.world)));
+    outputs.create_dir(&a.out)?;
     let ground = aerie_sim::verbs::grounding::neural().map_err(anyhow::Error::msg)?;
     let req = FlyRequest {
         start: a.start.unwrap_or(world.start),
@@ -61,7 +54,8 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
         }),
     };
     let flight = fly(&req, &ground);
-    write_outputs(&flight, &a.out).with_context(|| format!("writing {}", a.out.display()))?;
+    write_outputs(&req.world, &flight, &a.out, &outputs)
+        .with_context(|| format!("writing {}", a.out.display()))?;
     let s = &flight.summary;
     if let (Some(unit), Some(arg)) = (&s.unit, &s.argument) {
         println!(
@@ -79,7 +73,10 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
         "ended at {:.2?} (cell {:?}, room {:?}) after {:.2} s",
         s.final_position_m, s.final_cell, s.final_room, s.flight_time_s
     );
-    println!("wrote {}", a.out.display());
+    println!(
+        "wrote {} (open map.png for the flight seen from above)",
+        a.out.display()
+    );
     println!("{}", s.result_line());
     #[cfg(feature = "window")]
     if !a.headless {
@@ -92,22 +89,37 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Writes `trajectory.csv`, `summary.json` and `photo-N.png` into `dir`.
-pub fn write_outputs(flight: &Flight, dir: &Path) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    let mut csv = csv::Writer::from_path(dir.join("trajectory.csv"))?;
+/// Writes `trajectory.csv`, `summary.json`, `photo-N.png` and `map.png` into `dir`, each
+/// atomically and never over an input.
+pub fn write_outputs(
+    world: &World,
+    flight: &Flight,
+    dir: &Path,
+    outputs: &Outputs,
+) -> anyhow::Result<()> {
+    let mut csv = csv::Writer::from_writer(Vec::new());
     for row in &flight.trajectory {
         csv.serialize(row)?;
     }
-    csv.flush()?;
+    outputs.write(&dir.join("trajectory.csv"), &csv.into_inner()?)?;
     for (i, image) in flight.photos.iter().enumerate() {
-        photo::save_png(image, &dir.join(format!("photo-{i}.png")))?;
+        outputs.write(&dir.join(format!("photo-{i}.png")), &png_bytes(image)?)?;
     }
     let mut json = serde_json::to_value(&flight.summary)?;
     json["result"] = serde_json::Value::String(flight.summary.result_line());
-    std::fs::write(
-        dir.join("summary.json"),
-        serde_json::to_string_pretty(&json)?,
+    outputs.write(
+        &dir.join("summary.json"),
+        (serde_json::to_string_pretty(&json)? + "\n").as_bytes(),
     )?;
+    map_picture(world, flight).save_png(&dir.join("map.png"), outputs)?;
     Ok(())
+}
+
+/// A photo as PNG bytes, so it is written like every other output.
+fn png_bytes(image: &aerie_agent::vehicle::Image) -> anyhow::Result<Vec<u8>> {
+    let rgba = image::RgbaImage::from_raw(image.width, image.height, image.rgba.clone())
+        .context("a photo's pixels do not fill its size")?;
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    rgba.write_to(&mut bytes, image::ImageFormat::Png)?;
+    Ok(bytes.into_inner())
 }
