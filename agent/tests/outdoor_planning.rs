@@ -56,6 +56,7 @@ fn random_scene(rng: &mut ChaCha8Rng) -> Scene {
             };
             landmarks.push(SceneLandmark {
                 name: name.to_string(),
+                alias: None,
                 shape,
             });
         }
@@ -332,6 +333,7 @@ fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Shape {
 fn landmark(name: &str, shape: Shape) -> SceneLandmark {
     SceneLandmark {
         name: name.into(),
+        alias: None,
         shape,
     }
 }

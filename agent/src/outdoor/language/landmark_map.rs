@@ -16,6 +16,17 @@ pub enum LandmarkMapError {
     NotNameToTags { path: PathBuf, detail: String },
     #[error("landmark map {path} has no landmarks")]
     Empty { path: PathBuf },
+    #[error(
+        "landmark map {path}: {first:?} and {second:?} are the same formula atom `{atom}`, \
+         so a formula could not tell them apart; export the map again with \
+         `aerie-agent landmarks`, which names each by its street"
+    )]
+    Clash {
+        path: PathBuf,
+        first: String,
+        second: String,
+        atom: String,
+    },
 }
 
 /// One landmark: its name and its OSM tags (name excluded).
@@ -45,6 +56,17 @@ impl LandmarkMap {
             },
             LandmarkMapError::Empty { .. } => LandmarkMapError::Empty {
                 path: path.to_path_buf(),
+            },
+            LandmarkMapError::Clash {
+                first,
+                second,
+                atom,
+                ..
+            } => LandmarkMapError::Clash {
+                path: path.to_path_buf(),
+                first,
+                second,
+                atom,
             },
             other => other,
         })
@@ -91,6 +113,19 @@ impl LandmarkMap {
             });
         }
         landmarks.sort_by(|a, b| a.name.cmp(&b.name));
+        // Two names that are one atom would make grounding ambiguous: refuse, naming both.
+        let mut seen: BTreeMap<String, &str> = BTreeMap::new();
+        for l in &landmarks {
+            let atom = crate::text::atom_name(&l.name);
+            if let Some(first) = seen.insert(atom.clone(), &l.name) {
+                return Err(LandmarkMapError::Clash {
+                    path: PathBuf::from("<json>"),
+                    first: first.to_string(),
+                    second: l.name.clone(),
+                    atom,
+                });
+            }
+        }
         Ok(Self { landmarks })
     }
 
@@ -142,6 +177,36 @@ mod tests {
             LandmarkMap::from_json("{}"),
             Err(LandmarkMapError::Empty { .. })
         ));
+    }
+
+    #[test]
+    fn two_names_that_are_one_atom_are_refused_naming_both() {
+        let err = LandmarkMap::from_json(
+            r#"{"Gregory's Coffee": {}, "Gregory\u2019s coffee": {}, "CVS": {}}"#,
+        )
+        .unwrap_err();
+        assert!(
+            matches!(&err, LandmarkMapError::Clash { atom, .. } if atom == "gregory's_coffee"),
+            "{err}"
+        );
+        let text = err.to_string();
+        assert!(text.contains("Gregory's Coffee") && text.contains("Gregory\u{2019}s coffee"));
+    }
+
+    #[test]
+    fn every_shipped_map_loads_without_a_clash() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let mut loaded = 0;
+        for dir in ["assets/maps/landmarks", "assets/devset/maps"] {
+            for entry in std::fs::read_dir(root.join(dir)).unwrap() {
+                let path = entry.unwrap().path();
+                if path.extension().is_some_and(|e| e == "json") {
+                    LandmarkMap::load(&path).unwrap_or_else(|e| panic!("{e}"));
+                    loaded += 1;
+                }
+            }
+        }
+        assert!(loaded >= 9, "only {loaded} maps");
     }
 
     #[test]

@@ -1,17 +1,75 @@
 //! What leaves the map for others: the name -> tags object the language side reads, and
 //! GeoJSON of the same landmarks (and of buildings) for the planner, viewers and `sim`.
 
-use super::{Building, CityMap, Geometry, Landmark};
+use super::{Building, CityMap, Geometry, Landmark, OsmKind};
+use crate::text::atom_name;
 use serde_json::{json, Value};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
-/// `{"Taipan Bakery": {"shop": "bakery", ...}, ...}`. A name shared by several landmarks (a
-/// chain) keeps the tags of the first in (name, OSM type, id) order; the geometry export
-/// lists them all.
+/// For each landmark (same order), the name the name -> tags export gives it, such that no
+/// two exported names are the same formula atom ([`atom_name`]):
+///
+/// - a name that no other spelling shares as an atom is kept; landmarks with exactly that
+///   name (a chain) share it, and a formula naming it means any of them;
+/// - spellings that differ but are the same atom (`Gregory's Coffee`, `Gregory’s coffee`)
+///   each get their street, `Gregory's Coffee (5th Avenue)`, from the `addr:street` of the
+///   first landmark spelled so, or, without a street or when that still clashes, their OSM
+///   object, `Gregory's Coffee (node 42)`.
+pub fn export_names(landmarks: &[Landmark]) -> Vec<String> {
+    let mut spellings: BTreeMap<String, BTreeSet<&str>> = BTreeMap::new();
+    for l in landmarks {
+        spellings
+            .entry(atom_name(&l.name))
+            .or_default()
+            .insert(&l.name);
+    }
+    let mut taken: BTreeSet<String> = spellings.keys().cloned().collect();
+    // Spelling -> its disambiguated name, decided once per spelling in a stable order.
+    let mut renamed: BTreeMap<&str, String> = BTreeMap::new();
+    for names in spellings.values().filter(|names| names.len() > 1) {
+        for &name in names {
+            let first = landmarks
+                .iter()
+                .find(|l| l.name == name)
+                .expect("the spelling came from a landmark");
+            let by_street = first
+                .tags
+                .get("addr:street")
+                .map(|street| format!("{name} ({street})"));
+            let by_object = format!("{name} ({} {})", kind_word(first.kind), first.osm_id);
+            let chosen = by_street
+                .filter(|n| !taken.contains(&atom_name(n)))
+                .unwrap_or(by_object);
+            taken.insert(atom_name(&chosen));
+            renamed.insert(name, chosen);
+        }
+    }
+    landmarks
+        .iter()
+        .map(|l| {
+            renamed
+                .get(l.name.as_str())
+                .cloned()
+                .unwrap_or_else(|| l.name.clone())
+        })
+        .collect()
+}
+
+fn kind_word(kind: OsmKind) -> &'static str {
+    match kind {
+        OsmKind::Node => "node",
+        OsmKind::Way => "way",
+        OsmKind::Relation => "relation",
+    }
+}
+
+/// `{"Taipan Bakery": {"shop": "bakery", ...}, ...}`, keyed by [`export_names`], so no two
+/// keys are the same atom. A chain (one name, several landmarks) keeps the tags of the first
+/// in (name, OSM type, id) order; the geometry export lists them all.
 pub fn name_to_tags(city: &CityMap) -> BTreeMap<String, BTreeMap<String, String>> {
     let mut out = BTreeMap::new();
-    for l in &city.landmarks {
-        out.entry(l.name.clone()).or_insert_with(|| l.tags.clone());
+    for (l, name) in city.landmarks.iter().zip(export_names(&city.landmarks)) {
+        out.entry(name).or_insert_with(|| l.tags.clone());
     }
     out
 }
@@ -83,6 +141,48 @@ pub fn buildings_geojson(city: &CityMap) -> Value {
 mod tests {
     use super::*;
     use crate::outdoor::map::Polygon;
+
+    fn shop(name: &str, id: i64, street: Option<&str>) -> Landmark {
+        Landmark {
+            name: name.into(),
+            kind: OsmKind::Node,
+            osm_id: id,
+            tags: street
+                .map(|s| BTreeMap::from([("addr:street".to_string(), s.to_string())]))
+                .unwrap_or_default(),
+            geometry: Geometry::Point([0.0, 0.0]),
+        }
+    }
+
+    #[test]
+    fn spellings_that_are_one_atom_get_their_street_or_object() {
+        let names = export_names(&[
+            shop("Gregory's Coffee", 1, Some("5th Avenue")),
+            shop("Gregory\u{2019}s coffee", 2, Some("Broadway")),
+            shop("In Travel", 3, None),
+            shop("in travel", 4, Some("Rua Nova")),
+            shop("Starbucks", 5, Some("Market Street")),
+            shop("Starbucks", 6, Some("Mission Street")),
+            // Same street as its twin spelling: the street alone would clash again.
+            shop("CVS", 7, Some("Main Street")),
+            shop("cvs", 8, Some("Main Street")),
+        ]);
+        assert_eq!(
+            names,
+            [
+                "Gregory's Coffee (5th Avenue)",
+                "Gregory\u{2019}s coffee (Broadway)",
+                "In Travel (node 3)",
+                "in travel (Rua Nova)",
+                "Starbucks",
+                "Starbucks",
+                "CVS (Main Street)",
+                "cvs (node 8)",
+            ]
+        );
+        let atoms: BTreeSet<String> = names.iter().map(|n| atom_name(n)).collect();
+        assert_eq!(atoms.len(), 7, "only the chain shares an atom: {atoms:?}");
+    }
 
     #[test]
     fn a_polygon_with_a_courtyard_is_one_multipolygon_part_of_closed_rings() {

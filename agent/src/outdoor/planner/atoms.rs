@@ -1,6 +1,8 @@
 //! Atoms to landmarks: an atom names every landmark whose name matches it ignoring case and
 //! with spaces as `_` (`empire_state_building` is the Empire State Building; `Starbucks` is
-//! every Starbucks). An unknown atom is an error that lists the closest names.
+//! every Starbucks). A landmark whose spelling clashes with another's also answers to the
+//! name the export gave it (`gregory's_coffee_(5th_avenue)`). An unknown atom is an error
+//! that lists the closest names.
 
 use super::scene::Scene;
 use crate::text::atom_name;
@@ -41,11 +43,13 @@ impl NameIndex {
         let mut by_name: BTreeMap<String, Vec<usize>> = BTreeMap::new();
         let mut display = BTreeMap::new();
         for (i, l) in scene.landmarks.iter().enumerate() {
-            let key = atom_name(&l.name);
-            display
-                .entry(key.clone())
-                .or_insert_with(|| l.name.replace(' ', "_"));
-            by_name.entry(key).or_default().push(i);
+            for name in std::iter::once(&l.name).chain(&l.alias) {
+                let key = atom_name(name);
+                display
+                    .entry(key.clone())
+                    .or_insert_with(|| name.replace(' ', "_"));
+                by_name.entry(key).or_default().push(i);
+            }
         }
         NameIndex { by_name, display }
     }
@@ -92,6 +96,7 @@ mod tests {
                 .iter()
                 .map(|n| SceneLandmark {
                     name: n.to_string(),
+                    alias: None,
                     shape: Shape::Point([1.0, 1.0]),
                 })
                 .collect(),
@@ -119,6 +124,17 @@ mod tests {
         assert_eq!(idx.resolve(&atom_name("McDonald\u{2019}s")).unwrap(), &[0]);
         assert_eq!(idx.resolve("mcdonald's").unwrap(), &[0]);
         assert_eq!(idx.resolve("Joe\u{2019}s_Diner").unwrap(), &[1]);
+    }
+
+    #[test]
+    fn an_exported_alias_names_one_landmark_and_the_plain_name_all() {
+        let mut s = scene(&["Gregory's Coffee", "Gregory\u{2019}s coffee"]);
+        s.landmarks[0].alias = Some("Gregory's Coffee (5th Avenue)".into());
+        s.landmarks[1].alias = Some("Gregory\u{2019}s coffee (Broadway)".into());
+        let idx = NameIndex::new(&s);
+        assert_eq!(idx.resolve("gregory's_coffee_(5th_avenue)").unwrap(), &[0]);
+        assert_eq!(idx.resolve("gregory's_coffee_(broadway)").unwrap(), &[1]);
+        assert_eq!(idx.resolve("gregory's_coffee").unwrap(), &[0, 1]);
     }
 
     #[test]

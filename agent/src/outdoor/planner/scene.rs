@@ -16,6 +16,10 @@ pub enum Shape {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneLandmark {
     pub name: String,
+    /// The name the name -> tags export gives it when another spelling of its name is the
+    /// same atom (`Gregory's Coffee (5th Avenue)`, see `map::export::export_names`); the
+    /// language side may write either.
+    pub alias: Option<String>,
     pub shape: Shape,
 }
 
@@ -30,11 +34,14 @@ impl Scene {
     /// Projects a city's landmarks into its ENU frame.
     pub fn from_city(city: &CityMap) -> Scene {
         let en = |p: &[f64; 2]| city.frame.to_en(*p);
+        let exported = crate::outdoor::map::export::export_names(&city.landmarks);
         let landmarks = city
             .landmarks
             .iter()
-            .map(|l| SceneLandmark {
+            .zip(exported)
+            .map(|(l, export)| SceneLandmark {
                 name: l.name.clone(),
+                alias: (export != l.name).then_some(export),
                 shape: match &l.geometry {
                     Geometry::Point(p) => Shape::Point(en(p)),
                     Geometry::Line(pts) => Shape::Line(pts.iter().map(en).collect()),
