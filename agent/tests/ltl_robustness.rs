@@ -322,3 +322,47 @@ fn display_and_prefix_round_trip_for_generated_formulas() {
         }
     }
 }
+
+/// The two reports from the robustness list, through the command line as they were found.
+#[test]
+fn plan_verb_refuses_thirty_thousand_nested_f_and_a_one_node_extract_with_one_line_each() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let dir = tempfile::tempdir().unwrap();
+    let run = |osm: &std::path::Path, ltl: &str| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_aerie-agent"))
+            .arg("plan")
+            .arg("--osm")
+            .arg(osm)
+            .arg("--ltl")
+            .arg(ltl)
+            .arg("--out")
+            .arg(dir.path().join("plan.geojson"))
+            .output()
+            .unwrap();
+        assert!(!out.status.success());
+        String::from_utf8(out.stderr).unwrap()
+    };
+    let monaco = root.join("assets/maps/monaco.osm.pbf");
+    let err = run(&monaco, &format!("{}a", "F ".repeat(30_000)));
+    assert!(err.contains("at most 1024 are accepted"), "{err}");
+    assert!(
+        err.len() < 400,
+        "the error echoes the whole formula: {} bytes",
+        err.len()
+    );
+    let err = run(&monaco, &format!("{}a", "F ".repeat(300)));
+    assert!(err.contains("nests deeper than 256"), "{err}");
+    let one = dir.path().join("one.osm");
+    std::fs::write(
+        &one,
+        r#"<osm version="0.6"><node id="1" lat="43.7" lon="7.4"><tag k="name" v="Kiosk"/></node></osm>"#,
+    )
+    .unwrap();
+    let err = run(&one, "F kiosk");
+    assert!(err.contains("no area to plan over"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        !dir.path().join("plan.geojson").exists(),
+        "no output on an error"
+    );
+}

@@ -131,10 +131,13 @@ fn lex_word(word: &str, offset: usize, tokens: &mut Vec<Token>) -> Result<(), Le
     // Rule 2: trailing `)` that the word does not open.
     let mut end = word.len();
     let mut closers = 0;
-    let core_opens = |s: &str| s.matches('(').count() as isize - s.matches(')').count() as isize;
-    while end > start && word[..end].ends_with(')') && core_opens(&word[start..end]) < 0 {
+    // Opened minus closed in `word[start..end]`, kept as `end` moves (linear, not quadratic).
+    let rest = &word[start..];
+    let mut opens = rest.matches('(').count() as isize - rest.matches(')').count() as isize;
+    while end > start && word[..end].ends_with(')') && opens < 0 {
         end -= 1;
         closers += 1;
+        opens += 1;
     }
     let core = &word[start..end];
     if !core.is_empty() {

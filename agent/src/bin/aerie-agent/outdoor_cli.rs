@@ -159,7 +159,16 @@ fn ms(d: Duration) -> f64 {
 }
 
 pub fn plan(args: &PlanArgs) -> Result<()> {
-    let formula = ltl::parse(&args.ltl).with_context(|| format!("reading --ltl {:?}", args.ltl))?;
+    let formula = ltl::parse(&args.ltl).with_context(|| {
+        // Echo a long formula only in part: the error says what is wrong with the rest.
+        let shown: String = args.ltl.chars().take(80).collect();
+        let more = if shown.len() < args.ltl.len() {
+            "..."
+        } else {
+            ""
+        };
+        format!("reading --ltl {shown:?}{more}")
+    })?;
     let opts = LoadOptions {
         region: args
             .center
