@@ -207,7 +207,16 @@ pub fn plan(args: &PlanArgs) -> Result<()> {
     let mut all = vec![args.out.as_path(), map_png.as_path()];
     all.extend(args.plan_out.as_deref());
     outputs.check_all(&all)?;
-    let formula = ltl::parse(&args.ltl).with_context(|| format!("reading --ltl {:?}", args.ltl))?;
+    let formula = ltl::parse(&args.ltl).with_context(|| {
+        // Echo a long formula only in part: the error says what is wrong with the rest.
+        let shown: String = args.ltl.chars().take(80).collect();
+        let more = if shown.len() < args.ltl.len() {
+            "..."
+        } else {
+            ""
+        };
+        format!("reading --ltl {shown:?}{more}")
+    })?;
     let opts = LoadOptions {
         region: args
             .center
