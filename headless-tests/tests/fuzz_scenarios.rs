@@ -13,9 +13,27 @@ const INPUTS: usize = 100_000;
 
 const CHARS: &[u8] = b"(){}[]:,\"' \n0123456789.-+eE_abcxyzSomeNone";
 const TOKENS: &[&str] = &[
-    "Some(", "None", ")", "1e308", "-1e308", "inf", "NaN", "-0", "18446744073709551616",
-    "-2147483649", "Failure(\"\")", "Success", "\"\\u{0}\"", "\"\\", "r#\"", "/*", "//", "#![enable(implicit_some)]",
-    "(x: 0, y: 0, z: 0)", "world: \"\"", "expect: (outcome: Success, max_flight_time_s: inf)",
+    "Some(",
+    "None",
+    ")",
+    "1e308",
+    "-1e308",
+    "inf",
+    "NaN",
+    "-0",
+    "18446744073709551616",
+    "-2147483649",
+    "Failure(\"\")",
+    "Success",
+    "\"\\u{0}\"",
+    "\"\\",
+    "r#\"",
+    "/*",
+    "//",
+    "#![enable(implicit_some)]",
+    "(x: 0, y: 0, z: 0)",
+    "world: \"\"",
+    "expect: (outcome: Success, max_flight_time_s: inf)",
 ];
 
 fn mutate(rng: &mut ChaCha8Rng, base: &[u8], other: &[u8]) -> Vec<u8> {

@@ -5,8 +5,8 @@
 mod bad_input;
 mod collision;
 mod dependencies;
-mod fuzz_scenarios;
 mod determinism;
+mod fuzz_scenarios;
 mod invalid_files;
 mod photos;
 mod scenarios;
