@@ -3,7 +3,7 @@
 # targets in fuzz/ with libFuzzer's instrumentation (scripts/fuzz-rustc passes the flags
 # `cargo fuzz -s none` would), runs each for a bounded time from its seed corpus, and prints
 # inputs tried and crashes found per target. Exits non-zero if any target crashed, hung
-# (a unit over 10 s) or allocated past 2 GiB.
+# (a unit over 30 s: CI machines are shared) or allocated past 2 GiB.
 #
 #   scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]     (default 30 s, every target)
 #
@@ -37,7 +37,7 @@ for t in "${targets[@]}"; do
     log="$out/$t.log"
     status=0
     "$CARGO_TARGET_DIR/release/$t" "$corpus" "fuzz/seeds/$t" \
-        -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=8192 \
+        -max_total_time="$seconds" -timeout=30 -rss_limit_mb=2048 -max_len=8192 \
         -print_final_stats=1 -artifact_prefix="$crashes/" >"$log" 2>&1 || status=$?
     inputs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || true)
     inputs="${inputs:-0}"

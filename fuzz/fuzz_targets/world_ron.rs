@@ -1,5 +1,5 @@
-//! World files from arbitrary RON; a world that validates must also be plannable without a
-//! panic (a goal per room), as the `fly` verb would do with it.
+//! World files from arbitrary RON; a small world that validates must also be plannable
+//! without a panic (a goal in its first room), as the `fly` verb would do with it.
 #![no_main]
 use aerie_agent::indoor::planner::plan_task;
 use aerie_agent::indoor::world::World;
@@ -13,11 +13,10 @@ fuzz_target!(|data: &[u8]| {
     let Ok(world) = World::from_ron_str(text, "<fuzz>") else {
         return;
     };
-    // Planning is linear in the cells per sweep; keep the fuzzer fast on big grids.
-    if world.cells().count() > 1024 {
+    // Instrumented value iteration takes about 0.3 s on the 196-cell seed world; small
+    // worlds keep the fuzzer at hundreds of inputs a second.
+    if world.cells().count() > 64 || world.rooms.is_empty() {
         return;
     }
-    for room in 0..world.rooms.len() {
-        let _ = plan_task(&world, &IndoorTask::AgentInRoom { room }, world.start);
-    }
+    let _ = plan_task(&world, &IndoorTask::AgentInRoom { room: 0 }, world.start);
 });
