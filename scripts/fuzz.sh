@@ -7,18 +7,34 @@
 #
 #   scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]     (default 30 s, every target)
 #
+# 0 seconds skips fuzzing (libFuzzer would read 0 as "no limit").
+#
 # Seeds in fuzz/seeds/ are read, never written: what the fuzzer learns goes to a scratch
 # corpus under out/fuzz/ (AERIE_FUZZ_OUT), with any crashing input beside it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-30}"
 shift || true
+if ! [[ "$seconds" =~ ^[0-9]+$ ]]; then
+    echo "fuzz: seconds per target must be a whole number, not ${seconds@Q}" >&2
+    exit 2
+fi
+if [[ "$seconds" -eq 0 ]]; then
+    echo "fuzz: 0 seconds per target: skipped"
+    exit 0
+fi
 all=(ltl_infix ltl_prefix indoor_command outdoor_command world_ron osm_xml pbf_file pbf_block
     drone_csv landmark_json)
 targets=("$@")
 if [[ ${#targets[@]} -eq 0 ]]; then
     targets=("${all[@]}")
 fi
+for t in "${targets[@]}"; do
+    if [[ " ${all[*]} " != *" $t "* ]]; then
+        echo "fuzz: unknown target ${t@Q}; targets are: ${all[*]}" >&2
+        exit 2
+    fi
+done
 out="${AERIE_FUZZ_OUT:-$PWD/out/fuzz}"
 target_dir="${AERIE_CI_CACHE:+$AERIE_CI_CACHE/fuzz-target}"
 export CARGO_TARGET_DIR="${target_dir:-$PWD/fuzz/target}"
