@@ -1,5 +1,6 @@
-//! The twin's flight tests and fly's judge: one binary, one module per concern. Nothing here
-//! renders.
+//! The twin's flight tests, fly's judge and the `aerie` CLI's refusals: one binary, one module
+//! per concern. Nothing here renders.
 
+mod cli;
 mod flight;
 mod judge;

@@ -15,6 +15,8 @@ pub struct Canvas {
     pub height: u32,
     /// Row-major RGB, top row first.
     pub pixels: Vec<u8>,
+    /// Drawing is limited to `[x0, y0, x1, y1)`; the whole canvas unless narrowed.
+    clip: [i64; 4],
 }
 
 impl Canvas {
@@ -29,7 +31,22 @@ impl Canvas {
             width,
             height,
             pixels,
+            clip: [0, 0, width as i64, height as i64],
         }
+    }
+
+    /// Limits drawing to a rectangle (a map's frame), or lifts the limit with `None`.
+    pub fn set_clip(&mut self, rect: Option<[f64; 4]>) {
+        let full = [0, 0, self.width as i64, self.height as i64];
+        self.clip = rect.map_or(full, |r| {
+            let r = r.map(|v| v.round() as i64);
+            [
+                r[0].max(0),
+                r[1].max(0),
+                r[2].min(full[2]),
+                r[3].min(full[3]),
+            ]
+        });
     }
 
     pub fn get(&self, x: u32, y: u32) -> Option<Rgb> {
@@ -39,9 +56,10 @@ impl Canvas {
         })
     }
 
-    /// Sets a pixel; points off the canvas are ignored.
+    /// Sets a pixel; points off the canvas or outside the clip are ignored.
     pub fn put(&mut self, x: i64, y: i64, c: Rgb) {
-        if x >= 0 && y >= 0 && (x as u32) < self.width && (y as u32) < self.height {
+        let [x0, y0, x1, y1] = self.clip;
+        if x >= x0 && y >= y0 && x < x1 && y < y1 {
             let i = (y as usize * self.width as usize + x as usize) * 3;
             self.pixels[i..i + 3].copy_from_slice(&c);
         }

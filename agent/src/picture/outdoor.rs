@@ -13,7 +13,7 @@ pub const PATH: Rgb = [230, 0, 230];
 const BACKGROUND: Rgb = [246, 244, 238];
 const BUILDING: Rgb = [218, 214, 208];
 const BUILDING_EDGE: Rgb = [175, 170, 165];
-const LANDMARK: Rgb = [150, 175, 230];
+const LANDMARK: Rgb = [190, 205, 240];
 const LANDMARK_EDGE: Rgb = [50, 80, 170];
 const AVOIDED: Rgb = [245, 150, 150];
 const AVOIDED_EDGE: Rgb = [200, 0, 0];
@@ -130,6 +130,22 @@ pub fn draw(v: &OutdoorPlanView<'_>) -> Canvas {
             .map(|r| r.iter().map(|&q| to_px(q)).collect())
             .collect()
     };
+    c.set_clip(Some([
+        layout.left,
+        layout.top,
+        layout.left + MAP_PX,
+        layout.top + MAP_PX,
+    ]));
+    // Plain landmark areas (parks, districts) under the buildings, so they do not hide them.
+    for (i, l) in v.city.landmarks.iter().enumerate() {
+        if let (false, false, Geometry::Polygons(polys)) =
+            (v.avoided.contains(&i), v.visited.contains(&i), &l.geometry)
+        {
+            for p in polys {
+                c.fill_polygon(&rings(p), LANDMARK);
+            }
+        }
+    }
     for b in &v.city.buildings {
         for p in &b.footprint {
             let r = rings(p);
@@ -165,7 +181,9 @@ pub fn draw(v: &OutdoorPlanView<'_>) -> Canvas {
             Geometry::Polygons(polys) => {
                 for p in polys {
                     let r = rings(p);
-                    c.fill_polygon(&r, fill);
+                    if emphasised {
+                        c.fill_polygon(&r, fill);
+                    }
                     c.ring_outline(&r[0], if emphasised { 2.5 } else { 1.0 }, edge);
                 }
             }
@@ -200,6 +218,7 @@ pub fn draw(v: &OutdoorPlanView<'_>) -> Canvas {
         };
         c.text(x + 10.0, y - 7.0, 2, &l.name, ink);
     }
+    c.set_clip(None);
     c.text(layout.left, 14.0, 2, v.title, INK);
     legend(&mut c, layout.left + MAP_PX + 20.0, layout.top);
     scale_bar(&mut c, &layout);
@@ -283,6 +302,67 @@ fn scale_bar(c: &mut Canvas, layout: &Layout) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    use crate::outdoor::map::{EnuFrame, Landmark, OsmKind};
+
+    fn landmark(name: &str, lat_lon: [f64; 2]) -> Landmark {
+        Landmark {
+            name: name.into(),
+            kind: OsmKind::Node,
+            osm_id: 1,
+            tags: Default::default(),
+            geometry: Geometry::Point(lat_lon),
+        }
+    }
+
+    #[test]
+    fn the_path_avoided_and_visited_landmarks_and_attribution_are_drawn() {
+        let frame = EnuFrame::new([43.0, 7.0]);
+        let at = |e: f64, n: f64| frame.to_wgs84([e, n, 0.0]);
+        let city = CityMap {
+            frame,
+            bounds_en: [[-100.0, -100.0], [100.0, 100.0]],
+            landmarks: vec![
+                landmark("Goal", {
+                    let p = at(50.0, 50.0);
+                    [p[0], p[1]]
+                }),
+                landmark("Keep Out", {
+                    let p = at(-50.0, 50.0);
+                    [p[0], p[1]]
+                }),
+            ],
+            buildings: Vec::new(),
+        };
+        let path = [[0.0, 0.0], [50.0, 0.0], [50.0, 50.0]];
+        let (visited, avoided) = (BTreeSet::from([0]), BTreeSet::from([1]));
+        let c = draw(&OutdoorPlanView {
+            city: &city,
+            path_en: &path,
+            avoided: &avoided,
+            visited: &visited,
+            title: "F goal & G ~ keep_out",
+        });
+        let layout = Layout::new(&city, &path);
+        let [x, y] = layout.px([25.0, 0.0]);
+        assert_eq!(c.get(x as u32, y as u32), Some(PATH));
+        let [x, y] = layout.px([-50.0, 50.0]);
+        assert_eq!(c.get(x as u32, y as u32), Some(AVOIDED));
+        let [x, y] = layout.px([50.0, 50.0]);
+        assert_ne!(c.get(x as u32, y as u32), Some(LANDMARK));
+        // Nothing of the path strays to where it never went.
+        let [x, y] = layout.px([-50.0, -50.0]);
+        assert_eq!(c.get(x as u32, y as u32), Some(BACKGROUND));
+        // The attribution's box, bottom right of the map, holds its letters.
+        let right = (layout.left + MAP_PX) as u32;
+        let w = Canvas::text_width(ATTRIBUTION, 2) as u32;
+        let top = (layout.top + MAP_PX) as u32 - 20;
+        let ink = (top..top + 14)
+            .flat_map(|y| (right - w - 6..right).map(move |x| (x, y)))
+            .filter(|&(x, y)| c.get(x, y) == Some(INK))
+            .count();
+        assert!(ink > 300, "the attribution is drawn ({ink} ink pixels)");
+    }
 
     #[test]
     fn avoided_atoms_are_the_negated_ones() {

@@ -139,3 +139,116 @@ fn training_is_reproducible_from_a_seed_and_its_model_evaluates() {
         stdout(&o)
     );
 }
+
+#[test]
+fn train_refuses_to_write_its_model_over_a_corpus_file() {
+    let dir = tempfile::tempdir().unwrap();
+    // A corpus that happens to be called model.json, in the folder the model is written to.
+    let data = dir.path().join("model.json");
+    std::fs::write(&data, "up 2,fly up 2 spaces\n").unwrap();
+    let before = std::fs::read(&data).unwrap();
+    let o = agent(&[
+        "train",
+        "drone",
+        "--data",
+        data.to_str().unwrap(),
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(!o.status.success(), "{}", stdout(&o));
+    assert!(stderr(&o).contains("it is the input"), "{}", stderr(&o));
+    assert!(
+        !stdout(&o).contains("epoch"),
+        "refused before training: {}",
+        stdout(&o)
+    );
+    assert_eq!(std::fs::read(&data).unwrap(), before);
+}
+
+/// The binary copied out of the build tree, where nothing shows it the way to the assets.
+fn installed_copy(dir: &Path) -> PathBuf {
+    let bin = dir.join("bin");
+    std::fs::create_dir(&bin).unwrap();
+    let exe = bin.join("aerie-agent");
+    std::fs::copy(env!("CARGO_BIN_EXE_aerie-agent"), &exe).unwrap();
+    exe
+}
+
+/// A tiny assets folder: three corpus files of a few rows each.
+fn tiny_assets(dir: &Path) -> PathBuf {
+    let corpora = dir.join("assets/corpora/drone");
+    std::fs::create_dir_all(&corpora).unwrap();
+    for f in [
+        "vanilla_pruned_goals_train.csv",
+        "vanilla_pruned_actions_train.csv",
+        "unseen_pruned_unseen_actions_train.csv",
+    ] {
+        let rows: Vec<String> = std::fs::read_to_string(corpus(f))
+            .unwrap()
+            .lines()
+            .take(40)
+            .map(str::to_string)
+            .collect();
+        std::fs::write(corpora.join(f), rows.join("\n")).unwrap();
+    }
+    dir.join("assets")
+}
+
+#[test]
+fn an_installed_binary_finds_its_assets_through_aerie_assets_or_says_to_set_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let exe = installed_copy(dir.path());
+    let model = dir.path().join("model");
+    let train = |assets: Option<&Path>| {
+        let mut c = Command::new(&exe);
+        c.args([
+            "train",
+            "drone",
+            "--epochs",
+            "1",
+            "--members",
+            "1",
+            "--hidden",
+            "8",
+        ])
+        .arg("--out")
+        .arg(&model)
+        .env_remove("AERIE_ASSETS");
+        if let Some(a) = assets {
+            c.env("AERIE_ASSETS", a);
+        }
+        c.output().unwrap()
+    };
+    let o = train(None);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("cannot find aerie's assets folder")
+            && stderr(&o).contains("set AERIE_ASSETS"),
+        "{}",
+        stderr(&o)
+    );
+    let o = train(Some(&dir.path().join("nowhere")));
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("AERIE_ASSETS is") && stderr(&o).contains("nowhere"),
+        "{}",
+        stderr(&o)
+    );
+    let assets = tiny_assets(dir.path());
+    let o = train(Some(&assets));
+    assert!(o.status.success(), "{}\n{}", stdout(&o), stderr(&o));
+    // The counts are the tiny corpus's, so the rows came from AERIE_ASSETS.
+    let rows: usize = stdout(&o)
+        .lines()
+        .filter(|l| l.contains(" train, "))
+        .map(|l| {
+            let nums: Vec<usize> = l
+                .split(|c: char| !c.is_ascii_digit())
+                .filter_map(|n| n.parse().ok())
+                .collect();
+            nums.iter().rev().take(3).sum::<usize>()
+        })
+        .sum();
+    assert_eq!(rows, 120, "{}", stdout(&o));
+    assert!(model.join("model.safetensors").exists());
+}

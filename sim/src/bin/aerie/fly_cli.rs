@@ -40,6 +40,8 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
     let world = World::load(&a.world)?;
     // A world file is the one input; nothing written into --out may replace it.
     let outputs = Outputs::new(Path::new(&a.world).is_file().then_some(Path::new(&a.world)));
+    let fixed = ["trajectory.csv", "summary.json", "map.png"].map(|f| a.out.join(f));
+    outputs.check_all(&fixed.each_ref().map(PathBuf::as_path))?;
     outputs.create_dir(&a.out)?;
     let ground = aerie_sim::verbs::grounding::neural().map_err(anyhow::Error::msg)?;
     let req = FlyRequest {

@@ -93,6 +93,7 @@ fn plan_ms(planner: &Planner, f: &Formula, start: [f64; 2], runs: usize) -> Opti
 }
 
 struct ShapeStats {
+    /// Planning times of the tasks that have a plan; a refusal is not a planning time.
     times_ms: Vec<f64>,
     no_plan: usize,
 }
@@ -130,17 +131,11 @@ fn three_shapes(
             let f = ltl::parse_prefix(text)
                 .expect("fixed pattern")
                 .map_atoms(&mut |x| if x == "a" { a.clone() } else { b.clone() });
-            // The median of a few runs, so one preempted run on a busy machine is not the figure.
-            let mut times = Vec::new();
-            let mut planned = false;
-            for _ in 0..runs {
-                let (r, ms) = time_ms(|| planner.plan(&f, [0.0, 0.0]));
-                planned = r.is_ok();
-                times.push(ms);
-            }
-            stats.times_ms.push(median_ms(times));
-            if !planned {
-                stats.no_plan += 1;
+            // The median of a few runs, so one preempted run on a busy machine is not the
+            // figure; the seeded tasks do the same work each run.
+            match plan_ms(planner, &f, [0.0, 0.0], runs) {
+                Some((ms, _)) => stats.times_ms.push(ms),
+                None => stats.no_plan += 1,
             }
         }
         out.insert(shape, stats);
@@ -148,11 +143,15 @@ fn three_shapes(
     out
 }
 
-/// Prints one shape's figures; returns the slowest task.
+/// Prints one shape's figures (over the tasks that have a plan); returns the slowest.
 fn report(label: &str, s: &ShapeStats) -> f64 {
+    if s.times_ms.is_empty() {
+        println!("{label}: no task has a plan ({} without plan)", s.no_plan);
+        return 0.0;
+    }
     let max = s.times_ms.iter().copied().fold(0.0, f64::max);
     println!(
-        "{label}: median_ms {:.3}  max_ms {max:.3}  ({} tasks, {} without plan)",
+        "{label}: median_ms {:.3}  max_ms {max:.3}  (over {} planned tasks; {} without plan, not timed)",
         median_ms(s.times_ms.clone()),
         s.times_ms.len(),
         s.no_plan
@@ -178,6 +177,7 @@ fn region(city: &CityMap) -> String {
 fn ingest(path: &Path, file: &str, runs: usize) -> Result<OsmData> {
     let interest = map::tag_interest(&LoadOptions::default().filter);
     let (mut ours, mut lean, mut theirs, mut start) = (vec![], vec![], vec![], vec![]);
+    let mut osmpbf = vec![];
     let mut osm = None;
     for _ in 0..runs {
         let (r, ms) = time_ms(|| map::read_osm(path));
@@ -186,8 +186,10 @@ fn ingest(path: &Path, file: &str, runs: usize) -> Result<OsmData> {
         lean.push(time_ms(|| map::read_osm_with(path, &interest)).1);
         theirs.extend(osmium_once_ms(Some(path)));
         start.extend(osmium_once_ms(None));
+        osmpbf.extend(osmpbf_baseline::decode_ms(path)?);
     }
     let (o, l) = (median_ms(ours), median_ms(lean.clone()));
+    osmpbf_baseline::report(file, &osmpbf, o, runs);
     if theirs.len() == runs && start.len() == runs {
         let (t, s) = (median_ms(theirs.clone()), median_ms(start));
         // osmium runs as a process; ours is timed in-process. `osmium --version` measures
@@ -205,6 +207,54 @@ fn ingest(path: &Path, file: &str, runs: usize) -> Result<OsmData> {
         println!("[{file}] ingest_ms: {o:.1} (map tags only: {l:.1})  (osmium not installed)");
     }
     Ok(osm.expect("runs >= 1"))
+}
+
+/// The reader ours replaced, timed on the same files in the same runs: `osmpbf` decoding every
+/// element and its tags (in parallel, as ours does), which is less work than ours (no
+/// `OsmData` is built). Only in a build with the `osmpbf-baseline` feature, since the binary
+/// otherwise does not link osmpbf (it is the tests' oracle).
+mod osmpbf_baseline {
+    use super::{median_ms, time_ms};
+    use std::path::Path;
+
+    #[cfg(feature = "osmpbf-baseline")]
+    pub fn decode_ms(path: &Path) -> anyhow::Result<Option<f64>> {
+        use osmpbf::{Element, ElementReader};
+        if !path.to_string_lossy().ends_with(".pbf") {
+            return Ok(None);
+        }
+        let (count, ms) = time_ms(|| {
+            ElementReader::from_path(path)?.par_map_reduce(
+                |e| match e {
+                    Element::Node(n) => 1 + n.tags().count(),
+                    Element::DenseNode(n) => 1 + n.tags().count(),
+                    Element::Way(w) => 1 + w.tags().count() + w.refs().count(),
+                    Element::Relation(r) => 1 + r.tags().count() + r.members().count(),
+                },
+                || 0usize,
+                |a, b| a + b,
+            )
+        });
+        std::hint::black_box(count?);
+        Ok(Some(ms))
+    }
+
+    #[cfg(not(feature = "osmpbf-baseline"))]
+    pub fn decode_ms(_: &Path) -> anyhow::Result<Option<f64>> {
+        Ok(None)
+    }
+
+    pub fn report(file: &str, times: &[f64], ours_ms: f64, runs: usize) {
+        if times.len() == runs {
+            let t = median_ms(times.to_vec());
+            println!(
+                "[{file}] osmpbf_decode_ms: {t:.1}  ours/osmpbf: {:.2} (ours also builds the OsmData)",
+                ours_ms / t
+            );
+        } else if !cfg!(feature = "osmpbf-baseline") && file.ends_with(".pbf") {
+            println!("[{file}] osmpbf baseline: build with `--features osmpbf-baseline`");
+        }
+    }
 }
 
 /// `bench ingest`: only the ingest figures, for every extract.
