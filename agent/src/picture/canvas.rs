@@ -186,6 +186,39 @@ impl Canvas {
         }
     }
 
+    /// Where a flight starts: a white disc ringed in black.
+    pub fn start_mark(&mut self, [x, y]: [f64; 2]) {
+        self.disc(x, y, 7.0, [0; 3]);
+        self.disc(x, y, 5.0, [255; 3]);
+    }
+
+    /// Where a flight ends: a black disc.
+    pub fn end_mark(&mut self, [x, y]: [f64; 2]) {
+        self.disc(x, y, 6.0, [0; 3]);
+    }
+
+    /// A scale bar `length_px` long from `(x, y)`, with end ticks and `label` after it.
+    pub fn scale_bar(&mut self, x: f64, y: f64, length_px: f64, label: &str) {
+        let x1 = x + length_px;
+        self.line([x, y], [x1, y], 3.0, [0; 3]);
+        self.line([x, y - 6.0], [x, y + 6.0], 2.0, [0; 3]);
+        self.line([x1, y - 6.0], [x1, y + 6.0], 2.0, [0; 3]);
+        self.text(x1 + 8.0, y - 7.0, 2, label, [0; 3]);
+    }
+
+    /// One legend row at height `y`: a symbol drawn by `symbol` around `(x + 20, y + 7)`,
+    /// then `label`.
+    pub fn legend_row(
+        &mut self,
+        x: f64,
+        y: f64,
+        label: &str,
+        symbol: impl FnOnce(&mut Self, [f64; 2]),
+    ) {
+        symbol(self, [x + 20.0, y + 7.0]);
+        self.text(x + 50.0, y, 2, label, [0; 3]);
+    }
+
     /// Draws `text` with its top-left corner at `(x, y)`, each font pixel `scale` pixels
     /// square; returns the width drawn.
     pub fn text(&mut self, x: f64, y: f64, scale: u32, text: &str, c: Rgb) -> f64 {

@@ -138,16 +138,13 @@ pub fn draw(v: &IndoorFlightView<'_>) -> Canvas {
     let flown: Vec<[f64; 2]> = v.flown_m.iter().map(|&p| layout.px(p)).collect();
     c.polyline(&flown, 3.0, FLOWN);
     for &p in v.photos_m {
-        let [x, y] = layout.px(p);
-        c.ring(x, y, 10.0, 4.0, PHOTO);
-        c.ring(x, y, 13.0, 1.5, INK);
+        photo_mark(&mut c, layout.px(p));
     }
     if let Some(&start) = planned.first() {
-        c.disc(start[0], start[1], 7.0, INK);
-        c.disc(start[0], start[1], 5.0, WHITE);
+        c.start_mark(start);
     }
-    if let Some(end) = flown.last() {
-        c.disc(end[0], end[1], 6.0, INK);
+    if let Some(&end) = flown.last() {
+        c.end_mark(end);
     }
     c.text(
         layout.left,
@@ -164,13 +161,12 @@ pub fn draw(v: &IndoorFlightView<'_>) -> Canvas {
         INK,
     );
     legend(&mut c, layout.left + map_w + 30.0, layout.top, w);
-    // Scale bar: one metre.
-    let y = layout.top + map_h + 25.0;
-    let (x0, x1) = (layout.left, layout.left + layout.px_per_m);
-    c.line([x0, y], [x1, y], 3.0, INK);
-    c.line([x0, y - 6.0], [x0, y + 6.0], 2.0, INK);
-    c.line([x1, y - 6.0], [x1, y + 6.0], 2.0, INK);
-    c.text(x1 + 8.0, y - 7.0, 2, "1 M", INK);
+    c.scale_bar(
+        layout.left,
+        layout.top + map_h + 25.0,
+        layout.px_per_m,
+        "1 M",
+    );
     c
 }
 
@@ -206,43 +202,33 @@ fn draw_walls(c: &mut Canvas, w: &World, layout: &Layout, map_w: f64, map_h: f64
 }
 
 fn legend(c: &mut Canvas, x: f64, y: f64, w: &World) {
-    let row = 28.0;
-    let mut at = y;
-    c.text(x, at, 2, "LEGEND", INK);
-    at += row;
-    c.dashed_line([x, at + 7.0], [x + 40.0, at + 7.0], 3.0, 8.0, PLANNED);
-    c.text(x + 50.0, at, 2, "PLANNED", INK);
-    at += row;
-    c.line([x, at + 7.0], [x + 40.0, at + 7.0], 3.0, FLOWN);
-    c.text(x + 50.0, at, 2, "FLOWN", INK);
-    at += row;
-    c.ring(x + 20.0, at + 7.0, 10.0, 4.0, PHOTO);
-    c.ring(x + 20.0, at + 7.0, 13.0, 1.5, INK);
-    c.text(x + 50.0, at, 2, "PHOTO", INK);
-    at += row;
-    c.disc(x + 20.0, at + 7.0, 7.0, INK);
-    c.disc(x + 20.0, at + 7.0, 5.0, WHITE);
-    c.text(x + 50.0, at, 2, "START", INK);
-    at += row;
-    c.disc(x + 20.0, at + 7.0, 6.0, INK);
-    c.text(x + 50.0, at, 2, "END", INK);
-    at += row;
-    c.line([x, at + 7.0], [x + 40.0, at + 7.0], 4.0, WALL);
-    c.text(x + 50.0, at, 2, "WALL", INK);
-    at += row;
-    c.fill_rect(x + 12.0, at, x + 28.0, at + 16.0, INK);
-    c.fill_rect(x + 14.0, at + 2.0, x + 26.0, at + 14.0, tint(INK, 0.5));
-    c.text(x + 50.0, at, 2, &format!("BOX ({})", w.boxes.len()), INK);
-    at += row;
-    c.text(x, at, 1, "X RIGHT, Y UP THE PAGE (FORWARD)", INK);
-    at += 14.0;
-    c.text(
-        x,
-        at,
-        1,
-        &format!("CELL {:.2} M; LAYERS NOT SHOWN", w.geometry.cell_side_m),
-        INK,
-    );
+    c.text(x, y, 2, "LEGEND", INK);
+    let row = |i: usize| y + 28.0 * i as f64;
+    c.legend_row(x, row(1), "PLANNED", |c, [cx, cy]| {
+        c.dashed_line([cx - 20.0, cy], [cx + 20.0, cy], 3.0, 8.0, PLANNED)
+    });
+    c.legend_row(x, row(2), "FLOWN", |c, [cx, cy]| {
+        c.line([cx - 20.0, cy], [cx + 20.0, cy], 3.0, FLOWN)
+    });
+    c.legend_row(x, row(3), "PHOTO", |c, p| photo_mark(c, p));
+    c.legend_row(x, row(4), "START", Canvas::start_mark);
+    c.legend_row(x, row(5), "END", Canvas::end_mark);
+    c.legend_row(x, row(6), "WALL", |c, [cx, cy]| {
+        c.line([cx - 20.0, cy], [cx + 20.0, cy], 4.0, WALL)
+    });
+    let boxes = format!("BOX ({})", w.boxes.len());
+    c.legend_row(x, row(7), &boxes, |c, [cx, cy]| {
+        c.fill_rect(cx - 8.0, cy - 8.0, cx + 8.0, cy + 8.0, INK);
+        c.fill_rect(cx - 6.0, cy - 6.0, cx + 6.0, cy + 6.0, tint(INK, 0.5));
+    });
+    c.text(x, row(8), 1, "X RIGHT, Y UP THE PAGE (FORWARD)", INK);
+    let cell = format!("CELL {:.2} M; LAYERS NOT SHOWN", w.geometry.cell_side_m);
+    c.text(x, row(8) + 14.0, 1, &cell, INK);
+}
+
+fn photo_mark(c: &mut Canvas, [x, y]: [f64; 2]) {
+    c.ring(x, y, 10.0, 4.0, PHOTO);
+    c.ring(x, y, 13.0, 1.5, INK);
 }
 
 fn rgb(colour: &str) -> Rgb {

@@ -199,11 +199,8 @@ pub fn draw(v: &OutdoorPlanView<'_>) -> Canvas {
         PATH,
     );
     if let (Some(&first), Some(&last)) = (v.path_en.first(), v.path_en.last()) {
-        let [x, y] = layout.px(first);
-        c.disc(x, y, 7.0, INK);
-        c.disc(x, y, 5.0, WHITE);
-        let [x, y] = layout.px(last);
-        c.disc(x, y, 6.0, INK);
+        c.start_mark(layout.px(first));
+        c.end_mark(layout.px(last));
     }
     // Labels of the landmarks the task is about, on a white patch so they read over anything.
     for &i in v.visited.iter().chain(v.avoided) {
@@ -246,35 +243,33 @@ fn anchor(g: &Geometry) -> [f64; 2] {
 }
 
 fn legend(c: &mut Canvas, x: f64, y: f64) {
-    let row = 30.0;
-    let mut at = y;
-    c.text(x, at, 2, "LEGEND", INK);
-    at += row;
-    c.line([x, at + 7.0], [x + 40.0, at + 7.0], 3.0, PATH);
-    c.text(x + 50.0, at, 2, "PATH", INK);
-    for (fill, edge, label) in [
+    c.text(x, y, 2, "LEGEND", INK);
+    let row = |i: usize| y + 30.0 * i as f64;
+    c.legend_row(x, row(1), "PATH", |c, [cx, cy]| {
+        c.line([cx - 20.0, cy], [cx + 20.0, cy], 3.0, PATH)
+    });
+    for (i, (fill, edge, label)) in [
         (VISITED, VISITED_EDGE, "VISITED"),
         (AVOIDED, AVOIDED_EDGE, "AVOIDED"),
         (LANDMARK, LANDMARK_EDGE, "LANDMARK"),
         (BUILDING, BUILDING_EDGE, "BUILDING"),
-    ] {
-        at += row;
-        c.fill_rect(x + 8.0, at - 2.0, x + 32.0, at + 16.0, edge);
-        c.fill_rect(x + 10.0, at, x + 30.0, at + 14.0, fill);
-        c.text(x + 50.0, at, 2, label, INK);
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        c.legend_row(x, row(2 + i), label, |c, [cx, cy]| {
+            c.fill_rect(cx - 12.0, cy - 9.0, cx + 12.0, cy + 9.0, edge);
+            c.fill_rect(cx - 10.0, cy - 7.0, cx + 10.0, cy + 7.0, fill);
+        });
     }
-    at += row;
-    c.disc(x + 20.0, at + 7.0, 7.0, INK);
-    c.disc(x + 20.0, at + 7.0, 5.0, WHITE);
-    c.text(x + 50.0, at, 2, "START", INK);
-    at += row;
-    c.disc(x + 20.0, at + 7.0, 6.0, INK);
-    c.text(x + 50.0, at, 2, "END", INK);
-    at += row;
-    c.line([x + 20.0, at + 24.0], [x + 20.0, at], 3.0, INK);
-    c.line([x + 20.0, at], [x + 14.0, at + 8.0], 3.0, INK);
-    c.line([x + 20.0, at], [x + 26.0, at + 8.0], 3.0, INK);
-    c.text(x + 50.0, at + 6.0, 2, "NORTH", INK);
+    c.legend_row(x, row(6), "START", Canvas::start_mark);
+    c.legend_row(x, row(7), "END", Canvas::end_mark);
+    c.legend_row(x, row(8) + 6.0, "NORTH", |c, [cx, cy]| {
+        let top = cy - 13.0;
+        c.line([cx, cy + 11.0], [cx, top], 3.0, INK);
+        c.line([cx, top], [cx - 6.0, top + 8.0], 3.0, INK);
+        c.line([cx, top], [cx + 6.0, top + 8.0], 3.0, INK);
+    });
 }
 
 /// A bar of a round length (1, 2 or 5 times a power of ten metres) near a fifth of the map.
@@ -286,17 +281,17 @@ fn scale_bar(c: &mut Canvas, layout: &Layout) {
         .map(|k| k * power)
         .find(|&m| m <= target_m)
         .unwrap_or(power);
-    let (x0, y) = (layout.left, layout.top + MAP_PX + 25.0);
-    let x1 = x0 + metres * layout.px_per_m;
-    c.line([x0, y], [x1, y], 3.0, INK);
-    c.line([x0, y - 6.0], [x0, y + 6.0], 2.0, INK);
-    c.line([x1, y - 6.0], [x1, y + 6.0], 2.0, INK);
     let label = if metres >= 1000.0 {
         format!("{} KM", metres / 1000.0)
     } else {
         format!("{metres} M")
     };
-    c.text(x1 + 8.0, y - 7.0, 2, &label, INK);
+    c.scale_bar(
+        layout.left,
+        layout.top + MAP_PX + 25.0,
+        metres * layout.px_per_m,
+        &label,
+    );
 }
 
 #[cfg(test)]

@@ -14,14 +14,9 @@ use aerie_agent::outdoor::language::{copynet, tagger};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
-/// The repository's `assets/`: the working directory's, else the one beside this crate.
-fn default_assets() -> PathBuf {
-    let here = PathBuf::from("assets");
-    if here.is_dir() {
-        here
-    } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets")
-    }
+/// The assets folder, found at run time (`$AERIE_ASSETS`, else beside the executable).
+fn default_assets() -> Result<PathBuf> {
+    Ok(aerie_agent::assets::assets_dir()?)
 }
 
 fn embedding_cache() -> PathBuf {
@@ -123,7 +118,10 @@ pub struct BenchLanguageArgs {
 }
 
 fn load_translator(kind: TranslatorKind, dir: Option<&Path>) -> Result<Translator> {
-    let dir = dir.map_or_else(|| kind.default_dir(&default_assets()), Path::to_path_buf);
+    let dir = match dir {
+        Some(d) => d.to_path_buf(),
+        None => kind.default_dir(&default_assets()?),
+    };
     Translator::load(kind, &dir).with_context(|| format!("loading the {} model", kind.label()))
 }
 
@@ -183,7 +181,10 @@ pub fn eval(args: &EvalLandmarksArgs) -> Result<()> {
     let resolvers = parse_resolvers(&args.resolvers)?;
     let encoder = load_encoder(resolvers.iter().any(|r| r.needs_encoder()))?;
     let mut maps = MapCache::new(&args.maps, encoder.as_ref(), Some(embedding_cache()));
-    let assets = args.assets.clone().unwrap_or_else(default_assets);
+    let assets = match &args.assets {
+        Some(a) => a.clone(),
+        None => default_assets()?,
+    };
     let mut last = None;
     for &kind in &args.ltl_models {
         let translator = load_translator(kind, Some(&kind.default_dir(&assets)))?;
@@ -243,7 +244,7 @@ pub fn eval(args: &EvalLandmarksArgs) -> Result<()> {
 }
 
 pub fn train(args: &TrainLtlArgs) -> Result<()> {
-    let assets = default_assets();
+    let assets = default_assets()?;
     let corpora = args
         .corpora
         .clone()
@@ -368,7 +369,7 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
         ],
     };
     let mut times = Vec::new();
-    let cpu_before = process_cpu_secs();
+    let cpu_before = aerie_agent::cpu_time::process_cpu_s();
     for _ in 0..args.repeat {
         for c in &commands {
             let t = std::time::Instant::now();
@@ -376,7 +377,7 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
             times.push(t.elapsed().as_secs_f64() * 1e3);
         }
     }
-    let cpu = process_cpu_secs()
+    let cpu = aerie_agent::cpu_time::process_cpu_s()
         .zip(cpu_before)
         .map(|(after, before)| after - before);
     times.sort_by(f64::total_cmp);
@@ -397,16 +398,6 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
         times[(times.len() * 95 / 100).min(times.len() - 1)]
     );
     Ok(())
-}
-
-/// User + system CPU seconds of this process so far (Linux `/proc`; `None` elsewhere).
-fn process_cpu_secs() -> Option<f64> {
-    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
-    // Fields after the parenthesised command name; utime and stime are the 12th and 13th.
-    let rest = stat.rsplit_once(')')?.1;
-    let fields: Vec<&str> = rest.split_whitespace().collect();
-    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
-    Some(ticks / 100.0)
 }
 
 /// The most frequent words of the training corpora that are not places: expressions that
@@ -440,7 +431,7 @@ fn quantile(sorted: &[f32], q: f64) -> f32 {
 fn sweep(maps: &[PathBuf]) -> Result<()> {
     use aerie_agent::outdoor::language::tune;
     let encoder = SentenceEncoder::load_default()?;
-    let junk = junk_words(&default_assets().join("corpora"))?;
+    let junk = junk_words(&default_assets()?.join("corpora"))?;
     let mut settings = Vec::new();
     for w in [0.0, 0.4, 0.6, 0.7, 0.8, 0.9, 1.0] {
         for near_exact in [0.0, 0.6, 0.75, 0.9, 1.01] {
