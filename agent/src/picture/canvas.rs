@@ -15,6 +15,8 @@ pub struct Canvas {
     pub height: u32,
     /// Row-major RGB, top row first.
     pub pixels: Vec<u8>,
+    /// Drawing is limited to `[x0, y0, x1, y1)`; the whole canvas unless narrowed.
+    clip: [i64; 4],
 }
 
 impl Canvas {
@@ -29,7 +31,22 @@ impl Canvas {
             width,
             height,
             pixels,
+            clip: [0, 0, width as i64, height as i64],
         }
+    }
+
+    /// Limits drawing to a rectangle (a map's frame), or lifts the limit with `None`.
+    pub fn set_clip(&mut self, rect: Option<[f64; 4]>) {
+        let full = [0, 0, self.width as i64, self.height as i64];
+        self.clip = rect.map_or(full, |r| {
+            let r = r.map(|v| v.round() as i64);
+            [
+                r[0].max(0),
+                r[1].max(0),
+                r[2].min(full[2]),
+                r[3].min(full[3]),
+            ]
+        });
     }
 
     pub fn get(&self, x: u32, y: u32) -> Option<Rgb> {
@@ -39,9 +56,10 @@ impl Canvas {
         })
     }
 
-    /// Sets a pixel; points off the canvas are ignored.
+    /// Sets a pixel; points off the canvas or outside the clip are ignored.
     pub fn put(&mut self, x: i64, y: i64, c: Rgb) {
-        if x >= 0 && y >= 0 && (x as u32) < self.width && (y as u32) < self.height {
+        let [x0, y0, x1, y1] = self.clip;
+        if x >= x0 && y >= y0 && x < x1 && y < y1 {
             let i = (y as usize * self.width as usize + x as usize) * 3;
             self.pixels[i..i + 3].copy_from_slice(&c);
         }
@@ -166,6 +184,39 @@ impl Canvas {
         for (i, &a) in ring.iter().enumerate() {
             self.line(a, ring[(i + 1) % ring.len()], width, c);
         }
+    }
+
+    /// Where a flight starts: a white disc ringed in black.
+    pub fn start_mark(&mut self, [x, y]: [f64; 2]) {
+        self.disc(x, y, 7.0, [0; 3]);
+        self.disc(x, y, 5.0, [255; 3]);
+    }
+
+    /// Where a flight ends: a black disc.
+    pub fn end_mark(&mut self, [x, y]: [f64; 2]) {
+        self.disc(x, y, 6.0, [0; 3]);
+    }
+
+    /// A scale bar `length_px` long from `(x, y)`, with end ticks and `label` after it.
+    pub fn scale_bar(&mut self, x: f64, y: f64, length_px: f64, label: &str) {
+        let x1 = x + length_px;
+        self.line([x, y], [x1, y], 3.0, [0; 3]);
+        self.line([x, y - 6.0], [x, y + 6.0], 2.0, [0; 3]);
+        self.line([x1, y - 6.0], [x1, y + 6.0], 2.0, [0; 3]);
+        self.text(x1 + 8.0, y - 7.0, 2, label, [0; 3]);
+    }
+
+    /// One legend row at height `y`: a symbol drawn by `symbol` around `(x + 20, y + 7)`,
+    /// then `label`.
+    pub fn legend_row(
+        &mut self,
+        x: f64,
+        y: f64,
+        label: &str,
+        symbol: impl FnOnce(&mut Self, [f64; 2]),
+    ) {
+        symbol(self, [x + 20.0, y + 7.0]);
+        self.text(x + 50.0, y, 2, label, [0; 3]);
     }
 
     /// Draws `text` with its top-left corner at `(x, y)`, each font pixel `scale` pixels

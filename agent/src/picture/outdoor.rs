@@ -13,7 +13,7 @@ pub const PATH: Rgb = [230, 0, 230];
 const BACKGROUND: Rgb = [246, 244, 238];
 const BUILDING: Rgb = [218, 214, 208];
 const BUILDING_EDGE: Rgb = [175, 170, 165];
-const LANDMARK: Rgb = [150, 175, 230];
+const LANDMARK: Rgb = [190, 205, 240];
 const LANDMARK_EDGE: Rgb = [50, 80, 170];
 const AVOIDED: Rgb = [245, 150, 150];
 const AVOIDED_EDGE: Rgb = [200, 0, 0];
@@ -130,6 +130,22 @@ pub fn draw(v: &OutdoorPlanView<'_>) -> Canvas {
             .map(|r| r.iter().map(|&q| to_px(q)).collect())
             .collect()
     };
+    c.set_clip(Some([
+        layout.left,
+        layout.top,
+        layout.left + MAP_PX,
+        layout.top + MAP_PX,
+    ]));
+    // Plain landmark areas (parks, districts) under the buildings, so they do not hide them.
+    for (i, l) in v.city.landmarks.iter().enumerate() {
+        if let (false, false, Geometry::Polygons(polys)) =
+            (v.avoided.contains(&i), v.visited.contains(&i), &l.geometry)
+        {
+            for p in polys {
+                c.fill_polygon(&rings(p), LANDMARK);
+            }
+        }
+    }
     for b in &v.city.buildings {
         for p in &b.footprint {
             let r = rings(p);
@@ -165,7 +181,9 @@ pub fn draw(v: &OutdoorPlanView<'_>) -> Canvas {
             Geometry::Polygons(polys) => {
                 for p in polys {
                     let r = rings(p);
-                    c.fill_polygon(&r, fill);
+                    if emphasised {
+                        c.fill_polygon(&r, fill);
+                    }
                     c.ring_outline(&r[0], if emphasised { 2.5 } else { 1.0 }, edge);
                 }
             }
@@ -181,11 +199,8 @@ pub fn draw(v: &OutdoorPlanView<'_>) -> Canvas {
         PATH,
     );
     if let (Some(&first), Some(&last)) = (v.path_en.first(), v.path_en.last()) {
-        let [x, y] = layout.px(first);
-        c.disc(x, y, 7.0, INK);
-        c.disc(x, y, 5.0, WHITE);
-        let [x, y] = layout.px(last);
-        c.disc(x, y, 6.0, INK);
+        c.start_mark(layout.px(first));
+        c.end_mark(layout.px(last));
     }
     // Labels of the landmarks the task is about, on a white patch so they read over anything.
     for &i in v.visited.iter().chain(v.avoided) {
@@ -200,6 +215,7 @@ pub fn draw(v: &OutdoorPlanView<'_>) -> Canvas {
         };
         c.text(x + 10.0, y - 7.0, 2, &l.name, ink);
     }
+    c.set_clip(None);
     c.text(layout.left, 14.0, 2, v.title, INK);
     legend(&mut c, layout.left + MAP_PX + 20.0, layout.top);
     scale_bar(&mut c, &layout);
@@ -227,35 +243,33 @@ fn anchor(g: &Geometry) -> [f64; 2] {
 }
 
 fn legend(c: &mut Canvas, x: f64, y: f64) {
-    let row = 30.0;
-    let mut at = y;
-    c.text(x, at, 2, "LEGEND", INK);
-    at += row;
-    c.line([x, at + 7.0], [x + 40.0, at + 7.0], 3.0, PATH);
-    c.text(x + 50.0, at, 2, "PATH", INK);
-    for (fill, edge, label) in [
+    c.text(x, y, 2, "LEGEND", INK);
+    let row = |i: usize| y + 30.0 * i as f64;
+    c.legend_row(x, row(1), "PATH", |c, [cx, cy]| {
+        c.line([cx - 20.0, cy], [cx + 20.0, cy], 3.0, PATH)
+    });
+    for (i, (fill, edge, label)) in [
         (VISITED, VISITED_EDGE, "VISITED"),
         (AVOIDED, AVOIDED_EDGE, "AVOIDED"),
         (LANDMARK, LANDMARK_EDGE, "LANDMARK"),
         (BUILDING, BUILDING_EDGE, "BUILDING"),
-    ] {
-        at += row;
-        c.fill_rect(x + 8.0, at - 2.0, x + 32.0, at + 16.0, edge);
-        c.fill_rect(x + 10.0, at, x + 30.0, at + 14.0, fill);
-        c.text(x + 50.0, at, 2, label, INK);
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        c.legend_row(x, row(2 + i), label, |c, [cx, cy]| {
+            c.fill_rect(cx - 12.0, cy - 9.0, cx + 12.0, cy + 9.0, edge);
+            c.fill_rect(cx - 10.0, cy - 7.0, cx + 10.0, cy + 7.0, fill);
+        });
     }
-    at += row;
-    c.disc(x + 20.0, at + 7.0, 7.0, INK);
-    c.disc(x + 20.0, at + 7.0, 5.0, WHITE);
-    c.text(x + 50.0, at, 2, "START", INK);
-    at += row;
-    c.disc(x + 20.0, at + 7.0, 6.0, INK);
-    c.text(x + 50.0, at, 2, "END", INK);
-    at += row;
-    c.line([x + 20.0, at + 24.0], [x + 20.0, at], 3.0, INK);
-    c.line([x + 20.0, at], [x + 14.0, at + 8.0], 3.0, INK);
-    c.line([x + 20.0, at], [x + 26.0, at + 8.0], 3.0, INK);
-    c.text(x + 50.0, at + 6.0, 2, "NORTH", INK);
+    c.legend_row(x, row(6), "START", Canvas::start_mark);
+    c.legend_row(x, row(7), "END", Canvas::end_mark);
+    c.legend_row(x, row(8) + 6.0, "NORTH", |c, [cx, cy]| {
+        let top = cy - 13.0;
+        c.line([cx, cy + 11.0], [cx, top], 3.0, INK);
+        c.line([cx, top], [cx - 6.0, top + 8.0], 3.0, INK);
+        c.line([cx, top], [cx + 6.0, top + 8.0], 3.0, INK);
+    });
 }
 
 /// A bar of a round length (1, 2 or 5 times a power of ten metres) near a fifth of the map.
@@ -267,22 +281,83 @@ fn scale_bar(c: &mut Canvas, layout: &Layout) {
         .map(|k| k * power)
         .find(|&m| m <= target_m)
         .unwrap_or(power);
-    let (x0, y) = (layout.left, layout.top + MAP_PX + 25.0);
-    let x1 = x0 + metres * layout.px_per_m;
-    c.line([x0, y], [x1, y], 3.0, INK);
-    c.line([x0, y - 6.0], [x0, y + 6.0], 2.0, INK);
-    c.line([x1, y - 6.0], [x1, y + 6.0], 2.0, INK);
     let label = if metres >= 1000.0 {
         format!("{} KM", metres / 1000.0)
     } else {
         format!("{metres} M")
     };
-    c.text(x1 + 8.0, y - 7.0, 2, &label, INK);
+    c.scale_bar(
+        layout.left,
+        layout.top + MAP_PX + 25.0,
+        metres * layout.px_per_m,
+        &label,
+    );
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    use crate::outdoor::map::{EnuFrame, Landmark, OsmKind};
+
+    fn landmark(name: &str, lat_lon: [f64; 2]) -> Landmark {
+        Landmark {
+            name: name.into(),
+            kind: OsmKind::Node,
+            osm_id: 1,
+            tags: Default::default(),
+            geometry: Geometry::Point(lat_lon),
+        }
+    }
+
+    #[test]
+    fn the_path_avoided_and_visited_landmarks_and_attribution_are_drawn() {
+        let frame = EnuFrame::new([43.0, 7.0]);
+        let at = |e: f64, n: f64| frame.to_wgs84([e, n, 0.0]);
+        let city = CityMap {
+            frame,
+            bounds_en: [[-100.0, -100.0], [100.0, 100.0]],
+            landmarks: vec![
+                landmark("Goal", {
+                    let p = at(50.0, 50.0);
+                    [p[0], p[1]]
+                }),
+                landmark("Keep Out", {
+                    let p = at(-50.0, 50.0);
+                    [p[0], p[1]]
+                }),
+            ],
+            buildings: Vec::new(),
+        };
+        let path = [[0.0, 0.0], [50.0, 0.0], [50.0, 50.0]];
+        let (visited, avoided) = (BTreeSet::from([0]), BTreeSet::from([1]));
+        let c = draw(&OutdoorPlanView {
+            city: &city,
+            path_en: &path,
+            avoided: &avoided,
+            visited: &visited,
+            title: "F goal & G ~ keep_out",
+        });
+        let layout = Layout::new(&city, &path);
+        let [x, y] = layout.px([25.0, 0.0]);
+        assert_eq!(c.get(x as u32, y as u32), Some(PATH));
+        let [x, y] = layout.px([-50.0, 50.0]);
+        assert_eq!(c.get(x as u32, y as u32), Some(AVOIDED));
+        let [x, y] = layout.px([50.0, 50.0]);
+        assert_ne!(c.get(x as u32, y as u32), Some(LANDMARK));
+        // Nothing of the path strays to where it never went.
+        let [x, y] = layout.px([-50.0, -50.0]);
+        assert_eq!(c.get(x as u32, y as u32), Some(BACKGROUND));
+        // The attribution's box, bottom right of the map, holds its letters.
+        let right = (layout.left + MAP_PX) as u32;
+        let w = Canvas::text_width(ATTRIBUTION, 2) as u32;
+        let top = (layout.top + MAP_PX) as u32 - 20;
+        let ink = (top..top + 14)
+            .flat_map(|y| (right - w - 6..right).map(move |x| (x, y)))
+            .filter(|&(x, y)| c.get(x, y) == Some(INK))
+            .count();
+        assert!(ink > 300, "the attribution is drawn ({ink} ink pixels)");
+    }
 
     #[test]
     fn avoided_atoms_are_the_negated_ones() {
