@@ -6,6 +6,7 @@ mod bad_input;
 mod collision;
 mod dependencies;
 mod determinism;
+mod fuzz_scenarios;
 mod invalid_files;
 mod photos;
 mod scenarios;

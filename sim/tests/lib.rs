@@ -1,3 +1,6 @@
-//! The twin's flight tests: one binary, one module per concern. Nothing here renders.
+//! The twin's flight tests, fly's judge and the `aerie` CLI's refusals: one binary, one module
+//! per concern. Nothing here renders.
 
+mod cli;
 mod flight;
+mod judge;

@@ -15,17 +15,13 @@ use aerie_agent::outdoor::language::landmark_map::LandmarkMap;
 use aerie_agent::outdoor::language::resolve::ResolverKind;
 use aerie_agent::outdoor::language::translate::{Translator, TranslatorKind};
 use aerie_agent::outdoor::language::{copynet, minilm, minilm_train, tagger};
+use aerie_agent::io::Outputs;
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 
-/// The repository's `assets/`: the working directory's, else the one beside this crate.
-fn default_assets() -> PathBuf {
-    let here = PathBuf::from("assets");
-    if here.is_dir() {
-        here
-    } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets")
-    }
+/// The assets folder, found at run time (`$AERIE_ASSETS`, else beside the executable).
+fn default_assets() -> Result<PathBuf> {
+    Ok(aerie_agent::assets::assets_dir()?)
 }
 
 fn embedding_cache() -> PathBuf {
@@ -166,7 +162,10 @@ pub struct BenchLanguageArgs {
 }
 
 fn load_translator(kind: TranslatorKind, dir: Option<&Path>) -> Result<Translator> {
-    let dir = dir.map_or_else(|| kind.default_dir(&default_assets()), Path::to_path_buf);
+    let dir = match dir {
+        Some(d) => d.to_path_buf(),
+        None => kind.default_dir(&default_assets()?),
+    };
     Translator::load(kind, &dir).with_context(|| format!("loading the {} model", kind.label()))
 }
 
@@ -226,7 +225,10 @@ pub fn eval(args: &EvalLandmarksArgs) -> Result<()> {
     let resolvers = parse_resolvers(&args.resolvers)?;
     let encoder = load_encoder(resolvers.iter().any(|r| r.needs_encoder()))?;
     let mut maps = MapCache::new(&args.maps, encoder.as_ref(), Some(embedding_cache()));
-    let assets = args.assets.clone().unwrap_or_else(default_assets);
+    let assets = match &args.assets {
+        Some(a) => a.clone(),
+        None => default_assets()?,
+    };
     let mut last = None;
     for &kind in &args.ltl_models {
         let dir = match (&args.minilm_dir, kind) {
@@ -247,11 +249,10 @@ pub fn eval(args: &EvalLandmarksArgs) -> Result<()> {
         }
     }
     if let Some(report) = last {
-        println!(
-            "accuracy: {:.4} (n={})",
-            report.accuracy(),
-            report.n + data.unreadable.len()
-        );
+        for (line, why) in &report.unreadable {
+            println!("FAIL line {line} [unreadable] {why}");
+        }
+        println!("{}", report.accuracy_line());
     }
     Ok(())
 }
@@ -340,7 +341,10 @@ fn evaluate_and_print(
         report.n,
         kinds.join(", ")
     );
-    println!("  accuracy {:.4}", report.accuracy());
+    for (category, count) in report.categories() {
+        println!("  = {:<34} {count}", category.label());
+    }
+    println!("  {}", report.accuracy_line());
     report
 }
 
@@ -372,7 +376,7 @@ pub fn cross_city(args: &EvalCrossCityArgs) -> Result<()> {
     let config = MinilmDatasetConfig {
         generated_per_shape: args.generated_per_shape,
         ..MinilmDatasetConfig::new(
-            &default_assets().join("corpora"),
+            &default_assets()?.join("corpora"),
             args.train_maps.clone(),
             args.seed,
         )
@@ -404,7 +408,7 @@ pub fn cross_city(args: &EvalCrossCityArgs) -> Result<()> {
         ));
     }
     let commands = args.out.join("commands.csv");
-    write_atomically(&commands, csv.as_bytes())?;
+    Outputs::new(args.train_maps.iter().chain([&args.test_map])).write(&commands, csv.as_bytes())?;
     println!("{} commands about {key} in {}", 3 * args.per_shape, commands.display());
     let data = read_eval_csv(&commands)?;
     let maps_dir = args.test_map.parent().unwrap_or(Path::new("."));
@@ -418,7 +422,7 @@ pub fn cross_city(args: &EvalCrossCityArgs) -> Result<()> {
         &format!("cross-city: minilm trained without {key} / resolver hybrid"),
         args.show_failures,
     );
-    println!("accuracy: {:.4} (n={})", report.accuracy(), report.n);
+    println!("{}", report.accuracy_line());
     Ok(())
 }
 
@@ -429,16 +433,8 @@ fn same_path(a: &Path, b: &Path) -> bool {
     }
 }
 
-/// Writes a file through a temporary beside it, so a reader never sees half of it.
-fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))?;
-    Ok(())
-}
-
 pub fn train(args: &TrainLtlArgs) -> Result<()> {
-    let assets = default_assets();
+    let assets = default_assets()?;
     let kind = args.ltl_model;
     let corpora = args
         .corpora
@@ -509,7 +505,7 @@ fn checked_out(args: &TrainLtlArgs, corpora: &Path, maps: &[PathBuf]) -> Result<
         bail!(
             "--out is required: name a new folder (to replace the shipped model, name {} \
              explicitly)",
-            kind.default_dir(&default_assets()).display()
+            kind.default_dir(&default_assets()?).display()
         );
     };
     if out.is_file() {
@@ -571,7 +567,8 @@ fn train_minilm(args: &TrainLtlArgs, corpora: &Path, maps: Vec<PathBuf>) -> Resu
                 settings.learning_rate,
                 settings.hidden
             );
-            write_atomically(&out.join("TRAINING.txt"), record.as_bytes())?;
+            Outputs::new(maps.iter().map(PathBuf::as_path).chain([corpora]))
+                .write(&out.join("TRAINING.txt"), record.as_bytes())?;
             println!("saved to {} in {wall:.0} s", out.display());
             out
         }
@@ -698,7 +695,7 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
         let translator = load_translator(kind, None)?;
         let mut times = Vec::new();
         let mut errors: std::collections::BTreeMap<&str, usize> = Default::default();
-        let cpu_before = process_cpu_secs();
+        let cpu_before = aerie_agent::cpu_time::process_cpu_s();
         for _ in 0..args.repeat {
             for c in &commands {
                 let t = std::time::Instant::now();
@@ -709,7 +706,7 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
                 }
             }
         }
-        let cpu = process_cpu_secs()
+        let cpu = aerie_agent::cpu_time::process_cpu_s()
             .zip(cpu_before)
             .map(|(after, before)| after - before);
         times.sort_by(f64::total_cmp);
@@ -750,20 +747,10 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
     Ok(())
 }
 
-/// User + system CPU seconds of this process so far (Linux `/proc`; `None` elsewhere).
-fn process_cpu_secs() -> Option<f64> {
-    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
-    // Fields after the parenthesised command name; utime and stime are the 12th and 13th.
-    let rest = stat.rsplit_once(')')?.1;
-    let fields: Vec<&str> = rest.split_whitespace().collect();
-    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
-    Some(ticks / 100.0)
-}
-
 fn sweep(maps: &[PathBuf]) -> Result<()> {
     use aerie_agent::outdoor::language::tune::{self, quantile};
     let encoder = SentenceEncoder::load_default()?;
-    let junk = tune::junk_words(&default_assets().join("corpora"), 60)?;
+    let junk = tune::junk_words(&default_assets()?.join("corpora"), 60)?;
     let settings = tune::default_settings();
     for path in maps {
         let index = LandmarkIndex::build(
