@@ -276,7 +276,13 @@ fn two_landmarks_of_one_kind_are_reported_as_ambiguous() {
     )
     .unwrap();
     let index = LandmarkIndex::build(map, Some(&e), None).unwrap();
-    match ground(&t, ResolverKind::Hybrid, &index, Some(&e), "go to the bakery") {
+    match ground(
+        &t,
+        ResolverKind::Hybrid,
+        &index,
+        Some(&e),
+        "go to the bakery",
+    ) {
         Err(OutdoorGroundingError::Ambiguous {
             expression,
             candidates,
@@ -288,8 +294,39 @@ fn two_landmarks_of_one_kind_are_reported_as_ambiguous() {
         other => panic!("expected Ambiguous, got {other:?}"),
     }
     // Named, the same landmark is no longer ambiguous.
-    let g = ground(&t, ResolverKind::Hybrid, &index, Some(&e), "go to golden crust").unwrap();
+    let g = ground(
+        &t,
+        ResolverKind::Hybrid,
+        &index,
+        Some(&e),
+        "go to golden crust",
+    )
+    .unwrap();
     assert_eq!(g.grounded.to_string(), "F golden_crust");
+}
+
+#[test]
+fn of_two_landmarks_of_one_kind_the_one_wikipedia_knows_is_meant() {
+    let t = translator(TranslatorKind::Minilm);
+    let e = encoder();
+    let map = LandmarkMap::from_json(
+        r#"{
+        "Port Hercule": {"leisure": "marina", "wikidata": "Q7230673"},
+        "Port du Petit Portier": {"leisure": "marina"},
+        "City Hall": {"amenity": "townhall"}
+    }"#,
+    )
+    .unwrap();
+    let index = LandmarkIndex::build(map, Some(&e), None).unwrap();
+    let g = ground(
+        &t,
+        ResolverKind::Hybrid,
+        &index,
+        Some(&e),
+        "fly to the marina",
+    )
+    .unwrap();
+    assert_eq!(g.grounded.to_string(), "F port_hercule");
 }
 
 #[test]
@@ -302,7 +339,14 @@ fn minilm_refuses_empty_and_placeless_commands() {
         Err(OutdoorGroundingError::EmptyCommand)
     ));
     assert_placeless(
-        ground(&t, ResolverKind::Hybrid, &index, Some(&e), "hello how are you today").unwrap_err(),
+        ground(
+            &t,
+            ResolverKind::Hybrid,
+            &index,
+            Some(&e),
+            "hello how are you today",
+        )
+        .unwrap_err(),
     );
 }
 
@@ -333,12 +377,25 @@ fn cli(args: &[&str]) -> std::process::Output {
 fn train_ltl_never_overwrites_silently() {
     let out = cli(&["train", "ltl", "--ltl-model", "tagger", "--steps", "1"]);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && err.contains("--out is required"), "{err}");
+    assert!(
+        !out.status.success() && err.contains("--out is required"),
+        "{err}"
+    );
     let out = cli(&[
-        "train", "ltl", "--ltl-model", "tagger", "--steps", "1", "--out", "assets/corpora",
+        "train",
+        "ltl",
+        "--ltl-model",
+        "tagger",
+        "--steps",
+        "1",
+        "--out",
+        "assets/corpora",
     ]);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && err.contains("would overwrite"), "{err}");
+    assert!(
+        !out.status.success() && err.contains("would overwrite"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -350,7 +407,17 @@ fn bench_language_refuses_nothing_to_time() {
     let dir = tempfile::tempdir().unwrap();
     let empty = dir.path().join("none.txt");
     std::fs::write(&empty, "\n  \n").unwrap();
-    let out = cli(&["bench", "language", "--map", map, "--commands", empty.to_str().unwrap()]);
+    let out = cli(&[
+        "bench",
+        "language",
+        "--map",
+        map,
+        "--commands",
+        empty.to_str().unwrap(),
+    ]);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && err.contains("no commands"), "{err}");
+    assert!(
+        !out.status.success() && err.contains("no commands"),
+        "{err}"
+    );
 }

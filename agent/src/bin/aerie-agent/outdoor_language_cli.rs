@@ -1,21 +1,21 @@
 //! Outdoor language verbs: `ground --map`, `eval landmarks`, `eval cross-city`, `train ltl`,
 //! `bench language`. Each is a thin shell over `aerie_agent::outdoor::language`.
 
+use aerie_agent::io::Outputs;
 use aerie_agent::outdoor::language::augment::AugmentedExample;
 use aerie_agent::outdoor::language::dataset::{self, DatasetConfig};
 use aerie_agent::outdoor::language::embed::SentenceEncoder;
 use aerie_agent::outdoor::language::eval::{
     evaluate, read_eval_csv, shape, EvalData, MapCache, Outcome, Report,
 };
-use aerie_agent::outdoor::language::ground::OutdoorGroundingError;
-use aerie_agent::text::atom_name;
 use aerie_agent::outdoor::language::ground::ground as ground_command;
+use aerie_agent::outdoor::language::ground::OutdoorGroundingError;
 use aerie_agent::outdoor::language::index::{cache_root, LandmarkIndex};
 use aerie_agent::outdoor::language::landmark_map::LandmarkMap;
 use aerie_agent::outdoor::language::resolve::ResolverKind;
 use aerie_agent::outdoor::language::translate::{Translator, TranslatorKind};
 use aerie_agent::outdoor::language::{copynet, minilm, minilm_train, tagger};
-use aerie_agent::io::Outputs;
+use aerie_agent::text::atom_name;
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -52,11 +52,7 @@ pub struct EvalLandmarksArgs {
     #[arg(long)]
     maps: PathBuf,
     /// Translation models to measure (the last one listed is reported in the final line).
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "copynet,tagger,minilm"
-    )]
+    #[arg(long, value_delimiter = ',', default_value = "copynet,tagger,minilm")]
     ltl_models: Vec<TranslatorKind>,
     /// Resolvers to measure; `all` is every resolver (the last one is the final line's).
     #[arg(long, value_delimiter = ',', default_value = "hybrid")]
@@ -182,13 +178,7 @@ pub fn ground(command: &str, map: &Path, args: &OutdoorGroundArgs) -> Result<()>
     let encoder = load_encoder(resolver.needs_encoder())?;
     let landmarks = LandmarkMap::load(map)?;
     let index = LandmarkIndex::build(landmarks, encoder.as_ref(), Some(&embedding_cache()))?;
-    let g = ground_command(
-        &translator,
-        resolver,
-        &index,
-        encoder.as_ref(),
-        command,
-    )?;
+    let g = ground_command(&translator, resolver, &index, encoder.as_ref(), command)?;
     println!("lifted:   {}", g.lifted_text());
     for e in &g.expressions {
         println!("  {:?}", e.expression);
@@ -206,7 +196,10 @@ fn parse_resolvers(names: &[String]) -> Result<Vec<ResolverKind>> {
         if name == "all" {
             out.extend(ResolverKind::ALL);
         } else {
-            out.push(name.parse::<ResolverKind>().map_err(|e| anyhow::anyhow!(e))?);
+            out.push(
+                name.parse::<ResolverKind>()
+                    .map_err(|e| anyhow::anyhow!(e))?,
+            );
         }
     }
     Ok(out)
@@ -369,7 +362,10 @@ pub fn cross_city(args: &EvalCrossCityArgs) -> Result<()> {
         );
     }
     if args.train_maps.iter().any(|m| same_path(m, &args.test_map)) {
-        bail!("the test city {} is among the training maps", args.test_map.display());
+        bail!(
+            "the test city {} is among the training maps",
+            args.test_map.display()
+        );
     }
     let encoder = SentenceEncoder::load_default()?;
     let started = std::time::Instant::now();
@@ -396,7 +392,9 @@ pub fn cross_city(args: &EvalCrossCityArgs) -> Result<()> {
         .context("the test map needs a file name")?
         .to_string_lossy()
         .into_owned();
-    let pool = Pool::new(plannable(landmark_pool(std::slice::from_ref(&args.test_map))?));
+    let pool = Pool::new(plannable(landmark_pool(std::slice::from_ref(
+        &args.test_map,
+    ))?));
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(args.seed ^ 0xc1_7e5);
     let mut csv = String::from("nl_command,ltl,map_name\n");
     for i in 0..3 * args.per_shape {
@@ -408,8 +406,13 @@ pub fn cross_city(args: &EvalCrossCityArgs) -> Result<()> {
         ));
     }
     let commands = args.out.join("commands.csv");
-    Outputs::new(args.train_maps.iter().chain([&args.test_map])).write(&commands, csv.as_bytes())?;
-    println!("{} commands about {key} in {}", 3 * args.per_shape, commands.display());
+    Outputs::new(args.train_maps.iter().chain([&args.test_map]))
+        .write(&commands, csv.as_bytes())?;
+    println!(
+        "{} commands about {key} in {}",
+        3 * args.per_shape,
+        commands.display()
+    );
     let data = read_eval_csv(&commands)?;
     let maps_dir = args.test_map.parent().unwrap_or(Path::new("."));
     let mut maps = MapCache::new(maps_dir, Some(&encoder), Some(embedding_cache()));
@@ -588,7 +591,10 @@ fn train_minilm(args: &TrainLtlArgs, corpora: &Path, maps: Vec<PathBuf>) -> Resu
         }
     }
     for tie_margin in [0.0, 0.02] {
-        grid.push(JointSettings { tie_margin, ..JOINT });
+        grid.push(JointSettings {
+            tie_margin,
+            ..JOINT
+        });
     }
     let tallies = minilm_train::ground_generated(
         &translator,
@@ -597,7 +603,10 @@ fn train_minilm(args: &TrainLtlArgs, corpora: &Path, maps: Vec<PathBuf>) -> Resu
         &grid,
         Some(&embedding_cache()),
     )?;
-    println!("validation grounding ({} commands, training maps only):", data.validation.len());
+    println!(
+        "validation grounding ({} commands, training maps only):",
+        data.validation.len()
+    );
     for (s, t) in grid.iter().zip(&tallies) {
         let [correct, refused, ambiguous, wrong, n] = t.total();
         let per_shape: Vec<String> = t
@@ -732,7 +741,11 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
         println!(
             "  grounding errors: {failed} of {} ({})",
             times.len(),
-            if kinds.is_empty() { "none".into() } else { kinds.join(", ") }
+            if kinds.is_empty() {
+                "none".into()
+            } else {
+                kinds.join(", ")
+            }
         );
         means.push((kind, mean));
     }

@@ -197,7 +197,10 @@ impl SentenceEncoder {
                     continue;
                 };
                 let v = &states[piece];
-                for (s, x) in sums[w * EMBEDDING_DIM..(w + 1) * EMBEDDING_DIM].iter_mut().zip(v) {
+                for (s, x) in sums[w * EMBEDDING_DIM..(w + 1) * EMBEDDING_DIM]
+                    .iter_mut()
+                    .zip(v)
+                {
                     *s += x;
                 }
                 sentence.iter_mut().zip(v).for_each(|(s, x)| *s += x);

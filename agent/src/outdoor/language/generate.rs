@@ -35,44 +35,147 @@ fn pick<'a>(rng: &mut impl Rng, list: &[&'a str], phrasing: Phrasing) -> &'a str
 }
 
 const OPENERS: [&str; 18] = [
-    "please", "hey drone", "ok", "alright", "i need you to", "can you", "could you please",
-    "i want you to", "drone", "make sure to", "you should", "now", "go ahead and", "hi",
-    "i'd like you to", "quick task", "would you", "so",
+    "please",
+    "hey drone",
+    "ok",
+    "alright",
+    "i need you to",
+    "can you",
+    "could you please",
+    "i want you to",
+    "drone",
+    "make sure to",
+    "you should",
+    "now",
+    "go ahead and",
+    "hi",
+    "i'd like you to",
+    "quick task",
+    "would you",
+    "so",
 ];
 /// Clauses that say why, naming no place ("i want pizza, go to nice slice").
 const ASIDES: [&str; 12] = [
-    "i want pizza", "im hungry", "i need coffee", "its urgent", "i am late", "the package is ready",
-    "we need supplies", "it is raining", "i want to buy a book", "my friend is waiting",
-    "i need medicine", "time to shop",
+    "i want pizza",
+    "im hungry",
+    "i need coffee",
+    "its urgent",
+    "i am late",
+    "the package is ready",
+    "we need supplies",
+    "it is raining",
+    "i want to buy a book",
+    "my friend is waiting",
+    "i need medicine",
+    "time to shop",
 ];
 const CLOSERS: [&str; 14] = [
-    "please", "thanks", "thank you", "now", "asap", "and land there", "and hover there",
-    "and wait there", "quickly", "when you can", "and stay there", "if you can", "right away",
+    "please",
+    "thanks",
+    "thank you",
+    "now",
+    "asap",
+    "and land there",
+    "and hover there",
+    "and wait there",
+    "quickly",
+    "when you can",
+    "and stay there",
+    "if you can",
+    "right away",
     "and take a picture",
 ];
 const VISIT: [&str; 45] = [
-    "go to", "fly to", "head to", "head over to", "take me to", "navigate to", "get to",
-    "travel to", "proceed to", "move to", "make your way to", "visit", "stop at", "stop by",
-    "drop by", "swing by", "land at", "find", "reach", "bring me to", "fly over to",
-    "go over to", "pay a visit to", "go and see", "fly towards", "arrive at", "end up at",
-    "go visit", "i want to go to", "i would like to go to", "lets go to", "get me to",
-    "go find", "fly me to", "check out", "go", "hover at", "fly over", "go down to",
-    "make a stop at", "run to", "go straight to", "find your way to", "take off for",
+    "go to",
+    "fly to",
+    "head to",
+    "head over to",
+    "take me to",
+    "navigate to",
+    "get to",
+    "travel to",
+    "proceed to",
+    "move to",
+    "make your way to",
+    "visit",
+    "stop at",
+    "stop by",
+    "drop by",
+    "swing by",
+    "land at",
+    "find",
+    "reach",
+    "bring me to",
+    "fly over to",
+    "go over to",
+    "pay a visit to",
+    "go and see",
+    "fly towards",
+    "arrive at",
+    "end up at",
+    "go visit",
+    "i want to go to",
+    "i would like to go to",
+    "lets go to",
+    "get me to",
+    "go find",
+    "fly me to",
+    "check out",
+    "go",
+    "hover at",
+    "fly over",
+    "go down to",
+    "make a stop at",
+    "run to",
+    "go straight to",
+    "find your way to",
+    "take off for",
     "aim for",
 ];
 /// "first A ... B": connectives that keep the order of the words.
 const THEN: [&str; 22] = [
-    "then", "and then", "after that", "afterwards", "next", "and after that", "then after",
-    "and next", "followed by", "and finally", "once there", "when you are done", "and later",
-    "after which", "and once you are done", "subsequently", "after you get there",
-    "and after", "later", "then on to", "thereafter", "and when finished",
+    "then",
+    "and then",
+    "after that",
+    "afterwards",
+    "next",
+    "and after that",
+    "then after",
+    "and next",
+    "followed by",
+    "and finally",
+    "once there",
+    "when you are done",
+    "and later",
+    "after which",
+    "and once you are done",
+    "subsequently",
+    "after you get there",
+    "and after",
+    "later",
+    "then on to",
+    "thereafter",
+    "and when finished",
 ];
 /// Words that open the second visit of a command in two sentences.
 const SENTENCE_THEN: [&str; 8] = [
-    "then", "after that", "next", "afterwards", "once done", "when done", "later", "and then",
+    "then",
+    "after that",
+    "next",
+    "afterwards",
+    "once done",
+    "when done",
+    "later",
+    "and then",
 ];
 /// Sequences written with the second place first: `{A}` is still visited first.
-const REVERSED: [&str; 12] = [
+const REVERSED: [&str; 18] = [
+    "{V} {B} but on the way stop at {A}",
+    "{V} {B} and on the way {v} {A}",
+    "{V} {B} stopping at {A} on the way",
+    "{V} {B} but {v} {A} first",
+    "{V} {B} only after {A}",
+    "before heading to {B} make a stop at {A}",
     "{V} {B} but stop at {A} first",
     "{V} {B} after visiting {A}",
     "before going to {B} stop at {A}",
@@ -87,7 +190,13 @@ const REVERSED: [&str; 12] = [
     "{V} {B} and visit {A} beforehand",
 ];
 /// Sequences in the words' order, beyond "{V} A {then} {v} B".
-const FORWARD: [&str; 13] = [
+const FORWARD: [&str; 19] = [
+    "{V} {A} before going to {B}",
+    "once you have been to {A} {v} {B}",
+    "after {A} {v} {B}",
+    "after visiting {A} {v} {B}",
+    "when you are done at {A} {v} {B}",
+    "{V} {A} and then {B}",
     "{V} {A} on the way to {B}",
     "first {v} {A} then {v} {B}",
     "{V} {A} before heading to {B}",
@@ -158,17 +267,37 @@ const AVOID_SENTENCE: [&str; 8] = [
 ];
 /// Manoeuvres that name no place, mixed in as their own clause.
 const MANOEUVRES: [&str; 18] = [
-    "turn left", "turn right", "take a sharp left", "take a sharp right", "go straight",
-    "head north", "go two blocks", "fly up a bit", "make a left", "continue straight",
-    "go down the street", "cross the street", "follow the road", "keep going straight",
-    "make a u turn", "head south", "bear left", "go east",
+    "turn left",
+    "turn right",
+    "take a sharp left",
+    "take a sharp right",
+    "go straight",
+    "head north",
+    "go two blocks",
+    "fly up a bit",
+    "make a left",
+    "continue straight",
+    "go down the street",
+    "cross the street",
+    "follow the road",
+    "keep going straight",
+    "make a u turn",
+    "head south",
+    "bear left",
+    "go east",
 ];
 /// Everyday names for what OSM tags a place as, by the description's last words.
 const SYNONYMS: [(&str, &[&str]); 14] = [
-    ("pharmacy", &["drug store", "pharmacy", "medicine store", "chemist"]),
+    (
+        "pharmacy",
+        &["drug store", "pharmacy", "medicine store", "chemist"],
+    ),
     ("chemist shop", &["drug store", "chemist", "pharmacy"]),
     ("cafe", &["coffee shop", "cafe", "coffee place"]),
-    ("fast food", &["fast food place", "burger joint", "fast food restaurant"]),
+    (
+        "fast food",
+        &["fast food place", "burger joint", "fast food restaurant"],
+    ),
     ("restaurant", &["restaurant", "place to eat", "eatery"]),
     ("bar", &["bar", "pub"]),
     ("pub", &["pub", "bar"]),
@@ -181,8 +310,20 @@ const SYNONYMS: [(&str, &[&str]); 14] = [
     ("clothes shop", &["clothing store", "clothes shop"]),
 ];
 const GENERIC_LAST: [&str; 14] = [
-    "bakery", "cafe", "restaurant", "bar", "hotel", "pizza", "deli", "market", "store", "shop",
-    "grill", "kitchen", "house", "coffee",
+    "bakery",
+    "cafe",
+    "restaurant",
+    "bar",
+    "hotel",
+    "pizza",
+    "deli",
+    "market",
+    "store",
+    "shop",
+    "grill",
+    "kitchen",
+    "house",
+    "coffee",
 ];
 
 /// How a place was referred to.
@@ -339,7 +480,11 @@ fn expression(
                     .iter()
                     .all(|w| pool.word_counts.get(w).is_some_and(|&n| n == 1) && w.len() > 2);
                 if !unique || distinctive {
-                    return (part.join(" "), ExpressionKind::Partial, rng.random_bool(0.3));
+                    return (
+                        part.join(" "),
+                        ExpressionKind::Partial,
+                        rng.random_bool(0.3),
+                    );
                 }
             }
             37..=52 => {
@@ -349,7 +494,11 @@ fn expression(
                 if let Some(w) = misspelt.get_mut(i) {
                     if w.len() >= 4 {
                         *w = slip(rng, w);
-                        return (misspelt.join(" "), ExpressionKind::Misspelt, rng.random_bool(0.4));
+                        return (
+                            misspelt.join(" "),
+                            ExpressionKind::Misspelt,
+                            rng.random_bool(0.4),
+                        );
                     }
                 }
             }
@@ -396,11 +545,7 @@ impl Builder {
 }
 
 /// One command about `targets` (landmark indices into the pool) with `roles`.
-fn compose(
-    rng: &mut impl Rng,
-    phrasing: Phrasing,
-    shape: usize,
-) -> (Builder, Vec<Role>) {
+fn compose(rng: &mut impl Rng, phrasing: Phrasing, shape: usize) -> (Builder, Vec<Role>) {
     let mut b = Builder { pieces: Vec::new() };
     if rng.random_bool(0.08) {
         b.text(pick(rng, &ASIDES, phrasing));

@@ -12,13 +12,13 @@
 
 use super::embed::SentenceEncoder;
 use super::index::LandmarkIndex;
-use super::model_io::LtlModelError;
 use super::lexical::Trigrams;
+use super::minilm::Reading;
+use super::model_io::LtlModelError;
 use super::resolve::{
     no_good_match, score_many, top_k, trim_expression, Candidate, ResolveError, ResolverKind,
     NEAR_EXACT,
 };
-use super::minilm::Reading;
 use super::tagger::LiftedTranslation;
 use super::translate::Translator;
 use crate::ltl::Formula;
@@ -123,11 +123,25 @@ pub fn ground_with(
     command: &str,
     settings: &JointSettings,
 ) -> Result<OutdoorGrounding, OutdoorGroundingError> {
-    let JointSettings {
-        joint_weight,
-        tie_margin,
-        ..
-    } = *settings;
+    prepare(translator, resolver, index, encoder, command)?.choose(index, settings)
+}
+
+/// A command's readings with every expression resolved: the part of grounding that does
+/// not depend on the joint settings, so calibration computes it once per command.
+pub struct Prepared {
+    resolver: ResolverKind,
+    readings: Vec<Reading>,
+    texts: Vec<String>,
+    tops: Vec<Vec<Candidate>>,
+}
+
+pub fn prepare(
+    translator: &Translator,
+    resolver: ResolverKind,
+    index: &LandmarkIndex,
+    encoder: Option<&SentenceEncoder>,
+    command: &str,
+) -> Result<Prepared, OutdoorGroundingError> {
     let tokens = tokenize(command);
     if tokens.is_empty() {
         return Err(OutdoorGroundingError::EmptyCommand);
@@ -143,74 +157,116 @@ pub fn ground_with(
     }
     let scores = score_many(resolver, index, encoder, &texts)?;
     let tops: Vec<Vec<Candidate>> = scores.iter().map(|s| top_k(index, s, 3)).collect();
-    let top_of = |e: &String| &tops[texts.iter().position(|t| t == e).expect("resolved")];
-    let threshold = settings.threshold.unwrap_or(resolver.threshold());
-    let mut best: Option<(f32, &Reading)> = None;
-    for r in &readings {
-        let mut total = r.log_prob;
-        let mut good = true;
-        let mut places: Vec<&str> = Vec::new();
-        for e in &r.lifted.expressions {
-            let best = top_of(e).first();
-            let score = best.map_or(f32::MIN, |c| c.score);
-            good &= score >= threshold;
-            total += joint_weight * score;
-            // Two expressions on one landmark would repeat an atom ("i want pizza, go to
-            // nice slice"): some other reading says it better.
-            if let Some(c) = best {
-                good &= !places.contains(&c.name.as_str());
-                places.push(&c.name);
+    Ok(Prepared {
+        resolver,
+        readings,
+        texts,
+        tops,
+    })
+}
+
+impl Prepared {
+    /// The best reading whose every expression resolves under `settings`, grounded.
+    pub fn choose(
+        &self,
+        index: &LandmarkIndex,
+        settings: &JointSettings,
+    ) -> Result<OutdoorGrounding, OutdoorGroundingError> {
+        let JointSettings {
+            joint_weight,
+            tie_margin,
+            ..
+        } = *settings;
+        let (readings, texts, tops, resolver) =
+            (&self.readings, &self.texts, &self.tops, self.resolver);
+        let top_of = |e: &String| &tops[texts.iter().position(|t| t == e).expect("resolved")];
+        let threshold = settings.threshold.unwrap_or(resolver.threshold());
+        let mut best: Option<(f32, &Reading)> = None;
+        for r in readings {
+            let mut total = r.log_prob;
+            let mut good = true;
+            let mut places: Vec<&str> = Vec::new();
+            for e in &r.lifted.expressions {
+                let best = top_of(e).first();
+                let score = best.map_or(f32::MIN, |c| c.score);
+                good &= score >= threshold;
+                total += joint_weight * score;
+                // Two expressions on one landmark would repeat an atom ("i want pizza, go to
+                // nice slice"): some other reading says it better.
+                if let Some(c) = best {
+                    good &= !places.contains(&c.name.as_str());
+                    places.push(&c.name);
+                }
+            }
+            if good && best.as_ref().is_none_or(|b| total > b.0) {
+                best = Some((total, r));
             }
         }
-        if good && best.as_ref().is_none_or(|b| total > b.0) {
-            best = Some((total, r));
-        }
-    }
-    let Some((_, reading)) = best else {
-        let first = &readings[0];
-        let failed = first
-            .lifted
-            .expressions
-            .iter()
-            .find(|e| top_of(e).first().is_none_or(|c| c.score < threshold))
-            .expect("a refused reading has a failed expression");
-        return Err(no_good_match(failed, threshold, top_of(failed)).into());
-    };
-    let mut expressions = Vec::new();
-    for e in &reading.lifted.expressions {
-        let candidates = top_of(e).clone();
-        let tied = ties(index, e, &candidates, tie_margin);
-        if tied.len() > 1 {
-            return Err(OutdoorGroundingError::Ambiguous {
+        let Some((_, reading)) = best else {
+            let first = &readings[0];
+            let failed = first
+                .lifted
+                .expressions
+                .iter()
+                .find(|e| top_of(e).first().is_none_or(|c| c.score < threshold))
+                .expect("a refused reading has a failed expression");
+            return Err(no_good_match(failed, threshold, top_of(failed)).into());
+        };
+        let mut expressions = Vec::new();
+        for e in &reading.lifted.expressions {
+            let mut candidates = top_of(e).clone();
+            let tied = ties(index, e, &candidates, tie_margin);
+            if let [chosen] = &tied[..] {
+                // A notable place may have won a tie from behind: it is the one meant.
+                if let Some(at) = candidates.iter().position(|c| c.name == chosen.name) {
+                    let c = candidates.remove(at);
+                    candidates.insert(0, c);
+                }
+            }
+            if tied.len() > 1 {
+                return Err(OutdoorGroundingError::Ambiguous {
+                    expression: e.clone(),
+                    candidates: tied,
+                });
+            }
+            expressions.push(ResolvedExpression {
                 expression: e.clone(),
-                candidates: tied,
+                candidates,
             });
         }
-        expressions.push(ResolvedExpression {
-            expression: e.clone(),
-            candidates,
+        let lifted = reading.lifted.clone();
+        let grounded = lifted.formula.map_atoms(&mut |slot| {
+            slot_index(slot)
+                .and_then(|i| expressions.get(i))
+                .map_or(slot.to_string(), |e| atom_name(&e.candidates[0].name))
         });
+        Ok(OutdoorGrounding {
+            lifted,
+            expressions,
+            grounded,
+        })
     }
-    let lifted = reading.lifted.clone();
-    let grounded = lifted.formula.map_atoms(&mut |slot| {
-        slot_index(slot)
-            .and_then(|i| expressions.get(i))
-            .map_or(slot.to_string(), |e| atom_name(&e.candidates[0].name))
-    });
-    Ok(OutdoorGrounding {
-        lifted,
-        expressions,
-        grounded,
-    })
 }
 
 /// A description shared by landmarks ("bakery") ties them within this margin when the
 /// expression does not spell the best one's name.
 pub const DESCRIPTION_TIE: f32 = 0.05;
 
+/// Whether OSM links a landmark to Wikipedia or Wikidata: the casino of Monte Carlo, not the
+/// hotel's gaming room. Geocoders rank by the same signal (Nominatim's importance).
+fn notable(index: &LandmarkIndex, name: &str) -> bool {
+    index
+        .map
+        .landmarks
+        .iter()
+        .find(|l| l.name == name)
+        .is_some_and(|l| l.tags.contains_key("wikidata") || l.tags.contains_key("wikipedia"))
+}
+
 /// The candidates the best one cannot be told from: any within `tie_margin`, and, when the
 /// expression does not spell the best one's name, those within `DESCRIPTION_TIE` that share
-/// its description (two bakeries for "the bakery").
+/// its description (two bakeries for "the bakery"). When a description ties several and just
+/// one of them is notable, that one is meant ("the marina" of Monaco is Port Hercule).
 fn ties(
     index: &LandmarkIndex,
     expression: &str,
@@ -229,9 +285,9 @@ fn ties(
             .map(|i| &index.categories[i])
     };
     let best_categories = categories(&best.name);
-    let spelt = Trigrams::of(&trim_expression(expression)).cosine(&Trigrams::of(&best.name))
-        >= NEAR_EXACT;
-    candidates
+    let spelt =
+        Trigrams::of(&trim_expression(expression)).cosine(&Trigrams::of(&best.name)) >= NEAR_EXACT;
+    let tied = candidates
         .iter()
         .filter(|c| {
             let gap = best.score - c.score;
@@ -244,5 +300,12 @@ fn ties(
             gap <= tie_margin || same_kind
         })
         .cloned()
-        .collect()
+        .collect::<Vec<_>>();
+    if tied.len() > 1 && !spelt {
+        let mut notables = tied.iter().filter(|c| notable(index, &c.name));
+        if let (Some(one), None) = (notables.next(), notables.next()) {
+            return vec![one.clone()];
+        }
+    }
+    tied
 }

@@ -33,8 +33,11 @@ struct Vectors {
 pub struct LandmarkIndex {
     pub map: LandmarkMap,
     pub categories: Vec<Categories>,
-    /// Trigrams of the name and (where there is one) the address of each landmark.
-    pub trigrams: Vec<Vec<Trigrams>>,
+    /// Trigrams of each landmark's names (its `name`, then the other names OSM gives it:
+    /// `name:en`, `alt_name`, `official_name`, `short_name`).
+    pub name_trigrams: Vec<Vec<(String, Trigrams)>>,
+    /// Trigrams of each landmark's address, where it has one, with its house numbers.
+    pub address_trigrams: Vec<Option<(Trigrams, Option<HouseNumbers>)>>,
     pub tfidf: TfIdf,
     vectors: Option<Vectors>,
 }
@@ -59,13 +62,32 @@ impl LandmarkIndex {
         cache_dir: Option<&Path>,
     ) -> Result<Self, IndexError> {
         let categories: Vec<Categories> = map.landmarks.iter().map(Categories::of).collect();
-        let trigrams = categories
+        let name_trigrams = map
+            .landmarks
             .iter()
-            .map(|c| {
-                std::iter::once(&c.name)
-                    .chain(c.address.as_ref())
-                    .map(|t| Trigrams::of(t))
+            .map(|l| {
+                let others = OTHER_NAME_KEYS
+                    .iter()
+                    .filter_map(|k| l.tags.get(*k))
+                    .flat_map(|v| v.split(';'))
+                    .map(str::trim)
+                    .filter(|v| !v.is_empty() && *v != l.name);
+                std::iter::once(l.name.as_str())
+                    .chain(others)
+                    .map(|n| (n.to_string(), Trigrams::of(n)))
                     .collect()
+            })
+            .collect();
+        let address_trigrams = map
+            .landmarks
+            .iter()
+            .zip(&categories)
+            .map(|(l, c)| {
+                let numbers = l
+                    .tags
+                    .get("addr:housenumber")
+                    .and_then(|n| HouseNumbers::parse(n));
+                c.address.as_ref().map(|a| (Trigrams::of(a), numbers))
             })
             .collect();
         let documents: Vec<String> = categories
@@ -80,7 +102,8 @@ impl LandmarkIndex {
         Ok(Self {
             map,
             categories,
-            trigrams,
+            name_trigrams,
+            address_trigrams,
             tfidf,
             vectors,
         })
@@ -103,6 +126,42 @@ impl LandmarkIndex {
     /// Vectors of every category combination; `None` without the encoder.
     pub fn combination_vectors(&self) -> Option<&[Vec<f32>]> {
         self.vectors.as_ref().map(|v| v.combination.as_slice())
+    }
+}
+
+/// Tags that name a place besides `name`: an English name on a map in another language
+/// ("Port Hercules"), or the name people use ("MoMA").
+const OTHER_NAME_KEYS: [&str; 4] = ["name:en", "alt_name", "official_name", "short_name"];
+
+/// The house numbers an address covers: `97`, a range `75-91`, or the first of a list
+/// (`10;12`), as an inclusive range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct HouseNumbers {
+    pub first: u32,
+    pub last: u32,
+}
+
+impl HouseNumbers {
+    pub fn parse(text: &str) -> Option<Self> {
+        let first_item = text.split([';', ',']).next()?.trim();
+        let digits = |s: &str| -> Option<u32> {
+            let d: String = s.trim().chars().take_while(char::is_ascii_digit).collect();
+            d.parse().ok()
+        };
+        match first_item.split_once('-') {
+            Some((a, b)) => {
+                let (a, b) = (digits(a)?, digits(b)?);
+                Some(Self {
+                    first: a.min(b),
+                    last: a.max(b),
+                })
+            }
+            None => digits(first_item).map(|n| Self { first: n, last: n }),
+        }
+    }
+
+    pub fn contains(self, n: u32) -> bool {
+        (self.first..=self.last).contains(&n)
     }
 }
 

@@ -46,7 +46,12 @@ struct Mlp {
 }
 
 impl Mlp {
-    fn new(input: usize, hidden: usize, output: usize, vb: VarBuilder) -> candle_core::Result<Self> {
+    fn new(
+        input: usize,
+        hidden: usize,
+        output: usize,
+        vb: VarBuilder,
+    ) -> candle_core::Result<Self> {
         Ok(Self {
             first: candle_nn::linear(input, hidden, vb.pp("l1"))?,
             second: candle_nn::linear(hidden, output, vb.pp("l2"))?,
@@ -83,7 +88,12 @@ impl Heads {
         Self::build(meta, vb, device)
     }
 
-    fn log_probs(&self, head: &Mlp, rows: Vec<f32>, width: usize) -> Result<Vec<Vec<f32>>, LtlModelError> {
+    fn log_probs(
+        &self,
+        head: &Mlp,
+        rows: Vec<f32>,
+        width: usize,
+    ) -> Result<Vec<Vec<f32>>, LtlModelError> {
         let n = rows.len() / width;
         let x = Tensor::from_vec(rows, (n, width), &self.device)?;
         Ok(candle_nn::ops::log_softmax(&head.forward(&x)?, D::Minus1)?.to_vec2()?)
@@ -94,7 +104,9 @@ impl Heads {
         if states.words == 0 {
             return Ok(Vec::new());
         }
-        let rows = (0..states.words).flat_map(|i| tag_features(states, i)).collect();
+        let rows = (0..states.words)
+            .flat_map(|i| tag_features(states, i))
+            .collect();
         self.log_probs(&self.tag, rows, TAG_INPUT)
     }
 
@@ -340,7 +352,11 @@ impl MinilmTranslator {
         for k in 0..best.len() {
             let (s, e) = best[k];
             let lo = if k == 0 { 0 } else { best[k - 1].1 };
-            let hi = if k + 1 == best.len() { n } else { best[k + 1].0 };
+            let hi = if k + 1 == best.len() {
+                n
+            } else {
+                best[k + 1].0
+            };
             let mut with = |span: (usize, usize)| {
                 let mut v = best.clone();
                 v[k] = span;
@@ -477,7 +493,12 @@ pub fn train(
     let words: Vec<(usize, usize, usize)> = examples
         .iter()
         .enumerate()
-        .flat_map(|(i, ex)| ex.tags().into_iter().enumerate().map(move |(w, t)| (i, w, t)))
+        .flat_map(|(i, ex)| {
+            ex.tags()
+                .into_iter()
+                .enumerate()
+                .map(move |(w, t)| (i, w, t))
+        })
         .collect();
     let spans: Vec<(usize, usize, Role)> = examples
         .iter()
@@ -530,7 +551,9 @@ mod tests {
     use super::*;
 
     fn lp(rows: &[[f32; 3]]) -> Vec<Vec<f32>> {
-        rows.iter().map(|r| r.iter().map(|p| p.ln()).collect()).collect()
+        rows.iter()
+            .map(|r| r.iter().map(|p| p.ln()).collect())
+            .collect()
     }
 
     #[test]
@@ -549,12 +572,12 @@ mod tests {
     fn roles_are_one_order_with_a_visit() {
         let l = |p: [f32; 4]| p.iter().map(|x| x.ln()).collect::<Vec<f32>>();
         // Both look like first visits: one must become the second.
-        let (roles, _) = assign_roles(&[l([0.6, 0.3, 0.05, 0.05]), l([0.5, 0.4, 0.05, 0.05])])
-            .unwrap();
+        let (roles, _) =
+            assign_roles(&[l([0.6, 0.3, 0.05, 0.05]), l([0.5, 0.4, 0.05, 0.05])]).unwrap();
         assert_eq!(roles, vec![Role::First, Role::Second]);
         // Both look like avoidances: the likelier visit is visited.
-        let (roles, _) = assign_roles(&[l([0.3, 0.05, 0.05, 0.6]), l([0.1, 0.05, 0.05, 0.8])])
-            .unwrap();
+        let (roles, _) =
+            assign_roles(&[l([0.3, 0.05, 0.05, 0.6]), l([0.1, 0.05, 0.05, 0.8])]).unwrap();
         assert_eq!(roles, vec![Role::First, Role::Avoid]);
     }
 }

@@ -6,7 +6,7 @@
 use super::dataset::{build_minilm, DatasetError, MinilmDataset, MinilmDatasetConfig};
 use super::embed::{EmbedError, SentenceEncoder, WordStates};
 use super::generate::GeneratedCommand;
-use super::ground::{ground_with, JointSettings, OutdoorGroundingError};
+use super::ground::{prepare, JointSettings, OutdoorGroundingError};
 use super::index::{IndexError, LandmarkIndex};
 use super::landmark_map::{LandmarkMap, LandmarkMapError};
 use super::minilm::{train, Heads, MinilmTraining, MinilmTranslator};
@@ -47,7 +47,10 @@ pub fn word_states_of(
         }
         progress((done + 1) * 32);
     }
-    Ok(out.into_iter().map(|s| s.expect("every sentence encoded")).collect())
+    Ok(out
+        .into_iter()
+        .map(|s| s.expect("every sentence encoded"))
+        .collect())
 }
 
 /// Builds the examples and trains the heads.
@@ -77,7 +80,12 @@ pub fn train_heads(
     let maps: Vec<String> = config
         .maps
         .iter()
-        .map(|p| p.file_stem().unwrap_or_default().to_string_lossy().into_owned())
+        .map(|p| {
+            p.file_stem()
+                .unwrap_or_default()
+                .to_string_lossy()
+                .into_owned()
+        })
         .collect();
     let trained_on = format!(
         "seed {}, maps {}, {} examples",
@@ -99,7 +107,12 @@ pub struct GroundingTally {
 }
 
 impl GroundingTally {
-    pub fn add(&mut self, shape: String, result: &Result<Formula, OutdoorGroundingError>, want: &Formula) {
+    pub fn add(
+        &mut self,
+        shape: String,
+        result: Result<&Formula, &OutdoorGroundingError>,
+        want: &Formula,
+    ) {
         let e = self.per_shape.entry(shape).or_default();
         let k = match result {
             Ok(f) if super::eval::canonical(f) == super::eval::canonical(want) => 0,
@@ -135,22 +148,30 @@ pub fn ground_generated(
     for (path, command) in commands {
         if !indices.contains_key(path) {
             let map = LandmarkMap::load(path)?;
-            indices.insert(path.clone(), LandmarkIndex::build(map, Some(encoder), cache)?);
+            indices.insert(
+                path.clone(),
+                LandmarkIndex::build(map, Some(encoder), cache)?,
+            );
         }
         let index = &indices[path];
         let want = command.reference();
         let shape = super::eval::shape(&want);
+        // Translation and resolution do not depend on the settings: done once per command.
+        let prepared = prepare(
+            translator,
+            ResolverKind::Hybrid,
+            index,
+            Some(encoder),
+            &command.text,
+        );
         for (s, tally) in settings.iter().zip(&mut tallies) {
-            let result = ground_with(
-                translator,
-                ResolverKind::Hybrid,
-                index,
-                Some(encoder),
-                &command.text,
-                s,
-            )
-            .map(|g| g.grounded);
-            tally.add(shape.clone(), &result, &want);
+            let chosen = prepared.as_ref().map(|p| p.choose(index, s));
+            let result = match &chosen {
+                Ok(Ok(g)) => Ok(&g.grounded),
+                Ok(Err(e)) => Err(e),
+                Err(e) => Err(*e),
+            };
+            tally.add(shape.clone(), result, &want);
         }
     }
     Ok(tallies)

@@ -63,7 +63,10 @@ pub fn save_model<T: Serialize>(
 ) -> Result<(), LtlModelError> {
     std::fs::create_dir_all(dir).map_err(|e| LtlModelError::Io(dir.to_path_buf(), e))?;
     // Through temporaries and renames, so an interrupted run never leaves half a model.
-    let (tmp, path) = (dir.join("model.safetensors.tmp"), dir.join("model.safetensors"));
+    let (tmp, path) = (
+        dir.join("model.safetensors.tmp"),
+        dir.join("model.safetensors"),
+    );
     varmap.save(&tmp)?;
     std::fs::rename(&tmp, &path).map_err(|e| LtlModelError::Io(path, e))?;
     save_meta(dir, meta)

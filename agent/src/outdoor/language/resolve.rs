@@ -125,13 +125,57 @@ pub struct Components {
     pub lexical: Vec<f32>,
 }
 
-/// Trigram cosine of the expression against each landmark's name and address, the better one.
+/// An address said with a house number the landmark's address does not have ("97 Waterman
+/// Street" for 75-91) keeps this share of its trigram score: the street alone is not the place.
+const OTHER_NUMBER: f32 = 0.5;
+
+/// A name that does not start with the expression's first letter keeps this share of its
+/// trigram score. As in Jaro-Winkler, agreement at the start counts for more: people misspell
+/// the middle of a name, and short names that only share an ending ("marina", "Czarina")
+/// would otherwise pass for a misspelling.
+const OTHER_INITIAL: f32 = 0.9;
+
+fn initial(text: &str) -> Option<char> {
+    text.chars()
+        .find(|c| c.is_alphanumeric())
+        .map(|c| c.to_ascii_lowercase())
+}
+
+/// Trigram cosine of the expression against each landmark's names and address, the best one.
 fn lexical_scores(index: &LandmarkIndex, expression: &str) -> Vec<f32> {
     let q = Trigrams::of(expression);
+    let first = initial(expression);
+    let numbers: Vec<u32> = expression
+        .split(|c: char| !c.is_ascii_digit())
+        .filter_map(|d| d.parse().ok())
+        .collect();
     index
-        .trigrams
+        .name_trigrams
         .iter()
-        .map(|grams| grams.iter().map(|g| q.cosine(g)).fold(0.0, f32::max))
+        .zip(&index.address_trigrams)
+        .map(|(names, address)| {
+            let name = names
+                .iter()
+                .map(|(text, g)| {
+                    let score = q.cosine(g);
+                    if initial(text) == first {
+                        score
+                    } else {
+                        score * OTHER_INITIAL
+                    }
+                })
+                .fold(0.0, f32::max);
+            let address = address.as_ref().map_or(0.0, |(grams, house)| {
+                let score = q.cosine(grams);
+                match house {
+                    Some(h) if !numbers.is_empty() && !numbers.iter().any(|&n| h.contains(n)) => {
+                        score * OTHER_NUMBER
+                    }
+                    _ => score,
+                }
+            });
+            name.max(address)
+        })
         .collect()
 }
 
@@ -305,4 +349,61 @@ pub fn resolve(
         return Err(no_good_match(expression, kind.threshold(), &top));
     }
     Ok(top)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::outdoor::language::index::HouseNumbers;
+    use crate::outdoor::language::landmark_map::LandmarkMap;
+
+    fn index(json: &str) -> LandmarkIndex {
+        LandmarkIndex::build(LandmarkMap::from_json(json).unwrap(), None, None).unwrap()
+    }
+
+    #[test]
+    fn house_numbers_read_single_ranges_and_lists() {
+        let one = HouseNumbers::parse("97").unwrap();
+        assert!(one.contains(97) && !one.contains(96));
+        let range = HouseNumbers::parse("91-75").unwrap();
+        assert!(range.contains(75) && range.contains(91) && !range.contains(97));
+        assert_eq!(HouseNumbers::parse("10;12").unwrap().last, 10);
+        assert_eq!(HouseNumbers::parse("12a").unwrap().first, 12);
+        assert_eq!(HouseNumbers::parse("unknown"), None);
+    }
+
+    #[test]
+    fn a_house_number_tells_two_buildings_on_one_street_apart() {
+        let index = index(
+            r#"{"Arnold Laboratory": {"addr:housenumber": "97", "addr:street": "Waterman Street"},
+                "Wilson Hall": {"addr:housenumber": "75-91", "addr:street": "Waterman Street"}}"#,
+        );
+        for (said, want) in [
+            ("the building at 97 waterman street", "Arnold Laboratory"),
+            ("80 waterman street", "Wilson Hall"),
+        ] {
+            let top = resolve(ResolverKind::Lexical, &index, None, said).unwrap();
+            assert_eq!(top[0].name, want, "{said}");
+            assert!(top[0].score > top[1].score + 0.1, "{said}: {top:?}");
+        }
+    }
+
+    #[test]
+    fn an_english_name_resolves_a_landmark_named_in_another_language() {
+        let index = index(
+            r#"{"Port Hercule de Monaco": {"name:en": "Port Hercules", "leisure": "marina"},
+                "Hercule Bakery": {"shop": "bakery"}}"#,
+        );
+        let top = resolve(ResolverKind::Lexical, &index, None, "port hercules").unwrap();
+        assert_eq!(top[0].name, "Port Hercule de Monaco");
+    }
+
+    #[test]
+    fn a_shared_ending_is_no_misspelling() {
+        let index = index(
+            r#"{"Czarina": {"shop": "antiques"}, "Marinara Grill": {"amenity": "restaurant"}}"#,
+        );
+        let c = components(ResolverKind::Lexical, &index, None, "the marina").unwrap();
+        assert!(c.lexical[0] < NEAR_EXACT, "{:?}", c.lexical);
+    }
 }

@@ -67,10 +67,7 @@ pub fn formula_of(atoms: &[(String, Role)]) -> Option<Formula> {
         let mut here = atom(v);
         if i == 0 {
             for x in &avoids {
-                here = Formula::And(
-                    Box::new(here),
-                    Box::new(Formula::Not(Box::new(atom(x)))),
-                );
+                here = Formula::And(Box::new(here), Box::new(Formula::Not(Box::new(atom(x)))));
             }
         }
         if let Some(next) = inner.take() {
