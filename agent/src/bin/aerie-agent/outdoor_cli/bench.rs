@@ -214,11 +214,12 @@ fn ingest(path: &Path, file: &str, runs: usize) -> Result<OsmData> {
 /// `OsmData` is built). Only in a build with the `osmpbf-baseline` feature, since the binary
 /// otherwise does not link osmpbf (it is the tests' oracle).
 mod osmpbf_baseline {
-    use super::{median_ms, time_ms};
+    use super::median_ms;
     use std::path::Path;
 
     #[cfg(feature = "osmpbf-baseline")]
     pub fn decode_ms(path: &Path) -> anyhow::Result<Option<f64>> {
+        use super::time_ms;
         use osmpbf::{Element, ElementReader};
         if !path.to_string_lossy().ends_with(".pbf") {
             return Ok(None);
