@@ -213,6 +213,9 @@ fn an_installed_binary_finds_its_assets_through_aerie_assets_or_says_to_set_it()
         ])
         .arg("--out")
         .arg(&model)
+        // Run from the copy's folder: from inside the repository the working folder's
+        // assets would be found.
+        .current_dir(dir.path())
         .env_remove("AERIE_ASSETS");
         if let Some(a) = assets {
             c.env("AERIE_ASSETS", a);
