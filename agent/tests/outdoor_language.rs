@@ -138,8 +138,11 @@ fn eval_counts_unreadable_rows_and_missing_maps() {
     let t = translator(TranslatorKind::Tagger);
     let mut maps = MapCache::new(dir.path(), None, None);
     let report = evaluate(&data, &t, ResolverKind::Lexical, &mut maps, |_, _, _| {});
-    assert_eq!(report.n, 2);
+    // Every row counts: the unreadable one is a failure inside n.
+    assert_eq!(report.n, 3);
+    assert_eq!(report.correct(), 1);
     assert_eq!(report.outcomes.get(&Outcome::Correct), Some(&1));
+    assert_eq!(report.outcomes.get(&Outcome::Unreadable), Some(&1));
     assert_eq!(report.outcomes.get(&Outcome::MissingMap), Some(&1));
     assert!(report.map_errors.contains_key("atlantis_2"));
 }
