@@ -333,6 +333,39 @@ fn of_two_landmarks_of_one_kind_the_one_wikipedia_knows_is_meant() {
 }
 
 #[test]
+fn two_expressions_for_one_landmark_never_repeat_an_atom() {
+    let t = translator(TranslatorKind::Minilm);
+    let e = encoder();
+    let map = LandmarkMap::from_json(
+        r#"{"Golden Crust": {"shop": "bakery"}, "City Hall": {"amenity": "townhall"}}"#,
+    )
+    .unwrap();
+    let index = LandmarkIndex::build(map, Some(&e), None).unwrap();
+    for command in [
+        "go to golden crust and then to the golden crust bakery",
+        "fly to the bakery then go to golden crust",
+    ] {
+        match ground(&t, ResolverKind::Hybrid, &index, Some(&e), command) {
+            Ok(g) => {
+                let mut atoms = Vec::new();
+                g.grounded.map_atoms(&mut |a| {
+                    atoms.push(a.to_string());
+                    a.to_string()
+                });
+                let mut unique = atoms.clone();
+                unique.sort();
+                unique.dedup();
+                assert_eq!(atoms.len(), unique.len(), "{command}: {}", g.grounded);
+            }
+            Err(OutdoorGroundingError::OneLandmarkTwice { landmark, .. }) => {
+                assert_eq!(landmark, "Golden Crust", "{command}");
+            }
+            Err(other) => panic!("{command}: {other}"),
+        }
+    }
+}
+
+#[test]
 fn minilm_refuses_empty_and_placeless_commands() {
     let t = translator(TranslatorKind::Minilm);
     let e = encoder();

@@ -47,8 +47,27 @@ impl fmt::Display for LexError {
     }
 }
 
+/// Letters, digits and the punctuation place names hold: apostrophes typewriter and
+/// typographic ("Pierce’s Park"), `& . - @ / + # , :` and balanced parentheses.
 fn is_atom_char(c: char) -> bool {
-    c.is_alphanumeric() || matches!(c, '_' | '\'' | '-' | '.' | '&' | '@' | '(' | ')')
+    c.is_alphanumeric()
+        || matches!(
+            c,
+            '_' | '\''
+                | '\u{2019}'
+                | '\u{2018}'
+                | '-'
+                | '.'
+                | '&'
+                | '@'
+                | '('
+                | ')'
+                | '/'
+                | '+'
+                | '#'
+                | ','
+                | ':'
+        )
 }
 
 /// Characters that always start an operator of their own (rule 3).
@@ -284,6 +303,14 @@ mod tests {
     #[test]
     fn arrows_split_words() {
         assert_eq!(texts("a->b<->!c"), ["a", "->", "b", "<->", "!", "c"]);
+    }
+
+    #[test]
+    fn place_name_punctuation_stays_in_its_atom() {
+        assert_eq!(
+            texts("F ( pierce’s_park & ~ 7/11 )"),
+            ["F", "(", "pierce’s_park", "&", "~", "7/11", ")"]
+        );
     }
 
     #[test]

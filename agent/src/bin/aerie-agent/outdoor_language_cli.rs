@@ -347,6 +347,7 @@ fn refusal_kind(e: &OutdoorGroundingError) -> &'static str {
         OutdoorGroundingError::Translation(_) => "translation",
         OutdoorGroundingError::Resolution(_) => "no good match",
         OutdoorGroundingError::Ambiguous { .. } => "ambiguous",
+        OutdoorGroundingError::OneLandmarkTwice { .. } => "one landmark twice",
     }
 }
 

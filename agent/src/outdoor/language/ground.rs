@@ -41,6 +41,15 @@ pub enum OutdoorGroundingError {
         expression: String,
         candidates: Vec<Candidate>,
     },
+    #[error(
+        "{first:?} and {second:?} both name {landmark}, and no other reading of the command \
+         tells them apart; name each place once"
+    )]
+    OneLandmarkTwice {
+        first: String,
+        second: String,
+        landmark: String,
+    },
 }
 
 /// The joint grounder's constants.
@@ -203,14 +212,34 @@ impl Prepared {
             }
         }
         let Some((_, reading)) = best else {
-            let first = &readings[0];
-            let failed = first
-                .lifted
-                .expressions
+            // Say why the most likely reading failed: an expression that matches nothing
+            // well, else two expressions on one landmark.
+            let Some(first) = readings.first() else {
+                return Err(LtlModelError::NoExpression.into());
+            };
+            let expressions = &first.lifted.expressions;
+            if let Some(failed) = expressions
                 .iter()
                 .find(|e| top_of(e).first().is_none_or(|c| c.score < threshold))
-                .expect("a refused reading has a failed expression");
-            return Err(no_good_match(failed, threshold, top_of(failed)).into());
+            {
+                return Err(no_good_match(failed, threshold, top_of(failed)).into());
+            }
+            let best_name = |e: &String| top_of(e).first().map(|c| c.name.clone());
+            for (i, a) in expressions.iter().enumerate() {
+                if let Some(b) = expressions[i + 1..]
+                    .iter()
+                    .find(|b| best_name(b) == best_name(a))
+                {
+                    return Err(OutdoorGroundingError::OneLandmarkTwice {
+                        first: a.clone(),
+                        second: b.clone(),
+                        landmark: best_name(a).unwrap_or_default(),
+                    });
+                }
+            }
+            // Scores that compare with nothing (NaN) are the one way left to get here.
+            let e = expressions.first().ok_or(LtlModelError::NoExpression)?;
+            return Err(no_good_match(e, threshold, top_of(e)).into());
         };
         let mut expressions = Vec::new();
         for e in &reading.lifted.expressions {
