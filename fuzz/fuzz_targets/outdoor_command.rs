@@ -1,5 +1,5 @@
-//! The outdoor command path on arbitrary text: the default translator, then lexical landmark
-//! resolution against a development-set map.
+//! The outdoor command path on arbitrary text: the tagger translator, the joint grounder and
+//! lexical landmark resolution against a development-set map.
 #![no_main]
 use aerie_agent::outdoor::language::ground::ground;
 use aerie_agent::outdoor::language::resolve::ResolverKind;

@@ -17,7 +17,9 @@ pub fn grounder() -> &'static Grounder {
     G.get_or_init(|| Grounder::builtin().expect("the built-in drone grounding model loads"))
 }
 
-/// The default outdoor translator and a development-set map to resolve against.
+/// The tagger translator and a development-set map to resolve against. The tagger runs
+/// thousands of times faster than the default MiniLM translator, so many more inputs reach
+/// the joint grounder that both share after translation.
 pub fn outdoor() -> &'static (Translator, LandmarkIndex) {
     static O: OnceLock<(Translator, LandmarkIndex)> = OnceLock::new();
     O.get_or_init(|| {
