@@ -38,7 +38,7 @@ const SMALL_MAP: &str = r#"{
 }"#;
 
 #[test]
-fn tagger_grounds_the_three_thesis_shapes_with_lexical_resolution() {
+fn tagger_grounds_the_three_task_shapes_with_lexical_resolution() {
     let t = translator(TranslatorKind::Tagger);
     let index = LandmarkIndex::build(devset_map("providence"), None, None).unwrap();
     let cases = [

@@ -9,7 +9,7 @@ fn monaco() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/maps/monaco.osm.pbf")
 }
 
-/// Around the Casino de Monte-Carlo, the thesis's 300 m square.
+/// Around the Casino de Monte-Carlo, the landmark-resolution study's 300 m square.
 fn casino_square() -> LoadOptions {
     LoadOptions {
         region: Some(Region::square([43.7393, 7.4279], 150.0)),

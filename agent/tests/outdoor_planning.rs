@@ -12,7 +12,7 @@ use aerie_agent::outdoor::planner::{
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// The thesis's three shapes and the lifted corpus's patterns (placeholders a, b, c), prefix.
+/// The three task shapes and the lifted corpus's patterns (placeholders a, b, c), prefix.
 const PATTERNS: &[&str] = &[
     "F a",
     "F & a F b",

@@ -378,7 +378,7 @@ mod tests {
     }
 
     #[test]
-    fn infix_thesis_shapes() {
+    fn infix_task_shapes() {
         assert_eq!(
             parse_infix("F ( a & F ( b ) )").unwrap(),
             Finally(Box::new(And(a("a"), Box::new(Finally(a("b"))))))

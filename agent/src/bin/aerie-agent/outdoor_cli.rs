@@ -168,10 +168,10 @@ pub struct PlanArgs {
     /// Centre of the square planned over; default: --from, else the whole file.
     #[arg(long, value_parser = parse_lat_lon, allow_hyphen_values = true)]
     center: Option<[f64; 2]>,
-    /// Half the side of the square, metres (the thesis planned over a 300 m square).
+    /// Half the side of the square, metres (the landmark-resolution study planned over a 300 m square).
     #[arg(long, default_value_t = 150.0)]
     half_size: f64,
-    /// Cells: seeded Voronoi cells of the free region, or the thesis's uniform grid.
+    /// Cells: seeded Voronoi cells of the free region, or the landmark-resolution study's uniform grid.
     #[arg(long, value_enum, default_value = "voronoi")]
     partition: PartitionArg,
     /// Grid side, or mean spacing of Voronoi sites, metres.

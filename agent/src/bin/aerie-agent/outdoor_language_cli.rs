@@ -121,7 +121,7 @@ pub struct TrainLtlArgs {
     /// Do not train: measure the model in this folder on the validation split instead.
     #[arg(long)]
     validate: Option<PathBuf>,
-    /// Augmented copies of each CleanUp sentence (the thesis's shapes).
+    /// Augmented copies of each CleanUp sentence (the three task shapes).
     #[arg(long, default_value_t = 20)]
     cleanup_copies: usize,
     /// Augmented copies of each lifted-corpus sentence.
@@ -629,7 +629,7 @@ fn train_minilm(args: &TrainLtlArgs, corpora: &Path, maps: Vec<PathBuf>) -> Resu
 }
 
 /// Share of held-out examples whose lifted formula and expressions both come out exactly,
-/// overall and per corpus (CleanUp holds the thesis's shapes).
+/// overall and per corpus (CleanUp holds the three task shapes).
 fn report_validation(translator: &Translator, examples: &[AugmentedExample]) {
     let mut tally: std::collections::BTreeMap<&str, (usize, usize)> = Default::default();
     for ex in examples {

@@ -1,4 +1,4 @@
-//! Data augmentation, as the thesis did with campus names: each place in a lifted training
+//! Data augmentation, as the landmark-resolution study did with campus names: each place in a lifted training
 //! sentence is replaced by a referring expression for a landmark of an OSM extract — its
 //! name, a misspelling of it, its description ("the chinese restaurant"), its address, or
 //! name and kind together. The result is a training example with the expression's token span

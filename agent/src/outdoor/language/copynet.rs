@@ -1,4 +1,4 @@
-//! The thesis's translation model: a CopyNet-style sequence-to-sequence GRU with attention.
+//! The landmark-resolution study's translation model: a CopyNet-style sequence-to-sequence GRU with attention.
 //! It writes the lifted formula token by token, `F ( lm( medicine store )lm & ~ lm( red
 //! bridge )lm )`; at every step one softmax runs jointly over the formula symbols and the
 //! source positions, so words of a landmark it never saw are copied rather than generated.
@@ -57,7 +57,7 @@ enum Target {
     Copy(Vec<usize>),
 }
 
-/// Infix tokens of a formula, every operand parenthesised the way the thesis writes it.
+/// Infix tokens of a formula, every operand parenthesised the way the landmark-resolution study writes it.
 fn formula_tokens(f: &Formula, atom: &mut dyn FnMut(&str) -> Vec<String>, out: &mut Vec<String>) {
     use Formula::*;
     let s = |x: &str| x.to_string();

@@ -28,7 +28,7 @@ pub struct DatasetConfig {
     pub maps: Vec<PathBuf>,
     pub seed: u64,
     /// Augmented copies of each CleanUp sentence and of each lifted-corpus sentence; CleanUp
-    /// holds the thesis's shapes, so it gets more.
+    /// holds the three task shapes, so it gets more.
     pub cleanup_copies: usize,
     pub lifted_copies: usize,
     pub validation_fraction: f64,

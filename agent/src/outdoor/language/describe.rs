@@ -1,5 +1,5 @@
-//! The three categories of text a landmark offers a referring expression, following the
-//! thesis: its name, its address (`addr:housenumber` + `addr:street`) and a description made
+//! The three categories of text a landmark offers a referring expression, following
+//! the landmark-resolution study: its name, its address (`addr:housenumber` + `addr:street`) and a description made
 //! from the tags that say what kind of place it is (amenity, shop, cuisine, ...).
 
 use super::landmark_map::TaggedLandmark;
@@ -76,7 +76,7 @@ impl Categories {
     }
 
     /// Texts of every non-empty combination of the categories present (name alone, name +
-    /// address, ...): the thesis averages the vectors of all of them.
+    /// address, ...): the landmark-resolution study averages the vectors of all of them.
     pub fn combinations(&self) -> Vec<String> {
         let parts: Vec<&str> = [
             Some(self.name.as_str()),

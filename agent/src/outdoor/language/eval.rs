@@ -1,7 +1,7 @@
 //! The evaluation contract: a CSV with header `nl_command,ltl,map_name`, maps in
 //! `DIR/<map key>.json`, a row correct when the grounded formula equals the reference after
 //! both are parsed, atoms normalised (case, whitespace, apostrophes) and `&`/`|` operands
-//! sorted. Failures are split as in the thesis's Table 3.1: wrong structure (the formula's
+//! sorted. Failures are split as in the landmark-resolution study's error analysis: wrong structure (the formula's
 //! skeleton differs) vs wrong landmark (same skeleton, another place), plus refused (the
 //! model or resolver gave no formula) and unreadable.
 //!

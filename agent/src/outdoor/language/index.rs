@@ -21,7 +21,7 @@ pub enum IndexError {
     },
 }
 
-/// MiniLM vectors of each landmark under each thesis scheme, unit length.
+/// MiniLM vectors of each landmark under each of the landmark-resolution study's schemes, unit length.
 #[derive(Debug, Clone)]
 struct Vectors {
     name: Vec<Vec<f32>>,

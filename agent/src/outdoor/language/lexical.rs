@@ -1,7 +1,7 @@
 //! Spelling-level similarity, for what embeddings of word pieces miss: proper nouns and
 //! misspellings ("Tai Pan Bakery" for "Taipan Bakery", "Dunkin Donuts" for "Dunkin'").
 //! Character trigrams over the letters with spaces removed, so a split or joined word costs
-//! little; plus word tf-idf, the thesis's lexical baseline.
+//! little; plus word tf-idf, the landmark-resolution study's lexical baseline.
 
 use std::collections::{BTreeMap, HashMap};
 

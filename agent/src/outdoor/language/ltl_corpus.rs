@@ -72,9 +72,9 @@ fn read_rows(path: &Path, columns: &[&'static str]) -> Result<Vec<Vec<String>>, 
     Ok(rows)
 }
 
-/// The thesis writes "go to a but avoid b" as `F ( a & ~ b )`, CleanUp as `F a & G ~ b`;
-/// commands are judged against the thesis's convention, so CleanUp's form is rewritten.
-fn thesis_convention(formula: Formula) -> Formula {
+/// The landmark-resolution study writes "go to a but avoid b" as `F ( a & ~ b )`, CleanUp as `F a & G ~ b`;
+/// commands are judged against its convention, so CleanUp's form is rewritten.
+fn study_convention(formula: Formula) -> Formula {
     if let Formula::And(left, right) = &formula {
         if let (Formula::Finally(goal), Formula::Globally(avoid)) = (&**left, &**right) {
             if let Formula::Not(avoided) = &**avoid {
@@ -136,7 +136,7 @@ pub fn read_cleanup(path: &Path) -> Result<Vec<LiftedSentence>, LtlCorpusError> 
         }
         out.push(LiftedSentence {
             pieces,
-            formula: thesis_convention(formula),
+            formula: study_convention(formula),
             source: "cleanup".into(),
         });
     }
@@ -185,13 +185,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn cleanup_avoidance_follows_the_thesis() {
+    fn cleanup_avoidance_follows_the_study() {
         let f = parse_prefix("& F blue_room G ! red_room").unwrap();
         assert_eq!(
-            thesis_convention(f).to_string(),
+            study_convention(f).to_string(),
             "F (blue_room & ~ red_room)"
         );
         let seq = parse_prefix("F & blue_room F green_room").unwrap();
-        assert_eq!(thesis_convention(seq.clone()), seq);
+        assert_eq!(study_convention(seq.clone()), seq);
     }
 }

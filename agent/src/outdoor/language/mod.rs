@@ -11,7 +11,7 @@
 //!   resolvers), `tune` (choosing their constants on the augmentation maps);
 //! - language side: `corpus` (training corpora as lifted sentences), `augment` and `dataset`
 //!   (landmark substitution, splits), `encoder` (BiGRU), `tagger` (default model: expression
-//!   tagger + lifted-formula classifier), `copynet` (the thesis's copy-attention seq2seq),
+//!   tagger + lifted-formula classifier), `copynet` (the landmark-resolution study's copy-attention seq2seq),
 //!   `translate` (either, selectable), `model_io` (weights, metadata, training plumbing);
 //! - together: `ground` (command -> grounding) and `eval` (the `eval landmarks` contract).
 

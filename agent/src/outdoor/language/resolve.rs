@@ -3,10 +3,10 @@
 //! (then the caller hears the closest candidates instead of being sent to a random place).
 //!
 //! Resolvers, selectable for comparison:
-//! - `name`: MiniLM cosine to the name alone (thesis baseline);
-//! - `uniform`: to the mean of the name, address and description vectors (thesis baseline);
-//! - `tfidf`: word tf-idf over all the landmark's text (thesis baseline);
-//! - `embedding`: to the mean of the vectors of every combination of the categories (thesis);
+//! - `name`: MiniLM cosine to the name alone (the landmark-resolution study's baseline);
+//! - `uniform`: to the mean of the name, address and description vectors (the landmark-resolution study's baseline);
+//! - `tfidf`: word tf-idf over all the landmark's text (the landmark-resolution study's baseline);
+//! - `embedding`: to the mean of the vectors of every combination of the categories (the landmark-resolution study);
 //! - `lexical`: character trigrams against the name and the address;
 //! - `hybrid` (default): `embedding` and `lexical` mixed, so proper nouns and misspellings
 //!   resolve as well as descriptions.

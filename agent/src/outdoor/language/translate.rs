@@ -12,7 +12,7 @@ pub enum TranslatorKind {
     Minilm,
     /// BiGRU referring-expression tagger + lifted-formula classifier, trained from scratch.
     Tagger,
-    /// CopyNet-style GRU sequence-to-sequence with attention and copying (the thesis's).
+    /// CopyNet-style GRU sequence-to-sequence with attention and copying (the landmark-resolution study's).
     Copynet,
 }
 

@@ -6,7 +6,7 @@ use super::osm::{tag, MemberKind, OsmData, Relation, Tags, Way};
 use crate::geom::point_in_ring;
 use std::collections::{BTreeMap, HashMap};
 
-/// Which tagged objects count as landmarks. The default is the thesis's: it has a `name` and
+/// Which tagged objects count as landmarks. The default is the landmark-resolution study's: it has a `name` and
 /// none of `highway`, `railway`, `place`, `boundary`, `waterway`.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -310,7 +310,7 @@ mod tests {
     }
 
     #[test]
-    fn default_filter_is_the_thesis_filter() {
+    fn default_filter_is_the_studys_filter() {
         let f = LandmarkFilter::default();
         assert!(f.accepts(&tags(&[("name", "Taipan Bakery"), ("shop", "bakery")])));
         assert!(!f.accepts(&tags(&[("shop", "bakery")])));

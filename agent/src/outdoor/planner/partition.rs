@@ -1,5 +1,5 @@
 //! The free region cut into cells: seeded Voronoi cells (spade's Delaunay triangulation) or
-//! the thesis's uniform grid, with a metric adjacency graph and each landmark's cells.
+//! the landmark-resolution study's uniform grid, with a metric adjacency graph and each landmark's cells.
 //!
 //! Why flying the graph is flying the cells: an edge `i -> j` is flown as site `i` -> a
 //! point `via` on the border the two cells share -> site `j`. A Voronoi cell (and a grid
@@ -27,7 +27,7 @@ pub struct PartitionConfig {
     pub cell_size_m: f64,
     /// Seed of the Voronoi sites.
     pub seed: u64,
-    /// Half the side of the square standing for a point landmark (the thesis's 5 m square).
+    /// Half the side of the square standing for a point landmark (the landmark-resolution study's 5 m square).
     pub point_half_m: f64,
     /// Landmark areas larger than this are flown over, not cut out (see [`Holes::new`]).
     pub max_hole_area_m2: f64,

@@ -98,7 +98,7 @@ struct ShapeStats {
     no_plan: usize,
 }
 
-/// Seeded random tasks of the thesis's three shapes over the scene's unique landmarks.
+/// Seeded random tasks of the three task shapes over the scene's unique landmarks.
 fn three_shapes(
     planner: &Planner,
     seed: u64,
@@ -296,7 +296,7 @@ pub fn run(osm_dir: &Path, runs: usize) -> Result<()> {
             region: Some(Region::square(*centre, half)),
             ..Default::default()
         };
-        // The thesis's 300 m square.
+        // The landmark-resolution study's 300 m square.
         let city = CityMap::from_osm(&osm, &opts(150.0))?;
         let scene = Scene::from_city(&city);
         let lms = unique_landmarks(&scene);
