@@ -1,4 +1,4 @@
-//! The controller and dynamics against the numbers: hover holds within 5 cm under the
+//! The controller and dynamics against the twin's flight requirements: hover holds within 5 cm under the
 //! seeded gusts, a one-cell move does not overshoot into the next cell, and landing lands.
 
 use aerie_agent::indoor::world::{Cell, World};
