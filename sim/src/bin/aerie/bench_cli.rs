@@ -1,5 +1,6 @@
-//! `aerie bench physics|render`: drone-steps per second and photos per second, the figures the twin's speed targets are stated in. Timing lives
-//! here, in the binary, never in the library or the tests.
+//! `aerie bench physics|render`: drone-steps per second and photos per second, the figures
+//! the twin's speed targets are stated in. Timing lives here, in the binary, never in the
+//! library or the tests.
 
 use aerie_agent::cpu_time::thread_cpu_s;
 use aerie_agent::indoor::world::World;
