@@ -210,7 +210,7 @@ fn legend(c: &mut Canvas, x: f64, y: f64, w: &World) {
     c.legend_row(x, row(2), "FLOWN", |c, [cx, cy]| {
         c.line([cx - 20.0, cy], [cx + 20.0, cy], 3.0, FLOWN)
     });
-    c.legend_row(x, row(3), "PHOTO", |c, p| photo_mark(c, p));
+    c.legend_row(x, row(3), "PHOTO", photo_mark);
     c.legend_row(x, row(4), "START", Canvas::start_mark);
     c.legend_row(x, row(5), "END", Canvas::end_mark);
     c.legend_row(x, row(6), "WALL", |c, [cx, cy]| {
