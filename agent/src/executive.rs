@@ -28,6 +28,9 @@ pub struct ExecutiveConfig {
     pub blocked_progress_m: f64,
     /// Longest wait for the vehicle to settle before a photo.
     pub photo_settle_s: f64,
+    /// A turn on the spot is done within this angle of its heading.
+    #[serde(default = "default_yaw_tolerance")]
+    pub yaw_tolerance_rad: f64,
     /// Land at the end of the plan (and after a failed step).
     pub land: bool,
 }
@@ -43,9 +46,20 @@ impl Default for ExecutiveConfig {
             blocked_window_s: 1.5,
             blocked_progress_m: 0.01,
             photo_settle_s: 1.0,
+            yaw_tolerance_rad: default_yaw_tolerance(),
             land: true,
         }
     }
+}
+
+fn default_yaw_tolerance() -> f64 {
+    3f64.to_radians()
+}
+
+/// The angle between two headings, in 0..=pi.
+fn angle_between(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(std::f64::consts::TAU);
+    d.min(std::f64::consts::TAU - d)
 }
 
 /// How a monitored step ended.
@@ -131,7 +145,8 @@ impl Executive {
         };
         let mut failure = run.fly(plan, takeoff_altitude_m)?;
         let plan_end_state = run.vehicle.state()?;
-        if self.config.land {
+        // A plan that ended with its own landing has nothing left to land.
+        if self.config.land && !plan_end_state.on_ground {
             run.vehicle.land()?;
             let start = plan_end_state.time_s;
             let report = run.wait(|s| s.on_ground, "land".into(), start, None)?;
@@ -178,6 +193,14 @@ impl Run<'_> {
         let mut next = 0;
         while let Some(step) = plan.steps.get(next) {
             next += 1;
+            // After a landing in the plan, any step that flies takes off first.
+            let flies = !matches!(step, PlanStep::Land | PlanStep::TakeOff);
+            if flies && self.vehicle.state()?.on_ground {
+                let report = self.take_off_again(takeoff_altitude_m)?;
+                if report.status != StepStatus::Reached {
+                    return Ok(Some(report));
+                }
+            }
             let report = match step {
                 PlanStep::GoTo { .. } => {
                     // This move and the ones right after it, flown without stopping between.
@@ -193,6 +216,9 @@ impl Run<'_> {
                 }
                 PlanStep::TakePhoto => self.photo()?,
                 PlanStep::Hold { seconds } => self.hold(*seconds)?,
+                PlanStep::Yaw { degrees } => self.yaw(*degrees)?,
+                PlanStep::Land => self.land_here()?,
+                PlanStep::TakeOff => self.take_off_again(takeoff_altitude_m)?,
             };
             if report.status != StepStatus::Reached {
                 self.vehicle.hold()?;
@@ -259,6 +285,45 @@ impl Run<'_> {
         let image = self.vehicle.capture_photo()?;
         self.photos.push(Photo { image, state });
         Ok(self.done("take photo".into(), &start, &state))
+    }
+
+    /// Turns on the spot by `degrees` (left positive) and waits until the heading is within
+    /// the yaw tolerance and the vehicle is settled.
+    fn yaw(&mut self, degrees: f64) -> Result<StepReport, ExecutiveError> {
+        let start = self.vehicle.state()?;
+        let target = start.attitude_rad[2] + degrees.to_radians();
+        self.vehicle.yaw_to(target)?;
+        let (tol, slow) = (self.cfg.yaw_tolerance_rad, self.cfg.settle_speed_m_s);
+        let report = self.wait(
+            |s| angle_between(s.attitude_rad[2], target) < tol && s.speed_m_s() < slow,
+            format!("yaw {degrees:+.0} deg"),
+            start.time_s,
+            None,
+        )?;
+        self.steps.push(report.clone());
+        Ok(report)
+    }
+
+    fn land_here(&mut self) -> Result<StepReport, ExecutiveError> {
+        let start = self.vehicle.state()?;
+        if start.on_ground {
+            return Ok(self.done("land (already down)".into(), &start, &start));
+        }
+        self.vehicle.land()?;
+        let report = self.wait(|s| s.on_ground, "land".into(), start.time_s, None)?;
+        self.steps.push(report.clone());
+        Ok(report)
+    }
+
+    fn take_off_again(&mut self, altitude_m: f64) -> Result<StepReport, ExecutiveError> {
+        let start = self.vehicle.state()?;
+        if !start.on_ground {
+            return Ok(self.done("take off (already flying)".into(), &start, &start));
+        }
+        self.vehicle.arm()?;
+        self.vehicle.take_off(altitude_m)?;
+        let above = [start.position_m[0], start.position_m[1], altitude_m];
+        self.reach(above, format!("take off to {altitude_m:.2} m"))
     }
 
     fn hold(&mut self, seconds: f64) -> Result<StepReport, ExecutiveError> {
@@ -389,6 +454,10 @@ mod tests {
                     self.goal = self.then.pop_front().unwrap();
                 }
                 VehicleCommand::Hold => self.goal = p,
+                VehicleCommand::Yaw { yaw_rad } => {
+                    self.goal = p;
+                    self.state.attitude_rad[2] = yaw_rad;
+                }
                 VehicleCommand::Land => self.goal = [p[0], p[1], 0.0],
             }
             Ok(())
@@ -456,6 +525,38 @@ mod tests {
         // take off, go to, photo, hold, land
         assert_eq!(e.steps.len(), 5);
         assert!(ticks > 0);
+    }
+
+    #[test]
+    fn turns_landings_and_take_offs_inside_a_plan_are_flown_in_order() {
+        let mut v = PointVehicle::new(0.5, f64::INFINITY);
+        let p = plan(vec![
+            PlanStep::Yaw { degrees: 90.0 },
+            PlanStep::Land,
+            PlanStep::GoTo {
+                position: [0.75, 0.25, 0.5],
+            },
+            PlanStep::Yaw { degrees: -180.0 },
+            PlanStep::Land,
+        ]);
+        let (e, _) = run(&mut v, &p);
+        assert!(e.succeeded(), "{:?}", e.failure);
+        let what: Vec<&str> = e.steps.iter().map(|s| s.what.as_str()).collect();
+        assert_eq!(
+            what,
+            [
+                "take off to 0.50 m",
+                "yaw +90 deg",
+                "land",
+                "take off to 0.50 m",
+                "go to [0.75, 0.25, 0.50]",
+                "yaw -180 deg",
+                "land"
+            ]
+        );
+        assert!((e.final_state.attitude_rad[2] + 90f64.to_radians()).abs() < 1e-9);
+        assert!(e.final_state.on_ground);
+        assert!(angle_between(3.1, -3.1) < 0.1);
     }
 
     #[test]

@@ -23,6 +23,13 @@ pub enum PlanStep {
     TakePhoto,
     /// Hold the current position for a while.
     Hold { seconds: f64 },
+    /// Turn on the spot by this many degrees; positive turns left (counter-clockwise seen
+    /// from above).
+    Yaw { degrees: f64 },
+    /// Land where the vehicle is. A later step that flies takes off again first.
+    Land,
+    /// Take off again after a landing (a mission starts by taking off anyway).
+    TakeOff,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -47,6 +47,9 @@ pub enum VehicleCommand {
     FollowWaypoints { waypoints_m: Vec<[f64; 3]> },
     /// Hold the current position.
     Hold,
+    /// Hold the current position and turn to face a heading (radians, counter-clockwise from
+    /// the frame's x axis).
+    Yaw { yaw_rad: f64 },
     /// Descend where it is and disarm on touchdown.
     Land,
 }
@@ -68,6 +71,9 @@ impl VehicleCommand {
             }
             VehicleCommand::GoTo { position_m } if !finite(position_m) => {
                 bad(format!("position {position_m:?} m is not finite"))
+            }
+            VehicleCommand::Yaw { yaw_rad } if !yaw_rad.is_finite() => {
+                bad(format!("heading {yaw_rad} rad is not a finite number"))
             }
             VehicleCommand::FollowWaypoints { waypoints_m } => {
                 match waypoints_m.iter().position(|p| !finite(p)) {
@@ -164,6 +170,9 @@ pub trait Vehicle {
     }
     fn land(&mut self) -> Result<(), VehicleError> {
         self.command(VehicleCommand::Land)
+    }
+    fn yaw_to(&mut self, yaw_rad: f64) -> Result<(), VehicleError> {
+        self.command(VehicleCommand::Yaw { yaw_rad })
     }
 }
 

@@ -109,6 +109,10 @@ impl Vehicle for SimVehicle {
                 ap.fly(waypoints_m.into_iter().map(DVec3::from_array))
             }
             VehicleCommand::Hold => ap.hold(here),
+            VehicleCommand::Yaw { yaw_rad } => {
+                ap.hold(here);
+                ap.set_yaw(yaw_rad);
+            }
             VehicleCommand::Land => ap.land(here),
         }
         Ok(())

@@ -5,9 +5,11 @@
 
 pub mod bfs;
 pub mod cell_text;
+pub mod command;
 pub mod language;
 pub mod mdp;
 pub mod planner;
+pub mod sequence;
 pub mod task;
 pub mod world;
 

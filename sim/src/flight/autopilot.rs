@@ -81,6 +81,11 @@ impl Autopilot {
         }
     }
 
+    /// The heading every later setpoint asks for (radians, counter-clockwise from +x).
+    pub fn set_yaw(&mut self, yaw_rad: f64) {
+        self.yaw_rad = yaw_rad;
+    }
+
     pub fn land(&mut self, position_m: DVec3) {
         if matches!(self.mode, Mode::Flying | Mode::Landing) {
             self.mode = Mode::Landing;

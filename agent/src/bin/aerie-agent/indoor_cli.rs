@@ -10,7 +10,10 @@ use aerie_agent::indoor::language::train::{
 };
 use aerie_agent::indoor::language::{Grounder, IndoorGroundingError};
 use aerie_agent::indoor::world::{Cell, World};
-use aerie_agent::indoor::{plan_task, IndoorPlan, IndoorTask};
+use aerie_agent::indoor::command::{CommandReader, Outcome, Source, Step};
+use aerie_agent::indoor::sequence::{goal_task, plan_sequence};
+use aerie_agent::indoor::{plan_task, Action, IndoorPlan, IndoorTask};
+use aerie_agent::plan::PlanStep;
 use aerie_agent::io::Outputs;
 use aerie_agent::text::tokenize;
 use anyhow::{bail, Context, Result};
@@ -45,6 +48,10 @@ pub struct IndoorGroundArgs {
     /// Refuse to act below this confidence.
     #[arg(long, default_value_t = aerie_agent::indoor::language::grounder::DEFAULT_CONFIDENCE_THRESHOLD)]
     threshold: f32,
+    /// `clauses` (default): chains, flight verbs, numbers, spelling and questions around the
+    /// thesis's grounder; `single`: the thesis's grounder alone, one unit per command.
+    #[arg(long, value_enum, default_value_t = ReaderArg::Clauses)]
+    reader: ReaderArg,
 }
 
 fn load_grounder(model: Option<&Path>) -> Result<Grounder> {
@@ -55,18 +62,117 @@ fn load_grounder(model: Option<&Path>) -> Result<Grounder> {
     }
 }
 
-pub fn ground(command: &str, args: &IndoorGroundArgs) -> Result<()> {
+/// Exit status of `ground` when the command leaves something open and the CLI asks back
+/// (0 is a plan, 1 a refusal or an error, 2 a usage error from the argument parser).
+pub const ASK_EXIT_CODE: u8 = 3;
+
+/// Which reader grounds a command.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ReaderArg {
+    /// Clauses, flight verbs, numbers and spelling around the thesis's grounder.
+    Clauses,
+    /// The thesis's grounder alone: one callable unit and argument per command.
+    Single,
+}
+
+pub fn ground(command: &str, args: &IndoorGroundArgs) -> Result<std::process::ExitCode> {
     let world = World::load(&args.world)?;
     let start = args.start.unwrap_or(world.start);
     let grounder = load_grounder(args.model.as_deref())?.with_threshold(args.threshold);
-    let g = grounder.ground(command, &world)?;
+    if args.reader == ReaderArg::Single {
+        ground_single(&grounder, command, &world, start)?;
+        return Ok(std::process::ExitCode::SUCCESS);
+    }
+    let reader = CommandReader::new(grounder);
+    let reading = reader.read(command, &world)?;
+    println!("command: {command}");
+    for note in &reading.notes {
+        println!("note: {note}");
+    }
+    let read = match &reading.outcome {
+        Outcome::Ask(q) => {
+            println!("ask: {q}");
+            println!("  (from {:?}; choices: {})", q.clause, q.choices.join(", "));
+            return Ok(std::process::ExitCode::from(ASK_EXIT_CODE));
+        }
+        Outcome::Steps(read) => read,
+    };
+    println!("steps ({}):", read.len());
+    for (i, r) in read.iter().enumerate() {
+        let how = match &r.source {
+            Source::Rule => "flight-verb rules".to_string(),
+            Source::Model {
+                unit,
+                argument,
+                confidence,
+            } => format!("callable unit: {unit}, argument: {argument}, confidence {confidence:.3}"),
+        };
+        println!("  {}. {}  <- {:?} ({how})", i + 1, r.step, r.clause);
+    }
+    let steps: Vec<Step> = read.iter().map(|r| r.step.clone()).collect();
+    let planned = plan_sequence(&world, &steps, start)?;
+    println!(
+        "plan (sequence of rewards solved in order, {} actions):",
+        planned.action_count()
+    );
+    for (i, leg) in planned.legs.iter().enumerate() {
+        let reward = goal_task(&leg.step, &world)
+            .and_then(|t| t.ok())
+            .map(|t| t.describe(&world));
+        println!("  {}. {}{}", i + 1, leg.step, reward.map(|r| format!(": {r}")).unwrap_or_default());
+        print_leg(&world, &leg.actions, &leg.cells, &leg.plan_steps);
+        if let Some(why) = &leg.stopped {
+            println!("     stopped early: {why}");
+        }
+    }
+    Ok(std::process::ExitCode::SUCCESS)
+}
+
+fn print_leg(world: &World, actions: &[Action], cells: &[Cell], plan_steps: &[PlanStep]) {
+    if !actions.is_empty() {
+        let names: Vec<&str> = actions.iter().map(|a| a.name()).collect();
+        println!("     actions: {}", names.join(" "));
+        let cs: Vec<String> = cells.iter().map(|c| format!("({},{},{})", c.x, c.y, c.z)).collect();
+        println!("     cells: {}", cs.join(" -> "));
+        let ms: Vec<String> = cells
+            .iter()
+            .map(|c| {
+                let m = world.cell_centre_m(*c);
+                format!("({:.2},{:.2},{:.2})", m[0], m[1], m[2])
+            })
+            .collect();
+        println!("     metres: {}", ms.join(" -> "));
+    } else {
+        let what: Vec<String> = plan_steps
+            .iter()
+            .map(|s| match s {
+                PlanStep::Hold { seconds } => format!("hold {seconds} s"),
+                PlanStep::Yaw { degrees } => format!("yaw {degrees:+} deg"),
+                PlanStep::Land => "land".into(),
+                PlanStep::TakeOff => "take off".into(),
+                other => format!("{other:?}"),
+            })
+            .collect();
+        println!(
+            "     executive: {}",
+            if what.is_empty() {
+                "(nothing: already there)".to_string()
+            } else {
+                what.join(", ")
+            }
+        );
+    }
+}
+
+fn ground_single(grounder: &Grounder, command: &str, world: &World, start: Cell) -> Result<()> {
+    let g = grounder.ground(command, world)?;
     println!("command: {command}");
     println!("callable unit: {}", g.unit);
     println!("argument: {}", g.argument);
     println!("confidence: {:.3}", g.confidence);
-    println!("reward function: {}", g.task.describe(&world));
-    let plan = plan_task(&world, &g.task, start)?;
-    print_plan(&world, &g.task, &plan);
+    println!("reward function: {}", g.task.describe(world));
+    let plan = plan_task(world, &g.task, start)?;
+    print_plan(world, &g.task, &plan);
     Ok(())
 }
 

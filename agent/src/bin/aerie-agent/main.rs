@@ -88,7 +88,11 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Ground(args) => match &args.map {
             Some(map) => outdoor_language_cli::ground(&args.command, map, &args.outdoor),
-            None => indoor_cli::ground(&args.command, &args.indoor),
+            // Asking back is neither a plan nor a failure: its own exit status.
+            None => match indoor_cli::ground(&args.command, &args.indoor) {
+                Ok(code) => return code,
+                Err(e) => Err(e),
+            },
         },
         Command::Eval {
             target: EvalTarget::Drone(a),

@@ -1,0 +1,133 @@
+//! Character-level repair of misspelt words ("bleu", "foward", "gren"): an unknown word is
+//! read as the known word fewest edits away (optimal string alignment: insertions,
+//! deletions, substitutions and swaps of neighbours), when that is close enough for the
+//! word's length. What was repaired, and what matched nothing, is reported to the user.
+
+use std::collections::HashSet;
+
+/// How a word of the command was read.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Spelling {
+    Known,
+    /// Read as this known word.
+    Corrected(String),
+    /// Like no known word: left for the model as an unknown word.
+    Unknown,
+}
+
+pub struct Speller {
+    known: HashSet<String>,
+    /// Candidates in order of preference: a tie between two equally close words goes to the
+    /// earlier one (the words commands are about come first).
+    candidates: Vec<String>,
+}
+
+impl Speller {
+    /// `preferred` words win ties over `others`; words of one or two letters are never
+    /// targets (too many words are one edit from them).
+    pub fn new<'a>(
+        preferred: impl IntoIterator<Item = &'a str>,
+        others: impl IntoIterator<Item = &'a str>,
+    ) -> Self {
+        let mut known = HashSet::new();
+        let mut candidates = Vec::new();
+        for w in preferred.into_iter().chain(others) {
+            if known.insert(w.to_string()) && w.chars().count() > 2 {
+                candidates.push(w.to_string());
+            }
+        }
+        Self { known, candidates }
+    }
+
+    pub fn is_known(&self, word: &str) -> bool {
+        self.known.contains(word)
+    }
+
+    pub fn read(&self, word: &str) -> Spelling {
+        if self.known.contains(word) || word.bytes().any(|b| b.is_ascii_digit()) {
+            return Spelling::Known;
+        }
+        let len = word.chars().count();
+        // One edit in a short word, two from eight letters: "photgrph" is still "photograph",
+        // while a three-letter word with two edits could be almost anything.
+        let allowed = match len {
+            0..=2 => return Spelling::Unknown,
+            3..=7 => 1,
+            _ => 2,
+        };
+        let mut best: Option<(usize, &str)> = None;
+        for c in &self.candidates {
+            if c.chars().count().abs_diff(len) > allowed {
+                continue;
+            }
+            let d = edit_distance(word, c);
+            if d <= allowed && best.is_none_or(|(b, _)| d < b) {
+                best = Some((d, c));
+            }
+        }
+        match best {
+            Some((_, c)) => Spelling::Corrected(c.to_string()),
+            None => Spelling::Unknown,
+        }
+    }
+}
+
+/// Optimal string alignment distance (Damerau-Levenshtein without repeated edits of one
+/// substring), over characters.
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
+    let b: Vec<char> = b.chars().collect();
+    let width = b.len() + 1;
+    let mut d = vec![0usize; (a.len() + 1) * width];
+    for i in 0..=a.len() {
+        d[i * width] = i;
+    }
+    for (j, cell) in d.iter_mut().enumerate().take(width) {
+        *cell = j;
+    }
+    for i in 1..=a.len() {
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut v = (d[(i - 1) * width + j] + 1)
+                .min(d[i * width + j - 1] + 1)
+                .min(d[(i - 1) * width + j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                v = v.min(d[(i - 2) * width + j - 2] + 1);
+            }
+            d[i * width + j] = v;
+        }
+    }
+    d[a.len() * width + b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distances_count_swaps_as_one_edit() {
+        assert_eq!(edit_distance("bleu", "blue"), 1);
+        assert_eq!(edit_distance("foward", "forward"), 1);
+        assert_eq!(edit_distance("gren", "green"), 1);
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("", "abc"), 3);
+    }
+
+    #[test]
+    fn unknown_words_are_read_as_the_nearest_known_word_or_left_alone() {
+        let s = Speller::new(
+            ["blue", "green", "red", "room", "forward", "left", "photograph"],
+            ["lift", "box"],
+        );
+        assert_eq!(s.read("bleu"), Spelling::Corrected("blue".into()));
+        assert_eq!(s.read("gren"), Spelling::Corrected("green".into()));
+        assert_eq!(s.read("foward"), Spelling::Corrected("forward".into()));
+        assert_eq!(s.read("photgrph"), Spelling::Corrected("photograph".into()));
+        // Equally close to "left" and "lift": the preferred word wins.
+        assert_eq!(s.read("lft"), Spelling::Corrected("left".into()));
+        assert_eq!(s.read("sandwich"), Spelling::Unknown);
+        assert_eq!(s.read("xo"), Spelling::Unknown);
+        assert_eq!(s.read("room"), Spelling::Known);
+        assert_eq!(s.read("12"), Spelling::Known);
+    }
+}
