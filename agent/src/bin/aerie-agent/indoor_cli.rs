@@ -10,6 +10,9 @@ use aerie_agent::indoor::language::train::{
 };
 use aerie_agent::indoor::language::{Grounder, IndoorGroundingError};
 use aerie_agent::indoor::world::{Cell, World};
+use aerie_agent::indoor::command::blind_eval::{evaluate, evaluate_with, has_blind_header, Answer};
+use aerie_agent::indoor::language::splits::is_test_command;
+use aerie_agent::indoor::command::single::read_single;
 use aerie_agent::indoor::command::{CommandReader, Outcome, Source, Step};
 use aerie_agent::indoor::sequence::{goal_task, plan_sequence};
 use aerie_agent::indoor::{plan_task, Action, IndoorPlan, IndoorTask};
@@ -214,19 +217,53 @@ fn print_plan(world: &World, task: &IndoorTask, p: &IndoorPlan) {
 
 #[derive(clap::Args)]
 pub struct EvalDroneArgs {
-    /// Corpus file (no header; columns `unit argument`, `command`).
+    /// Corpus file (no header; columns `unit argument`, `command`), or a file with the header
+    /// `command,world,kind,expected`, which is scored end to end as with --blind.
+    #[arg(long, required_unless_present = "blind", conflicts_with = "blind")]
+    data: Option<PathBuf>,
+    /// Commands with their expected steps (header `command,world,kind,expected`), scored end
+    /// to end per kind.
     #[arg(long)]
-    data: PathBuf,
+    blind: Option<PathBuf>,
+    /// The reader scored on a --blind file.
+    #[arg(long, value_enum, default_value_t = ReaderArg::Clauses)]
+    reader: ReaderArg,
     /// Model directory (default: the shipped model).
     #[arg(long)]
     model: Option<PathBuf>,
     /// Also list every row the model gets wrong.
     #[arg(long)]
     show_errors: bool,
+    /// Score a corpus file end to end with --reader, its labels written as steps (in the
+    /// 7x7 room made 7 layers high, so every count of the corpus fits).
+    #[arg(long)]
+    as_steps: bool,
+    /// Only the corpus rows of the test split (`splits::is_test_command`), which training
+    /// never sees.
+    #[arg(long)]
+    test_rows: bool,
 }
 
 pub fn eval(args: &EvalDroneArgs) -> Result<()> {
-    let rows = read_corpus(&args.data)?;
+    let path = match (&args.blind, &args.data) {
+        (Some(b), _) => return eval_blind(b, args),
+        (None, Some(d)) => d,
+        (None, None) => bail!("give --data FILE or --blind FILE"),
+    };
+    let head = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    if has_blind_header(&String::from_utf8_lossy(&head[..head.len().min(200)])) {
+        return eval_blind(path, args);
+    }
+    let mut rows = read_corpus(path)?;
+    if args.test_rows {
+        rows.retain(|e| is_test_command(&e.command));
+        if rows.is_empty() {
+            bail!("{} has no test-split rows", path.display());
+        }
+    }
+    if args.as_steps {
+        return eval_corpus_as_steps(path, &rows, args);
+    }
     let grounder = load_grounder(args.model.as_deref())?;
     let tokens: Vec<Vec<String>> = rows.iter().map(|e| tokenize(&e.command)).collect();
     let predictions = grounder.predictor().predict_batch(&tokens)?;
@@ -254,6 +291,94 @@ pub fn eval(args: &EvalDroneArgs) -> Result<()> {
         correct as f64 / rows.len() as f64,
         rows.len()
     );
+    Ok(())
+}
+
+/// What a reader makes of one command, end to end: its steps, planned (a chain that cannot
+/// be planned is refused like one that cannot be read), a question, or a refusal.
+pub fn answer(
+    reader: &CommandReader,
+    kind: ReaderArg,
+    command: &str,
+    world: &World,
+) -> Answer {
+    let reading = match kind {
+        ReaderArg::Clauses => reader.read(command, world).map_err(|e| e.to_string()),
+        ReaderArg::Single => {
+            read_single(reader.grounder(), command, world).map_err(|e| e.to_string())
+        }
+    };
+    match reading {
+        Err(why) => Answer::Refused(why),
+        Ok(r) => match r.outcome {
+            Outcome::Ask(q) => Answer::Ask(q.about, q.to_string()),
+            Outcome::Steps(read) => {
+                let steps: Vec<Step> = read.into_iter().map(|r| r.step).collect();
+                match plan_sequence(world, &steps, world.start) {
+                    Ok(_) => Answer::Steps(steps),
+                    Err(e) => Answer::Refused(e.to_string()),
+                }
+            }
+        },
+    }
+}
+
+/// The corpus rows as commands with expected steps, scored like a --blind file.
+fn eval_corpus_as_steps(path: &Path, rows: &[DroneExample], args: &EvalDroneArgs) -> Result<()> {
+    let kind = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let mut text = String::from("command,world,kind,expected\n");
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    for e in rows {
+        let expected = corpus_steps(e);
+        writer.write_record([e.command.as_str(), "corpus", kind.as_str(), expected.as_str()])?;
+    }
+    text += &String::from_utf8(writer.into_inner()?)?;
+    let mut tall = World::large_room();
+    tall.size.z = 7;
+    let reader = CommandReader::new(load_grounder(args.model.as_deref())?);
+    let report = evaluate_with(
+        &text,
+        &path.display().to_string(),
+        &mut |_| Ok(tall.clone()),
+        &mut |command, world| answer(&reader, args.reader, command, world),
+    )?;
+    print!("{}", report.render(args.show_errors));
+    Ok(())
+}
+
+/// A corpus label as steps: `photo_in_drone_agent_in_room red_blue` is `photo red ; room blue`.
+fn corpus_steps(e: &DroneExample) -> String {
+    use aerie_agent::indoor::CallableUnit as U;
+    match e.unit {
+        U::AgentInRoom => format!("room {}", e.argument),
+        U::PhotoInDrone => format!("photo {}", e.argument),
+        U::PhotoInDroneAgentInRoom => {
+            let (b, r) = e.argument.split_once('_').unwrap_or((&e.argument, ""));
+            format!("photo {b} ; room {r}")
+        }
+        U::TakePhoto => "take_photo".into(),
+        u => format!("move {} {}", u.name(), e.argument),
+    }
+}
+
+fn eval_blind(path: &Path, args: &EvalDroneArgs) -> Result<()> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let reader = CommandReader::new(load_grounder(args.model.as_deref())?);
+    let report = evaluate(&text, &path.display().to_string(), &mut |command, world| {
+        answer(&reader, args.reader, command, world)
+    })?;
+    println!(
+        "reader: {}",
+        match args.reader {
+            ReaderArg::Clauses => "clauses (front end around the thesis's grounder)",
+            ReaderArg::Single => "single (the thesis's grounder alone)",
+        }
+    );
+    print!("{}", report.render(args.show_errors));
     Ok(())
 }
 

@@ -97,10 +97,21 @@ pub enum BlindEvalError {
     BadHeader { origin: String, found: String },
 }
 
-/// Reads every row and asks `answer` about each readable one.
+/// Reads every row and asks `answer` about each readable one; worlds are the built-in names
+/// or world files.
 pub fn evaluate(
     text: &str,
     origin: &str,
+    answer: &mut dyn FnMut(&str, &World) -> Answer,
+) -> Result<BlindReport, BlindEvalError> {
+    evaluate_with(text, origin, &mut |name| World::load(name).map_err(|e| e.to_string()), answer)
+}
+
+/// As [`evaluate`], with the worlds a row names found by `load_world`.
+pub fn evaluate_with(
+    text: &str,
+    origin: &str,
+    load_world: &mut dyn FnMut(&str) -> Result<World, String>,
     answer: &mut dyn FnMut(&str, &World) -> Answer,
 ) -> Result<BlindReport, BlindEvalError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
@@ -150,7 +161,7 @@ pub fn evaluate(
         };
         let world = worlds
             .entry(world_name.clone())
-            .or_insert_with(|| World::load(&world_name).map_err(|e| e.to_string()));
+            .or_insert_with(|| load_world(&world_name));
         let world = match world {
             Ok(w) => w,
             Err(why) => {

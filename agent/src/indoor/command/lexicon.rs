@@ -37,10 +37,12 @@ pub const DIRECTION_WORDS: &[(&str, Direction)] = &[
     ("ascend", Direction::Up),
     ("rise", Direction::Up),
     ("climb", Direction::Up),
+    ("higher", Direction::Up),
     ("down", Direction::Down),
     ("downward", Direction::Down),
     ("downwards", Direction::Down),
     ("descend", Direction::Down),
+    ("lower", Direction::Down),
 ];
 
 pub fn direction_of(word: &str) -> Option<Direction> {

@@ -190,6 +190,7 @@ impl CommandReader {
                 Spelling::Unknown => notes.push(format!("ignored {w:?} (like no word I know)")),
             }
         }
+        expand_colour_letters(&mut words);
         let clauses = split_clauses(&words);
         let mut steps: Vec<ReadStep> = Vec::new();
         let mut context = Context::default();
@@ -207,6 +208,11 @@ impl CommandReader {
             match read {
                 ClauseReading::Steps(new) => {
                     for (step, source) in new {
+                        // "hover over the blue box and take a picture of the blue box": one
+                        // goal said twice in a row is one step.
+                        if step.is_goal() && steps.last().is_some_and(|l| l.step == step) {
+                            continue;
+                        }
                         steps.push(ReadStep {
                             step,
                             clause: text.clone(),
@@ -323,6 +329,15 @@ impl CommandReader {
             None => {}
         }
         let direction = clause.iter().any(|w| direction_of(w).is_some());
+        let refers_back = clause
+            .iter()
+            .any(|w| matches!(w.as_str(), "it" | "that" | "this" | "them"));
+        if colours.is_empty() && photo_word && refers_back && !room_noun {
+            // "take a picture of it" after a clause about a coloured box.
+            if let Some(c) = &context.last_box {
+                return Ok(ClauseReading::PhotoOfLastBox(c.clone(), context.box_clause));
+            }
+        }
         if colours.is_empty() && quantities.is_empty() && !direction {
             if box_noun {
                 if let Some(c) = &context.last_box {
@@ -345,14 +360,39 @@ impl CommandReader {
             .iter()
             .find(|q| !matches!(q.unit, Some(Unit::Seconds | Unit::Degrees)))
             .copied();
+        if !direction && !box_noun && !room_noun && !photo_word && colours.is_empty() {
+            // "fly and take a picture...": a verb alone, with nowhere to go, adds nothing.
+            if quantities.is_empty() && clause.len() <= 2 {
+                return Ok(ClauseReading::Nothing);
+            }
+        }
         let text = model_text(clause, amount);
-        let g = self.grounder.ground(&text, world)?;
-        let source = Source::Model {
-            unit: g.unit,
-            argument: g.argument.clone(),
-            confidence: g.confidence,
+        let (unit, argument, confidence, task) = match self.grounder.ground(&text, world) {
+            Ok(g) => (g.unit, g.argument, g.confidence, g.task),
+            Err(IndoorGroundingError::LowConfidence {
+                unit,
+                argument,
+                confidence,
+                ..
+            }) if confidence >= AGREEMENT_FLOOR
+                && agrees(unit, &argument, clause, colours, photo_word, room_noun) =>
+            {
+                let mut task = IndoorTask::from_grounding(unit, &argument, world)
+                    .map_err(IndoorGroundingError::from)?;
+                // The model was unsure of its count, and the words give none: one cell.
+                if let IndoorTask::Primitive { count, .. } = &mut task {
+                    *count = 1;
+                }
+                (unit, argument, confidence, task)
+            }
+            Err(e) => return Err(e.into()),
         };
-        let steps = match g.task {
+        let source = Source::Model {
+            unit,
+            argument: argument.clone(),
+            confidence,
+        };
+        let steps = match task {
             IndoorTask::AgentInRoom { room } => vec![Step::Room(world.rooms[room].colour.clone())],
             IndoorTask::PhotoInDrone { box_index } => {
                 vec![Step::Photo(world.boxes[box_index].colour.clone())]
@@ -384,6 +424,61 @@ impl CommandReader {
         Ok(ClauseReading::Steps(
             steps.into_iter().map(|s| (s, source.clone())).collect(),
         ))
+    }
+}
+
+/// A guess below the grounder's threshold is still taken, down to this probability, when
+/// the clause's own words say the same: a clause is shorter than the commands the model was
+/// trained on, and less sure for it, not more often wrong.
+pub const AGREEMENT_FLOOR: f32 = 0.2;
+
+/// Whether the clause's words name what the model guessed: its colours, a photo word for a
+/// photo, a room word for a room, the direction of a move.
+fn agrees(
+    unit: CallableUnit,
+    argument: &str,
+    clause: &[String],
+    colours: &[&str],
+    photo_word: bool,
+    room_noun: bool,
+) -> bool {
+    let named = |c: &str| colours.contains(&c);
+    let only = |c: &[&str]| colours.iter().all(|x| c.contains(x));
+    match unit {
+        CallableUnit::AgentInRoom => named(argument) && only(&[argument]) && room_noun && !photo_word,
+        CallableUnit::PhotoInDrone => {
+            let box_noun = clause.iter().any(|w| BOX_NOUNS.contains(&w.as_str()));
+            named(argument) && only(&[argument]) && (photo_word || box_noun) && !room_noun
+        }
+        CallableUnit::PhotoInDroneAgentInRoom => argument
+            .split_once('_')
+            .is_some_and(|(b, r)| named(b) && named(r) && only(&[b, r]) && photo_word && room_noun),
+        CallableUnit::TakePhoto => photo_word && colours.is_empty(),
+        _ => {
+            let dirs: Vec<Direction> = clause.iter().filter_map(|w| direction_of(w)).collect();
+            colours.is_empty()
+                && !dirs.is_empty()
+                && dirs.iter().all(|d| d.name() == unit.name())
+        }
+    }
+}
+
+/// "cube g", "the r box": a colour's first letter next to a box or room word is the colour.
+fn expand_colour_letters(words: &mut [String]) {
+    let noun = |w: Option<&String>| {
+        w.is_some_and(|w| BOX_NOUNS.contains(&w.as_str()) || ROOM_NOUNS.contains(&w.as_str()))
+    };
+    for i in 0..words.len() {
+        let colour = match words[i].as_str() {
+            "r" => "red",
+            "g" => "green",
+            "b" => "blue",
+            _ => continue,
+        };
+        let next_to_noun = noun(i.checked_sub(1).and_then(|j| words.get(j))) || noun(words.get(i + 1));
+        if next_to_noun {
+            words[i] = colour.to_string();
+        }
     }
 }
 
