@@ -191,6 +191,7 @@ impl CommandReader {
             }
         }
         expand_colour_letters(&mut words);
+        let words = strip_politeness(words);
         let clauses = split_clauses(&words);
         let mut steps: Vec<ReadStep> = Vec::new();
         let mut context = Context::default();
@@ -421,9 +422,13 @@ impl CommandReader {
                 }
             },
         };
-        Ok(ClauseReading::Steps(
-            steps.into_iter().map(|s| (s, source.clone())).collect(),
-        ))
+        let mut steps: Vec<(Step, Source)> =
+            steps.into_iter().map(|s| (s, source.clone())).collect();
+        // "land in the green room": there, then down.
+        if clause.iter().any(|w| w == "land") && steps.iter().all(|(s, _)| s.is_goal()) {
+            steps.push((Step::Land, Source::Rule));
+        }
+        Ok(ClauseReading::Steps(steps))
     }
 }
 
@@ -460,6 +465,55 @@ fn agrees(
                 && !dirs.is_empty()
                 && dirs.iter().all(|d| d.name() == unit.name())
         }
+    }
+}
+
+/// "could you ...", "i want you to ...", "... for me": said to be polite, and no part of
+/// the task; the model never saw them.
+fn strip_politeness(words: Vec<String>) -> Vec<String> {
+    const OPENINGS: [&[&str]; 8] = [
+        &["could", "you"],
+        &["can", "you"],
+        &["would", "you"],
+        &["will", "you"],
+        &["i", "want", "you", "to"],
+        &["i", "would", "like", "you", "to"],
+        &["id", "like", "you", "to"],
+        &["i", "need", "you", "to"],
+    ];
+    const ENDINGS: [&[&str]; 3] = [&["for", "me"], &["thanks"], &["thank", "you"]];
+    let mut out: Vec<String> = Vec::with_capacity(words.len());
+    let mut i = 0;
+    'outer: while i < words.len() {
+        let clause_start = out.last().is_none_or(|w| w == BREAK || w == "then" || w == "and");
+        if clause_start {
+            for o in OPENINGS {
+                if words[i..].starts_with_words(o) {
+                    i += o.len();
+                    continue 'outer;
+                }
+            }
+        }
+        for e in ENDINGS {
+            let ends_clause = words.get(i + e.len()).is_none_or(|w| w == BREAK || w == "and" || w == "then");
+            if words[i..].starts_with_words(e) && ends_clause {
+                i += e.len();
+                continue 'outer;
+            }
+        }
+        out.push(words[i].clone());
+        i += 1;
+    }
+    out
+}
+
+trait StartsWithWords {
+    fn starts_with_words(&self, prefix: &[&str]) -> bool;
+}
+
+impl StartsWithWords for [String] {
+    fn starts_with_words(&self, prefix: &[&str]) -> bool {
+        self.len() >= prefix.len() && self.iter().zip(prefix).all(|(a, b)| a == b)
     }
 }
 

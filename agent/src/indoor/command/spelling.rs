@@ -23,8 +23,7 @@ pub struct Speller {
 }
 
 impl Speller {
-    /// `preferred` words win ties over `others`; words of one or two letters are never
-    /// targets (too many words are one edit from them).
+    /// `preferred` words win ties over `others`; a one-letter word is never a target.
     pub fn new<'a>(
         preferred: impl IntoIterator<Item = &'a str>,
         others: impl IntoIterator<Item = &'a str>,
@@ -32,7 +31,7 @@ impl Speller {
         let mut known = HashSet::new();
         let mut candidates = Vec::new();
         for w in preferred.into_iter().chain(others) {
-            if known.insert(w.to_string()) && w.chars().count() > 2 {
+            if known.insert(w.to_string()) && w.chars().count() > 1 {
                 candidates.push(w.to_string());
             }
         }
@@ -57,7 +56,13 @@ impl Speller {
         };
         let mut best: Option<(usize, &str)> = None;
         for c in &self.candidates {
-            if c.chars().count().abs_diff(len) > allowed {
+            let clen = c.chars().count();
+            if clen.abs_diff(len) > allowed {
+                continue;
+            }
+            // A two-letter word is only reached from its own first letter ("upp" -> "up"):
+            // too many short words are one edit from it otherwise.
+            if clen == 2 && !word.starts_with(c.as_str()) {
                 continue;
             }
             let d = edit_distance(word, c);
@@ -127,6 +132,10 @@ mod tests {
         assert_eq!(s.read("lft"), Spelling::Corrected("left".into()));
         assert_eq!(s.read("sandwich"), Spelling::Unknown);
         assert_eq!(s.read("xo"), Spelling::Unknown);
+        let short = Speller::new(["up", "to"], []);
+        assert_eq!(short.read("upp"), Spelling::Corrected("up".into()));
+        assert_eq!(short.read("ot"), Spelling::Unknown);
+        assert_eq!(short.read("tho"), Spelling::Unknown);
         assert_eq!(s.read("room"), Spelling::Known);
         assert_eq!(s.read("12"), Spelling::Known);
     }

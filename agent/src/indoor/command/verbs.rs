@@ -55,6 +55,7 @@ pub fn read_flight_verb(words: &[String], quantities: &[Quantity]) -> Option<Ver
         || has(words, "liftoff")
         || pair(words, "take", "off")
         || pair(words, "lift", "off")
+        || pair(words, "taking", "off")
         || (has(words, "airborne") && !place)
         || (first == "launch" && !place)
     {
@@ -138,7 +139,8 @@ pub fn read_flight_verb(words: &[String], quantities: &[Quantity]) -> Option<Ver
         ];
         let mut skip: Vec<&str> = skip.to_vec();
         skip.extend(HOME_WORDS);
-        if (return_verb || come_back || back_home) && only_fillers(words, &skip) {
+        // "go home", "back to the start", "return": nothing said but the way back.
+        if (return_verb || come_back || back_home || home) && only_fillers(words, &skip) {
             return Some(VerbReading::Step(Step::Return));
         }
     }
@@ -198,6 +200,9 @@ mod tests {
             ("return to start", "return"),
             ("come back", "return"),
             ("go back home", "return"),
+            ("go home", "return"),
+            ("fly to the start", "return"),
+            ("start by taking off", "takeoff"),
             ("return to where you started", "return"),
             ("stop", "stop"),
             ("stop right there", "stop"),
