@@ -26,6 +26,8 @@ pub fn corpus(file: &str) -> PathBuf {
 fn ground_prints_unit_argument_reward_and_plan() {
     let o = agent(&[
         "ground",
+        "--reader",
+        "single",
         "take a photo of the blue box, then go to the green room",
     ]);
     let out = stdout(&o);
@@ -213,6 +215,8 @@ fn an_installed_binary_finds_its_assets_through_aerie_assets_or_says_to_set_it()
         ])
         .arg("--out")
         .arg(&model)
+        // Assets are also looked for around the working folder: run where there are none.
+        .current_dir(dir.path())
         .env_remove("AERIE_ASSETS");
         if let Some(a) = assets {
             c.env("AERIE_ASSETS", a);

@@ -14,7 +14,7 @@ use aerie_agent::indoor::command::blind_eval::{evaluate, evaluate_with, has_blin
 use aerie_agent::indoor::language::splits::is_test_command;
 use aerie_agent::indoor::command::single::read_single;
 use aerie_agent::indoor::command::{CommandReader, Outcome, Source, Step};
-use aerie_agent::indoor::sequence::{goal_task, plan_sequence};
+use aerie_agent::indoor::sequence::{goal_task, joint_shortest_length, plan_sequence};
 use aerie_agent::indoor::{plan_task, Action, IndoorPlan, IndoorTask};
 use aerie_agent::plan::PlanStep;
 use aerie_agent::io::Outputs;
@@ -642,12 +642,14 @@ pub fn bench(args: &BenchIndoorArgs) -> Result<()> {
         per_command_ms / candle_ms
     );
     println!("tokenize_ms_per_command: {tokenize_ms:.4}");
+    bench_front_end(&grounder, &sample, args.repeats)?;
 
     for (name, world) in [
         ("4x4x2", World::demo_room()),
         ("7x7x4", World::large_room()),
     ] {
         bench_planning(name, &world, args.repeats)?;
+        bench_sequence_vs_joint(name, &world)?;
     }
     if args.train {
         let CorpusSplits { splits, test, .. } = corpus_splits(&default_corpus()?, 0.1, 0, &[])?;
@@ -671,6 +673,94 @@ pub fn bench(args: &BenchIndoorArgs) -> Result<()> {
             );
         }
     }
+    Ok(())
+}
+
+/// The front end (clauses, verbs, numbers, spelling around the grounder) timed beside the
+/// single-unit grounder on the same commands in the same run: the dev set's commands in their
+/// worlds, and the corpus sample in the 4x4x2 room.
+fn bench_front_end(grounder: &Grounder, sample: &[&DroneExample], repeats: usize) -> Result<()> {
+    let reader = CommandReader::new(Grounder::builtin()?);
+    let devset = aerie_agent::assets::asset("devset-indoor/devset-indoor.csv")?;
+    let mut commands: Vec<(String, World)> = Vec::new();
+    let mut rows = csv::Reader::from_path(&devset)
+        .with_context(|| format!("reading {}", devset.display()))?;
+    for r in rows.records() {
+        let r = r?;
+        commands.push((r[0].to_string(), World::load(&r[1])?));
+    }
+    let demo = World::demo_room();
+    commands.extend(sample.iter().map(|e| (e.command.clone(), demo.clone())));
+    let repeats = repeats.max(1);
+    let time = |f: &dyn Fn(&str, &World) -> bool| {
+        let t = Instant::now();
+        let mut ok = 0;
+        for _ in 0..repeats {
+            ok = commands.iter().filter(|(c, w)| f(c, w)).count();
+        }
+        (t.elapsed().as_secs_f64() * 1e3 / (repeats * commands.len()) as f64, ok)
+    };
+    let (front_ms, front_ok) = time(&|c, w| reader.read(c, w).is_ok());
+    let (single_ms, single_ok) = time(&|c, w| grounder.ground(c, w).is_ok());
+    println!(
+        "front_end_ms_per_command: {front_ms:.3} (n={}, {front_ok} read; single-unit grounder on the same commands {single_ms:.3} ms, {single_ok} grounded; ratio {:.2}x; target 5 ms: {:.2}x of budget)",
+        commands.len(),
+        front_ms / single_ms,
+        front_ms / 5.0
+    );
+    Ok(())
+}
+
+/// Chains of two and three goals solved in order (one reward after another, as `ground`
+/// plans them) against the joint optimum over the whole chain (what a product of the
+/// chain's LTL automaton with the grid finds): actions and planning time.
+fn bench_sequence_vs_joint(name: &str, world: &World) -> Result<()> {
+    let goals: Vec<Step> = world
+        .rooms
+        .iter()
+        .map(|r| Step::Room(r.colour.clone()))
+        .chain(world.boxes.iter().map(|b| Step::Photo(b.colour.clone())))
+        .collect();
+    let mut chains: Vec<Vec<Step>> = Vec::new();
+    for a in &goals {
+        for b in &goals {
+            if a != b {
+                chains.push(vec![a.clone(), b.clone()]);
+                for c in &goals {
+                    if c != b {
+                        chains.push(vec![a.clone(), b.clone(), c.clone()]);
+                    }
+                }
+            }
+        }
+    }
+    let t = Instant::now();
+    let mut sequence = Vec::new();
+    for chain in &chains {
+        sequence.push(plan_sequence(world, chain, world.start)?.action_count());
+    }
+    let sequence_ms = t.elapsed().as_secs_f64() * 1e3 / chains.len() as f64;
+    let t = Instant::now();
+    let mut joint = Vec::new();
+    for chain in &chains {
+        let tasks: Vec<IndoorTask> = chain
+            .iter()
+            .map(|s| goal_task(s, world).expect("goals").map_err(anyhow::Error::from))
+            .collect::<Result<_>>()?;
+        joint.push(joint_shortest_length(world, &tasks, world.start));
+    }
+    let joint_ms = t.elapsed().as_secs_f64() * 1e3 / chains.len() as f64;
+    let equal = sequence.iter().zip(&joint).filter(|(s, j)| Some(**s) == **j).count();
+    let total = |v: &[usize]| v.iter().sum::<usize>() as f64 / v.len().max(1) as f64;
+    let joint_found: Vec<usize> = joint.iter().flatten().copied().collect();
+    println!(
+        "sequence_vs_joint_{name}: {} chains of 2-3 goals; in order {:.2} actions (planned in {sequence_ms:.3} ms), joint optimum {:.2} ({joint_ms:.3} ms); as short in {equal} of {}; {:.1}% longer overall",
+        chains.len(),
+        total(&sequence),
+        total(&joint_found),
+        chains.len(),
+        100.0 * (sequence.iter().sum::<usize>() as f64 / joint_found.iter().sum::<usize>().max(1) as f64 - 1.0)
+    );
     Ok(())
 }
 

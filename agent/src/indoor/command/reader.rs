@@ -124,7 +124,7 @@ pub enum StepError {
 pub enum CommandError {
     #[error("the command is empty")]
     Empty,
-    #[error("nothing in {command:?} is a room, a box, a move or a flight verb this drone knows")]
+    #[error("no word of {command:?} names a room, a box, a move or a flight verb this drone knows")]
     NothingUnderstood { command: String },
     #[error("step {index} ({clause:?}) cannot be done, so nothing is flown: {reason}")]
     Step {
