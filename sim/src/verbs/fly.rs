@@ -1,7 +1,8 @@
 //! `aerie fly` as a library call: ground a command, plan it, fly the plan in the twin with the
 //! agent's executive, and describe what happened from the twin's ground truth — trajectory,
-//! photos, where the drone ended, and success or the reason for failure. The binary and the
-//! scenario suite both call `fly`.
+//! photos, where the drone ended, and success or the reason for failure. The scenario suite
+//! calls `fly` (one callable unit per command); the binary calls `fly_steps`, which flies a
+//! chain of steps read by the agent's front end.
 
 use crate::render::photo;
 use crate::render::{LazyCamera, RenderConfig};
@@ -11,7 +12,9 @@ use aerie_agent::indoor::language::IndoorGrounding;
 use aerie_agent::indoor::world::{Cell, Column, World};
 use aerie_agent::indoor::{plan_task, IndoorTask};
 use aerie_agent::picture::{self, indoor::IndoorFlightView, Canvas};
-use aerie_agent::plan::Plan;
+use aerie_agent::indoor::command::{steps_text, Step};
+use aerie_agent::indoor::sequence::{plan_sequence, SequencePlan};
+use aerie_agent::plan::{Plan, PlanStep};
 use aerie_agent::vehicle::{Image, Vehicle, VehicleState};
 use serde::Serialize;
 
@@ -186,6 +189,138 @@ pub fn fly(req: &FlyRequest, ground: GroundFn<'_>) -> Flight {
         trajectory,
         photos,
     }
+}
+
+/// Reads a command into the steps it chains, or says why it cannot (a refusal, a question).
+pub type ReadFn<'a> = &'a dyn Fn(&str, &World) -> Result<Vec<Step>, String>;
+
+/// As [`fly`], for a command read into a chain of steps (goals, moves, flight verbs), planned
+/// in order as one plan and flown as one mission. Judged from ground truth: each photographed
+/// box shows in some photo, the drone ends where the last step says (the room of a last room
+/// step, the planned cell of a last move), the photos are as many as planned, the landing
+/// touched down.
+pub fn fly_steps(req: &FlyRequest, read: ReadFn<'_>) -> Flight {
+    let mut vehicle = SimVehicle::new(&req.world, req.start, req.seed);
+    if let Some(cfg) = req.camera {
+        vehicle = vehicle.with_camera(Box::new(LazyCamera::new(req.world.clone(), cfg)));
+    }
+    let first = vehicle.state().expect("the twin always has a state");
+    let mut trajectory = vec![TrajectoryRow::from(&first)];
+    let mut summary = Summary {
+        command: req.command.clone(),
+        world: req.world.name.clone(),
+        start: req.start,
+        seed: req.seed,
+        unit: None,
+        argument: None,
+        confidence: None,
+        task: None,
+        plan: None,
+        planned_cells: Vec::new(),
+        steps: Vec::new(),
+        photos: Vec::new(),
+        final_position_m: first.position_m,
+        final_cell: req.world.cell_at_m(first.position_m),
+        final_room: room_at(&req.world, first.position_m),
+        flight_time_s: 0.0,
+        physics_steps: 0,
+        max_altitude_m: first.position_m[2],
+        result: Ok(()),
+    };
+    let mut photos = Vec::new();
+    let outcome = (|| {
+        let steps = read(&req.command, &req.world)?;
+        summary.task = Some(steps_text(&steps));
+        let planned = plan_sequence(&req.world, &steps, req.start).map_err(|e| e.to_string())?;
+        summary.plan = Some(planned.plan.clone());
+        summary.planned_cells = planned
+            .legs
+            .iter()
+            .enumerate()
+            .flat_map(|(i, l)| l.cells.iter().skip(usize::from(i > 0)).copied())
+            .collect();
+        let altitude = req.world.cell_centre_m(req.start)[2];
+        let executive = Executive::new(ExecutiveConfig::default());
+        let execution = executive
+            .execute(&planned.plan, altitude, &mut vehicle, &mut |s| {
+                trajectory.push(TrajectoryRow::from(s))
+            })
+            .map_err(|e| e.to_string())?;
+        photos = execution.photos.iter().map(|p| p.image.clone()).collect();
+        fill_ground_truth(&req.world, &execution, &mut summary);
+        judge_steps(&req.world, &planned, &execution, &summary)
+    })();
+    let last = vehicle.state().expect("the twin always has a state");
+    summary.result = outcome;
+    summary.flight_time_s = last.time_s;
+    summary.physics_steps = vehicle.physics().steps();
+    summary.max_altitude_m = trajectory.iter().map(|r| r.z).fold(f64::MIN, f64::max);
+    Flight {
+        summary,
+        trajectory,
+        photos,
+    }
+}
+
+/// The chain's judge, from ground truth alone (see [`fly_steps`]).
+pub fn judge_steps(
+    world: &World,
+    planned: &SequencePlan,
+    execution: &Execution,
+    summary: &Summary,
+) -> Result<(), String> {
+    if let Some(f) = &execution.failure {
+        return Err(format!(
+            "{} {:?} at t = {:.2} s, at {:.2?}",
+            f.what, f.status, f.ended_s, f.position_m
+        ));
+    }
+    let ends_landed = planned.plan.steps.last() == Some(&PlanStep::Land);
+    if (ends_landed || ExecutiveConfig::default().land) && !execution.final_state.on_ground {
+        let p = execution.final_state.position_m;
+        return Err(format!("did not touch down: still in the air at {p:.2?}"));
+    }
+    for leg in &planned.legs {
+        if let Step::Photo(colour) = &leg.step {
+            if !summary.photos.iter().any(|p| p.shows_box.as_deref() == Some(colour)) {
+                return Err(format!("no photo shows the {colour} box"));
+            }
+        }
+    }
+    // Where the mission must end: the last leg that moves the drone says.
+    let last_moving = planned
+        .legs
+        .iter()
+        .rev()
+        .find(|l| !l.actions.is_empty() || l.step.is_goal());
+    match last_moving.map(|l| &l.step) {
+        Some(Step::Room(colour)) if summary.final_room.as_deref() != Some(colour) => {
+            let at = summary.final_room.as_deref().unwrap_or("no");
+            return Err(format!("ended in the {at} room, not the {colour} room"));
+        }
+        Some(Step::Move { .. } | Step::Return) => {
+            let end = planned.end().expect("a plan starts at its start cell");
+            let column = |c: Cell| (c.x, c.y);
+            if summary.final_cell.map(column) != Some(column(end)) {
+                return Err(format!(
+                    "ended in cell {:?}, not the planned {end}",
+                    summary.final_cell
+                ));
+            }
+        }
+        _ => {}
+    }
+    if summary.photos.len() != planned.plan.photo_count() {
+        return Err(format!(
+            "took {} photo(s), the plan has {}",
+            summary.photos.len(),
+            planned.plan.photo_count()
+        ));
+    }
+    if let Some(why) = planned.legs.iter().find_map(|l| l.stopped) {
+        return Err(format!("stopped short of the command: {why}"));
+    }
+    Ok(())
 }
 
 /// Fills the ground-truth parts of the summary: steps, where the plan ended, what each photo

@@ -87,7 +87,7 @@ pub const RETURN_VERBS: &[&str] = &["return", "returning"];
 /// Words that name the start ("go back home", "back to the start").
 pub const HOME_WORDS: &[&str] = &[
     "home", "start", "starting", "beginning", "origin", "base", "began", "started", "launch",
-    "takeoff", "initial", "original",
+    "takeoff", "initial", "original", "took", "launched",
 ];
 pub const STOP_WORDS: &[&str] = &["stop", "halt", "freeze", "abort", "cancel"];
 
@@ -125,6 +125,7 @@ pub fn all_words() -> impl Iterator<Item = &'static str> {
         .chain(STOP_WORDS)
         .chain(FILLERS)
         .chain(OPENERS)
+        .chain(OTHER_COLOUR_WORDS)
         .chain(&[
             "off", "takeoff", "liftoff", "airborne", "touchdown", "around", "clockwise",
             "anticlockwise", "counterclockwise", "counter", "degrees", "before", "after",
@@ -132,3 +133,12 @@ pub fn all_words() -> impl Iterator<Item = &'static str> {
         ])
         .copied()
 }
+
+/// Colour words beyond the palette and the unpaintable ones: no world has them, so a command
+/// naming one is about something absent (rather than a misspelling of a nearby word).
+pub const OTHER_COLOUR_WORDS: &[&str] = &[
+    "magenta", "gold", "golden", "silver", "beige", "teal", "turquoise", "indigo", "maroon",
+    "navy", "lime", "crimson", "amber", "lavender", "olive", "tan", "ivory", "scarlet",
+    "aqua", "fuchsia", "bronze", "copper", "khaki", "lilac", "mauve", "peach", "rose",
+    "ruby", "emerald", "sapphire", "cream", "charcoal",
+];

@@ -8,7 +8,9 @@
 //! clause says (digits, number words, metres), which the model could not read past six.
 
 use super::clauses::split_clauses;
-use super::lexicon::{self, direction_of, BOX_NOUNS, FILLERS, OPENERS, PHOTO_WORDS, ROOM_NOUNS};
+use super::lexicon::{
+    self, direction_of, BOX_NOUNS, FILLERS, OPENERS, OTHER_COLOUR_WORDS, PHOTO_WORDS, ROOM_NOUNS,
+};
 use super::numbers::{find_quantities, number_words, Quantity, Unit};
 use super::spelling::{Speller, Spelling};
 use super::step::{Direction, Step};
@@ -118,6 +120,12 @@ pub enum StepError {
     },
     #[error("a move of no distance ({amount}) is not a move")]
     NoDistance { amount: String },
+    #[error("this world has nothing {word} (rooms: {rooms}; boxes: {boxes})")]
+    NoSuchColour {
+        word: String,
+        rooms: String,
+        boxes: String,
+    },
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -244,6 +252,21 @@ impl CommandReader {
                 ClauseReading::Nothing => notes.push(format!("nothing to do in {text:?}")),
             }
         }
+        // "come down and land": the descent is the landing's, not a move of its own.
+        let mut i = 0;
+        while i + 1 < steps.len() {
+            let bare_descent = steps[i].step
+                == Step::Move {
+                    direction: Direction::Down,
+                    cells: 1,
+                }
+                && find_quantities(&split_words(&steps[i].clause)).is_empty();
+            if bare_descent && steps[i + 1].step == Step::Land {
+                steps.remove(i);
+            } else {
+                i += 1;
+            }
+        }
         if let Some(q) = question {
             return Ok(Reading {
                 outcome: Outcome::Ask(q),
@@ -323,6 +346,14 @@ impl CommandReader {
         });
         if !content {
             return Ok(ClauseReading::Nothing);
+        }
+        if let Some(word) = clause.iter().find(|w| OTHER_COLOUR_WORDS.contains(&w.as_str())) {
+            let names = |v: Vec<&str>| v.join(", ");
+            return Err(StepError::NoSuchColour {
+                word: word.clone(),
+                rooms: names(world.rooms.iter().map(|r| r.colour.as_str()).collect()),
+                boxes: names(world.boxes.iter().map(|b| b.colour.as_str()).collect()),
+            });
         }
         match read_flight_verb(clause, quantities) {
             Some(VerbReading::Step(s)) => return Ok(ClauseReading::Steps(vec![(s, Source::Rule)])),

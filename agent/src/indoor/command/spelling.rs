@@ -65,6 +65,11 @@ impl Speller {
             if clen == 2 && !word.starts_with(c.as_str()) {
                 continue;
             }
+            // Typing slips keep the first letter, or swap the first two ("tkae"): without
+            // that, "moon" would be "room" and "gold" "hold".
+            if !same_start(word, c) {
+                continue;
+            }
             let d = edit_distance(word, c);
             if d <= allowed && best.is_none_or(|(b, _)| d < b) {
                 best = Some((d, c));
@@ -74,6 +79,16 @@ impl Speller {
             Some((_, c)) => Spelling::Corrected(c.to_string()),
             None => Spelling::Unknown,
         }
+    }
+}
+
+fn same_start(word: &str, candidate: &str) -> bool {
+    let mut w = word.chars();
+    let mut c = candidate.chars();
+    match (w.next(), w.next(), c.next(), c.next()) {
+        (Some(a), _, Some(b), _) if a == b => true,
+        (Some(a), Some(b), Some(x), Some(y)) => a == y && b == x,
+        _ => false,
     }
 }
 
@@ -131,6 +146,10 @@ mod tests {
         // Equally close to "left" and "lift": the preferred word wins.
         assert_eq!(s.read("lft"), Spelling::Corrected("left".into()));
         assert_eq!(s.read("sandwich"), Spelling::Unknown);
+        // A different first letter is another word, not a slip.
+        assert_eq!(s.read("moon"), Spelling::Unknown);
+        assert_eq!(s.read("rgeen"), Spelling::Unknown);
+        assert_eq!(s.read("rde"), Spelling::Corrected("red".into()));
         assert_eq!(s.read("xo"), Spelling::Unknown);
         let short = Speller::new(["up", "to"], []);
         assert_eq!(short.read("upp"), Spelling::Corrected("up".into()));

@@ -201,6 +201,7 @@ mod tests {
             ("come back", "return"),
             ("go back home", "return"),
             ("go home", "return"),
+            ("fly back to where you took off", "return"),
             ("fly to the start", "return"),
             ("start by taking off", "takeoff"),
             ("return to where you started", "return"),

@@ -1,11 +1,11 @@
-//! `aerie fly`: ground, plan and fly one command in the twin, write what happened, and end
-//! with `result: success` or `result: failure: <why>`.
+//! `aerie fly`: read a command into the steps it chains, plan them in order, fly them in the
+//! twin, write what happened, and end with `result: success` or `result: failure: <why>`.
 
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::io::Outputs;
 use aerie_sim::render::RenderConfig;
 use aerie_sim::verbs::fly::map_picture;
-use aerie_sim::verbs::fly::{fly, Flight, FlyRequest};
+use aerie_sim::verbs::fly::{fly_steps, Flight, FlyRequest};
 use anyhow::Context;
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -43,7 +43,7 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
     let fixed = ["trajectory.csv", "summary.json", "map.png"].map(|f| a.out.join(f));
     outputs.check_all(&fixed.each_ref().map(PathBuf::as_path))?;
     outputs.create_dir(&a.out)?;
-    let ground = aerie_sim::verbs::grounding::neural().map_err(anyhow::Error::msg)?;
+    let read = aerie_sim::verbs::grounding::front_end().map_err(anyhow::Error::msg)?;
     let req = FlyRequest {
         start: a.start.unwrap_or(world.start),
         world,
@@ -55,7 +55,7 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
             RenderConfig::default()
         }),
     };
-    let flight = fly(&req, &ground);
+    let flight = fly_steps(&req, &read);
     write_outputs(&req.world, &flight, &a.out, &outputs)
         .with_context(|| format!("writing {}", a.out.display()))?;
     let s = &flight.summary;
@@ -66,7 +66,7 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
         );
     }
     if let Some(task) = &s.task {
-        println!("task: {task}");
+        println!("steps: {task}");
     }
     for p in &s.photos {
         println!("photo at {:.2?}: shows {:?}", p.position_m, p.shows_box);
