@@ -82,7 +82,11 @@ fn split_and(clause: Words) -> Vec<Words> {
                     || STOP_WORDS.contains(&n.as_str())
                     || TURN_VERBS.contains(&n.as_str())
             });
-            if verb_follows || (has_colour(current) && has_colour(rest)) {
+            // "fly forward 2 and left 3": a second direction after a move is a second move.
+            let has_direction = |w: &[String]| w.iter().any(|x| direction_of(x).is_some());
+            let direction_follows = rest.first().is_some_and(|n| direction_of(n).is_some())
+                && has_direction(current);
+            if verb_follows || direction_follows || (has_colour(current) && has_colour(rest)) {
                 out.push(Vec::new());
                 continue;
             }
@@ -213,6 +217,10 @@ mod tests {
         assert_eq!(
             clauses("go to the green room and then the red room"),
             ["go to the green room", "go to the red room"]
+        );
+        assert_eq!(
+            clauses("fly forward 2 and left 3"),
+            ["fly forward 2", "left 3"]
         );
         assert_eq!(
             clauses("fly up one and a half metres and land"),

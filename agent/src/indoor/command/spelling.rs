@@ -148,7 +148,8 @@ mod tests {
         assert_eq!(s.read("sandwich"), Spelling::Unknown);
         // A different first letter is another word, not a slip.
         assert_eq!(s.read("moon"), Spelling::Unknown);
-        assert_eq!(s.read("rgeen"), Spelling::Unknown);
+        assert_eq!(s.read("breen"), Spelling::Unknown);
+        assert_eq!(s.read("rgeen"), Spelling::Corrected("green".into()));
         assert_eq!(s.read("rde"), Spelling::Corrected("red".into()));
         assert_eq!(s.read("xo"), Spelling::Unknown);
         let short = Speller::new(["up", "to"], []);
