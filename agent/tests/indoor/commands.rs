@@ -217,3 +217,53 @@ fn eval_scores_the_blind_format_per_kind_and_counts_every_row() {
     let o = agent(&["eval", "drone", "--data", file.to_str().unwrap()]);
     assert_eq!(stdout(&o).lines().last().unwrap(), "accuracy: 4/6 = 0.6667 (n=6)");
 }
+
+#[test]
+fn seeded_random_commands_are_read_or_refused_and_never_panic() {
+    use rand::{Rng, SeedableRng};
+    let r = reader();
+    let worlds = [World::demo_room(), World::large_room()];
+    let pieces = [
+        "go", "to", "the", "red", "blue", "green", "purple", "room", "box", "take", "a", "photo",
+        "of", "then", "and", "after", "before", ",", ";", "fly", "up", "down", "left", "right",
+        "forward", "back", "3", "nine", "twenty", "half", "metre", "m", "cells", "seconds",
+        "hover", "wait", "turn", "degrees", "land", "take off", "return", "stop", "bleu", "zq",
+        "99999999999", "0", "0.0", "it", "twice", "a couple of", "1.5", "-", "°", "!",
+    ];
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let (mut read, mut asked, mut refused) = (0, 0, 0);
+    for _ in 0..400 {
+        let n = rng.random_range(0..14);
+        let command: Vec<&str> = (0..n)
+            .map(|_| pieces[rng.random_range(0..pieces.len())])
+            .collect();
+        let command = command.join(" ");
+        let world = &worlds[rng.random_range(0..worlds.len())];
+        match r.read(&command, world) {
+            Ok(Reading {
+                outcome: Outcome::Steps(steps),
+                ..
+            }) => {
+                assert!(!steps.is_empty(), "{command:?}");
+                let steps: Vec<Step> = steps.into_iter().map(|s| s.step).collect();
+                // Planning either works or names the step; it never panics.
+                if let Err(e) = plan_sequence(world, &steps, world.start) {
+                    assert!(e.index >= 1 && e.index <= steps.len(), "{command:?}: {e}");
+                }
+                read += 1;
+            }
+            Ok(Reading {
+                outcome: Outcome::Ask(q),
+                ..
+            }) => {
+                assert!(q.choices.len() > 1, "{command:?}: {q}");
+                asked += 1;
+            }
+            Err(e) => {
+                assert!(!e.to_string().is_empty());
+                refused += 1;
+            }
+        }
+    }
+    assert!(read > 0 && refused > 0 && asked > 0, "{read} read, {asked} asked, {refused} refused");
+}

@@ -19,6 +19,7 @@ use super::words::{split_words, BREAK};
 use crate::indoor::language::{Grounder, IndoorGroundingError};
 use crate::indoor::world::{is_colour_word, World, PALETTE, UNPAINTABLE_COLOUR_WORDS};
 use crate::indoor::{CallableUnit, IndoorTask};
+use crate::vehicle::MAX_DURATION_S;
 use std::fmt;
 
 /// What the command is about when it must ask.
@@ -118,6 +119,8 @@ pub enum StepError {
         size_m: f64,
         extent: &'static str,
     },
+    #[error("a hover of {seconds} s is longer than the drone may hold ({MAX_DURATION_S} s)")]
+    TooLong { seconds: f64 },
     #[error("a move of no distance ({amount}) is not a move")]
     NoDistance { amount: String },
     #[error("this world has nothing {word} (rooms: {rooms}; boxes: {boxes})")]
@@ -356,6 +359,9 @@ impl CommandReader {
             });
         }
         match read_flight_verb(clause, quantities) {
+            Some(VerbReading::Step(Step::Hover { seconds })) if seconds > MAX_DURATION_S => {
+                return Err(StepError::TooLong { seconds })
+            }
             Some(VerbReading::Step(s)) => return Ok(ClauseReading::Steps(vec![(s, Source::Rule)])),
             Some(VerbReading::Qualifier) => return Ok(ClauseReading::Nothing),
             None => {}
