@@ -174,7 +174,7 @@ fn ground_prints_every_step_of_a_chain_and_its_plan() {
     assert!(out.contains("1. photo blue"), "{out}");
     assert!(out.contains("2. room green"), "{out}");
     assert!(out.contains("callable unit: photo_in_drone"), "{out}");
-    assert!(out.contains("plan (sequence of rewards solved in order"), "{out}");
+    assert!(out.contains("each run of goals planned jointly"), "{out}");
 }
 
 #[test]

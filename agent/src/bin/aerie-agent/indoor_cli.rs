@@ -14,7 +14,9 @@ use aerie_agent::indoor::command::blind_eval::{evaluate, evaluate_with, has_blin
 use aerie_agent::indoor::language::splits::is_test_command;
 use aerie_agent::indoor::command::single::read_single;
 use aerie_agent::indoor::command::{CommandReader, Outcome, Source, Step};
-use aerie_agent::indoor::sequence::{goal_task, joint_shortest_length, plan_sequence};
+use aerie_agent::indoor::sequence::{
+    goal_task, joint_shortest_length, plan_sequence, plan_sequence_with, GoalPlanner,
+};
 use aerie_agent::indoor::{plan_task, Action, IndoorPlan, IndoorTask};
 use aerie_agent::plan::PlanStep;
 use aerie_agent::io::Outputs;
@@ -55,6 +57,16 @@ pub struct IndoorGroundArgs {
     /// thesis's grounder; `single`: the thesis's grounder alone, one unit per command.
     #[arg(long, value_enum, default_value_t = ReaderArg::Clauses)]
     reader: ReaderArg,
+    /// How a run of goals is planned: `joint` (default: fewest actions over the run) or
+    /// `in-order` (one reward function after another, by value iteration).
+    #[arg(long, value_enum, default_value_t = PlannerArg::Joint)]
+    planner: PlannerArg,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlannerArg {
+    Joint,
+    InOrder,
 }
 
 fn load_grounder(model: Option<&Path>) -> Result<Grounder> {
@@ -113,10 +125,18 @@ pub fn ground(command: &str, args: &IndoorGroundArgs) -> Result<std::process::Ex
         println!("  {}. {}  <- {:?} ({how})", i + 1, r.step, r.clause);
     }
     let steps: Vec<Step> = read.iter().map(|r| r.step.clone()).collect();
-    let planned = plan_sequence(&world, &steps, start)?;
+    let planner = match args.planner {
+        PlannerArg::Joint => GoalPlanner::Joint,
+        PlannerArg::InOrder => GoalPlanner::InOrder,
+    };
+    let planned = plan_sequence_with(&world, &steps, start, planner)?;
     println!(
-        "plan (sequence of rewards solved in order, {} actions):",
-        planned.action_count()
+        "plan ({} actions; {}):",
+        planned.action_count(),
+        match planner {
+            GoalPlanner::Joint => "each run of goals planned jointly, the product of its LTL automaton with the grid",
+            GoalPlanner::InOrder => "each goal's reward solved by value iteration in order",
+        }
     );
     for (i, leg) in planned.legs.iter().enumerate() {
         let reward = goal_task(&leg.step, &world)
@@ -737,24 +757,31 @@ fn bench_sequence_vs_joint(name: &str, world: &World) -> Result<()> {
     let t = Instant::now();
     let mut sequence = Vec::new();
     for chain in &chains {
-        sequence.push(plan_sequence(world, chain, world.start)?.action_count());
+        sequence.push(
+            plan_sequence_with(world, chain, world.start, GoalPlanner::InOrder)?.action_count(),
+        );
     }
     let sequence_ms = t.elapsed().as_secs_f64() * 1e3 / chains.len() as f64;
     let t = Instant::now();
     let mut joint = Vec::new();
     for chain in &chains {
+        let planned = plan_sequence_with(world, chain, world.start, GoalPlanner::Joint)?;
+        joint.push(Some(planned.action_count()));
+    }
+    let joint_ms = t.elapsed().as_secs_f64() * 1e3 / chains.len() as f64;
+    // The joint plans are the optimum a separate search finds, too.
+    for (chain, j) in chains.iter().zip(&joint) {
         let tasks: Vec<IndoorTask> = chain
             .iter()
             .map(|s| goal_task(s, world).expect("goals").map_err(anyhow::Error::from))
             .collect::<Result<_>>()?;
-        joint.push(joint_shortest_length(world, &tasks, world.start));
+        anyhow::ensure!(joint_shortest_length(world, &tasks, world.start) == *j);
     }
-    let joint_ms = t.elapsed().as_secs_f64() * 1e3 / chains.len() as f64;
     let equal = sequence.iter().zip(&joint).filter(|(s, j)| Some(**s) == **j).count();
     let total = |v: &[usize]| v.iter().sum::<usize>() as f64 / v.len().max(1) as f64;
     let joint_found: Vec<usize> = joint.iter().flatten().copied().collect();
     println!(
-        "sequence_vs_joint_{name}: {} chains of 2-3 goals; in order {:.2} actions (planned in {sequence_ms:.3} ms), joint optimum {:.2} ({joint_ms:.3} ms); as short in {equal} of {}; {:.1}% longer overall",
+        "sequence_vs_joint_{name}: {} chains of 2-3 goals; rewards in order (value iteration) {:.2} actions, planned in {sequence_ms:.3} ms; joint (LTL product) {:.2} actions, {joint_ms:.3} ms; in order as short in {equal} of {}, {:.1}% longer overall",
         chains.len(),
         total(&sequence),
         total(&joint_found),
