@@ -1,7 +1,9 @@
-//! The indoor command path on arbitrary text: ground in the demonstration room, then plan
-//! whatever was grounded. Refusals are fine; panics are not.
+//! The indoor command path on arbitrary text: ground in the demonstration room (the
+//! grounder alone, and the front end around it), then plan whatever was grounded. Refusals
+//! and questions are fine; panics are not.
 #![no_main]
 use aerie_agent::indoor::planner::plan_task;
+use aerie_agent::indoor::sequence::plan_sequence;
 use aerie_agent::indoor::world::World;
 use libfuzzer_sys::fuzz_target;
 use std::sync::OnceLock;
@@ -12,5 +14,10 @@ fuzz_target!(|data: &[u8]| {
     let command = String::from_utf8_lossy(data);
     if let Ok(g) = aerie_fuzz::grounder().ground(&command, world) {
         let _ = plan_task(world, &g.task, world.start);
+    }
+    if let Ok(reading) = aerie_fuzz::command_reader().read(&command, world) {
+        if let Some(steps) = reading.steps() {
+            let _ = plan_sequence(world, &steps, world.start);
+        }
     }
 });

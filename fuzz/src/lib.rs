@@ -1,5 +1,6 @@
 //! What the fuzz targets share: the repository's assets, loaded once per process.
 
+use aerie_agent::indoor::command::CommandReader;
 use aerie_agent::indoor::language::grounder::Grounder;
 use aerie_agent::outdoor::language::index::LandmarkIndex;
 use aerie_agent::outdoor::language::landmark_map::LandmarkMap;
@@ -15,6 +16,14 @@ pub fn assets() -> PathBuf {
 pub fn grounder() -> &'static Grounder {
     static G: OnceLock<Grounder> = OnceLock::new();
     G.get_or_init(|| Grounder::builtin().expect("the built-in drone grounding model loads"))
+}
+
+/// The indoor front end (clauses, verbs, amounts, spelling) around the shipped model.
+pub fn command_reader() -> &'static CommandReader {
+    static R: OnceLock<CommandReader> = OnceLock::new();
+    R.get_or_init(|| {
+        CommandReader::new(Grounder::builtin().expect("the built-in drone grounding model loads"))
+    })
 }
 
 /// The default outdoor translator and a development-set map to resolve against.

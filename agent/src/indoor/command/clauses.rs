@@ -159,6 +159,14 @@ pub fn split_clauses(words: &[String]) -> Vec<Words> {
             if clause.len() == 1 && OPENERS.contains(&clause[0].as_str()) {
                 continue;
             }
+            // "fly up, 2 cells", "go to the blue room, please": a fragment with neither a
+            // verb nor a colour finishes the clause before it.
+            if !has_verb(&clause) && !has_colour(&clause) {
+                if let Some(prev) = clauses.last_mut() {
+                    prev.extend(clause);
+                    continue;
+                }
+            }
             let clause = match clauses.last() {
                 Some(prev) if !has_verb(&clause) && has_colour(&clause) => {
                     borrow_verb(prev, clause)
@@ -218,6 +226,7 @@ mod tests {
             clauses("go to the green room and then the red room"),
             ["go to the green room", "go to the red room"]
         );
+        assert_eq!(clauses("fly up, 2 cells"), ["fly up 2 cells"]);
         assert_eq!(
             clauses("fly forward 2 and left 3"),
             ["fly forward 2", "left 3"]
