@@ -207,8 +207,32 @@ impl CommandReader {
         let mut steps: Vec<ReadStep> = Vec::new();
         let mut context = Context::default();
         let mut question = None;
-        for clause in clauses {
+        let mut clauses = clauses.into_iter().peekable();
+        while let Some(clause) = clauses.next() {
             context.steps_so_far = steps.len();
+            // "fly to the green cube, take a photo": a box named by its colour and then a
+            // photo of nothing else is one step, a photo of that box.
+            if let Some(colour) = box_then_photo(&clause, clauses.peek().map(Vec::as_slice)) {
+                let next = clauses.next().expect("peeked");
+                let text = format!("{} + {}", clause.join(" "), next.join(" "));
+                context.last_box = Some(colour.clone());
+                let step = Step::Photo(colour);
+                if steps.last().is_none_or(|l| l.step != step) {
+                    if let Some(c) = step_colour(&step) {
+                        check_colour_in_world(c, world).map_err(|reason| CommandError::Step {
+                            index: steps.len() + 1,
+                            clause: text.clone(),
+                            reason,
+                        })?;
+                    }
+                    steps.push(ReadStep {
+                        step,
+                        clause: text,
+                        source: Source::Rule,
+                    });
+                }
+                continue;
+            }
             let text = clause.join(" ");
             let read = self
                 .read_clause(&clause, world, &mut context)
@@ -503,6 +527,53 @@ fn agrees(
                 && dirs.iter().all(|d| d.name() == unit.name())
         }
     }
+}
+
+/// The colour of the box a clause names when the next clause photographs nothing else
+/// ("take a photo", "take a picture of it"), and the clause itself asks for no photo, room,
+/// move or amount of its own.
+fn box_then_photo(clause: &[String], next: Option<&[String]>) -> Option<String> {
+    let next = next?;
+    let words = |c: &[String], list: &[&str]| c.iter().any(|w| list.contains(&w.as_str()));
+    let colours: Vec<&String> = clause.iter().filter(|w| is_colour_word(w)).collect();
+    let [colour] = colours[..] else {
+        return None;
+    };
+    let plain = words(clause, BOX_NOUNS)
+        && !words(clause, PHOTO_WORDS)
+        && !words(clause, ROOM_NOUNS)
+        && find_quantities(clause).is_empty();
+    let bare_photo = words(next, PHOTO_WORDS)
+        && !next.iter().any(|w| is_colour_word(w))
+        && !words(next, ROOM_NOUNS)
+        && !words(next, BOX_NOUNS)
+        && next.iter().all(|w| direction_of(w).is_none());
+    (plain && bare_photo).then(|| colour.clone())
+}
+
+fn step_colour(step: &Step) -> Option<&str> {
+    match step {
+        Step::Photo(c) | Step::Room(c) => Some(c),
+        _ => None,
+    }
+}
+
+/// A box colour the world lacks refuses the step, as the grounder would.
+fn check_colour_in_world(colour: &str, world: &World) -> Result<(), StepError> {
+    if world.box_index(colour).is_some() {
+        return Ok(());
+    }
+    Err(StepError::Grounding(IndoorGroundingError::Task(
+        crate::indoor::TaskError::NoSuchBox {
+            colour: colour.to_string(),
+            known: world
+                .boxes
+                .iter()
+                .map(|b| b.colour.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+        },
+    )))
 }
 
 /// "could you ...", "i want you to ...", "... for me": said to be polite, and no part of
