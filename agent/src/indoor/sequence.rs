@@ -8,9 +8,10 @@
 //! sequence of reward functions, each solved by value iteration from where the one before
 //! ended, and the joint optimum over the run, a breadth-first search over (goals done, cell,
 //! photo) — the product of the run's LTL automaton `F (a & F (b & ...))` with the grid, whose
-//! states are exactly the goals done. The joint plan was shorter in 32 of 180 chains of each
-//! shipped world (never longer; about 4 % fewer actions overall) and several times faster to
-//! find, so it is the default; the in-order planner stays selectable.
+//! states are exactly the goals done. On every chain of two and three goals in both shipped
+//! worlds (180 each) the two plans are equally long; the joint search is never longer by
+//! construction and found its plans five to eight times faster, so it is the default, and
+//! the in-order planner stays selectable.
 
 use super::command::{Step, Turn};
 use super::mdp::{DroneMdp, DroneState};
@@ -82,7 +83,7 @@ pub fn goal_task(step: &Step, world: &World) -> Option<Result<IndoorTask, TaskEr
 pub enum GoalPlanner {
     /// Jointly, for the fewest actions over the whole run: breadth-first search over (goals
     /// done, cell, photo held), the product a chain's LTL automaton `F (a & F (b & ...))`
-    /// makes with the grid. The default: it measured shorter and faster (`bench indoor`).
+    /// makes with the grid. The default: never longer, and faster (`bench indoor`).
     Joint,
     /// One reward function after another, each solved by value iteration from where the
     /// one before ended.
