@@ -115,7 +115,7 @@ pub fn ground(command: &str, args: &IndoorGroundArgs) -> Result<std::process::Ex
     println!("steps ({}):", read.len());
     for (i, r) in read.iter().enumerate() {
         let how = match &r.source {
-            Source::Rule => "flight-verb rules".to_string(),
+            Source::Rule => "rules: a flight verb, a lone direction, or the only room or box".to_string(),
             Source::Model {
                 unit,
                 argument,

@@ -447,6 +447,28 @@ impl CommandReader {
                 }
                 (unit, argument, confidence, task)
             }
+            Err(e @ IndoorGroundingError::LowConfidence { .. })
+                if colours.is_empty() && !photo_word && !room_noun && !box_noun =>
+            {
+                // "go higher": the model is unsure, but the words name one direction and
+                // nothing else; the move is theirs (one cell unless an amount is given).
+                let dirs: Vec<Direction> = clause.iter().filter_map(|w| direction_of(w)).collect();
+                match dirs.split_first() {
+                    Some((&d, rest)) if rest.iter().all(|r| *r == d) => {
+                        let cells = match amount {
+                            Some(q) => checked_cells(&q, d, world)?,
+                            None => 1,
+                        };
+                        check_within_room(d, cells, world)?;
+                        let step = Step::Move {
+                            direction: d,
+                            cells,
+                        };
+                        return Ok(ClauseReading::Steps(vec![(step, Source::Rule)]));
+                    }
+                    _ => return Err(e.into()),
+                }
+            }
             Err(e) => return Err(e.into()),
         };
         let source = Source::Model {
