@@ -25,6 +25,7 @@ pub const DIRECTION_WORDS: &[(&str, Direction)] = &[
     ("backward", Direction::Back),
     ("backwards", Direction::Back),
     ("south", Direction::Back),
+    ("reverse", Direction::Back),
     ("left", Direction::Left),
     ("leftward", Direction::Left),
     ("west", Direction::Left),
@@ -38,11 +39,14 @@ pub const DIRECTION_WORDS: &[(&str, Direction)] = &[
     ("rise", Direction::Up),
     ("climb", Direction::Up),
     ("higher", Direction::Up),
+    ("raise", Direction::Up),
+    ("elevate", Direction::Up),
     ("down", Direction::Down),
     ("downward", Direction::Down),
     ("downwards", Direction::Down),
     ("descend", Direction::Down),
     ("lower", Direction::Down),
+    ("drop", Direction::Down),
 ];
 
 pub fn direction_of(word: &str) -> Option<Direction> {

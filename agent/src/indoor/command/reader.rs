@@ -494,8 +494,16 @@ impl CommandReader {
                     vec![Step::TakePhoto]
                 }
                 Some(_) => {
-                    let direction =
+                    let guessed =
                         Direction::from_name(action.name()).expect("moves are directions");
+                    // The words name one direction: that is the move's, whatever the model
+                    // made of a direction and a count it never saw together.
+                    let named: Vec<Direction> =
+                        clause.iter().filter_map(|w| direction_of(w)).collect();
+                    let direction = match named.split_first() {
+                        Some((&d, rest)) if rest.iter().all(|r| *r == d) => d,
+                        _ => guessed,
+                    };
                     let cells = match amount {
                         Some(q) => checked_cells(&q, direction, world)?,
                         None => count,
