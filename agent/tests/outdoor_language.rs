@@ -38,7 +38,7 @@ const SMALL_MAP: &str = r#"{
 }"#;
 
 #[test]
-fn tagger_grounds_the_three_thesis_shapes_with_lexical_resolution() {
+fn tagger_grounds_the_three_task_shapes_with_lexical_resolution() {
     let t = translator(TranslatorKind::Tagger);
     let index = LandmarkIndex::build(devset_map("providence"), None, None).unwrap();
     let cases = [
@@ -69,11 +69,8 @@ fn copynet_copies_unseen_names_into_a_formula() {
     assert!(lifted.expressions[0].contains("zorbalicious"), "{lifted:?}");
 }
 
-#[test]
-fn a_command_without_a_landmark_is_refused() {
-    let t = translator(TranslatorKind::Tagger);
-    let index = LandmarkIndex::build(devset_map("baltimore"), None, None).unwrap();
-    let err = ground(&t, ResolverKind::Lexical, &index, None, "hello there").unwrap_err();
+/// A command that names no place is refused as such, with no formula.
+fn assert_placeless(err: OutdoorGroundingError) {
     assert!(
         matches!(
             err,
@@ -82,6 +79,13 @@ fn a_command_without_a_landmark_is_refused() {
         ),
         "{err}"
     );
+}
+
+#[test]
+fn a_command_without_a_landmark_is_refused() {
+    let t = translator(TranslatorKind::Tagger);
+    let index = LandmarkIndex::build(devset_map("baltimore"), None, None).unwrap();
+    assert_placeless(ground(&t, ResolverKind::Lexical, &index, None, "hello there").unwrap_err());
     assert!(matches!(
         ground(&t, ResolverKind::Lexical, &index, None, "  "),
         Err(OutdoorGroundingError::EmptyCommand)
@@ -138,8 +142,11 @@ fn eval_counts_unreadable_rows_and_missing_maps() {
     let t = translator(TranslatorKind::Tagger);
     let mut maps = MapCache::new(dir.path(), None, None);
     let report = evaluate(&data, &t, ResolverKind::Lexical, &mut maps, |_, _, _| {});
-    assert_eq!(report.n, 2);
+    // Every row counts: the unreadable one is a failure inside n.
+    assert_eq!(report.n, 3);
+    assert_eq!(report.correct(), 1);
     assert_eq!(report.outcomes.get(&Outcome::Correct), Some(&1));
+    assert_eq!(report.outcomes.get(&Outcome::Unreadable), Some(&1));
     assert_eq!(report.outcomes.get(&Outcome::MissingMap), Some(&1));
     assert!(report.map_errors.contains_key("atlantis_2"));
 }
@@ -221,4 +228,232 @@ fn the_tagger_keeps_the_first_word_of_an_unknown_name() {
         ))
         .unwrap();
     assert_eq!(lifted.expressions[0], "tai pan bakery", "{lifted:?}");
+}
+
+fn providence_hybrid(e: &SentenceEncoder) -> LandmarkIndex {
+    LandmarkIndex::build(devset_map("providence"), Some(e), None).unwrap()
+}
+
+#[test]
+fn minilm_grounds_the_three_shapes_in_either_word_order() {
+    let t = translator(TranslatorKind::Minilm);
+    let e = encoder();
+    let index = providence_hybrid(&e);
+    let cases = [
+        ("Please fly to the Avon Cinema", "F avon_cinema"),
+        (
+            "visit the avon cinema and after that go to sayles hall",
+            "F (avon_cinema & F sayles_hall)",
+        ),
+        (
+            "before going to sayles hall stop at the avon cinema",
+            "F (avon_cinema & F sayles_hall)",
+        ),
+        (
+            "go to andreas but avoid starbucks",
+            "F (andreas & ~ starbucks)",
+        ),
+        (
+            "avoid starbucks on the way to andreas",
+            "F (andreas & ~ starbucks)",
+        ),
+    ];
+    for (command, want) in cases {
+        let g = ground(&t, ResolverKind::Hybrid, &index, Some(&e), command)
+            .unwrap_or_else(|err| panic!("{command}: {err}"));
+        let want = aerie_agent::ltl::parse_infix(want).unwrap();
+        assert_eq!(g.grounded, want, "{command}: lifted {}", g.lifted_text());
+    }
+}
+
+#[test]
+fn two_landmarks_of_one_kind_are_reported_as_ambiguous() {
+    let t = translator(TranslatorKind::Minilm);
+    let e = encoder();
+    let map = LandmarkMap::from_json(
+        r#"{
+        "Golden Crust": {"shop": "bakery"},
+        "Sunrise Loaves": {"shop": "bakery"},
+        "City Hall": {"amenity": "townhall"}
+    }"#,
+    )
+    .unwrap();
+    let index = LandmarkIndex::build(map, Some(&e), None).unwrap();
+    match ground(
+        &t,
+        ResolverKind::Hybrid,
+        &index,
+        Some(&e),
+        "go to the bakery",
+    ) {
+        Err(OutdoorGroundingError::Ambiguous {
+            expression,
+            candidates,
+        }) => {
+            assert!(expression.contains("bakery"), "{expression}");
+            let names: Vec<&str> = candidates.iter().map(|c| c.name.as_str()).collect();
+            assert!(names.contains(&"Golden Crust") && names.contains(&"Sunrise Loaves"));
+        }
+        other => panic!("expected Ambiguous, got {other:?}"),
+    }
+    // Named, the same landmark is no longer ambiguous.
+    let g = ground(
+        &t,
+        ResolverKind::Hybrid,
+        &index,
+        Some(&e),
+        "go to golden crust",
+    )
+    .unwrap();
+    assert_eq!(g.grounded.to_string(), "F golden_crust");
+}
+
+#[test]
+fn of_two_landmarks_of_one_kind_the_one_wikipedia_knows_is_meant() {
+    let t = translator(TranslatorKind::Minilm);
+    let e = encoder();
+    let map = LandmarkMap::from_json(
+        r#"{
+        "Port Hercule": {"leisure": "marina", "wikidata": "Q7230673"},
+        "Port du Petit Portier": {"leisure": "marina"},
+        "City Hall": {"amenity": "townhall"}
+    }"#,
+    )
+    .unwrap();
+    let index = LandmarkIndex::build(map, Some(&e), None).unwrap();
+    let g = ground(
+        &t,
+        ResolverKind::Hybrid,
+        &index,
+        Some(&e),
+        "fly to the marina",
+    )
+    .unwrap();
+    assert_eq!(g.grounded.to_string(), "F port_hercule");
+}
+
+#[test]
+fn two_expressions_for_one_landmark_never_repeat_an_atom() {
+    let t = translator(TranslatorKind::Minilm);
+    let e = encoder();
+    let map = LandmarkMap::from_json(
+        r#"{"Golden Crust": {"shop": "bakery"}, "City Hall": {"amenity": "townhall"}}"#,
+    )
+    .unwrap();
+    let index = LandmarkIndex::build(map, Some(&e), None).unwrap();
+    for command in [
+        "go to golden crust and then to the golden crust bakery",
+        "fly to the bakery then go to golden crust",
+    ] {
+        match ground(&t, ResolverKind::Hybrid, &index, Some(&e), command) {
+            Ok(g) => {
+                let mut atoms = Vec::new();
+                g.grounded.map_atoms(&mut |a| {
+                    atoms.push(a.to_string());
+                    a.to_string()
+                });
+                let mut unique = atoms.clone();
+                unique.sort();
+                unique.dedup();
+                assert_eq!(atoms.len(), unique.len(), "{command}: {}", g.grounded);
+            }
+            Err(OutdoorGroundingError::OneLandmarkTwice { landmark, .. }) => {
+                assert_eq!(landmark, "Golden Crust", "{command}");
+            }
+            Err(other) => panic!("{command}: {other}"),
+        }
+    }
+}
+
+#[test]
+fn minilm_refuses_empty_and_placeless_commands() {
+    let t = translator(TranslatorKind::Minilm);
+    let e = encoder();
+    let index = providence_hybrid(&e);
+    assert!(matches!(
+        ground(&t, ResolverKind::Hybrid, &index, Some(&e), " ... "),
+        Err(OutdoorGroundingError::EmptyCommand)
+    ));
+    assert_placeless(
+        ground(
+            &t,
+            ResolverKind::Hybrid,
+            &index,
+            Some(&e),
+            "hello how are you today",
+        )
+        .unwrap_err(),
+    );
+}
+
+#[test]
+fn word_states_give_one_contextual_vector_per_word() {
+    let e = encoder();
+    let words = |s: &str| aerie_agent::text::tokenize(s);
+    let states = e
+        .word_states(&[words("go to tealuxe"), words("tealuxe is closed today")])
+        .unwrap();
+    assert_eq!(states[0].words, 3);
+    assert_eq!(states[1].words, 4);
+    // "tealuxe" is several word pieces; its vector depends on the sentence around it.
+    let (a, b) = (states[0].word(2), states[1].word(0));
+    let diff: f32 = a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum();
+    assert!(diff > 1.0, "{diff}");
+}
+
+fn cli(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_aerie-agent"))
+        .args(args)
+        .current_dir(assets().join(".."))
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn train_ltl_never_overwrites_silently() {
+    let out = cli(&["train", "ltl", "--ltl-model", "tagger", "--steps", "1"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("--out is required"),
+        "{err}"
+    );
+    let out = cli(&[
+        "train",
+        "ltl",
+        "--ltl-model",
+        "tagger",
+        "--steps",
+        "1",
+        "--out",
+        "assets/corpora",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("would overwrite"),
+        "{err}"
+    );
+}
+
+#[test]
+fn bench_language_refuses_nothing_to_time() {
+    let map = "assets/devset/maps/providence.json";
+    let out = cli(&["bench", "language", "--map", map, "--repeat", "0"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("--repeat 0"), "{err}");
+    let dir = tempfile::tempdir().unwrap();
+    let empty = dir.path().join("none.txt");
+    std::fs::write(&empty, "\n  \n").unwrap();
+    let out = cli(&[
+        "bench",
+        "language",
+        "--map",
+        map,
+        "--commands",
+        empty.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("no commands"),
+        "{err}"
+    );
 }

@@ -26,7 +26,9 @@ pub fn command_reader() -> &'static CommandReader {
     })
 }
 
-/// The default outdoor translator and a development-set map to resolve against.
+/// The tagger translator and a development-set map to resolve against. The tagger runs
+/// thousands of times faster than the default MiniLM translator, so many more inputs reach
+/// the joint grounder that both share after translation.
 pub fn outdoor() -> &'static (Translator, LandmarkIndex) {
     static O: OnceLock<(Translator, LandmarkIndex)> = OnceLock::new();
     O.get_or_init(|| {

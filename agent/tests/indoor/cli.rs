@@ -215,7 +215,8 @@ fn an_installed_binary_finds_its_assets_through_aerie_assets_or_says_to_set_it()
         ])
         .arg("--out")
         .arg(&model)
-        // Assets are also looked for around the working folder: run where there are none.
+        // Run from the copy's folder: from inside the repository the working folder's
+        // assets would be found.
         .current_dir(dir.path())
         .env_remove("AERIE_ASSETS");
         if let Some(a) = assets {

@@ -1,4 +1,4 @@
-//! Data augmentation, as the thesis did with campus names: each place in a lifted training
+//! Data augmentation, as the landmark-resolution study did with campus names: each place in a lifted training
 //! sentence is replaced by a referring expression for a landmark of an OSM extract — its
 //! name, a misspelling of it, its description ("the chinese restaurant"), its address, or
 //! name and kind together. The result is a training example with the expression's token span
@@ -47,14 +47,7 @@ pub fn misspell(rng: &mut impl Rng, words: &[String]) -> Vec<String> {
     let i = rng.random_range(0..words.len());
     let mut chars: Vec<char> = words[i].chars().collect();
     if chars.len() >= 4 {
-        let j = rng.random_range(1..chars.len() - 1);
-        match rng.random_range(0..3) {
-            0 => {
-                chars.remove(j);
-            }
-            1 => chars.insert(j, chars[j]),
-            _ => chars.swap(j, j + 1),
-        }
+        super::noise::edit_letter(rng, &mut chars);
     }
     words[i] = chars.into_iter().collect();
     words

@@ -1,10 +1,24 @@
 //! The whole outdoor pipeline: command -> lifted formula (a translation model) -> each
 //! referring expression resolved on the map -> grounded formula over landmark atoms.
+//!
+//! Grounding is joint: the translator proposes several readings (spans and formula), every
+//! expression of every reading is resolved, and the reading whose expressions all resolve
+//! well wins by its translation log-probability plus `JOINT_WEIGHT` times its resolution
+//! scores. One badly cut span ("tai" + "bakery" for "Tai Pan Bakery", a stray "left") then
+//! costs that reading, not the command. Only when no reading resolves fully is the command
+//! refused, naming the expression of the likeliest reading that failed and its closest
+//! landmarks. Two landmarks that fit one expression equally well are never chosen between
+//! silently: the grounding is refused as ambiguous, listing both.
 
 use super::embed::SentenceEncoder;
 use super::index::LandmarkIndex;
+use super::lexical::Trigrams;
+use super::minilm::Reading;
 use super::model_io::LtlModelError;
-use super::resolve::{resolve, Candidate, ResolveError, ResolverKind};
+use super::resolve::{
+    no_good_match, score_many, top_k, trim_expression, Candidate, ResolveError, ResolverKind,
+    NEAR_EXACT,
+};
 use super::tagger::LiftedTranslation;
 use super::translate::Translator;
 use crate::ltl::Formula;
@@ -19,7 +33,45 @@ pub enum OutdoorGroundingError {
     Translation(#[from] LtlModelError),
     #[error(transparent)]
     Resolution(#[from] ResolveError),
+    #[error(
+        "{expression:?} fits more than one landmark about equally well: {}; say which",
+        .candidates.iter().map(|c| format!("{} ({:.3})", c.name, c.score)).collect::<Vec<_>>().join(", ")
+    )]
+    Ambiguous {
+        expression: String,
+        candidates: Vec<Candidate>,
+    },
+    #[error(
+        "{first:?} and {second:?} both name {landmark}, and no other reading of the command \
+         tells them apart; name each place once"
+    )]
+    OneLandmarkTwice {
+        first: String,
+        second: String,
+        landmark: String,
+    },
 }
+
+/// The joint grounder's constants.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointSettings {
+    /// Nats of translation log-probability one unit of resolution score is worth when
+    /// readings compete.
+    pub joint_weight: f32,
+    /// Two candidates closer than this in score are a tie the user must settle.
+    pub tie_margin: f32,
+    /// An expression whose best candidate scores below this resolves to nothing; `None`
+    /// takes the resolver's own (`ResolverKind::threshold`).
+    pub threshold: Option<f32>,
+}
+
+/// Chosen on generated validation commands over the training maps (`train ltl --ltl-model
+/// minilm` prints the grid it was chosen from), never on the dev or blind sets.
+pub const JOINT: JointSettings = JointSettings {
+    joint_weight: 4.0,
+    tie_margin: 0.005,
+    threshold: None,
+};
 
 /// One referring expression and the landmarks it may mean, best first.
 #[derive(Debug, Clone, PartialEq)]
@@ -59,8 +111,8 @@ fn slot_index(slot: &str) -> Option<usize> {
     super::augment::SLOTS.iter().position(|s| *s == slot)
 }
 
-/// Translates, then resolves every expression; the first expression that matches nothing
-/// well stops the grounding with the closest candidates in the error.
+/// Translates, resolves the expressions of every candidate reading, and keeps the best
+/// reading whose every expression resolves (see the module's notes).
 pub fn ground(
     translator: &Translator,
     resolver: ResolverKind,
@@ -68,27 +120,221 @@ pub fn ground(
     encoder: Option<&SentenceEncoder>,
     command: &str,
 ) -> Result<OutdoorGrounding, OutdoorGroundingError> {
+    ground_with(translator, resolver, index, encoder, command, &JOINT)
+}
+
+/// `ground` with the joint weight and tie margin given (for calibrating them).
+pub fn ground_with(
+    translator: &Translator,
+    resolver: ResolverKind,
+    index: &LandmarkIndex,
+    encoder: Option<&SentenceEncoder>,
+    command: &str,
+    settings: &JointSettings,
+) -> Result<OutdoorGrounding, OutdoorGroundingError> {
+    prepare(translator, resolver, index, encoder, command)?.choose(index, settings)
+}
+
+/// A command's readings with every expression resolved: the part of grounding that does
+/// not depend on the joint settings, so calibration computes it once per command.
+pub struct Prepared {
+    resolver: ResolverKind,
+    readings: Vec<Reading>,
+    texts: Vec<String>,
+    tops: Vec<Vec<Candidate>>,
+}
+
+pub fn prepare(
+    translator: &Translator,
+    resolver: ResolverKind,
+    index: &LandmarkIndex,
+    encoder: Option<&SentenceEncoder>,
+    command: &str,
+) -> Result<Prepared, OutdoorGroundingError> {
     let tokens = tokenize(command);
     if tokens.is_empty() {
         return Err(OutdoorGroundingError::EmptyCommand);
     }
-    let lifted = translator.translate(&tokens)?;
-    let mut expressions = Vec::new();
-    for expression in &lifted.expressions {
-        let candidates = resolve(resolver, index, encoder, expression)?;
-        expressions.push(ResolvedExpression {
-            expression: expression.clone(),
-            candidates,
-        });
+    let readings = translator.readings(&tokens)?;
+    let mut texts: Vec<String> = Vec::new();
+    for r in &readings {
+        for e in &r.lifted.expressions {
+            if !texts.contains(e) {
+                texts.push(e.clone());
+            }
+        }
     }
-    let grounded = lifted.formula.map_atoms(&mut |slot| {
-        slot_index(slot)
-            .and_then(|i| expressions.get(i))
-            .map_or(slot.to_string(), |e| atom_name(&e.candidates[0].name))
-    });
-    Ok(OutdoorGrounding {
-        lifted,
-        expressions,
-        grounded,
+    let scores = score_many(resolver, index, encoder, &texts)?;
+    let tops: Vec<Vec<Candidate>> = scores.iter().map(|s| top_k(index, s, 3)).collect();
+    Ok(Prepared {
+        resolver,
+        readings,
+        texts,
+        tops,
     })
+}
+
+impl Prepared {
+    /// The best reading whose every expression resolves under `settings`, grounded.
+    pub fn choose(
+        &self,
+        index: &LandmarkIndex,
+        settings: &JointSettings,
+    ) -> Result<OutdoorGrounding, OutdoorGroundingError> {
+        let JointSettings {
+            joint_weight,
+            tie_margin,
+            ..
+        } = *settings;
+        let (readings, texts, tops, resolver) =
+            (&self.readings, &self.texts, &self.tops, self.resolver);
+        let top_of = |e: &String| &tops[texts.iter().position(|t| t == e).expect("resolved")];
+        let threshold = settings.threshold.unwrap_or(resolver.threshold());
+        let mut best: Option<(f32, &Reading)> = None;
+        for r in readings {
+            let mut total = r.log_prob;
+            let mut good = true;
+            let mut places: Vec<&str> = Vec::new();
+            for e in &r.lifted.expressions {
+                let best = top_of(e).first();
+                let score = best.map_or(f32::MIN, |c| c.score);
+                good &= score >= threshold;
+                total += joint_weight * score;
+                // Two expressions on one landmark would repeat an atom ("i want pizza, go to
+                // nice slice"): some other reading says it better.
+                if let Some(c) = best {
+                    good &= !places.contains(&c.name.as_str());
+                    places.push(&c.name);
+                }
+            }
+            if good && best.as_ref().is_none_or(|b| total > b.0) {
+                best = Some((total, r));
+            }
+        }
+        let Some((_, reading)) = best else {
+            // Say why the most likely reading failed: an expression that matches nothing
+            // well, else two expressions on one landmark.
+            let Some(first) = readings.first() else {
+                return Err(LtlModelError::NoExpression.into());
+            };
+            let expressions = &first.lifted.expressions;
+            if let Some(failed) = expressions
+                .iter()
+                .find(|e| top_of(e).first().is_none_or(|c| c.score < threshold))
+            {
+                return Err(no_good_match(failed, threshold, top_of(failed)).into());
+            }
+            let best_name = |e: &String| top_of(e).first().map(|c| c.name.clone());
+            for (i, a) in expressions.iter().enumerate() {
+                if let Some(b) = expressions[i + 1..]
+                    .iter()
+                    .find(|b| best_name(b) == best_name(a))
+                {
+                    return Err(OutdoorGroundingError::OneLandmarkTwice {
+                        first: a.clone(),
+                        second: b.clone(),
+                        landmark: best_name(a).unwrap_or_default(),
+                    });
+                }
+            }
+            // Scores that compare with nothing (NaN) are the one way left to get here.
+            let e = expressions.first().ok_or(LtlModelError::NoExpression)?;
+            return Err(no_good_match(e, threshold, top_of(e)).into());
+        };
+        let mut expressions = Vec::new();
+        for e in &reading.lifted.expressions {
+            let mut candidates = top_of(e).clone();
+            let tied = ties(index, e, &candidates, tie_margin);
+            if let [chosen] = &tied[..] {
+                // A notable place may have won a tie from behind: it is the one meant.
+                if let Some(at) = candidates.iter().position(|c| c.name == chosen.name) {
+                    let c = candidates.remove(at);
+                    candidates.insert(0, c);
+                }
+            }
+            if tied.len() > 1 {
+                return Err(OutdoorGroundingError::Ambiguous {
+                    expression: e.clone(),
+                    candidates: tied,
+                });
+            }
+            expressions.push(ResolvedExpression {
+                expression: e.clone(),
+                candidates,
+            });
+        }
+        let lifted = reading.lifted.clone();
+        let grounded = lifted.formula.map_atoms(&mut |slot| {
+            slot_index(slot)
+                .and_then(|i| expressions.get(i))
+                .map_or(slot.to_string(), |e| atom_name(&e.candidates[0].name))
+        });
+        Ok(OutdoorGrounding {
+            lifted,
+            expressions,
+            grounded,
+        })
+    }
+}
+
+/// A description shared by landmarks ("bakery") ties them within this margin when the
+/// expression does not spell the best one's name.
+pub const DESCRIPTION_TIE: f32 = 0.05;
+
+/// Whether OSM links a landmark to Wikipedia or Wikidata: the casino of Monte Carlo, not the
+/// hotel's gaming room. Geocoders rank by the same signal (Nominatim's importance).
+fn notable(index: &LandmarkIndex, name: &str) -> bool {
+    index
+        .map
+        .landmarks
+        .iter()
+        .find(|l| l.name == name)
+        .is_some_and(|l| l.tags.contains_key("wikidata") || l.tags.contains_key("wikipedia"))
+}
+
+/// The candidates the best one cannot be told from: any within `tie_margin`, and, when the
+/// expression does not spell the best one's name, those within `DESCRIPTION_TIE` that share
+/// its description (two bakeries for "the bakery"). When a description ties several and just
+/// one of them is notable, that one is meant ("the marina" of Monaco is Port Hercule).
+fn ties(
+    index: &LandmarkIndex,
+    expression: &str,
+    candidates: &[Candidate],
+    tie_margin: f32,
+) -> Vec<Candidate> {
+    let Some(best) = candidates.first() else {
+        return Vec::new();
+    };
+    let categories = |name: &str| {
+        index
+            .map
+            .landmarks
+            .iter()
+            .position(|l| l.name == name)
+            .map(|i| &index.categories[i])
+    };
+    let best_categories = categories(&best.name);
+    let spelt =
+        Trigrams::of(&trim_expression(expression)).cosine(&Trigrams::of(&best.name)) >= NEAR_EXACT;
+    let tied = candidates
+        .iter()
+        .filter(|c| {
+            let gap = best.score - c.score;
+            let same_kind = !spelt
+                && gap <= DESCRIPTION_TIE
+                && best_categories.is_some_and(|b| {
+                    b.description.is_some()
+                        && categories(&c.name).is_some_and(|o| o.description == b.description)
+                });
+            gap <= tie_margin || same_kind
+        })
+        .cloned()
+        .collect::<Vec<_>>();
+    if tied.len() > 1 && !spelt {
+        let mut notables = tied.iter().filter(|c| notable(index, &c.name));
+        if let (Some(one), None) = (notables.next(), notables.next()) {
+            return vec![one.clone()];
+        }
+    }
+    tied
 }

@@ -11,7 +11,7 @@
 //!   resolvers), `tune` (choosing their constants on the augmentation maps);
 //! - language side: `corpus` (training corpora as lifted sentences), `augment` and `dataset`
 //!   (landmark substitution, splits), `encoder` (BiGRU), `tagger` (default model: expression
-//!   tagger + lifted-formula classifier), `copynet` (the thesis's copy-attention seq2seq),
+//!   tagger + lifted-formula classifier), `copynet` (the landmark-resolution study's copy-attention seq2seq),
 //!   `translate` (either, selectable), `model_io` (weights, metadata, training plumbing);
 //! - together: `ground` (command -> grounding) and `eval` (the `eval landmarks` contract).
 
@@ -22,13 +22,18 @@ pub mod describe;
 pub mod embed;
 pub mod encoder;
 pub mod eval;
+pub mod generate;
 pub mod ground;
 pub mod index;
 pub mod landmark_map;
 pub mod lexical;
 pub mod ltl_corpus;
+pub mod minilm;
+pub mod minilm_train;
 pub mod model_io;
+pub mod noise;
 pub mod resolve;
+pub mod structure;
 pub mod tagger;
 pub mod translate;
 pub mod tune;

@@ -3,10 +3,10 @@
 //! (then the caller hears the closest candidates instead of being sent to a random place).
 //!
 //! Resolvers, selectable for comparison:
-//! - `name`: MiniLM cosine to the name alone (thesis baseline);
-//! - `uniform`: to the mean of the name, address and description vectors (thesis baseline);
-//! - `tfidf`: word tf-idf over all the landmark's text (thesis baseline);
-//! - `embedding`: to the mean of the vectors of every combination of the categories (thesis);
+//! - `name`: MiniLM cosine to the name alone (the landmark-resolution study's baseline);
+//! - `uniform`: to the mean of the name, address and description vectors (the landmark-resolution study's baseline);
+//! - `tfidf`: word tf-idf over all the landmark's text (the landmark-resolution study's baseline);
+//! - `embedding`: to the mean of the vectors of every combination of the categories (the landmark-resolution study);
 //! - `lexical`: character trigrams against the name and the address;
 //! - `hybrid` (default): `embedding` and `lexical` mixed, so proper nouns and misspellings
 //!   resolve as well as descriptions.
@@ -15,7 +15,7 @@ use super::embed::{dot, normalise, EmbedError, SentenceEncoder};
 use super::index::LandmarkIndex;
 use super::lexical::Trigrams;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum ResolverKind {
     Name,
     Uniform,
@@ -63,6 +63,14 @@ impl ResolverKind {
             ResolverKind::Tfidf | ResolverKind::Lexical => 0.2,
             _ => 0.35,
         }
+    }
+}
+
+impl std::str::FromStr for ResolverKind {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        super::translate::by_label(&Self::ALL, Self::label, "resolver", s)
     }
 }
 
@@ -117,6 +125,86 @@ pub struct Components {
     pub lexical: Vec<f32>,
 }
 
+/// An address said with a house number the landmark's address does not have ("97 Waterman
+/// Street" for 75-91) keeps this share of its trigram score: the street alone is not the place.
+const OTHER_NUMBER: f32 = 0.5;
+
+/// A name that does not start with the expression's first letter keeps this share of its
+/// trigram score. As in Jaro-Winkler, agreement at the start counts for more: people misspell
+/// the middle of a name, and short names that only share an ending ("marina", "Czarina")
+/// would otherwise pass for a misspelling.
+const OTHER_INITIAL: f32 = 0.9;
+
+fn initial(text: &str) -> Option<char> {
+    text.chars()
+        .find(|c| c.is_alphanumeric())
+        .map(|c| c.to_ascii_lowercase())
+}
+
+/// Trigram cosine of the expression against each landmark's names and address, the best one.
+fn lexical_scores(index: &LandmarkIndex, expression: &str) -> Vec<f32> {
+    let q = Trigrams::of(expression);
+    let first = initial(expression);
+    let numbers: Vec<u32> = expression
+        .split(|c: char| !c.is_ascii_digit())
+        .filter_map(|d| d.parse().ok())
+        .collect();
+    index
+        .name_trigrams
+        .iter()
+        .zip(&index.address_trigrams)
+        .map(|(names, address)| {
+            let name = names
+                .iter()
+                .map(|(text, g)| {
+                    let score = q.cosine(g);
+                    if initial(text) == first {
+                        score
+                    } else {
+                        score * OTHER_INITIAL
+                    }
+                })
+                .fold(0.0, f32::max);
+            let address = address.as_ref().map_or(0.0, |(grams, house)| {
+                let score = q.cosine(grams);
+                match house {
+                    Some(h) if !numbers.is_empty() && !numbers.iter().any(|&n| h.contains(n)) => {
+                        score * OTHER_NUMBER
+                    }
+                    _ => score,
+                }
+            });
+            name.max(address)
+        })
+        .collect()
+}
+
+/// MiniLM cosine of a unit query vector against each landmark under `kind`'s scheme.
+fn embedding_scores(
+    kind: ResolverKind,
+    index: &LandmarkIndex,
+    query: &[f32],
+) -> Result<Vec<f32>, ResolveError> {
+    let vectors = match kind {
+        ResolverKind::Name => index.name_vectors(),
+        ResolverKind::Uniform => index.uniform_vectors(),
+        _ => index.combination_vectors(),
+    }
+    .ok_or(ResolveError::NoEncoder(kind.label()))?;
+    Ok(vectors.iter().map(|v| dot(query, v)).collect())
+}
+
+/// The resolver's final scores from its ingredients.
+fn final_scores(kind: ResolverKind, c: Components) -> Vec<f32> {
+    match kind {
+        ResolverKind::Lexical => c.lexical,
+        ResolverKind::Hybrid => mix(&c, HYBRID_EMBEDDING_WEIGHT),
+        _ => c
+            .embedding
+            .expect("an embedding resolver has embedding scores"),
+    }
+}
+
 pub fn components(
     kind: ResolverKind,
     index: &LandmarkIndex,
@@ -127,23 +215,12 @@ pub fn components(
     if expression.is_empty() {
         return Err(ResolveError::EmptyExpression);
     }
-    let q = Trigrams::of(&expression);
-    let lexical = index
-        .trigrams
-        .iter()
-        .map(|grams| grams.iter().map(|g| q.cosine(g)).fold(0.0, f32::max))
-        .collect();
+    let lexical = lexical_scores(index, &expression);
     let embedding = if kind.needs_encoder() {
         let encoder = encoder.ok_or(ResolveError::NoEncoder(kind.label()))?;
         let mut query = encoder.embed(&[expression.as_str()])?.remove(0);
         normalise(&mut query);
-        let vectors = match kind {
-            ResolverKind::Name => index.name_vectors(),
-            ResolverKind::Uniform => index.uniform_vectors(),
-            _ => index.combination_vectors(),
-        }
-        .ok_or(ResolveError::NoEncoder(kind.label()))?;
-        Some(vectors.iter().map(|v| dot(&query, v)).collect())
+        Some(embedding_scores(kind, index, &query)?)
     } else {
         None
     };
@@ -194,13 +271,7 @@ pub fn score_all(
         return Ok(index.tfidf.scores(&expression));
     }
     let c = components(kind, index, encoder, expression)?;
-    Ok(match kind {
-        ResolverKind::Lexical => c.lexical,
-        ResolverKind::Hybrid => mix(&c, HYBRID_EMBEDDING_WEIGHT),
-        _ => c
-            .embedding
-            .expect("an embedding resolver has embedding scores"),
-    })
+    Ok(final_scores(kind, c))
 }
 
 /// The `k` best landmarks, best first; ties broken by name so the order is stable.
@@ -217,6 +288,53 @@ pub fn top_k(index: &LandmarkIndex, scores: &[f32], k: usize) -> Vec<Candidate> 
         .collect()
 }
 
+/// `score_all` for several expressions, the MiniLM queries embedded in one batch.
+pub fn score_many(
+    kind: ResolverKind,
+    index: &LandmarkIndex,
+    encoder: Option<&SentenceEncoder>,
+    expressions: &[String],
+) -> Result<Vec<Vec<f32>>, ResolveError> {
+    if !kind.needs_encoder() || expressions.len() <= 1 {
+        return expressions
+            .iter()
+            .map(|e| score_all(kind, index, encoder, e))
+            .collect();
+    }
+    let trimmed: Vec<String> = expressions.iter().map(|e| trim_expression(e)).collect();
+    if trimmed.iter().any(String::is_empty) {
+        return Err(ResolveError::EmptyExpression);
+    }
+    let encoder = encoder.ok_or(ResolveError::NoEncoder(kind.label()))?;
+    let queries = encoder.embed(&trimmed.iter().map(String::as_str).collect::<Vec<_>>())?;
+    trimmed
+        .iter()
+        .zip(queries)
+        .map(|(expression, mut query)| {
+            normalise(&mut query);
+            let c = Components {
+                embedding: Some(embedding_scores(kind, index, &query)?),
+                lexical: lexical_scores(index, expression),
+            };
+            Ok(final_scores(kind, c))
+        })
+        .collect()
+}
+
+/// The error for an expression whose best candidate is below the threshold.
+pub fn no_good_match(expression: &str, threshold: f32, top: &[Candidate]) -> ResolveError {
+    ResolveError::NoGoodMatch {
+        expression: expression.to_string(),
+        best: top.first().map_or(f32::MIN, |c| c.score),
+        threshold,
+        closest: top
+            .iter()
+            .map(|c| format!("{} ({:.3})", c.name, c.score))
+            .collect::<Vec<_>>()
+            .join(", "),
+    }
+}
+
 /// The best landmark for an expression, or why there is none.
 pub fn resolve(
     kind: ResolverKind,
@@ -228,16 +346,64 @@ pub fn resolve(
     let top = top_k(index, &scores, 3);
     let best = top.first().map_or(f32::MIN, |c| c.score);
     if best < kind.threshold() {
-        return Err(ResolveError::NoGoodMatch {
-            expression: expression.to_string(),
-            best,
-            threshold: kind.threshold(),
-            closest: top
-                .iter()
-                .map(|c| format!("{} ({:.3})", c.name, c.score))
-                .collect::<Vec<_>>()
-                .join(", "),
-        });
+        return Err(no_good_match(expression, kind.threshold(), &top));
     }
     Ok(top)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::outdoor::language::index::HouseNumbers;
+    use crate::outdoor::language::landmark_map::LandmarkMap;
+
+    fn index(json: &str) -> LandmarkIndex {
+        LandmarkIndex::build(LandmarkMap::from_json(json).unwrap(), None, None).unwrap()
+    }
+
+    #[test]
+    fn house_numbers_read_single_ranges_and_lists() {
+        let one = HouseNumbers::parse("97").unwrap();
+        assert!(one.contains(97) && !one.contains(96));
+        let range = HouseNumbers::parse("91-75").unwrap();
+        assert!(range.contains(75) && range.contains(91) && !range.contains(97));
+        assert_eq!(HouseNumbers::parse("10;12").unwrap().last, 10);
+        assert_eq!(HouseNumbers::parse("12a").unwrap().first, 12);
+        assert_eq!(HouseNumbers::parse("unknown"), None);
+    }
+
+    #[test]
+    fn a_house_number_tells_two_buildings_on_one_street_apart() {
+        let index = index(
+            r#"{"Arnold Laboratory": {"addr:housenumber": "97", "addr:street": "Waterman Street"},
+                "Wilson Hall": {"addr:housenumber": "75-91", "addr:street": "Waterman Street"}}"#,
+        );
+        for (said, want) in [
+            ("the building at 97 waterman street", "Arnold Laboratory"),
+            ("80 waterman street", "Wilson Hall"),
+        ] {
+            let top = resolve(ResolverKind::Lexical, &index, None, said).unwrap();
+            assert_eq!(top[0].name, want, "{said}");
+            assert!(top[0].score > top[1].score + 0.1, "{said}: {top:?}");
+        }
+    }
+
+    #[test]
+    fn an_english_name_resolves_a_landmark_named_in_another_language() {
+        let index = index(
+            r#"{"Port Hercule de Monaco": {"name:en": "Port Hercules", "leisure": "marina"},
+                "Hercule Bakery": {"shop": "bakery"}}"#,
+        );
+        let top = resolve(ResolverKind::Lexical, &index, None, "port hercules").unwrap();
+        assert_eq!(top[0].name, "Port Hercule de Monaco");
+    }
+
+    #[test]
+    fn a_shared_ending_is_no_misspelling() {
+        let index = index(
+            r#"{"Czarina": {"shop": "antiques"}, "Marinara Grill": {"amenity": "restaurant"}}"#,
+        );
+        let c = components(ResolverKind::Lexical, &index, None, "the marina").unwrap();
+        assert!(c.lexical[0] < NEAR_EXACT, "{:?}", c.lexical);
+    }
 }

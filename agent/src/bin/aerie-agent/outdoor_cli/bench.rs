@@ -98,7 +98,7 @@ struct ShapeStats {
     no_plan: usize,
 }
 
-/// Seeded random tasks of the thesis's three shapes over the scene's unique landmarks.
+/// Seeded random tasks of the three task shapes over the scene's unique landmarks.
 fn three_shapes(
     planner: &Planner,
     seed: u64,
@@ -214,11 +214,12 @@ fn ingest(path: &Path, file: &str, runs: usize) -> Result<OsmData> {
 /// `OsmData` is built). Only in a build with the `osmpbf-baseline` feature, since the binary
 /// otherwise does not link osmpbf (it is the tests' oracle).
 mod osmpbf_baseline {
-    use super::{median_ms, time_ms};
+    use super::median_ms;
     use std::path::Path;
 
     #[cfg(feature = "osmpbf-baseline")]
     pub fn decode_ms(path: &Path) -> anyhow::Result<Option<f64>> {
+        use super::time_ms;
         use osmpbf::{Element, ElementReader};
         if !path.to_string_lossy().ends_with(".pbf") {
             return Ok(None);
@@ -295,7 +296,7 @@ pub fn run(osm_dir: &Path, runs: usize) -> Result<()> {
             region: Some(Region::square(*centre, half)),
             ..Default::default()
         };
-        // The thesis's 300 m square.
+        // The landmark-resolution study's 300 m square.
         let city = CityMap::from_osm(&osm, &opts(150.0))?;
         let scene = Scene::from_city(&city);
         let lms = unique_landmarks(&scene);
