@@ -54,7 +54,7 @@ pub struct IndoorGroundArgs {
     #[arg(long, default_value_t = aerie_agent::indoor::language::grounder::DEFAULT_CONFIDENCE_THRESHOLD)]
     threshold: f32,
     /// `clauses` (default): chains, flight verbs, numbers, spelling and questions around the
-    /// thesis's grounder; `single`: the thesis's grounder alone, one unit per command.
+    /// I-DRAGGN grounder; `single`: the I-DRAGGN grounder alone, one unit per command.
     #[arg(long, value_enum, default_value_t = ReaderArg::Clauses)]
     reader: ReaderArg,
     /// How a run of goals is planned: `joint` (default: fewest actions over the run) or
@@ -84,9 +84,9 @@ pub const ASK_EXIT_CODE: u8 = 3;
 /// Which reader grounds a command.
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum ReaderArg {
-    /// Clauses, flight verbs, numbers and spelling around the thesis's grounder.
+    /// Clauses, flight verbs, numbers and spelling around the I-DRAGGN grounder.
     Clauses,
-    /// The thesis's grounder alone: one callable unit and argument per command.
+    /// The I-DRAGGN grounder alone: one callable unit and argument per command.
     Single,
 }
 
@@ -394,8 +394,8 @@ fn eval_blind(path: &Path, args: &EvalDroneArgs) -> Result<()> {
     println!(
         "reader: {}",
         match args.reader {
-            ReaderArg::Clauses => "clauses (front end around the thesis's grounder)",
-            ReaderArg::Single => "single (the thesis's grounder alone)",
+            ReaderArg::Clauses => "clauses (front end around the I-DRAGGN grounder)",
+            ReaderArg::Single => "single (the I-DRAGGN grounder alone)",
         }
     );
     print!("{}", report.render(args.show_errors));

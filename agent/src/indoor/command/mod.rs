@@ -1,7 +1,7 @@
 //! Indoor commands the way people give them: chains of clauses ("take a photo of the red
 //! box, then go to the blue room"), the basic flight verbs, amounts in digits, words and
 //! metres, misspellings, and a question back when a command leaves out which room or box.
-//! The thesis's grounder (`indoor::language`) still grounds every clause about a room, a
+//! The I-DRAGGN grounder (`indoor::language`) still grounds every clause about a room, a
 //! box or a move; this front end splits, repairs and checks around it.
 //!
 //! `words` splits, `spelling` repairs, `clauses` cuts and orders, `numbers` reads amounts,

@@ -1,4 +1,4 @@
-//! The front end around the thesis's grounder: a command as people say it -> the steps it
+//! The front end around the I-DRAGGN grounder: a command as people say it -> the steps it
 //! chains, each grounded, or a question when it leaves out which room or box, or one
 //! refusal naming the step that cannot be done (nothing is flown halfway).
 //!

@@ -1,4 +1,4 @@
-//! The thesis's grounder alone, as a reader of whole commands: one callable unit and argument
+//! The I-DRAGGN grounder alone, as a reader of whole commands: one callable unit and argument
 //! for the whole command, written as steps. It is the baseline the front end is measured
 //! against (`eval drone --reader single`).
 
