@@ -30,9 +30,12 @@ fn a_chain_of_rooms_turns_hovers_and_a_landing_is_flown_in_order() {
     // It went through the green room and came back to its start column.
     let green = |r: &aerie_sim::verbs::fly::TrajectoryRow| r.x < 1.0 && r.y > 1.0;
     assert!(flight.trajectory.iter().any(green), "never in the green room");
+    // Landed (below the first layer) over the start column.
+    let side = world.geometry.cell_side_m;
+    let [x, y, _] = s.final_position_m;
     assert_eq!(
-        s.final_cell.map(|c| (c.x, c.y)),
-        Some((world.start.x, world.start.y))
+        ((x / side).floor() as i32, (y / side).floor() as i32),
+        (world.start.x, world.start.y)
     );
     // The turn: the heading reached about -90 degrees at some point.
     assert!(

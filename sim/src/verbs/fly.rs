@@ -299,12 +299,14 @@ pub fn judge_steps(
             return Err(format!("ended in the {at} room, not the {colour} room"));
         }
         Some(Step::Move { .. } | Step::Return) => {
+            // By column: a plan that lands at its end is below the first layer by then.
             let end = planned.end().expect("a plan starts at its start cell");
-            let column = |c: Cell| (c.x, c.y);
-            if summary.final_cell.map(column) != Some(column(end)) {
+            let side = world.geometry.cell_side_m;
+            let [x, y, _] = summary.final_position_m;
+            let column = ((x / side).floor() as i32, (y / side).floor() as i32);
+            if column != (end.x, end.y) {
                 return Err(format!(
-                    "ended in cell {:?}, not the planned {end}",
-                    summary.final_cell
+                    "ended over column {column:?}, not the planned {end}'s"
                 ));
             }
         }
