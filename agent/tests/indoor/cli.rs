@@ -26,6 +26,8 @@ pub fn corpus(file: &str) -> PathBuf {
 fn ground_prints_unit_argument_reward_and_plan() {
     let o = agent(&[
         "ground",
+        "--reader",
+        "single",
         "take a photo of the blue box, then go to the green room",
     ]);
     let out = stdout(&o);

@@ -10,7 +10,15 @@ use aerie_agent::indoor::language::train::{
 };
 use aerie_agent::indoor::language::{Grounder, IndoorGroundingError};
 use aerie_agent::indoor::world::{Cell, World};
-use aerie_agent::indoor::{plan_task, IndoorPlan, IndoorTask};
+use aerie_agent::indoor::command::blind_eval::{evaluate, evaluate_with, has_blind_header, Answer};
+use aerie_agent::indoor::language::splits::is_test_command;
+use aerie_agent::indoor::command::single::read_single;
+use aerie_agent::indoor::command::{CommandReader, Outcome, Source, Step};
+use aerie_agent::indoor::sequence::{
+    goal_task, joint_shortest_length, plan_sequence, plan_sequence_with, GoalPlanner,
+};
+use aerie_agent::indoor::{plan_task, Action, IndoorPlan, IndoorTask};
+use aerie_agent::plan::PlanStep;
 use aerie_agent::io::Outputs;
 use aerie_agent::text::tokenize;
 use anyhow::{bail, Context, Result};
@@ -45,6 +53,20 @@ pub struct IndoorGroundArgs {
     /// Refuse to act below this confidence.
     #[arg(long, default_value_t = aerie_agent::indoor::language::grounder::DEFAULT_CONFIDENCE_THRESHOLD)]
     threshold: f32,
+    /// `clauses` (default): chains, flight verbs, numbers, spelling and questions around the
+    /// I-DRAGGN grounder; `single`: the I-DRAGGN grounder alone, one unit per command.
+    #[arg(long, value_enum, default_value_t = ReaderArg::Clauses)]
+    reader: ReaderArg,
+    /// How a run of goals is planned: `joint` (default: fewest actions over the run) or
+    /// `in-order` (one reward function after another, by value iteration).
+    #[arg(long, value_enum, default_value_t = PlannerArg::Joint)]
+    planner: PlannerArg,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlannerArg {
+    Joint,
+    InOrder,
 }
 
 fn load_grounder(model: Option<&Path>) -> Result<Grounder> {
@@ -55,18 +77,125 @@ fn load_grounder(model: Option<&Path>) -> Result<Grounder> {
     }
 }
 
-pub fn ground(command: &str, args: &IndoorGroundArgs) -> Result<()> {
+/// Exit status of `ground` when the command leaves something open and the CLI asks back
+/// (0 is a plan, 1 a refusal or an error, 2 a usage error from the argument parser).
+pub const ASK_EXIT_CODE: u8 = 3;
+
+/// Which reader grounds a command.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ReaderArg {
+    /// Clauses, flight verbs, numbers and spelling around the I-DRAGGN grounder.
+    Clauses,
+    /// The I-DRAGGN grounder alone: one callable unit and argument per command.
+    Single,
+}
+
+pub fn ground(command: &str, args: &IndoorGroundArgs) -> Result<std::process::ExitCode> {
     let world = World::load(&args.world)?;
     let start = args.start.unwrap_or(world.start);
     let grounder = load_grounder(args.model.as_deref())?.with_threshold(args.threshold);
-    let g = grounder.ground(command, &world)?;
+    if args.reader == ReaderArg::Single {
+        ground_single(&grounder, command, &world, start)?;
+        return Ok(std::process::ExitCode::SUCCESS);
+    }
+    let reader = CommandReader::new(grounder);
+    let reading = reader.read(command, &world)?;
+    println!("command: {command}");
+    for note in &reading.notes {
+        println!("note: {note}");
+    }
+    let read = match &reading.outcome {
+        Outcome::Ask(q) => {
+            println!("ask: {q}");
+            println!("  (from {:?}; choices: {})", q.clause, q.choices.join(", "));
+            return Ok(std::process::ExitCode::from(ASK_EXIT_CODE));
+        }
+        Outcome::Steps(read) => read,
+    };
+    println!("steps ({}):", read.len());
+    for (i, r) in read.iter().enumerate() {
+        let how = match &r.source {
+            Source::Rule => "rules: a flight verb, a lone direction, or the only room or box".to_string(),
+            Source::Model {
+                unit,
+                argument,
+                confidence,
+            } => format!("callable unit: {unit}, argument: {argument}, confidence {confidence:.3}"),
+        };
+        println!("  {}. {}  <- {:?} ({how})", i + 1, r.step, r.clause);
+    }
+    let steps: Vec<Step> = read.iter().map(|r| r.step.clone()).collect();
+    let planner = match args.planner {
+        PlannerArg::Joint => GoalPlanner::Joint,
+        PlannerArg::InOrder => GoalPlanner::InOrder,
+    };
+    let planned = plan_sequence_with(&world, &steps, start, planner)?;
+    println!(
+        "plan ({} actions; {}):",
+        planned.action_count(),
+        match planner {
+            GoalPlanner::Joint => "each run of goals planned jointly, the product of its LTL automaton with the grid",
+            GoalPlanner::InOrder => "each goal's reward solved by value iteration in order",
+        }
+    );
+    for (i, leg) in planned.legs.iter().enumerate() {
+        let reward = goal_task(&leg.step, &world)
+            .and_then(|t| t.ok())
+            .map(|t| t.describe(&world));
+        println!("  {}. {}{}", i + 1, leg.step, reward.map(|r| format!(": {r}")).unwrap_or_default());
+        print_leg(&world, &leg.actions, &leg.cells, &leg.plan_steps);
+        if let Some(why) = &leg.stopped {
+            println!("     stopped early: {why}");
+        }
+    }
+    Ok(std::process::ExitCode::SUCCESS)
+}
+
+fn print_leg(world: &World, actions: &[Action], cells: &[Cell], plan_steps: &[PlanStep]) {
+    if !actions.is_empty() {
+        let names: Vec<&str> = actions.iter().map(|a| a.name()).collect();
+        println!("     actions: {}", names.join(" "));
+        let cs: Vec<String> = cells.iter().map(|c| format!("({},{},{})", c.x, c.y, c.z)).collect();
+        println!("     cells: {}", cs.join(" -> "));
+        let ms: Vec<String> = cells
+            .iter()
+            .map(|c| {
+                let m = world.cell_centre_m(*c);
+                format!("({:.2},{:.2},{:.2})", m[0], m[1], m[2])
+            })
+            .collect();
+        println!("     metres: {}", ms.join(" -> "));
+    } else {
+        let what: Vec<String> = plan_steps
+            .iter()
+            .map(|s| match s {
+                PlanStep::Hold { seconds } => format!("hold {seconds} s"),
+                PlanStep::Yaw { degrees } => format!("yaw {degrees:+} deg"),
+                PlanStep::Land => "land".into(),
+                PlanStep::TakeOff => "take off".into(),
+                other => format!("{other:?}"),
+            })
+            .collect();
+        println!(
+            "     executive: {}",
+            if what.is_empty() {
+                "(nothing: already there)".to_string()
+            } else {
+                what.join(", ")
+            }
+        );
+    }
+}
+
+fn ground_single(grounder: &Grounder, command: &str, world: &World, start: Cell) -> Result<()> {
+    let g = grounder.ground(command, world)?;
     println!("command: {command}");
     println!("callable unit: {}", g.unit);
     println!("argument: {}", g.argument);
     println!("confidence: {:.3}", g.confidence);
-    println!("reward function: {}", g.task.describe(&world));
-    let plan = plan_task(&world, &g.task, start)?;
-    print_plan(&world, &g.task, &plan);
+    println!("reward function: {}", g.task.describe(world));
+    let plan = plan_task(world, &g.task, start)?;
+    print_plan(world, &g.task, &plan);
     Ok(())
 }
 
@@ -108,19 +237,53 @@ fn print_plan(world: &World, task: &IndoorTask, p: &IndoorPlan) {
 
 #[derive(clap::Args)]
 pub struct EvalDroneArgs {
-    /// Corpus file (no header; columns `unit argument`, `command`).
+    /// Corpus file (no header; columns `unit argument`, `command`), or a file with the header
+    /// `command,world,kind,expected`, which is scored end to end as with --blind.
+    #[arg(long, required_unless_present = "blind", conflicts_with = "blind")]
+    data: Option<PathBuf>,
+    /// Commands with their expected steps (header `command,world,kind,expected`), scored end
+    /// to end per kind.
     #[arg(long)]
-    data: PathBuf,
+    blind: Option<PathBuf>,
+    /// The reader scored on a --blind file.
+    #[arg(long, value_enum, default_value_t = ReaderArg::Clauses)]
+    reader: ReaderArg,
     /// Model directory (default: the shipped model).
     #[arg(long)]
     model: Option<PathBuf>,
     /// Also list every row the model gets wrong.
     #[arg(long)]
     show_errors: bool,
+    /// Score a corpus file end to end with --reader, its labels written as steps (in the
+    /// 7x7 room made 7 layers high, so every count of the corpus fits).
+    #[arg(long)]
+    as_steps: bool,
+    /// Only the corpus rows of the test split (`splits::is_test_command`), which training
+    /// never sees.
+    #[arg(long)]
+    test_rows: bool,
 }
 
 pub fn eval(args: &EvalDroneArgs) -> Result<()> {
-    let rows = read_corpus(&args.data)?;
+    let path = match (&args.blind, &args.data) {
+        (Some(b), _) => return eval_blind(b, args),
+        (None, Some(d)) => d,
+        (None, None) => bail!("give --data FILE or --blind FILE"),
+    };
+    let head = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    if has_blind_header(&String::from_utf8_lossy(&head[..head.len().min(200)])) {
+        return eval_blind(path, args);
+    }
+    let mut rows = read_corpus(path)?;
+    if args.test_rows {
+        rows.retain(|e| is_test_command(&e.command));
+        if rows.is_empty() {
+            bail!("{} has no test-split rows", path.display());
+        }
+    }
+    if args.as_steps {
+        return eval_corpus_as_steps(path, &rows, args);
+    }
     let grounder = load_grounder(args.model.as_deref())?;
     let tokens: Vec<Vec<String>> = rows.iter().map(|e| tokenize(&e.command)).collect();
     let predictions = grounder.predictor().predict_batch(&tokens)?;
@@ -148,6 +311,94 @@ pub fn eval(args: &EvalDroneArgs) -> Result<()> {
         correct as f64 / rows.len() as f64,
         rows.len()
     );
+    Ok(())
+}
+
+/// What a reader makes of one command, end to end: its steps, planned (a chain that cannot
+/// be planned is refused like one that cannot be read), a question, or a refusal.
+pub fn answer(
+    reader: &CommandReader,
+    kind: ReaderArg,
+    command: &str,
+    world: &World,
+) -> Answer {
+    let reading = match kind {
+        ReaderArg::Clauses => reader.read(command, world).map_err(|e| e.to_string()),
+        ReaderArg::Single => {
+            read_single(reader.grounder(), command, world).map_err(|e| e.to_string())
+        }
+    };
+    match reading {
+        Err(why) => Answer::Refused(why),
+        Ok(r) => match r.outcome {
+            Outcome::Ask(q) => Answer::Ask(q.about, q.to_string()),
+            Outcome::Steps(read) => {
+                let steps: Vec<Step> = read.into_iter().map(|r| r.step).collect();
+                match plan_sequence(world, &steps, world.start) {
+                    Ok(_) => Answer::Steps(steps),
+                    Err(e) => Answer::Refused(e.to_string()),
+                }
+            }
+        },
+    }
+}
+
+/// The corpus rows as commands with expected steps, scored like a --blind file.
+fn eval_corpus_as_steps(path: &Path, rows: &[DroneExample], args: &EvalDroneArgs) -> Result<()> {
+    let kind = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let mut text = String::from("command,world,kind,expected\n");
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    for e in rows {
+        let expected = corpus_steps(e);
+        writer.write_record([e.command.as_str(), "corpus", kind.as_str(), expected.as_str()])?;
+    }
+    text += &String::from_utf8(writer.into_inner()?)?;
+    let mut tall = World::large_room();
+    tall.size.z = 7;
+    let reader = CommandReader::new(load_grounder(args.model.as_deref())?);
+    let report = evaluate_with(
+        &text,
+        &path.display().to_string(),
+        &mut |_| Ok(tall.clone()),
+        &mut |command, world| answer(&reader, args.reader, command, world),
+    )?;
+    print!("{}", report.render(args.show_errors));
+    Ok(())
+}
+
+/// A corpus label as steps: `photo_in_drone_agent_in_room red_blue` is `photo red ; room blue`.
+fn corpus_steps(e: &DroneExample) -> String {
+    use aerie_agent::indoor::CallableUnit as U;
+    match e.unit {
+        U::AgentInRoom => format!("room {}", e.argument),
+        U::PhotoInDrone => format!("photo {}", e.argument),
+        U::PhotoInDroneAgentInRoom => {
+            let (b, r) = e.argument.split_once('_').unwrap_or((&e.argument, ""));
+            format!("photo {b} ; room {r}")
+        }
+        U::TakePhoto => "take_photo".into(),
+        u => format!("move {} {}", u.name(), e.argument),
+    }
+}
+
+fn eval_blind(path: &Path, args: &EvalDroneArgs) -> Result<()> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let reader = CommandReader::new(load_grounder(args.model.as_deref())?);
+    let report = evaluate(&text, &path.display().to_string(), &mut |command, world| {
+        answer(&reader, args.reader, command, world)
+    })?;
+    println!(
+        "reader: {}",
+        match args.reader {
+            ReaderArg::Clauses => "clauses (front end around the I-DRAGGN grounder)",
+            ReaderArg::Single => "single (the I-DRAGGN grounder alone)",
+        }
+    );
+    print!("{}", report.render(args.show_errors));
     Ok(())
 }
 
@@ -411,12 +662,14 @@ pub fn bench(args: &BenchIndoorArgs) -> Result<()> {
         per_command_ms / candle_ms
     );
     println!("tokenize_ms_per_command: {tokenize_ms:.4}");
+    bench_front_end(&grounder, &sample, args.repeats)?;
 
     for (name, world) in [
         ("4x4x2", World::demo_room()),
         ("7x7x4", World::large_room()),
     ] {
         bench_planning(name, &world, args.repeats)?;
+        bench_sequence_vs_joint(name, &world)?;
     }
     if args.train {
         let CorpusSplits { splits, test, .. } = corpus_splits(&default_corpus()?, 0.1, 0, &[])?;
@@ -440,6 +693,101 @@ pub fn bench(args: &BenchIndoorArgs) -> Result<()> {
             );
         }
     }
+    Ok(())
+}
+
+/// The front end (clauses, verbs, numbers, spelling around the grounder) timed beside the
+/// single-unit grounder on the same commands in the same run: the dev set's commands in their
+/// worlds, and the corpus sample in the 4x4x2 room.
+fn bench_front_end(grounder: &Grounder, sample: &[&DroneExample], repeats: usize) -> Result<()> {
+    let reader = CommandReader::new(Grounder::builtin()?);
+    let devset = aerie_agent::assets::asset("devset-indoor/devset-indoor.csv")?;
+    let mut commands: Vec<(String, World)> = Vec::new();
+    let mut rows = csv::Reader::from_path(&devset)
+        .with_context(|| format!("reading {}", devset.display()))?;
+    for r in rows.records() {
+        let r = r?;
+        commands.push((r[0].to_string(), World::load(&r[1])?));
+    }
+    let demo = World::demo_room();
+    commands.extend(sample.iter().map(|e| (e.command.clone(), demo.clone())));
+    let repeats = repeats.max(1);
+    let time = |f: &dyn Fn(&str, &World) -> bool| {
+        let t = Instant::now();
+        let mut ok = 0;
+        for _ in 0..repeats {
+            ok = commands.iter().filter(|(c, w)| f(c, w)).count();
+        }
+        (t.elapsed().as_secs_f64() * 1e3 / (repeats * commands.len()) as f64, ok)
+    };
+    let (front_ms, front_ok) = time(&|c, w| reader.read(c, w).is_ok());
+    let (single_ms, single_ok) = time(&|c, w| grounder.ground(c, w).is_ok());
+    println!(
+        "front_end_ms_per_command: {front_ms:.3} (n={}, {front_ok} read; single-unit grounder on the same commands {single_ms:.3} ms, {single_ok} grounded; ratio {:.2}x; target 5 ms: {:.2}x of budget)",
+        commands.len(),
+        front_ms / single_ms,
+        front_ms / 5.0
+    );
+    Ok(())
+}
+
+/// Chains of two and three goals solved in order (one reward after another, as `ground`
+/// plans them) against the joint optimum over the whole chain (what a product of the
+/// chain's LTL automaton with the grid finds): actions and planning time.
+fn bench_sequence_vs_joint(name: &str, world: &World) -> Result<()> {
+    let goals: Vec<Step> = world
+        .rooms
+        .iter()
+        .map(|r| Step::Room(r.colour.clone()))
+        .chain(world.boxes.iter().map(|b| Step::Photo(b.colour.clone())))
+        .collect();
+    let mut chains: Vec<Vec<Step>> = Vec::new();
+    for a in &goals {
+        for b in &goals {
+            if a != b {
+                chains.push(vec![a.clone(), b.clone()]);
+                for c in &goals {
+                    if c != b {
+                        chains.push(vec![a.clone(), b.clone(), c.clone()]);
+                    }
+                }
+            }
+        }
+    }
+    let t = Instant::now();
+    let mut sequence = Vec::new();
+    for chain in &chains {
+        sequence.push(
+            plan_sequence_with(world, chain, world.start, GoalPlanner::InOrder)?.action_count(),
+        );
+    }
+    let sequence_ms = t.elapsed().as_secs_f64() * 1e3 / chains.len() as f64;
+    let t = Instant::now();
+    let mut joint = Vec::new();
+    for chain in &chains {
+        let planned = plan_sequence_with(world, chain, world.start, GoalPlanner::Joint)?;
+        joint.push(Some(planned.action_count()));
+    }
+    let joint_ms = t.elapsed().as_secs_f64() * 1e3 / chains.len() as f64;
+    // The joint plans are the optimum a separate search finds, too.
+    for (chain, j) in chains.iter().zip(&joint) {
+        let tasks: Vec<IndoorTask> = chain
+            .iter()
+            .map(|s| goal_task(s, world).expect("goals").map_err(anyhow::Error::from))
+            .collect::<Result<_>>()?;
+        anyhow::ensure!(joint_shortest_length(world, &tasks, world.start) == *j);
+    }
+    let equal = sequence.iter().zip(&joint).filter(|(s, j)| Some(**s) == **j).count();
+    let total = |v: &[usize]| v.iter().sum::<usize>() as f64 / v.len().max(1) as f64;
+    let joint_found: Vec<usize> = joint.iter().flatten().copied().collect();
+    println!(
+        "sequence_vs_joint_{name}: {} chains of 2-3 goals; rewards in order (value iteration) {:.2} actions, planned in {sequence_ms:.3} ms; joint (LTL product) {:.2} actions, {joint_ms:.3} ms; in order as short in {equal} of {}, {:.1}% longer overall",
+        chains.len(),
+        total(&sequence),
+        total(&joint_found),
+        chains.len(),
+        100.0 * (sequence.iter().sum::<usize>() as f64 / joint_found.iter().sum::<usize>().max(1) as f64 - 1.0)
+    );
     Ok(())
 }
 
