@@ -58,7 +58,7 @@ pub struct GridSize {
     pub z: i32,
 }
 
-/// Metric dimensions of the grid. Defaults are the thesis's figures.
+/// Metric dimensions of the grid. Defaults are PiDrone's figures.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CellGeometry {
@@ -172,7 +172,7 @@ const DEMO_ROOM_RON: &str = include_str!("../../../scenarios/worlds/indoor.ron")
 const LARGE_ROOM_RON: &str = include_str!("../../../scenarios/worlds/indoor-7x7x4.ron");
 
 impl World {
-    /// The thesis's demonstration room (4 x 4 x 2), built in so it needs no file.
+    /// PiDrone's demonstration room (4 x 4 x 2), built in so it needs no file.
     pub fn demo_room() -> Self {
         Self::from_ron_str(DEMO_ROOM_RON, "<built-in indoor>").expect("built-in world is valid")
     }
@@ -532,7 +532,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn demo_room_matches_the_thesis_layout() {
+    fn demo_room_matches_the_pidrone_layout() {
         let w = World::demo_room();
         assert_eq!((w.size.x, w.size.y, w.size.z), (4, 4, 2));
         let red = w.room_index("red").unwrap();

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Pooling {
-    /// The last hidden state only (the thesis's encoder).
+    /// The last hidden state only (the I-DRAGGN grounder's encoder).
     Last,
     /// The last hidden state and an attention-weighted sum of all states, per head.
     Attention,
@@ -52,7 +52,7 @@ fn default_argument_pooling() -> Pooling {
 }
 
 impl Default for ModelConfig {
-    /// The thesis's GRU (two layers, embedding 25, dropout 0.1) with per-head attention.
+    /// The I-DRAGGN grounder's GRU (two layers, embedding 25, dropout 0.1) with per-head attention.
     fn default() -> Self {
         Self {
             embedding_dim: 25,

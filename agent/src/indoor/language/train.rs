@@ -37,8 +37,8 @@ pub struct TrainConfig {
 }
 
 impl Default for TrainConfig {
-    /// The thesis's settings (learning rate 0.01, batch 32) with 8 epochs per member (the
-    /// best validation epoch was 5-12 of the thesis's 15), word dropout, and 5 members.
+    /// The I-DRAGGN grounder's settings (learning rate 0.01, batch 32) with 8 epochs per member (the
+    /// best validation epoch was 5-12 of its 15), word dropout, and 5 members.
     fn default() -> Self {
         Self {
             model: ModelConfig::default(),
