@@ -29,7 +29,10 @@ fn a_chain_of_rooms_turns_hovers_and_a_landing_is_flown_in_order() {
     );
     // It went through the green room and came back to its start column.
     let green = |r: &aerie_sim::verbs::fly::TrajectoryRow| r.x < 1.0 && r.y > 1.0;
-    assert!(flight.trajectory.iter().any(green), "never in the green room");
+    assert!(
+        flight.trajectory.iter().any(green),
+        "never in the green room"
+    );
     // Landed (below the first layer) over the start column.
     let side = world.geometry.cell_side_m;
     let [x, y, _] = s.final_position_m;
@@ -45,7 +48,11 @@ fn a_chain_of_rooms_turns_hovers_and_a_landing_is_flown_in_order() {
             .any(|r| (r.yaw + std::f64::consts::FRAC_PI_2).abs() < 0.1),
         "never turned right"
     );
-    assert!(s.steps.iter().any(|st| st.what == "yaw -90 deg"), "{:?}", s.steps);
+    assert!(
+        s.steps.iter().any(|st| st.what == "yaw -90 deg"),
+        "{:?}",
+        s.steps
+    );
 }
 
 #[test]

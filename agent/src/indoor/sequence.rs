@@ -72,8 +72,16 @@ pub struct SequenceError {
 /// The task a goal step asks for.
 pub fn goal_task(step: &Step, world: &World) -> Option<Result<IndoorTask, TaskError>> {
     match step {
-        Step::Room(c) => Some(IndoorTask::from_grounding(CallableUnit::AgentInRoom, c, world)),
-        Step::Photo(c) => Some(IndoorTask::from_grounding(CallableUnit::PhotoInDrone, c, world)),
+        Step::Room(c) => Some(IndoorTask::from_grounding(
+            CallableUnit::AgentInRoom,
+            c,
+            world,
+        )),
+        Step::Photo(c) => Some(IndoorTask::from_grounding(
+            CallableUnit::PhotoInDrone,
+            c,
+            world,
+        )),
         _ => None,
     }
 }
@@ -174,7 +182,10 @@ fn plan_goal_run(world: &World, goals: &[Step], start: Cell) -> Option<Vec<Leg>>
         while *stage < upto {
             let at = *current.cells.last().expect("a leg has its start cell");
             let next = Leg {
-                step: goals.get(*stage + 1).cloned().unwrap_or_else(|| goals[0].clone()),
+                step: goals
+                    .get(*stage + 1)
+                    .cloned()
+                    .unwrap_or_else(|| goals[0].clone()),
                 actions: Vec::new(),
                 cells: vec![at],
                 plan_steps: Vec::new(),
@@ -213,7 +224,10 @@ fn joint_search(world: &World, goals: &[IndoorTask], start: Cell) -> Option<Join
     if !world.is_free(start) {
         return None;
     }
-    let mdps: Vec<DroneMdp> = goals.iter().map(|t| DroneMdp::new(world, t.clone())).collect();
+    let mdps: Vec<DroneMdp> = goals
+        .iter()
+        .map(|t| DroneMdp::new(world, t.clone()))
+        .collect();
     // Each goal met drops the photo held, so the next goal needs a photo of its own, taken
     // after this one: a photo taken early never counts for a later goal.
     let advance = |mut stage: usize, mut s: DroneState| {
@@ -409,7 +423,10 @@ mod tests {
             .filter(|l| l.actions.last() == Some(&Action::TakePhoto))
             .map(|l| w.box_below(*l.cells.last().unwrap()).unwrap())
             .collect();
-        assert_eq!(photo_cells, [w.box_index("red").unwrap(), w.box_index("green").unwrap()]);
+        assert_eq!(
+            photo_cells,
+            [w.box_index("red").unwrap(), w.box_index("green").unwrap()]
+        );
     }
 
     #[test]
@@ -491,6 +508,12 @@ mod tests {
         };
         assert!(photo_leg(&joint.legs[0]) && photo_leg(&joint.legs[2]));
         let blue = joint.legs[1].cells.last().unwrap();
-        assert_eq!(w.room_of(Column { x: blue.x, y: blue.y }), Some(2));
+        assert_eq!(
+            w.room_of(Column {
+                x: blue.x,
+                y: blue.y
+            }),
+            Some(2)
+        );
     }
 }

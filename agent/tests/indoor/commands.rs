@@ -36,14 +36,21 @@ fn the_commands_a_new_user_tried_first_are_read_as_meant() {
     );
     let bleu = r.read("photograph the bleu box", &w).unwrap();
     assert_eq!(bleu.steps().unwrap(), [Step::Photo("blue".into())]);
-    assert!(bleu.notes.iter().any(|n| n == "read \"bleu\" as \"blue\""), "{:?}", bleu.notes);
+    assert!(
+        bleu.notes.iter().any(|n| n == "read \"bleu\" as \"blue\""),
+        "{:?}",
+        bleu.notes
+    );
     // Nine cells forward is past the 4-cell room: refused, naming the wall.
     let err = r.read("fly forward 9", &w).unwrap_err().to_string();
     assert!(err.contains("would pass the front wall"), "{err}");
     assert!(err.contains("the room is 4 cells (2.00 m) deep"), "{err}");
     // ...while the 7-cell room takes seven.
     let large = World::large_room();
-    assert_eq!(steps(&r, "fly forward seven cells", &large), "move forward 7");
+    assert_eq!(
+        steps(&r, "fly forward seven cells", &large),
+        "move forward 7"
+    );
     match r.read("go to the room", &w).unwrap().outcome {
         Outcome::Ask(q) => {
             assert_eq!(q.about, Asked::Room);
@@ -72,9 +79,15 @@ fn the_issue_chain_is_read_and_planned_in_order() {
         .filter(|l| l.plan_steps.last() == Some(&PlanStep::TakePhoto))
         .map(|l| w.box_below(*l.cells.last().unwrap()).unwrap())
         .collect();
-    assert_eq!(photos, [w.box_index("red").unwrap(), w.box_index("green").unwrap()]);
+    assert_eq!(
+        photos,
+        [w.box_index("red").unwrap(), w.box_index("green").unwrap()]
+    );
     let end = plan.end().unwrap();
-    assert_eq!(w.room_of(Column { x: end.x, y: end.y }), w.room_index("red"));
+    assert_eq!(
+        w.room_of(Column { x: end.x, y: end.y }),
+        w.room_index("red")
+    );
 }
 
 #[test]
@@ -135,7 +148,10 @@ fn a_chain_with_one_impossible_step_is_refused_whole_naming_the_step() {
     let r = reader();
     let w = World::demo_room();
     let err = r
-        .read("take a photo of the red box, then go to the purple room", &w)
+        .read(
+            "take a photo of the red box, then go to the purple room",
+            &w,
+        )
         .unwrap_err();
     match &err {
         CommandError::Step { index, clause, .. } => {
@@ -145,7 +161,9 @@ fn a_chain_with_one_impossible_step_is_refused_whole_naming_the_step() {
         other => panic!("{other:?}"),
     }
     assert!(err.to_string().contains("nothing is flown"), "{err}");
-    let err = r.read("go to the green room, fly up 9 cells", &w).unwrap_err();
+    let err = r
+        .read("go to the green room, fly up 9 cells", &w)
+        .unwrap_err();
     assert!(err.to_string().contains("would pass the ceiling"), "{err}");
 }
 
@@ -155,7 +173,11 @@ fn a_word_like_nothing_known_is_ignored_when_the_rest_is_clear() {
     let w = World::demo_room();
     let reading = r.read("fly to the green room zzxq", &w).unwrap();
     assert_eq!(reading.steps().unwrap(), [Step::Room("green".into())]);
-    assert!(reading.notes.iter().any(|n| n.contains("ignored \"zzxq\"")), "{:?}", reading.notes);
+    assert!(
+        reading.notes.iter().any(|n| n.contains("ignored \"zzxq\"")),
+        "{:?}",
+        reading.notes
+    );
     assert!(matches!(
         r.read("zorblax quuxify plonk", &w),
         Err(CommandError::NothingUnderstood { .. })
@@ -210,12 +232,19 @@ fn eval_scores_the_blind_format_per_kind_and_counts_every_row() {
     assert!(o.status.success(), "{out}\n{}", stderr(&o));
     // Nine cells is past the 4-cell room (refused, not `move forward 9`); the unknown world
     // is an unreadable row, counted.
-    assert_eq!(out.lines().last().unwrap(), "accuracy: 4/6 = 0.6667 (n=6)", "{out}");
+    assert_eq!(
+        out.lines().last().unwrap(),
+        "accuracy: 4/6 = 0.6667 (n=6)",
+        "{out}"
+    );
     assert!(out.contains("  chain        1.0000 (1/1)"), "{out}");
     assert!(out.contains("line 7: world \"nowhere\""), "{out}");
     // The header alone says which format --data holds.
     let o = agent(&["eval", "drone", "--data", file.to_str().unwrap()]);
-    assert_eq!(stdout(&o).lines().last().unwrap(), "accuracy: 4/6 = 0.6667 (n=6)");
+    assert_eq!(
+        stdout(&o).lines().last().unwrap(),
+        "accuracy: 4/6 = 0.6667 (n=6)"
+    );
 }
 
 #[test]
@@ -224,11 +253,60 @@ fn seeded_random_commands_are_read_or_refused_and_never_panic() {
     let r = reader();
     let worlds = [World::demo_room(), World::large_room()];
     let pieces = [
-        "go", "to", "the", "red", "blue", "green", "purple", "room", "box", "take", "a", "photo",
-        "of", "then", "and", "after", "before", ",", ";", "fly", "up", "down", "left", "right",
-        "forward", "back", "3", "nine", "twenty", "half", "metre", "m", "cells", "seconds",
-        "hover", "wait", "turn", "degrees", "land", "take off", "return", "stop", "bleu", "zq",
-        "99999999999", "0", "0.0", "it", "twice", "a couple of", "1.5", "-", "°", "!",
+        "go",
+        "to",
+        "the",
+        "red",
+        "blue",
+        "green",
+        "purple",
+        "room",
+        "box",
+        "take",
+        "a",
+        "photo",
+        "of",
+        "then",
+        "and",
+        "after",
+        "before",
+        ",",
+        ";",
+        "fly",
+        "up",
+        "down",
+        "left",
+        "right",
+        "forward",
+        "back",
+        "3",
+        "nine",
+        "twenty",
+        "half",
+        "metre",
+        "m",
+        "cells",
+        "seconds",
+        "hover",
+        "wait",
+        "turn",
+        "degrees",
+        "land",
+        "take off",
+        "return",
+        "stop",
+        "bleu",
+        "zq",
+        "99999999999",
+        "0",
+        "0.0",
+        "it",
+        "twice",
+        "a couple of",
+        "1.5",
+        "-",
+        "°",
+        "!",
     ];
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     let (mut read, mut asked, mut refused) = (0, 0, 0);
@@ -265,5 +343,8 @@ fn seeded_random_commands_are_read_or_refused_and_never_panic() {
             }
         }
     }
-    assert!(read > 0 && refused > 0 && asked > 0, "{read} read, {asked} asked, {refused} refused");
+    assert!(
+        read > 0 && refused > 0 && asked > 0,
+        "{read} read, {asked} asked, {refused} refused"
+    );
 }

@@ -8,12 +8,12 @@ use crate::render::photo;
 use crate::render::{LazyCamera, RenderConfig};
 use crate::vehicle::SimVehicle;
 use aerie_agent::executive::{Execution, Executive, ExecutiveConfig, StepReport};
+use aerie_agent::indoor::command::{steps_text, Step};
 use aerie_agent::indoor::language::IndoorGrounding;
+use aerie_agent::indoor::sequence::{plan_sequence, SequencePlan};
 use aerie_agent::indoor::world::{Cell, Column, World};
 use aerie_agent::indoor::{plan_task, IndoorTask};
 use aerie_agent::picture::{self, indoor::IndoorFlightView, Canvas};
-use aerie_agent::indoor::command::{steps_text, Step};
-use aerie_agent::indoor::sequence::{plan_sequence, SequencePlan};
 use aerie_agent::plan::{Plan, PlanStep};
 use aerie_agent::vehicle::{Image, Vehicle, VehicleState};
 use serde::Serialize;
@@ -108,16 +108,16 @@ pub struct Flight {
     pub photos: Vec<Image>,
 }
 
-/// Grounds, plans and flies `req`. Never panics on a user's bad input: every failure is in
-/// `summary.result`, and when grounding or planning fails the drone is never armed.
-pub fn fly(req: &FlyRequest, ground: GroundFn<'_>) -> Flight {
+/// The twin for `req` (with its camera when asked) and a summary of a flight that has not
+/// started, with the first row of the trajectory.
+fn begin(req: &FlyRequest) -> (SimVehicle, Vec<TrajectoryRow>, Summary) {
     let mut vehicle = SimVehicle::new(&req.world, req.start, req.seed);
     if let Some(cfg) = req.camera {
         vehicle = vehicle.with_camera(Box::new(LazyCamera::new(req.world.clone(), cfg)));
     }
     let first = vehicle.state().expect("the twin always has a state");
-    let mut trajectory = vec![TrajectoryRow::from(&first)];
-    let mut summary = Summary {
+    let trajectory = vec![TrajectoryRow::from(&first)];
+    let summary = Summary {
         command: req.command.clone(),
         world: req.world.name.clone(),
         start: req.start,
@@ -138,6 +138,13 @@ pub fn fly(req: &FlyRequest, ground: GroundFn<'_>) -> Flight {
         max_altitude_m: first.position_m[2],
         result: Ok(()),
     };
+    (vehicle, trajectory, summary)
+}
+
+/// Grounds, plans and flies `req`. Never panics on a user's bad input: every failure is in
+/// `summary.result`, and when grounding or planning fails the drone is never armed.
+pub fn fly(req: &FlyRequest, ground: GroundFn<'_>) -> Flight {
+    let (mut vehicle, mut trajectory, mut summary) = begin(req);
     let mut photos = Vec::new();
     let outcome = (|| {
         let g = ground(&req.command, &req.world)?;
@@ -200,33 +207,7 @@ pub type ReadFn<'a> = &'a dyn Fn(&str, &World) -> Result<Vec<Step>, String>;
 /// step, the planned cell of a last move), the photos are as many as planned, the landing
 /// touched down.
 pub fn fly_steps(req: &FlyRequest, read: ReadFn<'_>) -> Flight {
-    let mut vehicle = SimVehicle::new(&req.world, req.start, req.seed);
-    if let Some(cfg) = req.camera {
-        vehicle = vehicle.with_camera(Box::new(LazyCamera::new(req.world.clone(), cfg)));
-    }
-    let first = vehicle.state().expect("the twin always has a state");
-    let mut trajectory = vec![TrajectoryRow::from(&first)];
-    let mut summary = Summary {
-        command: req.command.clone(),
-        world: req.world.name.clone(),
-        start: req.start,
-        seed: req.seed,
-        unit: None,
-        argument: None,
-        confidence: None,
-        task: None,
-        plan: None,
-        planned_cells: Vec::new(),
-        steps: Vec::new(),
-        photos: Vec::new(),
-        final_position_m: first.position_m,
-        final_cell: req.world.cell_at_m(first.position_m),
-        final_room: room_at(&req.world, first.position_m),
-        flight_time_s: 0.0,
-        physics_steps: 0,
-        max_altitude_m: first.position_m[2],
-        result: Ok(()),
-    };
+    let (mut vehicle, mut trajectory, mut summary) = begin(req);
     let mut photos = Vec::new();
     let outcome = (|| {
         let steps = read(&req.command, &req.world)?;
@@ -282,7 +263,11 @@ pub fn judge_steps(
     }
     for leg in &planned.legs {
         if let Step::Photo(colour) = &leg.step {
-            if !summary.photos.iter().any(|p| p.shows_box.as_deref() == Some(colour)) {
+            if !summary
+                .photos
+                .iter()
+                .any(|p| p.shows_box.as_deref() == Some(colour))
+            {
                 return Err(format!("no photo shows the {colour} box"));
             }
         }

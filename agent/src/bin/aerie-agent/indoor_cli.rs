@@ -1,25 +1,25 @@
 //! Indoor verbs: `ground`, `eval drone`, `train drone`, `bench indoor`.
 
 use aerie_agent::indoor::bfs::shortest_plan_length;
+use aerie_agent::indoor::command::blind_eval::{evaluate, evaluate_with, has_blind_header, Answer};
+use aerie_agent::indoor::command::single::read_single;
+use aerie_agent::indoor::command::{CommandReader, Outcome, Source, Step};
 use aerie_agent::indoor::language::drone_corpus::{read_corpus, DroneExample};
 use aerie_agent::indoor::language::model::{ModelConfig, Pooling};
 use aerie_agent::indoor::language::predictor::{CARD_FILE, WEIGHTS_FILE};
+use aerie_agent::indoor::language::splits::is_test_command;
 use aerie_agent::indoor::language::splits::{corpus_splits, CorpusSplits};
 use aerie_agent::indoor::language::train::{
     accuracy, train as train_model, Split, TrainConfig, TrainEvent,
 };
 use aerie_agent::indoor::language::{Grounder, IndoorGroundingError};
-use aerie_agent::indoor::world::{Cell, World};
-use aerie_agent::indoor::command::blind_eval::{evaluate, evaluate_with, has_blind_header, Answer};
-use aerie_agent::indoor::language::splits::is_test_command;
-use aerie_agent::indoor::command::single::read_single;
-use aerie_agent::indoor::command::{CommandReader, Outcome, Source, Step};
 use aerie_agent::indoor::sequence::{
     goal_task, joint_shortest_length, plan_sequence, plan_sequence_with, GoalPlanner,
 };
+use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::indoor::{plan_task, Action, IndoorPlan, IndoorTask};
-use aerie_agent::plan::PlanStep;
 use aerie_agent::io::Outputs;
+use aerie_agent::plan::PlanStep;
 use aerie_agent::text::tokenize;
 use anyhow::{bail, Context, Result};
 use std::collections::BTreeMap;
@@ -115,7 +115,9 @@ pub fn ground(command: &str, args: &IndoorGroundArgs) -> Result<std::process::Ex
     println!("steps ({}):", read.len());
     for (i, r) in read.iter().enumerate() {
         let how = match &r.source {
-            Source::Rule => "rules: a flight verb, a lone direction, or the only room or box".to_string(),
+            Source::Rule => {
+                "rules: a flight verb, a lone direction, or the only room or box".to_string()
+            }
             Source::Model {
                 unit,
                 argument,
@@ -134,7 +136,8 @@ pub fn ground(command: &str, args: &IndoorGroundArgs) -> Result<std::process::Ex
         "plan ({} actions; {}):",
         planned.action_count(),
         match planner {
-            GoalPlanner::Joint => "each run of goals planned jointly, the product of its LTL automaton with the grid",
+            GoalPlanner::Joint =>
+                "each run of goals planned jointly, the product of its LTL automaton with the grid",
             GoalPlanner::InOrder => "each goal's reward solved by value iteration in order",
         }
     );
@@ -142,7 +145,12 @@ pub fn ground(command: &str, args: &IndoorGroundArgs) -> Result<std::process::Ex
         let reward = goal_task(&leg.step, &world)
             .and_then(|t| t.ok())
             .map(|t| t.describe(&world));
-        println!("  {}. {}{}", i + 1, leg.step, reward.map(|r| format!(": {r}")).unwrap_or_default());
+        println!(
+            "  {}. {}{}",
+            i + 1,
+            leg.step,
+            reward.map(|r| format!(": {r}")).unwrap_or_default()
+        );
         print_leg(&world, &leg.actions, &leg.cells, &leg.plan_steps);
         if let Some(why) = &leg.stopped {
             println!("     stopped early: {why}");
@@ -155,7 +163,10 @@ fn print_leg(world: &World, actions: &[Action], cells: &[Cell], plan_steps: &[Pl
     if !actions.is_empty() {
         let names: Vec<&str> = actions.iter().map(|a| a.name()).collect();
         println!("     actions: {}", names.join(" "));
-        let cs: Vec<String> = cells.iter().map(|c| format!("({},{},{})", c.x, c.y, c.z)).collect();
+        let cs: Vec<String> = cells
+            .iter()
+            .map(|c| format!("({},{},{})", c.x, c.y, c.z))
+            .collect();
         println!("     cells: {}", cs.join(" -> "));
         let ms: Vec<String> = cells
             .iter()
@@ -316,12 +327,7 @@ pub fn eval(args: &EvalDroneArgs) -> Result<()> {
 
 /// What a reader makes of one command, end to end: its steps, planned (a chain that cannot
 /// be planned is refused like one that cannot be read), a question, or a refusal.
-pub fn answer(
-    reader: &CommandReader,
-    kind: ReaderArg,
-    command: &str,
-    world: &World,
-) -> Answer {
+pub fn answer(reader: &CommandReader, kind: ReaderArg, command: &str, world: &World) -> Answer {
     let reading = match kind {
         ReaderArg::Clauses => reader.read(command, world).map_err(|e| e.to_string()),
         ReaderArg::Single => {
@@ -353,7 +359,12 @@ fn eval_corpus_as_steps(path: &Path, rows: &[DroneExample], args: &EvalDroneArgs
     let mut writer = csv::Writer::from_writer(Vec::new());
     for e in rows {
         let expected = corpus_steps(e);
-        writer.write_record([e.command.as_str(), "corpus", kind.as_str(), expected.as_str()])?;
+        writer.write_record([
+            e.command.as_str(),
+            "corpus",
+            kind.as_str(),
+            expected.as_str(),
+        ])?;
     }
     text += &String::from_utf8(writer.into_inner()?)?;
     let mut tall = World::large_room();
@@ -703,8 +714,8 @@ fn bench_front_end(grounder: &Grounder, sample: &[&DroneExample], repeats: usize
     let reader = CommandReader::new(Grounder::builtin()?);
     let devset = aerie_agent::assets::asset("devset-indoor/devset-indoor.csv")?;
     let mut commands: Vec<(String, World)> = Vec::new();
-    let mut rows = csv::Reader::from_path(&devset)
-        .with_context(|| format!("reading {}", devset.display()))?;
+    let mut rows =
+        csv::Reader::from_path(&devset).with_context(|| format!("reading {}", devset.display()))?;
     for r in rows.records() {
         let r = r?;
         commands.push((r[0].to_string(), World::load(&r[1])?));
@@ -718,7 +729,10 @@ fn bench_front_end(grounder: &Grounder, sample: &[&DroneExample], repeats: usize
         for _ in 0..repeats {
             ok = commands.iter().filter(|(c, w)| f(c, w)).count();
         }
-        (t.elapsed().as_secs_f64() * 1e3 / (repeats * commands.len()) as f64, ok)
+        (
+            t.elapsed().as_secs_f64() * 1e3 / (repeats * commands.len()) as f64,
+            ok,
+        )
     };
     let (front_ms, front_ok) = time(&|c, w| reader.read(c, w).is_ok());
     let (single_ms, single_ok) = time(&|c, w| grounder.ground(c, w).is_ok());
@@ -773,11 +787,19 @@ fn bench_sequence_vs_joint(name: &str, world: &World) -> Result<()> {
     for (chain, j) in chains.iter().zip(&joint) {
         let tasks: Vec<IndoorTask> = chain
             .iter()
-            .map(|s| goal_task(s, world).expect("goals").map_err(anyhow::Error::from))
+            .map(|s| {
+                goal_task(s, world)
+                    .expect("goals")
+                    .map_err(anyhow::Error::from)
+            })
             .collect::<Result<_>>()?;
         anyhow::ensure!(joint_shortest_length(world, &tasks, world.start) == *j);
     }
-    let equal = sequence.iter().zip(&joint).filter(|(s, j)| Some(**s) == **j).count();
+    let equal = sequence
+        .iter()
+        .zip(&joint)
+        .filter(|(s, j)| Some(**s) == **j)
+        .count();
     let total = |v: &[usize]| v.iter().sum::<usize>() as f64 / v.len().max(1) as f64;
     let joint_found: Vec<usize> = joint.iter().flatten().copied().collect();
     println!(

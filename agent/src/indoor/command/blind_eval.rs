@@ -104,7 +104,12 @@ pub fn evaluate(
     origin: &str,
     answer: &mut dyn FnMut(&str, &World) -> Answer,
 ) -> Result<BlindReport, BlindEvalError> {
-    evaluate_with(text, origin, &mut |name| World::load(name).map_err(|e| e.to_string()), answer)
+    evaluate_with(
+        text,
+        origin,
+        &mut |name| World::load(name).map_err(|e| e.to_string()),
+        answer,
+    )
 }
 
 /// As [`evaluate`], with the worlds a row names found by `load_world`.
@@ -151,7 +156,11 @@ pub fn evaluate_with(
             ));
             continue;
         }
-        let kind = if kind.is_empty() { "(no kind)".into() } else { kind };
+        let kind = if kind.is_empty() {
+            "(no kind)".into()
+        } else {
+            kind
+        };
         let expected = match Expected::parse(&expected_text) {
             Ok(e) => e,
             Err(why) => {
@@ -225,7 +234,10 @@ impl BlindReport {
         }
         let unreadable: Vec<&RowResult> = self.rows.iter().filter(|r| r.unreadable).collect();
         if !unreadable.is_empty() {
-            out += &format!("unreadable rows ({}, counted as failures):\n", unreadable.len());
+            out += &format!(
+                "unreadable rows ({}, counted as failures):\n",
+                unreadable.len()
+            );
             for r in unreadable {
                 out += &format!("  line {}: {}\n", r.line, r.got);
             }
@@ -295,6 +307,9 @@ mod tests {
             Answer::Refused(String::new())
         })
         .unwrap_err();
-        assert!(err.to_string().starts_with("f.csv: the header must be"), "{err}");
+        assert!(
+            err.to_string().starts_with("f.csv: the header must be"),
+            "{err}"
+        );
     }
 }

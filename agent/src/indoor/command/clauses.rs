@@ -84,8 +84,8 @@ fn split_and(clause: Words) -> Vec<Words> {
             });
             // "fly forward 2 and left 3": a second direction after a move is a second move.
             let has_direction = |w: &[String]| w.iter().any(|x| direction_of(x).is_some());
-            let direction_follows = rest.first().is_some_and(|n| direction_of(n).is_some())
-                && has_direction(current);
+            let direction_follows =
+                rest.first().is_some_and(|n| direction_of(n).is_some()) && has_direction(current);
             if verb_follows || direction_follows || (has_colour(current) && has_colour(rest)) {
                 out.push(Vec::new());
                 continue;
@@ -116,7 +116,11 @@ fn order(segments: Vec<Words>) -> Vec<Words> {
         } else {
             seg
         };
-        match body.iter().skip(1).position(|w| w == "before" || w == "after") {
+        match body
+            .iter()
+            .skip(1)
+            .position(|w| w == "before" || w == "after")
+        {
             Some(p) => {
                 let k = p + 1;
                 let (head, tail) = (body[..k].to_vec(), body[k + 1..].to_vec());
@@ -138,7 +142,11 @@ fn order(segments: Vec<Words>) -> Vec<Words> {
 }
 
 fn strip_openers(mut clause: Words) -> Words {
-    while clause.first().is_some_and(|w| OPENERS.contains(&w.as_str())) && clause.len() > 1 {
+    while clause
+        .first()
+        .is_some_and(|w| OPENERS.contains(&w.as_str()))
+        && clause.len() > 1
+    {
         // "first" and its kin open a clause; "stop" after "then" is the clause itself.
         clause.remove(0);
     }
@@ -251,9 +259,6 @@ mod tests {
             clauses("take a picture of the red box before going to the blue room"),
             ["take a picture of the red box", "going to the blue room"]
         );
-        assert_eq!(
-            clauses("land after that take off"),
-            ["land", "take off"]
-        );
+        assert_eq!(clauses("land after that take off"), ["land", "take off"]);
     }
 }

@@ -20,5 +20,7 @@ pub mod step;
 pub mod verbs;
 pub mod words;
 
-pub use reader::{Asked, CommandError, CommandReader, Outcome, Question, ReadStep, Reading, Source};
+pub use reader::{
+    Asked, CommandError, CommandReader, Outcome, Question, ReadStep, Reading, Source,
+};
 pub use step::{steps_text, Direction, Step, Turn};

@@ -81,7 +81,9 @@ pub fn number_words() -> impl Iterator<Item = &'static str> {
         .into_iter()
         .chain(TENS)
         .chain(UNIT_WORDS.iter().map(|(w, _, _)| *w))
-        .chain(["half", "couple", "pair", "few", "several", "twice", "thrice", "hundred"])
+        .chain([
+            "half", "couple", "pair", "few", "several", "twice", "thrice", "hundred",
+        ])
 }
 
 /// Unit words, the unit they name and the factor to that unit.
@@ -151,14 +153,21 @@ fn unit_of(word: &str) -> Option<(Unit, f64)> {
 fn number_at(words: &[String], i: usize) -> Option<(f64, usize)> {
     let w = words.get(i)?.as_str();
     if w.bytes().next().is_some_and(|b| b.is_ascii_digit()) {
-        return w.parse::<f64>().ok().filter(|v| v.is_finite()).map(|v| (v, 1));
+        return w
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .map(|v| (v, 1));
     }
     if let Some(n) = SMALL.iter().position(|s| *s == w) {
         return Some((n as f64, 1));
     }
     let tens = TENS.iter().position(|t| *t == w)?;
     let tens = (tens as f64 + 2.0) * 10.0;
-    match words.get(i + 1).and_then(|u| SMALL[1..10].iter().position(|s| s == u)) {
+    match words
+        .get(i + 1)
+        .and_then(|u| SMALL[1..10].iter().position(|s| s == u))
+    {
         Some(unit) => Some((tens + unit as f64 + 1.0, 2)),
         None => Some((tens, 1)),
     }

@@ -135,7 +135,9 @@ pub enum StepError {
 pub enum CommandError {
     #[error("the command is empty")]
     Empty,
-    #[error("no word of {command:?} names a room, a box, a move or a flight verb this drone knows")]
+    #[error(
+        "no word of {command:?} names a room, a box, a move or a flight verb this drone knows"
+    )]
     NothingUnderstood { command: String },
     #[error("step {index} ({clause:?}) cannot be done, so nothing is flown: {reason}")]
     Step {
@@ -256,7 +258,8 @@ impl CommandReader {
                         });
                     }
                 }
-                ClauseReading::PhotoOfLastBox(colour, box_step) => match steps.len().checked_sub(1) {
+                ClauseReading::PhotoOfLastBox(colour, box_step) => match steps.len().checked_sub(1)
+                {
                     Some(i) if steps[i].step == Step::Photo(colour.clone()) => {}
                     Some(i) if box_step == Some(i) => {
                         let last = &mut steps[i];
@@ -374,7 +377,10 @@ impl CommandReader {
         if !content {
             return Ok(ClauseReading::Nothing);
         }
-        if let Some(word) = clause.iter().find(|w| OTHER_COLOUR_WORDS.contains(&w.as_str())) {
+        if let Some(word) = clause
+            .iter()
+            .find(|w| OTHER_COLOUR_WORDS.contains(&w.as_str()))
+        {
             let names = |v: Vec<&str>| v.join(", ");
             return Err(StepError::NoSuchColour {
                 word: word.clone(),
@@ -413,7 +419,10 @@ impl CommandReader {
             }
             if room_noun {
                 if let Some(c) = &context.last_room {
-                    return Ok(ClauseReading::Steps(vec![(Step::Room(c.clone()), Source::Rule)]));
+                    return Ok(ClauseReading::Steps(vec![(
+                        Step::Room(c.clone()),
+                        Source::Rule,
+                    )]));
                 }
                 return Ok(ask_or_take(Asked::Room, world));
             }
@@ -541,7 +550,9 @@ fn agrees(
     let named = |c: &str| colours.contains(&c);
     let only = |c: &[&str]| colours.iter().all(|x| c.contains(x));
     match unit {
-        CallableUnit::AgentInRoom => named(argument) && only(&[argument]) && room_noun && !photo_word,
+        CallableUnit::AgentInRoom => {
+            named(argument) && only(&[argument]) && room_noun && !photo_word
+        }
         CallableUnit::PhotoInDrone => {
             let box_noun = clause.iter().any(|w| BOX_NOUNS.contains(&w.as_str()));
             named(argument) && only(&[argument]) && (photo_word || box_noun) && !room_noun
@@ -552,9 +563,7 @@ fn agrees(
         CallableUnit::TakePhoto => photo_word && colours.is_empty(),
         _ => {
             let dirs: Vec<Direction> = clause.iter().filter_map(|w| direction_of(w)).collect();
-            colours.is_empty()
-                && !dirs.is_empty()
-                && dirs.iter().all(|d| d.name() == unit.name())
+            colours.is_empty() && !dirs.is_empty() && dirs.iter().all(|d| d.name() == unit.name())
         }
     }
 }
@@ -623,7 +632,9 @@ fn strip_politeness(words: Vec<String>) -> Vec<String> {
     let mut out: Vec<String> = Vec::with_capacity(words.len());
     let mut i = 0;
     'outer: while i < words.len() {
-        let clause_start = out.last().is_none_or(|w| w == BREAK || w == "then" || w == "and");
+        let clause_start = out
+            .last()
+            .is_none_or(|w| w == BREAK || w == "then" || w == "and");
         if clause_start {
             for o in OPENINGS {
                 if words[i..].starts_with_words(o) {
@@ -633,7 +644,9 @@ fn strip_politeness(words: Vec<String>) -> Vec<String> {
             }
         }
         for e in ENDINGS {
-            let ends_clause = words.get(i + e.len()).is_none_or(|w| w == BREAK || w == "and" || w == "then");
+            let ends_clause = words
+                .get(i + e.len())
+                .is_none_or(|w| w == BREAK || w == "and" || w == "then");
             if words[i..].starts_with_words(e) && ends_clause {
                 i += e.len();
                 continue 'outer;
@@ -667,7 +680,8 @@ fn expand_colour_letters(words: &mut [String]) {
             "b" => "blue",
             _ => continue,
         };
-        let next_to_noun = noun(i.checked_sub(1).and_then(|j| words.get(j))) || noun(words.get(i + 1));
+        let next_to_noun =
+            noun(i.checked_sub(1).and_then(|j| words.get(j))) || noun(words.get(i + 1));
         if next_to_noun {
             words[i] = colour.to_string();
         }
@@ -699,8 +713,12 @@ fn ask_or_take(about: Asked, world: &World) -> ClauseReading {
         Asked::Box => world.boxes.iter().map(|b| b.colour.clone()).collect(),
     };
     match (&choices[..], about) {
-        ([only], Asked::Room) => ClauseReading::Steps(vec![(Step::Room(only.clone()), Source::Rule)]),
-        ([only], Asked::Box) => ClauseReading::Steps(vec![(Step::Photo(only.clone()), Source::Rule)]),
+        ([only], Asked::Room) => {
+            ClauseReading::Steps(vec![(Step::Room(only.clone()), Source::Rule)])
+        }
+        ([only], Asked::Box) => {
+            ClauseReading::Steps(vec![(Step::Photo(only.clone()), Source::Rule)])
+        }
         _ => ClauseReading::Ask(about, choices),
     }
 }

@@ -136,7 +136,15 @@ mod tests {
     #[test]
     fn unknown_words_are_read_as_the_nearest_known_word_or_left_alone() {
         let s = Speller::new(
-            ["blue", "green", "red", "room", "forward", "left", "photograph"],
+            [
+                "blue",
+                "green",
+                "red",
+                "room",
+                "forward",
+                "left",
+                "photograph",
+            ],
             ["lift", "box"],
         );
         assert_eq!(s.read("bleu"), Spelling::Corrected("blue".into()));

@@ -69,11 +69,19 @@ pub enum Step {
     Photo(String),
     /// Take a photo of whatever is below.
     TakePhoto,
-    Move { direction: Direction, cells: u32 },
+    Move {
+        direction: Direction,
+        cells: u32,
+    },
     TakeOff,
     Land,
-    Hover { seconds: f64 },
-    Yaw { turn: Turn, degrees: f64 },
+    Hover {
+        seconds: f64,
+    },
+    Yaw {
+        turn: Turn,
+        degrees: f64,
+    },
     /// Fly back to the cell the command started from.
     Return,
     /// Stop moving and hold where the drone is.
@@ -213,7 +221,14 @@ mod tests {
 
     #[test]
     fn malformed_steps_are_named() {
-        for bad in ["room", "move sideways 2", "move up two", "hover -1", "fly", "yaw up 9"] {
+        for bad in [
+            "room",
+            "move sideways 2",
+            "move up two",
+            "hover -1",
+            "fly",
+            "yaw up 9",
+        ] {
             assert_eq!(
                 bad.parse::<Step>(),
                 Err(StepParseError { text: bad.into() })

@@ -62,7 +62,8 @@ pub fn read_flight_verb(words: &[String], quantities: &[Quantity]) -> Option<Ver
         return Some(VerbReading::Step(Step::TakeOff));
     }
     if (has(words, "land") || has(words, "touchdown") || pair(words, "touch", "down")) && !place
-        || (has(words, "landing") && only_fillers(words, &["landing", "make", "a", "begin", "start"]))
+        || (has(words, "landing")
+            && only_fillers(words, &["landing", "make", "a", "begin", "start"]))
     {
         return Some(VerbReading::Step(Step::Land));
     }
@@ -102,7 +103,10 @@ pub fn read_flight_verb(words: &[String], quantities: &[Quantity]) -> Option<Ver
         .map(|q| q.value);
     let hover_verb = words.iter().any(|w| HOVER_VERBS.contains(&w.as_str()));
     if hover_verb && !place && !moves {
-        let bare = quantities.iter().find(|q| q.unit.is_none()).map(|q| q.value);
+        let bare = quantities
+            .iter()
+            .find(|q| q.unit.is_none())
+            .map(|q| q.value);
         let direction = words
             .iter()
             .any(|w| super::lexicon::direction_of(w).is_some() && w != "down" && w != "up");
@@ -133,9 +137,35 @@ pub fn read_flight_verb(words: &[String], quantities: &[Quantity]) -> Option<Ver
     let back_home = has(words, "back") && home;
     if !place && quantities.is_empty() {
         let skip = [
-            "return", "returning", "come", "coming", "back", "go", "fly", "head", "get", "to",
-            "where", "we", "you", "it", "i", "from", "point", "position", "spot", "location",
-            "place", "started", "began", "took", "off", "cell", "your", "our", "the",
+            "return",
+            "returning",
+            "come",
+            "coming",
+            "back",
+            "go",
+            "fly",
+            "head",
+            "get",
+            "to",
+            "where",
+            "we",
+            "you",
+            "it",
+            "i",
+            "from",
+            "point",
+            "position",
+            "spot",
+            "location",
+            "place",
+            "started",
+            "began",
+            "took",
+            "off",
+            "cell",
+            "your",
+            "our",
+            "the",
         ];
         let mut skip: Vec<&str> = skip.to_vec();
         skip.extend(HOME_WORDS);
@@ -147,7 +177,10 @@ pub fn read_flight_verb(words: &[String], quantities: &[Quantity]) -> Option<Ver
 
     if STOP_WORDS.contains(&first) {
         let rest = &words[1..];
-        if only_fillers(rest, &["stop", "halt", "moving", "flying", "motion", "completely"]) {
+        if only_fillers(
+            rest,
+            &["stop", "halt", "moving", "flying", "motion", "completely"],
+        ) {
             return Some(VerbReading::Step(Step::Stop));
         }
         if rest.first().is_some_and(|w| {
@@ -159,7 +192,9 @@ pub fn read_flight_verb(words: &[String], quantities: &[Quantity]) -> Option<Ver
             return Some(VerbReading::Qualifier);
         }
     }
-    if words.iter().all(|w| STOP_WORDS.contains(&w.as_str()) || FILLERS.contains(&w.as_str()))
+    if words
+        .iter()
+        .all(|w| STOP_WORDS.contains(&w.as_str()) || FILLERS.contains(&w.as_str()))
         && words.iter().any(|w| STOP_WORDS.contains(&w.as_str()))
     {
         return Some(VerbReading::Step(Step::Stop));

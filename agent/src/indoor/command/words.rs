@@ -28,10 +28,8 @@ pub fn split_words(text: &str) -> Vec<String> {
         } else {
             flush(&mut current, &mut words);
             match ch {
-                ',' | ';' | '.' | '!' | '?' | ':' => {
-                    if words.last().is_some_and(|w| w != BREAK) {
-                        words.push(BREAK.to_string());
-                    }
+                ',' | ';' | '.' | '!' | '?' | ':' if words.last().is_some_and(|w| w != BREAK) => {
+                    words.push(BREAK.to_string());
                 }
                 '\u{b0}' => words.push("degrees".to_string()),
                 _ => {}
@@ -61,7 +59,10 @@ mod tests {
             split_words("Fly UP 1.5m, then turn 90\u{b0}; don't stop."),
             ["fly", "up", "1.5", "m", ",", "then", "turn", "90", "degrees", ",", "dont", "stop"]
         );
-        assert_eq!(split_words("twenty-five 3cells"), ["twenty", "five", "3", "cells"]);
+        assert_eq!(
+            split_words("twenty-five 3cells"),
+            ["twenty", "five", "3", "cells"]
+        );
         assert!(split_words(" ,,. ").is_empty());
     }
 }
