@@ -132,10 +132,18 @@ pub fn ground_with(
     command: &str,
     settings: &JointSettings,
 ) -> Result<OutdoorGrounding, OutdoorGroundingError> {
-    prepare(translator, resolver, index, encoder, command)?.choose(index, settings)
+    prepare(
+        translator,
+        resolver,
+        index,
+        encoder,
+        command,
+        std::slice::from_ref(settings),
+    )?
+    .choose(index, settings)
 }
 
-/// A command's readings with every expression resolved: the part of grounding that does
+/// A command's readings with their expressions resolved: the part of grounding that does
 /// not depend on the joint settings, so calibration computes it once per command.
 pub struct Prepared {
     resolver: ResolverKind,
@@ -144,28 +152,81 @@ pub struct Prepared {
     tops: Vec<Vec<Candidate>>,
 }
 
+/// Resolves the readings `choose` may pick under any of `settings`. The most likely reading
+/// is resolved first; when it is acceptable, a reading that could not beat it even if every
+/// one of its expressions scored 1 (no score is higher) is dropped unresolved. The result is
+/// the same as resolving every reading; it saves the MiniLM work of embedding span variants
+/// that cannot win.
 pub fn prepare(
     translator: &Translator,
     resolver: ResolverKind,
     index: &LandmarkIndex,
     encoder: Option<&SentenceEncoder>,
     command: &str,
+    settings: &[JointSettings],
 ) -> Result<Prepared, OutdoorGroundingError> {
     let tokens = tokenize(command);
     if tokens.is_empty() {
         return Err(OutdoorGroundingError::EmptyCommand);
     }
-    let readings = translator.readings(&tokens)?;
+    let mut readings = translator.readings(&tokens)?;
+    // Stable: readings of equal probability keep the translator's order.
+    readings.sort_by(|a, b| b.log_prob.total_cmp(&a.log_prob));
     let mut texts: Vec<String> = Vec::new();
-    for r in &readings {
-        for e in &r.lifted.expressions {
-            if !texts.contains(e) {
-                texts.push(e.clone());
+    let mut tops: Vec<Vec<Candidate>> = Vec::new();
+    let resolve = |readings: &[Reading],
+                   texts: &mut Vec<String>,
+                   tops: &mut Vec<Vec<Candidate>>|
+     -> Result<(), OutdoorGroundingError> {
+        let mut new: Vec<String> = Vec::new();
+        for r in readings {
+            for e in &r.lifted.expressions {
+                if !texts.contains(e) && !new.contains(e) {
+                    new.push(e.clone());
+                }
             }
         }
+        let scores = score_many(resolver, index, encoder, &new)?;
+        tops.extend(scores.iter().map(|s| top_k(index, s, 3)));
+        texts.extend(new);
+        Ok(())
+    };
+    if let Some((first, rest)) = readings.split_first() {
+        resolve(std::slice::from_ref(first), &mut texts, &mut tops)?;
+        let best: Vec<Option<&Candidate>> = first
+            .lifted
+            .expressions
+            .iter()
+            .map(|e| tops[texts.iter().position(|t| t == e).expect("resolved")].first())
+            .collect();
+        let strictest = settings
+            .iter()
+            .map(|s| s.threshold.unwrap_or(resolver.threshold()))
+            .fold(f32::MIN, f32::max);
+        let mut names: Vec<&str> = best.iter().flatten().map(|c| c.name.as_str()).collect();
+        names.sort_unstable();
+        let acceptable = !best.is_empty()
+            && names.windows(2).all(|w| w[0] != w[1])
+            && best.iter().all(|c| c.is_some_and(|c| c.score >= strictest));
+        let mut keep: Vec<bool> = vec![true; rest.len()];
+        if acceptable {
+            let first_sum: f32 = best.iter().flatten().map(|c| c.score).sum();
+            // A little slack, so rounding never drops a reading that could tie.
+            const SLACK: f32 = 1e-3;
+            for (k, r) in keep.iter_mut().zip(rest) {
+                let n = r.lifted.expressions.len() as f32;
+                *k = settings.iter().any(|s| {
+                    r.log_prob + s.joint_weight * n + SLACK
+                        >= first.log_prob + s.joint_weight * first_sum
+                });
+            }
+        }
+        let mut flags = std::iter::once(true).chain(keep);
+        readings.retain(|_| flags.next().unwrap_or(true));
+        if readings.len() > 1 {
+            resolve(&readings[1..], &mut texts, &mut tops)?;
+        }
     }
-    let scores = score_many(resolver, index, encoder, &texts)?;
-    let tops: Vec<Vec<Candidate>> = scores.iter().map(|s| top_k(index, s, 3)).collect();
     Ok(Prepared {
         resolver,
         readings,

@@ -163,6 +163,7 @@ pub fn ground_generated(
             index,
             Some(encoder),
             &command.text,
+            settings,
         );
         for (s, tally) in settings.iter().zip(&mut tallies) {
             let chosen = prepared.as_ref().map(|p| p.choose(index, s));
