@@ -307,17 +307,7 @@ fn plan_leg(world: &World, step: &Step, at: Cell, start: Cell) -> Result<Leg, Le
             }
         }
         Step::TakePhoto => primitive(Action::TakePhoto, 1)?,
-        Step::Move { direction, cells } => {
-            let action = match direction.name() {
-                "forward" => Action::Forward,
-                "back" => Action::Back,
-                "left" => Action::Left,
-                "right" => Action::Right,
-                "up" => Action::Up,
-                _ => Action::Down,
-            };
-            primitive(action, *cells)?
-        }
+        Step::Move { direction, cells } => primitive(direction.action(), *cells)?,
         Step::Hover { seconds } => still(vec![PlanStep::Hold { seconds: *seconds }]),
         Step::Stop => still(vec![PlanStep::Hold { seconds: 0.0 }]),
         Step::Yaw { turn, degrees } => still(vec![PlanStep::Yaw {

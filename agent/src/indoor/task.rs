@@ -187,30 +187,8 @@ impl IndoorTask {
                 argument: argument.to_string(),
             });
         }
-        let room = |colour: &str| {
-            world
-                .room_index(colour)
-                .ok_or_else(|| TaskError::NoSuchRoom {
-                    colour: colour.to_string(),
-                    known: world
-                        .rooms
-                        .iter()
-                        .map(|r| r.colour.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                })
-        };
-        let box_index = |colour: &str| {
-            world.box_index(colour).ok_or_else(|| TaskError::NoSuchBox {
-                colour: colour.to_string(),
-                known: world
-                    .boxes
-                    .iter()
-                    .map(|b| b.colour.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })
-        };
+        let room = |colour: &str| room_named(world, colour);
+        let box_index = |colour: &str| box_named(world, colour);
         Ok(match unit {
             CallableUnit::AgentInRoom => Self::AgentInRoom {
                 room: room(argument)?,
@@ -266,6 +244,28 @@ impl IndoorTask {
             }
         }
     }
+}
+
+/// The index of the room of this colour, or an error listing the rooms there are.
+pub fn room_named(world: &World, colour: &str) -> Result<usize, TaskError> {
+    world
+        .room_index(colour)
+        .ok_or_else(|| TaskError::NoSuchRoom {
+            colour: colour.to_string(),
+            known: colours(world.rooms.iter().map(|r| r.colour.as_str())),
+        })
+}
+
+/// The index of the box of this colour, or an error listing the boxes there are.
+pub fn box_named(world: &World, colour: &str) -> Result<usize, TaskError> {
+    world.box_index(colour).ok_or_else(|| TaskError::NoSuchBox {
+        colour: colour.to_string(),
+        known: colours(world.boxes.iter().map(|b| b.colour.as_str())),
+    })
+}
+
+fn colours<'a>(names: impl Iterator<Item = &'a str>) -> String {
+    names.collect::<Vec<_>>().join(", ")
 }
 
 #[cfg(test)]

@@ -141,6 +141,26 @@ fn begin(req: &FlyRequest) -> (SimVehicle, Vec<TrajectoryRow>, Summary) {
     (vehicle, trajectory, summary)
 }
 
+/// Flies `plan` from the request's start with the default executive, recording the
+/// trajectory and filling the summary's ground truth.
+fn execute(
+    req: &FlyRequest,
+    plan: &Plan,
+    vehicle: &mut SimVehicle,
+    trajectory: &mut Vec<TrajectoryRow>,
+    summary: &mut Summary,
+) -> Result<(Executive, Execution), String> {
+    let altitude = req.world.cell_centre_m(req.start)[2];
+    let executive = Executive::new(ExecutiveConfig::default());
+    let execution = executive
+        .execute(plan, altitude, vehicle, &mut |s| {
+            trajectory.push(TrajectoryRow::from(s))
+        })
+        .map_err(|e| e.to_string())?;
+    fill_ground_truth(&req.world, &execution, summary);
+    Ok((executive, execution))
+}
+
 /// Grounds, plans and flies `req`. Never panics on a user's bad input: every failure is in
 /// `summary.result`, and when grounding or planning fails the drone is never armed.
 pub fn fly(req: &FlyRequest, ground: GroundFn<'_>) -> Flight {
@@ -164,15 +184,14 @@ pub fn fly(req: &FlyRequest, ground: GroundFn<'_>) -> Flight {
             .cells
             .last()
             .expect("a plan starts at its start cell");
-        let altitude = req.world.cell_centre_m(req.start)[2];
-        let executive = Executive::new(ExecutiveConfig::default());
-        let execution = executive
-            .execute(&planned.plan, altitude, &mut vehicle, &mut |s| {
-                trajectory.push(TrajectoryRow::from(s))
-            })
-            .map_err(|e| e.to_string())?;
+        let (executive, execution) = execute(
+            req,
+            &planned.plan,
+            &mut vehicle,
+            &mut trajectory,
+            &mut summary,
+        )?;
         photos = execution.photos.iter().map(|p| p.image.clone()).collect();
-        fill_ground_truth(&req.world, &execution, &mut summary);
         let expected = Expected {
             task: &asked,
             end_cell,
@@ -220,15 +239,14 @@ pub fn fly_steps(req: &FlyRequest, read: ReadFn<'_>) -> Flight {
             .enumerate()
             .flat_map(|(i, l)| l.cells.iter().skip(usize::from(i > 0)).copied())
             .collect();
-        let altitude = req.world.cell_centre_m(req.start)[2];
-        let executive = Executive::new(ExecutiveConfig::default());
-        let execution = executive
-            .execute(&planned.plan, altitude, &mut vehicle, &mut |s| {
-                trajectory.push(TrajectoryRow::from(s))
-            })
-            .map_err(|e| e.to_string())?;
+        let (_, execution) = execute(
+            req,
+            &planned.plan,
+            &mut vehicle,
+            &mut trajectory,
+            &mut summary,
+        )?;
         photos = execution.photos.iter().map(|p| p.image.clone()).collect();
-        fill_ground_truth(&req.world, &execution, &mut summary);
         judge_steps(&req.world, &planned, &execution, &summary)
     })();
     let last = vehicle.state().expect("the twin always has a state");

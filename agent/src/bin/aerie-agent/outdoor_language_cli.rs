@@ -362,7 +362,11 @@ pub fn cross_city(args: &EvalCrossCityArgs) -> Result<()> {
             args.out.display()
         );
     }
-    if args.train_maps.iter().any(|m| same_path(m, &args.test_map)) {
+    if args
+        .train_maps
+        .iter()
+        .any(|m| aerie_agent::io::same_file(m, &args.test_map))
+    {
         bail!(
             "the test city {} is among the training maps",
             args.test_map.display()
@@ -428,13 +432,6 @@ pub fn cross_city(args: &EvalCrossCityArgs) -> Result<()> {
     );
     println!("{}", report.accuracy_line());
     Ok(())
-}
-
-fn same_path(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => a == b,
-    }
 }
 
 pub fn train(args: &TrainLtlArgs) -> Result<()> {
@@ -521,7 +518,7 @@ fn checked_out(args: &TrainLtlArgs, corpora: &Path, maps: &[PathBuf]) -> Result<
             (Ok(i), Ok(o)) => i.starts_with(&o),
             _ => false,
         };
-        if same_path(input, &out) || inside {
+        if aerie_agent::io::same_file(input, &out) || inside {
             bail!(
                 "--out {} would overwrite the input {}",
                 out.display(),

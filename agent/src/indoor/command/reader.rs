@@ -13,7 +13,7 @@ use super::lexicon::{
 };
 use super::numbers::{find_quantities, number_words, Quantity, Unit};
 use super::spelling::{Speller, Spelling};
-use super::step::{Direction, Step};
+use super::step::{goal_steps, Direction, Step};
 use super::verbs::{read_flight_verb, VerbReading};
 use super::words::{split_words, BREAK};
 use crate::indoor::language::{Grounder, IndoorGroundingError};
@@ -485,16 +485,9 @@ impl CommandReader {
             argument: argument.clone(),
             confidence,
         };
-        let steps = match task {
-            IndoorTask::AgentInRoom { room } => vec![Step::Room(world.rooms[room].colour.clone())],
-            IndoorTask::PhotoInDrone { box_index } => {
-                vec![Step::Photo(world.boxes[box_index].colour.clone())]
-            }
-            IndoorTask::PhotoThenRoom { box_index, room } => vec![
-                Step::Photo(world.boxes[box_index].colour.clone()),
-                Step::Room(world.rooms[room].colour.clone()),
-            ],
-            IndoorTask::Primitive { action, count } => match action.delta() {
+        let steps = match (goal_steps(&task, world), task) {
+            (Some(steps), _) => steps,
+            (None, IndoorTask::Primitive { action, count }) => match Direction::of_action(action) {
                 None => {
                     // "take a photo of it" right after a clause about a coloured box.
                     if let (Some(c), Some(i)) = (&context.last_box, context.box_clause) {
@@ -502,9 +495,7 @@ impl CommandReader {
                     }
                     vec![Step::TakePhoto]
                 }
-                Some(_) => {
-                    let guessed =
-                        Direction::from_name(action.name()).expect("moves are directions");
+                Some(guessed) => {
                     // The words name one direction: that is the move's, whatever the model
                     // made of a direction and a count it never saw together.
                     let named: Vec<Direction> =
@@ -521,6 +512,7 @@ impl CommandReader {
                     vec![Step::Move { direction, cells }]
                 }
             },
+            (None, _) => unreachable!("goal_steps reads every goal task"),
         };
         let mut steps: Vec<(Step, Source)> =
             steps.into_iter().map(|s| (s, source.clone())).collect();
@@ -599,20 +591,9 @@ fn step_colour(step: &Step) -> Option<&str> {
 
 /// A box colour the world lacks refuses the step, as the grounder would.
 fn check_colour_in_world(colour: &str, world: &World) -> Result<(), StepError> {
-    if world.box_index(colour).is_some() {
-        return Ok(());
-    }
-    Err(StepError::Grounding(IndoorGroundingError::Task(
-        crate::indoor::TaskError::NoSuchBox {
-            colour: colour.to_string(),
-            known: world
-                .boxes
-                .iter()
-                .map(|b| b.colour.as_str())
-                .collect::<Vec<_>>()
-                .join(", "),
-        },
-    )))
+    crate::indoor::task::box_named(world, colour)
+        .map(drop)
+        .map_err(|e| StepError::Grounding(IndoorGroundingError::Task(e)))
 }
 
 /// "could you ...", "i want you to ...", "... for me": said to be polite, and no part of

@@ -3,7 +3,7 @@
 //! against (`eval drone --reader single`).
 
 use super::reader::{Outcome, ReadStep, Reading, Source};
-use super::step::{Direction, Step};
+use super::step::{goal_steps, Direction, Step};
 use crate::indoor::language::{Grounder, IndoorGroundingError};
 use crate::indoor::world::World;
 use crate::indoor::IndoorTask;
@@ -14,22 +14,16 @@ pub fn read_single(
     world: &World,
 ) -> Result<Reading, IndoorGroundingError> {
     let g = grounder.ground(command, world)?;
-    let steps = match g.task {
-        IndoorTask::AgentInRoom { room } => vec![Step::Room(world.rooms[room].colour.clone())],
-        IndoorTask::PhotoInDrone { box_index } => {
-            vec![Step::Photo(world.boxes[box_index].colour.clone())]
-        }
-        IndoorTask::PhotoThenRoom { box_index, room } => vec![
-            Step::Photo(world.boxes[box_index].colour.clone()),
-            Step::Room(world.rooms[room].colour.clone()),
-        ],
-        IndoorTask::Primitive { action, count } => match action.delta() {
+    let steps = match (goal_steps(&g.task, world), &g.task) {
+        (Some(steps), _) => steps,
+        (None, IndoorTask::Primitive { action, count }) => match Direction::of_action(*action) {
             None => vec![Step::TakePhoto],
-            Some(_) => vec![Step::Move {
-                direction: Direction::from_name(action.name()).expect("moves are directions"),
-                cells: count,
+            Some(direction) => vec![Step::Move {
+                direction,
+                cells: *count,
             }],
         },
+        (None, _) => unreachable!("goal_steps reads every goal task"),
     };
     let source = Source::Model {
         unit: g.unit,

@@ -2,6 +2,9 @@
 //! `photo blue`, `take_photo`, `move forward 3`, `takeoff`, `land`, `hover 5`, `yaw left 90`,
 //! `return`, `stop`. A chain is its steps joined by ` ; `.
 
+use crate::indoor::task::Action;
+use crate::indoor::world::World;
+use crate::indoor::IndoorTask;
 use std::fmt;
 
 /// A direction of a primitive move, in the room frame the planner uses.
@@ -25,15 +28,25 @@ impl Direction {
         Self::Down,
     ];
 
-    pub fn name(self) -> &'static str {
+    /// The planner's primitive action for a move this way.
+    pub fn action(self) -> Action {
         match self {
-            Self::Forward => "forward",
-            Self::Back => "back",
-            Self::Left => "left",
-            Self::Right => "right",
-            Self::Up => "up",
-            Self::Down => "down",
+            Self::Forward => Action::Forward,
+            Self::Back => Action::Back,
+            Self::Left => Action::Left,
+            Self::Right => Action::Right,
+            Self::Up => Action::Up,
+            Self::Down => Action::Down,
         }
+    }
+
+    /// The direction of a move action; `None` for the photo.
+    pub fn of_action(action: Action) -> Option<Self> {
+        Self::ALL.into_iter().find(|d| d.action() == action)
+    }
+
+    pub fn name(self) -> &'static str {
+        self.action().name()
     }
 
     pub fn from_name(name: &str) -> Option<Self> {
@@ -187,6 +200,19 @@ pub fn steps_text(steps: &[Step]) -> String {
         .map(Step::to_string)
         .collect::<Vec<_>>()
         .join(" ; ")
+}
+
+/// The steps of a goal task the grounder returned (`None` for a primitive action, whose
+/// reading depends on the words around it).
+pub fn goal_steps(task: &IndoorTask, world: &World) -> Option<Vec<Step>> {
+    let room = |i: usize| Step::Room(world.rooms[i].colour.clone());
+    let photo = |i: usize| Step::Photo(world.boxes[i].colour.clone());
+    Some(match *task {
+        IndoorTask::AgentInRoom { room: r } => vec![room(r)],
+        IndoorTask::PhotoInDrone { box_index } => vec![photo(box_index)],
+        IndoorTask::PhotoThenRoom { box_index, room: r } => vec![photo(box_index), room(r)],
+        IndoorTask::Primitive { .. } => return None,
+    })
 }
 
 #[cfg(test)]
