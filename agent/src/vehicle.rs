@@ -126,6 +126,85 @@ impl Image {
     }
 }
 
+/// One IMU sample, in the body frame (x forward, y left, z up). The accelerometer reads specific
+/// force (what a real one reads: +9.81 m/s^2 up when hovering), not acceleration.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ImuSample {
+    pub time_s: f64,
+    pub gyro_rad_s: [f64; 3],
+    pub accel_m_s2: [f64; 3],
+}
+
+/// One reading of the downward range finder: the distance along the body's -z axis to whatever
+/// is below, or `None` when nothing is within its range.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RangeSample {
+    pub time_s: f64,
+    pub range_m: Option<f64>,
+}
+
+/// One frame of the downward camera, with the attitude the vehicle reported at exposure (a
+/// localiser needs roll and pitch to put the pixels on the floor).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CameraFrame {
+    pub time_s: f64,
+    pub attitude_rad: [f64; 3],
+    pub image: Image,
+}
+
+/// Everything the vehicle sensed since the readings were last taken, oldest first.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SensorReadings {
+    pub imu: Vec<ImuSample>,
+    pub range: Vec<RangeSample>,
+    pub frames: Vec<CameraFrame>,
+}
+
+/// Which sensors a vehicle has, so that a localiser can say what is missing before it flies.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct SensorSuite {
+    /// Frames per second of the downward camera, if there is one.
+    pub downward_camera_hz: Option<f64>,
+    /// The size of its frames.
+    pub downward_camera_size: Option<[u32; 2]>,
+    pub range_finder: bool,
+    /// Samples per second of the IMU, if its samples are passed on.
+    pub imu_hz: Option<f64>,
+    /// Whether the flight controller takes an external vision pose (MAVLink's
+    /// VISION_POSITION_ESTIMATE) and flies on it.
+    pub external_vision: bool,
+}
+
+impl SensorSuite {
+    /// What a localiser over the downward camera needs and this vehicle lacks (empty: nothing).
+    pub fn missing_for_localisation(&self) -> Vec<&'static str> {
+        let mut missing = Vec::new();
+        if self.downward_camera_hz.is_none() {
+            missing.push("a downward camera");
+        }
+        if !self.range_finder {
+            missing.push("a downward range finder");
+        }
+        if !self.external_vision {
+            missing.push("a flight controller that takes an external vision pose");
+        }
+        missing
+    }
+}
+
+/// A pose estimate from outside the flight controller (a localiser), in the plan's frame: what
+/// MAVLink calls VISION_POSITION_ESTIMATE. `time_s` is when the frame it came from was taken,
+/// on the vehicle's clock, so the controller can fuse it at the right moment.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct VisionPose {
+    pub time_s: f64,
+    pub position_m: [f64; 3],
+    pub yaw_rad: f64,
+    /// One standard deviation of the position (metres) and of the heading (radians).
+    pub spread_m: f64,
+    pub yaw_spread_rad: f64,
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum VehicleError {
     #[error("the vehicle is not armed")]
@@ -136,6 +215,11 @@ pub enum VehicleError {
     Refused { command: String, why: String },
     #[error("the vehicle link failed: {0}")]
     Link(String),
+    #[error("the vehicle has no {0}")]
+    NoSensor(String),
+    /// The localiser no longer knows where the vehicle is; it was told to hold.
+    #[error("lost: {0}")]
+    Lost(String),
 }
 
 /// Anything the executive can fly. Two required methods move it (`command`, `advance`), one
@@ -152,6 +236,23 @@ pub trait Vehicle {
 
     /// A photo from the downward camera, taken now.
     fn capture_photo(&mut self) -> Result<Image, VehicleError>;
+
+    /// The sensors whose readings `take_sensor_readings` passes on (none by default).
+    fn sensor_suite(&self) -> SensorSuite {
+        SensorSuite::default()
+    }
+
+    /// The readings since the last call, oldest first. A vehicle without sensors says so.
+    fn take_sensor_readings(&mut self) -> Result<SensorReadings, VehicleError> {
+        Err(VehicleError::NoSensor("sensor stream".into()))
+    }
+
+    /// Gives the flight controller an external pose estimate to fly on.
+    fn send_vision_pose(&mut self, _pose: VisionPose) -> Result<(), VehicleError> {
+        Err(VehicleError::NoSensor(
+            "flight controller input for an external vision pose".into(),
+        ))
+    }
 
     fn arm(&mut self) -> Result<(), VehicleError> {
         self.command(VehicleCommand::Arm)

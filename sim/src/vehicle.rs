@@ -3,18 +3,23 @@
 //! whole physics steps; photos come from an attached onboard camera.
 
 use crate::flight::controller::{BodyState, ControllerGains};
+use crate::flight::estimator::EstimatorConfig;
 use crate::flight::physics::{DroneId, TwinPhysics, PHYSICS_DT_S};
 use crate::flight::quad::QuadParams;
-use crate::scene::layout;
+use crate::flight::sensors::{CameraEffects, RangeFinder, SensorNoise};
+use crate::scene::layout::{self, Solid};
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::vehicle::{
-    check_duration, Image, Vehicle, VehicleCommand, VehicleError, VehicleState,
+    check_duration, CameraFrame, Image, SensorReadings, SensorSuite, Vehicle, VehicleCommand,
+    VehicleError, VehicleState, VisionPose,
 };
 use rapier3d::glamx::{DVec3, EulerRot};
 
 /// Something that photographs the scene from the drone's pose (the offscreen renderer).
 pub trait OnboardCamera {
     fn capture(&mut self, body: &BodyState) -> Result<Image, String>;
+    /// Width and height of its images.
+    fn size(&self) -> [u32; 2];
 }
 
 pub struct SimVehicle {
@@ -23,6 +28,21 @@ pub struct SimVehicle {
     camera: Option<Box<dyn OnboardCamera>>,
     /// Physics steps owed to `advance` calls that were not whole steps.
     carry_s: f64,
+    solids: Vec<Solid>,
+    /// Present when the drone streams its sensors and flies on external vision.
+    sensors: Option<SensorRig>,
+    /// Ground truth at the start and after every `advance`: what judges read.
+    truth: Vec<VehicleState>,
+}
+
+/// The sensors streamed to a localiser, and what they have read since last taken.
+struct SensorRig {
+    noise: SensorNoise,
+    range: RangeFinder,
+    effects: CameraEffects,
+    next_frame_s: f64,
+    next_range_s: f64,
+    pending: SensorReadings,
 }
 
 impl SimVehicle {
@@ -38,17 +58,101 @@ impl SimVehicle {
         // A millimetre of air so the first contact is made by the solver, not by overlap.
         let z = below + params.half_extents_m[2] + 1e-3;
         let drone = physics.add_drone(params, ControllerGains::default(), DVec3::new(x, y, z));
-        Self {
+        let mut vehicle = Self {
             physics,
             drone,
             camera: None,
             carry_s: 0.0,
-        }
+            solids: layout::solids(world),
+            sensors: None,
+            truth: Vec::new(),
+        };
+        vehicle.truth.push(vehicle.truth_state());
+        vehicle
     }
 
     pub fn with_camera(mut self, camera: Box<dyn OnboardCamera>) -> Self {
         self.camera = Some(camera);
         self
+    }
+
+    /// Streams the IMU, the range finder and the downward camera (needs a camera), and flies
+    /// on the flight controller's own estimate, corrected by the vision poses it is sent,
+    /// instead of ground truth. `seed` drives the sensors' noise.
+    pub fn with_sensors(
+        mut self,
+        noise: SensorNoise,
+        estimator: EstimatorConfig,
+        seed: u64,
+    ) -> Self {
+        self.physics
+            .fly_on_estimate(self.drone, noise, estimator, seed);
+        let period = |hz: f64| if hz > 0.0 { 1.0 / hz } else { f64::INFINITY };
+        self.sensors = Some(SensorRig {
+            noise,
+            range: RangeFinder::new(noise, seed),
+            effects: CameraEffects::new(noise, seed),
+            next_frame_s: period(noise.camera_hz),
+            next_range_s: period(noise.range_hz),
+            pending: SensorReadings::default(),
+        });
+        self
+    }
+
+    /// Ground truth after every `advance` (and at the start), oldest first.
+    pub fn truth_track(&self) -> &[VehicleState] {
+        &self.truth
+    }
+
+    /// Ground truth now, as a `VehicleState`.
+    pub fn truth_state(&self) -> VehicleState {
+        self.state_from(&self.body_state())
+    }
+
+    /// Moves the drone instantly by `by_m` (its sensors feel nothing): the kidnapping test.
+    pub fn displace(&mut self, by_m: [f64; 3]) {
+        self.physics.displace(self.drone, DVec3::from_array(by_m));
+    }
+
+    fn state_from(&self, b: &BodyState) -> VehicleState {
+        let d = self.physics.drone(self.drone);
+        VehicleState {
+            time_s: self.physics.time_s(),
+            position_m: b.position_m.to_array(),
+            velocity_m_s: b.velocity_m_s.to_array(),
+            attitude_rad: roll_pitch_yaw(b),
+            armed: d.autopilot.mode() != crate::flight::autopilot::Mode::Disarmed,
+            on_ground: d.on_ground(),
+        }
+    }
+
+    /// Reads the sensors that are due after a physics step.
+    fn sense(&mut self) -> Result<(), VehicleError> {
+        let Some(rig) = &mut self.sensors else {
+            return Ok(());
+        };
+        let now = self.physics.time_s();
+        let truth = self.physics.body_state(self.drone);
+        if now + 1e-9 >= rig.next_range_s {
+            let reading = rig.range.read(&truth, &self.solids, now);
+            rig.pending.range.push(reading);
+            rig.next_range_s += 1.0 / rig.noise.range_hz;
+        }
+        if now + 1e-9 >= rig.next_frame_s {
+            rig.next_frame_s += 1.0 / rig.noise.camera_hz;
+            let camera = self.camera.as_mut().ok_or_else(|| {
+                VehicleError::NoCamera("the sensor stream needs a renderer".into())
+            })?;
+            let clean = camera.capture(&truth).map_err(VehicleError::NoCamera)?;
+            let image = rig.effects.apply(&clean);
+            let believed = self.physics.believed_state(self.drone);
+            rig.pending.frames.push(CameraFrame {
+                time_s: now,
+                attitude_rad: roll_pitch_yaw(&believed),
+                image,
+            });
+        }
+        Ok(())
     }
 
     pub fn physics(&self) -> &TwinPhysics {
@@ -76,22 +180,15 @@ pub fn roll_pitch_yaw(body: &BodyState) -> [f64; 3] {
 }
 
 impl Vehicle for SimVehicle {
+    /// What the flight controller reports: ground truth, or its own estimate when it flies on
+    /// external vision (as a real drone reports its EKF's estimate).
     fn state(&self) -> Result<VehicleState, VehicleError> {
-        let b = self.body_state();
-        let d = self.physics.drone(self.drone);
-        Ok(VehicleState {
-            time_s: self.physics.time_s(),
-            position_m: b.position_m.to_array(),
-            velocity_m_s: b.velocity_m_s.to_array(),
-            attitude_rad: roll_pitch_yaw(&b),
-            armed: d.autopilot.mode() != crate::flight::autopilot::Mode::Disarmed,
-            on_ground: d.on_ground(),
-        })
+        Ok(self.state_from(&self.physics.believed_state(self.drone)))
     }
 
     fn command(&mut self, cmd: VehicleCommand) -> Result<(), VehicleError> {
         cmd.check()?;
-        let here = self.body_state().position_m;
+        let here = self.physics.believed_state(self.drone).position_m;
         let armed = self.state()?.armed;
         let needs_arm = !matches!(cmd, VehicleCommand::Arm | VehicleCommand::Disarm);
         if needs_arm && !armed {
@@ -124,8 +221,59 @@ impl Vehicle for SimVehicle {
         while self.carry_s >= PHYSICS_DT_S * 0.5 {
             self.physics.step();
             self.carry_s -= PHYSICS_DT_S;
+            self.sense()?;
         }
+        self.truth.push(self.truth_state());
         self.state()
+    }
+
+    fn sensor_suite(&self) -> SensorSuite {
+        match &self.sensors {
+            Some(rig) => SensorSuite {
+                downward_camera_hz: Some(rig.noise.camera_hz),
+                downward_camera_size: self.camera.as_ref().map(|c| c.size()),
+                range_finder: true,
+                imu_hz: Some(f64::from(crate::flight::physics::PHYSICS_HZ)),
+                external_vision: true,
+            },
+            None => SensorSuite::default(),
+        }
+    }
+
+    fn take_sensor_readings(&mut self) -> Result<SensorReadings, VehicleError> {
+        let Some(rig) = &mut self.sensors else {
+            return Err(VehicleError::NoSensor(
+                "sensor stream: this twin was built without one (SimVehicle::with_sensors)".into(),
+            ));
+        };
+        let mut readings = std::mem::take(&mut rig.pending);
+        if let Some(nav) = self.physics.drone_mut(self.drone).navigation_mut() {
+            readings.imu = std::mem::take(&mut nav.samples);
+        }
+        Ok(readings)
+    }
+
+    fn send_vision_pose(&mut self, pose: VisionPose) -> Result<(), VehicleError> {
+        let interval = match &self.sensors {
+            Some(rig) => 1.0 / rig.noise.camera_hz,
+            None => {
+                return Err(VehicleError::NoSensor(
+                    "flight controller input for vision: this twin flies on ground truth".into(),
+                ))
+            }
+        };
+        let finite = pose.position_m.iter().all(|v| v.is_finite()) && pose.yaw_rad.is_finite();
+        if !finite {
+            return Err(VehicleError::Refused {
+                command: format!("{pose:?}"),
+                why: "a vision pose must be finite".into(),
+            });
+        }
+        // `with_sensors` turned navigation on with the sensors, so it is there.
+        if let Some(nav) = self.physics.drone_mut(self.drone).navigation_mut() {
+            nav.estimator.fuse(&pose, interval);
+        }
+        Ok(())
     }
 
     fn capture_photo(&mut self) -> Result<Image, VehicleError> {

@@ -66,3 +66,62 @@ fn landing_comes_to_rest_on_the_floor_and_disarms() {
     assert!(s.on_ground && !s.armed, "{s:?}");
     assert!(s.position_m[2] < 0.05, "{s:?}");
 }
+
+/// A twin flying on its own estimate, fed vision poses from ground truth with centimetre
+/// noise at 20 Hz (a localiser that works), or with none (dead reckoning on the IMU alone).
+fn on_estimate(vision: bool) -> (f64, f64) {
+    use aerie_agent::vehicle::VisionPose;
+    use aerie_sim::flight::estimator::EstimatorConfig;
+    use aerie_sim::flight::sensors::SensorNoise;
+    use rand::{Rng, SeedableRng};
+    let world = World::demo_room();
+    let start = Cell::new(1, 1, 0);
+    // No frames (camera rate 0), so no renderer is needed: the poses come from truth.
+    let noise = SensorNoise {
+        camera_hz: 0.0,
+        ..SensorNoise::default()
+    };
+    let mut v =
+        SimVehicle::new(&world, start, 4).with_sensors(noise, EstimatorConfig::default(), 4);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+    let target = world.cell_centre_m(start);
+    v.arm().unwrap();
+    v.take_off(target[2]).unwrap();
+    let mut worst: f64 = 0.0;
+    for i in 0..1500 {
+        v.advance(0.01).unwrap();
+        v.take_sensor_readings().unwrap();
+        let truth = v.truth_state();
+        if vision && i % 5 == 0 {
+            let n = |rng: &mut rand_chacha::ChaCha8Rng| (rng.random::<f64>() - 0.5) * 0.02;
+            let p = truth.position_m;
+            v.send_vision_pose(VisionPose {
+                time_s: truth.time_s,
+                position_m: [p[0] + n(&mut rng), p[1] + n(&mut rng), p[2] + n(&mut rng)],
+                yaw_rad: truth.attitude_rad[2] + n(&mut rng),
+                spread_m: 0.01,
+                yaw_spread_rad: 0.01,
+            })
+            .unwrap();
+        }
+        if i > 400 {
+            worst = worst.max(truth.distance_to(target));
+        }
+    }
+    let believed = v.state().unwrap();
+    (worst, believed.distance_to(v.truth_state().position_m))
+}
+
+#[test]
+fn a_twin_flying_on_vision_poses_hovers_within_5_cm_and_without_them_drifts() {
+    let (worst, belief_error) = on_estimate(true);
+    eprintln!("vision: worst {worst:.4} belief {belief_error:.4}");
+    assert!(worst < 0.05, "strayed {worst:.3} m from the hover point");
+    assert!(belief_error < 0.03, "believed {belief_error:.3} m off");
+    let (blind_worst, _) = on_estimate(false);
+    eprintln!("blind: worst {blind_worst:.4}");
+    assert!(
+        blind_worst > 2.0 * worst,
+        "dead reckoning alone strayed {blind_worst:.3} m, vision {worst:.3} m"
+    );
+}

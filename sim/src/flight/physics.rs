@@ -6,7 +6,9 @@
 
 use crate::flight::autopilot::{Autopilot, Drive, IDLE_ROTOR_SPEED_RAD_S};
 use crate::flight::controller::{BodyState, Controller, ControllerGains, GRAVITY_M_S2};
+use crate::flight::estimator::{yaw_of, Estimator, EstimatorConfig};
 use crate::flight::quad::{Motors, QuadParams};
+use crate::flight::sensors::{Imu, SensorNoise};
 use crate::flight::wind::Gust;
 use crate::scene::layout::Solid;
 use rapier3d::glamx::{DQuat, DVec3};
@@ -28,12 +30,32 @@ pub struct Drone {
     body: RigidBodyHandle,
     collider: ColliderHandle,
     on_ground: bool,
+    /// Set when the drone flies on its own estimate (external vision) instead of ground truth.
+    navigation: Option<Navigation>,
 }
 
 impl Drone {
     pub fn on_ground(&self) -> bool {
         self.on_ground
     }
+
+    pub fn navigation(&self) -> Option<&Navigation> {
+        self.navigation.as_ref()
+    }
+
+    pub fn navigation_mut(&mut self) -> Option<&mut Navigation> {
+        self.navigation.as_mut()
+    }
+}
+
+/// A flight controller that estimates its own state: the IMU sampled every physics step, the
+/// estimator it feeds, and the samples kept for whoever reads the sensors.
+#[derive(Debug, Clone)]
+pub struct Navigation {
+    pub imu: Imu,
+    pub estimator: Estimator,
+    /// IMU samples since they were last taken.
+    pub samples: Vec<aerie_agent::vehicle::ImuSample>,
 }
 
 pub struct TwinPhysics {
@@ -102,8 +124,44 @@ impl TwinPhysics {
             body,
             collider,
             on_ground: true,
+            navigation: None,
         });
         id
+    }
+
+    /// Makes a drone fly on its own estimate (IMU dead reckoning corrected by vision poses,
+    /// see `estimator`) from now on, starting from where it truly is.
+    pub fn fly_on_estimate(
+        &mut self,
+        id: DroneId,
+        noise: SensorNoise,
+        cfg: EstimatorConfig,
+        seed: u64,
+    ) {
+        let truth = self.body_state(id);
+        let estimator = Estimator::new(cfg, truth.position_m, yaw_of(truth.attitude));
+        self.drones[id.0].navigation = Some(Navigation {
+            imu: Imu::new(noise, seed ^ id.0 as u64),
+            estimator,
+            samples: Vec::new(),
+        });
+    }
+
+    /// What the drone's controller believes: its estimate when it has one, else ground truth.
+    pub fn believed_state(&self, id: DroneId) -> BodyState {
+        let truth = self.body_state(id);
+        match &self.drones[id.0].navigation {
+            Some(n) => n.estimator.body_state(truth.attitude),
+            None => truth,
+        }
+    }
+
+    /// Moves a drone instantly, keeping its velocity: nothing on board feels it (the
+    /// kidnapping scenarios).
+    pub fn displace(&mut self, id: DroneId, by_m: DVec3) {
+        let body = &mut self.world.bodies[self.drones[id.0].body];
+        let to = body.translation().as_dvec3() + by_m;
+        body.set_translation(to.as_vec3(), true);
     }
 
     pub fn drone(&self, id: DroneId) -> &Drone {
@@ -147,6 +205,7 @@ impl TwinPhysics {
     /// One fixed physics step for every drone.
     pub fn step(&mut self) {
         let dt = PHYSICS_DT_S;
+        let now_s = self.time_s();
         for d in &mut self.drones {
             let body = &mut self.world.bodies[d.body];
             let q = body.rotation();
@@ -156,7 +215,18 @@ impl TwinPhysics {
                 attitude: DQuat::from_xyzw(q.x as f64, q.y as f64, q.z as f64, q.w as f64),
                 angular_velocity_rad_s: body.angvel().as_dvec3(),
             };
-            let command = match d.autopilot.drive(state.position_m, d.on_ground) {
+            // The controller and autopilot steer on what the drone believes.
+            let believed = match &mut d.navigation {
+                Some(nav) => {
+                    let sample = nav.imu.sample(&state, now_s, dt);
+                    nav.estimator
+                        .predict(&sample, state.attitude, dt, d.on_ground);
+                    nav.samples.push(sample);
+                    nav.estimator.body_state(state.attitude)
+                }
+                None => state,
+            };
+            let command = match d.autopilot.drive(believed.position_m, d.on_ground) {
                 Drive::Off => {
                     d.controller.reset();
                     [0.0; 4]
@@ -165,7 +235,7 @@ impl TwinPhysics {
                     d.controller.reset();
                     [IDLE_ROTOR_SPEED_RAD_S; 4]
                 }
-                Drive::Steer(sp) => d.controller.update(&state, &sp, dt),
+                Drive::Steer(sp) => d.controller.update(&believed, &sp, dt),
             };
             d.motors.step(&d.params, command, dt);
             let (thrust, torque_body) = d.motors.wrench(&d.params);

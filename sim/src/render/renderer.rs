@@ -372,6 +372,10 @@ impl OnboardCamera for Renderer {
         self.set_pose(body);
         Renderer::capture(self, View::Onboard).map_err(|e| e.to_string())
     }
+
+    fn size(&self) -> [u32; 2] {
+        self.size
+    }
 }
 
 /// A renderer made on the first photo, so flights that take none never start bevy.
@@ -398,6 +402,10 @@ impl OnboardCamera for LazyCamera {
                 Some(Renderer::new(&self.world, self.config).map_err(|e| e.to_string())?);
         }
         OnboardCamera::capture(self.renderer.as_mut().expect("made above"), body)
+    }
+
+    fn size(&self) -> [u32; 2] {
+        [self.config.width, self.config.height]
     }
 }
 
