@@ -220,6 +220,9 @@ pub enum VehicleError {
     /// The localiser no longer knows where the vehicle is; it was told to hold.
     #[error("lost: {0}")]
     Lost(String),
+    /// The localiser could not use what the vehicle sensed (a frame of the wrong size).
+    #[error("localisation failed: {0}")]
+    Localisation(String),
 }
 
 /// Anything the executive can fly. Two required methods move it (`command`, `advance`), one

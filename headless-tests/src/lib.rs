@@ -5,7 +5,8 @@
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_sim::render::photo;
 use aerie_sim::render::RenderConfig;
-use aerie_sim::verbs::fly::{fly, Flight, FlyRequest, GroundFn};
+use aerie_sim::verbs::fly::{fly, Flight, FlyRequest, GroundFn, Localisation};
+use aerie_sim::verbs::localisation::LocaliserChoice;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -18,6 +19,9 @@ pub struct Scenario {
     pub command: String,
     #[serde(default)]
     pub seed: u64,
+    /// How the drone knows where it is (default: ground truth), and any kidnapping.
+    #[serde(default)]
+    pub localisation: Localisation,
     pub expect: Expect,
 }
 
@@ -36,7 +40,33 @@ pub struct Expect {
     pub photographed: Option<String>,
     /// Simulated seconds the whole flight (take-off to touchdown) may take.
     pub max_flight_time_s: f64,
+    /// The localiser's horizontal RMSE against ground truth may be at most this.
+    #[serde(default)]
+    pub max_localisation_rmse_m: Option<f64>,
+    /// After the kidnapping, the estimate is back within 5 cm of the truth within this long.
+    #[serde(default)]
+    pub recovers_within_s: Option<f64>,
 }
+
+/// The estimate counts as recovered within this distance of the truth.
+pub const RECOVERED_WITHIN_M: f64 = 0.05;
+
+/// Seconds from `since_s` until the estimate is first within [`RECOVERED_WITHIN_M`] of the
+/// ground truth again, or `None` if it never is.
+pub fn recovery_time_s(flight: &Flight, since_s: f64) -> Option<f64> {
+    let truth = &flight.trajectory;
+    flight
+        .estimates
+        .iter()
+        .filter(|e| e.t > since_s)
+        .find(|e| {
+            let after = truth.partition_point(|r| r.t <= e.t + 1e-9);
+            after
+                .checked_sub(1)
+                .and_then(|i| truth.get(i))
+                .is_some_and(|r| (e.x - r.x).hypot(e.y - r.y) < RECOVERED_WITHIN_M)
+        })
+        .map(|e| e.t - since_s)
 
 #[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
 pub enum Outcome {
@@ -108,14 +138,29 @@ pub fn scenario_files(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
     Ok(files)
 }
 
-/// Flies a scenario with the onboard camera on.
+/// Flies a scenario with the onboard camera on, localised as the scenario says.
 pub fn run(scenario: &Scenario, world: World, ground: GroundFn<'_>) -> Flight {
+    run_localised(scenario, world, ground, scenario.localisation.localiser)
+}
+
+/// Flies a scenario with the onboard camera on, on the localiser given (the suite flies every
+/// scenario both ways).
+pub fn run_localised(
+    scenario: &Scenario,
+    world: World,
+    ground: GroundFn<'_>,
+    localiser: LocaliserChoice,
+) -> Flight {
     let req = FlyRequest {
         world,
         start: scenario.start,
         command: scenario.command.clone(),
         seed: scenario.seed,
         camera: Some(RenderConfig::default()),
+        localisation: Localisation {
+            localiser,
+            ..scenario.localisation
+        },
     };
     fly(&req, ground)
 }
@@ -166,6 +211,26 @@ pub fn check(scenario: &Scenario, world: &World, flight: &Flight) -> Vec<String>
                 "no photo shows the {colour} box ({} photos; {colour} pixel shares {shares:.3?})",
                 flight.photos.len()
             ));
+        }
+    }
+    if let Some(limit) = e.max_localisation_rmse_m {
+        match &s.localisation {
+            Some(l) if l.localisation_rmse_m <= limit => {}
+            Some(l) => problems.push(format!(
+                "localisation rmse {:.3} m, over the {limit} m limit",
+                l.localisation_rmse_m
+            )),
+            None => problems.push("expected a localiser's estimate, flew on ground truth".into()),
+        }
+    }
+    if let Some(limit) = e.recovers_within_s {
+        match scenario.localisation.kidnap {
+            Some(k) => match recovery_time_s(flight, k.at_s + 1e-6) {
+                Some(t) if t <= limit => {}
+                Some(t) => problems.push(format!("recovered from the kidnap in {t:.2} s, over {limit} s")),
+                None => problems.push("never recovered from the kidnap".into()),
+            },
+            None => problems.push("recovers_within_s needs a kidnap".into()),
         }
     }
     if s.flight_time_s > e.max_flight_time_s {

@@ -15,6 +15,7 @@ fn an_ungroundable_command_fails_with_a_message_and_the_drone_stays_down() {
             command: command.into(),
             seed: 0,
             camera: None,
+            localisation: Default::default(),
         };
         let flight = fly(&req, &ground);
         let s = &flight.summary;

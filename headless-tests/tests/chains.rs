@@ -12,6 +12,7 @@ fn request(world: &World, command: &str) -> FlyRequest {
         command: command.into(),
         seed: 0,
         camera: None,
+        localisation: Default::default(),
     }
 }
 

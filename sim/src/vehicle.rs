@@ -33,6 +33,10 @@ pub struct SimVehicle {
     sensors: Option<SensorRig>,
     /// Ground truth at the start and after every `advance`: what judges read.
     truth: Vec<VehicleState>,
+    /// Ground truth at each camera frame of the sensor stream, to score a localiser.
+    truth_at_frames: Vec<VehicleState>,
+    /// A displacement still to come: (when, by how much).
+    kidnap: Option<(f64, [f64; 3])>,
 }
 
 /// The sensors streamed to a localiser, and what they have read since last taken.
@@ -66,6 +70,8 @@ impl SimVehicle {
             solids: layout::solids(world),
             sensors: None,
             truth: Vec::new(),
+            truth_at_frames: Vec::new(),
+            kidnap: None,
         };
         vehicle.truth.push(vehicle.truth_state());
         vehicle
@@ -76,17 +82,20 @@ impl SimVehicle {
         self
     }
 
-    /// Streams the IMU, the range finder and the downward camera (needs a camera), and flies
-    /// on the flight controller's own estimate, corrected by the vision poses it is sent,
-    /// instead of ground truth. `seed` drives the sensors' noise.
+    /// Streams the IMU, the range finder and the downward camera (needs a camera). With an
+    /// `estimator` the drone flies on the flight controller's own estimate, corrected by the
+    /// vision poses it is sent, instead of ground truth; without one it flies on ground truth
+    /// and streams the camera and range finder only (to record frames). `seed` drives the
+    /// sensors' noise.
     pub fn with_sensors(
         mut self,
         noise: SensorNoise,
-        estimator: EstimatorConfig,
+        estimator: Option<EstimatorConfig>,
         seed: u64,
     ) -> Self {
-        self.physics
-            .fly_on_estimate(self.drone, noise, estimator, seed);
+        if let Some(cfg) = estimator {
+            self.physics.fly_on_estimate(self.drone, noise, cfg, seed);
+        }
         let period = |hz: f64| if hz > 0.0 { 1.0 / hz } else { f64::INFINITY };
         self.sensors = Some(SensorRig {
             noise,
@@ -96,6 +105,17 @@ impl SimVehicle {
             next_range_s: period(noise.range_hz),
             pending: SensorReadings::default(),
         });
+        self
+    }
+
+    /// The flight controller forgets where it was put down: until a vision pose says
+    /// otherwise it believes it is at the room's origin, heading along +x (global
+    /// localisation). Only after `with_sensors` with an estimator.
+    pub fn with_unknown_start(mut self) -> Self {
+        let z = self.body_state().position_m.z;
+        if let Some(nav) = self.physics.drone_mut(self.drone).navigation_mut() {
+            nav.estimator.forget(DVec3::new(0.0, 0.0, z), 0.0);
+        }
         self
     }
 
@@ -112,6 +132,17 @@ impl SimVehicle {
     /// Moves the drone instantly by `by_m` (its sensors feel nothing): the kidnapping test.
     pub fn displace(&mut self, by_m: [f64; 3]) {
         self.physics.displace(self.drone, DVec3::from_array(by_m));
+    }
+
+    /// Displaces the drone by `by_m` once its clock reaches `at_s` (see [`Self::displace`]).
+    pub fn with_kidnap(mut self, at_s: f64, by_m: [f64; 3]) -> Self {
+        self.kidnap = Some((at_s, by_m));
+        self
+    }
+
+    /// Ground truth at each frame the sensor stream gave.
+    pub fn truth_at_frames(&self) -> &[VehicleState] {
+        &self.truth_at_frames
     }
 
     fn state_from(&self, b: &BodyState) -> VehicleState {
@@ -146,6 +177,8 @@ impl SimVehicle {
             let clean = camera.capture(&truth).map_err(VehicleError::NoCamera)?;
             let image = rig.effects.apply(&clean);
             let believed = self.physics.believed_state(self.drone);
+            self.truth_at_frames.push(self.state_from(&truth));
+            let rig = self.sensors.as_mut().expect("checked above");
             rig.pending.frames.push(CameraFrame {
                 time_s: now,
                 attitude_rad: roll_pitch_yaw(&believed),
@@ -221,6 +254,12 @@ impl Vehicle for SimVehicle {
         while self.carry_s >= PHYSICS_DT_S * 0.5 {
             self.physics.step();
             self.carry_s -= PHYSICS_DT_S;
+            if let Some((at, by)) = self.kidnap {
+                if self.physics.time_s() >= at {
+                    self.displace(by);
+                    self.kidnap = None;
+                }
+            }
             self.sense()?;
         }
         self.truth.push(self.truth_state());
@@ -229,13 +268,16 @@ impl Vehicle for SimVehicle {
 
     fn sensor_suite(&self) -> SensorSuite {
         match &self.sensors {
-            Some(rig) => SensorSuite {
-                downward_camera_hz: Some(rig.noise.camera_hz),
-                downward_camera_size: self.camera.as_ref().map(|c| c.size()),
-                range_finder: true,
-                imu_hz: Some(f64::from(crate::flight::physics::PHYSICS_HZ)),
-                external_vision: true,
-            },
+            Some(rig) => {
+                let navigates = self.physics.drone(self.drone).navigation().is_some();
+                SensorSuite {
+                    downward_camera_hz: Some(rig.noise.camera_hz),
+                    downward_camera_size: self.camera.as_ref().map(|c| c.size()),
+                    range_finder: true,
+                    imu_hz: navigates.then_some(f64::from(crate::flight::physics::PHYSICS_HZ)),
+                    external_vision: navigates,
+                }
+            }
             None => SensorSuite::default(),
         }
     }
@@ -255,8 +297,10 @@ impl Vehicle for SimVehicle {
 
     fn send_vision_pose(&mut self, pose: VisionPose) -> Result<(), VehicleError> {
         let interval = match &self.sensors {
-            Some(rig) => 1.0 / rig.noise.camera_hz,
-            None => {
+            Some(rig) if self.physics.drone(self.drone).navigation().is_some() => {
+                1.0 / rig.noise.camera_hz
+            }
+            _ => {
                 return Err(VehicleError::NoSensor(
                     "flight controller input for vision: this twin flies on ground truth".into(),
                 ))
@@ -269,7 +313,6 @@ impl Vehicle for SimVehicle {
                 why: "a vision pose must be finite".into(),
             });
         }
-        // `with_sensors` turned navigation on with the sensors, so it is there.
         if let Some(nav) = self.physics.drone_mut(self.drone).navigation_mut() {
             nav.estimator.fuse(&pose, interval);
         }

@@ -82,7 +82,7 @@ fn on_estimate(vision: bool) -> (f64, f64) {
         ..SensorNoise::default()
     };
     let mut v =
-        SimVehicle::new(&world, start, 4).with_sensors(noise, EstimatorConfig::default(), 4);
+        SimVehicle::new(&world, start, 4).with_sensors(noise, Some(EstimatorConfig::default()), 4);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
     let target = world.cell_centre_m(start);
     v.arm().unwrap();

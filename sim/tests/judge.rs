@@ -17,6 +17,7 @@ fn request(command: &str) -> FlyRequest {
         command: command.into(),
         seed: 0,
         camera: None,
+        localisation: Default::default(),
     }
 }
 

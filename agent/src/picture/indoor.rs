@@ -8,6 +8,7 @@ use crate::indoor::world::{colour_rgb, Cell, Column, World};
 pub const FLOWN: Rgb = [230, 0, 230];
 pub const PLANNED: Rgb = [40, 40, 40];
 pub const PHOTO: Rgb = [255, 170, 0];
+pub const ESTIMATED: Rgb = [0, 150, 255];
 const WALL: Rgb = [20, 20, 20];
 const GRID: Rgb = [200, 200, 200];
 const INK: Rgb = [0, 0, 0];
@@ -21,6 +22,8 @@ pub struct IndoorFlightView<'a> {
     pub planned: &'a [Cell],
     /// Positions flown, room metres (the twin's ground truth).
     pub flown_m: &'a [[f64; 3]],
+    /// Where the localiser believed the drone was, room metres (empty: not drawn).
+    pub estimated_m: &'a [[f64; 3]],
     /// Where each photo was taken, room metres.
     pub photos_m: &'a [[f64; 3]],
     pub command: &'a str,
@@ -137,6 +140,8 @@ pub fn draw(v: &IndoorFlightView<'_>) -> Canvas {
     }
     let flown: Vec<[f64; 2]> = v.flown_m.iter().map(|&p| layout.px(p)).collect();
     c.polyline(&flown, 3.0, FLOWN);
+    let estimated: Vec<[f64; 2]> = v.estimated_m.iter().map(|&p| layout.px(p)).collect();
+    c.polyline(&estimated, 1.5, ESTIMATED);
     for &p in v.photos_m {
         photo_mark(&mut c, layout.px(p));
     }
@@ -160,7 +165,13 @@ pub fn draw(v: &IndoorFlightView<'_>) -> Canvas {
         &clip(v.result, (width as f64 - 40.0) / 12.0),
         INK,
     );
-    legend(&mut c, layout.left + map_w + 30.0, layout.top, w);
+    legend(
+        &mut c,
+        layout.left + map_w + 30.0,
+        layout.top,
+        w,
+        !v.estimated_m.is_empty(),
+    );
     c.scale_bar(
         layout.left,
         layout.top + map_h + 25.0,
@@ -201,7 +212,7 @@ fn draw_walls(c: &mut Canvas, w: &World, layout: &Layout, map_w: f64, map_h: f64
     }
 }
 
-fn legend(c: &mut Canvas, x: f64, y: f64, w: &World) {
+fn legend(c: &mut Canvas, x: f64, y: f64, w: &World, estimated: bool) {
     c.text(x, y, 2, "LEGEND", INK);
     let row = |i: usize| y + 28.0 * i as f64;
     c.legend_row(x, row(1), "PLANNED", |c, [cx, cy]| {
@@ -221,9 +232,16 @@ fn legend(c: &mut Canvas, x: f64, y: f64, w: &World) {
         c.fill_rect(cx - 8.0, cy - 8.0, cx + 8.0, cy + 8.0, INK);
         c.fill_rect(cx - 6.0, cy - 6.0, cx + 6.0, cy + 6.0, tint(INK, 0.5));
     });
-    c.text(x, row(8), 1, "X RIGHT, Y UP THE PAGE (FORWARD)", INK);
+    let mut next = 8;
+    if estimated {
+        c.legend_row(x, row(next), "ESTIMATED", |c, [cx, cy]| {
+            c.line([cx - 20.0, cy], [cx + 20.0, cy], 1.5, ESTIMATED)
+        });
+        next += 1;
+    }
+    c.text(x, row(next), 1, "X RIGHT, Y UP THE PAGE (FORWARD)", INK);
     let cell = format!("CELL {:.2} M; LAYERS NOT SHOWN", w.geometry.cell_side_m);
-    c.text(x, row(8) + 14.0, 1, &cell, INK);
+    c.text(x, row(next) + 14.0, 1, &cell, INK);
 }
 
 fn photo_mark(c: &mut Canvas, [x, y]: [f64; 2]) {
@@ -259,6 +277,7 @@ mod tests {
             world: &w,
             planned: &planned,
             flown_m: &flown,
+            estimated_m: &[],
             photos_m: &photo,
             command: "go",
             result: "result: success",

@@ -90,6 +90,12 @@ impl Estimator {
         }
     }
 
+    /// Forgets everything it knew: it believes it is at `position_m` heading `yaw_rad`, and
+    /// the next vision pose will replace that (a start it was not told).
+    pub fn forget(&mut self, position_m: DVec3, yaw_rad: f64) {
+        *self = Self::new(self.cfg, position_m, yaw_rad);
+    }
+
     /// The attitude the controller believes: the body's tilt under the estimator's heading.
     fn attitude(&self, truth: DQuat) -> DQuat {
         DQuat::from_rotation_z(self.yaw_rad - yaw_of(truth)) * truth

@@ -86,6 +86,16 @@ fn normal3(rng: &mut ChaCha8Rng) -> DVec3 {
     DVec3::new(normal(rng), normal(rng), normal(rng))
 }
 
+/// A near-normal draw (zero mean, unit sigma) from one `u32`: the sum of its four bytes
+/// (Irwin-Hall), about ten times cheaper than a ziggurat draw, for the ~230k pixel noise draws
+/// of every frame.
+fn fast_normal(rng: &mut ChaCha8Rng) -> f64 {
+    let b = rng.random::<u32>().to_le_bytes();
+    let sum: u32 = b.iter().map(|&v| u32::from(v)).sum();
+    // Four uniform bytes: mean 510, variance 4 (256^2 - 1) / 12.
+    (f64::from(sum) - 510.0) / 147.8
+}
+
 /// The IMU: reads the body's angular rate and specific force, in the body frame.
 #[derive(Debug, Clone)]
 pub struct Imu {
@@ -232,7 +242,7 @@ impl CameraEffects {
                         + at(x, (y + 1).min(h - 1), c))
                         / 4.0;
                     let v = ((1.0 - n.blur) * centre + n.blur * around) * gain
-                        + normal(&mut self.rng) * n.pixel_sigma;
+                        + fast_normal(&mut self.rng) * n.pixel_sigma;
                     out[(y * w + x) * 4 + c] = v.round().clamp(0.0, 255.0) as u8;
                 }
             }

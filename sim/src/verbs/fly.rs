@@ -4,9 +4,16 @@
 //! calls `fly` (one callable unit per command); the binary calls `fly_steps`, which flies a
 //! chain of steps read by the agent's front end.
 
+use crate::flight::estimator::EstimatorConfig;
+use crate::flight::sensors::SensorNoise;
 use crate::render::photo;
 use crate::render::{LazyCamera, RenderConfig};
 use crate::vehicle::SimVehicle;
+use crate::verbs::localisation::{
+    localiser_for, score, EstimateRow, LocalisationSummary, LocaliserChoice, StartKnowledge,
+};
+use aerie_agent::localise::LocaliseStatus;
+use aerie_agent::localised_vehicle::LocalisedVehicle;
 use aerie_agent::executive::{Execution, Executive, ExecutiveConfig, StepReport};
 use aerie_agent::indoor::command::{steps_text, Step};
 use aerie_agent::indoor::language::IndoorGrounding;
@@ -29,6 +36,27 @@ pub struct FlyRequest {
     pub seed: u64,
     /// `None` flies without a camera (a photo step then fails).
     pub camera: Option<RenderConfig>,
+    pub localisation: Localisation,
+}
+
+/// How the flight knows where it is, and what is done to it on the way.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Localisation {
+    #[serde(default)]
+    pub localiser: LocaliserChoice,
+    #[serde(default)]
+    pub start: StartKnowledge,
+    /// Moves the drone instantly, unseen by its sensors, at a time: the kidnapped robot.
+    #[serde(default)]
+    pub kidnap: Option<Kidnap>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Kidnap {
+    pub at_s: f64,
+    pub by_m: [f64; 3],
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -88,6 +116,10 @@ pub struct Summary {
     pub flight_time_s: f64,
     pub physics_steps: u64,
     pub max_altitude_m: f64,
+    pub localiser: LocaliserChoice,
+    /// The localiser against ground truth (with `mcl`).
+    #[serde(flatten)]
+    pub localisation: Option<LocalisationSummary>,
     /// `Ok` or the reason the command failed.
     pub result: Result<(), String>,
 }
@@ -104,19 +136,46 @@ impl Summary {
 
 pub struct Flight {
     pub summary: Summary,
+    /// Ground truth, every executive tick.
     pub trajectory: Vec<TrajectoryRow>,
+    /// The localiser's estimates, one per camera frame (empty on ground truth).
+    pub estimates: Vec<EstimateRow>,
     pub photos: Vec<Image>,
+}
+
+/// What a flight records as it goes, kept even when it fails half way.
+#[derive(Default)]
+struct Log {
+    trajectory: Vec<TrajectoryRow>,
+    estimates: Vec<EstimateRow>,
+    localisation: Option<LocalisationSummary>,
 }
 
 /// The twin for `req` (with its camera when asked) and a summary of a flight that has not
 /// started, with the first row of the trajectory.
-fn begin(req: &FlyRequest) -> (SimVehicle, Vec<TrajectoryRow>, Summary) {
+fn begin(req: &FlyRequest) -> (SimVehicle, Log, Summary) {
     let mut vehicle = SimVehicle::new(&req.world, req.start, req.seed);
     if let Some(cfg) = req.camera {
         vehicle = vehicle.with_camera(Box::new(LazyCamera::new(req.world.clone(), cfg)));
     }
-    let first = vehicle.state().expect("the twin always has a state");
-    let trajectory = vec![TrajectoryRow::from(&first)];
+    if req.localisation.localiser == LocaliserChoice::Mcl {
+        vehicle = vehicle.with_sensors(
+            SensorNoise::default(),
+            Some(EstimatorConfig::default()),
+            req.seed,
+        );
+    }
+    if req.localisation.start == StartKnowledge::Unknown {
+        vehicle = vehicle.with_unknown_start();
+    }
+    if let Some(k) = req.localisation.kidnap {
+        vehicle = vehicle.with_kidnap(k.at_s, k.by_m);
+    }
+    let first = vehicle.truth_state();
+    let log = Log {
+        trajectory: vec![TrajectoryRow::from(&first)],
+        ..Log::default()
+    };
     let summary = Summary {
         command: req.command.clone(),
         world: req.world.name.clone(),
@@ -136,35 +195,139 @@ fn begin(req: &FlyRequest) -> (SimVehicle, Vec<TrajectoryRow>, Summary) {
         flight_time_s: 0.0,
         physics_steps: 0,
         max_altitude_m: first.position_m[2],
+        localiser: req.localisation.localiser,
+        localisation: None,
         result: Ok(()),
     };
-    (vehicle, trajectory, summary)
+    (vehicle, log, summary)
 }
 
-/// Flies `plan` from the request's start with the default executive, recording the
-/// trajectory and filling the summary's ground truth.
+/// Plans the mission from a start cell (the request's, or where global localisation found
+/// the drone).
+type PlanFrom<'a> = &'a mut dyn FnMut(Cell, &mut Summary) -> Result<Plan, String>;
+
+/// Plans and flies the mission with the default executive, on ground truth or on the
+/// localiser's estimate, recording the ground-truth trajectory (and the estimates) even when
+/// the flight fails, and filling the summary's ground truth. With a start the localiser is
+/// not told, the drone first takes off and localises, and the mission is planned from there.
 fn execute(
     req: &FlyRequest,
-    plan: &Plan,
+    plan_from: PlanFrom<'_>,
     vehicle: &mut SimVehicle,
-    trajectory: &mut Vec<TrajectoryRow>,
+    log: &mut Log,
     summary: &mut Summary,
 ) -> Result<(Executive, Execution), String> {
-    let altitude = req.world.cell_centre_m(req.start)[2];
     let executive = Executive::new(ExecutiveConfig::default());
-    let execution = executive
-        .execute(plan, altitude, vehicle, &mut |s| {
-            trajectory.push(TrajectoryRow::from(s))
-        })
-        .map_err(|e| e.to_string())?;
-    fill_ground_truth(&req.world, &execution, summary);
+    let altitude = |cell: Cell| req.world.cell_centre_m(cell)[2];
+    let outcome = match req.localisation.localiser {
+        LocaliserChoice::Truth => {
+            let plan = plan_from(req.start, summary)?;
+            executive
+                .execute(&plan, altitude(req.start), vehicle, &mut |_| {})
+                .map_err(|e| e.to_string())
+        }
+        LocaliserChoice::Mcl => {
+            if req.camera.is_none() {
+                return Err("the mcl localiser needs the onboard camera".into());
+            }
+            let l = req.localisation;
+            let localiser = localiser_for(&req.world, req.start, l.start, req.seed)?;
+            let mut localised =
+                LocalisedVehicle::new(vehicle, localiser).map_err(|e| e.to_string())?;
+            let outcome = (|| {
+                let start = match l.start {
+                    StartKnowledge::Known => req.start,
+                    StartKnowledge::Unknown => {
+                        localise_in_place(&mut localised, &req.world, altitude(req.start))?
+                    }
+                };
+                let plan = match plan_from(start, summary) {
+                    Ok(plan) => plan,
+                    Err(why) => {
+                        // Airborne after localising: come down where it is.
+                        let _ = localised.land();
+                        return Err(why);
+                    }
+                };
+                executive
+                    .execute(&plan, altitude(start), &mut localised, &mut |_| {})
+                    .map_err(|e| e.to_string())
+            })();
+            let estimates = localised.into_estimates();
+            log.estimates = estimates.iter().map(EstimateRow::from).collect();
+            log.localisation = score(&estimates, vehicle.truth_at_frames());
+            outcome
+        }
+    };
+    log.trajectory = vehicle
+        .truth_track()
+        .iter()
+        .map(TrajectoryRow::from)
+        .collect();
+    let execution = outcome?;
+    fill_ground_truth(&req.world, &execution, vehicle.truth_track(), summary);
     Ok((executive, execution))
+}
+
+/// The longest the drone hovers over its unknown start waiting for the localiser to agree.
+pub const GLOBAL_LOCALISATION_TIMEOUT_S: f64 = 20.0;
+/// The localiser has found the drone once its spread is under this.
+pub const LOCALISED_SPREAD_M: f64 = 0.05;
+
+/// Takes off straight up where the drone stands and hovers until the localiser knows where it
+/// is (the map confirmed it and the spread is small); returns the cell it is over.
+fn localise_in_place(
+    v: &mut LocalisedVehicle<'_>,
+    world: &World,
+    altitude_m: f64,
+) -> Result<Cell, String> {
+    let err = |e: aerie_agent::vehicle::VehicleError| e.to_string();
+    v.arm().map_err(err)?;
+    v.take_off(altitude_m).map_err(err)?;
+    let tick = ExecutiveConfig::default().tick_s;
+    let began = v.state().map_err(err)?.time_s;
+    loop {
+        let state = v.advance(tick).map_err(err)?;
+        let found = v.estimates().last().is_some_and(|e| {
+            e.spread_m < LOCALISED_SPREAD_M
+                && matches!(e.status, LocaliseStatus::Tracking | LocaliseStatus::Relocalised)
+        });
+        if found && state.position_m[2] > altitude_m * 0.8 {
+            // The controller may still aim at the take-off point it believed in before it
+            // knew; hold where it now knows it is.
+            v.hold().map_err(err)?;
+            let p = v.estimates().last().expect("found").position_m;
+            return world.cell_at_m([p[0], p[1], altitude_m]).ok_or_else(|| {
+                format!("the localiser placed the drone outside the room, at {p:.2?}")
+            });
+        }
+        if state.time_s - began > GLOBAL_LOCALISATION_TIMEOUT_S {
+            let _ = v.land();
+            return Err(format!(
+                "lost: global localisation found no pose in {GLOBAL_LOCALISATION_TIMEOUT_S} s"
+            ));
+        }
+    }
+}
+
+/// Fills what is left of the summary after a flight, and hands the flight over.
+fn finish(vehicle: &SimVehicle, log: Log, mut summary: Summary, photos: Vec<Image>) -> Flight {
+    summary.flight_time_s = vehicle.truth_state().time_s;
+    summary.physics_steps = vehicle.physics().steps();
+    summary.max_altitude_m = log.trajectory.iter().map(|r| r.z).fold(f64::MIN, f64::max);
+    summary.localisation = log.localisation;
+    Flight {
+        summary,
+        trajectory: log.trajectory,
+        estimates: log.estimates,
+        photos,
+    }
 }
 
 /// Grounds, plans and flies `req`. Never panics on a user's bad input: every failure is in
 /// `summary.result`, and when grounding or planning fails the drone is never armed.
 pub fn fly(req: &FlyRequest, ground: GroundFn<'_>) -> Flight {
-    let (mut vehicle, mut trajectory, mut summary) = begin(req);
+    let (mut vehicle, mut log, mut summary) = begin(req);
     let mut photos = Vec::new();
     let outcome = (|| {
         let g = ground(&req.command, &req.world)?;
@@ -177,20 +340,26 @@ pub fn fly(req: &FlyRequest, ground: GroundFn<'_>) -> Flight {
         // with its own words cannot pass.
         let asked = IndoorTask::from_grounding(g.unit, &g.argument, &req.world)
             .map_err(|e| format!("cannot ground {:?}: {e}", req.command))?;
-        let planned = plan_task(&req.world, &g.task, req.start).map_err(|e| e.to_string())?;
-        summary.plan = Some(planned.plan.clone());
-        summary.planned_cells = planned.cells.clone();
+        let mut planned = None;
+        let (executive, execution) = execute(
+            req,
+            &mut |start, summary| {
+                let p = plan_task(&req.world, &g.task, start).map_err(|e| e.to_string())?;
+                summary.plan = Some(p.plan.clone());
+                summary.planned_cells = p.cells.clone();
+                let plan = p.plan.clone();
+                planned = Some(p);
+                Ok(plan)
+            },
+            &mut vehicle,
+            &mut log,
+            &mut summary,
+        )?;
+        let planned = planned.expect("a flight that ran was planned");
         let end_cell = *planned
             .cells
             .last()
             .expect("a plan starts at its start cell");
-        let (executive, execution) = execute(
-            req,
-            &planned.plan,
-            &mut vehicle,
-            &mut trajectory,
-            &mut summary,
-        )?;
         photos = execution.photos.iter().map(|p| p.image.clone()).collect();
         let expected = Expected {
             task: &asked,
@@ -205,16 +374,8 @@ pub fn fly(req: &FlyRequest, ground: GroundFn<'_>) -> Flight {
         }
         result
     })();
-    let last = vehicle.state().expect("the twin always has a state");
     summary.result = outcome;
-    summary.flight_time_s = last.time_s;
-    summary.physics_steps = vehicle.physics().steps();
-    summary.max_altitude_m = trajectory.iter().map(|r| r.z).fold(f64::MIN, f64::max);
-    Flight {
-        summary,
-        trajectory,
-        photos,
-    }
+    finish(&vehicle, log, summary, photos)
 }
 
 /// Reads a command into the steps it chains, or says why it cannot (a refusal, a question).
@@ -226,39 +387,37 @@ pub type ReadFn<'a> = &'a dyn Fn(&str, &World) -> Result<Vec<Step>, String>;
 /// step, the planned cell of a last move), the photos are as many as planned, the landing
 /// touched down.
 pub fn fly_steps(req: &FlyRequest, read: ReadFn<'_>) -> Flight {
-    let (mut vehicle, mut trajectory, mut summary) = begin(req);
+    let (mut vehicle, mut log, mut summary) = begin(req);
     let mut photos = Vec::new();
     let outcome = (|| {
         let steps = read(&req.command, &req.world)?;
         summary.task = Some(steps_text(&steps));
-        let planned = plan_sequence(&req.world, &steps, req.start).map_err(|e| e.to_string())?;
-        summary.plan = Some(planned.plan.clone());
-        summary.planned_cells = planned
-            .legs
-            .iter()
-            .enumerate()
-            .flat_map(|(i, l)| l.cells.iter().skip(usize::from(i > 0)).copied())
-            .collect();
+        let mut planned = None;
         let (_, execution) = execute(
             req,
-            &planned.plan,
+            &mut |start, summary| {
+                let p = plan_sequence(&req.world, &steps, start).map_err(|e| e.to_string())?;
+                summary.plan = Some(p.plan.clone());
+                summary.planned_cells = p
+                    .legs
+                    .iter()
+                    .enumerate()
+                    .flat_map(|(i, l)| l.cells.iter().skip(usize::from(i > 0)).copied())
+                    .collect();
+                let plan = p.plan.clone();
+                planned = Some(p);
+                Ok(plan)
+            },
             &mut vehicle,
-            &mut trajectory,
+            &mut log,
             &mut summary,
         )?;
+        let planned = planned.expect("a flight that ran was planned");
         photos = execution.photos.iter().map(|p| p.image.clone()).collect();
         judge_steps(&req.world, &planned, &execution, &summary)
     })();
-    let last = vehicle.state().expect("the twin always has a state");
     summary.result = outcome;
-    summary.flight_time_s = last.time_s;
-    summary.physics_steps = vehicle.physics().steps();
-    summary.max_altitude_m = trajectory.iter().map(|r| r.z).fold(f64::MIN, f64::max);
-    Flight {
-        summary,
-        trajectory,
-        photos,
-    }
+    finish(&vehicle, log, summary, photos)
 }
 
 /// The chain's judge, from ground truth alone (see [`fly_steps`]).
@@ -330,8 +489,15 @@ pub fn judge_steps(
 
 /// Fills the ground-truth parts of the summary: steps, where the plan ended, what each photo
 /// shows by its pixels.
-fn fill_ground_truth(world: &World, execution: &Execution, summary: &mut Summary) {
-    let end = execution.plan_end_state.position_m;
+fn fill_ground_truth(
+    world: &World,
+    execution: &Execution,
+    truth: &[VehicleState],
+    summary: &mut Summary,
+) {
+    // The executive's states are what the vehicle believed; where it was is the truth then.
+    let truly = |s: &VehicleState| truth_at(truth, s.time_s).unwrap_or(*s).position_m;
+    let end = truly(&execution.plan_end_state);
     summary.steps = execution.steps.clone();
     summary.final_position_m = end;
     summary.final_cell = world.cell_at_m(end);
@@ -342,12 +508,18 @@ fn fill_ground_truth(world: &World, execution: &Execution, summary: &mut Summary
         .map(|p| {
             let seen = photo::dominant_box(world, &p.image, PHOTO_MIN_SHARE);
             PhotoSummary {
-                position_m: p.state.position_m,
+                position_m: truly(&p.state),
                 shows_box: seen.map(|(i, _)| world.boxes[i].colour.clone()),
                 box_colour_share: seen.map_or(0.0, |(_, s)| s),
             }
         })
         .collect();
+}
+
+/// Ground truth at `time_s`: the last recorded state at or before it.
+fn truth_at(truth: &[VehicleState], time_s: f64) -> Option<VehicleState> {
+    let after = truth.partition_point(|s| s.time_s <= time_s + 1e-9);
+    after.checked_sub(1).map(|i| truth[i])
 }
 
 /// What a flight must show to count as done.
@@ -423,20 +595,59 @@ pub fn judge(
     Ok(())
 }
 
-/// The flight seen from above (`map.png`): rooms, boxes, the plan, the path flown and the
-/// photo spots, from the summary and the ground-truth trajectory.
+/// The flight seen from above (`map.png`): rooms, boxes, the plan, the path flown (ground
+/// truth), the localiser's estimate when it flew on one, and the photo spots.
 pub fn map_picture(world: &World, flight: &Flight) -> Canvas {
     let s = &flight.summary;
     let flown: Vec<[f64; 3]> = flight.trajectory.iter().map(|r| [r.x, r.y, r.z]).collect();
+    let estimated: Vec<[f64; 3]> = flight.estimates.iter().map(|e| [e.x, e.y, e.z]).collect();
     let photos: Vec<[f64; 3]> = s.photos.iter().map(|p| p.position_m).collect();
     picture::indoor::draw(&IndoorFlightView {
         world,
         planned: &s.planned_cells,
         flown_m: &flown,
+        estimated_m: &estimated,
         photos_m: &photos,
         command: &s.command,
         result: &s.result_line(),
     })
+}
+
+/// The localiser's horizontal error against ground truth and its own spread over the flight,
+/// in centimetres (`localisation.png`).
+pub fn localisation_picture(_world: &World, flight: &Flight) -> Canvas {
+    let truth = &flight.trajectory;
+    let error: Vec<(f64, f64)> = flight
+        .estimates
+        .iter()
+        .filter_map(|e| {
+            let after = truth.partition_point(|r| r.t <= e.t + 1e-9);
+            let r = truth.get(after.checked_sub(1)?)?;
+            Some((e.t, 100.0 * (e.x - r.x).hypot(e.y - r.y)))
+        })
+        .collect();
+    let spread: Vec<(f64, f64)> = flight
+        .estimates
+        .iter()
+        .map(|e| (e.t, 100.0 * e.spread_m))
+        .collect();
+    picture::series::draw(
+        "LOCALISATION: ERROR AGAINST GROUND TRUTH AND SPREAD",
+        "CM",
+        &[
+            picture::series::Series {
+                label: "HORIZONTAL ERROR",
+                colour: [230, 0, 230],
+                points: &error,
+            },
+            picture::series::Series {
+                label: "SPREAD (1 SIGMA)",
+                colour: [0, 150, 255],
+                points: &spread,
+            },
+        ],
+        50.0,
+    )
 }
 
 /// A photo shows a box when the box's colour covers at least this share of it.

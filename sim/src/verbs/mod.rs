@@ -5,3 +5,5 @@
 pub mod bench;
 pub mod fly;
 pub mod grounding;
+pub mod localisation;
+pub mod record;

@@ -4,8 +4,9 @@
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::io::Outputs;
 use aerie_sim::render::RenderConfig;
-use aerie_sim::verbs::fly::map_picture;
-use aerie_sim::verbs::fly::{fly_steps, Flight, FlyRequest};
+use aerie_sim::verbs::fly::{localisation_picture, map_picture};
+use aerie_sim::verbs::fly::{fly_steps, Flight, FlyRequest, Localisation};
+use aerie_sim::verbs::localisation::{LocaliserChoice, StartKnowledge};
 use anyhow::Context;
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -28,7 +29,17 @@ pub struct FlyArgs {
     /// Photos with shadows and 4x MSAA (bevy's PBR materials; slower on a CPU renderer).
     #[arg(long)]
     shadows: bool,
-    /// Where photos, trajectory.csv, summary.json and map.png go.
+    /// What the flight controller flies on: `truth` (the twin's ground truth, as motion
+    /// capture) or `mcl` (the agent's particle filter over the downward camera's ORB features,
+    /// fed back as an external vision pose).
+    #[arg(long, default_value = "truth")]
+    localiser: LocaliserChoice,
+    /// With `--localiser mcl`: do not tell the localiser where the drone starts (global
+    /// localisation over the whole floor map).
+    #[arg(long)]
+    unknown_start: bool,
+    /// Where photos, trajectory.csv, summary.json and map.png go (and estimate.csv and
+    /// localisation.png with `--localiser mcl`).
     #[arg(long, default_value = "aerie-out")]
     out: PathBuf,
 }
@@ -40,7 +51,17 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
     let world = World::load(&a.world)?;
     // A world file is the one input; nothing written into --out may replace it.
     let outputs = Outputs::new(Path::new(&a.world).is_file().then_some(Path::new(&a.world)));
-    let fixed = ["trajectory.csv", "summary.json", "map.png"].map(|f| a.out.join(f));
+    if a.unknown_start && a.localiser != LocaliserChoice::Mcl {
+        anyhow::bail!("--unknown-start needs --localiser mcl (ground truth always knows)");
+    }
+    let fixed = [
+        "trajectory.csv",
+        "summary.json",
+        "map.png",
+        "estimate.csv",
+        "localisation.png",
+    ]
+    .map(|f| a.out.join(f));
     outputs.check_all(&fixed.each_ref().map(PathBuf::as_path))?;
     outputs.create_dir(&a.out)?;
     let read = aerie_sim::verbs::grounding::front_end().map_err(anyhow::Error::msg)?;
@@ -54,6 +75,15 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
         } else {
             RenderConfig::default()
         }),
+        localisation: Localisation {
+            localiser: a.localiser,
+            start: if a.unknown_start {
+                StartKnowledge::Unknown
+            } else {
+                StartKnowledge::Known
+            },
+            kidnap: None,
+        },
     };
     let flight = fly_steps(&req, &read);
     write_outputs(&req.world, &flight, &a.out, &outputs)
@@ -75,6 +105,17 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
         "ended at {:.2?} (cell {:?}, room {:?}) after {:.2} s",
         s.final_position_m, s.final_cell, s.final_room, s.flight_time_s
     );
+    if let Some(l) = &s.localisation {
+        println!(
+            "localisation: rmse {:.3} m, max {:.3} m, yaw rmse {:.2} deg over {} updates ({} map fixes, {} relocalisations)",
+            l.localisation_rmse_m,
+            l.localisation_max_error_m,
+            l.yaw_rmse_deg,
+            l.updates,
+            l.map_fixes,
+            l.relocalisations
+        );
+    }
     println!(
         "wrote {} (open map.png for the flight seen from above)",
         a.out.display()
@@ -114,6 +155,14 @@ pub fn write_outputs(
         (serde_json::to_string_pretty(&json)? + "\n").as_bytes(),
     )?;
     map_picture(world, flight).save_png(&dir.join("map.png"), outputs)?;
+    if !flight.estimates.is_empty() {
+        let mut csv = csv::Writer::from_writer(Vec::new());
+        for row in &flight.estimates {
+            csv.serialize(row)?;
+        }
+        outputs.write(&dir.join("estimate.csv"), &csv.into_inner()?)?;
+        localisation_picture(world, flight).save_png(&dir.join("localisation.png"), outputs)?;
+    }
     Ok(())
 }
 

@@ -3,6 +3,7 @@
 
 mod bench_cli;
 mod fly_cli;
+mod record_cli;
 
 use clap::{Parser, Subcommand};
 
@@ -20,6 +21,9 @@ struct Cli {
 enum Verb {
     /// Ground, plan and fly a command; write photos, trajectory and summary.
     Fly(fly_cli::FlyArgs),
+    /// Record the downward camera's frames of a flight with their ground truth (for
+    /// `aerie-agent bench localise`).
+    RecordFrames(record_cli::RecordArgs),
     /// Speed figures for the twin.
     #[command(subcommand)]
     Bench(bench_cli::BenchVerb),
@@ -29,6 +33,7 @@ fn main() -> std::process::ExitCode {
     let result = match Cli::parse().verb {
         Verb::Fly(args) => fly_cli::run(args),
         Verb::Bench(verb) => bench_cli::run(verb),
+        Verb::RecordFrames(args) => record_cli::run(args),
     };
     // One line that says what is wrong (with its causes), as `aerie-agent` does; no backtrace.
     match result {
