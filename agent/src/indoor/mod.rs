@@ -1,10 +1,11 @@
-//! The indoor domain: the room (`world`: grid, rooms, boxes, floor), commands grounded to
+//! The indoor domain: the room (`world`: grid, rooms, boxes, floor; `floor`: its pattern), commands grounded to
 //! tasks (`language`), the drone MDP over the room (`mdp`), and the planner that turns a task
 //! into a `Plan` (`planner`), with a breadth-first baseline (`bfs`) and `x,y,z` cells as text
 //! (`cell_text`).
 
 pub mod bfs;
 pub mod cell_text;
+pub mod floor;
 pub mod command;
 pub mod language;
 pub mod mdp;

@@ -146,6 +146,10 @@ pub struct World {
     /// Seed of the procedural high-texture floor pattern the localiser tracks.
     #[serde(default)]
     pub floor_texture_seed: u64,
+    /// Floor-plan rectangles painted flat mid-grey, with no texture (a patch of floor the
+    /// localiser cannot see features on). Empty in every shipped world.
+    #[serde(default)]
+    pub plain_floor: Vec<Rect>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -270,6 +274,14 @@ impl World {
             }
         }
         self.check_rooms_are_disjoint()?;
+        for r in &self.plain_floor {
+            if !in_plan(r.min) || !in_plan(r.max) || r.min.x > r.max.x || r.min.y > r.max.y {
+                return Err(format!(
+                    "plain_floor rectangle ({},{})..({},{}) is empty or outside the {}x{} grid",
+                    r.min.x, r.min.y, r.max.x, r.max.y, s.x, s.y
+                ));
+            }
+        }
         for d in &self.doors {
             if !in_plan(d.a) || !in_plan(d.b) || (d.a.x - d.b.x).abs() + (d.a.y - d.b.y).abs() != 1
             {
@@ -360,6 +372,11 @@ impl World {
 
     pub fn box_index(&self, colour: &str) -> Option<usize> {
         self.boxes.iter().position(|b| b.colour == colour)
+    }
+
+    /// Whether a floor-plan column is painted plain (no texture).
+    pub fn is_plain_floor(&self, c: Column) -> bool {
+        self.plain_floor.iter().any(|r| r.contains(c))
     }
 
     pub fn box_below(&self, c: Cell) -> Option<usize> {
@@ -623,5 +640,24 @@ mod tests {
         let text = DEMO_ROOM_RON.replacen("max: (x: 3, y: 1)", "max: (x: 3, y: 2)", 1);
         let err = World::from_ron_str(&text, "x.ron").unwrap_err().to_string();
         assert!(err.contains("belongs to 2 rooms"), "{err}");
+    }
+
+    #[test]
+    fn a_plain_floor_rectangle_outside_the_grid_is_invalid_by_name() {
+        let text = DEMO_ROOM_RON.replacen(
+            "floor_texture_seed: 7,",
+            "floor_texture_seed: 7, plain_floor: [(min: (x: 1, y: 1), max: (x: 4, y: 1))],",
+            1,
+        );
+        let err = World::from_ron_str(&text, "x.ron").unwrap_err().to_string();
+        assert!(err.contains("plain_floor rectangle (1,1)..(4,1)"), "{err}");
+        let fine = DEMO_ROOM_RON.replacen(
+            "floor_texture_seed: 7,",
+            "floor_texture_seed: 7, plain_floor: [(min: (x: 1, y: 1), max: (x: 2, y: 1))],",
+            1,
+        );
+        let world = World::from_ron_str(&fine, "x.ron").unwrap();
+        assert!(world.is_plain_floor(Column { x: 2, y: 1 }));
+        assert!(!world.is_plain_floor(Column { x: 3, y: 1 }));
     }
 }

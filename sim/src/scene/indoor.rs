@@ -5,7 +5,8 @@
 
 use crate::render::lambert::{LambertMaterial, LambertParams};
 use crate::scene::layout::{self, Part};
-use aerie_agent::indoor::world::{colour_rgb, Column, World};
+use aerie_agent::indoor::floor;
+use aerie_agent::indoor::world::{colour_rgb, World};
 use bevy::asset::RenderAssetUsages;
 use bevy::camera::RenderTarget;
 use bevy::image::{Image, ImageSampler};
@@ -13,19 +14,9 @@ use bevy::light::{CascadeShadowConfigBuilder, DirectionalLightShadowMap, GlobalA
 use bevy::mesh::{Indices, PrimitiveTopology};
 use bevy::prelude::*;
 use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat, TextureUsages};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
-/// Floor texture pixels per metre: 4 mm texels, finer than the onboard camera resolves at
-/// flight height, so it always sees texture. A floor too big for the adapter's largest
-/// texture at this density gets fewer texels per metre instead (see `floor_texture`).
-const FLOOR_TEXELS_PER_M: f64 = 256.0;
 /// The largest texture side every WebGPU adapter takes, used when there is no adapter to ask.
 const WEBGPU_MAX_TEXTURE_SIDE: u32 = 8192;
-/// Share of the room colour in the floor tint. Kept low so a floor never looks like a box of
-/// the same colour: box pixels are saturated, floor pixels are not.
-const ROOM_TINT: f32 = 0.3;
-
 /// Entities the renderer moves or switches.
 pub struct SceneEntities {
     pub root: Entity,
@@ -315,75 +306,24 @@ fn floor_quad(world: &World) -> Mesh {
     .with_inserted_indices(Indices::U32(vec![0, 1, 2, 0, 2, 3]))
 }
 
-/// Texels along a floor of `length_m`: [`FLOOR_TEXELS_PER_M`] where that fits in `max_side`
-/// (wgpu panics on a bigger texture), else `max_side`; never zero. In `u32` arithmetic the
-/// old product could overflow for a big world; here it is computed in `f64` and clamped.
+/// Texels along a floor of `length_m` (the agent's `floor_texels`, kept here for the scene's
+/// callers).
 pub fn floor_texels(length_m: f64, max_side: u32) -> u32 {
-    (length_m * FLOOR_TEXELS_PER_M)
-        .round()
-        .clamp(1.0, f64::from(max_side.max(1))) as u32
+    floor::floor_texels(length_m, max_side)
 }
 
-/// The floor pattern: grey blocks of random brightness at two scales with dark speckles,
-/// seeded by the world so every run (and the localiser's map) sees the same floor, tinted
-/// by the room each texel lies in. At most `max_side` texels along either side.
+/// The floor pattern (`aerie_agent::indoor::floor`, which the localiser's map is built from
+/// too) as a bevy image, sampled nearest so the camera sees the texels the map holds.
 pub fn floor_texture(world: &World, max_side: u32) -> Image {
-    let side = world.geometry.cell_side_m;
-    let (width_m, depth_m) = (world.size.x as f64 * side, world.size.y as f64 * side);
-    let tex_w = floor_texels(width_m, max_side);
-    let tex_h = floor_texels(depth_m, max_side);
-    let mut rng = ChaCha8Rng::seed_from_u64(world.floor_texture_seed);
-    let coarse = 32u32;
-    let fine = 8u32;
-    let grid = |rng: &mut ChaCha8Rng, cell: u32| -> Vec<f32> {
-        let n = tex_w.div_ceil(cell) as usize * tex_h.div_ceil(cell) as usize;
-        (0..n).map(|_| rng.random::<f32>()).collect()
-    };
-    let big = grid(&mut rng, coarse);
-    let small = grid(&mut rng, fine);
-    let tints: Vec<[f32; 3]> = world
-        .rooms
-        .iter()
-        .map(|r| {
-            let c = colour_rgb(&r.colour).unwrap_or([1.0; 3]);
-            c.map(|v| (1.0 - ROOM_TINT) + ROOM_TINT * v)
-        })
-        .collect();
-    let mut data = Vec::with_capacity(tex_w as usize * tex_h as usize * 4);
-    for py in 0..tex_h {
-        for px in 0..tex_w {
-            let at = |cell: u32| {
-                (py / cell) as usize * tex_w.div_ceil(cell) as usize + (px / cell) as usize
-            };
-            let (b, s) = (big[at(coarse)], small[at(fine)]);
-            let speck = rng.random::<f32>() < 0.02;
-            let grey = if speck {
-                0.05
-            } else {
-                0.25 + 0.45 * b + 0.3 * s
-            };
-            // The texture stretches over the whole floor, whatever its density.
-            let x = (px as f64 + 0.5) * width_m / tex_w as f64;
-            let y = (tex_h as f64 - py as f64 - 0.5) * depth_m / tex_h as f64;
-            let column = Column {
-                x: (x / side) as i32,
-                y: (y / side) as i32,
-            };
-            let tint = world.room_of(column).map_or([1.0; 3], |r| tints[r]);
-            for t in tint {
-                data.push(((grey * t).clamp(0.0, 1.0) * 255.0) as u8);
-            }
-            data.push(255);
-        }
-    }
+    let texture = floor::floor_texture(world, max_side);
     let mut image = Image::new(
         Extent3d {
-            width: tex_w,
-            height: tex_h,
+            width: texture.width,
+            height: texture.height,
             depth_or_array_layers: 1,
         },
         TextureDimension::D2,
-        data,
+        texture.rgba,
         TextureFormat::Rgba8UnormSrgb,
         RenderAssetUsages::RENDER_WORLD,
     );
