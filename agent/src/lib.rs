@@ -12,6 +12,7 @@ pub mod executive;
 pub mod geom;
 pub mod indoor;
 pub mod io;
+pub mod localise;
 pub mod ltl;
 pub mod mdp;
 pub mod outdoor;
