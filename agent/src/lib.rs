@@ -13,6 +13,7 @@ pub mod geom;
 pub mod indoor;
 pub mod io;
 pub mod localise;
+pub mod localised_vehicle;
 pub mod ltl;
 pub mod mdp;
 pub mod outdoor;

@@ -8,8 +8,7 @@
 //! A localiser that diverges (its spread past its limit) makes the vehicle hold and every later
 //! `advance` fail with [`VehicleError::Lost`], so the executive stops rather than flying blind.
 
-use crate::localise::{Estimate, LocaliseStatus, Localiser, LocaliserInput, Motion};
-use crate::localise::gray::GrayImage;
+use crate::localise::{Estimate, GrayImage, Localiser, LocaliserInput, Motion, Status};
 use crate::vehicle::{
     CameraFrame, Image, RangeSample, SensorReadings, SensorSuite, Vehicle, VehicleCommand,
     VehicleError, VehicleState, VisionPose,
@@ -28,6 +27,9 @@ pub struct LocalisedVehicle<'a> {
     gyro_yaw_since_frame_rad: f64,
     last_imu_s: Option<f64>,
     estimates: Vec<Estimate>,
+    /// Whether the map has ever confirmed a pose: before that (a start it was not told),
+    /// `Lost` only means "not yet".
+    ever_localised: bool,
     lost: Option<String>,
 }
 
@@ -50,6 +52,7 @@ impl<'a> LocalisedVehicle<'a> {
             gyro_yaw_since_frame_rad: 0.0,
             last_imu_s: None,
             estimates: Vec::new(),
+            ever_localised: false,
             lost: None,
         })
     }
@@ -132,7 +135,8 @@ impl<'a> LocalisedVehicle<'a> {
             .map_err(|e| VehicleError::Localisation(e.to_string()))?;
         self.estimates.push(estimate);
         match estimate.status {
-            LocaliseStatus::Lost => {
+            Status::Lost if !self.ever_localised => {}
+            Status::Lost => {
                 let why = format!(
                     "the localiser diverged at t = {:.2} s (spread {:.2} m); holding",
                     estimate.time_s, estimate.spread_m
@@ -142,8 +146,9 @@ impl<'a> LocalisedVehicle<'a> {
                 return Err(VehicleError::Lost(why));
             }
             // A pose the map did not confirm would only feed the controller its own guess.
-            LocaliseStatus::DeadReckoning => {}
-            LocaliseStatus::Tracking | LocaliseStatus::Relocalised => {
+            Status::DeadReckoning => {}
+            Status::Tracking | Status::Relocalised => {
+                self.ever_localised = true;
                 self.inner.send_vision_pose(VisionPose {
                     time_s: estimate.time_s,
                     position_m: estimate.position_m,

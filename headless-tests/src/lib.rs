@@ -67,6 +67,7 @@ pub fn recovery_time_s(flight: &Flight, since_s: f64) -> Option<f64> {
                 .is_some_and(|r| (e.x - r.x).hypot(e.y - r.y) < RECOVERED_WITHIN_M)
         })
         .map(|e| e.t - since_s)
+}
 
 #[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
 pub enum Outcome {
@@ -227,7 +228,9 @@ pub fn check(scenario: &Scenario, world: &World, flight: &Flight) -> Vec<String>
         match scenario.localisation.kidnap {
             Some(k) => match recovery_time_s(flight, k.at_s + 1e-6) {
                 Some(t) if t <= limit => {}
-                Some(t) => problems.push(format!("recovered from the kidnap in {t:.2} s, over {limit} s")),
+                Some(t) => problems.push(format!(
+                    "recovered from the kidnap in {t:.2} s, over {limit} s"
+                )),
                 None => problems.push("never recovered from the kidnap".into()),
             },
             None => problems.push("recovers_within_s needs a kidnap".into()),

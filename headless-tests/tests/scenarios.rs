@@ -25,7 +25,11 @@ fn every_localisation_scenario_flies_as_expected() {
 
 /// Flies every scenario in `scenarios/<dir>/` on `localiser` (or the one each file names)
 /// and fails listing each that did not do what it expects.
-fn every_scenario_flies_as_expected(dir: &str, localiser: Option<LocaliserChoice>, at_least: usize) {
+fn every_scenario_flies_as_expected(
+    dir: &str,
+    localiser: Option<LocaliserChoice>,
+    at_least: usize,
+) {
     let ground = aerie_sim::verbs::grounding::neural().expect("the shipped grounder loads");
     let files = scenario_files(&scenarios_dir().join(dir)).unwrap();
     assert!(files.len() >= at_least, "only {} scenarios", files.len());

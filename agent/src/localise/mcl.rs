@@ -265,7 +265,9 @@ impl Localiser {
             .map(|_| Particle {
                 x: self.rng.random_range(0.0..w),
                 y: self.rng.random_range(0.0..d),
-                yaw: self.rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+                yaw: self
+                    .rng
+                    .random_range(-std::f64::consts::PI..std::f64::consts::PI),
             })
             .collect();
         self.log_weights = vec![0.0; n];
@@ -275,7 +277,10 @@ impl Localiser {
 
     /// The frame's features on the floor (the costly half of an update, separate so a bench
     /// can time it).
-    pub fn frame_features(&mut self, input: &LocaliserInput) -> Result<FrameFeatures, LocaliseError> {
+    pub fn frame_features(
+        &mut self,
+        input: &LocaliserInput,
+    ) -> Result<FrameFeatures, LocaliseError> {
         let (w, h) = (self.camera.width, self.camera.height);
         let got = (input.image.width, input.image.height);
         if got != (w, h) || input.image.pixels.len() != w as usize * h as usize {
@@ -456,7 +461,11 @@ impl Localiser {
     }
 
     /// The current frame's heading frame in the previous one's: `previous = t + R current`.
-    fn frame_to_frame(&mut self, previous: &FrameFeatures, current: &FrameFeatures) -> Option<RigidFit> {
+    fn frame_to_frame(
+        &mut self,
+        previous: &FrameFeatures,
+        current: &FrameFeatures,
+    ) -> Option<RigidFit> {
         let found = match_ratio(
             &current.descriptors,
             &previous.descriptors,
@@ -488,7 +497,10 @@ impl Localiser {
                 let d = idx.iter().map(|&i| map.descriptors()[i]).collect();
                 (idx, d)
             }
-            None => ((0..map.features().len()).collect(), map.descriptors().to_vec()),
+            None => (
+                (0..map.features().len()).collect(),
+                map.descriptors().to_vec(),
+            ),
         };
         let found = match_ratio(
             &features.descriptors,
@@ -527,7 +539,11 @@ impl Localiser {
             let dyaw = wrap_angle(p.yaw - fit.yaw_rad);
             *lw += -0.5 * (d2 / (sxy * sxy) + dyaw * dyaw / (syaw * syaw));
         }
-        let max = self.log_weights.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let max = self
+            .log_weights
+            .iter()
+            .cloned()
+            .fold(f64::NEG_INFINITY, f64::max);
         for lw in &mut self.log_weights {
             *lw -= max;
         }

@@ -133,7 +133,8 @@ pub fn render_floor_view(
         for u in 0..w {
             let value = to_floor.and_then(|m| {
                 let p = [u as f64, v as f64, 1.0];
-                let q: [f64; 3] = std::array::from_fn(|r| m[r][0] * p[0] + m[r][1] * p[1] + m[r][2]);
+                let q: [f64; 3] =
+                    std::array::from_fn(|r| m[r][0] * p[0] + m[r][1] * p[1] + m[r][2]);
                 // A floor point in front of the camera has a positive scale.
                 (q[2] > 1e-12).then(|| [q[0] / q[2], q[1] / q[2]])
             });
@@ -178,14 +179,16 @@ pub fn render_floor_view(
     for p in rgb {
         let noise = if options.noise_sigma > 0.0 {
             let (u1, u2): (f32, f32) = (rng.random::<f32>().max(1e-12), rng.random::<f32>());
-            options.noise_sigma
-                * (-2.0 * u1.ln()).sqrt()
-                * (std::f32::consts::TAU * u2).cos()
+            options.noise_sigma * (-2.0 * u1.ln()).sqrt() * (std::f32::consts::TAU * u2).cos()
         } else {
             0.0
         };
         for c in p {
-            data.push((c * options.gain + options.offset + noise).round().clamp(0.0, 255.0) as u8);
+            data.push(
+                (c * options.gain + options.offset + noise)
+                    .round()
+                    .clamp(0.0, 255.0) as u8,
+            );
         }
         data.push(255);
     }

@@ -21,8 +21,9 @@ use std::collections::VecDeque;
 pub struct EstimatorConfig {
     /// Share of a vision pose's position innovation taken into the position.
     pub position_gain: f64,
-    /// Share taken into the velocity, per second between poses.
-    pub velocity_gain_per_s: f64,
+    /// Share of the innovation, divided by the time between poses, taken into the velocity
+    /// (the beta of an alpha-beta filter; `position_gain` is its alpha).
+    pub velocity_gain: f64,
     /// Share of the heading innovation taken.
     pub yaw_gain: f64,
     /// An innovation this large resets the estimate to the vision pose (the first pose, a
@@ -35,8 +36,9 @@ pub struct EstimatorConfig {
 impl Default for EstimatorConfig {
     fn default() -> Self {
         Self {
+            // Critically damped: beta = alpha^2 / (2 - alpha).
             position_gain: 0.35,
-            velocity_gain_per_s: 1.5,
+            velocity_gain: 0.075,
             yaw_gain: 0.35,
             reset_distance_m: 0.25,
             history_s: 0.5,
@@ -130,7 +132,8 @@ impl Estimator {
     }
 
     /// Fuses a vision pose at the time of its frame: the innovation is taken against the
-    /// estimate as it was then, and the correction applied to the estimate now.
+    /// estimate as it was then, and the correction applied to the estimate now. `interval_s`
+    /// is the time between poses.
     pub fn fuse(&mut self, pose: &VisionPose, interval_s: f64) {
         let then = self
             .history
@@ -156,7 +159,7 @@ impl Estimator {
         } else {
             let c = self.cfg;
             self.position_m += innovation * c.position_gain;
-            self.velocity_m_s += innovation * (c.velocity_gain_per_s * interval_s.clamp(0.0, 1.0));
+            self.velocity_m_s += innovation * (c.velocity_gain / interval_s.clamp(0.01, 1.0));
             self.yaw_rad = wrap(self.yaw_rad + yaw_innovation * c.yaw_gain);
             for p in &mut self.history {
                 p.position_m += innovation * c.position_gain;

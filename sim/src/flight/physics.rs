@@ -4,7 +4,7 @@
 //! and a seeded gust, then steps rapier once. Nothing reads a clock or an unseeded RNG, so a
 //! seed fixes the trajectory to the bit.
 
-use crate::flight::autopilot::{Autopilot, Drive, IDLE_ROTOR_SPEED_RAD_S};
+use crate::flight::autopilot::{Autopilot, Drive, Mode, IDLE_ROTOR_SPEED_RAD_S};
 use crate::flight::controller::{BodyState, Controller, ControllerGains, GRAVITY_M_S2};
 use crate::flight::estimator::{yaw_of, Estimator, EstimatorConfig};
 use crate::flight::quad::{Motors, QuadParams};
@@ -219,8 +219,12 @@ impl TwinPhysics {
             let believed = match &mut d.navigation {
                 Some(nav) => {
                     let sample = nav.imu.sample(&state, now_s, dt);
+                    // The land detector: resting on something with the motors not lifting.
+                    // Contact alone is not enough, as a drone taking off keeps its contact
+                    // for the first centimetres.
+                    let flying = matches!(d.autopilot.mode(), Mode::Flying | Mode::Landing);
                     nav.estimator
-                        .predict(&sample, state.attitude, dt, d.on_ground);
+                        .predict(&sample, state.attitude, dt, d.on_ground && !flying);
                     nav.samples.push(sample);
                     nav.estimator.body_state(state.attitude)
                 }

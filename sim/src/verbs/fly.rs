@@ -12,14 +12,14 @@ use crate::vehicle::SimVehicle;
 use crate::verbs::localisation::{
     localiser_for, score, EstimateRow, LocalisationSummary, LocaliserChoice, StartKnowledge,
 };
-use aerie_agent::localise::LocaliseStatus;
-use aerie_agent::localised_vehicle::LocalisedVehicle;
 use aerie_agent::executive::{Execution, Executive, ExecutiveConfig, StepReport};
 use aerie_agent::indoor::command::{steps_text, Step};
 use aerie_agent::indoor::language::IndoorGrounding;
 use aerie_agent::indoor::sequence::{plan_sequence, SequencePlan};
 use aerie_agent::indoor::world::{Cell, Column, World};
 use aerie_agent::indoor::{plan_task, IndoorTask};
+use aerie_agent::localise::Status;
+use aerie_agent::localised_vehicle::LocalisedVehicle;
 use aerie_agent::picture::{self, indoor::IndoorFlightView, Canvas};
 use aerie_agent::plan::{Plan, PlanStep};
 use aerie_agent::vehicle::{Image, Vehicle, VehicleState};
@@ -290,7 +290,7 @@ fn localise_in_place(
         let state = v.advance(tick).map_err(err)?;
         let found = v.estimates().last().is_some_and(|e| {
             e.spread_m < LOCALISED_SPREAD_M
-                && matches!(e.status, LocaliseStatus::Tracking | LocaliseStatus::Relocalised)
+                && matches!(e.status, Status::Tracking | Status::Relocalised)
         });
         if found && state.position_m[2] > altitude_m * 0.8 {
             // The controller may still aim at the take-off point it believed in before it

@@ -5,7 +5,7 @@
 //! `LocalisedVehicle`.
 
 use aerie_agent::indoor::world::{Cell, World};
-use aerie_agent::localise::{CameraModel, Estimate, FloorMap, Localiser, LocaliseStatus, MclConfig};
+use aerie_agent::localise::{CameraModel, Estimate, FloorMap, Localiser, MclConfig, Status};
 use aerie_agent::vehicle::VehicleState;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -110,7 +110,10 @@ pub struct LocalisationSummary {
 }
 
 /// Scores `estimates` against the ground truth at each frame (matched by time).
-pub fn score(estimates: &[Estimate], truth_at_frames: &[VehicleState]) -> Option<LocalisationSummary> {
+pub fn score(
+    estimates: &[Estimate],
+    truth_at_frames: &[VehicleState],
+) -> Option<LocalisationSummary> {
     let pairs: Vec<(&Estimate, &VehicleState)> = estimates
         .iter()
         .filter_map(|e| {
@@ -144,11 +147,11 @@ pub fn score(estimates: &[Estimate], truth_at_frames: &[VehicleState]) -> Option
         updates: estimates.len(),
         map_fixes: estimates
             .iter()
-            .filter(|e| matches!(e.status, LocaliseStatus::Tracking | LocaliseStatus::Relocalised))
+            .filter(|e| matches!(e.status, Status::Tracking | Status::Relocalised))
             .count(),
         relocalisations: estimates
             .iter()
-            .filter(|e| e.status == LocaliseStatus::Relocalised)
+            .filter(|e| e.status == Status::Relocalised)
             .count(),
     })
 }

@@ -7,6 +7,7 @@
 use crate::flight::sensors::SensorNoise;
 use crate::render::{LazyCamera, RenderConfig};
 use crate::vehicle::SimVehicle;
+use crate::verbs::fly::ReadFn;
 use aerie_agent::executive::{Executive, ExecutiveConfig};
 use aerie_agent::indoor::sequence::plan_sequence;
 use aerie_agent::indoor::world::{Cell, World};
@@ -14,7 +15,6 @@ use aerie_agent::vehicle::{
     CameraFrame, Image, RangeSample, SensorSuite, Vehicle, VehicleCommand, VehicleError,
     VehicleState,
 };
-use crate::verbs::fly::ReadFn;
 
 /// One recorded frame and what was true when it was taken.
 pub struct RecordedFrame {
@@ -89,7 +89,10 @@ pub fn record_frames(
     let steps = read(command, world)?;
     let planned = plan_sequence(world, &steps, start).map_err(|e| e.to_string())?;
     let mut twin = SimVehicle::new(world, start, seed)
-        .with_camera(Box::new(LazyCamera::new(world.clone(), RenderConfig::default())))
+        .with_camera(Box::new(LazyCamera::new(
+            world.clone(),
+            RenderConfig::default(),
+        )))
         .with_sensors(SensorNoise::default(), None, seed);
     let mut recorder = Recorder {
         twin: &mut twin,
@@ -103,7 +106,10 @@ pub fn record_frames(
         .execute(&planned.plan, altitude, &mut recorder, &mut |_| {})
         .map_err(|e| e.to_string())?;
     if let Some(f) = execution.failure {
-        return Err(format!("the recording flight failed: {} {:?}", f.what, f.status));
+        return Err(format!(
+            "the recording flight failed: {} {:?}",
+            f.what, f.status
+        ));
     }
     Ok(recorder.kept)
 }

@@ -4,8 +4,8 @@
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::io::Outputs;
 use aerie_sim::render::RenderConfig;
-use aerie_sim::verbs::fly::{localisation_picture, map_picture};
 use aerie_sim::verbs::fly::{fly_steps, Flight, FlyRequest, Localisation};
+use aerie_sim::verbs::fly::{localisation_picture, map_picture};
 use aerie_sim::verbs::localisation::{LocaliserChoice, StartKnowledge};
 use anyhow::Context;
 use clap::Args;

@@ -44,7 +44,10 @@ struct Row {
 pub fn run(a: RecordArgs) -> anyhow::Result<()> {
     let world = World::load(&a.world)?;
     let outputs = Outputs::new(Path::new(&a.world).is_file().then_some(Path::new(&a.world)));
-    outputs.check_all(&[a.out.join("frames.csv").as_path(), a.out.join("world.ron").as_path()])?;
+    outputs.check_all(&[
+        a.out.join("frames.csv").as_path(),
+        a.out.join("world.ron").as_path(),
+    ])?;
     outputs.create_dir(&a.out)?;
     let read = aerie_sim::verbs::grounding::front_end().map_err(anyhow::Error::msg)?;
     let start = a.start.unwrap_or(world.start);
@@ -57,7 +60,10 @@ pub fn run(a: RecordArgs) -> anyhow::Result<()> {
         let grey: Vec<u8> = img
             .rgba
             .chunks_exact(4)
-            .map(|p| ((299 * u32::from(p[0]) + 587 * u32::from(p[1]) + 114 * u32::from(p[2])) / 1000) as u8)
+            .map(|p| {
+                ((299 * u32::from(p[0]) + 587 * u32::from(p[1]) + 114 * u32::from(p[2])) / 1000)
+                    as u8
+            })
             .collect();
         let png = image::GrayImage::from_raw(img.width, img.height, grey)
             .context("a frame's pixels do not fill its size")?;
@@ -81,6 +87,11 @@ pub fn run(a: RecordArgs) -> anyhow::Result<()> {
     outputs.write(&a.out.join("frames.csv"), &csv.into_inner()?)?;
     let ron = ron::ser::to_string_pretty(&world, ron::ser::PrettyConfig::default())?;
     outputs.write(&a.out.join("world.ron"), ron.as_bytes())?;
-    println!("recorded {} frames of {:?} into {}", frames.len(), a.command, a.out.display());
+    println!(
+        "recorded {} frames of {:?} into {}",
+        frames.len(),
+        a.command,
+        a.out.display()
+    );
     Ok(())
 }
