@@ -1,6 +1,7 @@
 //! `aerie-agent`: the agent's command line. Each verb is a thin shell over a library call.
 
 mod indoor_cli;
+mod localise_cli;
 mod outdoor_cli;
 mod outdoor_language_cli;
 
@@ -35,6 +36,11 @@ enum Command {
     Landmarks(outdoor_cli::LandmarksArgs),
     /// Plan an LTL task over an OSM extract and write GeoJSON waypoints.
     Plan(outdoor_cli::PlanArgs),
+    /// The floor localiser: build a floor map, write a synthetic flight.
+    Localise {
+        #[command(subcommand)]
+        target: LocaliseTarget,
+    },
     /// Print speed figures.
     Bench {
         #[command(subcommand)]
@@ -75,6 +81,14 @@ enum TrainTarget {
 }
 
 #[derive(Subcommand)]
+enum LocaliseTarget {
+    /// Build the ORB floor map of a world's floor texture and write it (.flm).
+    Map(localise_cli::MapArgs),
+    /// Write a synthetic flight (frames.csv, world.ron, PNG frames) for the bench.
+    Synth(localise_cli::SynthArgs),
+}
+
+#[derive(Subcommand)]
 enum BenchTarget {
     /// Indoor grounding latency, training time, value-iteration time.
     Indoor(indoor_cli::BenchIndoorArgs),
@@ -84,6 +98,8 @@ enum BenchTarget {
     Ingest(outdoor_cli::BenchPlanArgs),
     /// Outdoor grounding latency.
     Language(outdoor_language_cli::BenchLanguageArgs),
+    /// Localiser speed and accuracy over a recorded flight, PiDrone's filter first.
+    Localise(localise_cli::BenchLocaliseArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -126,6 +142,15 @@ fn main() -> std::process::ExitCode {
         Command::Bench {
             target: BenchTarget::Language(a),
         } => outdoor_language_cli::bench(&a),
+        Command::Bench {
+            target: BenchTarget::Localise(a),
+        } => localise_cli::bench(&a),
+        Command::Localise {
+            target: LocaliseTarget::Map(a),
+        } => localise_cli::map(&a),
+        Command::Localise {
+            target: LocaliseTarget::Synth(a),
+        } => localise_cli::synth(&a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -1,0 +1,329 @@
+//! Localiser verbs: `localise map`, `localise synth`, `bench localise`.
+
+use aerie_agent::cpu_time::thread_cpu_s;
+use aerie_agent::indoor::world::World;
+use aerie_agent::io::Outputs;
+use aerie_agent::localise::flight::{write_synthetic_flight, RecordedFlight, WORLD_RON};
+use aerie_agent::localise::gray::GrayImage;
+use aerie_agent::localise::orb::{self, OrbConfig};
+use aerie_agent::localise::rigid::wrap_angle;
+use aerie_agent::localise::synthetic::SyntheticOptions;
+use aerie_agent::localise::{
+    CameraModel, FloorMap, Localiser, LocaliserInput, MapParams, MclConfig, Status,
+};
+use anyhow::{bail, Context, Result};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+#[derive(clap::Args)]
+pub struct MapArgs {
+    /// A built-in world (`indoor`, `indoor-7x7x4`) or a world file (.ron).
+    #[arg(long)]
+    world: String,
+    /// The floor map file to write (.flm).
+    #[arg(long)]
+    out: PathBuf,
+    /// Scale of the map, and of the frames resampled onto the floor.
+    #[arg(long, default_value_t = MapParams::default().pixels_per_m)]
+    pixels_per_m: f64,
+    /// Features kept per square metre of floor.
+    #[arg(long, default_value_t = MapParams::default().features_per_m2)]
+    features_per_m2: f64,
+}
+
+fn world_inputs(world: &str) -> Vec<PathBuf> {
+    let path = Path::new(world);
+    if path.exists() {
+        vec![path.to_path_buf()]
+    } else {
+        Vec::new()
+    }
+}
+
+pub fn map(args: &MapArgs) -> Result<()> {
+    let outputs = Outputs::new(world_inputs(&args.world));
+    outputs.check(&args.out)?;
+    let world = World::load(&args.world)?;
+    let params = MapParams {
+        pixels_per_m: args.pixels_per_m,
+        features_per_m2: args.features_per_m2,
+        ..MapParams::default()
+    };
+    if !(params.pixels_per_m.is_finite() && (16.0..=2048.0).contains(&params.pixels_per_m)) {
+        bail!("--pixels-per-m {} must be between 16 and 2048", params.pixels_per_m);
+    }
+    let started = Instant::now();
+    let map = FloorMap::build(&world, &params)?;
+    let build_s = started.elapsed().as_secs_f64();
+    map.save(&args.out, &outputs)?;
+    let [w, d] = map.extent_m();
+    println!(
+        "world: {} floor: {w:.2} x {d:.2} m features: {} ({:.0} per m2) build_s: {build_s:.2} \
+         fingerprint: {:016x}",
+        world.name,
+        map.features().len(),
+        map.features().len() as f64 / (w * d),
+        map.fingerprint()
+    );
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct SynthArgs {
+    /// A built-in world (`indoor`, `indoor-7x7x4`) or a world file (.ron).
+    #[arg(long)]
+    world: String,
+    /// The folder to write `world.ron`, `frames.csv` and the PNG frames into.
+    #[arg(long)]
+    out: PathBuf,
+    #[arg(long, default_value_t = 300)]
+    frames: usize,
+    #[arg(long, default_value_t = 30.0)]
+    rate_hz: f64,
+    /// Per-pixel noise (standard deviation, 0-255).
+    #[arg(long, default_value_t = 2.0)]
+    noise: f32,
+}
+
+pub fn synth(args: &SynthArgs) -> Result<()> {
+    let outputs = Outputs::new(world_inputs(&args.world));
+    let world = World::load(&args.world)?;
+    if !(args.rate_hz.is_finite() && args.rate_hz > 0.0) {
+        bail!("--rate-hz must be a positive number");
+    }
+    let options = SyntheticOptions {
+        noise_sigma: args.noise,
+        ..SyntheticOptions::default()
+    };
+    write_synthetic_flight(
+        &world,
+        &CameraModel::twin_downward(),
+        &args.out,
+        args.frames,
+        args.rate_hz,
+        &options,
+        &outputs,
+    )?;
+    println!(
+        "wrote {} frames of a figure of eight over {} into {}",
+        args.frames,
+        world.name,
+        args.out.display()
+    );
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct BenchLocaliseArgs {
+    /// A recorded flight (`frames.csv` + `world.ron`); default: a synthetic figure of eight
+    /// over the demo room, 300 frames at 30 Hz, written to a temporary folder.
+    #[arg(long)]
+    frames: Option<PathBuf>,
+    /// Particle counts to time after the PiDrone baseline.
+    #[arg(long, value_delimiter = ',', default_value = "30,300,1000,3000")]
+    particles: Vec<usize>,
+    /// Features per frame for our configurations.
+    #[arg(long, default_value_t = MclConfig::default().features_per_frame)]
+    features: usize,
+    /// Map (and ground view) scale; other than the default the map is built, not cached.
+    #[arg(long, default_value_t = MapParams::default().pixels_per_m)]
+    pixels_per_m: f64,
+}
+
+/// A temporary folder removed on drop.
+struct TempDir(PathBuf);
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+struct RunFigures {
+    frames: usize,
+    features_s: f64,
+    filter_s: f64,
+    wall_s: f64,
+    rmse_m: f64,
+    yaw_rmse_deg: f64,
+    max_error_m: f64,
+    tracking: usize,
+    lost: usize,
+    relocalised: usize,
+}
+
+fn run(
+    flight: &RecordedFlight,
+    images: &[GrayImage],
+    map: &Arc<FloorMap>,
+    config: MclConfig,
+) -> Result<RunFigures> {
+    let camera = CameraModel::twin_downward();
+    let mut localiser = Localiser::new(Arc::clone(map), camera, config, 1);
+    let start = flight.frames[0].truth;
+    localiser.start_at(start.position_m[0], start.position_m[1], start.yaw_rad, 0.02);
+    let (mut features_s, mut filter_s) = (0.0, 0.0);
+    let (mut sq, mut sq_yaw, mut max_error) = (0.0, 0.0, 0.0f64);
+    let (mut tracking, mut lost, mut relocalised) = (0, 0, 0);
+    let wall = Instant::now();
+    let cpu = || thread_cpu_s().unwrap_or(0.0);
+    for (frame, image) in flight.frames.iter().zip(images) {
+        let input = LocaliserInput {
+            time_s: frame.time_s,
+            image,
+            range_m: frame.range_m,
+            roll_rad: frame.truth.roll_rad,
+            pitch_rad: frame.truth.pitch_rad,
+            odometry: None,
+        };
+        let t0 = cpu();
+        let features = localiser.frame_features(&input)?;
+        let t1 = cpu();
+        let estimate = localiser.update_with_features(&input, features);
+        let t2 = cpu();
+        features_s += t1 - t0;
+        filter_s += t2 - t1;
+        let t = frame.truth.position_m;
+        let e = (estimate.position_m[0] - t[0]).hypot(estimate.position_m[1] - t[1]);
+        sq += e * e;
+        max_error = max_error.max(e);
+        sq_yaw += wrap_angle(estimate.yaw_rad - frame.truth.yaw_rad)
+            .to_degrees()
+            .powi(2);
+        match estimate.status {
+            Status::Tracking => tracking += 1,
+            Status::Lost => lost += 1,
+            Status::Relocalised => relocalised += 1,
+            Status::DeadReckoning => {}
+        }
+    }
+    let n = flight.frames.len();
+    Ok(RunFigures {
+        frames: n,
+        features_s,
+        filter_s,
+        wall_s: wall.elapsed().as_secs_f64(),
+        rmse_m: (sq / n as f64).sqrt(),
+        yaw_rmse_deg: (sq_yaw / n as f64).sqrt(),
+        max_error_m: max_error,
+        tracking,
+        lost,
+        relocalised,
+    })
+}
+
+fn describe(label: &str, config: &MclConfig, f: &RunFigures) -> String {
+    let ms_per_frame = 1e3 * (f.features_s + f.filter_s) / f.frames as f64;
+    format!(
+        "{label}particles: {} features: {} updates_per_second: {:.1} ms_per_frame: {:.2} \
+         features_ms: {:.2} filter_ms: {:.2} wall_ms_per_frame: {:.2} rmse_m: {:.4} \
+         max_error_m: {:.4} yaw_rmse_deg: {:.2} tracking: {}/{} relocalised: {} lost: {}",
+        config.particles,
+        config.features_per_frame,
+        1e3 / ms_per_frame,
+        ms_per_frame,
+        1e3 * f.features_s / f.frames as f64,
+        1e3 * f.filter_s / f.frames as f64,
+        1e3 * f.wall_s / f.frames as f64,
+        f.rmse_m,
+        f.max_error_m,
+        f.yaw_rmse_deg,
+        f.tracking,
+        f.frames,
+        f.relocalised,
+        f.lost,
+    )
+}
+
+pub fn bench(args: &BenchLocaliseArgs) -> Result<()> {
+    let _temp;
+    let dir = match &args.frames {
+        Some(dir) => dir.clone(),
+        None => {
+            let dir = std::env::temp_dir().join(format!("aerie-bench-localise-{}", std::process::id()));
+            _temp = TempDir(dir.clone());
+            write_synthetic_flight(
+                &World::demo_room(),
+                &CameraModel::twin_downward(),
+                &dir,
+                300,
+                30.0,
+                &SyntheticOptions {
+                    noise_sigma: 2.0,
+                    ..SyntheticOptions::default()
+                },
+                &Outputs::default(),
+            )?;
+            println!("flight: synthetic figure of eight over the demo room, 300 frames at 30 Hz");
+            dir
+        }
+    };
+    let flight = RecordedFlight::load(&dir)
+        .with_context(|| format!("reading the flight in {}", dir.display()))?;
+    if args.frames.is_some() {
+        println!(
+            "flight: {} frames from {} (world {} from {WORLD_RON})",
+            flight.frames.len(),
+            dir.display(),
+            flight.world.name
+        );
+    }
+    let images = flight
+        .frames
+        .iter()
+        .map(|f| flight.image(f))
+        .collect::<Result<Vec<_>, _>>()?;
+    let started = Instant::now();
+    let map = if args.pixels_per_m == MapParams::default().pixels_per_m {
+        FloorMap::for_world(&flight.world)?
+    } else {
+        let params = MapParams {
+            pixels_per_m: args.pixels_per_m,
+            ..MapParams::default()
+        };
+        FloorMap::build(&flight.world, &params)?
+    };
+    println!(
+        "map: {} features at {} px/m, ready in {:.2} s",
+        map.features().len(),
+        map.params().pixels_per_m,
+        started.elapsed().as_secs_f64()
+    );
+    let map = Arc::new(map);
+
+    // ORB alone on the camera's own 320x240 frames (no resampling), for the extraction figure.
+    let orb_config = OrbConfig {
+        max_features: 500,
+        ..OrbConfig::default()
+    };
+    let sample = &images[..images.len().min(100)];
+    let t0 = thread_cpu_s().unwrap_or(0.0);
+    let found: usize = sample.iter().map(|img| orb::extract(img, &orb_config).len()).sum();
+    let orb_ms = 1e3 * (thread_cpu_s().unwrap_or(0.0) - t0) / sample.len() as f64;
+    println!(
+        "orb_320x240: features: {:.0} ms: {orb_ms:.2} (up to 500 a frame, one thread)",
+        found as f64 / sample.len() as f64
+    );
+
+    let pidrone = MclConfig::pidrone();
+    let base = run(&flight, &images, &map, pidrone.clone())?;
+    println!("{}", describe("baseline: pidrone ", &pidrone, &base));
+    let base_ms = (base.features_s + base.filter_s) / base.frames as f64;
+    for &particles in &args.particles {
+        let config = MclConfig {
+            particles,
+            features_per_frame: args.features,
+            ..MclConfig::default()
+        };
+        let f = run(&flight, &images, &map, config.clone())?;
+        let ms = (f.features_s + f.filter_s) / f.frames as f64;
+        println!(
+            "{} speed_vs_pidrone: {:.2} rmse_vs_pidrone: {:.3}",
+            describe("", &config, &f),
+            base_ms / ms,
+            f.rmse_m / base.rmse_m
+        );
+    }
+    Ok(())
+}
