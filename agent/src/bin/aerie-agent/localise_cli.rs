@@ -7,7 +7,7 @@ use aerie_agent::localise::flight::{write_synthetic_flight, RecordedFlight, WORL
 use aerie_agent::localise::gray::GrayImage;
 use aerie_agent::localise::orb::{self, OrbConfig};
 use aerie_agent::localise::rigid::wrap_angle;
-use aerie_agent::localise::synthetic::SyntheticOptions;
+use aerie_agent::localise::synthetic::{Sampling, SyntheticOptions};
 use aerie_agent::localise::{
     CameraModel, FloorMap, Localiser, LocaliserInput, MapParams, MclConfig, Status,
 };
@@ -85,6 +85,17 @@ pub struct SynthArgs {
     /// Per-pixel noise (standard deviation, 0-255).
     #[arg(long, default_value_t = 2.0)]
     noise: f32,
+    /// Brightness gain and offset (0-255) over the texture (the twin's lighting).
+    #[arg(long, default_value_t = SyntheticOptions::default().gain)]
+    gain: f32,
+    #[arg(long, default_value_t = SyntheticOptions::default().offset)]
+    offset: f32,
+    /// Sample the texture bilinearly instead of nearest (as the twin does).
+    #[arg(long)]
+    bilinear: bool,
+    /// Blur each frame with a 3x3 [1 2 1] kernel.
+    #[arg(long)]
+    blur: bool,
 }
 
 pub fn synth(args: &SynthArgs) -> Result<()> {
@@ -95,7 +106,15 @@ pub fn synth(args: &SynthArgs) -> Result<()> {
     }
     let options = SyntheticOptions {
         noise_sigma: args.noise,
-        ..SyntheticOptions::default()
+        gain: args.gain,
+        offset: args.offset,
+        sampling: if args.bilinear {
+            Sampling::Bilinear
+        } else {
+            Sampling::Nearest
+        },
+        blur: args.blur,
+        seed: 0,
     };
     write_synthetic_flight(
         &world,
