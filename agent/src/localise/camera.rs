@@ -94,6 +94,13 @@ impl CameraModel {
         [-(pixel[1] - cy) / f, -(pixel[0] - cx) / f, -1.0]
     }
 
+    /// The optical centre (heading frame, z above the floor) and the direction of a pixel's
+    /// ray, for drawing a scene with more than the floor in it.
+    pub fn ray(&self, pixel: [f64; 2], pose: &ViewPose) -> ([f64; 3], [f64; 3]) {
+        let r = tilt(pose.roll_rad, pose.pitch_rad);
+        (self.optical_centre(pose, &r), mul(&r, self.ray_in_body(pixel)))
+    }
+
     /// Where a pixel's ray meets the floor, in the heading frame; `None` when the ray does
     /// not go down to it.
     pub fn pixel_to_floor(&self, pixel: [f64; 2], pose: &ViewPose) -> Option<[f64; 2]> {

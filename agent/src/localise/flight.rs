@@ -7,8 +7,7 @@
 
 use super::camera::CameraModel;
 use super::gray::GrayImage;
-use super::synthetic::{render_floor_view, BodyPose, SyntheticOptions};
-use crate::indoor::floor::floor_texture;
+use super::synthetic::{render_view, BodyPose, SyntheticOptions, SyntheticScene};
 use crate::indoor::world::{World, WorldError};
 use crate::io::{OutputError, Outputs};
 use std::path::{Path, PathBuf};
@@ -189,13 +188,13 @@ pub fn write_synthetic_flight(
             reason: e.to_string(),
         })?;
     outputs.write(&dir.join(WORLD_RON), world_text.as_bytes())?;
-    let texture = floor_texture(world, 8192);
+    let scene = SyntheticScene::new(world);
     let mut csv_text = HEADER.join(",") + "\n";
     for i in 0..frames {
         let t = i as f64 / rate_hz;
         let pose = figure_eight(world, t);
-        let frame = render_floor_view(
-            &texture,
+        let frame = render_view(
+            &scene,
             camera,
             &pose,
             &SyntheticOptions {

@@ -187,6 +187,7 @@ pub struct FrameFeatures {
     pub descriptors: Vec<Descriptor>,
     /// Furthest feature from the point below the body.
     pub reach_m: f64,
+    /// Height of the body centre above the floor (not a box top) the frame was read at.
     pub body_height_m: f64,
 }
 
@@ -289,7 +290,15 @@ impl Localiser {
             .filter(|r| r.is_finite() && *r > 0.0)
             .map(|r| body_height_from_range(r, input.roll_rad, input.pitch_rad));
         if let Some(height) = reading {
-            self.body_height_m = Some(height);
+            // Over a box the range reads its top: the floor, which the map is of, is the
+            // box's height further down (the world file is the source of truth).
+            let surface = if self.localised {
+                let cloud = self.summary();
+                self.map.surface_height_m([cloud.x, cloud.y])
+            } else {
+                0.0
+            };
+            self.body_height_m = Some(height + surface);
         }
         let body_height_m = self.body_height_m.ok_or(LocaliseError::NoHeight)?;
         let pose = ViewPose {
@@ -381,6 +390,7 @@ impl Localiser {
             }
         }
         self.resample_if_degenerate();
+        let body_height_m = features.body_height_m;
         self.previous = Some(features);
         let cloud = self.summary();
         if cloud.spread_m > self.config.lost_spread_m {
@@ -391,14 +401,9 @@ impl Localiser {
             None if !self.localised => Status::Lost,
             None => Status::DeadReckoning,
         };
-        let body_height = self.body_height_m.unwrap_or(0.0);
         Estimate {
             time_s: input.time_s,
-            position_m: [
-                cloud.x,
-                cloud.y,
-                body_height + self.map.surface_height_m([cloud.x, cloud.y]),
-            ],
+            position_m: [cloud.x, cloud.y, body_height_m],
             yaw_rad: cloud.yaw,
             spread_m: cloud.spread_m,
             yaw_spread_rad: cloud.yaw_spread,

@@ -1,11 +1,13 @@
 //! A CPU view of the floor as the downward camera sees it from a pose: the tests' and the
-//! bench's stand-in for the twin's renderer. It draws the floor texture only (no boxes or
-//! walls; beyond the floor is dark), sampled nearest like the twin or bilinear, with an
+//! bench's stand-in for the twin's renderer. It draws the floor texture and the tops of the
+//! boxes in their flat colours (no walls or box sides; beyond the floor is dark), the floor
+//! sampled nearest like the twin or bilinear, with an
 //! optional brightness gain and offset (the twin's matte lighting), a slight blur and noise,
 //! so the localiser is tested against frames that are not the map's own pixels.
 
 use super::camera::{CameraModel, ViewPose};
-use crate::indoor::floor::FloorTexture;
+use crate::indoor::floor::{floor_texture, FloorTexture};
+use crate::indoor::world::{colour_rgb, World};
 use crate::vehicle::Image;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -57,30 +59,30 @@ impl Default for SyntheticOptions {
 /// Beyond the floor's edge (walls seen edge-on, or nothing).
 const OUTSIDE: [f32; 3] = [30.0, 30.0, 30.0];
 
-fn invert(m: &[[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
-    let c = |r: usize, k: usize| m[r][k];
-    let cof = [
-        [
-            c(1, 1) * c(2, 2) - c(1, 2) * c(2, 1),
-            c(0, 2) * c(2, 1) - c(0, 1) * c(2, 2),
-            c(0, 1) * c(1, 2) - c(0, 2) * c(1, 1),
-        ],
-        [
-            c(1, 2) * c(2, 0) - c(1, 0) * c(2, 2),
-            c(0, 0) * c(2, 2) - c(0, 2) * c(2, 0),
-            c(0, 2) * c(1, 0) - c(0, 0) * c(1, 2),
-        ],
-        [
-            c(1, 0) * c(2, 1) - c(1, 1) * c(2, 0),
-            c(0, 1) * c(2, 0) - c(0, 0) * c(2, 1),
-            c(0, 0) * c(1, 1) - c(0, 1) * c(1, 0),
-        ],
-    ];
-    let det = c(0, 0) * cof[0][0] + c(0, 1) * cof[1][0] + c(0, 2) * cof[2][0];
-    if det.abs() < 1e-15 {
-        return None;
+/// What the synthetic camera can see: the floor texture and the box tops.
+pub struct SyntheticScene {
+    pub texture: FloorTexture,
+    /// Room-frame rectangle (x0, y0, x1, y1), height and colour (0-255) of each box top.
+    box_tops: Vec<([f64; 4], f64, [f32; 3])>,
+}
+
+impl SyntheticScene {
+    pub fn new(world: &World) -> Self {
+        let s = world.geometry.cell_side_m;
+        let box_tops = world
+            .boxes
+            .iter()
+            .map(|b| {
+                let (x, y) = (b.cell.x as f64 * s, b.cell.y as f64 * s);
+                let colour = colour_rgb(&b.colour).unwrap_or([0.5; 3]).map(|c| c * 255.0);
+                ([x, y, x + s, y + s], world.geometry.box_height_m, colour)
+            })
+            .collect();
+        Self {
+            texture: floor_texture(world, 8192),
+            box_tops,
+        }
     }
-    Some(cof.map(|row| row.map(|v| v / det)))
 }
 
 fn texel(texture: &FloorTexture, x: i64, y: i64) -> [f32; 3] {
@@ -112,10 +114,10 @@ fn sample(texture: &FloorTexture, room: [f64; 2], sampling: Sampling) -> [f32; 3
     }
 }
 
-/// The camera's RGBA frame of the floor from `pose`. Pixels whose ray misses the floor (the
+/// The camera's RGBA frame of the scene from `pose`. Pixels whose ray misses the floor (the
 /// horizon under extreme tilt) are dark.
-pub fn render_floor_view(
-    texture: &FloorTexture,
+pub fn render_view(
+    scene: &SyntheticScene,
     camera: &CameraModel,
     pose: &BodyPose,
     options: &SyntheticOptions,
@@ -126,26 +128,30 @@ pub fn render_floor_view(
         roll_rad: pose.roll_rad,
         pitch_rad: pose.pitch_rad,
     };
-    let to_floor = invert(&camera.floor_homography(&view));
     let (sy, cy) = pose.yaw_rad.sin_cos();
+    let to_room = |p: [f64; 3]| {
+        [
+            pose.position_m[0] + cy * p[0] - sy * p[1],
+            pose.position_m[1] + sy * p[0] + cy * p[1],
+        ]
+    };
     let mut rgb = vec![[0f32; 3]; w * h];
     for v in 0..h {
         for u in 0..w {
-            let value = to_floor.and_then(|m| {
-                let p = [u as f64, v as f64, 1.0];
-                let q: [f64; 3] = std::array::from_fn(|r| m[r][0] * p[0] + m[r][1] * p[1] + m[r][2]);
-                // A floor point in front of the camera has a positive scale.
-                (q[2] > 1e-12).then(|| [q[0] / q[2], q[1] / q[2]])
+            let (c, d) = camera.ray([u as f64, v as f64], &view);
+            // The nearest surface the ray meets going down: a box top, else the floor.
+            let hit_at = |z: f64| {
+                let s = (z - c[2]) / d[2];
+                (d[2] < -1e-12 && s > 0.0).then(|| to_room([c[0] + s * d[0], c[1] + s * d[1], z]))
+            };
+            let box_top = scene.box_tops.iter().find_map(|&(r, top, colour)| {
+                let p = hit_at(top)?;
+                (p[0] >= r[0] && p[0] < r[2] && p[1] >= r[1] && p[1] < r[3]).then_some(colour)
             });
-            rgb[v * w + u] = match value {
-                Some(f) => {
-                    let room = [
-                        pose.position_m[0] + cy * f[0] - sy * f[1],
-                        pose.position_m[1] + sy * f[0] + cy * f[1],
-                    ];
-                    sample(texture, room, options.sampling)
-                }
-                None => OUTSIDE,
+            rgb[v * w + u] = match (box_top, hit_at(0.0)) {
+                (Some(colour), _) => colour,
+                (None, Some(room)) => sample(&scene.texture, room, options.sampling),
+                (None, None) => OUTSIDE,
             };
         }
     }
@@ -199,12 +205,11 @@ pub fn render_floor_view(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::indoor::floor::floor_texture;
-    use crate::indoor::world::World;
 
     #[test]
     fn the_view_from_above_a_texel_shows_that_texel_at_the_image_centre() {
-        let texture = floor_texture(&World::demo_room(), 8192);
+        let scene = SyntheticScene::new(&World::demo_room());
+        let texture = &scene.texture;
         let camera = CameraModel::twin_downward();
         // Straight above texel (100, 200), level, 0.5 m up.
         let [x, y] = texture.texel_centre_m(100, 200);
@@ -219,11 +224,35 @@ mod tests {
             offset: 0.0,
             ..SyntheticOptions::default()
         };
-        let frame = render_floor_view(&texture, &camera, &pose, &options);
+        let frame = render_view(&scene, &camera, &pose, &options);
         let want = &texture.rgba[(200 * 512 + 100) * 4..(200 * 512 + 100) * 4 + 3];
         // Pixel centres straddle the optical axis; the four nearest all see that texel.
         for (u, v) in [(159, 119), (160, 120)] {
             assert_eq!(&frame.pixel(u, v)[..3], want);
         }
+    }
+
+    #[test]
+    fn a_box_below_is_seen_as_its_flat_colour() {
+        let world = World::demo_room();
+        let scene = SyntheticScene::new(&world);
+        let camera = CameraModel::twin_downward();
+        // Above the middle of the blue box at cell (3, 3).
+        let pose = BodyPose {
+            position_m: [1.75, 1.75, 0.5],
+            roll_rad: 0.05,
+            pitch_rad: 0.0,
+            yaw_rad: 1.0,
+        };
+        let options = SyntheticOptions {
+            gain: 1.0,
+            offset: 0.0,
+            ..SyntheticOptions::default()
+        };
+        let frame = render_view(&scene, &camera, &pose, &options);
+        let blue = colour_rgb("blue").unwrap().map(|c| (c * 255.0).round() as u8);
+        assert_eq!(frame.pixel(160, 120)[..3], blue);
+        // The corners of the view see the floor around the box.
+        assert_ne!(frame.pixel(0, 0)[..3], blue);
     }
 }

@@ -6,26 +6,21 @@ use super::floor_map::{FloorMap, MapParams};
 use super::gray::GrayImage;
 use super::mcl::{Estimate, LocaliseError, Localiser, LocaliserInput, MclConfig, Motion, Status};
 use super::rigid::wrap_angle;
-use super::synthetic::{render_floor_view, BodyPose, SyntheticOptions};
-use crate::indoor::floor::{floor_texture, FloorTexture};
+use super::synthetic::{render_view, BodyPose, SyntheticOptions, SyntheticScene};
 use crate::indoor::world::{Column, Rect, World};
 use std::sync::Arc;
 
 struct Flight {
     world: World,
-    texture: FloorTexture,
+    scene: SyntheticScene,
     map: Arc<FloorMap>,
 }
 
 impl Flight {
     fn over(world: World) -> Self {
-        let texture = floor_texture(&world, 8192);
+        let scene = SyntheticScene::new(&world);
         let map = Arc::new(FloorMap::build(&world, &MapParams::default()).unwrap());
-        Self {
-            world,
-            texture,
-            map,
-        }
+        Self { world, scene, map }
     }
 
     /// What the twin's camera would see: nearest sampling, darker, a little noise.
@@ -35,7 +30,7 @@ impl Flight {
             noise_sigma: 2.0,
             ..SyntheticOptions::default()
         };
-        let image = render_floor_view(&self.texture, &CameraModel::twin_downward(), pose, &options);
+        let image = render_view(&self.scene, &CameraModel::twin_downward(), pose, &options);
         GrayImage::from_vehicle_image(&image).unwrap()
     }
 
@@ -238,4 +233,55 @@ fn the_same_flight_twice_gives_the_same_estimates_bit_for_bit() {
             .collect::<Vec<_>>()
     };
     assert_eq!(run(), run());
+}
+
+#[test]
+fn over_a_box_the_range_reads_its_top_and_the_height_stays_above_the_floor() {
+    let flight = Flight::over(World::demo_room());
+    // Sideways across the green box at cell (2, 0), nose to +y, 0.5 m above the floor.
+    let poses: Vec<BodyPose> = (0..50)
+        .map(|i| BodyPose {
+            position_m: [0.6 + 0.025 * i as f64, 0.25, 0.5],
+            roll_rad: -0.02,
+            pitch_rad: 0.0,
+            yaw_rad: std::f64::consts::FRAC_PI_2,
+        })
+        .collect();
+    let mut localiser = flight.localiser(MclConfig::default());
+    localiser.start_at(0.6, 0.25, std::f64::consts::FRAC_PI_2, 0.02);
+    let estimates = flight.fly(&mut localiser, &poses, |i| true_motion(&poses, i, 1.0));
+    let over_box = poses
+        .iter()
+        .filter(|p| (1.0..1.5).contains(&p.position_m[0]))
+        .count();
+    assert!(over_box >= 15);
+    // Only the frame or two where the range has stepped onto the box before the estimate
+    // has may read the wrong height.
+    let wrong_height = estimates
+        .iter()
+        .zip(&poses)
+        .filter(|(e, t)| (e.position_m[2] - t.position_m[2]).abs() > 0.01)
+        .count();
+    assert!(wrong_height <= 4, "{wrong_height} frames at the wrong height");
+    for (e, truth) in estimates.iter().zip(&poses) {
+        let (d, dyaw) = error(e, truth);
+        assert!(d < 0.03 && dyaw < 2.0, "{d} m {dyaw} deg at {e:?}");
+    }
+    assert_eq!(estimates.last().unwrap().status, Status::Tracking);
+}
+
+#[test]
+fn without_a_range_reading_yet_the_localiser_says_it_needs_the_height() {
+    let flight = Flight::over(World::demo_room());
+    let mut localiser = flight.localiser(MclConfig::default());
+    let image = GrayImage::new(320, 240);
+    let input = LocaliserInput {
+        time_s: 0.0,
+        image: &image,
+        range_m: None,
+        roll_rad: 0.0,
+        pitch_rad: 0.0,
+        odometry: None,
+    };
+    assert_eq!(localiser.update(&input).unwrap_err(), LocaliseError::NoHeight);
 }
