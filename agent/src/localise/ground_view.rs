@@ -99,6 +99,17 @@ impl GroundView {
         ]
     }
 
+    /// The pixel nearest a heading-frame floor point, if inside the view.
+    pub fn pixel_of(&self, floor: [f64; 2]) -> Option<(u32, u32)> {
+        let x = ((floor[0] - self.origin_m[0]) / self.metres_per_px).round();
+        let y = ((self.origin_m[1] - floor[1]) / self.metres_per_px).round();
+        let inside = x >= 0.0
+            && y >= 0.0
+            && x < f64::from(self.image.width)
+            && y < f64::from(self.image.height);
+        inside.then_some((x as u32, y as u32))
+    }
+
     /// Whether every pixel a feature at `(x, y)` reads (its disc and tests, plus the FAST
     /// circle) was seen by the camera: the edge of the seen area is no corner of the floor.
     pub fn patch_seen(&self, x: u32, y: u32) -> bool {

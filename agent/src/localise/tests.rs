@@ -14,22 +14,27 @@ struct Flight {
     world: World,
     scene: SyntheticScene,
     map: Arc<FloorMap>,
+    look: SyntheticOptions,
 }
 
 impl Flight {
     fn over(world: World) -> Self {
         let scene = SyntheticScene::new(&world);
         let map = Arc::new(FloorMap::build(&world, &MapParams::default()).unwrap());
-        Self { world, scene, map }
+        Self {
+            world,
+            scene,
+            map,
+            // What the twin's camera would see: nearest sampling, darker, a little noise.
+            look: SyntheticOptions {
+                noise_sigma: 2.0,
+                ..SyntheticOptions::default()
+            },
+        }
     }
 
-    /// What the twin's camera would see: nearest sampling, darker, a little noise.
     fn frame(&self, pose: &BodyPose, seed: u64) -> GrayImage {
-        let options = SyntheticOptions {
-            seed,
-            noise_sigma: 2.0,
-            ..SyntheticOptions::default()
-        };
+        let options = SyntheticOptions { seed, ..self.look };
         let image = render_view(&self.scene, &CameraModel::twin_downward(), pose, &options);
         GrayImage::from_vehicle_image(&image).unwrap()
     }
@@ -120,6 +125,27 @@ fn from_an_unknown_start_the_first_frame_finds_the_drone() {
     let poses = figure_eight_poses(&flight.world, 12, 10.0);
     let mut localiser = flight.localiser(MclConfig::default());
     localiser.start_unknown();
+    let estimates = flight.fly(&mut localiser, &poses, |_| None);
+    assert_eq!(estimates[0].status, Status::Relocalised);
+    for (e, truth) in estimates.iter().zip(&poses) {
+        let (d, dyaw) = error(e, truth);
+        assert!(d < 0.03 && dyaw < 2.0, "{d} m {dyaw} deg at {e:?}");
+    }
+}
+
+#[test]
+fn dim_blurred_noisy_frames_still_localise_from_an_unknown_start() {
+    let mut flight = Flight::over(World::demo_room());
+    flight.look = SyntheticOptions {
+        sampling: super::synthetic::Sampling::Bilinear,
+        gain: 0.5,
+        offset: 30.0,
+        blur: true,
+        noise_sigma: 6.0,
+        seed: 0,
+    };
+    let poses = figure_eight_poses(&flight.world, 12, 10.0);
+    let mut localiser = flight.localiser(MclConfig::default());
     let estimates = flight.fly(&mut localiser, &poses, |_| None);
     assert_eq!(estimates[0].status, Status::Relocalised);
     for (e, truth) in estimates.iter().zip(&poses) {
@@ -284,4 +310,93 @@ fn without_a_range_reading_yet_the_localiser_says_it_needs_the_height() {
         odometry: None,
     };
     assert_eq!(localiser.update(&input).unwrap_err(), LocaliseError::NoHeight);
+}
+
+/// Features of one view, in room metres.
+fn room_features(
+    flight: &Flight,
+    pose: &BodyPose,
+) -> (super::ground_view::GroundView, Vec<([f64; 2], super::orb::Descriptor)>) {
+    use super::camera::ViewPose;
+    use super::ground_view::GroundView;
+    use super::orb::{extract_with, OrbConfig};
+    let image = flight.frame(pose, 3);
+    let view_pose = ViewPose {
+        body_height_m: pose.position_m[2],
+        roll_rad: pose.roll_rad,
+        pitch_rad: pose.pitch_rad,
+    };
+    let view = GroundView::new(&image, &CameraModel::twin_downward(), &view_pose, 256.0).unwrap();
+    let blurred = view.image.blurred();
+    let (s, c) = pose.yaw_rad.sin_cos();
+    let found = extract_with(&view.image, &blurred, &OrbConfig::default(), |x, y| {
+        view.patch_seen(x, y)
+    })
+    .iter()
+    .map(|f| {
+        let p = view.floor_point(f.keypoint.x, f.keypoint.y);
+        let room = [
+            pose.position_m[0] + c * p[0] - s * p[1],
+            pose.position_m[1] + s * p[0] + c * p[1],
+        ];
+        (room, f.descriptor)
+    })
+    .collect();
+    (view, found)
+}
+
+#[test]
+fn orb_finds_the_same_floor_features_after_a_turn_a_shift_and_a_climb() {
+    use super::orb::hamming;
+    let flight = Flight::over(World::demo_room());
+    let a = BodyPose {
+        position_m: [1.0, 1.0, 0.5],
+        roll_rad: 0.02,
+        pitch_rad: -0.03,
+        yaw_rad: 0.2,
+    };
+    // 40 degrees of turn, 9 cm of shift, 8 cm higher, another tilt.
+    let b = BodyPose {
+        position_m: [1.08, 0.96, 0.58],
+        roll_rad: -0.05,
+        pitch_rad: 0.04,
+        yaw_rad: 0.2 + 40f64.to_radians(),
+    };
+    let (_, in_a) = room_features(&flight, &a);
+    let (view_b, in_b) = room_features(&flight, &b);
+    // A's features that B could have found: inside B's seen area.
+    let (s, c) = b.yaw_rad.sin_cos();
+    let visible: Vec<_> = in_a
+        .iter()
+        .filter(|(p, _)| {
+            let (dx, dy) = (p[0] - b.position_m[0], p[1] - b.position_m[1]);
+            view_b
+                .pixel_of([c * dx + s * dy, -s * dx + c * dy])
+                .is_some_and(|(x, y)| view_b.patch_seen(x, y))
+        })
+        .collect();
+    let mut repeated = 0;
+    let mut similar = 0;
+    for (p, d) in &visible {
+        let nearest = in_b
+            .iter()
+            .min_by(|x, y| {
+                let dx = (x.0[0] - p[0]).hypot(x.0[1] - p[1]);
+                let dy = (y.0[0] - p[0]).hypot(y.0[1] - p[1]);
+                dx.total_cmp(&dy)
+            })
+            .unwrap();
+        // Within two pixels (8 mm) of where A saw it.
+        if (nearest.0[0] - p[0]).hypot(nearest.0[1] - p[1]) < 0.008 {
+            repeated += 1;
+            similar += usize::from(hamming(d, &nearest.1) < 64);
+        }
+    }
+    let n = visible.len();
+    assert!(n >= 100, "only {n} of A's features in B's view");
+    // 112 of 245 (46%) when written: each view keeps its own strongest 300 by buckets, so
+    // a corner kept in one may be crowded out of the other.
+    assert!(repeated * 5 >= n * 2, "{repeated} of {n} found again");
+    eprintln!("{repeated} of {n} found again, {similar} with similar descriptors");
+    assert!(similar * 10 >= repeated * 7, "{similar} of {repeated} descriptors similar");
 }
