@@ -175,7 +175,21 @@ pub const BUILTIN_WORLDS: [&str; 2] = ["indoor", "indoor-7x7x4"];
 const DEMO_ROOM_RON: &str = include_str!("../../../scenarios/worlds/indoor.ron");
 const LARGE_ROOM_RON: &str = include_str!("../../../scenarios/worlds/indoor-7x7x4.ron");
 
+/// A box covers this share of its cell's side (centred), so a drone above it sees floor
+/// around it. The twin's solids, the localiser's map of box tops and the synthetic views all
+/// read it here.
+pub const BOX_FOOTPRINT: f64 = 0.6;
+
 impl World {
+    /// The top of a box as a floor-plan rectangle `[x0, y0, x1, y1]` in metres (see
+    /// [`BOX_FOOTPRINT`]).
+    pub fn box_top_m(&self, b: &BoxSpec) -> [f64; 4] {
+        let s = self.geometry.cell_side_m;
+        let half = s * BOX_FOOTPRINT / 2.0;
+        let (cx, cy) = ((b.cell.x as f64 + 0.5) * s, (b.cell.y as f64 + 0.5) * s);
+        [cx - half, cy - half, cx + half, cy + half]
+    }
+
     /// PiDrone's demonstration room (4 x 4 x 2), built in so it needs no file.
     pub fn demo_room() -> Self {
         Self::from_ron_str(DEMO_ROOM_RON, "<built-in indoor>").expect("built-in world is valid")

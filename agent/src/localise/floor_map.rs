@@ -13,7 +13,7 @@
 use super::gray::GrayImage;
 use super::orb::{self, Descriptor, OrbConfig};
 use crate::indoor::floor::{floor_texture, FLOOR_GENERATOR_VERSION};
-use crate::indoor::world::{Column, World};
+use crate::indoor::world::World;
 use crate::io::{OutputError, Outputs};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -191,22 +191,10 @@ fn map_image(world: &World, params: &MapParams) -> (GrayImage, [f64; 2]) {
 }
 
 fn box_tops(world: &World) -> Vec<([f64; 4], f64)> {
-    let s = world.geometry.cell_side_m;
     world
         .boxes
         .iter()
-        .map(|b| {
-            let Column { x, y } = b.cell;
-            (
-                [
-                    x as f64 * s,
-                    y as f64 * s,
-                    (x + 1) as f64 * s,
-                    (y + 1) as f64 * s,
-                ],
-                world.geometry.box_height_m,
-            )
-        })
+        .map(|b| (world.box_top_m(b), world.geometry.box_height_m))
         .collect()
 }
 

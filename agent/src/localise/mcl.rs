@@ -209,7 +209,15 @@ pub struct Localiser {
     bad_updates: u32,
     previous: Option<FrameFeatures>,
     body_height_m: Option<f64>,
+    /// Consecutive range readings far from the trusted height.
+    height_jumps: u32,
 }
+
+/// Between two frames (1/20 s) the height changes by centimetres; a reading further than this
+/// from the last trusted height is held back as a likely outlier...
+const HEIGHT_GATE_M: f64 = 0.12;
+/// ...until this many readings in a row say so (a real step: a box's edge, a climb).
+const HEIGHT_JUMPS_TO_ACCEPT: u32 = 3;
 
 fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
     let u1 = rng.random::<f64>().max(1e-300);
@@ -231,6 +239,7 @@ impl Localiser {
             bad_updates: 0,
             previous: None,
             body_height_m: None,
+            height_jumps: 0,
         };
         localiser.start_unknown();
         localiser
@@ -276,6 +285,27 @@ impl Localiser {
         self.bad_updates = 0;
     }
 
+    /// A range reading is trusted only when it is near the last height, or when readings have
+    /// agreed on a new height for a few frames: an IR range finder's outliers (a reflection, a
+    /// missed return) would otherwise jump the height, and with it the scale of every frame
+    /// and the altitude the flight controller is sent.
+    fn gate_height(&mut self, height_m: f64) -> f64 {
+        let Some(previous) = self.body_height_m else {
+            return height_m;
+        };
+        if (height_m - previous).abs() <= HEIGHT_GATE_M {
+            self.height_jumps = 0;
+            return height_m;
+        }
+        self.height_jumps += 1;
+        if self.height_jumps >= HEIGHT_JUMPS_TO_ACCEPT {
+            self.height_jumps = 0;
+            height_m
+        } else {
+            previous
+        }
+    }
+
     /// The frame's features on the floor (the costly half of an update, separate so a bench
     /// can time it).
     pub fn frame_features(
@@ -303,7 +333,7 @@ impl Localiser {
             } else {
                 0.0
             };
-            self.body_height_m = Some(height + surface);
+            self.body_height_m = Some(self.gate_height(height + surface));
         }
         let body_height_m = self.body_height_m.ok_or(LocaliseError::NoHeight)?;
         let pose = ViewPose {

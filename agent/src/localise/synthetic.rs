@@ -68,14 +68,12 @@ pub struct SyntheticScene {
 
 impl SyntheticScene {
     pub fn new(world: &World) -> Self {
-        let s = world.geometry.cell_side_m;
         let box_tops = world
             .boxes
             .iter()
             .map(|b| {
-                let (x, y) = (b.cell.x as f64 * s, b.cell.y as f64 * s);
                 let colour = colour_rgb(&b.colour).unwrap_or([0.5; 3]).map(|c| c * 255.0);
-                ([x, y, x + s, y + s], world.geometry.box_height_m, colour)
+                (world.box_top_m(b), world.geometry.box_height_m, colour)
             })
             .collect();
         Self {

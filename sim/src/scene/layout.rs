@@ -28,8 +28,7 @@ pub struct Solid {
 
 pub const WALL_THICKNESS_M: f64 = 0.02;
 pub const FLOOR_THICKNESS_M: f64 = 0.05;
-/// A box covers this share of its cell's side, so a drone above it sees floor around it.
-pub const BOX_FOOTPRINT: f64 = 0.6;
+pub use aerie_agent::indoor::world::BOX_FOOTPRINT;
 
 /// Height of walls and ceiling: half a layer above the top layer's centre.
 pub fn ceiling_height_m(world: &World) -> f64 {
