@@ -129,10 +129,16 @@ impl<'a> LocalisedVehicle<'a> {
             pitch_rad: frame.attitude_rad[1],
             odometry,
         };
-        let estimate = self
-            .localiser
-            .update(&input)
-            .map_err(|e| VehicleError::Localisation(e.to_string()))?;
+        let estimate = match self.localiser.update(&input) {
+            Ok(estimate) => estimate,
+            Err(e) => {
+                // Nothing the localiser says can be trusted now: keep still, say why.
+                let why = format!("at t = {:.2} s: {e}; holding", frame.time_s);
+                self.inner.hold()?;
+                self.lost = Some(why.clone());
+                return Err(VehicleError::Localisation(why));
+            }
+        };
         self.estimates.push(estimate);
         match estimate.status {
             Status::Lost if !self.ever_localised => {}
@@ -197,5 +203,228 @@ impl Vehicle for LocalisedVehicle<'_> {
 
     fn sensor_suite(&self) -> SensorSuite {
         self.inner.sensor_suite()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::indoor::world::World;
+    use crate::localise::synthetic::{render_view, BodyPose, SyntheticOptions, SyntheticScene};
+    use crate::localise::{CameraModel, FloorMap, MapParams, MclConfig};
+    use std::sync::{Arc, OnceLock};
+
+    /// A vehicle that flies in a straight line at a constant velocity and films the demo
+    /// room's floor (the CPU's synthetic view); it takes vision poses and keeps the last.
+    struct Glider {
+        world_scene: &'static SyntheticScene,
+        state: VehicleState,
+        frame_size: (u32, u32),
+        /// Frames drawn plain grey from this time on (a floor the camera cannot read).
+        blind_from_s: f64,
+        next_frame_s: f64,
+        pending: SensorReadings,
+        last_pose: Option<VisionPose>,
+        holding: bool,
+    }
+
+    fn scene() -> &'static SyntheticScene {
+        static SCENE: OnceLock<SyntheticScene> = OnceLock::new();
+        SCENE.get_or_init(|| SyntheticScene::new(&World::demo_room()))
+    }
+
+    fn map() -> Arc<FloorMap> {
+        static MAP: OnceLock<Arc<FloorMap>> = OnceLock::new();
+        MAP.get_or_init(|| {
+            Arc::new(FloorMap::build(&World::demo_room(), &MapParams::default()).unwrap())
+        })
+        .clone()
+    }
+
+    impl Glider {
+        fn new(frame_size: (u32, u32), blind_from_s: f64) -> Self {
+            Self {
+                world_scene: scene(),
+                state: VehicleState {
+                    time_s: 0.0,
+                    position_m: [0.5, 0.6, 0.5],
+                    velocity_m_s: [0.2, 0.05, 0.0],
+                    attitude_rad: [0.0; 3],
+                    armed: true,
+                    on_ground: false,
+                },
+                frame_size,
+                blind_from_s,
+                next_frame_s: 0.05,
+                pending: SensorReadings::default(),
+                last_pose: None,
+                holding: false,
+            }
+        }
+    }
+
+    impl Vehicle for Glider {
+        fn state(&self) -> Result<VehicleState, VehicleError> {
+            Ok(self.state)
+        }
+        fn command(&mut self, cmd: VehicleCommand) -> Result<(), VehicleError> {
+            if cmd == VehicleCommand::Hold {
+                self.holding = true;
+                self.state.velocity_m_s = [0.0; 3];
+            }
+            Ok(())
+        }
+        fn advance(&mut self, dt_s: f64) -> Result<VehicleState, VehicleError> {
+            let s = &mut self.state;
+            s.time_s += dt_s;
+            for (p, v) in s.position_m.iter_mut().zip(s.velocity_m_s) {
+                *p += v * dt_s;
+            }
+            if s.time_s + 1e-9 >= self.next_frame_s {
+                self.next_frame_s += 0.05;
+                let camera = CameraModel::twin_downward();
+                let pose = BodyPose {
+                    position_m: s.position_m,
+                    roll_rad: 0.0,
+                    pitch_rad: 0.0,
+                    yaw_rad: 0.0,
+                };
+                let mut image = render_view(
+                    self.world_scene,
+                    &camera,
+                    &pose,
+                    &SyntheticOptions::default(),
+                );
+                if s.time_s >= self.blind_from_s {
+                    image.rgba.iter_mut().for_each(|v| *v = 128);
+                }
+                if self.frame_size != (image.width, image.height) {
+                    image = Image {
+                        width: self.frame_size.0,
+                        height: self.frame_size.1,
+                        rgba: vec![128; (self.frame_size.0 * self.frame_size.1 * 4) as usize],
+                    };
+                }
+                self.pending.range.push(RangeSample {
+                    time_s: s.time_s,
+                    range_m: Some(s.position_m[2]),
+                });
+                self.pending.frames.push(CameraFrame {
+                    time_s: s.time_s,
+                    attitude_rad: [0.0; 3],
+                    image,
+                });
+            }
+            Ok(self.state)
+        }
+        fn capture_photo(&mut self) -> Result<Image, VehicleError> {
+            Err(VehicleError::NoCamera("a glider".into()))
+        }
+        fn sensor_suite(&self) -> SensorSuite {
+            SensorSuite {
+                downward_camera_hz: Some(20.0),
+                downward_camera_size: Some([320, 240]),
+                range_finder: true,
+                imu_hz: None,
+                external_vision: true,
+            }
+        }
+        fn take_sensor_readings(&mut self) -> Result<SensorReadings, VehicleError> {
+            Ok(std::mem::take(&mut self.pending))
+        }
+        fn send_vision_pose(&mut self, pose: VisionPose) -> Result<(), VehicleError> {
+            self.last_pose = Some(pose);
+            Ok(())
+        }
+    }
+
+    fn localiser_with(config: MclConfig) -> Localiser {
+        let mut l = Localiser::new(map(), CameraModel::twin_downward(), config, 3);
+        l.start_at(0.5, 0.6, 0.0, 0.02);
+        l
+    }
+
+    fn localiser() -> Localiser {
+        localiser_with(MclConfig::default())
+    }
+
+    #[test]
+    fn the_loop_sends_the_vehicle_poses_near_where_it_truly_is() {
+        let mut glider = Glider::new((320, 240), f64::INFINITY);
+        let mut v = LocalisedVehicle::new(&mut glider, localiser()).unwrap();
+        for _ in 0..200 {
+            v.advance(0.01).unwrap();
+        }
+        assert_eq!(v.estimates().len(), 40);
+        drop(v);
+        let pose = glider.last_pose.expect("poses were sent");
+        let truth = glider.state.position_m;
+        let error = (pose.position_m[0] - truth[0]).hypot(pose.position_m[1] - truth[1]);
+        assert!(error < 0.03, "{error} m from the truth");
+    }
+
+    #[test]
+    fn frames_of_the_wrong_size_stop_the_loop_and_hold_the_vehicle() {
+        let mut glider = Glider::new((160, 120), f64::INFINITY);
+        let mut v = LocalisedVehicle::new(&mut glider, localiser()).unwrap();
+        let err = (0..10)
+            .find_map(|_| v.advance(0.01).err())
+            .expect("the wrong size was noticed")
+            .to_string();
+        assert!(
+            err.contains("localisation failed") && err.contains("160"),
+            "{err}"
+        );
+        // Once stopped it stays stopped, and refuses to be flown anywhere.
+        assert!(v.advance(0.01).is_err());
+        assert!(v.go_to([1.0, 1.0, 0.5]).is_err());
+        drop(v);
+        assert!(glider.holding);
+    }
+
+    #[test]
+    fn a_localiser_that_can_no_longer_see_diverges_and_the_vehicle_holds_lost() {
+        // Dead reckoning grows the spread by a few millimetres a frame; a tight limit makes
+        // the divergence come within seconds.
+        let config = MclConfig {
+            lost_spread_m: 0.03,
+            ..MclConfig::default()
+        };
+        let mut glider = Glider::new((320, 240), 0.5);
+        let mut v = LocalisedVehicle::new(&mut glider, localiser_with(config)).unwrap();
+        let err = (0..3000)
+            .find_map(|_| v.advance(0.01).err())
+            .expect("the localiser diverged")
+            .to_string();
+        assert!(err.starts_with("lost:"), "{err}");
+        drop(v);
+        assert!(glider.holding);
+    }
+
+    #[test]
+    fn a_vehicle_without_the_sensors_is_refused_naming_what_it_lacks() {
+        struct Bare;
+        impl Vehicle for Bare {
+            fn state(&self) -> Result<VehicleState, VehicleError> {
+                Err(VehicleError::Link("bare".into()))
+            }
+            fn command(&mut self, _: VehicleCommand) -> Result<(), VehicleError> {
+                Ok(())
+            }
+            fn advance(&mut self, _: f64) -> Result<VehicleState, VehicleError> {
+                self.state()
+            }
+            fn capture_photo(&mut self) -> Result<Image, VehicleError> {
+                Err(VehicleError::NoCamera("bare".into()))
+            }
+        }
+        let err = LocalisedVehicle::new(&mut Bare, localiser())
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            err.contains("a downward camera") && err.contains("range finder"),
+            "{err}"
+        );
     }
 }

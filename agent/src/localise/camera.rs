@@ -98,7 +98,10 @@ impl CameraModel {
     /// ray, for drawing a scene with more than the floor in it.
     pub fn ray(&self, pixel: [f64; 2], pose: &ViewPose) -> ([f64; 3], [f64; 3]) {
         let r = tilt(pose.roll_rad, pose.pitch_rad);
-        (self.optical_centre(pose, &r), mul(&r, self.ray_in_body(pixel)))
+        (
+            self.optical_centre(pose, &r),
+            mul(&r, self.ray_in_body(pixel)),
+        )
     }
 
     /// Where a pixel's ray meets the floor, in the heading frame; `None` when the ray does

@@ -506,7 +506,7 @@ impl Reader<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::indoor::world::Rect;
+    use crate::indoor::world::{Column, Rect};
 
     #[test]
     fn the_demo_map_is_thousands_of_features_spread_over_the_room() {

@@ -51,8 +51,8 @@ pub fn draw(title: &str, y_unit: &str, series: &[Series<'_>], y_cap: f64) -> Can
         let points: Vec<[f64; 2]> = s.points.iter().map(|&(t, v)| px(t, v)).collect();
         c.polyline(&points, 2.0, s.colour);
         let lx = left + 10.0 + 220.0 * i as f64;
-        c.line([lx, 392.0], [lx + 30.0, 392.0], 3.0, s.colour);
-        c.text(lx + 36.0, 388.0, 1, s.label, INK);
+        c.line([lx, 406.0], [lx + 30.0, 406.0], 3.0, s.colour);
+        c.text(lx + 36.0, 402.0, 1, s.label, INK);
     }
     c
 }
