@@ -56,6 +56,10 @@ fn default_yaw_tolerance() -> f64 {
     3f64.to_radians()
 }
 
+/// A reported position that moves further than this between two ticks has been corrected, not
+/// flown (at the default 10 ms tick it would be 25 m/s).
+pub const ESTIMATE_JUMP_M: f64 = 0.25;
+
 /// The angle between two headings, in 0..=pi.
 fn angle_between(a: f64, b: f64) -> f64 {
     let d = (a - b).rem_euclid(std::f64::consts::TAU);
@@ -361,6 +365,7 @@ impl Run<'_> {
         let mut state = self.vehicle.state()?;
         let mut best = goal.map_or(f64::INFINITY, |g| state.distance_to(g));
         let mut best_at = state.time_s;
+        let mut previous = state.position_m;
         let status = loop {
             if done(&state) {
                 break StepStatus::Reached;
@@ -370,7 +375,15 @@ impl Run<'_> {
             }
             if let Some(g) = goal {
                 let d = state.distance_to(g);
-                if d < best - self.cfg.blocked_progress_m {
+                // A position that jumps further in one tick than anything flies is the
+                // vehicle's estimate being corrected (a localiser that re-localised): progress
+                // is measured afresh from there.
+                let jumped = norm(sub(state.position_m, previous)) > ESTIMATE_JUMP_M;
+                previous = state.position_m;
+                if jumped {
+                    best = d;
+                    best_at = state.time_s;
+                } else if d < best - self.cfg.blocked_progress_m {
                     best = d;
                     best_at = state.time_s;
                 } else if state.time_s - best_at > self.cfg.blocked_window_s {
@@ -413,6 +426,8 @@ mod tests {
         floor_z: f64,
         /// Commands received, for the tests to read.
         commands: Vec<VehicleCommand>,
+        /// At this time its reported position is corrected by this much (a relocalisation).
+        jump: Option<(f64, [f64; 3])>,
     }
 
     impl PointVehicle {
@@ -432,6 +447,7 @@ mod tests {
                 wall_x,
                 floor_z: 0.0,
                 commands: Vec::new(),
+                jump: None,
             }
         }
     }
@@ -481,6 +497,12 @@ mod tests {
             s.velocity_m_s = std::array::from_fn(|i| (s.position_m[i] - old[i]) / dt_s);
             s.on_ground = s.position_m[2] <= 1e-9;
             s.time_s += dt_s;
+            if let Some((at, by)) = self.jump {
+                if s.time_s >= at {
+                    s.position_m = std::array::from_fn(|i| s.position_m[i] + by[i]);
+                    self.jump = None;
+                }
+            }
             Ok(*s)
         }
         fn capture_photo(&mut self) -> Result<Image, VehicleError> {
@@ -649,5 +671,19 @@ mod tests {
         let p = plan(vec![]);
         let (e, _) = run(&mut v, &p);
         assert_eq!(e.failure.expect("timed out").status, StepStatus::TimedOut);
+    }
+
+    #[test]
+    fn an_estimate_corrected_mid_step_is_not_mistaken_for_a_blocked_step() {
+        // Half way along a 2 m leg the vehicle learns it is 1 m further back than it thought:
+        // the distance to the goal grows at once, then shrinks again as it flies on.
+        let mut v = PointVehicle::new(0.5, f64::INFINITY);
+        v.jump = Some((3.0, [-1.0, 0.0, 0.0]));
+        let p = plan(vec![PlanStep::GoTo {
+            position: [2.25, 0.25, 0.5],
+        }]);
+        let (e, _) = run(&mut v, &p);
+        assert!(e.succeeded(), "{:?}", e.failure);
+        assert!(e.plan_end_state.distance_to([2.25, 0.25, 0.5]) < 0.06);
     }
 }

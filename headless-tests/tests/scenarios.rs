@@ -40,14 +40,20 @@ fn every_scenario_flies_as_expected(
         let on = localiser.unwrap_or(scenario.localisation.localiser);
         let flight = run_localised(&scenario, world.clone(), &ground, on);
         let mut problems = check(&scenario, &world, &flight);
-        if on == LocaliserChoice::Mcl && flight.summary.localisation.is_none() {
+        let flew = flight.summary.plan.is_some();
+        if on == LocaliserChoice::Mcl && flew && flight.summary.localisation.is_none() {
             problems.push("flew on mcl but made no estimate".into());
         }
         let name = path.file_name().unwrap().to_string_lossy();
         let localisation = flight.summary.localisation.map_or(String::new(), |l| {
             format!(
-                ", localisation rmse {:.3} m max {:.3} m yaw {:.2} deg, {} updates, {} relocalisations",
-                l.localisation_rmse_m, l.localisation_max_error_m, l.yaw_rmse_deg, l.updates, l.relocalisations
+                ", localisation rmse {:.3} m max {:.3} m yaw {:.2} deg, {} updates ({} map fixes), {} relocalisations",
+                l.localisation_rmse_m,
+                l.localisation_max_error_m,
+                l.yaw_rmse_deg,
+                l.updates,
+                l.map_fixes,
+                l.relocalisations
             )
         });
         eprintln!(

@@ -11,6 +11,7 @@ use crate::verbs::fly::ReadFn;
 use aerie_agent::executive::{Executive, ExecutiveConfig};
 use aerie_agent::indoor::sequence::plan_sequence;
 use aerie_agent::indoor::world::{Cell, World};
+use aerie_agent::localised_vehicle::MIN_VIEW_HEIGHT_M;
 use aerie_agent::vehicle::{
     CameraFrame, Image, RangeSample, SensorSuite, Vehicle, VehicleCommand, VehicleError,
     VehicleState,
@@ -48,6 +49,12 @@ impl Vehicle for Recorder<'_> {
             while let Some(r) = ranges.next_if(|r| r.time_s <= frame.time_s + 1e-9) {
                 self.last_range = Some(r);
             }
+            // Only frames the localisation loop would use: on the ground and just off it the
+            // camera sees a few centimetres of floor.
+            let range_m = self.last_range.and_then(|r| r.range_m);
+            if range_m.is_none_or(|r| r < MIN_VIEW_HEIGHT_M) {
+                continue;
+            }
             self.seen += 1;
             if (self.seen - 1) % self.keep_every != 0 {
                 continue;
@@ -61,7 +68,7 @@ impl Vehicle for Recorder<'_> {
             self.kept.push(RecordedFrame {
                 frame,
                 truth,
-                range_m: self.last_range.and_then(|r| r.range_m),
+                range_m,
             });
         }
         if let Some(r) = ranges.last() {
@@ -77,7 +84,8 @@ impl Vehicle for Recorder<'_> {
     }
 }
 
-/// Flies `command` from `start` on ground truth and returns every `keep_every`-th frame.
+/// Flies `command` from `start` on ground truth and returns every `keep_every`-th frame taken
+/// at least [`MIN_VIEW_HEIGHT_M`] above what is below.
 pub fn record_frames(
     world: &World,
     start: Cell,
