@@ -135,9 +135,14 @@ impl RecordedFlight {
     }
 }
 
-/// A figure of eight over the middle of the world's floor at 0.5 m, turning and tilting as
-/// a drone does: the pose at `t_s`.
+/// A figure of eight over the middle of the world's floor at 0.5 m (the first layer's
+/// altitude), turning and tilting as a drone does: the pose at `t_s`.
 pub fn figure_eight(world: &World, t_s: f64) -> BodyPose {
+    figure_eight_at(world, t_s, 0.5)
+}
+
+/// [`figure_eight`] around `altitude_m`.
+pub fn figure_eight_at(world: &World, t_s: f64, altitude_m: f64) -> BodyPose {
     let side = world.geometry.cell_side_m;
     let (w, d) = (world.size.x as f64 * side, world.size.y as f64 * side);
     let omega = 0.5;
@@ -146,7 +151,7 @@ pub fn figure_eight(world: &World, t_s: f64) -> BodyPose {
         position_m: [
             w / 2.0 + 0.225 * w * a.sin(),
             d / 2.0 + 0.175 * d * (2.0 * a).sin(),
-            0.5 + 0.04 * (1.5 * a).sin(),
+            altitude_m + 0.04 * (1.5 * a).sin(),
         ],
         roll_rad: 0.06 * (2.0 * a).sin(),
         pitch_rad: 0.05 * a.cos(),
@@ -170,17 +175,41 @@ pub fn range_reading(world: &World, pose: &BodyPose) -> f64 {
     (z - surface) / (pose.roll_rad.cos() * pose.pitch_rad.cos())
 }
 
-/// Writes `frames` frames of [`figure_eight`] at `rate_hz`, rendered by `synthetic`, into
-/// `dir` in the recorded-flight format (its `world.ron` is `world` as RON).
+/// How a synthetic flight is flown and drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SyntheticFlight {
+    pub frames: usize,
+    pub rate_hz: f64,
+    pub altitude_m: f64,
+    pub look: SyntheticOptions,
+}
+
+impl Default for SyntheticFlight {
+    /// Ten seconds at 30 Hz at the first layer's altitude, the twin's look with a little
+    /// noise.
+    fn default() -> Self {
+        Self {
+            frames: 300,
+            rate_hz: 30.0,
+            altitude_m: 0.5,
+            look: SyntheticOptions {
+                noise_sigma: 2.0,
+                ..SyntheticOptions::default()
+            },
+        }
+    }
+}
+
+/// Writes a [`figure_eight_at`] flight rendered by `synthetic` into `dir` in the
+/// recorded-flight format (its `world.ron` is `world` as RON).
 pub fn write_synthetic_flight(
     world: &World,
     camera: &CameraModel,
     dir: &Path,
-    frames: usize,
-    rate_hz: f64,
-    options: &SyntheticOptions,
+    flight: &SyntheticFlight,
     outputs: &Outputs,
 ) -> Result<(), FlightError> {
+    let (frames, rate_hz, options) = (flight.frames, flight.rate_hz, &flight.look);
     outputs.create_dir(dir)?;
     let world_text = ron::ser::to_string_pretty(world, ron::ser::PrettyConfig::default())
         .map_err(|e| FlightError::Read {
@@ -192,7 +221,7 @@ pub fn write_synthetic_flight(
     let mut csv_text = HEADER.join(",") + "\n";
     for i in 0..frames {
         let t = i as f64 / rate_hz;
-        let pose = figure_eight(world, t);
+        let pose = figure_eight_at(world, t, flight.altitude_m);
         let frame = render_view(
             &scene,
             camera,
@@ -242,9 +271,10 @@ mod tests {
             &world,
             &camera,
             &out,
-            3,
-            30.0,
-            &SyntheticOptions::default(),
+            &SyntheticFlight {
+                frames: 3,
+                ..SyntheticFlight::default()
+            },
             &Outputs::default(),
         )
         .unwrap();

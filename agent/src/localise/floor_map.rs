@@ -297,8 +297,9 @@ impl FloorMap {
             .map_or(0.0, |&(_, h)| h)
     }
 
-    /// Indices of the features within `radius_m` of `centre`, in index order.
-    pub fn within(&self, centre: [f64; 2], radius_m: f64) -> Vec<usize> {
+    /// Calls `visit` with the index of every feature within `radius_m` of `centre`, cell
+    /// by cell.
+    fn for_each_within(&self, centre: [f64; 2], radius_m: f64, mut visit: impl FnMut(usize)) {
         let cell = |v: f64, n: usize| ((v / CELL_SIDE_M).floor().max(0.0) as usize).min(n - 1);
         let (x0, x1) = (
             cell(centre[0] - radius_m, self.cells_x),
@@ -309,19 +310,49 @@ impl FloorMap {
             cell(centre[1] + radius_m, self.cells_y),
         );
         let r2 = radius_m * radius_m;
-        let mut out = Vec::new();
         for cy in y0..=y1 {
             for cx in x0..=x1 {
                 for &i in &self.cells[cy * self.cells_x + cx] {
                     let p = self.features[i as usize].position_m;
                     if (p[0] - centre[0]).powi(2) + (p[1] - centre[1]).powi(2) <= r2 {
-                        out.push(i as usize);
+                        visit(i as usize);
                     }
                 }
             }
         }
+    }
+
+    /// Indices of the features within `radius_m` of `centre`, in index order.
+    pub fn within(&self, centre: [f64; 2], radius_m: f64) -> Vec<usize> {
+        let mut out = Vec::new();
+        self.for_each_within(centre, radius_m, |i| out.push(i));
         out.sort_unstable();
         out
+    }
+
+    /// The feature within `radius_m` of `centre` whose descriptor is nearest `descriptor`:
+    /// its index, its distance and the second-nearest distance there (`u32::MAX` when it is
+    /// alone). Ties go to the lower index.
+    pub fn nearest_within(
+        &self,
+        descriptor: &Descriptor,
+        centre: [f64; 2],
+        radius_m: f64,
+    ) -> Option<(usize, u32, u32)> {
+        let mut best: Option<(usize, u32)> = None;
+        let mut second = u32::MAX;
+        self.for_each_within(centre, radius_m, |i| {
+            let d = orb::hamming(descriptor, &self.descriptors[i]);
+            match best {
+                Some((bi, bd)) if d > bd || (d == bd && i > bi) => second = second.min(d),
+                Some((_, bd)) => {
+                    second = second.min(bd);
+                    best = Some((i, d));
+                }
+                None => best = Some((i, d)),
+            }
+        });
+        best.map(|(i, d)| (i, d, second))
     }
 
     pub fn to_bytes(&self) -> Vec<u8> {

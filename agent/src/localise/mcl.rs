@@ -58,7 +58,8 @@ pub struct MclConfig {
     pub gate_yaw_rad: f64,
     /// Past this spread the filter says it is lost and searches the whole map.
     pub lost_spread_m: f64,
-    /// Added to the frame's reach and the cloud's spread when choosing map candidates.
+    /// Radius, beyond the cloud's three spreads, around each feature's predicted place in
+    /// which its map match is looked for.
     pub search_margin_m: f64,
     /// Match consecutive frames for the motion update (else odometry only).
     pub visual_odometry: bool,
@@ -355,15 +356,21 @@ impl Localiser {
         let (mut matches, mut inliers) = (0, 0);
         let textured = features.points_m.len() >= self.config.min_matches;
         if !self.localised {
-            if let Some((fit, m)) = self.fit_to_map(&features, None) {
+            if let Some((fit, m)) = self.fit_to_map(&features, Search::Anywhere) {
                 self.restart_at(&fit);
                 (matches, inliers) = (m, fit.inliers.len());
                 status = Some(Status::Relocalised);
             }
         } else if textured {
             let cloud = self.summary();
-            let radius = features.reach_m + 3.0 * cloud.spread_m + self.config.search_margin_m;
-            let fit = self.fit_to_map(&features, Some(([cloud.x, cloud.y], radius)));
+            // Each feature is looked for where the cloud's pose puts it, as far off as the
+            // cloud's spread (and its yaw spread at the feature's distance) allows.
+            let search = Search::Guided {
+                pose: [cloud.x, cloud.y, cloud.yaw],
+                radius_m: self.config.search_margin_m + 3.0 * cloud.spread_m,
+                radius_per_m: 3.0 * cloud.yaw_spread,
+            };
+            let fit = self.fit_to_map(&features, search);
             let near = fit.as_ref().filter(|(f, _)| {
                 let d = (f.translation_m[0] - cloud.x).hypot(f.translation_m[1] - cloud.y);
                 let dyaw = wrap_angle(f.yaw_rad - cloud.yaw).abs();
@@ -382,7 +389,7 @@ impl Localiser {
                 }
             }
             if self.bad_updates >= self.config.bad_updates_before_reinit {
-                if let Some((f, m)) = self.fit_to_map(&features, None) {
+                if let Some((f, m)) = self.fit_to_map(&features, Search::Anywhere) {
                     self.restart_at(&f);
                     (matches, inliers) = (m, f.inliers.len());
                     status = Some(Status::Relocalised);
@@ -476,42 +483,46 @@ impl Localiser {
         fit_ransac(&pairs, &ransac, &mut self.rng)
     }
 
-    /// The body's pose in the room from the frame's features matched to the map, near a
-    /// prior or (with `None`) anywhere; with the count of matches tried.
-    fn fit_to_map(
-        &mut self,
-        features: &FrameFeatures,
-        near: Option<([f64; 2], f64)>,
-    ) -> Option<(RigidFit, usize)> {
+    /// The body's pose in the room from the frame's features matched to the map, with the
+    /// count of matches that passed the ratio test.
+    fn fit_to_map(&mut self, features: &FrameFeatures, search: Search) -> Option<(RigidFit, usize)> {
         if features.points_m.len() < self.config.min_matches {
             return None;
         }
         let map = Arc::clone(&self.map);
-        let (indices, candidates): (Vec<usize>, Vec<Descriptor>) = match near {
-            Some((centre, radius)) => {
-                let idx = map.within(centre, radius);
-                let d = idx.iter().map(|&i| map.descriptors()[i]).collect();
-                (idx, d)
+        let (ratio, max_distance) = (self.config.ratio, self.config.max_hamming);
+        let pairs: Vec<([f64; 2], [f64; 2])> = match search {
+            Search::Anywhere => {
+                match_ratio(&features.descriptors, map.descriptors(), ratio, max_distance)
+                    .iter()
+                    .map(|m| (features.points_m[m.query], map.features()[m.candidate].position_m))
+                    .collect()
             }
-            None => ((0..map.features().len()).collect(), map.descriptors().to_vec()),
+            Search::Guided {
+                pose,
+                radius_m,
+                radius_per_m,
+            } => {
+                let (s, c) = pose[2].sin_cos();
+                features
+                    .points_m
+                    .iter()
+                    .zip(&features.descriptors)
+                    .filter_map(|(p, d)| {
+                        let predicted = [
+                            pose[0] + c * p[0] - s * p[1],
+                            pose[1] + s * p[0] + c * p[1],
+                        ];
+                        let radius = radius_m + radius_per_m * p[0].hypot(p[1]);
+                        let (i, best, second) = map.nearest_within(d, predicted, radius)?;
+                        let passes = second == u32::MAX || f64::from(best) < ratio * f64::from(second);
+                        (best <= max_distance && passes).then(|| (*p, map.features()[i].position_m))
+                    })
+                    .collect()
+            }
         };
-        let found = match_ratio(
-            &features.descriptors,
-            &candidates,
-            self.config.ratio,
-            self.config.max_hamming,
-        );
-        let pairs: Vec<_> = found
-            .iter()
-            .map(|m| {
-                (
-                    features.points_m[m.query],
-                    map.features()[indices[m.candidate]].position_m,
-                )
-            })
-            .collect();
         let ransac = self.ransac();
-        fit_ransac(&pairs, &ransac, &mut self.rng).map(|fit| (fit, found.len()))
+        fit_ransac(&pairs, &ransac, &mut self.rng).map(|fit| (fit, pairs.len()))
     }
 
     /// Standard deviations of a fit's pose: its residual spread over the inliers' count,
@@ -601,6 +612,19 @@ impl Localiser {
             yaw_spread: var_yaw.sqrt(),
         }
     }
+}
+
+/// Where the map is searched for a frame's features.
+enum Search {
+    /// The whole map (global localisation, recovery).
+    Anywhere,
+    /// Near where `pose` (x, y, yaw) puts each feature: within `radius_m` plus
+    /// `radius_per_m` per metre of the feature's distance from the body.
+    Guided {
+        pose: [f64; 3],
+        radius_m: f64,
+        radius_per_m: f64,
+    },
 }
 
 struct Cloud {

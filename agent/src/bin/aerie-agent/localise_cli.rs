@@ -3,7 +3,9 @@
 use aerie_agent::cpu_time::thread_cpu_s;
 use aerie_agent::indoor::world::World;
 use aerie_agent::io::Outputs;
-use aerie_agent::localise::flight::{write_synthetic_flight, RecordedFlight, WORLD_RON};
+use aerie_agent::localise::flight::{
+    write_synthetic_flight, RecordedFlight, SyntheticFlight, WORLD_RON,
+};
 use aerie_agent::localise::gray::GrayImage;
 use aerie_agent::localise::orb::{self, OrbConfig};
 use aerie_agent::localise::rigid::wrap_angle;
@@ -82,6 +84,9 @@ pub struct SynthArgs {
     frames: usize,
     #[arg(long, default_value_t = 30.0)]
     rate_hz: f64,
+    /// Height of the figure of eight above the floor (m).
+    #[arg(long, default_value_t = 0.5)]
+    altitude: f64,
     /// Per-pixel noise (standard deviation, 0-255).
     #[arg(long, default_value_t = 2.0)]
     noise: f32,
@@ -104,7 +109,10 @@ pub fn synth(args: &SynthArgs) -> Result<()> {
     if !(args.rate_hz.is_finite() && args.rate_hz > 0.0) {
         bail!("--rate-hz must be a positive number");
     }
-    let options = SyntheticOptions {
+    if !(args.altitude.is_finite() && (0.1..=10.0).contains(&args.altitude)) {
+        bail!("--altitude must be between 0.1 and 10 m");
+    }
+    let look = SyntheticOptions {
         noise_sigma: args.noise,
         gain: args.gain,
         offset: args.offset,
@@ -120,9 +128,12 @@ pub fn synth(args: &SynthArgs) -> Result<()> {
         &world,
         &CameraModel::twin_downward(),
         &args.out,
-        args.frames,
-        args.rate_hz,
-        &options,
+        &SyntheticFlight {
+            frames: args.frames,
+            rate_hz: args.rate_hz,
+            altitude_m: args.altitude,
+            look,
+        },
         &outputs,
     )?;
     println!(
@@ -266,12 +277,7 @@ pub fn bench(args: &BenchLocaliseArgs) -> Result<()> {
                 &World::demo_room(),
                 &CameraModel::twin_downward(),
                 &dir,
-                300,
-                30.0,
-                &SyntheticOptions {
-                    noise_sigma: 2.0,
-                    ..SyntheticOptions::default()
-                },
+                &SyntheticFlight::default(),
                 &Outputs::default(),
             )?;
             println!("flight: synthetic figure of eight over the demo room, 300 frames at 30 Hz");
