@@ -5,8 +5,8 @@
 
 pub mod bfs;
 pub mod cell_text;
-pub mod floor;
 pub mod command;
+pub mod floor;
 pub mod language;
 pub mod mdp;
 pub mod planner;

@@ -98,7 +98,10 @@ impl CameraModel {
     /// ray, for drawing a scene with more than the floor in it.
     pub fn ray(&self, pixel: [f64; 2], pose: &ViewPose) -> ([f64; 3], [f64; 3]) {
         let r = tilt(pose.roll_rad, pose.pitch_rad);
-        (self.optical_centre(pose, &r), mul(&r, self.ray_in_body(pixel)))
+        (
+            self.optical_centre(pose, &r),
+            mul(&r, self.ray_in_body(pixel)),
+        )
     }
 
     /// Where a pixel's ray meets the floor, in the heading frame; `None` when the ray does
@@ -166,11 +169,16 @@ mod tests {
     #[test]
     fn the_image_centre_looks_straight_down_and_the_top_towards_the_nose() {
         let cam = CameraModel::twin_downward();
-        let centre = cam.pixel_to_floor(cam.principal_point(), &level(0.5)).unwrap();
+        let centre = cam
+            .pixel_to_floor(cam.principal_point(), &level(0.5))
+            .unwrap();
         assert!(centre[0].abs() < 1e-12 && centre[1].abs() < 1e-12);
         // The top edge's middle: 35 degrees ahead at 0.46 m below the lens.
         let top = cam.pixel_to_floor([159.5, -0.5], &level(0.5)).unwrap();
-        assert!((top[0] - 0.46 * 35f64.to_radians().tan()).abs() < 1e-9, "{top:?}");
+        assert!(
+            (top[0] - 0.46 * 35f64.to_radians().tan()).abs() < 1e-9,
+            "{top:?}"
+        );
         assert!(top[1].abs() < 1e-12);
         // The right edge is the drone's right: negative y.
         let right = cam.pixel_to_floor([319.0, 119.5], &level(0.5)).unwrap();
@@ -199,14 +207,18 @@ mod tests {
             pitch_rad: 0.2,
             ..level(0.5)
         };
-        let seen = cam.pixel_to_floor(cam.principal_point(), &nose_down).unwrap();
+        let seen = cam
+            .pixel_to_floor(cam.principal_point(), &nose_down)
+            .unwrap();
         assert!(seen[0] < -0.05, "{seen:?}");
         // Rolling right side down (positive roll about x) turns the view to the left.
         let roll_right = ViewPose {
             roll_rad: 0.2,
             ..level(0.5)
         };
-        let seen = cam.pixel_to_floor(cam.principal_point(), &roll_right).unwrap();
+        let seen = cam
+            .pixel_to_floor(cam.principal_point(), &roll_right)
+            .unwrap();
         assert!(seen[1] > 0.05, "{seen:?}");
     }
 

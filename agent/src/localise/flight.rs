@@ -14,7 +14,9 @@ use std::path::{Path, PathBuf};
 
 pub const FRAMES_CSV: &str = "frames.csv";
 pub const WORLD_RON: &str = "world.ron";
-const HEADER: [&str; 9] = ["t", "image", "x", "y", "z", "roll", "pitch", "yaw", "range_m"];
+const HEADER: [&str; 9] = [
+    "t", "image", "x", "y", "z", "roll", "pitch", "yaw", "range_m",
+];
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct FlightFrame {
@@ -95,7 +97,9 @@ impl RecordedFlight {
             let image = record.get(1).unwrap_or("").trim().to_string();
             // A name, not a path: frames stay inside the folder.
             if image.is_empty() || Path::new(&image).components().count() != 1 {
-                return Err(row(format!("image {image:?} must be a file name in the folder")));
+                return Err(row(format!(
+                    "image {image:?} must be a file name in the folder"
+                )));
             }
             frames.push(FlightFrame {
                 time_s: number(0)?,
@@ -164,9 +168,10 @@ pub fn figure_eight_at(world: &World, t_s: f64, altitude_m: f64) -> BodyPose {
 pub fn range_reading(world: &World, pose: &BodyPose) -> f64 {
     let side = world.geometry.cell_side_m;
     let [x, y, z] = pose.position_m;
-    let over_box = world.boxes.iter().any(|b| {
-        (x / side).floor() as i32 == b.cell.x && (y / side).floor() as i32 == b.cell.y
-    });
+    let over_box = world
+        .boxes
+        .iter()
+        .any(|b| (x / side).floor() as i32 == b.cell.x && (y / side).floor() as i32 == b.cell.y);
     let surface = if over_box {
         world.geometry.box_height_m
     } else {
@@ -211,10 +216,12 @@ pub fn write_synthetic_flight(
 ) -> Result<(), FlightError> {
     let (frames, rate_hz, options) = (flight.frames, flight.rate_hz, &flight.look);
     outputs.create_dir(dir)?;
-    let world_text = ron::ser::to_string_pretty(world, ron::ser::PrettyConfig::default())
-        .map_err(|e| FlightError::Read {
-            path: dir.join(WORLD_RON),
-            reason: e.to_string(),
+    let world_text =
+        ron::ser::to_string_pretty(world, ron::ser::PrettyConfig::default()).map_err(|e| {
+            FlightError::Read {
+                path: dir.join(WORLD_RON),
+                reason: e.to_string(),
+            }
         })?;
     outputs.write(&dir.join(WORLD_RON), world_text.as_bytes())?;
     let scene = SyntheticScene::new(world);

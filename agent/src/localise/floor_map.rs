@@ -198,7 +198,12 @@ fn box_tops(world: &World) -> Vec<([f64; 4], f64)> {
         .map(|b| {
             let Column { x, y } = b.cell;
             (
-                [x as f64 * s, y as f64 * s, (x + 1) as f64 * s, (y + 1) as f64 * s],
+                [
+                    x as f64 * s,
+                    y as f64 * s,
+                    (x + 1) as f64 * s,
+                    (y + 1) as f64 * s,
+                ],
                 world.geometry.box_height_m,
             )
         })
@@ -395,7 +400,10 @@ impl FloorMap {
             return Err(corrupt("it is truncated"));
         }
         let (body, sum) = bytes.split_at(bytes.len() - 8);
-        let mut r = Reader { bytes: body, at: MAGIC.len() };
+        let mut r = Reader {
+            bytes: body,
+            at: MAGIC.len(),
+        };
         let version = r.u32().ok_or_else(|| corrupt("it is truncated"))?;
         if version != FORMAT_VERSION {
             return Err(corrupt(&format!(
@@ -404,7 +412,9 @@ impl FloorMap {
             )));
         }
         if checksum(body).to_le_bytes() != sum {
-            return Err(corrupt("its checksum does not match (truncated or damaged)"));
+            return Err(corrupt(
+                "its checksum does not match (truncated or damaged)",
+            ));
         }
         let truncated = || corrupt("it is truncated");
         let found = r.u64().ok_or_else(truncated)?;
@@ -423,7 +433,10 @@ impl FloorMap {
             bucket_px: r.u32().ok_or_else(truncated)?,
             max_texture_side: r.u32().ok_or_else(truncated)?,
         };
-        let extent_m = [r.f64().ok_or_else(truncated)?, r.f64().ok_or_else(truncated)?];
+        let extent_m = [
+            r.f64().ok_or_else(truncated)?,
+            r.f64().ok_or_else(truncated)?,
+        ];
         let n = r.u64().ok_or_else(truncated)?;
         if n.checked_mul(FEATURE_BYTES as u64) != Some((body.len() - r.at) as u64) {
             return Err(corrupt(&format!(
@@ -437,7 +450,10 @@ impl FloorMap {
         }
         let mut features = Vec::with_capacity(n as usize);
         for _ in 0..n {
-            let position_m = [r.f64().ok_or_else(truncated)?, r.f64().ok_or_else(truncated)?];
+            let position_m = [
+                r.f64().ok_or_else(truncated)?,
+                r.f64().ok_or_else(truncated)?,
+            ];
             let angle_rad = r.f32().ok_or_else(truncated)?;
             let descriptor = [
                 r.u64().ok_or_else(truncated)?,
@@ -545,7 +561,10 @@ mod tests {
         let sparsest = map.cells.iter().map(Vec::len).min().unwrap();
         let densest = map.cells.iter().map(Vec::len).max().unwrap();
         eprintln!("{n} features, {sparsest}..{densest} a cell");
-        assert!(sparsest >= 40 && densest <= 200, "{sparsest}..{densest} a cell");
+        assert!(
+            sparsest >= 40 && densest <= 200,
+            "{sparsest}..{densest} a cell"
+        );
         let near = map.within([1.0, 1.0], 0.2);
         assert!(near.iter().all(|&i| {
             let p = map.features()[i].position_m;
@@ -574,21 +593,29 @@ mod tests {
 
         let mut damaged = bytes.clone();
         damaged[200] ^= 1;
-        let err = FloorMap::from_bytes(&damaged, &world, path).unwrap_err().to_string();
-        assert!(err.contains("is corrupt") && err.contains("checksum"), "{err}");
+        let err = FloorMap::from_bytes(&damaged, &world, path)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("is corrupt") && err.contains("checksum"),
+            "{err}"
+        );
         let err = FloorMap::from_bytes(&bytes[..bytes.len() / 2], &world, path)
             .unwrap_err()
             .to_string();
         assert!(err.contains("is corrupt"), "{err}");
-        let err = FloorMap::from_bytes(b"PNG\x89", &world, path).unwrap_err().to_string();
+        let err = FloorMap::from_bytes(b"PNG\x89", &world, path)
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("not a floor map"), "{err}");
 
         let mut other = world.clone();
         other.floor_texture_seed += 1;
-        let err = FloorMap::from_bytes(&bytes, &other, path).unwrap_err().to_string();
+        let err = FloorMap::from_bytes(&bytes, &other, path)
+            .unwrap_err()
+            .to_string();
         assert!(
-            err.contains("was built for another world")
-                && err.contains("aerie-agent localise map"),
+            err.contains("was built for another world") && err.contains("aerie-agent localise map"),
             "{err}"
         );
     }

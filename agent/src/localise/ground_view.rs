@@ -67,8 +67,7 @@ impl GroundView {
                     continue;
                 }
                 let i = r as usize * w as usize + c as usize;
-                if let Some(value) = frame.sample_bilinear((u / depth) as f32, (v / depth) as f32)
-                {
+                if let Some(value) = frame.sample_bilinear((u / depth) as f32, (v / depth) as f32) {
                     image.pixels[i] = (value + 0.5) as u8;
                     seen[i] = true;
                 }

@@ -267,7 +267,9 @@ impl Localiser {
             .map(|_| Particle {
                 x: self.rng.random_range(0.0..w),
                 y: self.rng.random_range(0.0..d),
-                yaw: self.rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+                yaw: self
+                    .rng
+                    .random_range(-std::f64::consts::PI..std::f64::consts::PI),
             })
             .collect();
         self.log_weights = vec![0.0; n];
@@ -277,7 +279,10 @@ impl Localiser {
 
     /// The frame's features on the floor (the costly half of an update, separate so a bench
     /// can time it).
-    pub fn frame_features(&mut self, input: &LocaliserInput) -> Result<FrameFeatures, LocaliseError> {
+    pub fn frame_features(
+        &mut self,
+        input: &LocaliserInput,
+    ) -> Result<FrameFeatures, LocaliseError> {
         let (w, h) = (self.camera.width, self.camera.height);
         let got = (input.image.width, input.image.height);
         if got != (w, h) || input.image.pixels.len() != w as usize * h as usize {
@@ -468,7 +473,11 @@ impl Localiser {
     }
 
     /// The current frame's heading frame in the previous one's: `previous = t + R current`.
-    fn frame_to_frame(&mut self, previous: &FrameFeatures, current: &FrameFeatures) -> Option<RigidFit> {
+    fn frame_to_frame(
+        &mut self,
+        previous: &FrameFeatures,
+        current: &FrameFeatures,
+    ) -> Option<RigidFit> {
         let found = match_ratio(
             &current.descriptors,
             &previous.descriptors,
@@ -485,19 +494,31 @@ impl Localiser {
 
     /// The body's pose in the room from the frame's features matched to the map, with the
     /// count of matches that passed the ratio test.
-    fn fit_to_map(&mut self, features: &FrameFeatures, search: Search) -> Option<(RigidFit, usize)> {
+    fn fit_to_map(
+        &mut self,
+        features: &FrameFeatures,
+        search: Search,
+    ) -> Option<(RigidFit, usize)> {
         if features.points_m.len() < self.config.min_matches {
             return None;
         }
         let map = Arc::clone(&self.map);
         let (ratio, max_distance) = (self.config.ratio, self.config.max_hamming);
         let pairs: Vec<([f64; 2], [f64; 2])> = match search {
-            Search::Anywhere => {
-                match_ratio(&features.descriptors, map.descriptors(), ratio, max_distance)
-                    .iter()
-                    .map(|m| (features.points_m[m.query], map.features()[m.candidate].position_m))
-                    .collect()
-            }
+            Search::Anywhere => match_ratio(
+                &features.descriptors,
+                map.descriptors(),
+                ratio,
+                max_distance,
+            )
+            .iter()
+            .map(|m| {
+                (
+                    features.points_m[m.query],
+                    map.features()[m.candidate].position_m,
+                )
+            })
+            .collect(),
             Search::Guided {
                 pose,
                 radius_m,
@@ -509,13 +530,12 @@ impl Localiser {
                     .iter()
                     .zip(&features.descriptors)
                     .filter_map(|(p, d)| {
-                        let predicted = [
-                            pose[0] + c * p[0] - s * p[1],
-                            pose[1] + s * p[0] + c * p[1],
-                        ];
+                        let predicted =
+                            [pose[0] + c * p[0] - s * p[1], pose[1] + s * p[0] + c * p[1]];
                         let radius = radius_m + radius_per_m * p[0].hypot(p[1]);
                         let (i, best, second) = map.nearest_within(d, predicted, radius)?;
-                        let passes = second == u32::MAX || f64::from(best) < ratio * f64::from(second);
+                        let passes =
+                            second == u32::MAX || f64::from(best) < ratio * f64::from(second);
                         (best <= max_distance && passes).then(|| (*p, map.features()[i].position_m))
                     })
                     .collect()
@@ -543,7 +563,11 @@ impl Localiser {
             let dyaw = wrap_angle(p.yaw - fit.yaw_rad);
             *lw += -0.5 * (d2 / (sxy * sxy) + dyaw * dyaw / (syaw * syaw));
         }
-        let max = self.log_weights.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let max = self
+            .log_weights
+            .iter()
+            .cloned()
+            .fold(f64::NEG_INFINITY, f64::max);
         for lw in &mut self.log_weights {
             *lw -= max;
         }

@@ -221,12 +221,8 @@ fn steered_patterns() -> &'static Pattern {
         for (step, rotated) in out.iter_mut().enumerate() {
             let a = step as f64 * std::f64::consts::TAU / ANGLE_STEPS as f64;
             let (s, c) = a.sin_cos();
-            let rot = |(x, y): (f64, f64)| {
-                (
-                    (c * x - s * y).round() as i8,
-                    (s * x + c * y).round() as i8,
-                )
-            };
+            let rot =
+                |(x, y): (f64, f64)| ((c * x - s * y).round() as i8, (s * x + c * y).round() as i8);
             for (slot, &(p, q)) in rotated.iter_mut().zip(&pairs) {
                 let (a1, b1) = rot(p);
                 let (a2, b2) = rot(q);
@@ -270,10 +266,16 @@ pub fn extract_with(
         return Vec::new();
     }
     let wi = w as isize;
-    let offsets: [isize; 16] = std::array::from_fn(|k| CIRCLE[k].1 as isize * wi + CIRCLE[k].0 as isize);
+    let offsets: [isize; 16] =
+        std::array::from_fn(|k| CIRCLE[k].1 as isize * wi + CIRCLE[k].0 as isize);
     let threshold = i32::from(config.fast_threshold);
     // Scores over the keypoint area plus a one-pixel ring, for the 3x3 suppression.
-    let (x0, x1, y0, y1) = (BORDER_PX - 1, w - BORDER_PX + 1, BORDER_PX - 1, h - BORDER_PX + 1);
+    let (x0, x1, y0, y1) = (
+        BORDER_PX - 1,
+        w - BORDER_PX + 1,
+        BORDER_PX - 1,
+        h - BORDER_PX + 1,
+    );
     let sw = (x1 - x0) as usize;
     let mut scores = vec![0u32; sw * (y1 - y0) as usize];
     for y in y0..y1 {
@@ -301,10 +303,13 @@ pub fn extract_with(
                 i + sw,
                 i + sw + 1,
             ];
-            let is_max = neighbours
-                .iter()
-                .enumerate()
-                .all(|(k, &j)| if k < 4 { scores[j] < s } else { scores[j] <= s });
+            let is_max = neighbours.iter().enumerate().all(|(k, &j)| {
+                if k < 4 {
+                    scores[j] < s
+                } else {
+                    scores[j] <= s
+                }
+            });
             if is_max && keep(x, y) {
                 candidates.push(Keypoint {
                     x,
@@ -402,7 +407,11 @@ mod tests {
             }
         }
         let features = extract(&img, &OrbConfig::default());
-        assert!(!features.is_empty() && features.len() <= 4, "{}", features.len());
+        assert!(
+            !features.is_empty() && features.len() <= 4,
+            "{}",
+            features.len()
+        );
         for f in &features {
             assert!((29..=32).contains(&f.keypoint.x) && (29..=32).contains(&f.keypoint.y));
         }
@@ -447,12 +456,18 @@ mod tests {
                 compared += 1;
                 let turn = (fb.keypoint.angle_rad - fa.keypoint.angle_rad)
                     .rem_euclid(std::f32::consts::TAU);
-                assert!((turn - std::f32::consts::FRAC_PI_2).abs() < 0.05, "turn {turn}");
+                assert!(
+                    (turn - std::f32::consts::FRAC_PI_2).abs() < 0.05,
+                    "turn {turn}"
+                );
                 close += usize::from(hamming(&fa.descriptor, &fb.descriptor) < 40);
             }
         }
         assert!(compared >= 10, "only {compared} corners found in both");
-        assert!(close * 10 >= compared * 8, "{close} of {compared} descriptors close");
+        assert!(
+            close * 10 >= compared * 8,
+            "{close} of {compared} descriptors close"
+        );
     }
 
     #[test]

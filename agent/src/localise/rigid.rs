@@ -193,7 +193,10 @@ mod tests {
                 [rng.random_range(0.0..2.0), rng.random_range(-1.0..1.0)]
             } else {
                 let q = transform(t, yaw, p);
-                [q[0] + rng.random_range(-0.002..0.002), q[1] + rng.random_range(-0.002..0.002)]
+                [
+                    q[0] + rng.random_range(-0.002..0.002),
+                    q[1] + rng.random_range(-0.002..0.002),
+                ]
             };
             pairs.push((p, q));
         }
@@ -201,14 +204,21 @@ mod tests {
         assert!((fit.translation_m[0] - t[0]).abs() < 0.002);
         assert!((fit.translation_m[1] - t[1]).abs() < 0.002);
         assert!((fit.yaw_rad - yaw).abs() < 0.005);
-        assert!((58..=62).contains(&fit.inliers.len()), "{}", fit.inliers.len());
+        assert!(
+            (58..=62).contains(&fit.inliers.len()),
+            "{}",
+            fit.inliers.len()
+        );
         assert!(fit.rms_m < 0.003);
     }
 
     #[test]
     fn least_squares_is_exact_on_exact_points_and_refuses_one_point() {
         let from = [[0.0, 0.0], [1.0, 0.0], [0.0, 2.0]];
-        let to: Vec<[f64; 2]> = from.iter().map(|&p| transform([0.5, 0.25], -2.0, p)).collect();
+        let to: Vec<[f64; 2]> = from
+            .iter()
+            .map(|&p| transform([0.5, 0.25], -2.0, p))
+            .collect();
         let (t, yaw) = fit_least_squares(&from, &to).unwrap();
         assert!((t[0] - 0.5).abs() < 1e-12 && (t[1] - 0.25).abs() < 1e-12);
         assert!((yaw - -2.0).abs() < 1e-12);

@@ -184,14 +184,16 @@ pub fn render_view(
     for p in rgb {
         let noise = if options.noise_sigma > 0.0 {
             let (u1, u2): (f32, f32) = (rng.random::<f32>().max(1e-12), rng.random::<f32>());
-            options.noise_sigma
-                * (-2.0 * u1.ln()).sqrt()
-                * (std::f32::consts::TAU * u2).cos()
+            options.noise_sigma * (-2.0 * u1.ln()).sqrt() * (std::f32::consts::TAU * u2).cos()
         } else {
             0.0
         };
         for c in p {
-            data.push((c * options.gain + options.offset + noise).round().clamp(0.0, 255.0) as u8);
+            data.push(
+                (c * options.gain + options.offset + noise)
+                    .round()
+                    .clamp(0.0, 255.0) as u8,
+            );
         }
         data.push(255);
     }
@@ -250,7 +252,9 @@ mod tests {
             ..SyntheticOptions::default()
         };
         let frame = render_view(&scene, &camera, &pose, &options);
-        let blue = colour_rgb("blue").unwrap().map(|c| (c * 255.0).round() as u8);
+        let blue = colour_rgb("blue")
+            .unwrap()
+            .map(|c| (c * 255.0).round() as u8);
         assert_eq!(frame.pixel(160, 120)[..3], blue);
         // The corners of the view see the floor around the box.
         assert_ne!(frame.pixel(0, 0)[..3], blue);

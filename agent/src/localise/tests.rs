@@ -79,7 +79,9 @@ fn error(estimate: &Estimate, truth: &BodyPose) -> (f64, f64) {
     let t = truth.position_m;
     (
         (p[0] - t[0]).hypot(p[1] - t[1]),
-        wrap_angle(estimate.yaw_rad - truth.yaw_rad).abs().to_degrees(),
+        wrap_angle(estimate.yaw_rad - truth.yaw_rad)
+            .abs()
+            .to_degrees(),
     )
 }
 
@@ -105,7 +107,12 @@ fn from_a_known_start_a_flight_stays_within_3_cm_and_2_degrees() {
     let poses = figure_eight_poses(&flight.world, 40, 10.0);
     let mut localiser = flight.localiser(MclConfig::default());
     let start = poses[0];
-    localiser.start_at(start.position_m[0], start.position_m[1], start.yaw_rad, 0.02);
+    localiser.start_at(
+        start.position_m[0],
+        start.position_m[1],
+        start.yaw_rad,
+        0.02,
+    );
     let estimates = flight.fly(&mut localiser, &poses, |_| None);
     for (e, truth) in estimates.iter().zip(&poses) {
         let (d, dyaw) = error(e, truth);
@@ -172,7 +179,12 @@ fn a_kidnapped_drone_is_found_again_within_a_few_updates() {
         ..MclConfig::default()
     });
     let start = poses[0];
-    localiser.start_at(start.position_m[0], start.position_m[1], start.yaw_rad, 0.02);
+    localiser.start_at(
+        start.position_m[0],
+        start.position_m[1],
+        start.yaw_rad,
+        0.02,
+    );
     let estimates = flight.fly(&mut localiser, &poses, |i| true_motion(&flown, i, 1.0));
     let found = estimates[15..]
         .iter()
@@ -255,7 +267,13 @@ fn the_same_flight_twice_gives_the_same_estimates_bit_for_bit() {
         flight
             .fly(&mut localiser, &poses, |i| true_motion(&poses, i, 1.0))
             .iter()
-            .map(|e| (e.position_m.map(f64::to_bits), e.yaw_rad.to_bits(), e.spread_m.to_bits()))
+            .map(|e| {
+                (
+                    e.position_m.map(f64::to_bits),
+                    e.yaw_rad.to_bits(),
+                    e.spread_m.to_bits(),
+                )
+            })
             .collect::<Vec<_>>()
     };
     assert_eq!(run(), run());
@@ -288,7 +306,10 @@ fn over_a_box_the_range_reads_its_top_and_the_height_stays_above_the_floor() {
         .zip(&poses)
         .filter(|(e, t)| (e.position_m[2] - t.position_m[2]).abs() > 0.01)
         .count();
-    assert!(wrong_height <= 4, "{wrong_height} frames at the wrong height");
+    assert!(
+        wrong_height <= 4,
+        "{wrong_height} frames at the wrong height"
+    );
     for (e, truth) in estimates.iter().zip(&poses) {
         let (d, dyaw) = error(e, truth);
         assert!(d < 0.03 && dyaw < 2.0, "{d} m {dyaw} deg at {e:?}");
@@ -309,14 +330,20 @@ fn without_a_range_reading_yet_the_localiser_says_it_needs_the_height() {
         pitch_rad: 0.0,
         odometry: None,
     };
-    assert_eq!(localiser.update(&input).unwrap_err(), LocaliseError::NoHeight);
+    assert_eq!(
+        localiser.update(&input).unwrap_err(),
+        LocaliseError::NoHeight
+    );
 }
 
 /// Features of one view, in room metres.
 fn room_features(
     flight: &Flight,
     pose: &BodyPose,
-) -> (super::ground_view::GroundView, Vec<([f64; 2], super::orb::Descriptor)>) {
+) -> (
+    super::ground_view::GroundView,
+    Vec<([f64; 2], super::orb::Descriptor)>,
+) {
     use super::camera::ViewPose;
     use super::ground_view::GroundView;
     use super::orb::{extract_with, OrbConfig};
@@ -398,5 +425,8 @@ fn orb_finds_the_same_floor_features_after_a_turn_a_shift_and_a_climb() {
     // a corner kept in one may be crowded out of the other.
     assert!(repeated * 5 >= n * 2, "{repeated} of {n} found again");
     eprintln!("{repeated} of {n} found again, {similar} with similar descriptors");
-    assert!(similar * 10 >= repeated * 7, "{similar} of {repeated} descriptors similar");
+    assert!(
+        similar * 10 >= repeated * 7,
+        "{similar} of {repeated} descriptors similar"
+    );
 }

@@ -53,7 +53,10 @@ pub fn map(args: &MapArgs) -> Result<()> {
         ..MapParams::default()
     };
     if !(params.pixels_per_m.is_finite() && (16.0..=2048.0).contains(&params.pixels_per_m)) {
-        bail!("--pixels-per-m {} must be between 16 and 2048", params.pixels_per_m);
+        bail!(
+            "--pixels-per-m {} must be between 16 and 2048",
+            params.pixels_per_m
+        );
     }
     let started = Instant::now();
     let map = FloorMap::build(&world, &params)?;
@@ -192,7 +195,12 @@ fn run(
     let camera = CameraModel::twin_downward();
     let mut localiser = Localiser::new(Arc::clone(map), camera, config, 1);
     let start = flight.frames[0].truth;
-    localiser.start_at(start.position_m[0], start.position_m[1], start.yaw_rad, 0.02);
+    localiser.start_at(
+        start.position_m[0],
+        start.position_m[1],
+        start.yaw_rad,
+        0.02,
+    );
     let (mut features_s, mut filter_s) = (0.0, 0.0);
     let (mut sq, mut sq_yaw, mut max_error) = (0.0, 0.0, 0.0f64);
     let (mut tracking, mut lost, mut relocalised) = (0, 0, 0);
@@ -271,7 +279,8 @@ pub fn bench(args: &BenchLocaliseArgs) -> Result<()> {
     let dir = match &args.frames {
         Some(dir) => dir.clone(),
         None => {
-            let dir = std::env::temp_dir().join(format!("aerie-bench-localise-{}", std::process::id()));
+            let dir =
+                std::env::temp_dir().join(format!("aerie-bench-localise-{}", std::process::id()));
             _temp = TempDir(dir.clone());
             write_synthetic_flight(
                 &World::demo_room(),
@@ -324,7 +333,10 @@ pub fn bench(args: &BenchLocaliseArgs) -> Result<()> {
     };
     let sample = &images[..images.len().min(100)];
     let t0 = thread_cpu_s().unwrap_or(0.0);
-    let found: usize = sample.iter().map(|img| orb::extract(img, &orb_config).len()).sum();
+    let found: usize = sample
+        .iter()
+        .map(|img| orb::extract(img, &orb_config).len())
+        .sum();
     let orb_ms = 1e3 * (thread_cpu_s().unwrap_or(0.0) - t0) / sample.len() as f64;
     println!(
         "orb_320x240: features: {:.0} ms: {orb_ms:.2} (up to 500 a frame, one thread)",
