@@ -11,7 +11,7 @@ use aerie_agent::localise::orb::{self, OrbConfig};
 use aerie_agent::localise::rigid::wrap_angle;
 use aerie_agent::localise::synthetic::{Sampling, SyntheticOptions};
 use aerie_agent::localise::{
-    CameraModel, FloorMap, Localiser, LocaliserInput, MapParams, MclConfig, Status,
+    CameraModel, FloorMap, LocaliseError, Localiser, LocaliserInput, MapParams, MclConfig, Status,
 };
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
@@ -180,7 +180,10 @@ struct RunFigures {
     wall_s: f64,
     rmse_m: f64,
     yaw_rmse_deg: f64,
+    z_rmse_m: f64,
     max_error_m: f64,
+    /// Frames before the first range reading, which cannot be read.
+    skipped: usize,
     tracking: usize,
     lost: usize,
     relocalised: usize,
@@ -202,7 +205,8 @@ fn run(
         0.02,
     );
     let (mut features_s, mut filter_s) = (0.0, 0.0);
-    let (mut sq, mut sq_yaw, mut max_error) = (0.0, 0.0, 0.0f64);
+    let (mut sq, mut sq_yaw, mut sq_z, mut max_error) = (0.0, 0.0, 0.0, 0.0f64);
+    let mut skipped = 0;
     let (mut tracking, mut lost, mut relocalised) = (0, 0, 0);
     let wall = Instant::now();
     let cpu = || thread_cpu_s().unwrap_or(0.0);
@@ -216,7 +220,13 @@ fn run(
             odometry: None,
         };
         let t0 = cpu();
-        let features = localiser.frame_features(&input)?;
+        let features = match localiser.frame_features(&input) {
+            Err(LocaliseError::NoHeight) => {
+                skipped += 1;
+                continue;
+            }
+            other => other?,
+        };
         let t1 = cpu();
         let estimate = localiser.update_with_features(&input, features);
         let t2 = cpu();
@@ -225,6 +235,7 @@ fn run(
         let t = frame.truth.position_m;
         let e = (estimate.position_m[0] - t[0]).hypot(estimate.position_m[1] - t[1]);
         sq += e * e;
+        sq_z += (estimate.position_m[2] - t[2]).powi(2);
         max_error = max_error.max(e);
         sq_yaw += wrap_angle(estimate.yaw_rad - frame.truth.yaw_rad)
             .to_degrees()
@@ -236,9 +247,14 @@ fn run(
             Status::DeadReckoning => {}
         }
     }
-    let n = flight.frames.len();
+    let n = flight.frames.len() - skipped;
+    if n == 0 {
+        bail!("no frame of the flight has a range reading");
+    }
     Ok(RunFigures {
         frames: n,
+        skipped,
+        z_rmse_m: (sq_z / n as f64).sqrt(),
         features_s,
         filter_s,
         wall_s: wall.elapsed().as_secs_f64(),
@@ -256,7 +272,8 @@ fn describe(label: &str, config: &MclConfig, f: &RunFigures) -> String {
     format!(
         "{label}particles: {} features: {} updates_per_second: {:.1} ms_per_frame: {:.2} \
          features_ms: {:.2} filter_ms: {:.2} wall_ms_per_frame: {:.2} rmse_m: {:.4} \
-         max_error_m: {:.4} yaw_rmse_deg: {:.2} tracking: {}/{} relocalised: {} lost: {}",
+         max_error_m: {:.4} yaw_rmse_deg: {:.2} z_rmse_m: {:.4} tracking: {}/{} relocalised: {} \
+         lost: {} skipped: {}",
         config.particles,
         config.features_per_frame,
         1e3 / ms_per_frame,
@@ -267,10 +284,12 @@ fn describe(label: &str, config: &MclConfig, f: &RunFigures) -> String {
         f.rmse_m,
         f.max_error_m,
         f.yaw_rmse_deg,
+        f.z_rmse_m,
         f.tracking,
         f.frames,
         f.relocalised,
         f.lost,
+        f.skipped,
     )
 }
 
