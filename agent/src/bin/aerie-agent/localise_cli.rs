@@ -3,13 +3,15 @@
 use aerie_agent::cpu_time::thread_cpu_s;
 use aerie_agent::indoor::world::World;
 use aerie_agent::io::Outputs;
-use aerie_agent::localise::flight::{write_synthetic_flight, RecordedFlight, WORLD_RON};
+use aerie_agent::localise::flight::{
+    write_synthetic_flight, RecordedFlight, SyntheticFlight, WORLD_RON,
+};
 use aerie_agent::localise::gray::GrayImage;
 use aerie_agent::localise::orb::{self, OrbConfig};
 use aerie_agent::localise::rigid::wrap_angle;
 use aerie_agent::localise::synthetic::{Sampling, SyntheticOptions};
 use aerie_agent::localise::{
-    CameraModel, FloorMap, Localiser, LocaliserInput, MapParams, MclConfig, Status,
+    CameraModel, FloorMap, LocaliseError, Localiser, LocaliserInput, MapParams, MclConfig, Status,
 };
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
@@ -85,6 +87,9 @@ pub struct SynthArgs {
     frames: usize,
     #[arg(long, default_value_t = 30.0)]
     rate_hz: f64,
+    /// Height of the figure of eight above the floor (m).
+    #[arg(long, default_value_t = 0.5)]
+    altitude: f64,
     /// Per-pixel noise (standard deviation, 0-255).
     #[arg(long, default_value_t = 2.0)]
     noise: f32,
@@ -107,7 +112,10 @@ pub fn synth(args: &SynthArgs) -> Result<()> {
     if !(args.rate_hz.is_finite() && args.rate_hz > 0.0) {
         bail!("--rate-hz must be a positive number");
     }
-    let options = SyntheticOptions {
+    if !(args.altitude.is_finite() && (0.1..=10.0).contains(&args.altitude)) {
+        bail!("--altitude must be between 0.1 and 10 m");
+    }
+    let look = SyntheticOptions {
         noise_sigma: args.noise,
         gain: args.gain,
         offset: args.offset,
@@ -123,9 +131,12 @@ pub fn synth(args: &SynthArgs) -> Result<()> {
         &world,
         &CameraModel::twin_downward(),
         &args.out,
-        args.frames,
-        args.rate_hz,
-        &options,
+        &SyntheticFlight {
+            frames: args.frames,
+            rate_hz: args.rate_hz,
+            altitude_m: args.altitude,
+            look,
+        },
         &outputs,
     )?;
     println!(
@@ -169,7 +180,10 @@ struct RunFigures {
     wall_s: f64,
     rmse_m: f64,
     yaw_rmse_deg: f64,
+    z_rmse_m: f64,
     max_error_m: f64,
+    /// Frames before the first range reading, which cannot be read.
+    skipped: usize,
     tracking: usize,
     lost: usize,
     relocalised: usize,
@@ -191,7 +205,8 @@ fn run(
         0.02,
     );
     let (mut features_s, mut filter_s) = (0.0, 0.0);
-    let (mut sq, mut sq_yaw, mut max_error) = (0.0, 0.0, 0.0f64);
+    let (mut sq, mut sq_yaw, mut sq_z, mut max_error) = (0.0, 0.0, 0.0, 0.0f64);
+    let mut skipped = 0;
     let (mut tracking, mut lost, mut relocalised) = (0, 0, 0);
     let wall = Instant::now();
     let cpu = || thread_cpu_s().unwrap_or(0.0);
@@ -205,7 +220,13 @@ fn run(
             odometry: None,
         };
         let t0 = cpu();
-        let features = localiser.frame_features(&input)?;
+        let features = match localiser.frame_features(&input) {
+            Err(LocaliseError::NoHeight) => {
+                skipped += 1;
+                continue;
+            }
+            other => other?,
+        };
         let t1 = cpu();
         let estimate = localiser.update_with_features(&input, features);
         let t2 = cpu();
@@ -214,6 +235,7 @@ fn run(
         let t = frame.truth.position_m;
         let e = (estimate.position_m[0] - t[0]).hypot(estimate.position_m[1] - t[1]);
         sq += e * e;
+        sq_z += (estimate.position_m[2] - t[2]).powi(2);
         max_error = max_error.max(e);
         sq_yaw += wrap_angle(estimate.yaw_rad - frame.truth.yaw_rad)
             .to_degrees()
@@ -225,9 +247,14 @@ fn run(
             Status::DeadReckoning => {}
         }
     }
-    let n = flight.frames.len();
+    let n = flight.frames.len() - skipped;
+    if n == 0 {
+        bail!("no frame of the flight has a range reading");
+    }
     Ok(RunFigures {
         frames: n,
+        skipped,
+        z_rmse_m: (sq_z / n as f64).sqrt(),
         features_s,
         filter_s,
         wall_s: wall.elapsed().as_secs_f64(),
@@ -245,7 +272,8 @@ fn describe(label: &str, config: &MclConfig, f: &RunFigures) -> String {
     format!(
         "{label}particles: {} features: {} updates_per_second: {:.1} ms_per_frame: {:.2} \
          features_ms: {:.2} filter_ms: {:.2} wall_ms_per_frame: {:.2} rmse_m: {:.4} \
-         max_error_m: {:.4} yaw_rmse_deg: {:.2} tracking: {}/{} relocalised: {} lost: {}",
+         max_error_m: {:.4} yaw_rmse_deg: {:.2} z_rmse_m: {:.4} tracking: {}/{} relocalised: {} \
+         lost: {} skipped: {}",
         config.particles,
         config.features_per_frame,
         1e3 / ms_per_frame,
@@ -256,10 +284,12 @@ fn describe(label: &str, config: &MclConfig, f: &RunFigures) -> String {
         f.rmse_m,
         f.max_error_m,
         f.yaw_rmse_deg,
+        f.z_rmse_m,
         f.tracking,
         f.frames,
         f.relocalised,
         f.lost,
+        f.skipped,
     )
 }
 
@@ -275,12 +305,7 @@ pub fn bench(args: &BenchLocaliseArgs) -> Result<()> {
                 &World::demo_room(),
                 &CameraModel::twin_downward(),
                 &dir,
-                300,
-                30.0,
-                &SyntheticOptions {
-                    noise_sigma: 2.0,
-                    ..SyntheticOptions::default()
-                },
+                &SyntheticFlight::default(),
                 &Outputs::default(),
             )?;
             println!("flight: synthetic figure of eight over the demo room, 300 frames at 30 Hz");
