@@ -166,12 +166,11 @@ pub fn figure_eight_at(world: &World, t_s: f64, altitude_m: f64) -> BodyPose {
 /// The range finder's reading from `pose`: along body -z to the floor or the top of a box
 /// below the body centre.
 pub fn range_reading(world: &World, pose: &BodyPose) -> f64 {
-    let side = world.geometry.cell_side_m;
     let [x, y, z] = pose.position_m;
-    let over_box = world
-        .boxes
-        .iter()
-        .any(|b| (x / side).floor() as i32 == b.cell.x && (y / side).floor() as i32 == b.cell.y);
+    let over_box = world.boxes.iter().any(|b| {
+        let [x0, y0, x1, y1] = world.box_top_m(b);
+        (x0..x1).contains(&x) && (y0..y1).contains(&y)
+    });
     let surface = if over_box {
         world.geometry.box_height_m
     } else {
