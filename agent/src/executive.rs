@@ -4,7 +4,7 @@
 //! and it keeps time by the vehicle's clock, never a wall clock.
 
 use crate::plan::{Plan, PlanStep};
-use crate::vehicle::{norm, sub, Image, Vehicle, VehicleError, VehicleState};
+use crate::vehicle::{norm, sub, Image, Vehicle, VehicleCommand, VehicleError, VehicleState};
 use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -146,6 +146,7 @@ impl Executive {
             observe,
             steps: Vec::new(),
             photos: Vec::new(),
+            estimate_corrected: false,
         };
         let mut failure = run.fly(plan, takeoff_altitude_m)?;
         let plan_end_state = run.vehicle.state()?;
@@ -153,7 +154,7 @@ impl Executive {
         if self.config.land && !plan_end_state.on_ground {
             run.vehicle.land()?;
             let start = plan_end_state.time_s;
-            let report = run.wait(|s| s.on_ground, "land".into(), start, None)?;
+            let report = run.wait(|s| s.on_ground, "land".into(), start, None, None)?;
             run.steps.push(report.clone());
             // A mission that never touched down has not ended well, however its steps went;
             // an earlier failure stays the one reported, as it is why the vehicle landed.
@@ -177,6 +178,8 @@ struct Run<'a> {
     observe: &'a mut dyn FnMut(&VehicleState),
     steps: Vec<StepReport>,
     photos: Vec<Photo>,
+    /// Whether the vehicle's estimate jumped (was corrected) during the current route.
+    estimate_corrected: bool,
 }
 
 impl Run<'_> {
@@ -236,6 +239,7 @@ impl Run<'_> {
     /// step of its own, so a blocked route says where it stopped.
     fn follow(&mut self, route: &[[f64; 3]]) -> Result<StepReport, ExecutiveError> {
         let (&last, before) = route.split_last().expect("a route has a position");
+        self.estimate_corrected = false;
         if before.is_empty() {
             self.vehicle.go_to(last)?;
         } else {
@@ -248,15 +252,26 @@ impl Run<'_> {
             let start = self.vehicle.state()?.time_s;
             // Passed: near it, or already nearer the next waypoint than it is (a vehicle that
             // cuts the corner has passed it too).
+            // After a corrected estimate the vehicle's own route may still hold waypoints
+            // behind this one; it is sent the rest of the route from here.
+            let rest = VehicleCommand::FollowWaypoints {
+                waypoints_m: route[i..].to_vec(),
+            };
             let report = self.wait(
                 |s| s.distance_to(wp) < tol || s.distance_to(after) + tol < leg,
                 format!("pass {wp:.2?}"),
                 start,
                 Some(wp),
+                Some(rest),
             )?;
             self.steps.push(report.clone());
             if report.status != StepStatus::Reached {
                 return Ok(report);
+            }
+            // Once the estimate has been corrected on this route, the vehicle's own idea of
+            // which waypoints are behind it may lag this one: it is sent the rest each time.
+            if self.estimate_corrected {
+                self.vehicle.follow_waypoints(route[i + 1..].to_vec())?;
             }
         }
         self.reach(last, format!("go to {last:.2?}"))
@@ -270,6 +285,7 @@ impl Run<'_> {
             what,
             start,
             Some(goal),
+            Some(VehicleCommand::GoTo { position_m: goal }),
         )?;
         self.steps.push(report.clone());
         Ok(report)
@@ -303,6 +319,7 @@ impl Run<'_> {
             format!("yaw {degrees:+.0} deg"),
             start.time_s,
             None,
+            None,
         )?;
         self.steps.push(report.clone());
         Ok(report)
@@ -314,7 +331,7 @@ impl Run<'_> {
             return Ok(self.done("land (already down)".into(), &start, &start));
         }
         self.vehicle.land()?;
-        let report = self.wait(|s| s.on_ground, "land".into(), start.time_s, None)?;
+        let report = self.wait(|s| s.on_ground, "land".into(), start.time_s, None, None)?;
         self.steps.push(report.clone());
         Ok(report)
     }
@@ -354,13 +371,16 @@ impl Run<'_> {
         report
     }
 
-    /// Ticks until `done`, the step timeout, or (with a goal) no progress towards the goal.
+    /// Ticks until `done`, the step timeout, or (with a goal) no progress towards the goal. A
+    /// corrected estimate restarts the progress watch and sends `resume` again (the command
+    /// that flies the rest of the step from where the vehicle now knows it is).
     fn wait(
         &mut self,
         done: impl Fn(&VehicleState) -> bool,
         what: String,
         start_s: f64,
         goal: Option<[f64; 3]>,
+        resume: Option<VehicleCommand>,
     ) -> Result<StepReport, ExecutiveError> {
         let mut state = self.vehicle.state()?;
         let mut best = goal.map_or(f64::INFINITY, |g| state.distance_to(g));
@@ -381,8 +401,12 @@ impl Run<'_> {
                 let jumped = norm(sub(state.position_m, previous)) > ESTIMATE_JUMP_M;
                 previous = state.position_m;
                 if jumped {
+                    self.estimate_corrected = true;
                     best = d;
                     best_at = state.time_s;
+                    if let Some(cmd) = &resume {
+                        self.vehicle.command(cmd.clone())?;
+                    }
                 } else if d < best - self.cfg.blocked_progress_m {
                     best = d;
                     best_at = state.time_s;
@@ -412,7 +436,6 @@ impl Run<'_> {
 mod tests {
     use super::*;
     use crate::plan::Frame;
-    use crate::vehicle::VehicleCommand;
 
     /// A point that flies straight at its goal at `speed`, and cannot pass `wall_x`.
     struct PointVehicle {

@@ -4,7 +4,7 @@
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::io::Outputs;
 use aerie_sim::render::RenderConfig;
-use aerie_sim::verbs::fly::{fly_steps, Flight, FlyRequest, Localisation};
+use aerie_sim::verbs::fly::{fly_steps, Flight, FlyRequest, Kidnap, Localisation};
 use aerie_sim::verbs::fly::{localisation_picture, map_picture};
 use aerie_sim::verbs::localisation::{LocaliserChoice, StartKnowledge};
 use anyhow::Context;
@@ -38,10 +38,31 @@ pub struct FlyArgs {
     /// localisation over the whole floor map).
     #[arg(long)]
     unknown_start: bool,
+    /// With `--localiser mcl`: at T seconds move the drone by DX,DY metres, unseen by its
+    /// sensors (the kidnapped robot), as `T,DX,DY`.
+    #[arg(long, value_parser = parse_kidnap)]
+    kidnap: Option<Kidnap>,
     /// Where photos, trajectory.csv, summary.json and map.png go (and estimate.csv and
     /// localisation.png with `--localiser mcl`).
     #[arg(long, default_value = "aerie-out")]
     out: PathBuf,
+}
+
+fn parse_kidnap(text: &str) -> Result<Kidnap, String> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("--kidnap {text:?}: {e}; give T,DX,DY in seconds and metres"))?;
+    match v[..] {
+        [at_s, dx, dy] if v.iter().all(|x| x.is_finite()) && at_s >= 0.0 => Ok(Kidnap {
+            at_s,
+            by_m: [dx, dy, 0.0],
+        }),
+        _ => Err(format!(
+            "--kidnap {text:?}: give T,DX,DY (three finite numbers, T >= 0)"
+        )),
+    }
 }
 
 pub fn run(a: FlyArgs) -> anyhow::Result<()> {
@@ -51,8 +72,10 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
     let world = World::load(&a.world)?;
     // A world file is the one input; nothing written into --out may replace it.
     let outputs = Outputs::new(Path::new(&a.world).is_file().then_some(Path::new(&a.world)));
-    if a.unknown_start && a.localiser != LocaliserChoice::Mcl {
-        anyhow::bail!("--unknown-start needs --localiser mcl (ground truth always knows)");
+    if (a.unknown_start || a.kidnap.is_some()) && a.localiser != LocaliserChoice::Mcl {
+        anyhow::bail!(
+            "--unknown-start and --kidnap need --localiser mcl (ground truth always knows)"
+        );
     }
     let fixed = [
         "trajectory.csv",
@@ -82,7 +105,7 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
             } else {
                 StartKnowledge::Known
             },
-            kidnap: None,
+            kidnap: a.kidnap,
         },
     };
     let flight = fly_steps(&req, &read);
