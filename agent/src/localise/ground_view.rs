@@ -9,10 +9,6 @@ use super::camera::{apply_homography, CameraModel, ViewPose};
 use super::gray::GrayImage;
 use super::orb::BORDER_PX;
 
-/// Resampled views bigger than this side are cropped around the centre (a drone flying
-/// very high would otherwise cost a huge image).
-const MAX_SIDE_PX: u32 = 1024;
-
 pub struct GroundView {
     pub image: GrayImage,
     /// Heading-frame floor point of pixel (0, 0)'s centre.
@@ -23,13 +19,16 @@ pub struct GroundView {
 }
 
 impl GroundView {
-    /// Resamples `frame` (bilinear) at `pixels_per_m`. `None` when the camera cannot see the
+    /// Resamples `frame` (bilinear) at `pixels_per_m`, cropped around the middle of the view
+    /// to at most `max_side_m` a side (seen from high up, the whole view would cost far more
+    /// pixels than the features it is read for need). `None` when the camera cannot see the
     /// floor from this pose.
     pub fn new(
         frame: &GrayImage,
         camera: &CameraModel,
         pose: &ViewPose,
         pixels_per_m: f64,
+        max_side_m: f64,
     ) -> Option<Self> {
         let corners = [
             [0.0, 0.0],
@@ -47,7 +46,8 @@ impl GroundView {
             }
         }
         let metres_per_px = 1.0 / pixels_per_m;
-        let side = |extent: f64| ((extent * pixels_per_m).ceil() as u32).clamp(1, MAX_SIDE_PX);
+        let max_side_px = (max_side_m * pixels_per_m).clamp(1.0, 4096.0);
+        let side = |extent: f64| (extent * pixels_per_m).ceil().clamp(1.0, max_side_px) as u32;
         let (w, h) = (side(hi[0] - lo[0]), side(hi[1] - lo[1]));
         let centre = [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0];
         // Column c is x = origin_x + c m; row r is y = origin_y - r m.
@@ -147,7 +147,7 @@ mod tests {
             roll_rad: 0.0,
             pitch_rad: 0.0,
         };
-        let view = GroundView::new(&frame, &camera, &pose, 256.0).unwrap();
+        let view = GroundView::new(&frame, &camera, &pose, 256.0, 4.0).unwrap();
         // 0.46 m below the lens the view is 0.644 m along the heading, 0.859 m across.
         assert_eq!((view.image.width, view.image.height), (165, 220));
         let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
@@ -175,7 +175,7 @@ mod tests {
             roll_rad: 0.15,
             pitch_rad: 0.1,
         };
-        let view = GroundView::new(&frame, &camera, &pose, 256.0).unwrap();
+        let view = GroundView::new(&frame, &camera, &pose, 256.0, 4.0).unwrap();
         let (w, h) = (view.image.width, view.image.height);
         assert!(view.patch_seen(w / 2, h / 2));
         let blind_corners = [(16, 16), (w - 17, 16), (16, h - 17), (w - 17, h - 17)]
@@ -183,5 +183,13 @@ mod tests {
             .filter(|&&(x, y)| !view.patch_seen(x, y))
             .count();
         assert!(blind_corners >= 2, "{blind_corners}");
+        // Cropped to half a metre around the middle.
+        let cropped = GroundView::new(&frame, &camera, &pose, 256.0, 0.5).unwrap();
+        assert_eq!((cropped.image.width, cropped.image.height), (128, 128));
+        let middle = cropped.floor_point(64, 64);
+        let full_middle = view.floor_point(w / 2, h / 2);
+        assert!(
+            (middle[0] - full_middle[0]).abs() < 0.01 && (middle[1] - full_middle[1]).abs() < 0.01
+        );
     }
 }

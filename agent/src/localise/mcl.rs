@@ -63,6 +63,9 @@ pub struct MclConfig {
     pub search_margin_m: f64,
     /// Match consecutive frames for the motion update (else odometry only).
     pub visual_odometry: bool,
+    /// Side of the floor, around the middle of the view, that features are read from: the
+    /// whole view at the first layer (0.64 x 0.86 m at 0.5 m), less of it higher up.
+    pub max_view_m: f64,
 }
 
 impl Default for MclConfig {
@@ -91,6 +94,7 @@ impl Default for MclConfig {
             lost_spread_m: 0.3,
             search_margin_m: 0.1,
             visual_odometry: true,
+            max_view_m: 1.25,
         }
     }
 }
@@ -317,8 +321,13 @@ impl Localiser {
             ..FrameFeatures::default()
         };
         let params = self.map.params();
-        let Some(view) = GroundView::new(input.image, &self.camera, &pose, params.pixels_per_m)
-        else {
+        let Some(view) = GroundView::new(
+            input.image,
+            &self.camera,
+            &pose,
+            params.pixels_per_m,
+            self.config.max_view_m,
+        ) else {
             return Ok(features);
         };
         let config = OrbConfig {

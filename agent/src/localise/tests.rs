@@ -353,7 +353,14 @@ fn room_features(
         roll_rad: pose.roll_rad,
         pitch_rad: pose.pitch_rad,
     };
-    let view = GroundView::new(&image, &CameraModel::twin_downward(), &view_pose, 256.0).unwrap();
+    let view = GroundView::new(
+        &image,
+        &CameraModel::twin_downward(),
+        &view_pose,
+        256.0,
+        4.0,
+    )
+    .unwrap();
     let blurred = view.image.blurred();
     let (s, c) = pose.yaw_rad.sin_cos();
     let found = extract_with(&view.image, &blurred, &OrbConfig::default(), |x, y| {
