@@ -302,6 +302,19 @@ impl FloorMap {
             .map_or(0.0, |&(_, h)| h)
     }
 
+    /// Heights of the box tops within `radius_m` of a room point (each box once).
+    pub fn box_heights_near(&self, p: [f64; 2], radius_m: f64) -> Vec<f64> {
+        self.box_tops
+            .iter()
+            .filter(|(r, _)| {
+                let dx = (r[0] - p[0]).max(p[0] - r[2]).max(0.0);
+                let dy = (r[1] - p[1]).max(p[1] - r[3]).max(0.0);
+                dx.hypot(dy) <= radius_m
+            })
+            .map(|&(_, h)| h)
+            .collect()
+    }
+
     /// Calls `visit` with the index of every feature within `radius_m` of `centre`, cell
     /// by cell.
     fn for_each_within(&self, centre: [f64; 2], radius_m: f64, mut visit: impl FnMut(usize)) {
@@ -579,6 +592,8 @@ mod tests {
         assert_eq!(near.len(), brute);
         assert!(map.surface_height_m([0.25, 1.75]) > 0.19); // the red box at (0, 3)
         assert_eq!(map.surface_height_m([1.25, 1.25]), 0.0);
+        assert_eq!(map.box_heights_near([0.6, 1.75], 0.2).len(), 1);
+        assert!(map.box_heights_near([1.25, 1.25], 0.2).is_empty());
     }
 
     #[test]

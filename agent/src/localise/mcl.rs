@@ -300,15 +300,7 @@ impl Localiser {
             .filter(|r| r.is_finite() && *r > 0.0)
             .map(|r| body_height_from_range(r, input.roll_rad, input.pitch_rad));
         if let Some(height) = reading {
-            // Over a box the range reads its top: the floor, which the map is of, is the
-            // box's height further down (the world file is the source of truth).
-            let surface = if self.localised {
-                let cloud = self.summary();
-                self.map.surface_height_m([cloud.x, cloud.y])
-            } else {
-                0.0
-            };
-            self.body_height_m = Some(height + surface);
+            self.body_height_m = Some(self.floor_height(height));
         }
         let body_height_m = self.body_height_m.ok_or(LocaliseError::NoHeight)?;
         let pose = ViewPose {
@@ -343,6 +335,34 @@ impl Localiser {
             features.descriptors.push(f.descriptor);
         }
         Ok(features)
+    }
+
+    /// The body's height above the floor from the range finder's height above whatever is
+    /// below it. Over a box the range reads its top, so the floor (which the map is of) is
+    /// the box's height further down; the world file says where boxes stand. Near a box's
+    /// edge the estimate may be on the wrong side of it for a frame, so there the reading is
+    /// read as floor or box top, whichever keeps the height nearest the last one: the range
+    /// steps by a box's height in one frame, a drone does not.
+    fn floor_height(&self, range_height: f64) -> f64 {
+        const BOX_EDGE_MARGIN_M: f64 = 0.15;
+        let cloud = self.summary();
+        let at = [cloud.x, cloud.y];
+        let under = if self.localised {
+            self.map.surface_height_m(at)
+        } else {
+            0.0
+        };
+        let (Some(previous), true) = (self.body_height_m, self.localised) else {
+            return range_height + under;
+        };
+        let near = self
+            .map
+            .box_heights_near(at, BOX_EDGE_MARGIN_M + cloud.spread_m);
+        std::iter::once(0.0)
+            .chain(near)
+            .map(|surface| range_height + surface)
+            .min_by(|a, b| (a - previous).abs().total_cmp(&(b - previous).abs()))
+            .unwrap_or(range_height + under)
     }
 
     /// One filter step from a frame and what the vehicle knows of its motion.

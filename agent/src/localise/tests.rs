@@ -299,17 +299,15 @@ fn over_a_box_the_range_reads_its_top_and_the_height_stays_above_the_floor() {
         .filter(|p| (1.0..1.5).contains(&p.position_m[0]))
         .count();
     assert!(over_box >= 15);
-    // Only the frame or two where the range has stepped onto the box before the estimate
-    // has may read the wrong height.
-    let wrong_height = estimates
-        .iter()
-        .zip(&poses)
-        .filter(|(e, t)| (e.position_m[2] - t.position_m[2]).abs() > 0.01)
-        .count();
-    assert!(
-        wrong_height <= 4,
-        "{wrong_height} frames at the wrong height"
-    );
+    // Not even where the range steps onto the box before the estimate does.
+    for (e, t) in estimates.iter().zip(&poses) {
+        assert!(
+            (e.position_m[2] - t.position_m[2]).abs() < 0.005,
+            "height {} at {:?}",
+            e.position_m[2],
+            t.position_m
+        );
+    }
     for (e, truth) in estimates.iter().zip(&poses) {
         let (d, dyaw) = error(e, truth);
         assert!(d < 0.03 && dyaw < 2.0, "{d} m {dyaw} deg at {e:?}");
