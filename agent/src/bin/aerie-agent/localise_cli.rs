@@ -267,6 +267,59 @@ fn run(
     })
 }
 
+/// Whole-map localisation from nothing, on single frames spread over the flight: how long
+/// it takes and how often and how well it finds the drone.
+fn global_localisation(
+    flight: &RecordedFlight,
+    images: &[GrayImage],
+    map: &Arc<FloorMap>,
+) -> Result<()> {
+    let step = (flight.frames.len() / 20).max(1);
+    let (mut tried, mut found, mut cpu_s, mut sq) = (0, 0, 0.0, 0.0);
+    for (frame, image) in flight.frames.iter().zip(images).step_by(step) {
+        if frame.range_m.is_none() {
+            continue;
+        }
+        let mut localiser = Localiser::new(
+            Arc::clone(map),
+            CameraModel::twin_downward(),
+            MclConfig::default(),
+            1,
+        );
+        let input = LocaliserInput {
+            time_s: frame.time_s,
+            image,
+            range_m: frame.range_m,
+            roll_rad: frame.truth.roll_rad,
+            pitch_rad: frame.truth.pitch_rad,
+            odometry: None,
+        };
+        let t0 = thread_cpu_s().unwrap_or(0.0);
+        let estimate = localiser.update(&input)?;
+        cpu_s += thread_cpu_s().unwrap_or(0.0) - t0;
+        tried += 1;
+        if estimate.status == Status::Relocalised {
+            found += 1;
+            let t = frame.truth.position_m;
+            sq += (estimate.position_m[0] - t[0]).powi(2) + (estimate.position_m[1] - t[1]).powi(2);
+        }
+    }
+    if tried > 0 {
+        println!(
+            "global: found: {found}/{tried} ms: {:.2} rmse_m: {:.4} (one frame, whole map, {} \
+             map features)",
+            1e3 * cpu_s / tried as f64,
+            if found > 0 {
+                (sq / found as f64).sqrt()
+            } else {
+                f64::NAN
+            },
+            map.features().len()
+        );
+    }
+    Ok(())
+}
+
 fn describe(label: &str, config: &MclConfig, f: &RunFigures) -> String {
     let ms_per_frame = 1e3 * (f.features_s + f.filter_s) / f.frames as f64;
     format!(
@@ -361,6 +414,8 @@ pub fn bench(args: &BenchLocaliseArgs) -> Result<()> {
         "orb_320x240: features: {:.0} ms: {orb_ms:.2} (up to 500 a frame, one thread)",
         found as f64 / sample.len() as f64
     );
+
+    global_localisation(&flight, &images, &map)?;
 
     let pidrone = MclConfig::pidrone();
     let base = run(&flight, &images, &map, pidrone.clone())?;
