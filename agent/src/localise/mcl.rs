@@ -63,6 +63,9 @@ pub struct MclConfig {
     pub search_margin_m: f64,
     /// Match consecutive frames for the motion update (else odometry only).
     pub visual_odometry: bool,
+    /// Side of the floor, around the middle of the view, that features are read from: the
+    /// whole view at the first layer (0.64 x 0.86 m at 0.5 m), less of it higher up.
+    pub max_view_m: f64,
 }
 
 impl Default for MclConfig {
@@ -91,6 +94,7 @@ impl Default for MclConfig {
             lost_spread_m: 0.3,
             search_margin_m: 0.1,
             visual_odometry: true,
+            max_view_m: 1.25,
         }
     }
 }
@@ -326,15 +330,8 @@ impl Localiser {
             .filter(|r| r.is_finite() && *r > 0.0)
             .map(|r| body_height_from_range(r, input.roll_rad, input.pitch_rad));
         if let Some(height) = reading {
-            // Over a box the range reads its top: the floor, which the map is of, is the
-            // box's height further down (the world file is the source of truth).
-            let surface = if self.localised {
-                let cloud = self.summary();
-                self.map.surface_height_m([cloud.x, cloud.y])
-            } else {
-                0.0
-            };
-            self.body_height_m = Some(self.gate_height(height + surface));
+            let floor_height = self.floor_height(height);
+            self.body_height_m = Some(self.gate_height(floor_height));
         }
         let body_height_m = self.body_height_m.ok_or(LocaliseError::NoHeight)?;
         let pose = ViewPose {
@@ -347,8 +344,13 @@ impl Localiser {
             ..FrameFeatures::default()
         };
         let params = self.map.params();
-        let Some(view) = GroundView::new(input.image, &self.camera, &pose, params.pixels_per_m)
-        else {
+        let Some(view) = GroundView::new(
+            input.image,
+            &self.camera,
+            &pose,
+            params.pixels_per_m,
+            self.config.max_view_m,
+        ) else {
             return Ok(features);
         };
         let config = OrbConfig {
@@ -364,6 +366,34 @@ impl Localiser {
             features.descriptors.push(f.descriptor);
         }
         Ok(features)
+    }
+
+    /// The body's height above the floor from the range finder's height above whatever is
+    /// below it. Over a box the range reads its top, so the floor (which the map is of) is
+    /// the box's height further down; the world file says where boxes stand. Near a box's
+    /// edge the estimate may be on the wrong side of it for a frame, so there the reading is
+    /// read as floor or box top, whichever keeps the height nearest the last one: the range
+    /// steps by a box's height in one frame, a drone does not.
+    fn floor_height(&self, range_height: f64) -> f64 {
+        const BOX_EDGE_MARGIN_M: f64 = 0.15;
+        let cloud = self.summary();
+        let at = [cloud.x, cloud.y];
+        let under = if self.localised {
+            self.map.surface_height_m(at)
+        } else {
+            0.0
+        };
+        let (Some(previous), true) = (self.body_height_m, self.localised) else {
+            return range_height + under;
+        };
+        let near = self
+            .map
+            .box_heights_near(at, BOX_EDGE_MARGIN_M + cloud.spread_m);
+        std::iter::once(0.0)
+            .chain(near)
+            .map(|surface| range_height + surface)
+            .min_by(|a, b| (a - previous).abs().total_cmp(&(b - previous).abs()))
+            .unwrap_or(range_height + under)
     }
 
     /// One filter step from a frame and what the vehicle knows of its motion.
