@@ -59,7 +59,7 @@ pub fn draw(title: &str, y_unit: &str, series: &[Series<'_>], y_cap: f64) -> Can
 
 /// The smallest of 1, 2, 2.5 or 5 times a power of ten at or above `v` (1 for nothing).
 fn nice_ceiling(v: f64) -> f64 {
-    if !(v > 0.0) || !v.is_finite() {
+    if v.is_nan() || v <= 0.0 || v.is_infinite() {
         return 1.0;
     }
     let magnitude = 10f64.powf(v.log10().floor());

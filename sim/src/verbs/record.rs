@@ -56,7 +56,7 @@ impl Vehicle for Recorder<'_> {
                 continue;
             }
             self.seen += 1;
-            if (self.seen - 1) % self.keep_every != 0 {
+            if !(self.seen - 1).is_multiple_of(self.keep_every) {
                 continue;
             }
             let truth = frames_truth
