@@ -160,7 +160,7 @@ pub fn run_localised(
         camera: Some(RenderConfig::default()),
         localisation: Localisation {
             localiser,
-            ..scenario.localisation
+            ..scenario.localisation.clone()
         },
     };
     fly(&req, ground)

@@ -33,3 +33,43 @@ fn fly_refuses_an_out_folder_whose_output_would_replace_the_world_file() {
     assert_eq!(std::fs::read(&world).unwrap(), ron);
     assert!(!dir.path().join("trajectory.csv").exists());
 }
+
+/// A floor map that is not one, or is of another world, is named in the result and the drone
+/// never leaves the floor.
+#[test]
+fn fly_on_a_corrupt_or_foreign_floor_map_names_it_and_never_takes_off() {
+    let dir = tempfile::tempdir().unwrap();
+    let corrupt = dir.path().join("corrupt.flm");
+    std::fs::write(&corrupt, b"not a floor map").unwrap();
+    let world = aerie_agent::indoor::world::World::large_room();
+    let foreign = dir.path().join("foreign.flm");
+    let map = aerie_agent::localise::FloorMap::build(&world, &Default::default()).unwrap();
+    map.save(&foreign, &aerie_agent::io::Outputs::default())
+        .unwrap();
+    for (map, says) in [(&corrupt, "is corrupt"), (&foreign, "another world")] {
+        let out = dir.path().join("out");
+        let o = Command::new(env!("CARGO_BIN_EXE_aerie"))
+            .args([
+                "fly",
+                "go to the blue room",
+                "--headless",
+                "--localiser",
+                "mcl",
+            ])
+            .arg("--floor-map")
+            .arg(map)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(!o.status.success());
+        assert!(
+            stdout.contains("result: failure:") && stdout.contains(says),
+            "{stdout}"
+        );
+        let summary: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+        assert!(summary["max_altitude_m"].as_f64().unwrap() < 0.1, "it flew");
+    }
+}

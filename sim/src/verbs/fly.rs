@@ -40,7 +40,7 @@ pub struct FlyRequest {
 }
 
 /// How the flight knows where it is, and what is done to it on the way.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Localisation {
     #[serde(default)]
@@ -50,6 +50,10 @@ pub struct Localisation {
     /// Moves the drone instantly, unseen by its sensors, at a time: the kidnapped robot.
     #[serde(default)]
     pub kidnap: Option<Kidnap>,
+    /// A floor map file to localise against, instead of the one cached for the world (a
+    /// corrupt file, or one of another world, is an error and nothing flies).
+    #[serde(default)]
+    pub floor_map: Option<std::path::PathBuf>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
@@ -230,8 +234,14 @@ fn execute(
             if req.camera.is_none() {
                 return Err("the mcl localiser needs the onboard camera".into());
             }
-            let l = req.localisation;
-            let localiser = localiser_for(&req.world, req.start, l.start, req.seed)?;
+            let l = &req.localisation;
+            let localiser = localiser_for(
+                &req.world,
+                req.start,
+                l.start,
+                l.floor_map.as_deref(),
+                req.seed,
+            )?;
             let mut localised =
                 LocalisedVehicle::new(vehicle, localiser).map_err(|e| e.to_string())?;
             let outcome = (|| {

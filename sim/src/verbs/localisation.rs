@@ -8,6 +8,7 @@ use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::localise::{CameraModel, Estimate, FloorMap, Localiser, MclConfig, Status};
 use aerie_agent::vehicle::VehicleState;
 use serde::{Deserialize, Serialize};
+use std::path::Path;
 use std::sync::Arc;
 
 /// Which position the flight controller flies on.
@@ -43,14 +44,20 @@ pub enum StartKnowledge {
     Unknown,
 }
 
-/// The localiser for `world`, its floor map loaded from the cache (or built once and cached).
+/// The localiser for `world`, its floor map read from `map_file` when given (which must be a
+/// map of this world), else loaded from the cache (or built once and cached).
 pub fn localiser_for(
     world: &World,
     start: Cell,
     knowledge: StartKnowledge,
+    map_file: Option<&Path>,
     seed: u64,
 ) -> Result<Localiser, String> {
-    let map = FloorMap::for_world(world).map_err(|e| e.to_string())?;
+    let map = match map_file {
+        Some(path) => FloorMap::load(path, world),
+        None => FloorMap::for_world(world),
+    }
+    .map_err(|e| e.to_string())?;
     let mut localiser = Localiser::new(
         Arc::new(map),
         CameraModel::twin_downward(),

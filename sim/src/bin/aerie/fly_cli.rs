@@ -42,6 +42,10 @@ pub struct FlyArgs {
     /// sensors (the kidnapped robot), as `T,DX,DY`.
     #[arg(long, value_parser = parse_kidnap)]
     kidnap: Option<Kidnap>,
+    /// With `--localiser mcl`: the floor map to localise against (made by `aerie-agent
+    /// localise map`), instead of the one cached for the world.
+    #[arg(long)]
+    floor_map: Option<PathBuf>,
     /// Where photos, trajectory.csv, summary.json and map.png go (and estimate.csv and
     /// localisation.png with `--localiser mcl`).
     #[arg(long, default_value = "aerie-out")]
@@ -71,10 +75,15 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
     }
     let world = World::load(&a.world)?;
     // A world file is the one input; nothing written into --out may replace it.
-    let outputs = Outputs::new(Path::new(&a.world).is_file().then_some(Path::new(&a.world)));
-    if (a.unknown_start || a.kidnap.is_some()) && a.localiser != LocaliserChoice::Mcl {
+    let mut outputs = Outputs::new(Path::new(&a.world).is_file().then_some(Path::new(&a.world)));
+    if let Some(map) = &a.floor_map {
+        outputs.also_reads(map);
+    }
+    let needs_mcl = a.unknown_start || a.kidnap.is_some() || a.floor_map.is_some();
+    if needs_mcl && a.localiser != LocaliserChoice::Mcl {
         anyhow::bail!(
-            "--unknown-start and --kidnap need --localiser mcl (ground truth always knows)"
+            "--unknown-start, --kidnap and --floor-map need --localiser mcl (ground truth \
+             always knows)"
         );
     }
     let fixed = [
@@ -106,6 +115,7 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
                 StartKnowledge::Known
             },
             kidnap: a.kidnap,
+            floor_map: a.floor_map.clone(),
         },
     };
     let flight = fly_steps(&req, &read);
