@@ -13,6 +13,7 @@ pub mod geom;
 pub mod indoor;
 pub mod io;
 pub mod ltl;
+pub mod mavlink;
 pub mod mdp;
 pub mod outdoor;
 pub mod picture;

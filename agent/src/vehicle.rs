@@ -205,8 +205,86 @@ pub struct VisionPose {
     pub yaw_spread_rad: f64,
 }
 
+/// Who is flying, as the autopilot reports it. A real autopilot has many more modes; these are
+/// the ones the agent tells apart (a mode it did not ask for means a pilot or a failsafe took
+/// over).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FlightMode {
+    /// The agent's setpoints fly it (PX4 OFFBOARD, ArduPilot GUIDED).
+    Offboard,
+    /// The autopilot's own climb after a take-off command.
+    TakeOff,
+    /// Holding position on its own (PX4 AUTO.LOITER, ArduPilot LOITER/BRAKE).
+    Hold,
+    Land,
+    ReturnToLaunch,
+    /// A pilot's stick mode (manual, stabilised, altitude, position...).
+    Pilot(String),
+    /// Any other mode, by the autopilot's name for it.
+    Other(String),
+}
+
+/// The battery as the autopilot reports it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Battery {
+    /// Charge left, 0..=1, where the autopilot knows it.
+    pub remaining: Option<f64>,
+    pub voltage_v: Option<f64>,
+}
+
+/// How the link to a real vehicle is doing (the twin's is always up).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct LinkHealth {
+    /// Seconds since the autopilot's last heartbeat.
+    pub heartbeat_age_s: Option<f64>,
+    /// Frames that decoded, and bytes that were dropped as garbage (bad checksum, truncated).
+    pub frames_received: u64,
+    pub garbage_bytes: u64,
+    /// Latched once the heartbeat has been missing too long; it stays set.
+    pub lost: bool,
+}
+
+/// Something that took the vehicle away from the agent's commands.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Failsafe {
+    /// No heartbeat for longer than the adapter allows.
+    LinkLost { silent_s: f64 },
+    /// The battery fell below the adapter's threshold; it was told to land.
+    LowBattery { remaining: f64 },
+    /// The autopilot left the mode the agent put it in (a pilot's switch, or its own
+    /// failsafe).
+    ModeTakenOver { mode: FlightMode },
+}
+
+/// What a vehicle reports beyond its state: who is flying, the battery, the link, and
+/// whatever failsafe has fired (they latch: nothing resumes blindly).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct VehicleStatus {
+    pub mode: Option<FlightMode>,
+    pub battery: Option<Battery>,
+    pub link: LinkHealth,
+    pub failsafes: Vec<Failsafe>,
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum VehicleError {
+    /// The vehicle answered a command with a refusal (MAVLink: a COMMAND_ACK other than
+    /// accepted).
+    #[error("command {command} denied by the vehicle: {result}")]
+    Denied { command: String, result: String },
+    /// The vehicle never acknowledged a command.
+    #[error("command {command} not acknowledged after {tries} tries ({timeout_s} s each)")]
+    NoAnswer {
+        command: String,
+        tries: u32,
+        timeout_s: f64,
+    },
+    /// The link went silent; the agent stops commanding and does not resume on its own.
+    #[error("lost the link to the vehicle: no heartbeat for {silent_s:.1} s")]
+    LinkLost { silent_s: f64 },
+    /// A failsafe took the vehicle from the agent (a pilot, low battery, the autopilot's own).
+    #[error("the vehicle is no longer the agent's to command: {0:?}")]
+    TakenOver(Failsafe),
     #[error("the vehicle is not armed")]
     NotArmed,
     #[error("the vehicle has no camera: {0}")]
@@ -252,6 +330,17 @@ pub trait Vehicle {
         Err(VehicleError::NoSensor(
             "flight controller input for an external vision pose".into(),
         ))
+    }
+
+    /// Mode, battery, link and failsafes. The twin has none of these to report.
+    fn status(&self) -> VehicleStatus {
+        VehicleStatus::default()
+    }
+
+    /// Stops the motors now, flying or not: a real adapter forces the disarm that an autopilot
+    /// refuses in the air. The twin's disarm already stops its motors wherever it is.
+    fn emergency_stop(&mut self) -> Result<(), VehicleError> {
+        self.command(VehicleCommand::Disarm)
     }
 
     fn arm(&mut self) -> Result<(), VehicleError> {
