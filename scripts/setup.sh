@@ -4,10 +4,12 @@
 #  - Debian packages: Mesa's lavapipe (offscreen rendering on the CPU), pkg-config, and g++
 #    (libFuzzer's runtime, built for scripts/fuzz.sh).
 #  - The all-MiniLM-L6-v2 sentence encoder for outdoor landmark resolution (90 MB, cached).
+#  - .venv-mavlink/: pymavlink, pinned, the independent MAVLink peer of agent/tests/mavlink.rs
+#    (a PX4-like autopilot emulator and a ground station, in agent/tests/mavlink_peer/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-packages=(mesa-vulkan-drivers libvulkan1 pkg-config g++)
+packages=(mesa-vulkan-drivers libvulkan1 pkg-config g++ python3-venv)
 missing=()
 for p in "${packages[@]}"; do
     dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")
@@ -28,4 +30,12 @@ fi
 
 if [[ -x scripts/fetch-minilm.sh ]]; then
     scripts/fetch-minilm.sh
+fi
+
+# pymavlink's version is pinned so that the peer the tests fly against does not move under them.
+pymavlink_version=2.4.50
+venv=.venv-mavlink
+if ! "$venv/bin/python" -c "import pymavlink, sys; sys.exit(pymavlink.__version__ != '$pymavlink_version')" 2>/dev/null; then
+    python3 -m venv "$venv"
+    "$venv/bin/pip" install --quiet --disable-pip-version-check "pymavlink==$pymavlink_version"
 fi
