@@ -13,6 +13,7 @@ pub mod geom;
 pub mod indoor;
 pub mod io;
 pub mod ltl;
+#[cfg(feature = "mavlink")]
 pub mod mavlink;
 pub mod mdp;
 pub mod outdoor;
