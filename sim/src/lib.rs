@@ -14,6 +14,7 @@
 pub mod flight;
 pub mod render;
 pub mod scene;
+pub mod sitl;
 pub mod vehicle;
 pub mod verbs;
 #[cfg(feature = "window")]

@@ -4,3 +4,4 @@
 mod cli;
 mod flight;
 mod judge;
+mod sitl;

@@ -114,7 +114,9 @@ pub struct Link {
 
 impl Link {
     /// Opens the link; `poll` bounds how long one `recv` blocks, so the reading thread can
-    /// notice that it should stop.
+    /// notice that it should stop. A zero `poll` makes a UDP link's `recv` return at once (a
+    /// loop with its own pace, like `aerie sitl`: the kernel rounds read timeouts up to its
+    /// tick, several milliseconds).
     pub fn open(address: &str, poll: Duration) -> Result<Self, LinkError> {
         let parsed = LinkAddress::parse(address)?;
         let open_err = |source: io::Error| match source.kind() {
@@ -129,7 +131,7 @@ impl Link {
         let transport = match parsed {
             LinkAddress::UdpIn(at) => {
                 let socket = UdpSocket::bind(at).map_err(open_err)?;
-                socket.set_read_timeout(Some(poll)).map_err(open_err)?;
+                set_poll(&socket, poll).map_err(open_err)?;
                 Transport::Udp {
                     socket,
                     peer: Mutex::new(None),
@@ -142,7 +144,7 @@ impl Link {
                     (std::net::Ipv6Addr::UNSPECIFIED, 0).into()
                 };
                 let socket = UdpSocket::bind(local).map_err(open_err)?;
-                socket.set_read_timeout(Some(poll)).map_err(open_err)?;
+                set_poll(&socket, poll).map_err(open_err)?;
                 Transport::Udp {
                     socket,
                     peer: Mutex::new(Some(to)),
@@ -249,6 +251,14 @@ impl Link {
                 }
             },
         }
+    }
+}
+
+fn set_poll(socket: &UdpSocket, poll: Duration) -> io::Result<()> {
+    if poll.is_zero() {
+        socket.set_nonblocking(true)
+    } else {
+        socket.set_read_timeout(Some(poll))
     }
 }
 

@@ -132,6 +132,11 @@ impl Shared {
         }
     }
 
+    /// The instant `now_s` counts from.
+    pub fn clock_origin(&self) -> Instant {
+        self.clock
+    }
+
     pub fn now_s(&self) -> f64 {
         self.clock.elapsed().as_secs_f64()
     }

@@ -106,12 +106,35 @@ impl MavlinkVehicle {
         lock(&self.shared.stats).clone()
     }
 
-    /// Seconds from a LOCAL_POSITION_NED's arrival to now, and that frame's time_boot_ms (the
-    /// bench's telemetry probe).
-    pub fn last_position_probe(&self) -> Option<(f64, u32)> {
+    /// When the latest LOCAL_POSITION_NED arrived (and so became the state), with the
+    /// time_boot_ms it carried: the bench's telemetry-to-state probe.
+    pub fn last_position_probe(&self) -> Option<(std::time::Instant, u32)> {
         let t = lock(&self.shared.telemetry);
-        t.position_ned_m
-            .map(|_| (self.shared.now_s() - t.position_at_s, t.position_boot_ms))
+        t.position_ned_m.map(|_| {
+            (
+                self.shared.clock_origin() + Duration::from_secs_f64(t.position_at_s),
+                t.position_boot_ms,
+            )
+        })
+    }
+
+    /// Any COMMAND_LONG, acknowledged with retries like the adapter's own: for commands the
+    /// trait has no verb for. Returns the seconds from the last send to its ACK.
+    pub fn command_long(
+        &self,
+        name: &str,
+        command: MavCmd,
+        params: [f32; 7],
+    ) -> Result<f64, VehicleError> {
+        if let Some(e) = self.refusal() {
+            return Err(e);
+        }
+        self.command_acked(name, command, params)?;
+        Ok(lock(&self.shared.stats)
+            .ack_latency_s
+            .last()
+            .copied()
+            .unwrap_or(0.0))
     }
 
     /// The first latched failsafe as the error the agent gets.

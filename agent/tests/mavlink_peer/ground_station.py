@@ -91,7 +91,7 @@ def main():
     ap.add_argument("--connect", required=True)
     ap.add_argument("--north", type=float, default=0.5)
     ap.add_argument("--east", type=float, default=0.5)
-    ap.add_argument("--up", type=float, default=1.0)
+    ap.add_argument("--up", type=float, default=0.8)
     a = ap.parse_args()
     gs = Station(a.connect)
     gs.wait_for("heartbeat and position", 10, lambda: gs.mode is not None and gs.position is not None)

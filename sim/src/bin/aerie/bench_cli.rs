@@ -15,6 +15,9 @@ pub enum BenchVerb {
     Physics(PhysicsArgs),
     /// The onboard camera rendering offscreen and read back to the CPU.
     Render(RenderArgs),
+    /// MavlinkVehicle flying `aerie sitl` on loopback: setpoint rate and jitter, ACK and
+    /// telemetry latency.
+    Mavlink(crate::bench_mavlink::MavlinkBenchArgs),
 }
 
 #[derive(Args)]
@@ -53,6 +56,7 @@ pub fn run(verb: BenchVerb) -> anyhow::Result<()> {
     match verb {
         BenchVerb::Physics(a) => physics(a),
         BenchVerb::Render(a) => render(a),
+        BenchVerb::Mavlink(a) => crate::bench_mavlink::run(a),
     }
 }
 

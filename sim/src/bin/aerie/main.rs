@@ -2,7 +2,9 @@
 //! Each verb is a few lines over a library call in `aerie_sim`.
 
 mod bench_cli;
+mod bench_mavlink;
 mod fly_cli;
+mod sitl_cli;
 
 use clap::{Parser, Subcommand};
 
@@ -23,12 +25,15 @@ enum Verb {
     /// Speed figures for the twin.
     #[command(subcommand)]
     Bench(bench_cli::BenchVerb),
+    /// The twin as a PX4-like MAVLink vehicle, for ground stations and MavlinkVehicle.
+    Sitl(sitl_cli::SitlArgs),
 }
 
 fn main() -> std::process::ExitCode {
     let result = match Cli::parse().verb {
         Verb::Fly(args) => fly_cli::run(args),
         Verb::Bench(verb) => bench_cli::run(verb),
+        Verb::Sitl(args) => sitl_cli::run(args),
     };
     // One line that says what is wrong (with its causes), as `aerie-agent` does; no backtrace.
     match result {

@@ -1,0 +1,243 @@
+//! `aerie sitl`: the twin as a MAVLink vehicle, so that any MAVLink tool (QGroundControl,
+//! MAVProxy, pymavlink, aerie's own `MavlinkVehicle`) can fly it. It answers like PX4 in
+//! offboard (`px4`), sends its telemetry (`telemetry`), and runs in real time, or `speed`
+//! times faster.
+//!
+//! The local NED origin is the drone's start on the floor; the plan (room) frame is ENU, so a
+//! peer that flies `MavlinkVehicle` with `PlanFrame { local_origin_in_plan_m: start }` works in
+//! room coordinates.
+
+pub mod px4;
+pub mod telemetry;
+
+use aerie_agent::indoor::world::World;
+use aerie_agent::mavlink::frames::PlanFrame;
+use aerie_agent::mavlink::link::{Link, LinkError};
+use mavlink::dialects::ardupilotmega::{MavMessage, COMMAND_ACK_DATA};
+use mavlink::MavHeader;
+use px4::Px4Twin;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use crate::SimVehicle;
+
+#[derive(Debug, thiserror::Error)]
+pub enum SitlError {
+    #[error(transparent)]
+    Link(#[from] LinkError),
+    #[error("--speed {0} must be a number from 0.1 to 20")]
+    Speed(f64),
+    #[error("the twin's thread stopped unexpectedly")]
+    Died,
+}
+
+#[derive(Debug, Clone)]
+pub struct SitlConfig {
+    /// Simulated seconds per wall second.
+    pub speed: f64,
+    /// Stop after this much simulated time (None: until stopped).
+    pub duration_s: Option<f64>,
+    /// Telemetry (position, attitude, global position) per second of simulated time.
+    pub telemetry_hz: f64,
+    pub seed: u64,
+    pub system_id: u8,
+    /// Stamp time_boot_ms with wall milliseconds since this instant instead of simulated
+    /// time, so that a peer in the same process can measure telemetry latency (the bench).
+    pub stamp_epoch: Option<Instant>,
+}
+
+impl Default for SitlConfig {
+    fn default() -> Self {
+        Self {
+            speed: 1.0,
+            duration_s: None,
+            telemetry_hz: 50.0,
+            seed: 1,
+            system_id: 1,
+            stamp_epoch: None,
+        }
+    }
+}
+
+/// The twin's step between looks at the link (simulated seconds).
+const TICK_S: f64 = 0.005;
+
+/// An open link and a twin waiting to be flown.
+pub struct Sitl {
+    link: Link,
+    twin: Px4Twin,
+    config: SitlConfig,
+    sequence: u8,
+}
+
+impl Sitl {
+    /// Opens `address` (usually `udpin:HOST:PORT`: a ground station sends first) over a drone
+    /// resting at the world's start.
+    pub fn open(world: &World, address: &str, config: SitlConfig) -> Result<Self, SitlError> {
+        if !(config.speed.is_finite() && (0.1..=20.0).contains(&config.speed)) {
+            return Err(SitlError::Speed(config.speed));
+        }
+        // UDP polls without blocking; the loop paces itself to the wall clock.
+        let link = Link::open(address, Duration::ZERO)?;
+        let vehicle = SimVehicle::new(world, world.start, config.seed);
+        let [x, y, _] = world.cell_centre_m(world.start);
+        let frame = PlanFrame {
+            local_origin_in_plan_m: [x, y, 0.0],
+        };
+        Ok(Self {
+            link,
+            twin: Px4Twin::new(vehicle, world.clone(), frame),
+            config,
+            sequence: 0,
+        })
+    }
+
+    pub fn local_addr(&self) -> Option<std::net::SocketAddr> {
+        self.link.local_addr()
+    }
+
+    pub fn frame(&self) -> PlanFrame {
+        self.twin.frame
+    }
+
+    fn send(&mut self, message: &MavMessage) {
+        let header = MavHeader {
+            system_id: u32::from(self.config.system_id),
+            component_id: 1,
+            sequence: self.sequence,
+        };
+        self.sequence = self.sequence.wrapping_add(1);
+        // A ground station that went away is not the twin's failure: it keeps flying.
+        let _ = self.link.send(header, message);
+    }
+
+    /// Runs until `stop` is set or the duration is over, pacing the twin to the wall clock.
+    pub fn run(&mut self, stop: &AtomicBool) -> Result<(), SitlError> {
+        let wall = Instant::now();
+        let mut now_s = 0.0;
+        let mut next_heartbeat = 0.0;
+        let mut next_telemetry = 0.0;
+        let mut next_status = 0.0;
+        while !stop.load(Ordering::Relaxed) && self.config.duration_s.is_none_or(|d| now_s < d) {
+            // Everything that arrived since the last tick (a datagram of pure garbage ends
+            // the drain early; the rest waits one tick).
+            loop {
+                let frames = self.link.recv();
+                if frames.is_empty() {
+                    break;
+                }
+                for frame in frames {
+                    if self.link.peer().is_none() {
+                        if let Some(from) = frame.from {
+                            self.link.pin_peer(from);
+                        }
+                    }
+                    self.handle(&frame.message, now_s);
+                }
+            }
+            self.twin.tick(TICK_S, now_s);
+            let _ = aerie_agent::vehicle::Vehicle::advance(&mut self.twin.vehicle, TICK_S);
+            now_s += TICK_S;
+            if now_s >= next_heartbeat {
+                next_heartbeat += 1.0;
+                let hb = telemetry::heartbeat(&self.twin);
+                self.send(&hb);
+            }
+            if now_s >= next_telemetry {
+                next_telemetry += 1.0 / self.config.telemetry_hz;
+                let stamp_s = self
+                    .config
+                    .stamp_epoch
+                    .map_or(now_s, |e| e.elapsed().as_secs_f64());
+                for m in telemetry::fast(&self.twin, stamp_s) {
+                    self.send(&m);
+                }
+            }
+            if now_s >= next_status {
+                next_status += 0.2;
+                for m in telemetry::slow(&self.twin) {
+                    self.send(&m);
+                }
+            }
+            let due = Duration::from_secs_f64(now_s / self.config.speed);
+            if let Some(wait) = due.checked_sub(wall.elapsed()) {
+                std::thread::sleep(wait);
+            }
+        }
+        Ok(())
+    }
+
+    fn handle(&mut self, message: &MavMessage, now_s: f64) {
+        let ours = |target: u8| target == 0 || target == self.config.system_id;
+        match message {
+            MavMessage::SET_POSITION_TARGET_LOCAL_NED(sp) if ours(sp.target_system) => {
+                self.twin.on_setpoint(sp, now_s)
+            }
+            MavMessage::COMMAND_LONG(c) if ours(c.target_system) => {
+                let result = self.twin.on_command(c, now_s);
+                self.send(&MavMessage::COMMAND_ACK(COMMAND_ACK_DATA {
+                    command: c.command,
+                    result,
+                }));
+            }
+            _ => {}
+        }
+    }
+}
+
+/// A twin serving on its own thread (the twin is built there: `SimVehicle` stays on one
+/// thread), for tests and the bench that fly it from the same process.
+pub struct SitlThread {
+    pub local_addr: Option<std::net::SocketAddr>,
+    pub frame: PlanFrame,
+    stop: std::sync::Arc<AtomicBool>,
+    thread: Option<std::thread::JoinHandle<Result<(), SitlError>>>,
+}
+
+impl SitlThread {
+    pub fn spawn(world: World, address: &str, config: SitlConfig) -> Result<Self, SitlError> {
+        let stop = std::sync::Arc::new(AtomicBool::new(false));
+        let (tx, rx) = std::sync::mpsc::channel();
+        let (address, flag) = (address.to_string(), stop.clone());
+        let thread = std::thread::spawn(move || {
+            let mut sitl = match Sitl::open(&world, &address, config) {
+                Ok(s) => s,
+                Err(e) => {
+                    let _ = tx.send(Err(e));
+                    return Ok(());
+                }
+            };
+            let _ = tx.send(Ok((sitl.local_addr(), sitl.frame())));
+            sitl.run(&flag)
+        });
+        match rx.recv() {
+            Ok(Ok((local_addr, frame))) => Ok(Self {
+                local_addr,
+                frame,
+                stop,
+                thread: Some(thread),
+            }),
+            Ok(Err(e)) => Err(e),
+            Err(_) => Err(SitlError::Died),
+        }
+    }
+
+    /// Stops the twin and returns how its loop ended.
+    pub fn stop(mut self) -> Result<(), SitlError> {
+        self.stop.store(true, Ordering::Relaxed);
+        match self.thread.take().map(|t| t.join()) {
+            Some(Ok(r)) => r,
+            Some(Err(_)) => Err(SitlError::Died),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for SitlThread {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
