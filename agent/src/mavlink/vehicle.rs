@@ -270,12 +270,35 @@ impl MavlinkVehicle {
                 self.wait(wait)?;
             }
         }
-        self.set_mode(
-            "set mode OFFBOARD/GUIDED",
-            setpoint_mode(self.autopilot.kind),
-        )?;
-        lock(&self.shared.control).watch = ModeWatch::expect(vec![FlightMode::Offboard]);
-        Ok(())
+        self.expecting(vec![FlightMode::Offboard], || {
+            self.set_mode(
+                "set mode OFFBOARD/GUIDED",
+                setpoint_mode(self.autopilot.kind),
+            )
+        })
+    }
+
+    /// Runs a command that changes the autopilot's mode, watching for the new modes from
+    /// before it is sent: the heartbeat that shows the change may arrive before the ACK. If
+    /// the command fails, the old watch is back.
+    fn expecting(
+        &self,
+        modes: Vec<FlightMode>,
+        send: impl FnOnce() -> Result<(), VehicleError>,
+    ) -> Result<(), VehicleError> {
+        let before = std::mem::replace(
+            &mut lock(&self.shared.control).watch,
+            ModeWatch::expect(modes),
+        );
+        let result = send();
+        if result.is_err() {
+            let mut c = lock(&self.shared.control);
+            // A failsafe that latched meanwhile cleared the watch; leave it cleared.
+            if c.failsafes.is_empty() {
+                c.watch = before;
+            }
+        }
+        result
     }
 
     /// Waits `seconds` of wall time, reporting a failsafe as soon as one latches.
@@ -321,16 +344,18 @@ impl MavlinkVehicle {
             // ArduPilot (in GUIDED, armed) takes it above home.
             AutopilotKind::ArduPilot => (-target_ned[2]) as f32,
         };
-        self.command_acked(
-            "take off",
-            MavCmd::MAV_CMD_NAV_TAKEOFF,
-            [0.0, 0.0, 0.0, f32::NAN, f32::NAN, f32::NAN, param7],
-        )?;
-        let mut c = lock(&self.shared.control);
-        c.watch = ModeWatch::expect(match self.autopilot.kind {
+        let expected = match self.autopilot.kind {
             AutopilotKind::Px4 => vec![FlightMode::TakeOff, FlightMode::Hold],
             AutopilotKind::ArduPilot => vec![FlightMode::Offboard],
-        });
+        };
+        self.expecting(expected, || {
+            self.command_acked(
+                "take off",
+                MavCmd::MAV_CMD_NAV_TAKEOFF,
+                [0.0, 0.0, 0.0, f32::NAN, f32::NAN, f32::NAN, param7],
+            )
+        })?;
+        let mut c = lock(&self.shared.control);
         // PX4: start streaming the take-off point now, so OFFBOARD can engage at once
         // afterwards (ArduPilot would fly the setpoint instead of its take-off).
         if self.autopilot.kind == AutopilotKind::Px4 {

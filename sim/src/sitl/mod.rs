@@ -7,6 +7,7 @@
 //! peer that flies `MavlinkVehicle` with `PlanFrame { local_origin_in_plan_m: start }` works in
 //! room coordinates.
 
+pub mod proxy;
 pub mod px4;
 pub mod telemetry;
 
@@ -59,8 +60,9 @@ impl Default for SitlConfig {
     }
 }
 
-/// The twin's step between looks at the link (simulated seconds).
-const TICK_S: f64 = 0.005;
+/// The twin's step between looks at the link: one physics step, so a command waits at most
+/// that long (wall time at speed 1) before it is answered.
+const TICK_S: f64 = crate::flight::physics::PHYSICS_DT_S;
 
 /// An open link and a twin waiting to be flown.
 pub struct Sitl {
@@ -118,6 +120,7 @@ impl Sitl {
         let mut next_heartbeat = 0.0;
         let mut next_telemetry = 0.0;
         let mut next_status = 0.0;
+        let mut last_shown = None;
         while !stop.load(Ordering::Relaxed) && self.config.duration_s.is_none_or(|d| now_s < d) {
             // Everything that arrived since the last tick (a datagram of pure garbage ends
             // the drain early; the rest waits one tick).
@@ -138,8 +141,14 @@ impl Sitl {
             self.twin.tick(TICK_S, now_s);
             let _ = aerie_agent::vehicle::Vehicle::advance(&mut self.twin.vehicle, TICK_S);
             now_s += TICK_S;
-            if now_s >= next_heartbeat {
-                next_heartbeat += 1.0;
+            // 1 Hz, and at once on a change of mode or arming, so a ground station (and the
+            // recovery bench) sees a failsafe when it happens rather than up to 1 s later.
+            let shown = (self.twin.custom_mode, self.twin.vehicle.truth_state().armed);
+            if now_s >= next_heartbeat || last_shown != Some(shown) {
+                last_shown = Some(shown);
+                if now_s >= next_heartbeat {
+                    next_heartbeat += 1.0;
+                }
                 let hb = telemetry::heartbeat(&self.twin);
                 self.send(&hb);
             }
