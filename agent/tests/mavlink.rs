@@ -265,6 +265,8 @@ fn a_pilot_taking_over_stops_the_setpoints_and_is_reported() {
         v.go_to([0.0, 0.0, 1.0]).is_err(),
         "a command was taken after the takeover"
     );
+    // Not even a landing: the pilot flies now (the executive's land-after-failure included).
+    assert!(v.land().is_err(), "a landing was sent over the pilot");
 }
 
 #[test]
@@ -447,4 +449,31 @@ fn a_three_second_link_cut_is_reported_and_the_vehicle_holds_then_lands() {
         Err(VehicleError::LinkLost { .. })
     ));
     assert!(v.status().link.lost);
+}
+
+#[test]
+fn an_autopilot_that_is_not_a_multicopter_is_refused_by_name() {
+    let _one = serial();
+    // MAV_TYPE_FIXED_WING = 1.
+    let peer = Peer::start(&["--mav-type", "1"]);
+    let cfg = MavlinkConfig {
+        heartbeat_timeout_s: 2.0,
+        ..config()
+    };
+    let err = MavlinkVehicle::connect(&peer.address(), cfg).err().unwrap();
+    assert!(matches!(err, ConnectError::Unsupported { .. }), "{err}");
+    assert!(err.to_string().contains("not a multicopter"), "{err}");
+}
+
+#[test]
+fn an_autopilot_that_refuses_offboard_is_a_named_error() {
+    let _one = serial();
+    let peer = Peer::start(&["--deny", "mode"]);
+    let mut v = MavlinkVehicle::connect(&peer.address(), config()).expect("connect");
+    until(&mut v, 5.0, "first position", |_| true);
+    v.arm().expect("arm");
+    v.take_off(1.5).expect("take off");
+    let err = v.go_to([1.0, 1.0, 1.5]).unwrap_err();
+    assert!(matches!(err, VehicleError::Denied { .. }), "{err}");
+    assert!(err.to_string().contains("OFFBOARD"), "{err}");
 }

@@ -2,8 +2,9 @@
 //! (guided). Commands that the autopilot acknowledges (arm, take-off, mode, land) wait for
 //! their COMMAND_ACK, with retries; positions become the setpoint the writer thread streams.
 //! Any failsafe (lost link, low battery, a mode the agent did not ask for) latches: from then
-//! on every command but landing and stopping is refused, and `advance` reports it, so the
-//! executive stops and says why.
+//! on every command is refused (after a low battery, landing and disarming still go through),
+//! and `advance` reports it, so the executive stops and says why. `emergency_stop` is always
+//! sent while the link lives.
 
 use super::config::MavlinkConfig;
 use super::frames::{enu_attitude_from_ned, enu_from_ned, ned_yaw_from_enu};
@@ -405,9 +406,16 @@ impl Vehicle for MavlinkVehicle {
 
     fn command(&mut self, cmd: VehicleCommand) -> Result<(), VehicleError> {
         cmd.check()?;
+        // After a low battery the vehicle is landing on our word, and landing or disarming
+        // still fits; after a takeover the pilot (or the autopilot's failsafe) flies, and even
+        // a landing would take the vehicle back from them; a lost link carries nothing.
         let stopping = matches!(cmd, VehicleCommand::Land | VehicleCommand::Disarm);
-        if !stopping {
-            if let Some(e) = self.refusal() {
+        if let Some(e) = self.refusal() {
+            let only_battery = lock(&self.shared.control)
+                .failsafes
+                .iter()
+                .all(|f| matches!(f, Failsafe::LowBattery { .. }));
+            if !(stopping && only_battery) {
                 return Err(e);
             }
         }

@@ -176,6 +176,7 @@ def main():
     ap.add_argument("--garbage", action="store_true", help="noise and truncated frames at 10 Hz")
     ap.add_argument("--second-system", action="store_true", help="another autopilot and a GCS beat too")
     ap.add_argument("--pilot-after-s", type=float, default=None, help="pilot takes over after S s of offboard")
+    ap.add_argument("--mav-type", type=int, default=mav.MAV_TYPE_QUADROTOR, help="MAV_TYPE in the heartbeat")
     ap.add_argument("--photo-url", default="", help="CAMERA_IMAGE_CAPTURED's file_url")
     ap.add_argument("--telemetry-hz", type=float, default=50.0)
     args = ap.parse_args()
@@ -230,7 +231,7 @@ def main():
         if now >= next_hb:
             next_hb = now + 1.0
             base = mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | (mav.MAV_MODE_FLAG_SAFETY_ARMED if apl.armed else 0)
-            conn.mav.heartbeat_send(mav.MAV_TYPE_QUADROTOR, mav.MAV_AUTOPILOT_PX4, base, apl.mode,
+            conn.mav.heartbeat_send(args.mav_type, mav.MAV_AUTOPILOT_PX4, base, apl.mode,
                                     mav.MAV_STATE_ACTIVE if apl.armed else mav.MAV_STATE_STANDBY)
             if args.second_system:
                 conn.write(other.heartbeat_encode(mav.MAV_TYPE_QUADROTOR, mav.MAV_AUTOPILOT_PX4,
