@@ -477,3 +477,40 @@ fn an_autopilot_that_refuses_offboard_is_a_named_error() {
     assert!(matches!(err, VehicleError::Denied { .. }), "{err}");
     assert!(err.to_string().contains("OFFBOARD"), "{err}");
 }
+
+#[test]
+fn flies_an_ardupilot_copter_in_guided() {
+    let _one = serial();
+    let peer = Peer::start(&["--ardupilot"]);
+    let mut v = MavlinkVehicle::connect(&peer.address(), config()).expect("connect");
+    assert_eq!(
+        v.autopilot().kind,
+        aerie_agent::mavlink::AutopilotKind::ArduPilot
+    );
+    // GUIDED before arming, take-off above home, then setpoints in GUIDED.
+    take_off_and_go(&mut v);
+    v.land().expect("land");
+    until(&mut v, 10.0, "land and disarm", |s| s.on_ground && !s.armed);
+}
+
+#[test]
+fn an_ardupilot_pilot_switching_to_poshold_is_a_takeover() {
+    let _one = serial();
+    let peer = Peer::start(&["--ardupilot", "--pilot-after-s", "4.0"]);
+    let mut v = MavlinkVehicle::connect(&peer.address(), config()).expect("connect");
+    take_off_and_go(&mut v);
+    let start = Instant::now();
+    let err = loop {
+        match v.advance(0.05) {
+            Ok(_) => assert!(start.elapsed() < Duration::from_secs(5), "no takeover seen"),
+            Err(e) => break e,
+        }
+    };
+    assert!(
+        matches!(
+            &err,
+            VehicleError::TakenOver(Failsafe::ModeTakenOver { mode: FlightMode::Pilot(m) }) if m == "poshold"
+        ),
+        "{err}"
+    );
+}

@@ -1,4 +1,5 @@
-"""A minimal PX4-like multicopter autopilot on pymavlink, for aerie's MavlinkVehicle tests.
+"""A minimal PX4-like multicopter autopilot on pymavlink, for aerie's MavlinkVehicle tests
+(with --ardupilot, ArduPilot Copter's modes and guided rules instead).
 
 It is deliberately written against pymavlink alone (not aerie's Rust MAVLink code), so the
 adapter is checked against an independent implementation of the protocol:
@@ -128,7 +129,13 @@ class Autopilot:
             return mav.MAV_RESULT_ACCEPTED
         return mav.MAV_RESULT_UNSUPPORTED
 
+    autopilot_id = mav.MAV_AUTOPILOT_PX4
+
     def step(self, dt, now):
+        self.rules(now)
+        self.fly(dt)
+
+    def rules(self, now):
         main, sub = self.main_sub()
         if main == MAIN_OFFBOARD:
             if self.last_setpoint is None or now - self.last_setpoint[0] > COM_OF_LOSS_T:
@@ -150,6 +157,8 @@ class Autopilot:
             self.target = [self.pos[0], self.pos[1], 0.0]
             if not self.in_air() and self.armed:
                 self.armed = False  # PX4 disarms on touchdown
+
+    def fly(self, dt):
         if self.armed and self.target is not None:
             for i in range(3):
                 err = self.target[i] - self.pos[i]
@@ -164,6 +173,52 @@ class Autopilot:
             self.battery = max(0.0, self.battery - self.args.battery_drain * dt)
 
 
+class ArduCopter(Autopilot):
+    """The same point mass behind ArduPilot Copter's rules: numbered modes, GUIDED for
+    setpoints (no stream needed first), take-off altitude above home, GUID_TIMEOUT."""
+
+    GUIDED, LAND, POSHOLD = 4, 9, 16
+    GUID_TIMEOUT = 3.0
+    autopilot_id = mav.MAV_AUTOPILOT_ARDUPILOTMEGA
+
+    def __init__(self, args):
+        super().__init__(args)
+        self.mode = 0  # STABILIZE
+
+    def command(self, msg, now):
+        cmd = msg.command
+        if cmd in self.no_ack:
+            return None
+        if cmd in self.deny:
+            return mav.MAV_RESULT_DENIED
+        if cmd == mav.MAV_CMD_NAV_TAKEOFF:
+            if not self.armed or self.mode != self.GUIDED:
+                return mav.MAV_RESULT_DENIED
+            self.target = [self.pos[0], self.pos[1], -msg.param7]
+            return mav.MAV_RESULT_ACCEPTED
+        if cmd == mav.MAV_CMD_NAV_LAND:
+            self.mode = self.LAND
+            return mav.MAV_RESULT_ACCEPTED
+        if cmd == mav.MAV_CMD_DO_SET_MODE:
+            self.mode = int(msg.param2)
+            return mav.MAV_RESULT_ACCEPTED
+        return super().command(msg, now)
+
+    def rules(self, now):
+        if self.mode == self.GUIDED and self.last_setpoint is not None:
+            if self.offboard_since is None:
+                self.offboard_since = now  # the pilot's timer runs from the first setpoint
+            if now - self.last_setpoint[0] <= self.GUID_TIMEOUT:
+                self.target = list(self.last_setpoint[1])
+            if self.args.pilot_after_s is not None and now - self.offboard_since > self.args.pilot_after_s:
+                self.mode = self.POSHOLD
+                self.target = list(self.pos)
+        if self.mode == self.LAND:
+            self.target = [self.pos[0], self.pos[1], 0.0]
+            if not self.in_air() and self.armed:
+                self.armed = False
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--listen", default="127.0.0.1:0")
@@ -176,6 +231,7 @@ def main():
     ap.add_argument("--garbage", action="store_true", help="noise and truncated frames at 10 Hz")
     ap.add_argument("--second-system", action="store_true", help="another autopilot and a GCS beat too")
     ap.add_argument("--pilot-after-s", type=float, default=None, help="pilot takes over after S s of offboard")
+    ap.add_argument("--ardupilot", action="store_true", help="ArduPilot Copter's modes instead of PX4's")
     ap.add_argument("--mav-type", type=int, default=mav.MAV_TYPE_QUADROTOR, help="MAV_TYPE in the heartbeat")
     ap.add_argument("--photo-url", default="", help="CAMERA_IMAGE_CAPTURED's file_url")
     ap.add_argument("--telemetry-hz", type=float, default=50.0)
@@ -195,7 +251,7 @@ def main():
 
     threading.Thread(target=watch_stdin, daemon=True).start()
 
-    apl = Autopilot(args)
+    apl = ArduCopter(args) if args.ardupilot else Autopilot(args)
     rng = random.Random(7)
     period = 0.005
     next_tel = next_hb = next_slow = next_fault = 0.0
@@ -231,7 +287,7 @@ def main():
         if now >= next_hb:
             next_hb = now + 1.0
             base = mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | (mav.MAV_MODE_FLAG_SAFETY_ARMED if apl.armed else 0)
-            conn.mav.heartbeat_send(args.mav_type, mav.MAV_AUTOPILOT_PX4, base, apl.mode,
+            conn.mav.heartbeat_send(args.mav_type, apl.autopilot_id, base, apl.mode,
                                     mav.MAV_STATE_ACTIVE if apl.armed else mav.MAV_STATE_STANDBY)
             if args.second_system:
                 conn.write(other.heartbeat_encode(mav.MAV_TYPE_QUADROTOR, mav.MAV_AUTOPILOT_PX4,
