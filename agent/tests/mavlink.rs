@@ -238,7 +238,7 @@ fn a_second_system_on_the_link_is_ignored() {
 #[test]
 fn a_pilot_taking_over_stops_the_setpoints_and_is_reported() {
     let _one = serial();
-    let peer = Peer::start(&["--pilot-after-s", "1.5"]);
+    let peer = Peer::start(&["--pilot-after-s", "3.0"]);
     let mut v = MavlinkVehicle::connect(&peer.address(), config()).expect("connect");
     take_off_and_go(&mut v);
     let start = Instant::now();
