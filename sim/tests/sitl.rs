@@ -2,9 +2,13 @@
 //! not ours), and the agent's own `MavlinkVehicle` in room coordinates. Both bounded in time.
 
 use aerie_agent::indoor::world::World;
+use aerie_agent::mavlink::modes::px4;
 use aerie_agent::mavlink::{MavlinkConfig, MavlinkVehicle};
-use aerie_agent::vehicle::{FlightMode, Vehicle};
+use aerie_agent::vehicle::{FlightMode, Vehicle, VehicleError};
+use aerie_sim::sitl::proxy::DroppingProxy;
+use aerie_sim::sitl::px4::LAND_AFTER_LOSS_HOLD_S;
 use aerie_sim::sitl::{SitlConfig, SitlThread};
+use mavlink::dialects::ardupilotmega::{MavCmd, MavResult, COMMAND_LONG_DATA};
 use std::io::{BufRead, BufReader};
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
@@ -58,6 +62,97 @@ fn a_pymavlink_ground_station_arms_takes_off_flies_offboard_and_lands_the_twin()
         "{said}\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    // LOCAL_POSITION_NED at 50 Hz, as the ground station counted it over a second.
+    let hz: f64 = said
+        .lines()
+        .find_map(|l| l.strip_prefix("TELEMETRY_HZ "))
+        .and_then(|v| v.trim().parse().ok())
+        .expect("the ground station's telemetry rate");
+    assert!(hz >= 45.0, "telemetry at {hz} Hz");
+}
+
+#[test]
+fn arming_is_refused_outside_the_world() {
+    let world = World::demo_room();
+    let mut vehicle = aerie_sim::SimVehicle::new(&world, world.start, 0);
+    // Half a metre beyond the room's x = 0 wall.
+    vehicle.displace([-0.75, 0.0, 0.0]);
+    let frame = aerie_agent::mavlink::PlanFrame::default();
+    let mut twin = aerie_sim::sitl::px4::Px4Twin::new(vehicle, world, frame);
+    let arm = COMMAND_LONG_DATA {
+        command: MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
+        param1: 1.0,
+        ..Default::default()
+    };
+    assert_eq!(twin.on_command(&arm, 0.0), MavResult::MAV_RESULT_DENIED);
+}
+
+#[test]
+fn a_three_second_link_cut_ends_in_hold_then_a_landing() {
+    let world = World::demo_room();
+    let twin = SitlThread::spawn(world, "udpin:127.0.0.1:0", SitlConfig::default()).unwrap();
+    let proxy = DroppingProxy::new(twin.local_addr.unwrap()).unwrap();
+    let config = MavlinkConfig {
+        frame: twin.frame,
+        ..MavlinkConfig::default()
+    };
+    let address = format!("udpout:127.0.0.1:{}", proxy.port);
+    let mut v = MavlinkVehicle::connect(&address, config).expect("connect");
+    let start = Instant::now();
+    while v.state().is_err() {
+        v.advance(0.02).unwrap();
+        assert!(start.elapsed() < Duration::from_secs(10));
+    }
+    let home = v.state().unwrap().position_m;
+    v.arm().unwrap();
+    v.take_off(0.8).unwrap();
+    while (v.state().unwrap().position_m[2] - 0.8).abs() > 0.1 {
+        v.advance(0.02).unwrap();
+        assert!(start.elapsed() < Duration::from_secs(20), "no climb");
+    }
+    v.go_to([home[0], home[1], 0.8]).unwrap();
+    v.advance(0.5).unwrap();
+
+    let cut_at = Instant::now();
+    proxy.set_cut(true);
+    let err = loop {
+        if let Err(e) = v.advance(0.02) {
+            break e;
+        }
+        assert!(
+            cut_at.elapsed() < Duration::from_secs(3),
+            "the cut went unnoticed"
+        );
+    };
+    assert!(matches!(err, VehicleError::LinkLost { .. }), "{err}");
+    std::thread::sleep(Duration::from_secs(3).saturating_sub(cut_at.elapsed()));
+    proxy.set_cut(false);
+    let landed_by = Instant::now() + Duration::from_secs(10);
+    loop {
+        let s = v.state().unwrap();
+        if s.on_ground && !s.armed {
+            break;
+        }
+        assert!(Instant::now() < landed_by, "no landing: {s:?}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let modes = proxy.modes_seen();
+    let after = |mode: u32| {
+        modes
+            .iter()
+            .find(|(t, m)| *t > cut_at && *m == mode)
+            .map(|(t, _)| t.duration_since(cut_at).as_secs_f64())
+    };
+    let hold = after(px4::custom_mode(px4::MAIN_AUTO, px4::AUTO_LOITER)).expect("a hold");
+    let land = after(px4::custom_mode(px4::MAIN_AUTO, px4::AUTO_LAND)).expect("a landing");
+    assert!(hold <= 1.5, "held {hold:.2} s after the cut");
+    let delay = land - hold;
+    assert!(
+        (delay - LAND_AFTER_LOSS_HOLD_S).abs() < 0.2,
+        "landed {delay:.2} s after holding"
+    );
+    drop(v);
+    twin.stop().unwrap();
 }
 
 #[test]

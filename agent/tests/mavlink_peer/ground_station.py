@@ -35,6 +35,7 @@ class Station:
         self.last_beat = 0.0
         self.target = None  # NED setpoint streamed while set
         self.last_setpoint = 0.0
+        self.positions_seen = 0
 
     def pump(self, seconds):
         end = time.monotonic() + seconds
@@ -56,6 +57,7 @@ class Station:
                     self.armed = bool(msg.base_mode & mav.MAV_MODE_FLAG_SAFETY_ARMED)
                 elif kind == "LOCAL_POSITION_NED":
                     self.position = (msg.x, msg.y, msg.z)
+                    self.positions_seen += 1
                 elif kind == "EXTENDED_SYS_STATE":
                     self.landed = msg.landed_state
                 elif kind == "COMMAND_ACK":
@@ -95,6 +97,9 @@ def main():
     a = ap.parse_args()
     gs = Station(a.connect)
     gs.wait_for("heartbeat and position", 10, lambda: gs.mode is not None and gs.position is not None)
+    seen, start = gs.positions_seen, time.monotonic()
+    gs.pump(1.0)
+    print("TELEMETRY_HZ %.1f" % ((gs.positions_seen - seen) / (time.monotonic() - start)), flush=True)
 
     # Offboard before any setpoint must be refused: PX4 wants > 1 s of them first.
     if gs.command(mav.MAV_CMD_DO_SET_MODE, 1, 6) == mav.MAV_RESULT_ACCEPTED:
