@@ -202,3 +202,60 @@ fn the_agents_mavlink_vehicle_flies_the_twin_in_room_coordinates() {
     });
     twin.stop().unwrap();
 }
+
+#[test]
+fn sitl_names_a_bad_address_a_port_in_use_and_a_bad_speed() {
+    let taken = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    let in_use = format!("udpin:{}", taken.local_addr().unwrap());
+    for (args, why) in [
+        (
+            vec!["--mavlink", "udp:127.0.0.1:14540"],
+            "bad MAVLink address",
+        ),
+        (vec!["--mavlink", in_use.as_str()], "port in use"),
+        (vec!["--speed", "0"], "--speed 0 must be"),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_aerie"))
+            .arg("sitl")
+            .args(&args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(why), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn the_twin_at_three_times_real_time_is_flown_by_the_same_adapter() {
+    let world = World::demo_room();
+    let config = SitlConfig {
+        speed: 3.0,
+        ..SitlConfig::default()
+    };
+    let twin = SitlThread::spawn(world, "udpin:127.0.0.1:0", config).unwrap();
+    let config = MavlinkConfig {
+        frame: twin.frame,
+        ..MavlinkConfig::default()
+    };
+    let address = format!("udpout:{}", twin.local_addr.unwrap());
+    let mut v = MavlinkVehicle::connect(&address, config).expect("connect");
+    let start = Instant::now();
+    while v.state().is_err() {
+        v.advance(0.02).unwrap();
+    }
+    let home = v.state().unwrap().position_m;
+    v.arm().unwrap();
+    v.take_off(0.8).unwrap();
+    let goal = [home[0] + 0.5, home[1], 0.8];
+    while (v.state().unwrap().position_m[2] - 0.8).abs() > 0.1 {
+        v.advance(0.02).unwrap();
+        assert!(start.elapsed() < Duration::from_secs(15), "no climb");
+    }
+    v.go_to(goal).unwrap();
+    while v.state().unwrap().distance_to(goal) > 0.1 {
+        v.advance(0.02).unwrap();
+        assert!(start.elapsed() < Duration::from_secs(20), "not at the goal");
+    }
+    drop(v);
+    twin.stop().unwrap();
+}

@@ -121,6 +121,7 @@ impl Sitl {
         let mut next_telemetry = 0.0;
         let mut next_status = 0.0;
         let mut last_shown = None;
+        let mut last_beat_wall = Instant::now();
         while !stop.load(Ordering::Relaxed) && self.config.duration_s.is_none_or(|d| now_s < d) {
             // Everything that arrived since the last tick (a datagram of pure garbage ends
             // the drain early; the rest waits one tick).
@@ -142,11 +143,15 @@ impl Sitl {
             let _ = aerie_agent::vehicle::Vehicle::advance(&mut self.twin.vehicle, TICK_S);
             now_s += TICK_S;
             // 1 Hz, and at once on a change of mode or arming, so a ground station (and the
-            // recovery bench) sees a failsafe when it happens rather than up to 1 s later.
+            // recovery bench) sees a failsafe when it happens rather than up to 1 s later. A
+            // twin that falls behind the wall clock (a starved machine) still beats each wall
+            // second: its peer would otherwise declare the link lost.
             let shown = (self.twin.custom_mode, self.twin.vehicle.truth_state().armed);
-            if now_s >= next_heartbeat || last_shown != Some(shown) {
+            let wall_due = last_beat_wall.elapsed().as_secs_f64() >= 1.0 / self.config.speed;
+            if now_s >= next_heartbeat || wall_due || last_shown != Some(shown) {
                 last_shown = Some(shown);
-                if now_s >= next_heartbeat {
+                last_beat_wall = Instant::now();
+                while next_heartbeat <= now_s {
                     next_heartbeat += 1.0;
                 }
                 let hb = telemetry::heartbeat(&self.twin);
