@@ -514,3 +514,30 @@ fn an_ardupilot_pilot_switching_to_poshold_is_a_takeover() {
         "{err}"
     );
 }
+
+#[test]
+fn a_route_is_flown_point_by_point_from_the_setpoint_thread() {
+    let _one = serial();
+    let peer = Peer::start(&[]);
+    let mut v = MavlinkVehicle::connect(&peer.address(), config()).expect("connect");
+    take_off_and_go(&mut v);
+    let route = vec![[2.0, 1.0, 1.5], [2.0, 2.0, 1.5], [1.0, 2.0, 1.0]];
+    v.follow_waypoints(route.clone()).expect("route");
+    let mut passed = 0;
+    let start = Instant::now();
+    while passed < route.len() {
+        let s = v.advance(0.02).expect("flying the route");
+        if s.distance_to(route[passed]) < 0.2 {
+            passed += 1;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(15),
+            "passed {passed} of the route: {s:?}"
+        );
+    }
+    // A point outside the fence anywhere in the route refuses the whole route.
+    let err = v
+        .follow_waypoints(vec![[1.0, 1.0, 1.0], [9.0, 1.0, 1.0]])
+        .unwrap_err();
+    assert!(err.to_string().contains("outside the geofence"), "{err}");
+}

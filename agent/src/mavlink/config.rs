@@ -86,3 +86,46 @@ impl MavlinkConfig {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_config_file_names_only_known_fields() {
+        let ok: MavlinkConfig = ron::from_str(
+            "(setpoint_rate_hz: 25.0, geofence: Some((min_m: (0.0, 0.0, 0.0), max_m: (4.0, 4.0), ceiling_m: 2.0)), frame: (local_origin_in_plan_m: (0.25, 0.25, 0.0)))",
+        )
+        .unwrap();
+        assert_eq!(ok.setpoint_rate_hz, 25.0);
+        assert_eq!(
+            ok.link_lost_after_s, 1.5,
+            "unnamed fields keep their defaults"
+        );
+        assert!(ok.check().is_ok());
+        let err = ron::from_str::<MavlinkConfig>("(setpoint_hz: 25.0)")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("setpoint_hz"), "{err}");
+    }
+
+    #[test]
+    fn a_stream_too_slow_for_px4_is_refused() {
+        for bad in [
+            MavlinkConfig {
+                setpoint_rate_hz: 2.0,
+                ..MavlinkConfig::default()
+            },
+            MavlinkConfig {
+                offboard_warmup_s: 1.0,
+                ..MavlinkConfig::default()
+            },
+            MavlinkConfig {
+                command_tries: 0,
+                ..MavlinkConfig::default()
+            },
+        ] {
+            assert!(bad.check().is_err(), "{bad:?}");
+        }
+    }
+}
