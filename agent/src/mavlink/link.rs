@@ -263,41 +263,87 @@ fn set_poll(socket: &UdpSocket, poll: Duration) -> io::Result<()> {
 }
 
 /// Every valid frame in one datagram; the rest of its bytes are counted as garbage.
+///
+/// The crate's reader is made for streams: noise that starts like a frame whose claimed
+/// length runs past the end of the datagram makes it wait for bytes that never come, and a
+/// real frame inside that span would be lost. So when a pass ends short, decoding starts again
+/// one byte after that stuck candidate (only the last frame's length of a datagram can hold
+/// one, so this stays linear).
 pub fn decode_datagram(
     bytes: &[u8],
     from: Option<SocketAddr>,
     counters: &LinkCounters,
 ) -> Vec<Received> {
-    let mut reader = mavlink::MavlinkReader::new(bytes);
     let mut out = Vec::new();
     let mut framed = 0usize;
-    while let Ok(raw) = reader.read_any_raw_message::<MavMessage>() {
-        let len = match &raw {
-            mavlink::MAVLinkMessageRaw::V1(m) => m.raw_bytes().len(),
-            mavlink::MAVLinkMessageRaw::V2(m) => m.raw_bytes().len(),
-        };
-        framed += len;
-        match MavMessage::parse(raw.version(), raw.message_id(), raw.payload()) {
-            Ok(message) => {
-                counters.frames.fetch_add(1, Ordering::Relaxed);
-                out.push(Received {
-                    header: MavHeader {
-                        system_id: raw.system_id(),
-                        component_id: raw.component_id(),
-                        sequence: raw.sequence(),
-                    },
-                    from,
-                    message,
-                });
+    let mut start = 0usize;
+    while start < bytes.len() {
+        let rest = &bytes[start..];
+        let mut reader = mavlink::MavlinkReader::new(rest);
+        // Where the frames found so far end, within `rest`.
+        let mut accounted = 0usize;
+        while let Ok(raw) = reader.read_any_raw_message::<MavMessage>() {
+            let frame = match &raw {
+                mavlink::MAVLinkMessageRaw::V1(m) => m.raw_bytes(),
+                mavlink::MAVLinkMessageRaw::V2(m) => m.raw_bytes(),
+            };
+            if let Some(at) = find(&rest[accounted..], frame) {
+                accounted += at + frame.len();
             }
-            Err(_) => {
-                counters.undecodable_frames.fetch_add(1, Ordering::Relaxed);
+            framed += frame.len();
+            match MavMessage::parse(raw.version(), raw.message_id(), raw.payload()) {
+                Ok(message) => {
+                    counters.frames.fetch_add(1, Ordering::Relaxed);
+                    out.push(Received {
+                        header: MavHeader {
+                            system_id: raw.system_id(),
+                            component_id: raw.component_id(),
+                            sequence: raw.sequence(),
+                        },
+                        from,
+                        message,
+                    });
+                }
+                Err(_) => {
+                    counters.undecodable_frames.fetch_add(1, Ordering::Relaxed);
+                }
             }
+        }
+        match overrunning_candidate(rest, accounted) {
+            Some(at) => start += at + 1,
+            None => break,
         }
     }
     let garbage = bytes.len().saturating_sub(framed) as u64;
     counters.garbage_bytes.fetch_add(garbage, Ordering::Relaxed);
     out
+}
+
+fn find(haystack: &[u8], needle: &[u8]) -> Option<usize> {
+    if needle.is_empty() || needle.len() > haystack.len() {
+        return None;
+    }
+    haystack.windows(needle.len()).position(|w| w == needle)
+}
+
+/// The first magic byte at or after `from` whose frame, by the length its header claims,
+/// would end past the datagram: where a stream reader stalls.
+fn overrunning_candidate(bytes: &[u8], from: usize) -> Option<usize> {
+    const MAGIC_V1: u8 = 0xFE;
+    const MAGIC_V2: u8 = 0xFD;
+    const SIGNED: u8 = 0x01;
+    (from..bytes.len()).find(|&i| {
+        let claimed = match bytes[i] {
+            MAGIC_V1 => bytes.get(i + 1).map(|&n| 8 + n as usize),
+            MAGIC_V2 => bytes.get(i + 1).map(|&n| {
+                let signed = bytes.get(i + 2).is_some_and(|f| f & SIGNED != 0);
+                12 + n as usize + if signed { 13 } else { 0 }
+            }),
+            _ => return false,
+        };
+        // A magic byte as the very last byte claims nothing yet: it overruns too.
+        claimed.is_none_or(|len| i + len > bytes.len())
+    })
 }
 
 #[cfg(test)]
@@ -376,5 +422,56 @@ mod tests {
         let last = bad.len() - 1;
         bad[last] ^= 0xFF;
         assert!(decode_datagram(&bad, None, &counters).is_empty());
+    }
+
+    #[test]
+    fn a_frame_after_noise_that_claims_a_long_frame_is_still_found() {
+        // 0xFD with a payload length of 255 asks for 267 bytes; the datagram has 24. A stream
+        // reader waits for the rest and never sees the heartbeat behind it.
+        let counters = LinkCounters::default();
+        let mut datagram = vec![0xFD, 0xFF, 0x00];
+        datagram.extend_from_slice(&heartbeat_bytes());
+        let mut stream_reader = mavlink::MavlinkReader::new(&datagram[..]);
+        assert!(
+            stream_reader.read_any_raw_message::<MavMessage>().is_err(),
+            "the crate's reader alone now finds it: the restart is no longer needed"
+        );
+        let frames = decode_datagram(&datagram, None, &counters);
+        assert_eq!(frames.len(), 1);
+        assert_eq!(counters.garbage_bytes.load(Ordering::Relaxed), 3);
+    }
+
+    #[test]
+    fn random_bytes_around_a_frame_never_panic_and_the_frame_is_found() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        let good = heartbeat_bytes();
+        for _ in 0..5_000 {
+            let len = rng.random_range(0..300);
+            let mut d: Vec<u8> = (0..len).map(|_| rng.random()).collect();
+            // Noise that starts like a frame (a MAVLink 2 magic byte) is the hard case.
+            if rng.random_bool(0.3) && !d.is_empty() {
+                d[0] = 0xFD;
+            }
+            let with_frame = rng.random_bool(0.5);
+            if with_frame {
+                let at = rng.random_range(0..=d.len());
+                d.splice(at..at, good.iter().copied());
+            }
+            let counters = LinkCounters::default();
+            let frames = decode_datagram(&d, None, &counters);
+            let garbage = counters.garbage_bytes.load(Ordering::Relaxed) as usize;
+            assert!(garbage <= d.len());
+            if with_frame {
+                // Noise before it may swallow it only by posing as a longer frame that
+                // happens to pass the checksum: vanishingly rare with a 16-bit CRC.
+                assert!(
+                    frames
+                        .iter()
+                        .any(|f| matches!(f.message, MavMessage::HEARTBEAT(_))),
+                    "lost the heartbeat in {d:02x?}"
+                );
+            }
+        }
     }
 }
