@@ -15,6 +15,8 @@ pub mod io;
 pub mod localise;
 pub mod localised_vehicle;
 pub mod ltl;
+#[cfg(feature = "mavlink")]
+pub mod mavlink;
 pub mod mdp;
 pub mod outdoor;
 pub mod picture;
