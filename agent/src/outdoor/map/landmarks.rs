@@ -7,7 +7,8 @@ use crate::geom::point_in_ring;
 use std::collections::{BTreeMap, HashMap};
 
 /// Which tagged objects count as landmarks. The default is the landmark-resolution study's: it has a `name` and
-/// none of `highway`, `railway`, `place`, `boundary`, `waterway`.
+/// none of `highway`, `railway`, `place`, `boundary`, `waterway` — plus `route`: ferry and bus
+/// lines (`route=ferry` ways, `type=route` relations) are journeys, not places to fly to.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LandmarkFilter {
@@ -21,9 +22,11 @@ impl Default for LandmarkFilter {
     fn default() -> Self {
         LandmarkFilter {
             required_keys: vec!["name".into()],
-            excluded_keys: ["highway", "railway", "place", "boundary", "waterway"]
-                .map(String::from)
-                .to_vec(),
+            excluded_keys: [
+                "highway", "railway", "place", "boundary", "waterway", "route",
+            ]
+            .map(String::from)
+            .to_vec(),
         }
     }
 }
@@ -77,41 +80,27 @@ pub struct Landmark {
     pub geometry: Geometry,
 }
 
+/// A solid of the 3D city: a whole building, or one `building:part` of a building whose
+/// parts replace its outline (Simple 3D Buildings).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Building {
     pub osm_id: i64,
     pub kind: OsmKind,
     pub name: Option<String>,
     pub footprint: Vec<Polygon>,
+    /// The top of the roof above the ground ([`super::heights`]).
     pub height_m: f64,
+    /// The base above the ground: 0 unless `min_height` or `building:min_level` lift it.
+    pub min_height_m: f64,
+    /// For a `building:part`, the outline it lies in (and replaces), if the extract has it.
+    pub part_of: Option<(OsmKind, i64)>,
 }
 
-/// `height` in metres (`12`, `12.5 m`, `40'`, `40 ft`), if it reads as a positive number.
-pub fn parse_height_m(raw: &str) -> Option<f64> {
-    let s = raw.trim().to_ascii_lowercase();
-    let (num, scale) = if let Some(f) = s.strip_suffix("ft").or_else(|| s.strip_suffix('\'')) {
-        (f, 0.3048)
-    } else {
-        (s.strip_suffix('m').unwrap_or(&s), 1.0)
-    };
-    num.trim()
-        .parse::<f64>()
-        .ok()
-        .filter(|h| h.is_finite() && *h > 0.0)
-        .map(|h| h * scale)
-}
+pub use super::heights::parse_height_m;
 
-/// Height from `height`, else `building:levels` x 3 m, else `default_m`.
+/// The top of a building from its tags (see [`super::heights`]), else `default_m`.
 pub fn building_height_m(tags: &Tags, default_m: f64) -> f64 {
-    tag(tags, "height")
-        .and_then(parse_height_m)
-        .or_else(|| {
-            tag(tags, "building:levels")
-                .and_then(|l| l.trim().parse::<f64>().ok())
-                .filter(|l| l.is_finite() && *l > 0.0)
-                .map(|l| l * 3.0)
-        })
-        .unwrap_or(default_m)
+    super::heights::top_height_m(tags, default_m)
 }
 
 fn is_closed(way: &Way) -> bool {
@@ -194,12 +183,15 @@ fn make_building(
     polygons: &[Polygon],
     default_height_m: f64,
 ) -> Building {
+    let heights = super::heights::heights(tags, default_height_m);
     Building {
         osm_id,
         kind,
         name: tag(tags, "name").map(String::from),
         footprint: polygons.to_vec(),
-        height_m: building_height_m(tags, default_height_m),
+        height_m: heights.height_m,
+        min_height_m: heights.min_height_m,
+        part_of: None,
     }
 }
 
@@ -229,11 +221,12 @@ pub fn extract(
             ));
         }
     }
-    let is_building = |t: &Tags| tag(t, "building").is_some_and(|v| v != "no");
+    let mut parts = Vec::new();
     for w in &osm.ways {
         let wanted = filter.accepts(&w.tags);
-        let building = is_building(&w.tags) && is_closed(w);
-        if !wanted && !building {
+        let part = is_building_part(&w.tags) && is_closed(w);
+        let building = !part && is_building(&w.tags) && is_closed(w);
+        if !wanted && !building && !part {
             continue;
         }
         let Some(coords) = osm.way_coords(w) else {
@@ -247,9 +240,11 @@ pub fn extract(
             continue;
         };
         let source = (OsmKind::Way, w.id, &w.tags);
-        if building {
-            if let Geometry::Polygons(polygons) = &geometry {
+        if let Geometry::Polygons(polygons) = &geometry {
+            if building {
                 buildings.push(make_building(source, polygons, default_height_m));
+            } else if part {
+                parts.push(make_building(source, polygons, default_height_m));
             }
         }
         if wanted {
@@ -262,8 +257,9 @@ pub fn extract(
             continue;
         }
         let wanted = filter.accepts(&r.tags);
-        let building = is_building(&r.tags);
-        if !wanted && !building {
+        let part = is_building_part(&r.tags);
+        let building = !part && is_building(&r.tags);
+        if !wanted && !building && !part {
             continue;
         }
         let polygons = multipolygon(osm, r, &ways_by_id);
@@ -273,14 +269,85 @@ pub fn extract(
         let source = (OsmKind::Relation, r.id, &r.tags);
         if building {
             buildings.push(make_building(source, &polygons, default_height_m));
+        } else if part {
+            parts.push(make_building(source, &polygons, default_height_m));
         }
         if wanted {
             landmarks.push(make_landmark(source, Geometry::Polygons(polygons)));
         }
     }
     landmarks.sort_by(|a, b| (&a.name, a.kind, a.osm_id).cmp(&(&b.name, b.kind, b.osm_id)));
+    let mut buildings = parts_replace_outlines(buildings, parts);
     buildings.sort_by_key(|b| (b.kind, b.osm_id));
     (landmarks, buildings)
+}
+
+fn is_building(tags: &Tags) -> bool {
+    tag(tags, "building").is_some_and(|v| v != "no")
+}
+
+fn is_building_part(tags: &Tags) -> bool {
+    tag(tags, "building:part").is_some_and(|v| v != "no")
+}
+
+/// A point inside a part, to find the outline it lies in: the mean of its outer ring's
+/// vertices (a part's vertices often lie on the outline itself, where a point-in-ring test
+/// could answer either way; parts are nearly always convex enough for their mean to be
+/// inside).
+fn inner_point(part: &Building) -> Option<[f64; 2]> {
+    let ring = &part.footprint.first()?.outer;
+    let n = ring.len() as f64;
+    (n > 0.0).then(|| {
+        let [a, b] = ring
+            .iter()
+            .fold([0.0, 0.0], |[a, b], p| [a + p[0], b + p[1]]);
+        [a / n, b / n]
+    })
+}
+
+fn inside_footprint(p: [f64; 2], footprint: &[Polygon]) -> bool {
+    footprint.iter().any(|poly| {
+        point_in_ring(p, &poly.outer) && !poly.holes.iter().any(|h| point_in_ring(p, h))
+    })
+}
+
+/// Simple 3D Buildings: where `building:part` areas lie in a building's outline, the parts
+/// are the building in 3D and the outline is dropped. A part inside no outline (its outline
+/// cut off by the extract) stands on its own.
+fn parts_replace_outlines(buildings: Vec<Building>, mut parts: Vec<Building>) -> Vec<Building> {
+    if parts.is_empty() {
+        return buildings;
+    }
+    let bboxes: Vec<Option<[[f64; 2]; 2]>> = buildings
+        .iter()
+        .map(|b| super::bbox(b.footprint.iter().flat_map(|p| p.outer.iter().copied())))
+        .collect();
+    let mut replaced = vec![false; buildings.len()];
+    for part in &mut parts {
+        let Some(p) = inner_point(part) else {
+            continue;
+        };
+        let outline = buildings.iter().enumerate().position(|(i, b)| {
+            bboxes[i].is_some_and(|[lo, hi]| {
+                lo[0] <= p[0] && p[0] <= hi[0] && lo[1] <= p[1] && p[1] <= hi[1]
+            }) && inside_footprint(p, &b.footprint)
+        });
+        if let Some(i) = outline {
+            replaced[i] = true;
+            let outline = &buildings[i];
+            part.part_of = Some((outline.kind, outline.osm_id));
+            if part.name.is_none() {
+                part.name.clone_from(&outline.name);
+            }
+        }
+    }
+    buildings
+        .into_iter()
+        .zip(replaced)
+        .filter(|(_, replaced)| !replaced)
+        .map(|(b, _)| b)
+        .chain(parts)
+        .collect()
 }
 
 impl Geometry {

@@ -10,9 +10,12 @@
 
 pub mod enu;
 pub mod export;
+pub mod heights;
 pub mod landmarks;
 pub mod osm;
 mod pbf;
+#[cfg(test)]
+mod tests_city;
 mod xml;
 
 pub use enu::EnuFrame;
@@ -59,7 +62,8 @@ pub struct LoadOptions {
     /// `None` takes the whole file (framed at the centre of its nodes' bounding box).
     pub region: Option<Region>,
     pub filter: LandmarkFilter,
-    /// Height of a building tagged with neither `height` nor `building:levels`.
+    /// Height of a building tagged with neither `height` nor `building:levels`
+    /// ([`heights::DEFAULT_HEIGHT_M`], two storeys, unless set).
     pub default_building_height_m: f64,
 }
 
@@ -68,7 +72,7 @@ impl Default for LoadOptions {
         LoadOptions {
             region: None,
             filter: LandmarkFilter::default(),
-            default_building_height_m: 10.0,
+            default_building_height_m: heights::DEFAULT_HEIGHT_M,
         }
     }
 }

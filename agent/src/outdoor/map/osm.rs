@@ -145,8 +145,8 @@ impl OsmData {
 pub enum TagInterest {
     #[default]
     All,
-    /// What a map needs: landmarks (`filter` accepts them), buildings (`building=*` but not
-    /// `no`) and multipolygons (`type=multipolygon`), in one pass over the tags.
+    /// What a map needs: landmarks (`filter` accepts them), buildings (`building=*` or
+    /// `building:part=*`, but not `no`) and multipolygons (`type=multipolygon`), in one pass over the tags.
     Map(super::LandmarkFilter),
 }
 
@@ -158,7 +158,9 @@ impl TagInterest {
         let mut required_seen = 0u64;
         let mut excluded = false;
         for (k, v) in tags {
-            if (k == "building" && v != "no") || (k == "type" && v == "multipolygon") {
+            if ((k == "building" || k == "building:part") && v != "no")
+                || (k == "type" && v == "multipolygon")
+            {
                 return true;
             }
             if let Some(i) = filter.required_keys.iter().position(|r| r == k) {

@@ -59,7 +59,7 @@ impl<'a> Strings<'a> {
                     .position(|k| k.as_bytes() == s)
                     .map(|i| (i % 64) as u8),
                 excluded: filter.excluded_keys.iter().any(|k| k.as_bytes() == s),
-                building_key: s == b"building",
+                building_key: s == b"building" || s == b"building:part",
                 type_key: s == b"type",
                 no_value: s == b"no",
                 multipolygon_value: s == b"multipolygon",
