@@ -89,6 +89,17 @@ impl TwinPhysics {
         }
     }
 
+    /// Adds `colliders` (the city's buildings) fixed on one new body, beside the solids:
+    /// rapier keeps a fixed body's colliders in one static tree, so thousands cost the broad
+    /// phase little. Returns how many were added.
+    pub fn add_fixed_colliders(&mut self, colliders: impl IntoIterator<Item = Collider>) -> usize {
+        let body = self.world.insert_body(RigidBodyBuilder::fixed());
+        colliders
+            .into_iter()
+            .map(|c| self.world.insert_collider(c, Some(body)))
+            .count()
+    }
+
     /// Puts a disarmed drone at rest with its centre at `position_m`.
     pub fn add_drone(
         &mut self,

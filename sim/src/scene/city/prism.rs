@@ -1,0 +1,206 @@
+//! A building as a prism: its footprint (outer rings with courtyards) triangulated by
+//! earcutr for the roof (and the underside of a lifted part), walls as one quad per edge,
+//! every face facing out of the solid.
+
+use super::mesh::CityMesh;
+
+/// A polygon in scene metres `[east, north]`: an outer ring and the holes cut out of it,
+/// each ring without its closing vertex, in any orientation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnPolygon {
+    pub outer: Vec<[f64; 2]>,
+    pub holes: Vec<Vec<[f64; 2]>>,
+}
+
+/// Twice the signed area: positive for a counter-clockwise ring.
+fn doubled_area(ring: &[[f64; 2]]) -> f64 {
+    (0..ring.len())
+        .map(|i| {
+            let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum()
+}
+
+/// Drops repeated consecutive vertices (OSM has a few), which would make zero-length walls.
+fn cleaned(ring: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let mut out: Vec<[f64; 2]> = Vec::with_capacity(ring.len());
+    for &p in ring {
+        if out.last() != Some(&p) {
+            out.push(p);
+        }
+    }
+    while out.len() > 1 && out.first() == out.last() {
+        out.pop();
+    }
+    out
+}
+
+/// `ring` counter-clockwise when `ccw`, else clockwise; `None` when it has no area.
+fn oriented(ring: &[[f64; 2]], ccw: bool) -> Option<Vec<[f64; 2]>> {
+    let mut ring = cleaned(ring);
+    let area = doubled_area(&ring);
+    if ring.len() < 3 || !area.is_finite() || area.abs() < 1e-9 {
+        return None;
+    }
+    if (area > 0.0) != ccw {
+        ring.reverse();
+    }
+    Some(ring)
+}
+
+/// Walls, roof and (for a lifted base) underside of one polygon, appended to `mesh`.
+/// Returns false, adding nothing, when the footprint has no area or cannot be triangulated.
+pub fn extrude(
+    polygon: &EnPolygon,
+    base_m: f64,
+    top_m: f64,
+    wall: [u8; 4],
+    roof: [u8; 4],
+    mesh: &mut CityMesh,
+) -> bool {
+    // Outer counter-clockwise and holes clockwise: then every ring has the solid on its left,
+    // so the outward normal of an edge is on its right, for walls and courtyard walls alike.
+    let Some(outer) = oriented(&polygon.outer, true) else {
+        return false;
+    };
+    let holes: Vec<Vec<[f64; 2]>> = polygon
+        .holes
+        .iter()
+        .filter_map(|h| oriented(h, false))
+        .collect();
+    let mut flat: Vec<f64> =
+        Vec::with_capacity(2 * (outer.len() + holes.iter().map(Vec::len).sum::<usize>()));
+    let mut hole_starts = Vec::with_capacity(holes.len());
+    for (i, ring) in std::iter::once(&outer).chain(&holes).enumerate() {
+        if i > 0 {
+            hole_starts.push(flat.len() / 2);
+        }
+        flat.extend(ring.iter().flatten());
+    }
+    let Ok(triangles) = earcutr::earcut(&flat, &hole_starts, 2) else {
+        return false;
+    };
+    if triangles.is_empty() {
+        return false;
+    }
+    let vertex = |i: usize| [flat[2 * i], flat[2 * i + 1]];
+    let (base, top) = (base_m as f32, top_m as f32);
+    let at = |p: [f64; 2], z: f32| [p[0] as f32, p[1] as f32, z];
+    for ring in std::iter::once(&outer).chain(&holes) {
+        for i in 0..ring.len() {
+            let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let length = dx.hypot(dy);
+            let normal = [(dy / length) as f32, (-dx / length) as f32, 0.0];
+            mesh.push_quad(
+                [at(a, base), at(b, base), at(b, top), at(a, top)],
+                normal,
+                wall,
+            );
+        }
+    }
+    let mut cap = |z: f32, up: bool, colour: [u8; 4]| {
+        let first = mesh.vertex_count() as u32;
+        let normal = [0.0, 0.0, if up { 1.0 } else { -1.0 }];
+        for i in 0..flat.len() / 2 {
+            mesh.push_vertex(at(vertex(i), z), normal, colour);
+        }
+        for t in triangles.chunks_exact(3) {
+            let [a, b, c] = [t[0], t[1], t[2]];
+            let ccw = doubled_area(&[vertex(a), vertex(b), vertex(c)]) > 0.0;
+            let (b, c) = if ccw == up { (b, c) } else { (c, b) };
+            mesh.push_triangle(first + a as u32, first + b as u32, first + c as u32);
+        }
+    };
+    cap(top, true, roof);
+    if base_m > 0.0 {
+        cap(base, false, wall);
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square(side: f64, at: [f64; 2]) -> Vec<[f64; 2]> {
+        vec![
+            at,
+            [at[0] + side, at[1]],
+            [at[0] + side, at[1] + side],
+            [at[0], at[1] + side],
+        ]
+    }
+
+    fn normal_of(mesh: &CityMesh, t: &[u32]) -> [f32; 3] {
+        let p = |i: u32| mesh.positions[i as usize];
+        let (a, b, c) = (p(t[0]), p(t[1]), p(t[2]));
+        let (u, v) = (
+            [b[0] - a[0], b[1] - a[1], b[2] - a[2]],
+            [c[0] - a[0], c[1] - a[1], c[2] - a[2]],
+        );
+        [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ]
+    }
+
+    #[test]
+    fn a_box_has_four_walls_and_a_roof_all_facing_out() {
+        let mut mesh = CityMesh::default();
+        // Clockwise on purpose: the builder orients rings itself.
+        let mut ring = square(10.0, [0.0, 0.0]);
+        ring.reverse();
+        let p = EnPolygon {
+            outer: ring,
+            holes: vec![],
+        };
+        assert!(extrude(&p, 0.0, 20.0, [1; 4], [2; 4], &mut mesh));
+        assert_eq!(mesh.triangle_count(), 4 * 2 + 2);
+        for t in mesh.indices.chunks_exact(3) {
+            let geometric = normal_of(&mesh, t);
+            let stored = mesh.normals[t[0] as usize];
+            let dot: f32 = (0..3).map(|k| geometric[k] * stored[k]).sum();
+            assert!(dot > 0.0, "triangle {t:?} faces in");
+        }
+    }
+
+    #[test]
+    fn a_courtyard_stays_open_and_has_its_own_walls() {
+        let mut mesh = CityMesh::default();
+        let p = EnPolygon {
+            outer: square(30.0, [0.0, 0.0]),
+            holes: vec![square(10.0, [10.0, 10.0])],
+        };
+        assert!(extrude(&p, 0.0, 12.0, [1; 4], [2; 4], &mut mesh));
+        // 8 walls, and the roof of a square ring: 8 vertices, 8 triangles.
+        assert_eq!(mesh.triangle_count(), 8 * 2 + 8);
+        let roof_area: f32 = mesh
+            .indices
+            .chunks_exact(3)
+            .filter(|t| mesh.normals[t[0] as usize][2] > 0.5)
+            .map(|t| normal_of(&mesh, t)[2] / 2.0)
+            .sum();
+        assert!((roof_area - 800.0).abs() < 1e-3, "{roof_area}");
+    }
+
+    #[test]
+    fn a_lifted_part_has_an_underside_and_a_flat_footprint_nothing() {
+        let mut mesh = CityMesh::default();
+        let p = EnPolygon {
+            outer: square(5.0, [0.0, 0.0]),
+            holes: vec![],
+        };
+        assert!(extrude(&p, 9.0, 15.0, [1; 4], [2; 4], &mut mesh));
+        assert_eq!(mesh.triangle_count(), 4 * 2 + 2 + 2);
+        let line = EnPolygon {
+            outer: vec![[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]],
+            holes: vec![],
+        };
+        let before = mesh.clone();
+        assert!(!extrude(&line, 0.0, 10.0, [1; 4], [2; 4], &mut mesh));
+        assert_eq!(mesh, before);
+    }
+}
