@@ -1,6 +1,7 @@
 //! The library side of `aerie bench`: K drones holding hover with the controller in the loop
-//! and no rendering, and the onboard camera rendering frames offscreen. The caller times
-//! them: the agent and the twin never read a clock, a bench does.
+//! and no rendering (over an open floor, or in a city's streets among its buildings), and the
+//! onboard camera rendering frames offscreen. The caller times them: the agent and the twin
+//! never read a clock, a bench does.
 
 use crate::flight::controller::ControllerGains;
 use crate::flight::physics::TwinPhysics;
@@ -79,4 +80,68 @@ pub fn warm_renderer(world: &World, cfg: RenderConfig) -> Result<Renderer, Rende
     r.set_pose(&body);
     r.capture(View::Onboard)?;
     Ok(r)
+}
+
+/// Clearance kept between a benched drone and any building's bounding box.
+const CITY_CLEARANCE_M: f64 = 3.0;
+/// Benched drones hover at this height, below most of a city centre's roofs.
+const CITY_HOVER_ALTITUDE_M: f64 = 10.0;
+
+/// `drones` quads hovering at 10 m in the streets of `scene` (points of a grid over the
+/// region kept 3 m clear of every building's bounding box), with `colliders` (one per
+/// building) fixed in the world over a ground slab. Fewer drones when the streets have no
+/// room for that many.
+pub fn city_hover_swarm(
+    scene: &crate::scene::city::CityScene,
+    colliders: Vec<rapier3d::prelude::Collider>,
+    drones: usize,
+    seed: u64,
+) -> TwinPhysics {
+    let [[x0, y0], [x1, y1]] = scene.bounds_en;
+    let floor = Solid {
+        centre_m: [(x0 + x1) / 2.0, (y0 + y1) / 2.0, -0.05],
+        half_extents_m: [(x1 - x0) / 2.0 + 1.0, (y1 - y0) / 2.0 + 1.0, 0.05],
+        part: Part::Floor,
+    };
+    let mut physics = TwinPhysics::new(&[floor], seed);
+    physics.add_fixed_colliders(colliders);
+    let boxes: Vec<[f64; 4]> = scene
+        .buildings
+        .iter()
+        .map(|b| {
+            let p = &scene.mesh.positions[b.vertices.start as usize..b.vertices.end as usize];
+            p.iter().fold(
+                [f64::MAX, f64::MAX, f64::MIN, f64::MIN],
+                |[a, b, c, d], v| {
+                    let (x, y) = (f64::from(v[0]), f64::from(v[1]));
+                    [a.min(x), b.min(y), c.max(x), d.max(y)]
+                },
+            )
+        })
+        .collect();
+    let clear = |x: f64, y: f64| {
+        let m = CITY_CLEARANCE_M;
+        !boxes
+            .iter()
+            .any(|b| b[0] - m <= x && x <= b[2] + m && b[1] - m <= y && y <= b[3] + m)
+    };
+    // A fine grid, then every k-th clear point, so the drones spread over the whole region.
+    let step_m = 5.0;
+    let (nx, ny) = (
+        ((x1 - x0) / step_m).floor() as usize,
+        ((y1 - y0) / step_m).floor() as usize,
+    );
+    let candidates: Vec<DVec3> = (0..nx * ny)
+        .map(|i| (x0 + (i % nx) as f64 * step_m, y0 + (i / nx) as f64 * step_m))
+        .filter(|&(x, y)| clear(x, y))
+        .map(|(x, y)| DVec3::new(x, y, CITY_HOVER_ALTITUDE_M))
+        .collect();
+    let stride = (candidates.len() / drones.max(1)).max(1);
+    for &at in candidates.iter().step_by(stride).take(drones) {
+        let id = physics.add_drone(QuadParams::default(), ControllerGains::default(), at);
+        let ap = &mut physics.drone_mut(id).autopilot;
+        ap.arm();
+        ap.fly([at]);
+    }
+    physics
 }

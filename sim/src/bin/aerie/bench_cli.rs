@@ -1,5 +1,5 @@
-//! `aerie bench physics|render`: drone-steps per second and photos per second, the figures
-//! the twin's speed targets are stated in. Timing lives here, in the binary, never in the
+//! `aerie bench physics|render|city`: drone-steps per second and photos per second, the
+//! figures the twin's speed targets are stated in, and the city scene's build and load times. Timing lives here, in the binary, never in the
 //! library or the tests.
 
 use aerie_agent::cpu_time::thread_cpu_s;
@@ -9,12 +9,18 @@ use aerie_sim::verbs::bench;
 use clap::{Args, Subcommand};
 use std::time::Instant;
 
+#[path = "bench_city_cli.rs"]
+mod city;
+
 #[derive(Subcommand)]
 pub enum BenchVerb {
     /// K drones holding hover, controller in the loop, no rendering.
     Physics(PhysicsArgs),
     /// The onboard camera rendering offscreen and read back to the CPU.
     Render(RenderArgs),
+    /// The city scene from an OSM extract: cold build, cached load, and drone-steps per
+    /// second among its buildings beside the empty world's.
+    City(city::CityArgs),
 }
 
 #[derive(Args)]
@@ -53,6 +59,7 @@ pub fn run(verb: BenchVerb) -> anyhow::Result<()> {
     match verb {
         BenchVerb::Physics(a) => physics(a),
         BenchVerb::Render(a) => render(a),
+        BenchVerb::City(a) => city::run(a),
     }
 }
 

@@ -1,0 +1,122 @@
+//! `aerie bench city --osm FILE [--center LAT,LON --half-size M]`: the city scene's cold build
+//! and cached load, its size, and drone-steps per second among its buildings next to the
+//! empty world's from the same run.
+
+use aerie_agent::outdoor::map::Region;
+use aerie_sim::flight::physics::PHYSICS_HZ;
+use aerie_sim::scene::city::{self, BuildingShape, CachePolicy, Provenance};
+use aerie_sim::verbs::bench;
+use clap::{Args, ValueEnum};
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Shape {
+    /// One triangle mesh per building.
+    Trimesh,
+    /// One compound of convex prisms (a roof triangle each) per building.
+    ConvexPrisms,
+}
+
+#[derive(Args)]
+pub struct CityArgs {
+    /// OSM extract (.osm.pbf or .osm XML).
+    #[arg(long)]
+    osm: PathBuf,
+    /// Centre of the square region, `LAT,LON`; without it the whole file is built.
+    #[arg(long, value_parser = parse_lat_lon, allow_hyphen_values = true)]
+    center: Option<[f64; 2]>,
+    /// Half the side of the square region, metres (with --center).
+    #[arg(long, default_value_t = 500.0)]
+    half_size: f64,
+    /// Drones hovering in the streets while the physics is timed.
+    #[arg(long, default_value_t = 1)]
+    drones: usize,
+    /// Simulated seconds to fly, in each world.
+    #[arg(long, default_value_t = 10.0)]
+    seconds: f64,
+    #[arg(long, value_enum, default_value_t = Shape::Trimesh)]
+    shape: Shape,
+    /// Cache folder (default `$AERIE_CACHE_DIR/city`, else `~/.cache/aerie/city`).
+    #[arg(long)]
+    cache_dir: Option<PathBuf>,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+}
+
+fn parse_lat_lon(s: &str) -> Result<[f64; 2], String> {
+    let bad = || format!("{s} is not a latitude,longitude");
+    let (lat, lon) = s.split_once(',').ok_or_else(bad)?;
+    let (lat, lon): (f64, f64) = (
+        lat.trim().parse().map_err(|_| bad())?,
+        lon.trim().parse().map_err(|_| bad())?,
+    );
+    if !(lat.abs() <= 90.0 && lon.abs() <= 180.0) {
+        return Err(bad());
+    }
+    Ok([lat, lon])
+}
+
+/// Drone-steps per wall second of `physics` flown for `steps`.
+fn drone_steps_per_second(
+    mut physics: aerie_sim::flight::physics::TwinPhysics,
+    steps: u64,
+) -> (f64, usize) {
+    let drones = physics.drone_count();
+    let started = Instant::now();
+    bench::run_hover(&mut physics, steps);
+    (
+        steps as f64 * drones as f64 / started.elapsed().as_secs_f64(),
+        drones,
+    )
+}
+
+pub fn run(a: CityArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        a.drones > 0 && a.seconds > 0.0,
+        "need drones > 0 and seconds > 0"
+    );
+    let region = a.center.map(|c| Region::square(c, a.half_size));
+    let dir = a
+        .cache_dir
+        .clone()
+        .unwrap_or_else(city::cache::default_cache_dir);
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("building the city {bar:40} {pos}/{len} buildings")
+            .expect("valid template"),
+    );
+    let started = Instant::now();
+    let (scene, _) = city::load_or_build(&a.osm, region, &CachePolicy::Rebuild(dir.clone()), &bar)?;
+    let build_s = started.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let started = Instant::now();
+    let (cached, how) = city::load_or_build(&a.osm, region, &CachePolicy::Use(dir), &bar)?;
+    let load_s = started.elapsed().as_secs_f64();
+    anyhow::ensure!(
+        how == Provenance::Cached && cached == scene,
+        "the cache did not give back the scene just built"
+    );
+    let shape = match a.shape {
+        Shape::Trimesh => BuildingShape::Trimesh,
+        Shape::ConvexPrisms => BuildingShape::ConvexPrisms,
+    };
+    let started = Instant::now();
+    let colliders = city::building_colliders(&scene, shape);
+    let colliders_s = started.elapsed().as_secs_f64();
+    let collider_count = colliders.len();
+    let steps = (a.seconds * f64::from(PHYSICS_HZ)).round() as u64;
+    let city_swarm = bench::city_hover_swarm(&scene, colliders, a.drones, a.seed);
+    let (city_rate, drones) = drone_steps_per_second(city_swarm, steps);
+    let (empty_rate, _) = drone_steps_per_second(bench::hover_swarm(drones, a.seed), steps);
+    println!("city_build_s: {build_s:.3}");
+    println!("city_cache_load_s: {load_s:.3}");
+    println!("buildings: {}", scene.buildings.len());
+    println!("triangles: {}", scene.mesh.triangle_count());
+    println!("colliders: {collider_count}");
+    println!("collider_build_s: {colliders_s:.3}");
+    println!("drones: {drones}");
+    println!("drone_steps_per_second: {city_rate:.0}");
+    println!("empty_world_drone_steps_per_second: {empty_rate:.0}");
+    Ok(())
+}
