@@ -57,18 +57,21 @@ fn parse_lat_lon(s: &str) -> Result<[f64; 2], String> {
     Ok([lat, lon])
 }
 
-/// Drone-steps per wall second of `physics` flown for `steps`.
+/// Drone-steps per wall second of `physics` flown for `steps`, after one step taken apart
+/// and timed on its own: the first step builds the broad phase's tree over every collider,
+/// a one-off cost of loading the scene rather than of flying in it.
 fn drone_steps_per_second(
     mut physics: aerie_sim::flight::physics::TwinPhysics,
     steps: u64,
-) -> (f64, usize) {
+) -> (f64, usize, f64) {
     let drones = physics.drone_count();
     let started = Instant::now();
+    physics.step();
+    let first_step_s = started.elapsed().as_secs_f64();
+    let started = Instant::now();
     bench::run_hover(&mut physics, steps);
-    (
-        steps as f64 * drones as f64 / started.elapsed().as_secs_f64(),
-        drones,
-    )
+    let rate = steps as f64 * drones as f64 / started.elapsed().as_secs_f64();
+    (rate, drones, first_step_s)
 }
 
 pub fn run(a: CityArgs) -> anyhow::Result<()> {
@@ -107,14 +110,15 @@ pub fn run(a: CityArgs) -> anyhow::Result<()> {
     let collider_count = colliders.len();
     let steps = (a.seconds * f64::from(PHYSICS_HZ)).round() as u64;
     let city_swarm = bench::city_hover_swarm(&scene, colliders, a.drones, a.seed);
-    let (city_rate, drones) = drone_steps_per_second(city_swarm, steps);
-    let (empty_rate, _) = drone_steps_per_second(bench::hover_swarm(drones, a.seed), steps);
+    let (city_rate, drones, first_step_s) = drone_steps_per_second(city_swarm, steps);
+    let (empty_rate, _, _) = drone_steps_per_second(bench::hover_swarm(drones, a.seed), steps);
     println!("city_build_s: {build_s:.3}");
     println!("city_cache_load_s: {load_s:.3}");
     println!("buildings: {}", scene.buildings.len());
     println!("triangles: {}", scene.mesh.triangle_count());
     println!("colliders: {collider_count}");
     println!("collider_build_s: {colliders_s:.3}");
+    println!("first_step_s: {first_step_s:.4}");
     println!("drones: {drones}");
     println!("drone_steps_per_second: {city_rate:.0}");
     println!("empty_world_drone_steps_per_second: {empty_rate:.0}");

@@ -99,10 +99,12 @@ fn collider_count_equals_building_count() {
 
 /// A disarmed drone thrown east at `speed_m_s` from 5 m before the tower's west wall
 /// (x = 10 m); returns the largest x its centre reached in a second.
-fn throw_at_wall(shape: BuildingShape, speed_m_s: f64) -> (f64, f64) {
+fn throw_at_wall(shape: Option<BuildingShape>, speed_m_s: f64) -> (f64, f64) {
     let s = scene();
     let mut physics = TwinPhysics::new(&[], 0);
-    physics.add_fixed_colliders(building_colliders(&s, shape));
+    if let Some(shape) = shape {
+        physics.add_fixed_colliders(building_colliders(&s, shape));
+    }
     let params = QuadParams::default();
     let drone = physics.add_drone(
         params,
@@ -125,7 +127,7 @@ fn throw_at_wall(shape: BuildingShape, speed_m_s: f64) -> (f64, f64) {
 fn a_drone_thrown_at_a_wall_at_cruise_speed_is_stopped_by_it() {
     for shape in [BuildingShape::Trimesh, BuildingShape::ConvexPrisms] {
         for speed in [10.0, 30.0] {
-            let (furthest, half_extent) = throw_at_wall(shape, speed);
+            let (furthest, half_extent) = throw_at_wall(Some(shape), speed);
             // The wall is at x = 10; the body may sink a little into it, never through.
             assert!(
                 furthest < 10.0 - half_extent * 0.5,
@@ -133,6 +135,8 @@ fn a_drone_thrown_at_a_wall_at_cruise_speed_is_stopped_by_it() {
             );
         }
     }
+    // Without the city the same throw carries the drone well past the wall.
+    assert!(throw_at_wall(None, 10.0).0 > 12.0);
 }
 
 #[test]
