@@ -60,7 +60,7 @@ pub fn build_scene(city: &CityMap, progress: &ProgressBar) -> CityScene {
     let mut buildings = Vec::with_capacity(city.buildings.len());
     for (i, b) in city.buildings.iter().enumerate() {
         buildings.extend(add_building(&city.frame, b, &mut mesh));
-        if i % 256 == 0 {
+        if i.is_multiple_of(256) {
             progress.set_position(i as u64);
         }
     }

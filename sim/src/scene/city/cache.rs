@@ -185,7 +185,7 @@ impl<'a> Reader<'a> {
     }
     fn triples(&mut self) -> Option<Vec<[f32; 3]>> {
         let n = self.len(4)?;
-        (n % 3 == 0).then_some(())?;
+        n.is_multiple_of(3).then_some(())?;
         let raw = self.take(4 * n)?;
         Some(
             raw.chunks_exact(12)
@@ -256,7 +256,7 @@ fn parse(bytes: &[u8], key: &CacheKey) -> Result<CityScene, &'static str> {
     let n = positions.len();
     if normals.len() != n
         || colours.len() != n
-        || indices.len() % 3 != 0
+        || !indices.len().is_multiple_of(3)
         || indices.iter().any(|&i| i as usize >= n)
     {
         return Err(damaged);
@@ -277,7 +277,7 @@ fn parse(bytes: &[u8], key: &CacheKey) -> Result<CityScene, &'static str> {
             && v1 as usize <= n
             && i0 <= i1
             && i1 as usize <= indices.len()
-            && (i1 - i0) % 3 == 0;
+            && (i1 - i0).is_multiple_of(3);
         let own_vertices = in_range
             && indices[i0 as usize..i1 as usize]
                 .iter()
