@@ -328,6 +328,8 @@ mod tests {
                 }),
             ],
             buildings: Vec::new(),
+            roads: Vec::new(),
+            areas: Vec::new(),
         };
         let path = [[0.0, 0.0], [50.0, 0.0], [50.0, 50.0]];
         let (visited, avoided) = (BTreeSet::from([0]), BTreeSet::from([1]));

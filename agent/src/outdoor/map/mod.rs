@@ -14,6 +14,7 @@ pub mod heights;
 pub mod landmarks;
 pub mod osm;
 mod pbf;
+pub mod surfaces;
 #[cfg(test)]
 mod tests_city;
 mod xml;
@@ -21,6 +22,7 @@ mod xml;
 pub use enu::EnuFrame;
 pub use landmarks::{Building, Geometry, Landmark, LandmarkFilter, OsmKind, Polygon};
 pub use osm::{OsmData, TagInterest};
+pub use surfaces::{Area, AreaKind, Road};
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -85,6 +87,10 @@ pub struct CityMap {
     pub bounds_en: [[f64; 2]; 2],
     pub landmarks: Vec<Landmark>,
     pub buildings: Vec<Building>,
+    /// Roads and flat areas (water, parks, squares): empty unless the extract was read with
+    /// every tag ([`TagInterest::All`]), as the 3D city reads it.
+    pub roads: Vec<Road>,
+    pub areas: Vec<Area>,
 }
 
 /// Reads an extract into raw OSM objects (every tag kept), picking the reader by extension
@@ -171,6 +177,7 @@ impl CityMap {
         }
         let (landmarks, buildings) =
             landmarks::extract(osm, &opts.filter, opts.default_building_height_m);
+        let (roads, areas) = surfaces::extract(osm);
         let (frame, bounds_en) = match opts.region {
             Some(r) => {
                 let h = r.half_size_m;
@@ -193,6 +200,8 @@ impl CityMap {
                 bounds_en,
                 landmarks,
                 buildings,
+                roads,
+                areas,
             });
         }
         let inside = |g: &Geometry| {
@@ -214,11 +223,24 @@ impl CityMap {
                 .is_some_and(|bb| overlaps(bb, bounds_en))
             })
             .collect();
+        let meets = |points: &mut dyn Iterator<Item = &[f64; 2]>| {
+            bbox(points.map(|&p| frame.to_en(p))).is_some_and(|bb| overlaps(bb, bounds_en))
+        };
+        let roads = roads
+            .into_iter()
+            .filter(|r| meets(&mut r.line.iter()))
+            .collect();
+        let areas = areas
+            .into_iter()
+            .filter(|a| meets(&mut a.polygon.outer.iter()))
+            .collect();
         Ok(CityMap {
             frame,
             bounds_en,
             landmarks,
             buildings,
+            roads,
+            areas,
         })
     }
 }

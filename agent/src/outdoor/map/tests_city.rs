@@ -1,5 +1,6 @@
 //! The map as the 3D city reads it, from a small OSM XML fixture: route relations and ferry
-//! ways are not landmarks, and `building:part` areas replace the outline they lie in.
+//! ways are not landmarks, `building:part` areas replace the outline they lie in, and roads
+//! and parks come with an extract read with every tag.
 
 use super::{read_osm_bytes, tag_interest, CityMap, LandmarkFilter, LoadOptions, OsmKind};
 use std::path::Path;
@@ -46,6 +47,18 @@ const FIXTURE: &str = r#"<?xml version='1.0' encoding='UTF-8'?>
     <nd ref="20"/><nd ref="21"/><nd ref="22"/><nd ref="23"/><nd ref="20"/>
     <tag k="building" v="house"/>
   </way>
+  <way id="400">
+    <nd ref="10"/><nd ref="20"/>
+    <tag k="highway" v="primary"/>
+  </way>
+  <way id="401">
+    <nd ref="11"/><nd ref="21"/>
+    <tag k="highway" v="service"/><tag k="width" v="3 m"/>
+  </way>
+  <way id="500">
+    <nd ref="20"/><nd ref="21"/><nd ref="22"/><nd ref="23"/><nd ref="20"/>
+    <tag k="leisure" v="park"/>
+  </way>
   <relation id="900">
     <member type="way" ref="100" role=""/>
     <tag k="type" v="route"/><tag k="route" v="ferry"/>
@@ -55,8 +68,11 @@ const FIXTURE: &str = r#"<?xml version='1.0' encoding='UTF-8'?>
 "#;
 
 fn city() -> CityMap {
-    let interest = tag_interest(&LandmarkFilter::default());
-    let osm = read_osm_bytes(FIXTURE.as_bytes(), Path::new("fixture.osm"), &interest).unwrap();
+    city_with(&tag_interest(&LandmarkFilter::default()))
+}
+
+fn city_with(interest: &super::TagInterest) -> CityMap {
+    let osm = read_osm_bytes(FIXTURE.as_bytes(), Path::new("fixture.osm"), interest).unwrap();
     CityMap::from_osm(&osm, &LoadOptions::default()).unwrap()
 }
 
@@ -89,4 +105,19 @@ fn building_parts_replace_the_outline_they_lie_in() {
     // No tags but `building`: the default two storeys, on the ground, part of nothing.
     assert_eq!((part(300).min_height_m, part(300).height_m), (0.0, 6.0));
     assert_eq!(part(300).part_of, None);
+}
+
+#[test]
+fn roads_and_parks_come_with_every_tag_read() {
+    let city = city_with(&super::TagInterest::All);
+    let roads: Vec<(i64, &str, f64)> = city
+        .roads
+        .iter()
+        .map(|r| (r.osm_id, r.class.as_str(), r.width_m))
+        .collect();
+    assert_eq!(roads, [(400, "primary", 12.0), (401, "service", 3.0)]);
+    assert_eq!(city.areas.len(), 1);
+    assert_eq!(city.areas[0].kind, super::AreaKind::Park);
+    // A map read for landmarks has no highway tags, so no roads.
+    assert!(city().roads.is_empty());
 }

@@ -69,6 +69,8 @@ fn fixture() -> CityMap {
             ),
             building(4, vec![Polygon::simple(sliver)], 0.0, 6.0),
         ],
+        roads: vec![],
+        areas: vec![],
     }
 }
 
