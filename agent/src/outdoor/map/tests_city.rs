@@ -109,15 +109,15 @@ fn building_parts_replace_the_outline_they_lie_in() {
 
 #[test]
 fn roads_and_parks_come_with_every_tag_read() {
-    let city = city_with(&super::TagInterest::All);
-    let roads: Vec<(i64, &str, f64)> = city
+    let full = city_with(&super::TagInterest::All);
+    let roads: Vec<(i64, &str, f64)> = full
         .roads
         .iter()
         .map(|r| (r.osm_id, r.class.as_str(), r.width_m))
         .collect();
     assert_eq!(roads, [(400, "primary", 12.0), (401, "service", 3.0)]);
-    assert_eq!(city.areas.len(), 1);
-    assert_eq!(city.areas[0].kind, super::AreaKind::Park);
+    assert_eq!(full.areas.len(), 1);
+    assert_eq!(full.areas[0].kind, super::AreaKind::Park);
     // A map read for landmarks has no highway tags, so no roads.
     assert!(city().roads.is_empty());
 }
