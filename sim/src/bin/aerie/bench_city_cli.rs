@@ -116,6 +116,12 @@ pub fn run(a: CityArgs) -> anyhow::Result<()> {
     println!("city_cache_load_s: {load_s:.3}");
     println!("buildings: {}", scene.buildings.len());
     println!("triangles: {}", scene.mesh.triangle_count());
+    let building_triangles: u32 = scene
+        .buildings
+        .iter()
+        .map(|b| b.indices.len() as u32 / 3)
+        .sum();
+    println!("building_triangles: {building_triangles}");
     println!("colliders: {collider_count}");
     println!("collider_build_s: {colliders_s:.3}");
     println!("first_step_s: {first_step_s:.4}");

@@ -2,14 +2,14 @@
 //! extruded in the map's ENU metres, with a ground plane under the region.
 
 use super::mesh::CityMesh;
-use super::prism::{extrude, EnPolygon};
+use super::prism::{extrude, flat_area, ribbon, EnPolygon};
 use super::{CityScene, SceneBuilding};
-use aerie_agent::outdoor::map::{Building, CityMap, EnuFrame};
+use aerie_agent::outdoor::map::{AreaKind, Building, CityMap, EnuFrame, Polygon};
 use indicatif::ProgressBar;
 
 /// The builder's version: part of the cache key, so a scene built by older code is rebuilt.
 /// Bump it whenever the geometry or the colours change.
-pub const BUILDER_VERSION: u32 = 1;
+pub const BUILDER_VERSION: u32 = 2;
 
 /// Grass-grey ground at z = 0 (no roof or drawn underside is ever there).
 const GROUND: [u8; 4] = [150, 158, 140, 255];
@@ -21,18 +21,27 @@ const WALLS: [[u8; 4]; 4] = [
     [210, 204, 196, 255],
 ];
 const ROOF: [u8; 4] = [120, 118, 116, 255];
+const WATER: [u8; 4] = [90, 140, 190, 255];
+const PARK: [u8; 4] = [110, 160, 90, 255];
+const SQUARE: [u8; 4] = [200, 196, 186, 255];
+const ROAD: [u8; 4] = [80, 80, 84, 255];
+/// Flat things stand a little above the ground, roads above areas, so the depth test never
+/// has to choose between two surfaces at one height.
+const AREA_Z_M: f32 = 0.02;
+const ROAD_Z_M: f32 = 0.04;
 /// The ground reaches this far past the region, so the horizon is not a cliff.
 const GROUND_MARGIN_M: f64 = 100.0;
 
-fn footprint_en(frame: &EnuFrame, b: &Building) -> Vec<EnPolygon> {
+fn polygon_en(frame: &EnuFrame, p: &Polygon) -> EnPolygon {
     let ring = |r: &[[f64; 2]]| r.iter().map(|&p| frame.to_en(p)).collect();
-    b.footprint
-        .iter()
-        .map(|p| EnPolygon {
-            outer: ring(&p.outer),
-            holes: p.holes.iter().map(|h| ring(h)).collect(),
-        })
-        .collect()
+    EnPolygon {
+        outer: ring(&p.outer),
+        holes: p.holes.iter().map(|h| ring(h)).collect(),
+    }
+}
+
+fn footprint_en(frame: &EnuFrame, b: &Building) -> Vec<EnPolygon> {
+    b.footprint.iter().map(|p| polygon_en(frame, p)).collect()
 }
 
 /// Appends one building's solids; `None` when none of its polygons has an area.
@@ -53,7 +62,8 @@ fn add_building(frame: &EnuFrame, b: &Building, mesh: &mut CityMesh) -> Option<S
     })
 }
 
-/// Every building of `city` as a prism, then the ground; `progress` counts buildings.
+/// Every building of `city` as a prism, then its areas and roads flat on the ground, then the
+/// ground; `progress` counts buildings.
 pub fn build_scene(city: &CityMap, progress: &ProgressBar) -> CityScene {
     progress.set_length(city.buildings.len() as u64);
     let mut mesh = CityMesh::default();
@@ -65,6 +75,23 @@ pub fn build_scene(city: &CityMap, progress: &ProgressBar) -> CityScene {
         }
     }
     progress.set_position(city.buildings.len() as u64);
+    for area in &city.areas {
+        let colour = match area.kind {
+            AreaKind::Water => WATER,
+            AreaKind::Park => PARK,
+            AreaKind::Square => SQUARE,
+        };
+        flat_area(
+            &polygon_en(&city.frame, &area.polygon),
+            AREA_Z_M,
+            colour,
+            &mut mesh,
+        );
+    }
+    for road in &city.roads {
+        let line: Vec<[f64; 2]> = road.line.iter().map(|&p| city.frame.to_en(p)).collect();
+        ribbon(&line, road.width_m, ROAD_Z_M, ROAD, &mut mesh);
+    }
     let [[x0, y0], [x1, y1]] = city.bounds_en;
     let m = GROUND_MARGIN_M;
     let (x0, y0, x1, y1) = (

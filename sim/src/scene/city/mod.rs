@@ -3,8 +3,8 @@
 //! metres (x east, y north, z up, the room frame's axes); one triangle mesh of our own
 //! (`mesh`) that the renderer converts to bevy's, the same buildings as rapier colliders
 //! (`colliders`), and the built scene cached on disk (`cache`) keyed by the extract's
-//! content, the region and the builder's version. Roads, water and parks are not drawn yet:
-//! the agent's ingest keeps no highway or area ways.
+//! content, the region and the builder's version. Roads (ribbons) and water, parks and
+//! squares (flat areas) lie on the ground; only buildings collide.
 
 pub mod build;
 pub mod cache;

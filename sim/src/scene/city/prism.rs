@@ -49,6 +49,85 @@ fn oriented(ring: &[[f64; 2]], ccw: bool) -> Option<Vec<[f64; 2]>> {
     Some(ring)
 }
 
+/// The rings' vertices flattened (`x0, y0, x1, ...`, outer first) and earcutr's triangles
+/// over them; `None` when earcutr fails or finds none.
+pub(super) fn triangulate(
+    outer: &[[f64; 2]],
+    holes: &[Vec<[f64; 2]>],
+) -> Option<(Vec<f64>, Vec<usize>)> {
+    let mut flat: Vec<f64> =
+        Vec::with_capacity(2 * (outer.len() + holes.iter().map(Vec::len).sum::<usize>()));
+    let mut hole_starts = Vec::with_capacity(holes.len());
+    flat.extend(outer.iter().flatten());
+    for ring in holes {
+        hole_starts.push(flat.len() / 2);
+        flat.extend(ring.iter().flatten());
+    }
+    let triangles = earcutr::earcut(&flat, &hole_starts, 2).ok()?;
+    (!triangles.is_empty()).then_some((flat, triangles))
+}
+
+/// A flat polygon at height `z_m`, facing up (water, a park, a square).
+pub fn flat_area(polygon: &EnPolygon, z_m: f32, colour: [u8; 4], mesh: &mut CityMesh) -> bool {
+    let Some(outer) = oriented(&polygon.outer, true) else {
+        return false;
+    };
+    let holes: Vec<Vec<[f64; 2]>> = polygon
+        .holes
+        .iter()
+        .filter_map(|h| oriented(h, false))
+        .collect();
+    let Some((flat, triangles)) = triangulate(&outer, &holes) else {
+        return false;
+    };
+    let first = mesh.vertex_count() as u32;
+    for p in flat.chunks_exact(2) {
+        mesh.push_vertex([p[0] as f32, p[1] as f32, z_m], [0.0, 0.0, 1.0], colour);
+    }
+    for t in triangles.chunks_exact(3) {
+        let v = |i: usize| [flat[2 * i], flat[2 * i + 1]];
+        let (a, mut b, mut c) = (t[0], t[1], t[2]);
+        if doubled_area(&[v(a), v(b), v(c)]) < 0.0 {
+            std::mem::swap(&mut b, &mut c);
+        }
+        mesh.push_triangle(first + a as u32, first + b as u32, first + c as u32);
+    }
+    true
+}
+
+/// A road as a ribbon `width_m` wide along `line` at height `z_m`: one quad per segment,
+/// each lengthened by half the width at both ends so bends have no gaps.
+pub fn ribbon(line: &[[f64; 2]], width_m: f64, z_m: f32, colour: [u8; 4], mesh: &mut CityMesh) {
+    let half = width_m / 2.0;
+    for pair in line.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let length = dx.hypot(dy);
+        if !(length > 1e-6) {
+            continue;
+        }
+        let (ux, uy) = (dx / length * half, dy / length * half);
+        // Left of the direction of travel is (-uy, ux).
+        let corner = |p: [f64; 2], along: f64, side: f64| {
+            [
+                (p[0] + along * ux - side * uy) as f32,
+                (p[1] + along * uy + side * ux) as f32,
+                z_m,
+            ]
+        };
+        mesh.push_quad(
+            [
+                corner(a, -1.0, -1.0),
+                corner(b, 1.0, -1.0),
+                corner(b, 1.0, 1.0),
+                corner(a, -1.0, 1.0),
+            ],
+            [0.0, 0.0, 1.0],
+            colour,
+        );
+    }
+}
+
 /// Walls, roof and (for a lifted base) underside of one polygon, appended to `mesh`.
 /// Returns false, adding nothing, when the footprint has no area or cannot be triangulated.
 pub fn extrude(
@@ -69,21 +148,9 @@ pub fn extrude(
         .iter()
         .filter_map(|h| oriented(h, false))
         .collect();
-    let mut flat: Vec<f64> =
-        Vec::with_capacity(2 * (outer.len() + holes.iter().map(Vec::len).sum::<usize>()));
-    let mut hole_starts = Vec::with_capacity(holes.len());
-    for (i, ring) in std::iter::once(&outer).chain(&holes).enumerate() {
-        if i > 0 {
-            hole_starts.push(flat.len() / 2);
-        }
-        flat.extend(ring.iter().flatten());
-    }
-    let Ok(triangles) = earcutr::earcut(&flat, &hole_starts, 2) else {
+    let Some((flat, triangles)) = triangulate(&outer, &holes) else {
         return false;
     };
-    if triangles.is_empty() {
-        return false;
-    }
     let vertex = |i: usize| [flat[2 * i], flat[2 * i + 1]];
     let (base, top) = (base_m as f32, top_m as f32);
     let at = |p: [f64; 2], z: f32| [p[0] as f32, p[1] as f32, z];
@@ -202,5 +269,44 @@ mod tests {
         let before = mesh.clone();
         assert!(!extrude(&line, 0.0, 10.0, [1; 4], [2; 4], &mut mesh));
         assert_eq!(mesh, before);
+    }
+
+    #[test]
+    fn a_ribbon_covers_its_width_along_every_segment_facing_up() {
+        let mut mesh = CityMesh::default();
+        ribbon(
+            &[[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [10.0, 10.0]],
+            4.0,
+            0.04,
+            [1; 4],
+            &mut mesh,
+        );
+        // Two segments (the repeated point makes none).
+        assert_eq!(mesh.triangle_count(), 4);
+        for t in mesh.indices.chunks_exact(3) {
+            assert!(normal_of(&mesh, t)[2] > 0.0);
+        }
+        let xs: Vec<f32> = mesh.positions[..4].iter().map(|p| p[1]).collect();
+        assert_eq!(
+            xs,
+            [-2.0, -2.0, 2.0, 2.0],
+            "the first segment spans y = -2..2"
+        );
+    }
+
+    #[test]
+    fn a_flat_area_keeps_its_hole() {
+        let mut mesh = CityMesh::default();
+        let p = EnPolygon {
+            outer: square(30.0, [0.0, 0.0]),
+            holes: vec![square(10.0, [10.0, 10.0])],
+        };
+        assert!(flat_area(&p, 0.02, [1; 4], &mut mesh));
+        let area: f32 = mesh
+            .indices
+            .chunks_exact(3)
+            .map(|t| normal_of(&mesh, t)[2] / 2.0)
+            .sum();
+        assert!((area - 800.0).abs() < 1e-3, "{area}");
     }
 }

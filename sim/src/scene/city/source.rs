@@ -3,7 +3,9 @@
 
 use super::cache::Fnv;
 use super::CityError;
-use aerie_agent::outdoor::map::{self, CityMap, EnuFrame, LandmarkFilter, LoadOptions, Region};
+use aerie_agent::outdoor::map::{
+    self, CityMap, EnuFrame, LandmarkFilter, LoadOptions, Region, TagInterest,
+};
 use std::path::{Path, PathBuf};
 
 /// An extract read into memory.
@@ -32,7 +34,9 @@ impl CitySource {
     /// the bounding box of the file's nodes is refused, with those bounds.
     pub fn city_map(&self, region: Option<Region>) -> Result<CityMap, CityError> {
         let filter = LandmarkFilter::default();
-        let osm = map::read_osm_bytes(&self.bytes, &self.path, &map::tag_interest(&filter))?;
+        // Every tag: roads and areas need the highway, leisure and natural tags that a map
+        // read for landmarks drops.
+        let osm = map::read_osm_bytes(&self.bytes, &self.path, &TagInterest::All)?;
         if let Some(r) = region {
             let bounds = (0..osm.node_count()).map(|i| osm.node_at(i)).fold(
                 None,
