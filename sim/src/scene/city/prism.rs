@@ -103,7 +103,8 @@ pub fn ribbon(line: &[[f64; 2]], width_m: f64, z_m: f32, colour: [u8; 4], mesh: 
         let (a, b) = (pair[0], pair[1]);
         let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
         let length = dx.hypot(dy);
-        if !(length > 1e-6) {
+        // NaN (a bad coordinate) fails this too.
+        if length.is_nan() || length < 1e-6 {
             continue;
         }
         let (ux, uy) = (dx / length * half, dy / length * half);
