@@ -112,7 +112,15 @@ fn building_feature(b: &Building) -> Value {
     json!({
         "type": "Feature",
         "geometry": geometry_json(&Geometry::Polygons(b.footprint.clone())),
-        "properties": {"name": b.name, "osm_type": b.kind, "osm_id": b.osm_id, "height_m": b.height_m},
+        "properties": {
+            "name": b.name,
+            "osm_type": b.kind,
+            "osm_id": b.osm_id,
+            "height_m": b.height_m,
+            "min_height_m": b.min_height_m,
+            // The outline a `building:part` replaces, as `[type, id]`.
+            "part_of": b.part_of,
+        },
     })
 }
 
@@ -127,7 +135,8 @@ pub fn landmarks_geojson(city: &CityMap) -> Value {
     })
 }
 
-/// A FeatureCollection of building footprints with `height_m`, for the 3D city.
+/// A FeatureCollection of building footprints with `height_m` and `min_height_m` (and the
+/// outline a part replaces), for the 3D city.
 pub fn buildings_geojson(city: &CityMap) -> Value {
     json!({
         "type": "FeatureCollection",
