@@ -136,12 +136,60 @@ pub fn city_hover_swarm(
         .filter(|&(x, y)| clear(x, y))
         .map(|(x, y)| DVec3::new(x, y, CITY_HOVER_ALTITUDE_M))
         .collect();
-    let stride = (candidates.len() / drones.max(1)).max(1);
-    for &at in candidates.iter().step_by(stride).take(drones) {
+    add_hovering(&mut physics, &candidates, drones);
+    physics
+}
+
+/// `drones` of `spots` (spread over the list) as armed quads told to hold there.
+fn add_hovering(physics: &mut TwinPhysics, spots: &[DVec3], drones: usize) {
+    let stride = (spots.len() / drones.max(1)).max(1);
+    for &at in spots.iter().step_by(stride).take(drones) {
         let id = physics.add_drone(QuadParams::default(), ControllerGains::default(), at);
         let ap = &mut physics.drone_mut(id).autopilot;
         ap.arm();
         ap.fly([at]);
     }
+}
+
+/// Gap between a wall and the body of a drone hovering beside it in [`city_wall_swarm`].
+const WALL_GAP_M: f64 = 0.3;
+
+/// The street-canyon case: `drones` quads each hovering 0.3 m from a wall of a different
+/// building (the middle of its first wall, at 10 m or half the wall's height), so each sits
+/// inside that building's bounding box wherever the wall is not axis-aligned and the narrow
+/// phase tests it against the building's triangles every step.
+pub fn city_wall_swarm(
+    scene: &crate::scene::city::CityScene,
+    colliders: Vec<rapier3d::prelude::Collider>,
+    drones: usize,
+    seed: u64,
+) -> TwinPhysics {
+    let mut physics = city_hover_swarm(scene, colliders, 0, seed);
+    let half = QuadParams::default()
+        .half_extents_m
+        .into_iter()
+        .fold(0.0, f64::max);
+    let m = &scene.mesh;
+    let spots: Vec<DVec3> = scene
+        .buildings
+        .iter()
+        .filter_map(|b| {
+            // A wall quad's first triangle: bottom a, bottom b, top b (see `prism::extrude`).
+            let t = &m.indices[b.indices.start as usize..b.indices.start as usize + 3];
+            let [nx, ny, nz] = m.normals[t[0] as usize].map(f64::from);
+            let [a, bb, top] = [t[0], t[1], t[2]].map(|i| m.positions[i as usize].map(f64::from));
+            let wall_height = top[2] - a[2];
+            (nz.abs() < 0.1 && wall_height > 2.0 * half + 1.0).then(|| {
+                let z = (a[2] + wall_height / 2.0).min(a[2] + CITY_HOVER_ALTITUDE_M);
+                let out = half + WALL_GAP_M;
+                DVec3::new(
+                    (a[0] + bb[0]) / 2.0 + nx * out,
+                    (a[1] + bb[1]) / 2.0 + ny * out,
+                    z,
+                )
+            })
+        })
+        .collect();
+    add_hovering(&mut physics, &spots, drones);
     physics
 }

@@ -37,6 +37,10 @@ pub struct CityArgs {
     seconds: f64,
     #[arg(long, value_enum, default_value_t = Shape::Trimesh)]
     shape: Shape,
+    /// Hover each drone 0.3 m from a building's wall (the street-canyon case, where the
+    /// narrow phase meets the building every step) instead of in open street.
+    #[arg(long)]
+    near_walls: bool,
     /// Cache folder (default `$AERIE_CACHE_DIR/city`, else `~/.cache/aerie/city`).
     #[arg(long)]
     cache_dir: Option<PathBuf>,
@@ -63,15 +67,15 @@ fn parse_lat_lon(s: &str) -> Result<[f64; 2], String> {
 fn drone_steps_per_second(
     mut physics: aerie_sim::flight::physics::TwinPhysics,
     steps: u64,
-) -> (f64, usize, f64) {
+) -> (f64, usize, f64, f64) {
     let drones = physics.drone_count();
     let started = Instant::now();
     physics.step();
     let first_step_s = started.elapsed().as_secs_f64();
     let started = Instant::now();
-    bench::run_hover(&mut physics, steps);
+    let drift_m = bench::run_hover(&mut physics, steps);
     let rate = steps as f64 * drones as f64 / started.elapsed().as_secs_f64();
-    (rate, drones, first_step_s)
+    (rate, drones, first_step_s, drift_m)
 }
 
 pub fn run(a: CityArgs) -> anyhow::Result<()> {
@@ -109,9 +113,13 @@ pub fn run(a: CityArgs) -> anyhow::Result<()> {
     let colliders_s = started.elapsed().as_secs_f64();
     let collider_count = colliders.len();
     let steps = (a.seconds * f64::from(PHYSICS_HZ)).round() as u64;
-    let city_swarm = bench::city_hover_swarm(&scene, colliders, a.drones, a.seed);
-    let (city_rate, drones, first_step_s) = drone_steps_per_second(city_swarm, steps);
-    let (empty_rate, _, _) = drone_steps_per_second(bench::hover_swarm(drones, a.seed), steps);
+    let city_swarm = if a.near_walls {
+        bench::city_wall_swarm(&scene, colliders, a.drones, a.seed)
+    } else {
+        bench::city_hover_swarm(&scene, colliders, a.drones, a.seed)
+    };
+    let (city_rate, drones, first_step_s, drift_m) = drone_steps_per_second(city_swarm, steps);
+    let (empty_rate, _, _, _) = drone_steps_per_second(bench::hover_swarm(drones, a.seed), steps);
     println!("city_build_s: {build_s:.3}");
     println!("city_cache_load_s: {load_s:.3}");
     println!("buildings: {}", scene.buildings.len());
@@ -126,6 +134,8 @@ pub fn run(a: CityArgs) -> anyhow::Result<()> {
     println!("collider_build_s: {colliders_s:.3}");
     println!("first_step_s: {first_step_s:.4}");
     println!("drones: {drones}");
+    // A drone knocked about by a wall it should not touch would show here.
+    println!("max_hover_drift_m: {drift_m:.4}");
     println!("drone_steps_per_second: {city_rate:.0}");
     println!("empty_world_drone_steps_per_second: {empty_rate:.0}");
     Ok(())
