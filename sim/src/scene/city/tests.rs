@@ -215,3 +215,17 @@ fn a_region_outside_the_file_is_refused_with_the_files_bounds() {
         "{text}"
     );
 }
+
+#[test]
+fn the_scene_is_in_enu_metres_x_east_y_north_z_up() {
+    let s = scene();
+    let tower = &s.buildings[0];
+    let points = &s.mesh.positions[tower.vertices.start as usize..tower.vertices.end as usize];
+    for p in points {
+        assert!((9.99..=30.01).contains(&p[0]), "east {p:?}");
+        assert!((-10.01..=10.01).contains(&p[1]), "north {p:?}");
+        assert!((0.0..=30.0).contains(&p[2]), "up {p:?}");
+    }
+    assert!(points.iter().any(|p| p[2] == 30.0));
+    assert_eq!(s.origin_lat_lon, ORIGIN);
+}
