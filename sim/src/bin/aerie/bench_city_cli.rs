@@ -2,6 +2,7 @@
 //! and cached load, its size, and drone-steps per second among its buildings next to the
 //! empty world's from the same run.
 
+use aerie_agent::cpu_time::thread_cpu_s;
 use aerie_agent::outdoor::map::Region;
 use aerie_sim::flight::physics::PHYSICS_HZ;
 use aerie_sim::scene::city::{self, BuildingShape, CachePolicy, Provenance};
@@ -61,21 +62,42 @@ fn parse_lat_lon(s: &str) -> Result<[f64; 2], String> {
     Ok([lat, lon])
 }
 
+struct Rates {
+    per_second: f64,
+    /// On a shared machine the wall clock measures the scheduler too; the thread's CPU time
+    /// says what one core does (the physics runs on this thread).
+    per_cpu_second: Option<f64>,
+    drones: usize,
+    first_step_s: f64,
+    drift_m: f64,
+}
+
 /// Drone-steps per wall second of `physics` flown for `steps`, after one step taken apart
 /// and timed on its own: the first step builds the broad phase's tree over every collider,
 /// a one-off cost of loading the scene rather than of flying in it.
 fn drone_steps_per_second(
     mut physics: aerie_sim::flight::physics::TwinPhysics,
     steps: u64,
-) -> (f64, usize, f64, f64) {
+) -> Rates {
     let drones = physics.drone_count();
     let started = Instant::now();
     physics.step();
     let first_step_s = started.elapsed().as_secs_f64();
     let started = Instant::now();
+    let cpu_started = thread_cpu_s();
     let drift_m = bench::run_hover(&mut physics, steps);
-    let rate = steps as f64 * drones as f64 / started.elapsed().as_secs_f64();
-    (rate, drones, first_step_s, drift_m)
+    let wall_s = started.elapsed().as_secs_f64();
+    let cpu_s = thread_cpu_s()
+        .zip(cpu_started)
+        .map(|(end, start)| end - start);
+    let drone_steps = steps as f64 * drones as f64;
+    Rates {
+        per_second: drone_steps / wall_s,
+        per_cpu_second: cpu_s.map(|cpu| drone_steps / cpu),
+        drones,
+        first_step_s,
+        drift_m,
+    }
 }
 
 pub fn run(a: CityArgs) -> anyhow::Result<()> {
@@ -118,8 +140,8 @@ pub fn run(a: CityArgs) -> anyhow::Result<()> {
     } else {
         bench::city_hover_swarm(&scene, colliders, a.drones, a.seed)
     };
-    let (city_rate, drones, first_step_s, drift_m) = drone_steps_per_second(city_swarm, steps);
-    let (empty_rate, _, _, _) = drone_steps_per_second(bench::hover_swarm(drones, a.seed), steps);
+    let city_rates = drone_steps_per_second(city_swarm, steps);
+    let empty_rates = drone_steps_per_second(bench::hover_swarm(city_rates.drones, a.seed), steps);
     println!("city_build_s: {build_s:.3}");
     println!("city_cache_load_s: {load_s:.3}");
     println!("buildings: {}", scene.buildings.len());
@@ -132,11 +154,18 @@ pub fn run(a: CityArgs) -> anyhow::Result<()> {
     println!("building_triangles: {building_triangles}");
     println!("colliders: {collider_count}");
     println!("collider_build_s: {colliders_s:.3}");
-    println!("first_step_s: {first_step_s:.4}");
-    println!("drones: {drones}");
+    println!("first_step_s: {:.4}", city_rates.first_step_s);
+    println!("drones: {}", city_rates.drones);
     // A drone knocked about by a wall it should not touch would show here.
-    println!("max_hover_drift_m: {drift_m:.4}");
-    println!("drone_steps_per_second: {city_rate:.0}");
-    println!("empty_world_drone_steps_per_second: {empty_rate:.0}");
+    println!("max_hover_drift_m: {:.4}", city_rates.drift_m);
+    if let (Some(city), Some(empty)) = (city_rates.per_cpu_second, empty_rates.per_cpu_second) {
+        println!("drone_steps_per_cpu_second: {city:.0}");
+        println!("empty_world_drone_steps_per_cpu_second: {empty:.0}");
+    }
+    println!("drone_steps_per_second: {:.0}", city_rates.per_second);
+    println!(
+        "empty_world_drone_steps_per_second: {:.0}",
+        empty_rates.per_second
+    );
     Ok(())
 }
