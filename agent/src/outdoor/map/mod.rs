@@ -10,14 +10,19 @@
 
 pub mod enu;
 pub mod export;
+pub mod heights;
 pub mod landmarks;
 pub mod osm;
 mod pbf;
+pub mod surfaces;
+#[cfg(test)]
+mod tests_city;
 mod xml;
 
 pub use enu::EnuFrame;
 pub use landmarks::{Building, Geometry, Landmark, LandmarkFilter, OsmKind, Polygon};
 pub use osm::{OsmData, TagInterest};
+pub use surfaces::{Area, AreaKind, Road};
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -59,7 +64,8 @@ pub struct LoadOptions {
     /// `None` takes the whole file (framed at the centre of its nodes' bounding box).
     pub region: Option<Region>,
     pub filter: LandmarkFilter,
-    /// Height of a building tagged with neither `height` nor `building:levels`.
+    /// Height of a building tagged with neither `height` nor `building:levels`
+    /// ([`heights::DEFAULT_HEIGHT_M`], two storeys, unless set).
     pub default_building_height_m: f64,
 }
 
@@ -68,7 +74,7 @@ impl Default for LoadOptions {
         LoadOptions {
             region: None,
             filter: LandmarkFilter::default(),
-            default_building_height_m: 10.0,
+            default_building_height_m: heights::DEFAULT_HEIGHT_M,
         }
     }
 }
@@ -81,6 +87,10 @@ pub struct CityMap {
     pub bounds_en: [[f64; 2]; 2],
     pub landmarks: Vec<Landmark>,
     pub buildings: Vec<Building>,
+    /// Roads and flat areas (water, parks, squares): empty unless the extract was read with
+    /// every tag ([`TagInterest::All`]), as the 3D city reads it.
+    pub roads: Vec<Road>,
+    pub areas: Vec<Area>,
 }
 
 /// Reads an extract into raw OSM objects (every tag kept), picking the reader by extension
@@ -167,6 +177,7 @@ impl CityMap {
         }
         let (landmarks, buildings) =
             landmarks::extract(osm, &opts.filter, opts.default_building_height_m);
+        let (roads, areas) = surfaces::extract(osm);
         let (frame, bounds_en) = match opts.region {
             Some(r) => {
                 let h = r.half_size_m;
@@ -189,6 +200,8 @@ impl CityMap {
                 bounds_en,
                 landmarks,
                 buildings,
+                roads,
+                areas,
             });
         }
         let inside = |g: &Geometry| {
@@ -210,11 +223,24 @@ impl CityMap {
                 .is_some_and(|bb| overlaps(bb, bounds_en))
             })
             .collect();
+        let meets = |points: &mut dyn Iterator<Item = &[f64; 2]>| {
+            bbox(points.map(|&p| frame.to_en(p))).is_some_and(|bb| overlaps(bb, bounds_en))
+        };
+        let roads = roads
+            .into_iter()
+            .filter(|r| meets(&mut r.line.iter()))
+            .collect();
+        let areas = areas
+            .into_iter()
+            .filter(|a| meets(&mut a.polygon.outer.iter()))
+            .collect();
         Ok(CityMap {
             frame,
             bounds_en,
             landmarks,
             buildings,
+            roads,
+            areas,
         })
     }
 }

@@ -1,5 +1,5 @@
-//! `aerie bench physics|render`: drone-steps per second and photos per second, the figures
-//! the twin's speed targets are stated in. Timing lives here, in the binary, never in the
+//! `aerie bench physics|render|city`: drone-steps per second and photos per second, the
+//! figures the twin's speed targets are stated in, and the city scene's build and load times. Timing lives here, in the binary, never in the
 //! library or the tests.
 
 use aerie_agent::cpu_time::thread_cpu_s;
@@ -8,6 +8,9 @@ use aerie_sim::render::{RenderConfig, Shading, View};
 use aerie_sim::verbs::bench;
 use clap::{Args, Subcommand};
 use std::time::Instant;
+
+#[path = "bench_city_cli.rs"]
+mod city;
 
 #[derive(Subcommand)]
 pub enum BenchVerb {
@@ -18,6 +21,9 @@ pub enum BenchVerb {
     /// MavlinkVehicle flying `aerie sitl` on loopback: setpoint rate and jitter, ACK and
     /// telemetry latency.
     Mavlink(crate::bench_mavlink::MavlinkBenchArgs),
+    /// The city scene from an OSM extract: cold build, cached load, and drone-steps per
+    /// second among its buildings beside the empty world's.
+    City(city::CityArgs),
 }
 
 #[derive(Args)]
@@ -57,6 +63,7 @@ pub fn run(verb: BenchVerb) -> anyhow::Result<()> {
         BenchVerb::Physics(a) => physics(a),
         BenchVerb::Render(a) => render(a),
         BenchVerb::Mavlink(a) => crate::bench_mavlink::run(a),
+        BenchVerb::City(a) => city::run(a),
     }
 }
 
