@@ -79,5 +79,8 @@ fn the_same_seed_flies_the_localised_loop_to_the_bit() {
     };
     let (a, b) = (fly(), fly());
     assert!(a.1.len() > 20, "only {} estimates", a.1.len());
-    assert!(a == b, "the localised flight differs between two runs of one seed");
+    assert!(
+        a == b,
+        "the localised flight differs between two runs of one seed"
+    );
 }
