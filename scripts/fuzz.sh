@@ -24,7 +24,7 @@ if [[ "$seconds" -eq 0 ]]; then
     exit 0
 fi
 all=(ltl_infix ltl_prefix indoor_command outdoor_command world_ron osm_xml pbf_file pbf_block
-    drone_csv landmark_json mavlink_datagram)
+    drone_csv landmark_json)
 targets=("$@")
 if [[ ${#targets[@]} -eq 0 ]]; then
     targets=("${all[@]}")
