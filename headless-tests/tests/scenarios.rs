@@ -45,17 +45,10 @@ fn every_scenario_flies_as_expected(
             problems.push("flew on mcl but made no estimate".into());
         }
         let name = path.file_name().unwrap().to_string_lossy();
-        let localisation = flight.summary.localisation.map_or(String::new(), |l| {
-            format!(
-                ", localisation rmse {:.3} m max {:.3} m yaw {:.2} deg, {} updates ({} map fixes), {} relocalisations",
-                l.localisation_rmse_m,
-                l.localisation_max_error_m,
-                l.yaw_rmse_deg,
-                l.updates,
-                l.map_fixes,
-                l.relocalisations
-            )
-        });
+        let localisation = flight
+            .summary
+            .localisation
+            .map_or(String::new(), |l| format!(", {l}"));
         eprintln!(
             "{name} ({on:?}): {} in {:.1} s{localisation}{}",
             flight.summary.result_line(),

@@ -116,6 +116,22 @@ pub struct LocalisationSummary {
     pub relocalisations: usize,
 }
 
+impl std::fmt::Display for LocalisationSummary {
+    /// One line, as `aerie fly` prints it and the scenario suite logs it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "localisation: rmse {:.3} m, max {:.3} m, yaw rmse {:.2} deg over {} updates ({} map fixes, {} relocalisations)",
+            self.localisation_rmse_m,
+            self.localisation_max_error_m,
+            self.yaw_rmse_deg,
+            self.updates,
+            self.map_fixes,
+            self.relocalisations
+        )
+    }
+}
+
 /// Scores `estimates` against the ground truth at each frame (matched by time).
 pub fn score(
     estimates: &[Estimate],

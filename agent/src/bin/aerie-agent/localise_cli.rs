@@ -4,7 +4,7 @@ use aerie_agent::cpu_time::thread_cpu_s;
 use aerie_agent::indoor::world::World;
 use aerie_agent::io::Outputs;
 use aerie_agent::localise::flight::{
-    write_synthetic_flight, RecordedFlight, SyntheticFlight, WORLD_RON,
+    write_synthetic_flight, FlightFrame, RecordedFlight, SyntheticFlight, WORLD_RON,
 };
 use aerie_agent::localise::gray::GrayImage;
 use aerie_agent::localise::orb::{self, OrbConfig};
@@ -211,14 +211,7 @@ fn run(
     let wall = Instant::now();
     let cpu = || thread_cpu_s().unwrap_or(0.0);
     for (frame, image) in flight.frames.iter().zip(images) {
-        let input = LocaliserInput {
-            time_s: frame.time_s,
-            image,
-            range_m: frame.range_m,
-            roll_rad: frame.truth.roll_rad,
-            pitch_rad: frame.truth.pitch_rad,
-            odometry: None,
-        };
+        let input = recorded_input(frame, image);
         let t0 = cpu();
         let features = match localiser.frame_features(&input) {
             Err(LocaliseError::NoHeight) => {
@@ -286,14 +279,7 @@ fn global_localisation(
             MclConfig::default(),
             1,
         );
-        let input = LocaliserInput {
-            time_s: frame.time_s,
-            image,
-            range_m: frame.range_m,
-            roll_rad: frame.truth.roll_rad,
-            pitch_rad: frame.truth.pitch_rad,
-            odometry: None,
-        };
+        let input = recorded_input(frame, image);
         let t0 = thread_cpu_s().unwrap_or(0.0);
         let estimate = localiser.update(&input)?;
         cpu_s += thread_cpu_s().unwrap_or(0.0) - t0;
@@ -437,4 +423,17 @@ pub fn bench(args: &BenchLocaliseArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The localiser's input for a recorded frame: its range reading and attitude, no odometry
+/// (the bench measures the camera alone).
+fn recorded_input<'a>(frame: &FlightFrame, image: &'a GrayImage) -> LocaliserInput<'a> {
+    LocaliserInput {
+        time_s: frame.time_s,
+        image,
+        range_m: frame.range_m,
+        roll_rad: frame.truth.roll_rad,
+        pitch_rad: frame.truth.pitch_rad,
+        odometry: None,
+    }
 }

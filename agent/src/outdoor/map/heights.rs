@@ -106,11 +106,7 @@ pub fn heights(tags: &Tags, default_m: f64) -> Heights {
 mod tests {
     use super::*;
 
-    fn tags(kv: &[(&str, &str)]) -> Tags {
-        kv.iter()
-            .map(|(k, v)| (k.to_string(), v.to_string()))
-            .collect()
-    }
+    use crate::outdoor::map::osm::tags_of as tags;
 
     fn near(a: f64, b: f64) -> bool {
         (a - b).abs() < 1e-9

@@ -370,11 +370,7 @@ impl Geometry {
 mod tests {
     use super::*;
 
-    fn tags(kv: &[(&str, &str)]) -> Tags {
-        kv.iter()
-            .map(|(k, v)| (k.to_string(), v.to_string()))
-            .collect()
-    }
+    use crate::outdoor::map::osm::tags_of as tags;
 
     #[test]
     fn default_filter_is_the_studys_filter() {

@@ -175,6 +175,14 @@ impl TagInterest {
 }
 
 /// Looks a tag up by key.
+/// Tags from `key, value` pairs (the tests write their OSM objects this way).
+#[cfg(test)]
+pub(crate) fn tags_of(kv: &[(&str, &str)]) -> Tags {
+    kv.iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect()
+}
+
 pub fn tag<'a>(tags: &'a Tags, key: &str) -> Option<&'a str> {
     tags.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
 }

@@ -147,11 +147,7 @@ pub fn extract(osm: &OsmData) -> (Vec<Road>, Vec<Area>) {
 mod tests {
     use super::*;
 
-    fn tags(kv: &[(&str, &str)]) -> Tags {
-        kv.iter()
-            .map(|(k, v)| (k.to_string(), v.to_string()))
-            .collect()
-    }
+    use crate::outdoor::map::osm::tags_of as tags;
 
     #[test]
     fn width_follows_the_class_unless_tagged() {

@@ -139,15 +139,7 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
         s.final_position_m, s.final_cell, s.final_room, s.flight_time_s
     );
     if let Some(l) = &s.localisation {
-        println!(
-            "localisation: rmse {:.3} m, max {:.3} m, yaw rmse {:.2} deg over {} updates ({} map fixes, {} relocalisations)",
-            l.localisation_rmse_m,
-            l.localisation_max_error_m,
-            l.yaw_rmse_deg,
-            l.updates,
-            l.map_fixes,
-            l.relocalisations
-        );
+        println!("{l}");
     }
     println!(
         "wrote {} (open map.png for the flight seen from above)",

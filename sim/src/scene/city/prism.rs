@@ -67,17 +67,25 @@ pub(super) fn triangulate(
     (!triangles.is_empty()).then_some((flat, triangles))
 }
 
-/// A flat polygon at height `z_m`, facing up (water, a park, a square).
-pub fn flat_area(polygon: &EnPolygon, z_m: f32, colour: [u8; 4], mesh: &mut CityMesh) -> bool {
-    let Some(outer) = oriented(&polygon.outer, true) else {
-        return false;
-    };
+/// The polygon's rings oriented (outer counter-clockwise, holes clockwise; degenerate holes
+/// dropped) and its triangulation, or `None` for a degenerate outline.
+#[allow(clippy::type_complexity)]
+fn oriented_triangles(
+    polygon: &EnPolygon,
+) -> Option<(Vec<[f64; 2]>, Vec<Vec<[f64; 2]>>, Vec<f64>, Vec<usize>)> {
+    let outer = oriented(&polygon.outer, true)?;
     let holes: Vec<Vec<[f64; 2]>> = polygon
         .holes
         .iter()
         .filter_map(|h| oriented(h, false))
         .collect();
-    let Some((flat, triangles)) = triangulate(&outer, &holes) else {
+    let (flat, triangles) = triangulate(&outer, &holes)?;
+    Some((outer, holes, flat, triangles))
+}
+
+/// A flat polygon at height `z_m`, facing up (water, a park, a square).
+pub fn flat_area(polygon: &EnPolygon, z_m: f32, colour: [u8; 4], mesh: &mut CityMesh) -> bool {
+    let Some((_, _, flat, triangles)) = oriented_triangles(polygon) else {
         return false;
     };
     let first = mesh.vertex_count() as u32;
@@ -141,15 +149,7 @@ pub fn extrude(
 ) -> bool {
     // Outer counter-clockwise and holes clockwise: then every ring has the solid on its left,
     // so the outward normal of an edge is on its right, for walls and courtyard walls alike.
-    let Some(outer) = oriented(&polygon.outer, true) else {
-        return false;
-    };
-    let holes: Vec<Vec<[f64; 2]>> = polygon
-        .holes
-        .iter()
-        .filter_map(|h| oriented(h, false))
-        .collect();
-    let Some((flat, triangles)) = triangulate(&outer, &holes) else {
+    let Some((outer, holes, flat, triangles)) = oriented_triangles(polygon) else {
         return false;
     };
     let vertex = |i: usize| [flat[2 * i], flat[2 * i + 1]];
