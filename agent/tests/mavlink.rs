@@ -541,3 +541,28 @@ fn a_route_is_flown_point_by_point_from_the_setpoint_thread() {
         .unwrap_err();
     assert!(err.to_string().contains("outside the geofence"), "{err}");
 }
+
+/// A MAVLink autopilot takes the localiser's pose (VISION_POSITION_ESTIMATE) but streams none
+/// of the sensors the localiser reads: the localisation loop is refused naming what is
+/// missing, and a vision pose is sent without error.
+#[test]
+fn the_adapter_says_what_a_localiser_lacks_and_sends_vision_poses() {
+    let _one = serial();
+    let peer = Peer::start(&[]);
+    let mut v = MavlinkVehicle::connect(&peer.address(), config()).expect("connect");
+    let missing = v.sensor_suite().missing_for_localisation();
+    assert_eq!(missing, ["a downward camera", "a downward range finder"]);
+    let pose = aerie_agent::vehicle::VisionPose {
+        time_s: 1.0,
+        position_m: [0.5, 0.25, 0.5],
+        yaw_rad: 0.1,
+        spread_m: 0.01,
+        yaw_spread_rad: 0.01,
+    };
+    v.send_vision_pose(pose).expect("a vision pose is sent");
+    let nan = aerie_agent::vehicle::VisionPose {
+        yaw_rad: f64::NAN,
+        ..pose
+    };
+    assert!(v.send_vision_pose(nan).is_err());
+}

@@ -13,10 +13,10 @@ use super::modes::{setpoint_mode, AutopilotKind};
 use super::session::{land_params, lock, read_loop, write_loop, ModeWatch, Shared, Stats, Stream};
 use super::telemetry::Autopilot;
 use crate::vehicle::{
-    check_duration, Failsafe, FlightMode, Image, LinkHealth, Vehicle, VehicleCommand, VehicleError,
-    VehicleState, VehicleStatus,
+    check_duration, Failsafe, FlightMode, Image, LinkHealth, SensorSuite, Vehicle, VehicleCommand,
+    VehicleError, VehicleState, VehicleStatus, VisionPose,
 };
-use mavlink::dialects::ardupilotmega::MavCmd;
+use mavlink::dialects::ardupilotmega::{MavCmd, MavMessage, VISION_POSITION_ESTIMATE_DATA};
 use std::collections::VecDeque;
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
@@ -517,6 +517,50 @@ impl Vehicle for MavlinkVehicle {
                     .any(|f| matches!(f, Failsafe::LinkLost { .. })),
             },
             failsafes: c.failsafes.clone(),
+        }
+    }
+
+    /// What it passes on: none of the sensors' raw streams (an autopilot keeps its IMU and
+    /// range finder, and a companion computer films the floor), but it takes an external
+    /// vision pose. A localiser on this vehicle therefore says it lacks the camera and the
+    /// range finder, rather than failing later.
+    fn sensor_suite(&self) -> SensorSuite {
+        SensorSuite {
+            external_vision: true,
+            ..SensorSuite::default()
+        }
+    }
+
+    /// VISION_POSITION_ESTIMATE in the autopilot's local NED frame. Roll and pitch go as 0:
+    /// PX4's EKF2 and ArduPilot's EKF3 fuse an external vision pose's position and heading
+    /// (EKF2_EV_CTRL, VISO_TYPE), not its tilt, which the autopilot's own IMU knows better.
+    fn send_vision_pose(&mut self, pose: VisionPose) -> Result<(), VehicleError> {
+        if let Some(refused) = self.refusal() {
+            return Err(refused);
+        }
+        let finite = pose.position_m.iter().all(|v| v.is_finite()) && pose.yaw_rad.is_finite();
+        if !finite || pose.time_s < 0.0 {
+            return Err(VehicleError::Refused {
+                command: format!("{pose:?}"),
+                why: "a vision pose must be finite, at a time not before the link opened".into(),
+            });
+        }
+        let [x, y, z] = self.shared.frame().ned_from_plan(pose.position_m);
+        let message = MavMessage::VISION_POSITION_ESTIMATE(VISION_POSITION_ESTIMATE_DATA {
+            usec: (pose.time_s * 1e6) as u64,
+            x: x as f32,
+            y: y as f32,
+            z: z as f32,
+            roll: 0.0,
+            pitch: 0.0,
+            yaw: ned_yaw_from_enu(pose.yaw_rad) as f32,
+        });
+        if self.shared.send(&message) {
+            Ok(())
+        } else {
+            Err(VehicleError::Link(
+                "the vision pose could not be sent".into(),
+            ))
         }
     }
 
