@@ -61,7 +61,7 @@ fn default_yaw_tolerance() -> f64 {
 pub const ESTIMATE_JUMP_M: f64 = 0.25;
 
 /// The angle between two headings, in 0..=pi.
-fn angle_between(a: f64, b: f64) -> f64 {
+pub fn angle_between(a: f64, b: f64) -> f64 {
     let d = (a - b).rem_euclid(std::f64::consts::TAU);
     d.min(std::f64::consts::TAU - d)
 }

@@ -11,6 +11,7 @@
 //! with one sensor at a fixed rate a steady-state Kalman gain is exactly such a pair.
 
 use crate::flight::controller::{BodyState, GRAVITY_M_S2};
+use aerie_agent::localise::rigid::wrap_angle;
 use aerie_agent::vehicle::{ImuSample, VisionPose};
 use rapier3d::glamx::{DQuat, DVec3, EulerRot};
 use serde::{Deserialize, Serialize};
@@ -71,11 +72,6 @@ pub fn yaw_of(q: DQuat) -> f64 {
     q.to_euler(EulerRot::ZYX).0
 }
 
-fn wrap(angle: f64) -> f64 {
-    let two_pi = std::f64::consts::TAU;
-    (angle + std::f64::consts::PI).rem_euclid(two_pi) - std::f64::consts::PI
-}
-
 impl Estimator {
     /// Starts from a known pose (where the drone was put down); the first vision pose corrects
     /// it or, when far, replaces it.
@@ -109,7 +105,7 @@ impl Estimator {
         let q = self.attitude(truth_attitude);
         let gyro = DVec3::from_array(imu.gyro_rad_s);
         self.body_rate_rad_s = gyro;
-        self.yaw_rad = wrap(self.yaw_rad + (q * gyro).z * dt_s);
+        self.yaw_rad = wrap_angle(self.yaw_rad + (q * gyro).z * dt_s);
         if landed {
             self.velocity_m_s = DVec3::ZERO;
         } else {
@@ -147,10 +143,10 @@ impl Estimator {
                 yaw_rad: self.yaw_rad,
             });
         let innovation = DVec3::from_array(pose.position_m) - then.position_m;
-        let yaw_innovation = wrap(pose.yaw_rad - then.yaw_rad);
+        let yaw_innovation = wrap_angle(pose.yaw_rad - then.yaw_rad);
         if self.poses_fused == 0 || innovation.length() > self.cfg.reset_distance_m {
             self.position_m += innovation;
-            self.yaw_rad = wrap(self.yaw_rad + yaw_innovation);
+            self.yaw_rad = wrap_angle(self.yaw_rad + yaw_innovation);
             if self.poses_fused > 0 {
                 self.resets += 1;
             }
@@ -160,10 +156,10 @@ impl Estimator {
             let c = self.cfg;
             self.position_m += innovation * c.position_gain;
             self.velocity_m_s += innovation * (c.velocity_gain / interval_s.clamp(0.01, 1.0));
-            self.yaw_rad = wrap(self.yaw_rad + yaw_innovation * c.yaw_gain);
+            self.yaw_rad = wrap_angle(self.yaw_rad + yaw_innovation * c.yaw_gain);
             for p in &mut self.history {
                 p.position_m += innovation * c.position_gain;
-                p.yaw_rad = wrap(p.yaw_rad + yaw_innovation * c.yaw_gain);
+                p.yaw_rad = wrap_angle(p.yaw_rad + yaw_innovation * c.yaw_gain);
             }
         }
         self.poses_fused += 1;

@@ -625,7 +625,7 @@ pub fn map_picture(world: &World, flight: &Flight) -> Canvas {
 
 /// The localiser's horizontal error against ground truth and its own spread over the flight,
 /// in centimetres (`localisation.png`).
-pub fn localisation_picture(_world: &World, flight: &Flight) -> Canvas {
+pub fn localisation_picture(flight: &Flight) -> Canvas {
     let truth = &flight.trajectory;
     let error: Vec<(f64, f64)> = flight
         .estimates

@@ -4,6 +4,7 @@
 //! its estimates against ground truth afterwards; the loop itself is the agent's
 //! `LocalisedVehicle`.
 
+use aerie_agent::executive::angle_between;
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::localise::{CameraModel, Estimate, FloorMap, Localiser, MclConfig, Status};
 use aerie_agent::vehicle::VehicleState;
@@ -177,9 +178,4 @@ pub fn score(
             .filter(|e| e.status == Status::Relocalised)
             .count(),
     })
-}
-
-fn angle_between(a: f64, b: f64) -> f64 {
-    let d = (a - b).rem_euclid(std::f64::consts::TAU);
-    d.min(std::f64::consts::TAU - d)
 }

@@ -186,7 +186,7 @@ pub fn write_outputs(
             csv.serialize(row)?;
         }
         outputs.write(&dir.join("estimate.csv"), &csv.into_inner()?)?;
-        localisation_picture(world, flight).save_png(&dir.join("localisation.png"), outputs)?;
+        localisation_picture(flight).save_png(&dir.join("localisation.png"), outputs)?;
     }
     Ok(())
 }
