@@ -21,6 +21,7 @@ pub mod partition;
 pub mod patrol;
 pub mod product;
 pub mod scene;
+pub mod streets;
 
 pub use atoms::{NameIndex, UnknownLandmark};
 pub use partition::{CellGraph, PartitionConfig, PartitionError, PartitionKind};
@@ -110,6 +111,16 @@ impl Planner {
             graph,
             names,
         })
+    }
+
+    /// A planner over a graph made elsewhere (the street grid, [`streets`]).
+    pub fn with_graph(scene: Scene, graph: CellGraph) -> Planner {
+        let names = NameIndex::new(&scene);
+        Planner {
+            scene,
+            graph,
+            names,
+        }
     }
 
     /// The landmarks each of the formula's atoms names, in the automaton's atom order.

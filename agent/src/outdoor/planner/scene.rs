@@ -175,16 +175,22 @@ impl Holes {
                 );
             }
         }
+        Holes::from_rings(rings, scene.bounds)
+    }
+
+    /// Holes from rings (building footprints for the street grid), bucketed over `bounds`.
+    pub fn from_rings(rings: Vec<Vec<P2>>, bounds: [P2; 2]) -> Holes {
+        let rings: Vec<Vec<P2>> = rings.into_iter().filter(|r| r.len() >= 3).collect();
         let boxes: Vec<[P2; 2]> = rings
             .iter()
             .map(|r| geom::bbox(r.iter().copied()).expect("rings have points"))
             .collect();
-        let mut index = GridIndex::new(scene.bounds, 25.0);
+        let mut index = GridIndex::new(bounds, 25.0);
         for (i, bb) in boxes.iter().enumerate() {
             index.insert(*bb, i as u32);
         }
         let edges: Vec<(P2, P2)> = rings.iter().flat_map(|r| geom::edges(r)).collect();
-        let mut edge_index = GridIndex::new(scene.bounds, 10.0);
+        let mut edge_index = GridIndex::new(bounds, 10.0);
         for (i, &(a, b)) in edges.iter().enumerate() {
             edge_index.insert(geom::bbox([a, b]).expect("two points"), i as u32);
         }
