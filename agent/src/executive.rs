@@ -3,7 +3,8 @@
 //! box). It knows only `Plan` and `Vehicle`, so the same code flies the twin and a real drone,
 //! and it keeps time by the vehicle's clock, never a wall clock.
 
-use crate::plan::{Plan, PlanStep};
+use crate::outdoor::map::EnuFrame;
+use crate::plan::{Frame, Plan, PlanStep};
 use crate::vehicle::{norm, sub, Image, Vehicle, VehicleCommand, VehicleError, VehicleState};
 use serde::{Deserialize, Serialize};
 
@@ -20,8 +21,12 @@ pub struct ExecutiveConfig {
     /// as passed within this distance, at speed (wider than the twin's own 0.1 m, so the
     /// executive sees it before the autopilot moves on).
     pub pass_tolerance_m: f64,
-    /// A step that takes longer than this has timed out.
+    /// A step that takes longer than this has timed out...
     pub step_timeout_s: f64,
+    /// ...plus this much per metre of the step's leg (a 400 m leg outdoors is not a 50 cm
+    /// cell move): set it to about twice the inverse of the cruise speed.
+    #[serde(default)]
+    pub step_timeout_per_m_s: f64,
     /// A step whose best distance to its goal improves less than `blocked_progress_m` in
     /// `blocked_window_s` is blocked.
     pub blocked_window_s: f64,
@@ -43,12 +48,40 @@ impl Default for ExecutiveConfig {
             settle_speed_m_s: 0.08,
             pass_tolerance_m: 0.15,
             step_timeout_s: 15.0,
+            step_timeout_per_m_s: 0.0,
             blocked_window_s: 1.5,
             blocked_progress_m: 0.01,
             photo_settle_s: 1.0,
             yaw_tolerance_rad: default_yaw_tolerance(),
             land: true,
         }
+    }
+}
+
+impl ExecutiveConfig {
+    /// For an outdoor camera drone cruising at `cruise_m_s` among buildings: reached within
+    /// a metre (a GPS-class estimate), a waypoint passed within 3 m at speed, a leg allowed
+    /// twice its length at cruise speed on top of 20 s (take-off, turns, settling), and no
+    /// progress of 0.3 m in 3 s is blocked.
+    pub fn outdoor(cruise_m_s: f64) -> Self {
+        Self {
+            tick_s: 0.01,
+            reach_tolerance_m: 1.0,
+            settle_speed_m_s: 0.3,
+            pass_tolerance_m: 3.0,
+            step_timeout_s: 20.0,
+            step_timeout_per_m_s: 2.0 / cruise_m_s.max(0.1),
+            blocked_window_s: 3.0,
+            blocked_progress_m: 0.3,
+            photo_settle_s: 2.0,
+            yaw_tolerance_rad: default_yaw_tolerance(),
+            land: true,
+        }
+    }
+
+    /// The timeout of a step whose leg is `leg_m` long.
+    pub fn timeout_for(&self, leg_m: f64) -> f64 {
+        self.step_timeout_s + self.step_timeout_per_m_s * leg_m.max(0.0)
     }
 }
 
@@ -114,15 +147,65 @@ impl Execution {
 pub enum ExecutiveError {
     #[error(transparent)]
     Vehicle(#[from] VehicleError),
+    #[error(
+        "the plan is in WGS84 degrees, and the executive has no map origin to fly it in metres \
+         (Executive::with_origin)"
+    )]
+    NoOrigin,
 }
 
 pub struct Executive {
     config: ExecutiveConfig,
+    /// The local ENU frame a WGS84 plan is flown in (the vehicle's positions are metres in it).
+    origin: Option<EnuFrame>,
 }
 
 impl Executive {
     pub fn new(config: ExecutiveConfig) -> Self {
-        Self { config }
+        Self {
+            config,
+            origin: None,
+        }
+    }
+
+    /// Flies WGS84 plans in metres of `frame` (the scene's ENU frame, whose origin the
+    /// vehicle's positions are measured from).
+    pub fn with_origin(mut self, frame: EnuFrame) -> Self {
+        self.origin = Some(frame);
+        self
+    }
+
+    /// The plan in the vehicle's metres: a `Room` or `LocalEnu` plan as it is, a `Wgs84` one
+    /// (latitude, longitude, altitude above take-off) through the origin's ENU frame, so
+    /// degrees are never flown as metres.
+    pub fn in_metres(&self, plan: &Plan) -> Result<Plan, ExecutiveError> {
+        match plan.frame {
+            Frame::Room | Frame::LocalEnu => Ok(plan.clone()),
+            Frame::Wgs84 => {
+                let origin = self.origin.as_ref().ok_or(ExecutiveError::NoOrigin)?;
+                let steps = plan
+                    .steps
+                    .iter()
+                    .map(|s| match s {
+                        PlanStep::GoTo {
+                            position: [lat, lon, alt],
+                        } => {
+                            // The altitude is above the take-off point, not above the
+                            // tangent plane: only the horizontal is projected.
+                            let [e, n] = origin.to_en([*lat, *lon]);
+                            PlanStep::GoTo {
+                                position: [e, n, *alt],
+                            }
+                        }
+                        other => other.clone(),
+                    })
+                    .collect();
+                Ok(Plan {
+                    frame: Frame::LocalEnu,
+                    steps,
+                })
+            }
+        }
     }
 
     pub fn config(&self) -> &ExecutiveConfig {
@@ -148,7 +231,8 @@ impl Executive {
             photos: Vec::new(),
             estimate_corrected: false,
         };
-        let mut failure = run.fly(plan, takeoff_altitude_m)?;
+        let plan = self.in_metres(plan)?;
+        let mut failure = run.fly(&plan, takeoff_altitude_m)?;
         let plan_end_state = run.vehicle.state()?;
         // A plan that ended with its own landing has nothing left to land.
         if self.config.land && !plan_end_state.on_ground {
@@ -224,6 +308,7 @@ impl Run<'_> {
                 PlanStep::TakePhoto => self.photo()?,
                 PlanStep::Hold { seconds } => self.hold(*seconds)?,
                 PlanStep::Yaw { degrees } => self.yaw(*degrees)?,
+                PlanStep::Face { heading_deg } => self.face(*heading_deg)?,
                 PlanStep::Land => self.land_here()?,
                 PlanStep::TakeOff => self.take_off_again(takeoff_altitude_m)?,
             };
@@ -325,6 +410,23 @@ impl Run<'_> {
         Ok(report)
     }
 
+    /// Turns on the spot to `heading_deg` (counter-clockwise from +x) and waits as `yaw` does.
+    fn face(&mut self, heading_deg: f64) -> Result<StepReport, ExecutiveError> {
+        let start = self.vehicle.state()?;
+        let target = heading_deg.to_radians();
+        self.vehicle.yaw_to(target)?;
+        let (tol, slow) = (self.cfg.yaw_tolerance_rad, self.cfg.settle_speed_m_s);
+        let report = self.wait(
+            |s| angle_between(s.attitude_rad[2], target) < tol && s.speed_m_s() < slow,
+            format!("face {heading_deg:.0} deg"),
+            start.time_s,
+            None,
+            None,
+        )?;
+        self.steps.push(report.clone());
+        Ok(report)
+    }
+
     fn land_here(&mut self) -> Result<StepReport, ExecutiveError> {
         let start = self.vehicle.state()?;
         if start.on_ground {
@@ -383,6 +485,9 @@ impl Run<'_> {
         resume: Option<VehicleCommand>,
     ) -> Result<StepReport, ExecutiveError> {
         let mut state = self.vehicle.state()?;
+        let timeout_s = self
+            .cfg
+            .timeout_for(goal.map_or(0.0, |g| state.distance_to(g)));
         let mut best = goal.map_or(f64::INFINITY, |g| state.distance_to(g));
         let mut best_at = state.time_s;
         let mut previous = state.position_m;
@@ -390,7 +495,7 @@ impl Run<'_> {
             if done(&state) {
                 break StepStatus::Reached;
             }
-            if state.time_s - start_s > self.cfg.step_timeout_s {
+            if state.time_s - start_s > timeout_s {
                 break StepStatus::TimedOut;
             }
             if let Some(g) = goal {
@@ -708,5 +813,106 @@ mod tests {
         let (e, _) = run(&mut v, &p);
         assert!(e.succeeded(), "{:?}", e.failure);
         assert!(e.plan_end_state.distance_to([2.25, 0.25, 0.5]) < 0.06);
+    }
+}
+
+#[cfg(test)]
+mod frame_tests {
+    use super::*;
+    use crate::vehicle::{VehicleCommand, VehicleState};
+
+    /// Records where it is sent, and is always already there.
+    struct Teleport {
+        state: VehicleState,
+        sent: Vec<[f64; 3]>,
+    }
+
+    impl Default for Teleport {
+        fn default() -> Self {
+            Teleport {
+                state: VehicleState {
+                    time_s: 0.0,
+                    position_m: [0.0; 3],
+                    velocity_m_s: [0.0; 3],
+                    attitude_rad: [0.0; 3],
+                    armed: false,
+                    on_ground: true,
+                },
+                sent: Vec::new(),
+            }
+        }
+    }
+
+    impl Vehicle for Teleport {
+        fn state(&self) -> Result<VehicleState, VehicleError> {
+            Ok(self.state)
+        }
+        fn command(&mut self, cmd: VehicleCommand) -> Result<(), VehicleError> {
+            self.state.on_ground = matches!(cmd, VehicleCommand::Land);
+            match cmd {
+                VehicleCommand::Arm => self.state.armed = true,
+                VehicleCommand::TakeOff { altitude_m } => self.state.position_m[2] = altitude_m,
+                VehicleCommand::GoTo { position_m } => {
+                    self.sent.push(position_m);
+                    self.state.position_m = position_m;
+                }
+                VehicleCommand::FollowWaypoints { waypoints_m } => {
+                    self.sent.extend(&waypoints_m);
+                    self.state.position_m = *waypoints_m.last().expect("a route");
+                }
+                VehicleCommand::Yaw { yaw_rad } => self.state.attitude_rad[2] = yaw_rad,
+                VehicleCommand::Land => self.state.position_m[2] = 0.0,
+                _ => {}
+            }
+            Ok(())
+        }
+        fn advance(&mut self, dt_s: f64) -> Result<VehicleState, VehicleError> {
+            self.state.time_s += dt_s;
+            Ok(self.state)
+        }
+        fn capture_photo(&mut self) -> Result<Image, VehicleError> {
+            Err(VehicleError::NoCamera("none".into()))
+        }
+    }
+
+    #[test]
+    fn a_wgs84_plan_is_flown_in_metres_of_the_origin_frame_never_as_degrees() {
+        let frame = EnuFrame::new([40.7510, -73.9880]);
+        // 100 m east and 50 m north of the origin, at 30 m.
+        let target = frame.to_wgs84([100.0, 50.0, 30.0]);
+        let plan = Plan {
+            frame: Frame::Wgs84,
+            steps: vec![
+                PlanStep::GoTo {
+                    position: [target[0], target[1], 30.0],
+                },
+                PlanStep::Face { heading_deg: 90.0 },
+            ],
+        };
+        let mut v = Teleport::default();
+        let e = Executive::new(ExecutiveConfig::outdoor(8.0))
+            .with_origin(frame)
+            .execute(&plan, 30.0, &mut v, &mut |_| {})
+            .unwrap();
+        assert!(e.succeeded(), "{:?}", e.failure);
+        let [x, y, z] = v.sent[0];
+        assert!((x - 100.0).abs() < 0.01 && (y - 50.0).abs() < 0.01 && z == 30.0, "{:?}", v.sent);
+        assert!(angle_between(e.plan_end_state.attitude_rad[2], 90f64.to_radians()) < 1e-9);
+        // Without an origin the plan is refused before anything moves.
+        let mut v = Teleport::default();
+        let err = Executive::new(ExecutiveConfig::outdoor(8.0))
+            .execute(&plan, 30.0, &mut v, &mut |_| {})
+            .unwrap_err();
+        assert!(matches!(err, ExecutiveError::NoOrigin), "{err}");
+        assert!(!v.state.armed && v.sent.is_empty());
+    }
+
+    #[test]
+    fn timeouts_scale_with_the_leg() {
+        let indoor = ExecutiveConfig::default();
+        assert_eq!(indoor.timeout_for(400.0), indoor.step_timeout_s);
+        let outdoor = ExecutiveConfig::outdoor(8.0);
+        // A 400 m leg at 8 m/s takes 50 s; it is given 20 s + 100 s.
+        assert!((outdoor.timeout_for(400.0) - 120.0).abs() < 1e-9);
     }
 }

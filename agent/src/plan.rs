@@ -26,6 +26,9 @@ pub enum PlanStep {
     /// Turn on the spot by this many degrees; positive turns left (counter-clockwise seen
     /// from above).
     Yaw { degrees: f64 },
+    /// Turn on the spot to face a heading: degrees counter-clockwise from the frame's +x
+    /// (east in ENU), e.g. to point the forward camera at a landmark.
+    Face { heading_deg: f64 },
     /// Land where the vehicle is. A later step that flies takes off again first.
     Land,
     /// Take off again after a landing (a mission starts by taking off anyway).

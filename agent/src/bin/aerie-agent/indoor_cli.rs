@@ -182,6 +182,7 @@ fn print_leg(world: &World, actions: &[Action], cells: &[Cell], plan_steps: &[Pl
             .map(|s| match s {
                 PlanStep::Hold { seconds } => format!("hold {seconds} s"),
                 PlanStep::Yaw { degrees } => format!("yaw {degrees:+} deg"),
+                PlanStep::Face { heading_deg } => format!("face {heading_deg:.0} deg"),
                 PlanStep::Land => "land".into(),
                 PlanStep::TakeOff => "take off".into(),
                 other => format!("{other:?}"),
