@@ -238,7 +238,7 @@ impl Executive {
         if self.config.land && !plan_end_state.on_ground {
             run.vehicle.land()?;
             let start = plan_end_state.time_s;
-            let report = run.wait(|s| s.on_ground, "land".into(), start, None, None)?;
+            let report = run.wait_for_landing(start)?;
             run.steps.push(report.clone());
             // A mission that never touched down has not ended well, however its steps went;
             // an earlier failure stays the one reported, as it is why the vehicle landed.
@@ -433,7 +433,7 @@ impl Run<'_> {
             return Ok(self.done("land (already down)".into(), &start, &start));
         }
         self.vehicle.land()?;
-        let report = self.wait(|s| s.on_ground, "land".into(), start.time_s, None, None)?;
+        let report = self.wait_for_landing(start.time_s)?;
         self.steps.push(report.clone());
         Ok(report)
     }
@@ -473,9 +473,17 @@ impl Run<'_> {
         report
     }
 
-    /// Ticks until `done`, the step timeout, or (with a goal) no progress towards the goal. A
-    /// corrected estimate restarts the progress watch and sends `resume` again (the command
-    /// that flies the rest of the step from where the vehicle now knows it is).
+    /// Waits for touch-down, allowing for the height to come down (the leg is the altitude).
+    fn wait_for_landing(&mut self, start_s: f64) -> Result<StepReport, ExecutiveError> {
+        let height = self.vehicle.state()?.position_m[2];
+        let timeout_s = self.cfg.timeout_for(height);
+        self.wait_within(|s| s.on_ground, "land".into(), start_s, None, None, timeout_s)
+    }
+
+    /// Ticks until `done`, the step timeout (scaled by the distance to the goal), or (with a
+    /// goal) no progress towards the goal. A corrected estimate restarts the progress watch
+    /// and sends `resume` again (the command that flies the rest of the step from where the
+    /// vehicle now knows it is).
     fn wait(
         &mut self,
         done: impl Fn(&VehicleState) -> bool,
@@ -484,10 +492,23 @@ impl Run<'_> {
         goal: Option<[f64; 3]>,
         resume: Option<VehicleCommand>,
     ) -> Result<StepReport, ExecutiveError> {
-        let mut state = self.vehicle.state()?;
+        let state = self.vehicle.state()?;
         let timeout_s = self
             .cfg
             .timeout_for(goal.map_or(0.0, |g| state.distance_to(g)));
+        self.wait_within(done, what, start_s, goal, resume, timeout_s)
+    }
+
+    fn wait_within(
+        &mut self,
+        done: impl Fn(&VehicleState) -> bool,
+        what: String,
+        start_s: f64,
+        goal: Option<[f64; 3]>,
+        resume: Option<VehicleCommand>,
+        timeout_s: f64,
+    ) -> Result<StepReport, ExecutiveError> {
+        let mut state = self.vehicle.state()?;
         let mut best = goal.map_or(f64::INFINITY, |g| state.distance_to(g));
         let mut best_at = state.time_s;
         let mut previous = state.position_m;

@@ -298,6 +298,9 @@ pub enum VehicleError {
     /// The localiser no longer knows where the vehicle is; it was told to hold.
     #[error("lost: {0}")]
     Lost(String),
+    /// The vehicle hit something it must never touch (a building); the flight is over.
+    #[error("collision: {0}")]
+    Collision(String),
     /// The localiser could not use what the vehicle sensed (a frame of the wrong size).
     #[error("localisation failed: {0}")]
     Localisation(String),

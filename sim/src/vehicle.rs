@@ -2,12 +2,15 @@
 //! flies the twin exactly as it would a real drone. Time advances only when the agent asks, in
 //! whole physics steps; photos come from an attached onboard camera.
 
+use crate::flight::airframe::Airframe;
+use crate::flight::autopilot::Autopilot;
 use crate::flight::controller::{BodyState, ControllerGains};
 use crate::flight::estimator::EstimatorConfig;
-use crate::flight::physics::{DroneId, TwinPhysics, PHYSICS_DT_S};
+use crate::flight::physics::{Collision, DroneId, TwinPhysics, PHYSICS_DT_S};
 use crate::flight::quad::QuadParams;
 use crate::flight::sensors::{CameraEffects, RangeFinder, SensorNoise};
-use crate::scene::layout::{self, Solid};
+use crate::scene::city::{building_colliders, BuildingShape, CityScene};
+use crate::scene::layout::{self, Part, Solid};
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::vehicle::{
     check_duration, CameraFrame, Image, SensorReadings, SensorSuite, Vehicle, VehicleCommand,
@@ -37,6 +40,10 @@ pub struct SimVehicle {
     truth_at_frames: Vec<VehicleState>,
     /// A displacement still to come: (when, by how much).
     kidnap: Option<(f64, [f64; 3])>,
+    /// What each hazard (building) is, for a collision's message; collisions already
+    /// reported.
+    hazard_names: Vec<String>,
+    collisions_reported: usize,
 }
 
 /// The sensors streamed to a localiser, and what they have read since last taken.
@@ -72,9 +79,65 @@ impl SimVehicle {
             truth: Vec::new(),
             truth_at_frames: Vec::new(),
             kidnap: None,
+            hazard_names: Vec::new(),
+            collisions_reported: 0,
         };
         vehicle.truth.push(vehicle.truth_state());
         vehicle
+    }
+
+    /// A drone of `airframe` resting on the ground of `scene` at `start_en` (ENU metres),
+    /// among the city's buildings: touching one is a [`Collision`], recorded, and the next
+    /// `advance` fails with [`VehicleError::Collision`] naming the building, ending the
+    /// flight. The ground is a slab under the whole region (and a margin around it).
+    pub fn in_city(scene: &CityScene, start_en: [f64; 2], airframe: &Airframe, seed: u64) -> Self {
+        let [[x0, y0], [x1, y1]] = scene.bounds_en;
+        let margin = 200.0;
+        let ground = Solid {
+            centre_m: [(x0 + x1) / 2.0, (y0 + y1) / 2.0, -0.5],
+            half_extents_m: [(x1 - x0) / 2.0 + margin, (y1 - y0) / 2.0 + margin, 0.5],
+            part: Part::Floor,
+        };
+        let solids = vec![ground];
+        let mut physics = TwinPhysics::new(&solids, seed);
+        physics.add_hazards(building_colliders(scene, BuildingShape::Trimesh));
+        let z = airframe.params.half_extents_m[2] + 1e-3;
+        let drone = physics.add_drone(
+            airframe.params,
+            airframe.gains,
+            DVec3::new(start_en[0], start_en[1], z),
+        );
+        physics.drone_mut(drone).autopilot = Autopilot::new(airframe.waypoint_pass_m, airframe.landing_aim_m);
+        let hazard_names = scene
+            .buildings
+            .iter()
+            .map(|b| format!("building {:?} {}", b.kind, b.osm_id).to_lowercase())
+            .collect();
+        let mut vehicle = Self {
+            physics,
+            drone,
+            camera: None,
+            carry_s: 0.0,
+            solids,
+            sensors: None,
+            truth: Vec::new(),
+            truth_at_frames: Vec::new(),
+            kidnap: None,
+            hazard_names,
+            collisions_reported: 0,
+        };
+        vehicle.truth.push(vehicle.truth_state());
+        vehicle
+    }
+
+    /// Every contact with a hazard (a building) so far, from ground truth.
+    pub fn collisions(&self) -> &[Collision] {
+        self.physics.drone(self.drone).collisions()
+    }
+
+    /// What hazard `index` is ("building way 123").
+    pub fn hazard_name(&self, index: usize) -> &str {
+        self.hazard_names.get(index).map_or("a hazard", String::as_str)
     }
 
     pub fn with_camera(mut self, camera: Box<dyn OnboardCamera>) -> Self {
@@ -263,6 +326,16 @@ impl Vehicle for SimVehicle {
             self.sense()?;
         }
         self.truth.push(self.truth_state());
+        if let Some(c) = self.collisions().get(self.collisions_reported).copied() {
+            self.collisions_reported = self.collisions().len();
+            return Err(VehicleError::Collision(format!(
+                "hit {} at {:.1?} m, {:.1} m/s, t = {:.2} s",
+                self.hazard_name(c.hazard),
+                c.position_m,
+                c.speed_m_s,
+                c.time_s
+            )));
+        }
         self.state()
     }
 

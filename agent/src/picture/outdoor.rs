@@ -10,6 +10,8 @@ use crate::outdoor::map::CityMap;
 use std::collections::BTreeSet;
 
 pub const PATH: Rgb = [230, 0, 230];
+/// The flown path, over the planned one.
+pub const FLOWN: Rgb = [20, 40, 120];
 const BACKGROUND: Rgb = [246, 244, 238];
 const BUILDING: Rgb = [218, 214, 208];
 const BUILDING_EDGE: Rgb = [175, 170, 165];
@@ -30,6 +32,8 @@ pub struct OutdoorPlanView<'a> {
     pub city: &'a CityMap,
     /// The path, east-north metres in the city's frame.
     pub path_en: &'a [[f64; 2]],
+    /// The path flown (ground truth), drawn over the plan; empty for a plan alone.
+    pub flown_en: &'a [[f64; 2]],
     /// Indices into `city.landmarks` of the landmarks the formula must avoid.
     pub avoided: &'a BTreeSet<usize>,
     /// Indices of the landmarks the path visits.
@@ -198,6 +202,15 @@ pub fn draw(v: &OutdoorPlanView<'_>) -> Canvas {
         3.0,
         PATH,
     );
+    c.polyline(
+        v.flown_en
+            .iter()
+            .map(|&p| layout.px(p))
+            .collect::<Vec<_>>()
+            .as_slice(),
+        1.5,
+        FLOWN,
+    );
     if let (Some(&first), Some(&last)) = (v.path_en.first(), v.path_en.last()) {
         c.start_mark(layout.px(first));
         c.end_mark(layout.px(last));
@@ -336,6 +349,7 @@ mod tests {
         let c = draw(&OutdoorPlanView {
             city: &city,
             path_en: &path,
+            flown_en: &[],
             avoided: &avoided,
             visited: &visited,
             title: "F goal & G ~ keep_out",

@@ -11,8 +11,8 @@ pub const IDLE_ROTOR_SPEED_RAD_S: f64 = 300.0;
 /// A waypoint that is not the last counts as passed within this distance.
 pub const WAYPOINT_PASS_M: f64 = 0.1;
 /// Landing aims this far below wherever the drone is, so it descends steadily (at about the
-/// position gain times this) until something stops it.
-const LANDING_AIM_BELOW_M: f64 = 0.2;
+/// position gain times this) until something stops it: the indoor quad's default.
+pub const LANDING_AIM_BELOW_M: f64 = 0.2;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mode {
@@ -37,19 +37,32 @@ pub struct Autopilot {
     /// The current target followed by any later waypoints.
     route: VecDeque<DVec3>,
     yaw_rad: f64,
+    /// A waypoint before the last counts as passed within this distance.
+    pass_m: f64,
+    /// Landing aims this far below the drone (see [`LANDING_AIM_BELOW_M`]).
+    landing_aim_m: f64,
 }
 
 impl Default for Autopilot {
     fn default() -> Self {
-        Self {
-            mode: Mode::Disarmed,
-            route: VecDeque::new(),
-            yaw_rad: 0.0,
-        }
+        Self::new(WAYPOINT_PASS_M, LANDING_AIM_BELOW_M)
     }
 }
 
 impl Autopilot {
+    /// An autopilot that counts a waypoint before the last as passed within `pass_m` (an
+    /// outdoor drone at speed passes wider than the room's 10 cm) and lands aiming
+    /// `landing_aim_m` below itself (a 30 m descent is not a 50 cm one).
+    pub fn new(pass_m: f64, landing_aim_m: f64) -> Self {
+        Self {
+            mode: Mode::Disarmed,
+            route: VecDeque::new(),
+            yaw_rad: 0.0,
+            pass_m,
+            landing_aim_m,
+        }
+    }
+
     pub fn mode(&self) -> Mode {
         self.mode
     }
@@ -105,12 +118,12 @@ impl Autopilot {
             Mode::Landing => {
                 let above = self.route[0];
                 Drive::Steer(Setpoint {
-                    position_m: DVec3::new(above.x, above.y, position_m.z - LANDING_AIM_BELOW_M),
+                    position_m: DVec3::new(above.x, above.y, position_m.z - self.landing_aim_m),
                     yaw_rad: self.yaw_rad,
                 })
             }
             Mode::Flying => {
-                while self.route.len() > 1 && self.route[0].distance(position_m) < WAYPOINT_PASS_M {
+                while self.route.len() > 1 && self.route[0].distance(position_m) < self.pass_m {
                     self.route.pop_front();
                 }
                 Drive::Steer(Setpoint {

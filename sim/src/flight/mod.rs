@@ -3,6 +3,7 @@
 //! autopilot on top (`autopilot`), seeded wind gusts (`wind`), the sensors (`sensors`) and
 //! the flight controller's own estimate when it flies on external vision (`estimator`).
 
+pub mod airframe;
 pub mod autopilot;
 pub mod controller;
 pub mod estimator;

@@ -32,9 +32,17 @@ pub struct Drone {
     on_ground: bool,
     /// Set when the drone flies on its own estimate (external vision) instead of ground truth.
     navigation: Option<Navigation>,
+    /// Contacts with hazards, each recorded when it began.
+    collisions: Vec<Collision>,
+    /// The hazards it touched after the last step.
+    touching: Vec<usize>,
 }
 
 impl Drone {
+    pub fn collisions(&self) -> &[Collision] {
+        &self.collisions
+    }
+
     pub fn on_ground(&self) -> bool {
         self.on_ground
     }
@@ -63,6 +71,20 @@ pub struct TwinPhysics {
     drones: Vec<Drone>,
     steps: u64,
     seed: u64,
+    /// Colliders a drone must never touch (the city's buildings), by handle, with their
+    /// index in the order they were added.
+    hazards: std::collections::HashMap<ColliderHandle, usize>,
+}
+
+/// A drone touching a hazard (a building): where and when the contact began.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Collision {
+    pub time_s: f64,
+    pub position_m: [f64; 3],
+    /// The drone's speed just after the contact began.
+    pub speed_m_s: f64,
+    /// Index of the hazard, in the order [`TwinPhysics::add_hazards`] was given them.
+    pub hazard: usize,
 }
 
 impl TwinPhysics {
@@ -86,7 +108,20 @@ impl TwinPhysics {
             drones: Vec::new(),
             steps: 0,
             seed,
+            hazards: Default::default(),
         }
+    }
+
+    /// As [`Self::add_fixed_colliders`], and every contact a drone makes with one of them
+    /// is recorded as a [`Collision`] (see [`Drone::collisions`]).
+    pub fn add_hazards(&mut self, colliders: impl IntoIterator<Item = Collider>) -> usize {
+        let body = self.world.insert_body(RigidBodyBuilder::fixed());
+        for c in colliders {
+            let handle = self.world.insert_collider(c, Some(body));
+            let index = self.hazards.len();
+            self.hazards.insert(handle, index);
+        }
+        self.hazards.len()
     }
 
     /// Adds `colliders` (the city's buildings) fixed on one new body, beside the solids:
@@ -136,6 +171,8 @@ impl TwinPhysics {
             collider,
             on_ground: true,
             navigation: None,
+            collisions: Vec::new(),
+            touching: Vec::new(),
         });
         id
     }
@@ -265,12 +302,38 @@ impl TwinPhysics {
         }
         self.world.step();
         self.steps += 1;
+        let time_s = self.time_s();
         for d in &mut self.drones {
             d.on_ground = self
                 .world
                 .narrow_phase
                 .contact_pairs_with(d.collider)
                 .any(|p| supports_from_below(p, d.collider));
+            if self.hazards.is_empty() {
+                continue;
+            }
+            let touching: Vec<usize> = self
+                .world
+                .narrow_phase
+                .contact_pairs_with(d.collider)
+                .filter(|p| p.has_any_active_contact())
+                .filter_map(|p| {
+                    let other = if p.collider1 == d.collider { p.collider2 } else { p.collider1 };
+                    self.hazards.get(&other).copied()
+                })
+                .collect();
+            let body = &self.world.bodies[d.body];
+            for &h in &touching {
+                if !d.touching.contains(&h) {
+                    d.collisions.push(Collision {
+                        time_s,
+                        position_m: body.translation().as_dvec3().to_array(),
+                        speed_m_s: body.linvel().as_dvec3().length(),
+                        hazard: h,
+                    });
+                }
+            }
+            d.touching = touching;
         }
     }
 }

@@ -31,3 +31,34 @@ pub fn front_end() -> Result<impl Fn(&str, &World) -> Result<Vec<Step>, String>,
         }
     })
 }
+
+/// The agent's outdoor language side with the shipped weights: the MiniLM translator, the
+/// hybrid resolver (the all-MiniLM-L6-v2 encoder set-up caches), and each map's landmark
+/// embeddings cached on disk. A refusal or an ambiguity is reported as why it cannot fly.
+pub fn outdoor() -> Result<
+    impl Fn(&str, &aerie_agent::outdoor::map::CityMap) -> Result<aerie_agent::ltl::Formula, String>,
+    String,
+> {
+    use aerie_agent::outdoor::language::embed::SentenceEncoder;
+    use aerie_agent::outdoor::language::ground::ground;
+    use aerie_agent::outdoor::language::index::{cache_root, LandmarkIndex};
+    use aerie_agent::outdoor::language::landmark_map::LandmarkMap;
+    use aerie_agent::outdoor::language::resolve::ResolverKind;
+    use aerie_agent::outdoor::language::translate::{Translator, TranslatorKind};
+    let assets = aerie_agent::assets::assets_dir().map_err(|e| e.to_string())?;
+    let kind = TranslatorKind::Minilm;
+    let translator = Translator::load(kind, &kind.default_dir(&assets))
+        .map_err(|e| format!("cannot load the {} translator: {e}", kind.label()))?;
+    let encoder = SentenceEncoder::load_default()
+        .map_err(|e| format!("cannot load the sentence encoder: {e}"))?;
+    Ok(move |command: &str, city: &aerie_agent::outdoor::map::CityMap| {
+        let tags = aerie_agent::outdoor::map::export::name_to_tags(city);
+        let json = serde_json::to_string(&tags).map_err(|e| e.to_string())?;
+        let map = LandmarkMap::from_json(&json).map_err(|e| e.to_string())?;
+        let index = LandmarkIndex::build(map, Some(&encoder), Some(&cache_root().join("landmark-embeddings")))
+            .map_err(|e| e.to_string())?;
+        let g = ground(&translator, ResolverKind::Hybrid, &index, Some(&encoder), command)
+            .map_err(|e| e.to_string())?;
+        Ok(g.grounded)
+    })
+}

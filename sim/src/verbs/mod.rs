@@ -4,6 +4,7 @@
 
 pub mod bench;
 pub mod fly;
+pub mod fly_city;
 pub mod grounding;
 pub mod localisation;
 pub mod record;

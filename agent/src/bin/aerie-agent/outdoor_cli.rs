@@ -300,6 +300,7 @@ fn plan_picture(planner: &Planner, city: &map::CityMap, result: &planner::Outdoo
     picture::outdoor::draw(&OutdoorPlanView {
         city,
         path_en: &path,
+        flown_en: &[],
         avoided: &avoided,
         visited: &visited,
         title: &result.formula.to_string(),

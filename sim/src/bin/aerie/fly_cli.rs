@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 #[derive(Args)]
 pub struct FlyArgs {
     /// What to do, in plain language.
-    command: String,
+    command: Option<String>,
     /// A built-in world name ("indoor", "indoor-7x7x4") or a world file.
     #[arg(long, default_value = "indoor")]
     world: String,
@@ -50,6 +50,8 @@ pub struct FlyArgs {
     /// localisation.png with `--localiser mcl`).
     #[arg(long, default_value = "aerie-out")]
     out: PathBuf,
+    #[command(flatten)]
+    city: crate::fly_city_cli::CityArgs,
 }
 
 fn parse_kidnap(text: &str) -> Result<Kidnap, String> {
@@ -73,6 +75,12 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
     if !a.headless && !cfg!(feature = "window") {
         anyhow::bail!("this build has no window (build with `--features window`); pass --headless");
     }
+    if let Some(osm) = &a.city.osm {
+        return crate::fly_city_cli::run(&a.city, osm, a.command, a.seed, &a.out, a.headless);
+    }
+    let Some(command) = a.command else {
+        anyhow::bail!("give a command, e.g. aerie fly \"go to the green room\" --headless");
+    };
     let world = World::load(&a.world)?;
     // A world file is the one input; nothing written into --out may replace it.
     let mut outputs = Outputs::new(Path::new(&a.world).is_file().then_some(Path::new(&a.world)));
@@ -100,7 +108,7 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
     let req = FlyRequest {
         start: a.start.unwrap_or(world.start),
         world,
-        command: a.command,
+        command,
         seed: a.seed,
         camera: Some(if a.shadows {
             RenderConfig::default().with_shadows()
@@ -192,7 +200,7 @@ pub fn write_outputs(
 }
 
 /// A photo as PNG bytes, so it is written like every other output.
-fn png_bytes(image: &aerie_agent::vehicle::Image) -> anyhow::Result<Vec<u8>> {
+pub fn png_bytes(image: &aerie_agent::vehicle::Image) -> anyhow::Result<Vec<u8>> {
     let rgba = image::RgbaImage::from_raw(image.width, image.height, image.rgba.clone())
         .context("a photo's pixels do not fill its size")?;
     let mut bytes = std::io::Cursor::new(Vec::new());

@@ -3,6 +3,7 @@
 
 mod bench_cli;
 mod bench_mavlink;
+mod fly_city_cli;
 mod fly_cli;
 mod record_cli;
 mod sitl_cli;
