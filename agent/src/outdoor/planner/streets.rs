@@ -100,8 +100,8 @@ pub enum StreetError {
     #[error("street grid: {0}")]
     Grid(#[from] PartitionError),
     #[error(
-        "the start {start:.1?} (ENU metres) is inside a building footprint or within {clearance_m} m \
-         of one; start in a street or a square"
+        "the start {start:.1?} (ENU metres) is inside a building footprint, or walled in closer than \
+         {clearance_m} m; start in a street or a square"
     )]
     StartBlocked { start: P2, clearance_m: f64 },
     #[error("the start {start:.1?} (ENU metres) is outside the region {bounds:.1?}")]
@@ -306,7 +306,18 @@ impl StreetPlanner {
                 bounds,
             });
         }
-        if self.cell_at(start_en).is_none() || self.square_of(start_en).is_some_and(|q| self.over_roof[q]) {
+        // Inside a footprint is an error; closer to a wall than the clearance (a start on the
+        // pavement) is not: the drone climbs where it stands and the path begins at the
+        // nearest free square, which must be near.
+        let near = self.config.clearance_m + 2.0 * self.config.grid_m;
+        let nearest_free = self
+            .planner
+            .graph
+            .cells
+            .iter()
+            .map(|c| geom::dist(c.site, start_en))
+            .fold(f64::INFINITY, f64::min);
+        if self.square_of(start_en).is_some_and(|q| self.over_roof[q]) || nearest_free > near {
             return Err(StreetError::StartBlocked {
                 start: start_en,
                 clearance_m: self.config.clearance_m,
