@@ -4,7 +4,9 @@
 //! and it keeps time by the vehicle's clock, never a wall clock.
 
 use crate::plan::{Plan, PlanStep};
-use crate::vehicle::{norm, sub, Image, Vehicle, VehicleCommand, VehicleError, VehicleState};
+use crate::vehicle::{
+    norm, sub, Failsafe, FlightMode, Image, Vehicle, VehicleCommand, VehicleError, VehicleState,
+};
 use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -114,6 +116,32 @@ impl Execution {
 pub enum ExecutiveError {
     #[error(transparent)]
     Vehicle(#[from] VehicleError),
+}
+
+/// Why a mission stopped on a vehicle error, in the words a flight's result uses. A lost
+/// link, a pilot (or the autopilot's own failsafe) taking over and a refused command each end
+/// the mission at once: `execute` returns at the first error and sends nothing more, since
+/// after any of them the agent no longer knows that its commands are flown.
+pub fn stop_reason(error: &VehicleError) -> String {
+    match error {
+        VehicleError::LinkLost { silent_s }
+        | VehicleError::TakenOver(Failsafe::LinkLost { silent_s }) => {
+            format!("link lost: no heartbeat for {silent_s:.1} s; the agent stopped commanding")
+        }
+        VehicleError::TakenOver(Failsafe::ModeTakenOver { mode }) => {
+            let who = match mode {
+                FlightMode::Pilot(_) => "the pilot",
+                _ => "the autopilot",
+            };
+            format!("taken over by {who} (mode {mode:?}); the agent stopped commanding")
+        }
+        VehicleError::TakenOver(Failsafe::LowBattery { remaining }) => format!(
+            "low battery ({:.0}%): the vehicle was told to land; the agent stopped commanding",
+            remaining * 100.0
+        ),
+        VehicleError::Denied { .. } | VehicleError::Refused { .. } => format!("refused: {error}"),
+        other => other.to_string(),
+    }
 }
 
 pub struct Executive {
@@ -694,6 +722,77 @@ mod tests {
         let p = plan(vec![]);
         let (e, _) = run(&mut v, &p);
         assert_eq!(e.failure.expect("timed out").status, StepStatus::TimedOut);
+    }
+
+    /// A vehicle whose autopilot is taken from the agent after `after_s`: every command and
+    /// advance from then on is the error.
+    struct TakenVehicle {
+        inner: PointVehicle,
+        after_s: f64,
+        error: fn() -> VehicleError,
+        commands_after: usize,
+    }
+
+    impl Vehicle for TakenVehicle {
+        fn state(&self) -> Result<VehicleState, VehicleError> {
+            self.inner.state()
+        }
+        fn command(&mut self, cmd: VehicleCommand) -> Result<(), VehicleError> {
+            if self.inner.state.time_s >= self.after_s {
+                self.commands_after += 1;
+                return Err((self.error)());
+            }
+            self.inner.command(cmd)
+        }
+        fn advance(&mut self, dt_s: f64) -> Result<VehicleState, VehicleError> {
+            if self.inner.state.time_s >= self.after_s {
+                return Err((self.error)());
+            }
+            self.inner.advance(dt_s)
+        }
+        fn capture_photo(&mut self) -> Result<Image, VehicleError> {
+            self.inner.capture_photo()
+        }
+    }
+
+    #[test]
+    fn a_lost_link_a_takeover_and_a_refusal_stop_the_mission_and_are_named() {
+        let cases: [(fn() -> VehicleError, &str); 3] = [
+            (|| VehicleError::LinkLost { silent_s: 1.5 }, "link lost: no heartbeat for 1.5 s"),
+            (
+                || {
+                    VehicleError::TakenOver(Failsafe::ModeTakenOver {
+                        mode: FlightMode::Pilot("POSCTL".into()),
+                    })
+                },
+                "taken over by the pilot (mode Pilot(\"POSCTL\"))",
+            ),
+            (
+                || VehicleError::Denied {
+                    command: "set mode OFFBOARD/GUIDED".into(),
+                    result: "MAV_RESULT_DENIED".into(),
+                },
+                "refused: command set mode OFFBOARD/GUIDED denied",
+            ),
+        ];
+        for (error, named) in cases {
+            let mut v = TakenVehicle {
+                inner: PointVehicle::new(0.5, f64::INFINITY),
+                after_s: 2.0,
+                error,
+                commands_after: 0,
+            };
+            let p = plan(vec![PlanStep::GoTo {
+                position: [2.25, 0.25, 0.5],
+            }]);
+            let err = Executive::new(ExecutiveConfig::default())
+                .execute(&p, 0.5, &mut v, &mut |_| {})
+                .expect_err("the mission cannot go on");
+            let ExecutiveError::Vehicle(e) = &err;
+            assert!(stop_reason(e).starts_with(named), "{}", stop_reason(e));
+            // It stopped at the first error: no landing, no hold, nothing after it.
+            assert_eq!(v.commands_after, 0, "{named}");
+        }
     }
 
     #[test]

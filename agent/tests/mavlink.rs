@@ -321,12 +321,13 @@ fn low_battery_lands_and_is_reported() {
 #[test]
 fn the_camera_trigger_is_acknowledged() {
     let _one = serial();
-    let peer = Peer::start(&[]);
+    // An image that is not a file on this machine (here over HTTP): a named error after the
+    // ACK, not a guess.
+    let peer = Peer::start(&["--photo-url", "http://10.0.0.2/DCIM/0001.jpg"]);
     let mut v = MavlinkVehicle::connect(&peer.address(), config()).expect("connect");
     until(&mut v, 5.0, "first position", |_| true);
-    // The emulator's image has no file on this machine: a named error after the ACK.
     let err = v.capture_photo().unwrap_err();
-    assert!(err.to_string().contains("stays on the vehicle"), "{err}");
+    assert!(err.to_string().contains("not a file:// URI"), "{err}");
     drop((v, peer));
 
     // Where CAMERA_IMAGE_CAPTURED names a file on this machine (`aerie sitl`), it is the photo.

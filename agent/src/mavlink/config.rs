@@ -22,6 +22,9 @@ pub struct MavlinkConfig {
     pub offboard_warmup_s: f64,
     /// A waypoint of a route counts as passed within this distance.
     pub waypoint_pass_m: f64,
+    /// How long a photo may take from the trigger to CAMERA_IMAGE_CAPTURED (a camera that
+    /// starts its renderer or wakes up on the first photo needs seconds).
+    pub photo_timeout_s: f64,
     /// At or below this fraction of charge the vehicle is told to land.
     pub land_below_battery: f64,
     /// Setpoints outside are refused before they are sent. None: no fence (not for flight).
@@ -44,6 +47,7 @@ impl Default for MavlinkConfig {
             setpoint_rate_hz: 30.0,
             offboard_warmup_s: 1.2,
             waypoint_pass_m: 0.15,
+            photo_timeout_s: 20.0,
             land_below_battery: 0.2,
             geofence: None,
             frame: PlanFrame::default(),
@@ -62,6 +66,7 @@ impl MavlinkConfig {
             ("link_lost_after_s", self.link_lost_after_s),
             ("ack_timeout_s", self.ack_timeout_s),
             ("waypoint_pass_m", self.waypoint_pass_m),
+            ("photo_timeout_s", self.photo_timeout_s),
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {

@@ -5,9 +5,11 @@
 //! - `frames`: ENU (the plan) <-> NED (MAVLink), in one place;
 //! - `modes`: PX4 and ArduPilot custom modes;
 //! - `guards`: the geofence and the battery level that lands;
+//! - `camera`: photos named by CAMERA_IMAGE_CAPTURED's `file://` URI;
 //! - `session`: the reading and writing threads (heartbeat 1 Hz, setpoints at >= 20 Hz);
 //! - `vehicle`: `MavlinkVehicle`, the trait's implementation.
 
+pub mod camera;
 pub mod config;
 pub mod frames;
 pub mod guards;

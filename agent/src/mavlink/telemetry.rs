@@ -58,7 +58,8 @@ pub struct Telemetry {
     pub landed: Option<MavLandedState>,
     /// Frames from systems other than our autopilot, ignored.
     pub foreign_frames: u64,
-    pub last_capture: Option<(i32, String)>,
+    /// The latest CAMERA_IMAGE_CAPTURED: image index, capture_result (1: success), file_url.
+    pub last_capture: Option<(i32, i8, String)>,
 }
 
 /// What a frame meant beyond the telemetry it updated.
@@ -139,8 +140,11 @@ impl Telemetry {
             }
             MavMessage::EXTENDED_SYS_STATE(e) => self.landed = Some(e.landed_state),
             MavMessage::CAMERA_IMAGE_CAPTURED(c) => {
-                self.last_capture =
-                    Some((c.image_index, c.file_url.to_str().unwrap_or("").to_string()));
+                self.last_capture = Some((
+                    c.image_index,
+                    c.capture_result.bits(),
+                    c.file_url.to_str().unwrap_or("").to_string(),
+                ));
             }
             MavMessage::COMMAND_ACK(ack) => {
                 use mavlink::dialects::ardupilotmega::MavResult;

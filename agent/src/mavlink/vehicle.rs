@@ -6,6 +6,7 @@
 //! and `advance` reports it, so the executive stops and says why. `emergency_stop` is always
 //! sent while the link lives.
 
+use super::camera::load_photo;
 use super::config::MavlinkConfig;
 use super::frames::{enu_attitude_from_ned, enu_from_ned, ned_yaw_from_enu};
 use super::link::{Link, LinkError};
@@ -471,32 +472,46 @@ impl Vehicle for MavlinkVehicle {
         self.state()
     }
 
-    /// Triggers the camera (MAV_CMD_IMAGE_START_CAPTURE) and waits for CAMERA_IMAGE_CAPTURED;
-    /// the image is read when its URI is a file this machine can open (`aerie sitl`).
+    /// Triggers the camera (MAV_CMD_IMAGE_START_CAPTURE) and waits for the
+    /// CAMERA_IMAGE_CAPTURED that follows it; the image is read from its `file://` URI (see
+    /// [`super::camera`]). The setpoint stream goes on meanwhile (its own thread), so the
+    /// vehicle holds where the photo was asked for.
     fn capture_photo(&mut self) -> Result<Image, VehicleError> {
         if let Some(e) = self.refusal() {
             return Err(e);
         }
         self.photo_sequence += 1.0;
         let index = self.photo_sequence;
+        // Only an answer to this trigger counts, whatever the camera's own numbering is.
+        lock(&self.shared.telemetry).last_capture = None;
         self.command_acked(
             "image capture",
             MavCmd::MAV_CMD_IMAGE_START_CAPTURE,
             [0.0, 0.0, 1.0, index, f32::NAN, f32::NAN, f32::NAN],
         )?;
-        let deadline = self.shared.now_s() + 2.0;
-        while self.shared.now_s() < deadline {
-            let capture = lock(&self.shared.telemetry).last_capture.clone();
-            if let Some((i, url)) = capture {
-                if i as f32 >= index - 1.0 {
-                    return load_image(&url);
-                }
+        let timeout_s = self.shared.config.photo_timeout_s;
+        let deadline = self.shared.now_s() + timeout_s;
+        loop {
+            if let Some(e) = self.refusal() {
+                return Err(e);
             }
-            std::thread::sleep(Duration::from_millis(10));
+            let capture = lock(&self.shared.telemetry).last_capture.clone();
+            if let Some((i, result, url)) = capture {
+                if result != 1 {
+                    return Err(VehicleError::NoCamera(format!(
+                        "the camera reported image {i} as failed (capture_result {result})"
+                    )));
+                }
+                return load_photo(&url).map_err(|e| VehicleError::NoCamera(e.to_string()));
+            }
+            if self.shared.now_s() >= deadline {
+                return Err(VehicleError::NoCamera(format!(
+                    "the camera was triggered but reported no CAMERA_IMAGE_CAPTURED within \
+                     {timeout_s} s"
+                )));
+            }
+            std::thread::sleep(Duration::from_millis(5));
         }
-        Err(VehicleError::NoCamera(
-            "the camera was triggered but reported no CAMERA_IMAGE_CAPTURED within 2 s".into(),
-        ))
     }
 
     fn status(&self) -> VehicleStatus {
@@ -568,22 +583,4 @@ impl Vehicle for MavlinkVehicle {
         lock(&self.shared.control).stream = None;
         self.arm_or_disarm(false, true)
     }
-}
-
-/// An image named by CAMERA_IMAGE_CAPTURED, where it is a PNG on this machine.
-fn load_image(url: &str) -> Result<Image, VehicleError> {
-    let path = url.strip_prefix("file://").unwrap_or(url);
-    if path.is_empty() || !std::path::Path::new(path).is_file() {
-        return Err(VehicleError::NoCamera(format!(
-            "the photo {url:?} stays on the vehicle (fetching it over MAVLink FTP is not supported)"
-        )));
-    }
-    let rgba = image::open(path)
-        .map_err(|e| VehicleError::NoCamera(format!("photo {path}: {e}")))?
-        .to_rgba8();
-    Ok(Image {
-        width: rgba.width(),
-        height: rgba.height(),
-        rgba: rgba.into_raw(),
-    })
 }

@@ -1,12 +1,13 @@
 //! `aerie sitl`: the twin as a MAVLink vehicle, so that any MAVLink tool (QGroundControl,
 //! MAVProxy, pymavlink, aerie's own `MavlinkVehicle`) can fly it. It answers like PX4 in
-//! offboard (`px4`), sends its telemetry (`telemetry`), and runs in real time, or `speed`
-//! times faster.
+//! offboard (`px4`), sends its telemetry (`telemetry`), photographs with the twin's renderer
+//! when asked over MAVLink (`camera`), and runs in real time, or `speed` times faster.
 //!
 //! The local NED origin is the drone's start on the floor; the plan (room) frame is ENU, so a
 //! peer that flies `MavlinkVehicle` with `PlanFrame { local_origin_in_plan_m: start }` works in
 //! room coordinates.
 
+pub mod camera;
 pub mod proxy;
 pub mod px4;
 pub mod telemetry;
@@ -14,12 +15,16 @@ pub mod telemetry;
 use aerie_agent::indoor::world::World;
 use aerie_agent::mavlink::frames::PlanFrame;
 use aerie_agent::mavlink::link::{Link, LinkError};
-use mavlink::dialects::ardupilotmega::{MavMessage, COMMAND_ACK_DATA};
+use camera::SitlCamera;
+use mavlink::dialects::ardupilotmega::{MavCmd, MavMessage, MavResult, COMMAND_ACK_DATA};
 use mavlink::MavHeader;
 use px4::Px4Twin;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+use crate::render::RenderConfig;
 use crate::SimVehicle;
 
 #[derive(Debug, thiserror::Error)]
@@ -30,6 +35,8 @@ pub enum SitlError {
     Speed(f64),
     #[error("the twin's thread stopped unexpectedly")]
     Died,
+    #[error("the sitl's camera: {0}")]
+    Camera(String),
 }
 
 #[derive(Debug, Clone)]
@@ -45,6 +52,14 @@ pub struct SitlConfig {
     /// Stamp time_boot_ms with wall milliseconds since this instant instead of simulated
     /// time, so that a peer in the same process can measure telemetry latency (the bench).
     pub stamp_epoch: Option<Instant>,
+    /// The onboard camera that answers MAV_CMD_IMAGE_START_CAPTURE (None: no camera, and the
+    /// command is answered MAV_RESULT_UNSUPPORTED).
+    pub camera: Option<RenderConfig>,
+    /// Where the camera writes its photos (None: a fresh directory under the system's
+    /// temporary directory).
+    pub photos_dir: Option<PathBuf>,
+    /// The files the sitl reads (a world file): no photo is ever written over one.
+    pub inputs: Vec<PathBuf>,
 }
 
 impl Default for SitlConfig {
@@ -56,6 +71,9 @@ impl Default for SitlConfig {
             seed: 1,
             system_id: 1,
             stamp_epoch: None,
+            camera: None,
+            photos_dir: None,
+            inputs: Vec::new(),
         }
     }
 }
@@ -70,6 +88,7 @@ pub struct Sitl {
     twin: Px4Twin,
     config: SitlConfig,
     sequence: u8,
+    camera: Option<SitlCamera>,
 }
 
 impl Sitl {
@@ -86,12 +105,33 @@ impl Sitl {
         let frame = PlanFrame {
             local_origin_in_plan_m: [x, y, 0.0],
         };
+        let camera = match config.camera {
+            Some(render) => Some(
+                SitlCamera::start(
+                    world.clone(),
+                    render,
+                    config
+                        .photos_dir
+                        .clone()
+                        .unwrap_or_else(camera::default_photo_dir),
+                    aerie_agent::io::Outputs::new(&config.inputs),
+                )
+                .map_err(SitlError::Camera)?,
+            ),
+            None => None,
+        };
         Ok(Self {
             link,
             twin: Px4Twin::new(vehicle, world.clone(), frame),
             config,
             sequence: 0,
+            camera,
         })
+    }
+
+    /// Where the camera writes its photos, if there is a camera.
+    pub fn photos_dir(&self) -> Option<&Path> {
+        self.camera.as_ref().map(SitlCamera::dir)
     }
 
     pub fn local_addr(&self) -> Option<std::net::SocketAddr> {
@@ -139,6 +179,7 @@ impl Sitl {
                     self.handle(&frame.message, now_s);
                 }
             }
+            self.announce_photos();
             self.twin.tick(TICK_S, now_s);
             let _ = aerie_agent::vehicle::Vehicle::advance(&mut self.twin.vehicle, TICK_S);
             now_s += TICK_S;
@@ -188,13 +229,46 @@ impl Sitl {
                 self.twin.on_setpoint(sp, now_s)
             }
             MavMessage::COMMAND_LONG(c) if ours(c.target_system) => {
-                let result = self.twin.on_command(c, now_s);
+                let result = if c.command == MavCmd::MAV_CMD_IMAGE_START_CAPTURE {
+                    self.trigger_photo(now_s)
+                } else {
+                    self.twin.on_command(c, now_s)
+                };
                 self.send(&MavMessage::COMMAND_ACK(COMMAND_ACK_DATA {
                     command: c.command,
                     result,
                 }));
             }
             _ => {}
+        }
+    }
+}
+
+impl Sitl {
+    /// Hands the pose now to the camera thread; CAMERA_IMAGE_CAPTURED follows once the photo
+    /// is on disk (see [`camera`]).
+    fn trigger_photo(&mut self, now_s: f64) -> MavResult {
+        let body = self.twin.vehicle.body_state();
+        match &mut self.camera {
+            Some(c) => {
+                c.trigger(body, (now_s * 1000.0) as u32);
+                MavResult::MAV_RESULT_ACCEPTED
+            }
+            None => MavResult::MAV_RESULT_UNSUPPORTED,
+        }
+    }
+
+    fn announce_photos(&mut self) {
+        let done = self.camera.as_ref().map(SitlCamera::finished);
+        for c in done.into_iter().flatten() {
+            // Said on stderr: stdout's first line is the address peers read, and nothing else.
+            // A closed stderr is no reason to stop flying.
+            let mut err = std::io::stderr();
+            let _ = match &c.uri {
+                Ok(uri) => writeln!(err, "aerie sitl: photo {} in {:.2} s: {uri}", c.index, c.took_s),
+                Err(why) => writeln!(err, "aerie sitl: photo {} failed: {why}", c.index),
+            };
+            self.send(&c.message());
         }
     }
 }
