@@ -2,7 +2,8 @@
 //! agent's executive, and describe what happened from the twin's ground truth — trajectory,
 //! photos, where the drone ended, and success or the reason for failure. The scenario suite
 //! calls `fly` (one callable unit per command); the binary calls `fly_steps`, which flies a
-//! chain of steps read by the agent's front end.
+//! chain of steps read by the agent's front end. Reading, planning and judging a chain are
+//! shared with `fly_mavlink`, which flies the same chain over MAVLink.
 
 use crate::flight::estimator::EstimatorConfig;
 use crate::flight::sensors::SensorNoise;
@@ -102,6 +103,10 @@ pub struct PhotoSummary {
 pub struct Summary {
     pub command: String,
     pub world: String,
+    /// What flew: `twin`, or `mavlink:ADDR`.
+    pub vehicle: String,
+    /// Where the positions the judge reads come from.
+    pub truth: Truth,
     pub start: Cell,
     pub seed: u64,
     pub unit: Option<String>,
@@ -128,7 +133,55 @@ pub struct Summary {
     pub result: Result<(), String>,
 }
 
+/// The ground truth a flight is judged on. The twin knows where its drone is; over MAVLink the
+/// only account of the flight is the vehicle's own telemetry (its estimate), so a summary says
+/// which it was, and the judge never takes the executive's word for a step either way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Truth {
+    /// The twin's physics state.
+    Twin,
+    /// LOCAL_POSITION_NED, ATTITUDE and EXTENDED_SYS_STATE as the vehicle reported them.
+    Telemetry,
+}
+
 impl Summary {
+    /// A summary of a flight that has not started, with the drone at `first`.
+    pub(crate) fn before_flight(
+        world: &World,
+        start: Cell,
+        command: &str,
+        seed: u64,
+        first: &VehicleState,
+        (vehicle, truth): (String, Truth),
+    ) -> Self {
+        Summary {
+            command: command.to_string(),
+            world: world.name.clone(),
+            vehicle,
+            truth,
+            start,
+            seed,
+            unit: None,
+            argument: None,
+            confidence: None,
+            task: None,
+            plan: None,
+            planned_cells: Vec::new(),
+            steps: Vec::new(),
+            photos: Vec::new(),
+            final_position_m: first.position_m,
+            final_cell: world.cell_at_m(first.position_m),
+            final_room: room_at(world, first.position_m),
+            flight_time_s: 0.0,
+            physics_steps: 0,
+            max_altitude_m: first.position_m[2],
+            localiser: LocaliserChoice::Truth,
+            localisation: None,
+            result: Ok(()),
+        }
+    }
+
     /// The line the binary ends with.
     pub fn result_line(&self) -> String {
         match &self.result {
@@ -180,35 +233,21 @@ fn begin(req: &FlyRequest) -> (SimVehicle, Log, Summary) {
         trajectory: vec![TrajectoryRow::from(&first)],
         ..Log::default()
     };
-    let summary = Summary {
-        command: req.command.clone(),
-        world: req.world.name.clone(),
-        start: req.start,
-        seed: req.seed,
-        unit: None,
-        argument: None,
-        confidence: None,
-        task: None,
-        plan: None,
-        planned_cells: Vec::new(),
-        steps: Vec::new(),
-        photos: Vec::new(),
-        final_position_m: first.position_m,
-        final_cell: req.world.cell_at_m(first.position_m),
-        final_room: room_at(&req.world, first.position_m),
-        flight_time_s: 0.0,
-        physics_steps: 0,
-        max_altitude_m: first.position_m[2],
-        localiser: req.localisation.localiser,
-        localisation: None,
-        result: Ok(()),
-    };
+    let mut summary = Summary::before_flight(
+        &req.world,
+        req.start,
+        &req.command,
+        req.seed,
+        &first,
+        ("twin".into(), Truth::Twin),
+    );
+    summary.localiser = req.localisation.localiser;
     (vehicle, log, summary)
 }
 
 /// Plans the mission from a start cell (the request's, or where global localisation found
 /// the drone).
-type PlanFrom<'a> = &'a mut dyn FnMut(Cell, &mut Summary) -> Result<Plan, String>;
+pub(crate) type PlanFrom<'a> = &'a mut dyn FnMut(Cell, &mut Summary) -> Result<Plan, String>;
 
 /// Plans and flies the mission with the default executive, on ground truth or on the
 /// localiser's estimate, recording the ground-truth trajectory (and the estimates) even when
@@ -399,35 +438,58 @@ pub type ReadFn<'a> = &'a dyn Fn(&str, &World) -> Result<Vec<Step>, String>;
 pub fn fly_steps(req: &FlyRequest, read: ReadFn<'_>) -> Flight {
     let (mut vehicle, mut log, mut summary) = begin(req);
     let mut photos = Vec::new();
-    let outcome = (|| {
-        let steps = read(&req.command, &req.world)?;
-        summary.task = Some(steps_text(&steps));
-        let mut planned = None;
-        let (_, execution) = execute(
-            req,
-            &mut |start, summary| {
-                let p = plan_sequence(&req.world, &steps, start).map_err(|e| e.to_string())?;
-                summary.plan = Some(p.plan.clone());
-                summary.planned_cells = p
-                    .legs
-                    .iter()
-                    .enumerate()
-                    .flat_map(|(i, l)| l.cells.iter().skip(usize::from(i > 0)).copied())
-                    .collect();
-                let plan = p.plan.clone();
-                planned = Some(p);
-                Ok(plan)
-            },
-            &mut vehicle,
-            &mut log,
-            &mut summary,
-        )?;
-        let planned = planned.expect("a flight that ran was planned");
-        photos = execution.photos.iter().map(|p| p.image.clone()).collect();
-        judge_steps(&req.world, &planned, &execution, &summary)
-    })();
-    summary.result = outcome;
+    summary.result = steps_mission(
+        &req.world,
+        &req.command,
+        read,
+        &mut summary,
+        &mut photos,
+        &mut |plan_from, summary| {
+            execute(req, plan_from, &mut vehicle, &mut log, summary).map(|(_, e)| e)
+        },
+    );
     finish(&vehicle, log, summary, photos)
+}
+
+/// Flies a plan (planned by the `PlanFrom` it is handed, from wherever the vehicle starts),
+/// filling the summary's truth (steps, where the plan ended, the photos' contents), and returns
+/// the execution; an error is why the mission could not be flown or stopped.
+pub(crate) type FlyPlan<'a> =
+    &'a mut dyn FnMut(PlanFrom<'_>, &mut Summary) -> Result<Execution, String>;
+
+/// The part of a chain's flight that does not care what flies it: read the command into its
+/// steps, plan them as one plan from the start `fly_plan` gives, let `fly_plan` fly it, and
+/// judge the result from the truth it filled in. The twin and a MAVLink vehicle share it.
+pub(crate) fn steps_mission(
+    world: &World,
+    command: &str,
+    read: ReadFn<'_>,
+    summary: &mut Summary,
+    photos: &mut Vec<Image>,
+    fly_plan: FlyPlan<'_>,
+) -> Result<(), String> {
+    let steps = read(command, world)?;
+    summary.task = Some(steps_text(&steps));
+    let mut planned = None;
+    let execution = fly_plan(
+        &mut |start, summary| {
+            let p = plan_sequence(world, &steps, start).map_err(|e| e.to_string())?;
+            summary.plan = Some(p.plan.clone());
+            summary.planned_cells = p
+                .legs
+                .iter()
+                .enumerate()
+                .flat_map(|(i, l)| l.cells.iter().skip(usize::from(i > 0)).copied())
+                .collect();
+            let plan = p.plan.clone();
+            planned = Some(p);
+            Ok(plan)
+        },
+        summary,
+    )?;
+    let planned = planned.expect("a flight that ran was planned");
+    *photos = execution.photos.iter().map(|p| p.image.clone()).collect();
+    judge_steps(world, &planned, &execution, summary)
 }
 
 /// The chain's judge, from ground truth alone (see [`fly_steps`]).
@@ -499,7 +561,7 @@ pub fn judge_steps(
 
 /// Fills the ground-truth parts of the summary: steps, where the plan ended, what each photo
 /// shows by its pixels.
-fn fill_ground_truth(
+pub(crate) fn fill_ground_truth(
     world: &World,
     execution: &Execution,
     truth: &[VehicleState],
@@ -663,7 +725,7 @@ pub fn localisation_picture(flight: &Flight) -> Canvas {
 /// A photo shows a box when the box's colour covers at least this share of it.
 pub const PHOTO_MIN_SHARE: f64 = 0.05;
 
-fn room_at(world: &World, p: [f64; 3]) -> Option<String> {
+pub(crate) fn room_at(world: &World, p: [f64; 3]) -> Option<String> {
     let s = world.geometry.cell_side_m;
     let column = Column {
         x: (p[0] / s).floor() as i32,

@@ -1,11 +1,14 @@
 //! `aerie fly`: read a command into the steps it chains, plan them in order, fly them in the
-//! twin, write what happened, and end with `result: success` or `result: failure: <why>`.
+//! twin (or, with `--vehicle mavlink:ADDR`, a MAVLink autopilot), write what happened, and end
+//! with `result: success` or `result: failure: <why>`.
 
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::io::Outputs;
 use aerie_sim::render::RenderConfig;
 use aerie_sim::verbs::fly::{fly_steps, Flight, FlyRequest, Kidnap, Localisation};
 use aerie_sim::verbs::fly::{localisation_picture, map_picture};
+use aerie_sim::verbs::fly_mavlink::{fly_steps_mavlink, MavlinkFlyRequest};
+use aerie_agent::mavlink::LinkAddress;
 use aerie_sim::verbs::localisation::{LocaliserChoice, StartKnowledge};
 use anyhow::Context;
 use clap::Args;
@@ -46,10 +49,35 @@ pub struct FlyArgs {
     /// localise map`), instead of the one cached for the world.
     #[arg(long)]
     floor_map: Option<PathBuf>,
+    /// What flies: `twin` (the digital twin in this process) or `mavlink:ADDR`, a MAVLink
+    /// autopilot (PX4 offboard, ArduPilot guided, or `aerie sitl`) on a connection string
+    /// such as `mavlink:udpout:127.0.0.1:14540`. Over MAVLink the autopilot's local origin is
+    /// the start cell's centre on the floor, and the flight is judged from its telemetry.
+    #[arg(long, default_value = "twin", value_parser = parse_vehicle)]
+    vehicle: VehicleChoice,
     /// Where photos, trajectory.csv, summary.json and map.png go (and estimate.csv and
     /// localisation.png with `--localiser mcl`).
     #[arg(long, default_value = "aerie-out")]
     out: PathBuf,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum VehicleChoice {
+    Twin,
+    Mavlink(String),
+}
+
+fn parse_vehicle(text: &str) -> Result<VehicleChoice, String> {
+    match text.split_once(':') {
+        _ if text == "twin" => Ok(VehicleChoice::Twin),
+        Some(("mavlink", address)) => LinkAddress::parse(address)
+            .map(|_| VehicleChoice::Mavlink(address.to_string()))
+            .map_err(|e| format!("--vehicle {text:?}: {e}")),
+        _ => Err(format!(
+            "--vehicle {text:?}: give `twin` or `mavlink:ADDR` (udpout:HOST:PORT, \
+             udpin:HOST:PORT, tcpout:HOST:PORT, serial:PORT:BAUD)"
+        )),
+    }
 }
 
 fn parse_kidnap(text: &str) -> Result<Kidnap, String> {
@@ -79,6 +107,21 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
     if let Some(map) = &a.floor_map {
         outputs.also_reads(map);
     }
+    if matches!(a.vehicle, VehicleChoice::Mavlink(_)) {
+        let twin_only = [
+            (a.localiser == LocaliserChoice::Mcl, "--localiser mcl"),
+            (a.unknown_start, "--unknown-start"),
+            (a.kidnap.is_some(), "--kidnap"),
+            (a.floor_map.is_some(), "--floor-map"),
+            (a.shadows, "--shadows"),
+        ];
+        if let Some((_, flag)) = twin_only.iter().find(|(given, _)| *given) {
+            anyhow::bail!(
+                "{flag} is for the twin only: over MAVLink the autopilot localises itself and \
+                 its own camera takes the photos (drop {flag}, or fly --vehicle twin)"
+            );
+        }
+    }
     let needs_mcl = a.unknown_start || a.kidnap.is_some() || a.floor_map.is_some();
     if needs_mcl && a.localiser != LocaliserChoice::Mcl {
         anyhow::bail!(
@@ -97,8 +140,14 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
     outputs.check_all(&fixed.each_ref().map(PathBuf::as_path))?;
     outputs.create_dir(&a.out)?;
     let read = aerie_sim::verbs::grounding::front_end().map_err(anyhow::Error::msg)?;
+    let start = a.start.unwrap_or(world.start);
+    if let VehicleChoice::Mavlink(address) = &a.vehicle {
+        let req = MavlinkFlyRequest::new(world, start, a.command, a.seed, address.clone());
+        let flight = fly_steps_mavlink(&req, &read);
+        return report(&req.world, &flight, &a.out, &outputs, a.headless);
+    }
     let req = FlyRequest {
-        start: a.start.unwrap_or(world.start),
+        start,
         world,
         command: a.command,
         seed: a.seed,
@@ -119,8 +168,19 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
         },
     };
     let flight = fly_steps(&req, &read);
-    write_outputs(&req.world, &flight, &a.out, &outputs)
-        .with_context(|| format!("writing {}", a.out.display()))?;
+    report(&req.world, &flight, &a.out, &outputs, a.headless)
+}
+
+/// Writes the flight's outputs and says what happened; the exit status is 1 on a failure.
+fn report(
+    world: &World,
+    flight: &Flight,
+    out: &Path,
+    outputs: &Outputs,
+    headless: bool,
+) -> anyhow::Result<()> {
+    write_outputs(world, flight, out, outputs)
+        .with_context(|| format!("writing {}", out.display()))?;
     let s = &flight.summary;
     if let (Some(unit), Some(arg)) = (&s.unit, &s.argument) {
         println!(
@@ -143,13 +203,15 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
     }
     println!(
         "wrote {} (open map.png for the flight seen from above)",
-        a.out.display()
+        out.display()
     );
     println!("{}", s.result_line());
     #[cfg(feature = "window")]
-    if !a.headless {
-        aerie_sim::window::replay(&req.world, flight.trajectory.clone());
+    if !headless {
+        aerie_sim::window::replay(world, flight.trajectory.clone());
     }
+    #[cfg(not(feature = "window"))]
+    let _ = headless;
     if s.result.is_err() {
         // The result line says why; the exit status lets scripts tell without parsing it.
         std::process::exit(1);
