@@ -129,11 +129,16 @@ pub fn stop_reason(error: &VehicleError) -> String {
             format!("link lost: no heartbeat for {silent_s:.1} s; the agent stopped commanding")
         }
         VehicleError::TakenOver(Failsafe::ModeTakenOver { mode }) => {
-            let who = match mode {
-                FlightMode::Pilot(_) => "the pilot",
-                _ => "the autopilot",
+            let (who, name) = match mode {
+                FlightMode::Pilot(name) => ("the pilot", name.as_str()),
+                FlightMode::Other(name) => ("the autopilot", name.as_str()),
+                FlightMode::Hold => ("the autopilot", "hold"),
+                FlightMode::Land => ("the autopilot", "land"),
+                FlightMode::ReturnToLaunch => ("the autopilot", "return to launch"),
+                FlightMode::TakeOff => ("the autopilot", "take-off"),
+                FlightMode::Offboard => ("the autopilot", "offboard"),
             };
-            format!("taken over by {who} (mode {mode:?}); the agent stopped commanding")
+            format!("taken over by {who} (mode {name}); the agent stopped commanding")
         }
         VehicleError::TakenOver(Failsafe::LowBattery { remaining }) => format!(
             "low battery ({:.0}%): the vehicle was told to land; the agent stopped commanding",
@@ -762,10 +767,10 @@ mod tests {
             (
                 || {
                     VehicleError::TakenOver(Failsafe::ModeTakenOver {
-                        mode: FlightMode::Pilot("POSCTL".into()),
+                        mode: FlightMode::Pilot("position".into()),
                     })
                 },
-                "taken over by the pilot (mode Pilot(\"POSCTL\"))",
+                "taken over by the pilot (mode position)",
             ),
             (
                 || VehicleError::Denied {

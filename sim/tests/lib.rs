@@ -1,7 +1,16 @@
-//! The twin's flight tests, fly's judge and the `aerie` CLI's refusals: one binary, one module
-//! per concern. Nothing here renders.
+//! The twin's flight tests, fly's judge, the `aerie` CLI's refusals, `aerie sitl`, and `aerie
+//! fly` over MAVLink: one binary, one module per concern. Only `swap` renders (its photo).
 
 mod cli;
 mod flight;
+mod fly_mavlink;
 mod judge;
 mod sitl;
+mod swap;
+
+/// Flights against a MAVLink peer keep wall-clock time (heartbeats, the offboard stream); run
+/// them one at a time so that they do not starve each other of the CPU.
+fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    static ONE: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    ONE.lock().unwrap_or_else(|p| p.into_inner())
+}

@@ -14,8 +14,12 @@ adapter is checked against an independent implementation of the protocol:
 - LOCAL_POSITION_NED, ATTITUDE, GLOBAL_POSITION_INT at 50 Hz, SYS_STATUS (a draining
   battery) and EXTENDED_SYS_STATE (landed state) at 5 Hz.
 
-Faults for the tests: --deny CMD, --no-ack CMD, --garbage, --second-system, --pilot-after-s.
-It prints "PORT <n>" once it listens, and exits when its stdin closes or after --max-s.
+Faults for the tests: --deny CMD, --no-ack CMD, --garbage, --second-system, --pilot-after-s,
+--silent-after-s (the link goes dead one way: it hears everything and sends nothing).
+A change of mode is announced by a heartbeat at once, as PX4 does, so a takeover is seen
+within a frame. It prints "PORT <n>" once it listens, and exits when its stdin closes or after
+--max-s, printing what it received and, after the first fault (a denial, the pilot's switch,
+the silence), how much more: "AFTER_FAULT <fault> SETPOINTS <n> LAST_S <s> COMMANDS <names>".
 """
 
 import argparse
@@ -67,6 +71,28 @@ class Autopilot:
         self.no_ack = set(COMMANDS[c] for c in args.no_ack)
         self.setpoints_received = 0
         self.captures = 0
+        self.fault = None  # (name, time) of the first fault
+        self.after_fault_setpoints = []  # seconds after the fault
+        self.after_fault_commands = []
+
+    def fault_at(self, name, now):
+        if self.fault is None:
+            self.fault = (name, now)
+
+    def heard(self, kind, now, command=None):
+        if self.fault is None:
+            return
+        if kind == "setpoint":
+            self.after_fault_setpoints.append(now - self.fault[1])
+        else:
+            self.after_fault_commands.append(str(command))
+
+    def silent(self, now):
+        s = self.args.silent_after_s
+        if s is None or self.offboard_since is None or now - self.offboard_since <= s:
+            return False
+        self.fault_at("silence", self.offboard_since + s)
+        return True
 
     def now(self):
         return time.monotonic() - self.t0
@@ -94,6 +120,7 @@ class Autopilot:
         if cmd in self.no_ack:
             return None
         if cmd in self.deny:
+            self.fault_at("denial", now)
             return mav.MAV_RESULT_DENIED
         if cmd == mav.MAV_CMD_COMPONENT_ARM_DISARM:
             if msg.param1 >= 0.5:
@@ -147,6 +174,7 @@ class Autopilot:
                 if self.args.pilot_after_s is not None and now - self.offboard_since > self.args.pilot_after_s:
                     self.mode = custom_mode(MAIN_POSCTL)  # the pilot flips the switch
                     self.target = list(self.pos)
+                    self.fault_at("pilot", now)
         elif main == MAIN_AUTO and sub == AUTO_LOITER and self.hold_since_loss is not None:
             if now - self.hold_since_loss > self.args.land_after_hold_s:
                 self.mode = custom_mode(MAIN_AUTO, AUTO_LAND)
@@ -231,6 +259,7 @@ def main():
     ap.add_argument("--garbage", action="store_true", help="noise and truncated frames at 10 Hz")
     ap.add_argument("--second-system", action="store_true", help="another autopilot and a GCS beat too")
     ap.add_argument("--pilot-after-s", type=float, default=None, help="pilot takes over after S s of offboard")
+    ap.add_argument("--silent-after-s", type=float, default=None, help="sends nothing more after S s of offboard")
     ap.add_argument("--ardupilot", action="store_true", help="ArduPilot Copter's modes instead of PX4's")
     ap.add_argument("--mav-type", type=int, default=mav.MAV_TYPE_QUADROTOR, help="MAV_TYPE in the heartbeat")
     ap.add_argument("--photo-url", default="", help="CAMERA_IMAGE_CAPTURED's file_url")
@@ -255,6 +284,7 @@ def main():
     rng = random.Random(7)
     period = 0.005
     next_tel = next_hb = next_slow = next_fault = 0.0
+    last_mode_sent = None
     last = apl.now()
     while not closed.is_set() and apl.now() < args.max_s:
         now = apl.now()
@@ -267,13 +297,15 @@ def main():
                 break
             kind = msg.get_type()
             if kind == "SET_POSITION_TARGET_LOCAL_NED":
+                apl.heard("setpoint", now)
                 apl.setpoints_received += 1
                 apl.setpoint_times.append(now)
                 del apl.setpoint_times[:-200]
                 apl.last_setpoint = (now, (msg.x, msg.y, msg.z))
             elif kind == "COMMAND_LONG" and msg.target_system in (0, 1):
+                apl.heard("command", now, msg.command)
                 result = apl.command(msg, now)
-                if result is not None:
+                if result is not None and not apl.silent(now):
                     conn.mav.command_ack_send(msg.command, result)
                     if msg.command == mav.MAV_CMD_IMAGE_START_CAPTURE and result == mav.MAV_RESULT_ACCEPTED:
                         conn.mav.camera_image_captured_send(
@@ -281,11 +313,12 @@ def main():
                             int(msg.param4), 1, args.photo_url.encode())
         apl.step(now - last, now)
         last = now
-        if not conn.clients:
+        if not conn.clients or apl.silent(now):
             time.sleep(period)
             continue
-        if now >= next_hb:
+        if now >= next_hb or apl.mode != last_mode_sent:
             next_hb = now + 1.0
+            last_mode_sent = apl.mode
             base = mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | (mav.MAV_MODE_FLAG_SAFETY_ARMED if apl.armed else 0)
             conn.mav.heartbeat_send(args.mav_type, apl.autopilot_id, base, apl.mode,
                                     mav.MAV_STATE_ACTIVE if apl.armed else mav.MAV_STATE_STANDBY)
@@ -326,6 +359,10 @@ def main():
             conn.write(bytes(corrupt))  # bad checksum
         time.sleep(period)
     print("SETPOINTS", apl.setpoints_received, "CAPTURES", apl.captures, flush=True)
+    if apl.fault is not None:
+        last = max(apl.after_fault_setpoints, default=-1.0)
+        print("AFTER_FAULT", apl.fault[0], "SETPOINTS", len(apl.after_fault_setpoints),
+              "LAST_S", "%.3f" % last, "COMMANDS", ",".join(apl.after_fault_commands) or "none", flush=True)
 
 
 if __name__ == "__main__":

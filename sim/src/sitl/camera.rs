@@ -57,6 +57,8 @@ impl Captured {
 pub struct SitlCamera {
     dir: PathBuf,
     next_index: i32,
+    /// Photos reported finished so far.
+    finished: std::cell::Cell<i32>,
     triggers: Option<Sender<Trigger>>,
     done: Receiver<Captured>,
     thread: Option<JoinHandle<()>>,
@@ -102,6 +104,7 @@ impl SitlCamera {
         Ok(Self {
             dir,
             next_index: 0,
+            finished: std::cell::Cell::new(0),
             triggers: Some(triggers),
             done,
             thread: Some(thread),
@@ -130,7 +133,14 @@ impl SitlCamera {
 
     /// The photos finished since the last call.
     pub fn finished(&self) -> Vec<Captured> {
-        self.done.try_iter().collect()
+        let done: Vec<Captured> = self.done.try_iter().collect();
+        self.finished.set(self.finished.get() + done.len() as i32);
+        done
+    }
+
+    /// Photos triggered and not yet reported finished.
+    pub fn pending(&self) -> i32 {
+        self.next_index - self.finished.get()
     }
 }
 

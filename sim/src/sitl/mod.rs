@@ -89,6 +89,24 @@ pub struct Sitl {
     config: SitlConfig,
     sequence: u8,
     camera: Option<SitlCamera>,
+    /// While a photo renders: how the telemetry stream fares meanwhile.
+    photo_watch: Option<StreamWatch>,
+}
+
+/// The longest wall-clock gap between telemetry sends over a span (a photo's rendering): the
+/// evidence that a capture does not stall the MAVLink loop.
+struct StreamWatch {
+    last_sent: Instant,
+    longest_gap_s: f64,
+}
+
+impl StreamWatch {
+    fn sent(&mut self) {
+        let now = Instant::now();
+        let gap = now.duration_since(self.last_sent).as_secs_f64();
+        self.longest_gap_s = self.longest_gap_s.max(gap);
+        self.last_sent = now;
+    }
 }
 
 impl Sitl {
@@ -126,6 +144,7 @@ impl Sitl {
             config,
             sequence: 0,
             camera,
+            photo_watch: None,
         })
     }
 
@@ -207,6 +226,9 @@ impl Sitl {
                 for m in telemetry::fast(&self.twin, stamp_s) {
                     self.send(&m);
                 }
+                if let Some(w) = &mut self.photo_watch {
+                    w.sent();
+                }
             }
             if now_s >= next_status {
                 next_status += 0.2;
@@ -252,6 +274,10 @@ impl Sitl {
         match &mut self.camera {
             Some(c) => {
                 c.trigger(body, (now_s * 1000.0) as u32);
+                self.photo_watch.get_or_insert(StreamWatch {
+                    last_sent: Instant::now(),
+                    longest_gap_s: 0.0,
+                });
                 MavResult::MAV_RESULT_ACCEPTED
             }
             None => MavResult::MAV_RESULT_UNSUPPORTED,
@@ -259,16 +285,29 @@ impl Sitl {
     }
 
     fn announce_photos(&mut self) {
-        let done = self.camera.as_ref().map(SitlCamera::finished);
-        for c in done.into_iter().flatten() {
+        let Some(camera) = &self.camera else {
+            return;
+        };
+        let done = camera.finished();
+        let pending = camera.pending();
+        for c in done {
+            let gap_ms = self.photo_watch.as_ref().map_or(0.0, |w| w.longest_gap_s * 1e3);
             // Said on stderr: stdout's first line is the address peers read, and nothing else.
             // A closed stderr is no reason to stop flying.
             let mut err = std::io::stderr();
             let _ = match &c.uri {
-                Ok(uri) => writeln!(err, "aerie sitl: photo {} in {:.2} s: {uri}", c.index, c.took_s),
+                Ok(uri) => writeln!(
+                    err,
+                    "aerie sitl: photo {} in {:.2} s (longest telemetry gap meanwhile \
+                     {gap_ms:.0} ms): {uri}",
+                    c.index, c.took_s
+                ),
                 Err(why) => writeln!(err, "aerie sitl: photo {} failed: {why}", c.index),
             };
             self.send(&c.message());
+        }
+        if pending == 0 {
+            self.photo_watch = None;
         }
     }
 }
