@@ -762,8 +762,12 @@ mod tests {
 
     #[test]
     fn a_lost_link_a_takeover_and_a_refusal_stop_the_mission_and_are_named() {
-        let cases: [(fn() -> VehicleError, &str); 3] = [
-            (|| VehicleError::LinkLost { silent_s: 1.5 }, "link lost: no heartbeat for 1.5 s"),
+        type MakeError = fn() -> VehicleError;
+        let cases: [(MakeError, &str); 3] = [
+            (
+                || VehicleError::LinkLost { silent_s: 1.5 },
+                "link lost: no heartbeat for 1.5 s",
+            ),
             (
                 || {
                     VehicleError::TakenOver(Failsafe::ModeTakenOver {

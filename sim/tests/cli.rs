@@ -73,3 +73,62 @@ fn fly_on_a_corrupt_or_foreign_floor_map_names_it_and_never_takes_off() {
         assert!(summary["max_altitude_m"].as_f64().unwrap() < 0.1, "it flew");
     }
 }
+
+/// Over MAVLink the autopilot localises itself and its camera takes the photos: the twin's
+/// localiser, kidnap, unknown start and shadows are refused by name, as are a vehicle that is
+/// neither and a connection string the link cannot parse, before anything connects.
+#[test]
+fn fly_over_mavlink_refuses_twin_only_flags_and_a_bad_vehicle_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let mavlink = "mavlink:udpout:127.0.0.1:9";
+    for (args, says) in [
+        (
+            vec!["--vehicle", mavlink, "--localiser", "mcl"],
+            "--localiser mcl is for the twin only",
+        ),
+        (
+            vec![
+                "--vehicle",
+                mavlink,
+                "--localiser",
+                "mcl",
+                "--kidnap",
+                "1,0.5,0",
+            ],
+            "is for the twin only",
+        ),
+        (
+            vec![
+                "--vehicle",
+                mavlink,
+                "--localiser",
+                "mcl",
+                "--unknown-start",
+            ],
+            "is for the twin only",
+        ),
+        (
+            vec!["--vehicle", mavlink, "--shadows"],
+            "--shadows is for the twin only",
+        ),
+        (vec!["--vehicle", "drone"], "give `twin` or `mavlink:ADDR`"),
+        (
+            vec!["--vehicle", "mavlink:udp:127.0.0.1:9"],
+            "--vehicle \"mavlink:udp:127.0.0.1:9\"",
+        ),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_aerie"))
+            .args(["fly", "go to the blue room", "--headless"])
+            .args(&args)
+            .arg("--out")
+            .arg(dir.path().join("out"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(says), "{args:?}: {err}");
+        assert!(
+            !String::from_utf8_lossy(&o.stdout).contains("result:"),
+            "it flew"
+        );
+    }
+}

@@ -30,7 +30,11 @@ impl Emulator {
     fn start(args: &[&str]) -> Self {
         let python = repo_root().join(".venv-mavlink/bin/python");
         // CI runs scripts/setup.sh first: a missing virtualenv is a failure, not a skip.
-        assert!(python.exists(), "run scripts/setup.sh: {}", python.display());
+        assert!(
+            python.exists(),
+            "run scripts/setup.sh: {}",
+            python.display()
+        );
         let mut child = Command::new(python)
             .arg(repo_root().join("agent/tests/mavlink_peer/px4_emulator.py"))
             .args(["--max-s", "40"])
@@ -124,15 +128,24 @@ fn a_link_that_goes_dead_mid_flight_stops_the_agent_and_is_named() {
     let flight = fly_against(&emulator);
     let why = failure(&flight);
     assert!(why.starts_with("link lost: no heartbeat for"), "{why}");
-    assert!(flight.summary.result_line().starts_with("result: failure: link lost"));
+    assert!(flight
+        .summary
+        .result_line()
+        .starts_with("result: failure: link lost"));
     let after = emulator.after_fault();
     assert_eq!(after.fault, "silence");
     // The stream runs until the link is declared lost (1.5 s without a heartbeat, and the
     // last one came at most a beat before the silence), then stops; no command follows.
-    assert!(after.setpoints > 0, "it was streaming when the link died: {after:?}");
+    assert!(
+        after.setpoints > 0,
+        "it was streaming when the link died: {after:?}"
+    );
     assert!(after.last_setpoint_s < 1.5 + 0.3, "{after:?}");
     assert_eq!(after.commands, "none", "{after:?}");
-    assert!(!flight.trajectory.is_empty(), "the telemetry up to the loss is kept");
+    assert!(
+        !flight.trajectory.is_empty(),
+        "the telemetry up to the loss is kept"
+    );
 }
 
 #[test]

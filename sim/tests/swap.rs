@@ -84,7 +84,13 @@ fn the_demo_command_flown_over_mavlink_through_aerie_sitl_matches_the_twin_fligh
     let dir = tempfile::tempdir().unwrap();
     let mut sitl = Killed(
         Command::new(env!("CARGO_BIN_EXE_aerie"))
-            .args(["sitl", "--world", "indoor", "--mavlink", "udpin:127.0.0.1:0"])
+            .args([
+                "sitl",
+                "--world",
+                "indoor",
+                "--mavlink",
+                "udpin:127.0.0.1:0",
+            ])
             .args(["--speed", SPEED, "--seed", "0", "--duration", "600"])
             .arg("--photos")
             .arg(dir.path().join("photos"))
@@ -150,7 +156,11 @@ fn the_demo_command_flown_over_mavlink_through_aerie_sitl_matches_the_twin_fligh
         twin_out.to_str().unwrap(),
     ]);
     let twin_wall_s = began.elapsed().as_secs_f64();
-    assert_eq!(said.lines().last(), Some("result: success"), "twin:\n{said}");
+    assert_eq!(
+        said.lines().last(),
+        Some("result: success"),
+        "twin:\n{said}"
+    );
     let in_twin = summary(&twin_out);
     assert_eq!(in_twin["truth"], "twin");
 
@@ -179,5 +189,8 @@ fn the_demo_command_flown_over_mavlink_through_aerie_sitl_matches_the_twin_fligh
         .and_then(|r| r.split(" ms").next()?.parse().ok())
         .unwrap_or_else(|| panic!("no telemetry gap in {:?}", photos[0]));
     // A third of the 1.5 s after which the agent declares the link lost.
-    assert!(gap_ms < 500.0, "telemetry stalled {gap_ms} ms for the photo");
+    assert!(
+        gap_ms < 500.0,
+        "telemetry stalled {gap_ms} ms for the photo"
+    );
 }

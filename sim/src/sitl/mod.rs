@@ -291,7 +291,10 @@ impl Sitl {
         let done = camera.finished();
         let pending = camera.pending();
         for c in done {
-            let gap_ms = self.photo_watch.as_ref().map_or(0.0, |w| w.longest_gap_s * 1e3);
+            let gap_ms = self
+                .photo_watch
+                .as_ref()
+                .map_or(0.0, |w| w.longest_gap_s * 1e3);
             // Said on stderr: stdout's first line is the address peers read, and nothing else.
             // A closed stderr is no reason to stop flying.
             let mut err = std::io::stderr();

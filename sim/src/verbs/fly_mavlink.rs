@@ -13,7 +13,8 @@
 
 use crate::scene::layout::ceiling_height_m;
 use crate::verbs::fly::{
-    fill_ground_truth, room_at, steps_mission, Flight, PlanFrom, ReadFn, Summary, TrajectoryRow, Truth,
+    fill_ground_truth, room_at, steps_mission, Flight, PlanFrom, ReadFn, Summary, TrajectoryRow,
+    Truth,
 };
 use aerie_agent::executive::{stop_reason, Execution, Executive, ExecutiveConfig, ExecutiveError};
 use aerie_agent::indoor::world::{Cell, World};
@@ -65,7 +66,10 @@ pub fn frame_for(world: &World, start: Cell) -> PlanFrame {
 pub fn geofence_for(world: &World) -> Geofence {
     let side = world.geometry.cell_side_m;
     Geofence::around(
-        [f64::from(world.size.x) * side, f64::from(world.size.y) * side],
+        [
+            f64::from(world.size.x) * side,
+            f64::from(world.size.y) * side,
+        ],
         ceiling_height_m(world),
     )
 }
@@ -177,8 +181,6 @@ fn first_position(vehicle: &mut MavlinkVehicle) -> Result<VehicleState, String> 
                  of its heartbeat"
             ));
         }
-        vehicle
-            .advance(0.02)
-            .map_err(|e| stop_reason(&e))?;
+        vehicle.advance(0.02).map_err(|e| stop_reason(&e))?;
     }
 }

@@ -4,11 +4,11 @@
 
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::io::Outputs;
+use aerie_agent::mavlink::LinkAddress;
 use aerie_sim::render::RenderConfig;
 use aerie_sim::verbs::fly::{fly_steps, Flight, FlyRequest, Kidnap, Localisation};
 use aerie_sim::verbs::fly::{localisation_picture, map_picture};
 use aerie_sim::verbs::fly_mavlink::{fly_steps_mavlink, MavlinkFlyRequest};
-use aerie_agent::mavlink::LinkAddress;
 use aerie_sim::verbs::localisation::{LocaliserChoice, StartKnowledge};
 use anyhow::Context;
 use clap::Args;
