@@ -65,8 +65,8 @@ pub struct SitlCamera {
 }
 
 impl SitlCamera {
-    /// A camera writing into `dir` (created if missing); `outputs` knows the sitl's inputs, so
-    /// no photo replaces one.
+    /// A camera writing into `dir` (created with the first photo, so a sitl that takes none
+    /// leaves nothing behind); `outputs` knows the sitl's inputs, so no photo replaces one.
     pub fn start(
         world: World,
         config: RenderConfig,
@@ -74,7 +74,7 @@ impl SitlCamera {
         outputs: Outputs,
     ) -> Result<Self, String> {
         outputs
-            .create_dir(&dir)
+            .check(&dir)
             .map_err(|e| format!("the photo directory {}: {e}", dir.display()))?;
         // file:// URIs need an absolute path.
         let dir = std::path::absolute(&dir)
@@ -167,6 +167,7 @@ fn shoot(
     rgba.write_to(&mut png, image::ImageFormat::Png)
         .map_err(|e| e.to_string())?;
     let path = dir.join(format!("photo-{}.png", t.index));
+    outputs.create_dir(dir).map_err(|e| e.to_string())?;
     outputs
         .write(&path, &png.into_inner())
         .map_err(|e| e.to_string())?;
