@@ -163,6 +163,17 @@ fn the_demo_command_flown_over_mavlink_through_aerie_sitl_matches_the_twin_fligh
     );
     let in_twin = summary(&twin_out);
     assert_eq!(in_twin["truth"], "twin");
+    // The same outputs either way: trajectory, summary, map and the photo.
+    let files = |dir: &Path| {
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    };
+    assert_eq!(files(&mavlink_out), files(&twin_out));
+    assert!(files(&twin_out).contains(&"map.png".to_string()));
 
     let (a, b) = (final_position(&over_mavlink), final_position(&in_twin));
     let apart_m = (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt();

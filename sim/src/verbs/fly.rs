@@ -123,6 +123,7 @@ pub struct Summary {
     pub final_cell: Option<Cell>,
     pub final_room: Option<String>,
     pub flight_time_s: f64,
+    /// The twin's physics steps (0 over MAVLink: the physics, if any, is on the other end).
     pub physics_steps: u64,
     pub max_altitude_m: f64,
     pub localiser: LocaliserChoice,
