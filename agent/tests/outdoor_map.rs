@@ -250,3 +250,25 @@ fn landmarks_and_plan_verbs_end_to_end() {
         "{err}"
     );
 }
+
+#[test]
+fn an_underground_station_is_a_landmark_but_no_solid_of_the_city() {
+    // Mapped as Manhattan's 34th Street–Herald Square station is: a building polygon under
+    // the street.
+    let xml = SMALL_OSM.replace(
+        r#" <way id="11">"#,
+        r#" <way id="14"><nd ref="2"/><nd ref="3"/><nd ref="4"/><nd ref="2"/>
+  <tag k="building" v="train_station"/><tag k="layer" v="-1"/><tag k="location" v="underground"/><tag k="name" v="Herald Station"/></way>
+ <way id="15"><nd ref="2"/><nd ref="3"/><nd ref="4"/><nd ref="2"/>
+  <tag k="building" v="yes"/><tag k="layer" v="-1"/><tag k="height" v="9"/></way>
+ <way id="11">"#,
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = write_tmp(&dir, "station.osm", xml.as_bytes());
+    let city = map::load(&path, &LoadOptions::default()).unwrap();
+    assert!(city.landmarks.iter().any(|l| l.name == "Herald Station"));
+    let ids: Vec<i64> = city.buildings.iter().map(|b| b.osm_id).collect();
+    // The station is gone; a building with a negative layer but a height (under an
+    // overpass) stays.
+    assert_eq!(ids, [10, 15, 20]);
+}

@@ -86,6 +86,16 @@ pub enum CityFlyError {
     },
     #[error(transparent)]
     Unknown(#[from] aerie_agent::outdoor::planner::UnknownLandmark),
+    #[error(
+        "the start {from:?} is inside a building footprint (or walled in); nothing was flown. \
+         The nearest open ground is {nearest:.6?}, {distance_m:.0} m away: --from {},{}",
+        nearest[0], nearest[1]
+    )]
+    StartInBuilding {
+        from: [f64; 2],
+        nearest: [f64; 2],
+        distance_m: f64,
+    },
     #[error(transparent)]
     Plan(#[from] StreetError),
 }
@@ -247,7 +257,19 @@ pub fn fly_city(
     let (scene, _) = city::load_or_build(&req.osm, Some(region), &req.cache, &bar)?;
     let start_en = city.frame.to_en(req.from);
     let planner = StreetPlanner::new(Scene::from_city(&city), &footprints(&city), req.street)?;
-    let plan = planner.plan(&formula, start_en)?;
+    let plan = planner.plan(&formula, start_en).map_err(|e| match e {
+        StreetError::StartBlocked {
+            nearest, distance_m, ..
+        } => {
+            let [lat, lon, _] = city.frame.to_wgs84([nearest[0], nearest[1], 0.0]);
+            CityFlyError::StartInBuilding {
+                from: req.from,
+                nearest: [(lat * 1e6).round() / 1e6, (lon * 1e6).round() / 1e6],
+                distance_m,
+            }
+        }
+        other => other.into(),
+    })?;
     let avoided = avoided_atoms(&plan.plan.planned);
     let region_named = atom_shapes(&city, &formula)?;
     let marked: Vec<Marked> = region_named

@@ -283,11 +283,24 @@ pub fn extract(
 }
 
 fn is_building(tags: &Tags) -> bool {
-    tag(tags, "building").is_some_and(|v| v != "no")
+    tag(tags, "building").is_some_and(|v| v != "no") && !underground(tags)
 }
 
 fn is_building_part(tags: &Tags) -> bool {
-    tag(tags, "building:part").is_some_and(|v| v != "no")
+    tag(tags, "building:part").is_some_and(|v| v != "no") && !underground(tags)
+}
+
+/// Underground structures are mapped as buildings too (a subway station under Broadway:
+/// `building=train_station`, `location=underground`, `layer=-1`); nothing of them stands in
+/// the street, so they are no solid of the city (they stay landmarks).
+fn underground(tags: &Tags) -> bool {
+    tag(tags, "location").is_some_and(|v| v == "underground")
+        || tag(tags, "building").is_some_and(|v| v == "underground")
+        // A negative layer alone may be a building under an overpass; without a height or
+        // levels it is taken as below ground.
+        || (tag(tags, "layer").and_then(|v| v.trim().parse::<i32>().ok()).is_some_and(|l| l < 0)
+            && tag(tags, "height").is_none()
+            && tag(tags, "building:levels").is_none())
 }
 
 /// A point inside a part, to find the outline it lies in: the mean of its outer ring's

@@ -101,9 +101,16 @@ pub enum StreetError {
     Grid(#[from] PartitionError),
     #[error(
         "the start {start:.1?} (ENU metres) is inside a building footprint, or walled in closer than \
-         {clearance_m} m; start in a street or a square"
+         {clearance_m} m; start in a street or a square (the nearest open point is {nearest:.1?}, \
+         {distance_m:.0} m away)"
     )]
-    StartBlocked { start: P2, clearance_m: f64 },
+    StartBlocked {
+        start: P2,
+        clearance_m: f64,
+        /// The nearest free square's centre, and how far it is.
+        nearest: P2,
+        distance_m: f64,
+    },
     #[error("the start {start:.1?} (ENU metres) is outside the region {bounds:.1?}")]
     StartOutside { start: P2, bounds: [P2; 2] },
     #[error(transparent)]
@@ -310,17 +317,21 @@ impl StreetPlanner {
         // pavement) is not: the drone climbs where it stands and the path begins at the
         // nearest free square, which must be near.
         let near = self.config.clearance_m + 2.0 * self.config.grid_m;
-        let nearest_free = self
-            .planner
-            .graph
+        let graph = &self.planner.graph;
+        let nearest = graph
             .cells
             .iter()
-            .map(|c| geom::dist(c.site, start_en))
-            .fold(f64::INFINITY, f64::min);
-        if self.square_of(start_en).is_some_and(|q| self.over_roof[q]) || nearest_free > near {
+            .filter(|c| self.square_of(c.site).is_some_and(|q| !self.over_roof[q]))
+            .map(|c| c.site)
+            .min_by(|a, b| geom::dist(*a, start_en).total_cmp(&geom::dist(*b, start_en)))
+            .expect("a street grid has free squares");
+        let distance_m = geom::dist(nearest, start_en);
+        if self.square_of(start_en).is_some_and(|q| self.over_roof[q]) || distance_m > near {
             return Err(StreetError::StartBlocked {
                 start: start_en,
                 clearance_m: self.config.clearance_m,
+                nearest,
+                distance_m,
             });
         }
         let mut plan = self.planner.plan(formula, start_en)?;

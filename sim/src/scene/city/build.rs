@@ -9,7 +9,7 @@ use indicatif::ProgressBar;
 
 /// The builder's version: part of the cache key, so a scene built by older code is rebuilt.
 /// Bump it whenever the geometry or the colours change.
-pub const BUILDER_VERSION: u32 = 2;
+pub const BUILDER_VERSION: u32 = 3;
 
 /// Grass-grey ground at z = 0 (no roof or drawn underside is ever there).
 const GROUND: [u8; 4] = [150, 158, 140, 255];
