@@ -510,7 +510,14 @@ impl Run<'_> {
     fn wait_for_landing(&mut self, start_s: f64) -> Result<StepReport, ExecutiveError> {
         let height = self.vehicle.state()?.position_m[2];
         let timeout_s = self.cfg.timeout_for(height);
-        self.wait_within(|s| s.on_ground, "land".into(), start_s, None, None, timeout_s)
+        self.wait_within(
+            |s| s.on_ground,
+            "land".into(),
+            start_s,
+            None,
+            None,
+            timeout_s,
+        )
     }
 
     /// Ticks until `done`, the step timeout (scaled by the distance to the goal), or (with a
@@ -923,7 +930,9 @@ mod tests {
             let err = Executive::new(ExecutiveConfig::default())
                 .execute(&p, 0.5, &mut v, &mut |_| {})
                 .expect_err("the mission cannot go on");
-            let ExecutiveError::Vehicle(e) = &err;
+            let ExecutiveError::Vehicle(e) = &err else {
+                panic!("{err}");
+            };
             assert!(stop_reason(e).starts_with(named), "{}", stop_reason(e));
             // It stopped at the first error: no landing, no hold, nothing after it.
             assert_eq!(v.commands_after, 0, "{named}");
@@ -1025,7 +1034,11 @@ mod frame_tests {
             .unwrap();
         assert!(e.succeeded(), "{:?}", e.failure);
         let [x, y, z] = v.sent[0];
-        assert!((x - 100.0).abs() < 0.01 && (y - 50.0).abs() < 0.01 && z == 30.0, "{:?}", v.sent);
+        assert!(
+            (x - 100.0).abs() < 0.01 && (y - 50.0).abs() < 0.01 && z == 30.0,
+            "{:?}",
+            v.sent
+        );
         assert!(angle_between(e.plan_end_state.attitude_rad[2], 90f64.to_radians()) < 1e-9);
         // Without an origin the plan is refused before anything moves.
         let mut v = Teleport::default();

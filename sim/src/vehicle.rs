@@ -107,7 +107,8 @@ impl SimVehicle {
             airframe.gains,
             DVec3::new(start_en[0], start_en[1], z),
         );
-        physics.drone_mut(drone).autopilot = Autopilot::new(airframe.waypoint_pass_m, airframe.landing_aim_m);
+        physics.drone_mut(drone).autopilot =
+            Autopilot::new(airframe.waypoint_pass_m, airframe.landing_aim_m);
         let hazard_names = scene
             .buildings
             .iter()
@@ -137,7 +138,9 @@ impl SimVehicle {
 
     /// What hazard `index` is ("building way 123").
     pub fn hazard_name(&self, index: usize) -> &str {
-        self.hazard_names.get(index).map_or("a hazard", String::as_str)
+        self.hazard_names
+            .get(index)
+            .map_or("a hazard", String::as_str)
     }
 
     pub fn with_camera(mut self, camera: Box<dyn OnboardCamera>) -> Self {

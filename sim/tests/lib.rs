@@ -1,6 +1,7 @@
 //! The twin's flight tests, fly's judge, the `aerie` CLI's refusals, `aerie sitl`, and `aerie
 //! fly` over MAVLink: one binary, one module per concern. Only `swap` renders (its photo).
 
+mod city;
 mod cli;
 mod flight;
 mod fly_mavlink;

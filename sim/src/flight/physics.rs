@@ -318,7 +318,11 @@ impl TwinPhysics {
                 .contact_pairs_with(d.collider)
                 .filter(|p| p.has_any_active_contact())
                 .filter_map(|p| {
-                    let other = if p.collider1 == d.collider { p.collider2 } else { p.collider1 };
+                    let other = if p.collider1 == d.collider {
+                        p.collider2
+                    } else {
+                        p.collider1
+                    };
                     self.hazards.get(&other).copied()
                 })
                 .collect();

@@ -197,8 +197,12 @@ pub struct CityFlight {
     pub marked: Vec<Marked>,
 }
 
+/// Each atom of a formula with the landmarks it names: (name, shape).
+type NamedShapes = [(String, Vec<(String, Shape)>)];
+type AtomShapes = Vec<(String, Vec<(String, Shape)>)>;
+
 /// The landmarks each atom names on `map`, by the planner's name index.
-fn atom_shapes(map: &CityMap, formula: &Formula) -> Result<Vec<(String, Vec<(String, Shape)>)>, CityFlyError> {
+fn atom_shapes(map: &CityMap, formula: &Formula) -> Result<AtomShapes, CityFlyError> {
     let scene = Scene::from_city(map);
     let names = NameIndex::new(&scene);
     formula
@@ -208,7 +212,12 @@ fn atom_shapes(map: &CityMap, formula: &Formula) -> Result<Vec<(String, Vec<(Str
             let found = names.resolve(&atom)?;
             let shapes = found
                 .iter()
-                .map(|&i| (scene.landmarks[i].name.clone(), scene.landmarks[i].shape.clone()))
+                .map(|&i| {
+                    (
+                        scene.landmarks[i].name.clone(),
+                        scene.landmarks[i].shape.clone(),
+                    )
+                })
                 .collect();
             Ok((atom, shapes))
         })
@@ -259,7 +268,9 @@ pub fn fly_city(
     let planner = StreetPlanner::new(Scene::from_city(&city), &footprints(&city), req.street)?;
     let plan = planner.plan(&formula, start_en).map_err(|e| match e {
         StreetError::StartBlocked {
-            nearest, distance_m, ..
+            nearest,
+            distance_m,
+            ..
         } => {
             let [lat, lon, _] = city.frame.to_wgs84([nearest[0], nearest[1], 0.0]);
             CityFlyError::StartInBuilding {
@@ -285,13 +296,20 @@ pub fn fly_city(
         .collect();
     let camera = camera.map(|make| make(&scene, &marked));
     let photographing = camera.is_some();
-    let (vehicle_plan, photo_targets) = vehicle_plan(&planner, &plan, req.street.cruise_alt_m, photographing);
+    let (vehicle_plan, photo_targets) =
+        vehicle_plan(&planner, &plan, req.street.cruise_alt_m, photographing);
     let mut vehicle = SimVehicle::in_city(&scene, start_en, &Airframe::camera_drone(), req.seed);
     if let Some(c) = camera {
         vehicle = vehicle.with_camera(c);
     }
-    let executive = Executive::new(ExecutiveConfig::outdoor(CAMERA_DRONE_CRUISE_M_S)).with_origin(city.frame.clone());
-    let outcome = executive.execute(&vehicle_plan, req.street.cruise_alt_m, &mut vehicle, &mut |_| {});
+    let executive =
+        Executive::new(ExecutiveConfig::outdoor(CAMERA_DRONE_CRUISE_M_S)).with_origin(city.frame);
+    let outcome = executive.execute(
+        &vehicle_plan,
+        req.street.cruise_alt_m,
+        &mut vehicle,
+        &mut |_| {},
+    );
     let truth = vehicle.truth_track().to_vec();
     let trajectory: Vec<CityRow> = truth.iter().map(|s| row(&city, s)).collect();
     let collisions: Vec<CityCollision> = vehicle
@@ -306,10 +324,18 @@ pub fn fly_city(
         .collect();
     let (execution, flight_error) = match outcome {
         Ok(e) => (Some(e), None),
-        Err(ExecutiveError::Vehicle(VehicleError::Collision(why))) => (None, Some(format!("collision: {why}"))),
+        Err(ExecutiveError::Vehicle(VehicleError::Collision(why))) => {
+            (None, Some(format!("collision: {why}")))
+        }
         Err(e) => (None, Some(e.to_string())),
     };
-    let judged = judge(&formula, &region_named, &avoided, &truth, req.street.visit_distance_m);
+    let judged = judge(
+        &formula,
+        &region_named,
+        &avoided,
+        &truth,
+        req.street.visit_distance_m,
+    );
     let mut summary = CitySummary {
         osm: req.osm.clone(),
         command,
@@ -330,7 +356,10 @@ pub fn fly_city(
                 [lat, lon, req.street.cruise_alt_m]
             })
             .collect(),
-        steps: execution.as_ref().map(|e| e.steps.clone()).unwrap_or_default(),
+        steps: execution
+            .as_ref()
+            .map(|e| e.steps.clone())
+            .unwrap_or_default(),
         photos: Vec::new(),
         formula_satisfied: judged.satisfied,
         collisions,
@@ -360,7 +389,13 @@ pub fn fly_city(
             photos.push(p.image.clone());
         }
     }
-    summary.result = verdict(&summary, execution.as_ref(), flight_error, photographing, photo_targets.len());
+    summary.result = verdict(
+        &summary,
+        execution.as_ref(),
+        flight_error,
+        photographing,
+        photo_targets.len(),
+    );
     Ok(CityFlight {
         summary,
         trajectory,
@@ -376,11 +411,15 @@ pub fn fly_city(
 fn choose_region(
     req: &CityFlyRequest,
     whole: &CityMap,
-    named: &[(String, Vec<(String, Shape)>)],
+    named: &NamedShapes,
 ) -> Result<Region, CityFlyError> {
     let start = whole.frame.to_en(req.from);
     let points: Vec<P2> = std::iter::once(start)
-        .chain(named.iter().flat_map(|(_, shapes)| shapes.iter().flat_map(|(_, s)| shape_points(s))))
+        .chain(
+            named
+                .iter()
+                .flat_map(|(_, shapes)| shapes.iter().flat_map(|(_, s)| shape_points(s))),
+        )
         .collect();
     match req.region {
         Some(r) => {
@@ -389,9 +428,9 @@ fn choose_region(
                 .iter()
                 .flat_map(|(_, shapes)| shapes)
                 .filter(|(_, s)| {
-                    shape_points(s)
-                        .iter()
-                        .any(|p| (p[0] - c[0]).abs() > r.half_size_m || (p[1] - c[1]).abs() > r.half_size_m)
+                    shape_points(s).iter().any(|p| {
+                        (p[0] - c[0]).abs() > r.half_size_m || (p[1] - c[1]).abs() > r.half_size_m
+                    })
                 })
                 .map(|(name, _)| name.clone())
                 .collect();
@@ -441,7 +480,9 @@ fn vehicle_plan(
             let aim = nearest_point(*p, &l.shape);
             let heading = (aim[1] - p[1]).atan2(aim[0] - p[0]).to_degrees();
             if photographing {
-                steps.push(PlanStep::Face { heading_deg: heading });
+                steps.push(PlanStep::Face {
+                    heading_deg: heading,
+                });
                 steps.push(PlanStep::TakePhoto);
                 targets.push((atom.clone(), l.name.clone()));
             }
@@ -462,7 +503,10 @@ fn nearest_point(p: P2, shape: &Shape) -> P2 {
     let pts = shape_points(shape);
     let centroid = {
         let n = pts.len().max(1) as f64;
-        [pts.iter().map(|q| q[0]).sum::<f64>() / n, pts.iter().map(|q| q[1]).sum::<f64>() / n]
+        [
+            pts.iter().map(|q| q[0]).sum::<f64>() / n,
+            pts.iter().map(|q| q[1]).sum::<f64>() / n,
+        ]
     };
     if shape_distance(p, shape) < 1.0 {
         return centroid;
@@ -484,7 +528,7 @@ struct Judged {
 /// without the stutter), and the avoided footprints entered.
 fn judge(
     formula: &Formula,
-    named: &[(String, Vec<(String, Shape)>)],
+    named: &NamedShapes,
     avoided: &BTreeSet<String>,
     truth: &[VehicleState],
     visit_m: f64,
@@ -496,7 +540,10 @@ fn judge(
         let p = [s.position_m[0], s.position_m[1]];
         let mut step = trace::Step::new();
         for (atom, shapes) in named {
-            if let Some((name, _)) = shapes.iter().find(|(_, sh)| shape_distance(p, sh) <= visit_m) {
+            if let Some((name, _)) = shapes
+                .iter()
+                .find(|(_, sh)| shape_distance(p, sh) <= visit_m)
+            {
                 step.insert(atom.clone());
                 if !avoided.contains(atom) && !visits.iter().any(|v| &v.atom == atom) {
                     visits.push(Visit {
@@ -555,16 +602,28 @@ fn verdict(
         ));
     }
     if !s.avoided_entered.is_empty() {
-        return Err(format!("entered {}, which the command avoids", s.avoided_entered.join(", ")));
+        return Err(format!(
+            "entered {}, which the command avoids",
+            s.avoided_entered.join(", ")
+        ));
     }
     if !s.formula_satisfied {
-        return Err(format!("the flown trajectory does not satisfy {}", s.formula));
+        return Err(format!(
+            "the flown trajectory does not satisfy {}",
+            s.formula
+        ));
     }
     if !e.final_state.on_ground {
-        return Err(format!("did not touch down: still in the air at {:.1?}", e.final_state.position_m));
+        return Err(format!(
+            "did not touch down: still in the air at {:.1?}",
+            e.final_state.position_m
+        ));
     }
     if photographing && s.photos.len() != photos_planned {
-        return Err(format!("took {} photo(s), the plan has {photos_planned}", s.photos.len()));
+        return Err(format!(
+            "took {} photo(s), the plan has {photos_planned}",
+            s.photos.len()
+        ));
     }
     Ok(())
 }
@@ -597,7 +656,12 @@ fn row(city: &CityMap, s: &VehicleState) -> CityRow {
 pub fn flown_geojson(flight: &CityFlight) -> serde_json::Value {
     let city = &flight.city;
     let line = |pts: Vec<[f64; 2]>| serde_json::json!({"type": "LineString", "coordinates": pts});
-    let flown: Vec<[f64; 2]> = flight.trajectory.iter().step_by(10).map(|r| [r.lon, r.lat]).collect();
+    let flown: Vec<[f64; 2]> = flight
+        .trajectory
+        .iter()
+        .step_by(10)
+        .map(|r| [r.lon, r.lat])
+        .collect();
     let planned: Vec<[f64; 2]> = flight
         .summary
         .planned_waypoints

@@ -51,14 +51,26 @@ pub fn outdoor() -> Result<
         .map_err(|e| format!("cannot load the {} translator: {e}", kind.label()))?;
     let encoder = SentenceEncoder::load_default()
         .map_err(|e| format!("cannot load the sentence encoder: {e}"))?;
-    Ok(move |command: &str, city: &aerie_agent::outdoor::map::CityMap| {
-        let tags = aerie_agent::outdoor::map::export::name_to_tags(city);
-        let json = serde_json::to_string(&tags).map_err(|e| e.to_string())?;
-        let map = LandmarkMap::from_json(&json).map_err(|e| e.to_string())?;
-        let index = LandmarkIndex::build(map, Some(&encoder), Some(&cache_root().join("landmark-embeddings")))
+    Ok(
+        move |command: &str, city: &aerie_agent::outdoor::map::CityMap| {
+            let tags = aerie_agent::outdoor::map::export::name_to_tags(city);
+            let json = serde_json::to_string(&tags).map_err(|e| e.to_string())?;
+            let map = LandmarkMap::from_json(&json).map_err(|e| e.to_string())?;
+            let index = LandmarkIndex::build(
+                map,
+                Some(&encoder),
+                Some(&cache_root().join("landmark-embeddings")),
+            )
             .map_err(|e| e.to_string())?;
-        let g = ground(&translator, ResolverKind::Hybrid, &index, Some(&encoder), command)
+            let g = ground(
+                &translator,
+                ResolverKind::Hybrid,
+                &index,
+                Some(&encoder),
+                command,
+            )
             .map_err(|e| e.to_string())?;
-        Ok(g.grounded)
-    })
+            Ok(g.grounded)
+        },
+    )
 }

@@ -193,7 +193,8 @@ impl StreetPlanner {
             }
             .into());
         }
-        let centre = |x: usize, y: usize| [lo[0] + (x as f64 + 0.5) * s, lo[1] + (y as f64 + 0.5) * s];
+        let centre =
+            |x: usize, y: usize| [lo[0] + (x as f64 + 0.5) * s, lo[1] + (y as f64 + 0.5) * s];
         let keep_off = config.clearance_m + s * std::f64::consts::FRAC_1_SQRT_2;
         let mut blocked = vec![false; nx * ny];
         let mut over_roof = vec![false; nx * ny];
@@ -215,8 +216,8 @@ impl StreetPlanner {
                     let inside = b.contains(p);
                     over_roof[y * nx + x] |= inside;
                     if layer && !blocked[y * nx + x] {
-                        blocked[y * nx + x] = inside
-                            || b.rings.iter().any(|r| ring_distance(p, r) < keep_off);
+                        blocked[y * nx + x] =
+                            inside || b.rings.iter().any(|r| ring_distance(p, r) < keep_off);
                     }
                 }
             }
@@ -243,7 +244,9 @@ impl StreetPlanner {
         }
         let mut edges = vec![Vec::new(); cells.len()];
         let free = |x: i64, y: i64| {
-            (0..nx as i64).contains(&x) && (0..ny as i64).contains(&y) && !blocked[y as usize * nx + x as usize]
+            (0..nx as i64).contains(&x)
+                && (0..ny as i64).contains(&y)
+                && !blocked[y as usize * nx + x as usize]
         };
         for y in 0..ny as i64 {
             for x in 0..nx as i64 {
@@ -254,7 +257,9 @@ impl StreetPlanner {
                     let (x2, y2) = (x + dx, y + dy);
                     // A diagonal only where both squares beside it are free, so the move stays
                     // in free squares.
-                    if !free(x2, y2) || (dx != 0 && dy != 0 && !(free(x + dx, y) && free(x, y + dy))) {
+                    if !free(x2, y2)
+                        || (dx != 0 && dy != 0 && !(free(x + dx, y) && free(x, y + dy)))
+                    {
                         continue;
                     }
                     let j = cell_of[y2 as usize * nx + x2 as usize].expect("free");
@@ -306,7 +311,10 @@ impl StreetPlanner {
     /// shortened by line of sight, ending over open ground.
     pub fn plan(&self, formula: &Formula, start_en: P2) -> Result<StreetPlan, StreetError> {
         let bounds = self.planner.scene.bounds;
-        let inside = |p: P2| (bounds[0][0]..=bounds[1][0]).contains(&p[0]) && (bounds[0][1]..=bounds[1][1]).contains(&p[1]);
+        let inside = |p: P2| {
+            (bounds[0][0]..=bounds[1][0]).contains(&p[0])
+                && (bounds[0][1]..=bounds[1][1]).contains(&p[1])
+        };
         if !inside(start_en) {
             return Err(StreetError::StartOutside {
                 start: start_en,
@@ -371,10 +379,18 @@ impl StreetPlanner {
     /// nearest free square over open ground; with `same_letter`, only through squares that
     /// read the last one's letter (so the formula's verdict at the end is unchanged). Returns
     /// whether the path now ends over open ground.
-    fn land_in_the_open(&self, plan: &mut OutdoorPlan, letters: &[Letter], same_letter: bool) -> bool {
+    fn land_in_the_open(
+        &self,
+        plan: &mut OutdoorPlan,
+        letters: &[Letter],
+        same_letter: bool,
+    ) -> bool {
         let graph = &self.planner.graph;
         let last = *plan.cells.last().expect("a path has a cell");
-        let roof = |c: u32| self.square_of(graph.cells[c as usize].site).is_some_and(|q| self.over_roof[q]);
+        let roof = |c: u32| {
+            self.square_of(graph.cells[c as usize].site)
+                .is_some_and(|q| self.over_roof[q])
+        };
         if !roof(last) {
             return true;
         }
@@ -429,7 +445,12 @@ impl StreetPlanner {
         let graph = &self.planner.graph;
         let site = |c: u32| graph.cells[c as usize].site;
         let cells = &plan.cells;
-        let keep: Vec<usize> = plan.visited.values().flatten().map(|&(_, step)| step).collect();
+        let keep: Vec<usize> = plan
+            .visited
+            .values()
+            .flatten()
+            .map(|&(_, step)| step)
+            .collect();
         let mut corners = vec![0usize];
         let mut from = 0usize;
         while from + 1 < cells.len() {
@@ -442,8 +463,18 @@ impl StreetPlanner {
                 if keep.contains(&(to - 1)) && to - 1 > from {
                     break;
                 }
-                let a = if from == 0 { plan.waypoints_en[0] } else { site(cells[from]) };
-                if self.in_view(a, site(cells[to]), letters[cells[from] as usize], letters[cells[to] as usize], letters) {
+                let a = if from == 0 {
+                    plan.waypoints_en[0]
+                } else {
+                    site(cells[from])
+                };
+                if self.in_view(
+                    a,
+                    site(cells[to]),
+                    letters[cells[from] as usize],
+                    letters[cells[to] as usize],
+                    letters,
+                ) {
                     best = to;
                 }
             }
@@ -464,27 +495,46 @@ impl StreetPlanner {
 
     /// Whether the straight flight `a -> b` stays in free squares that read `letter`, except
     /// for the last stretch, in `b`'s square, which reads `end_letter`.
-    fn in_view(&self, a: P2, b: P2, letter: Letter, end_letter: Letter, letters: &[Letter]) -> bool {
-        let n = (geom::dist(a, b) / (self.config.grid_m / 4.0)).ceil().max(1.0) as usize;
+    fn in_view(
+        &self,
+        a: P2,
+        b: P2,
+        letter: Letter,
+        end_letter: Letter,
+        letters: &[Letter],
+    ) -> bool {
+        let n = (geom::dist(a, b) / (self.config.grid_m / 4.0))
+            .ceil()
+            .max(1.0) as usize;
         let end = self.cell_at(b);
         (0..=n).all(|k| {
             let t = k as f64 / n as f64;
             let p = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
             match self.cell_at(p) {
                 None => false,
-                Some(c) if Some(c) == end => letters[c as usize] == end_letter || letters[c as usize] == letter,
+                Some(c) if Some(c) == end => {
+                    letters[c as usize] == end_letter || letters[c as usize] == letter
+                }
                 Some(c) => letters[c as usize] == letter,
             }
         })
     }
 
     /// The atoms true at `p` (within the visit distance of a landmark they name).
-    pub fn atoms_at(&self, p: P2, atoms: &[String], atom_landmarks: &[Vec<usize>]) -> crate::ltl::trace::Step {
+    pub fn atoms_at(
+        &self,
+        p: P2,
+        atoms: &[String],
+        atom_landmarks: &[Vec<usize>],
+    ) -> crate::ltl::trace::Step {
         let d = self.config.visit_distance_m;
         atoms
             .iter()
             .zip(atom_landmarks)
-            .filter(|(_, ls)| ls.iter().any(|&l| shape_distance(p, &self.planner.scene.landmarks[l].shape) <= d))
+            .filter(|(_, ls)| {
+                ls.iter()
+                    .any(|&l| shape_distance(p, &self.planner.scene.landmarks[l].shape) <= d)
+            })
             .map(|(a, _)| a.clone())
             .collect()
     }
@@ -492,7 +542,9 @@ impl StreetPlanner {
 
 /// Distance from `p` to a ring's boundary.
 fn ring_distance(p: P2, ring: &[P2]) -> f64 {
-    geom::edges(ring).map(|(a, b)| segment_distance(p, a, b)).fold(f64::INFINITY, f64::min)
+    geom::edges(ring)
+        .map(|(a, b)| segment_distance(p, a, b))
+        .fold(f64::INFINITY, f64::min)
 }
 
 fn segment_distance(p: P2, a: P2, b: P2) -> f64 {
@@ -513,12 +565,22 @@ pub fn shape_distance(p: P2, shape: &Shape) -> f64 {
         Shape::Line(pts) => pts
             .windows(2)
             .map(|w| segment_distance(p, w[0], w[1]))
-            .fold(if pts.len() == 1 { geom::dist(p, pts[0]) } else { f64::INFINITY }, f64::min),
+            .fold(
+                if pts.len() == 1 {
+                    geom::dist(p, pts[0])
+                } else {
+                    f64::INFINITY
+                },
+                f64::min,
+            ),
         Shape::Area(rings) => {
             if rings.iter().any(|r| geom::point_in_ring(p, r)) {
                 0.0
             } else {
-                rings.iter().map(|r| ring_distance(p, r)).fold(f64::INFINITY, f64::min)
+                rings
+                    .iter()
+                    .map(|r| ring_distance(p, r))
+                    .fold(f64::INFINITY, f64::min)
             }
         }
     }

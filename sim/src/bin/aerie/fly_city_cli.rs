@@ -7,7 +7,7 @@ use aerie_agent::outdoor::map::Region;
 use aerie_agent::outdoor::planner::streets::StreetConfig;
 use aerie_agent::picture::outdoor::{draw, OutdoorPlanView};
 use aerie_sim::scene::city::{self, CachePolicy};
-use aerie_sim::verbs::fly_city::{fly_city, flown_geojson, CityFlight, CityFlyRequest, CityTask};
+use aerie_sim::verbs::fly_city::{flown_geojson, fly_city, CityFlight, CityFlyRequest, CityTask};
 use anyhow::Context;
 use clap::Args;
 use std::collections::BTreeSet;
@@ -53,7 +53,9 @@ pub fn run(
     out: &Path,
     headless: bool,
 ) -> anyhow::Result<()> {
-    let from = a.from.context("--osm needs --from LAT,LON (the take-off point)")?;
+    let from = a
+        .from
+        .context("--osm needs --from LAT,LON (the take-off point)")?;
     let task = match (command, &a.ltl) {
         (Some(_), Some(_)) => anyhow::bail!("give a command or --ltl, not both"),
         (Some(c), None) => CityTask::Command(c),
@@ -64,11 +66,20 @@ pub fn run(
         (Some(c), h) => Some(Region::square(c, h.unwrap_or(300.0))),
         (None, _) => None,
     };
-    for (what, v) in [("--cruise-alt", a.cruise_alt), ("--visit-distance", a.visit_distance)] {
-        anyhow::ensure!(v.is_finite() && v > 0.0, "{what} must be a positive number of metres, not {v}");
+    for (what, v) in [
+        ("--cruise-alt", a.cruise_alt),
+        ("--visit-distance", a.visit_distance),
+    ] {
+        anyhow::ensure!(
+            v.is_finite() && v > 0.0,
+            "{what} must be a positive number of metres, not {v}"
+        );
     }
     if let Some(h) = a.half_size {
-        anyhow::ensure!(h.is_finite() && h > 0.0, "--half-size must be a positive number of metres, not {h}");
+        anyhow::ensure!(
+            h.is_finite() && h > 0.0,
+            "--half-size must be a positive number of metres, not {h}"
+        );
     }
     let outputs = Outputs::new([osm]);
     let fixed = ["trajectory.csv", "summary.json", "map.png", "flown.geojson"].map(|f| out.join(f));
@@ -85,7 +96,11 @@ pub fn run(
         task,
         street,
         seed,
-        cache: CachePolicy::Use(a.cache_dir.clone().unwrap_or_else(city::cache::default_cache_dir)),
+        cache: CachePolicy::Use(
+            a.cache_dir
+                .clone()
+                .unwrap_or_else(city::cache::default_cache_dir),
+        ),
     };
     let ground = aerie_sim::verbs::grounding::outdoor().map_err(anyhow::Error::msg)?;
     let flight = fly_city(&req, &ground, None)?;
@@ -113,7 +128,10 @@ pub fn run(
         s.formula_satisfied,
         s.collisions.len()
     );
-    println!("wrote {} (open map.png for the flight seen from above)", out.display());
+    println!(
+        "wrote {} (open map.png for the flight seen from above)",
+        out.display()
+    );
     println!("{}", s.result_line());
     let _ = headless;
     if s.result.is_err() {
@@ -135,7 +153,10 @@ pub fn write_outputs(flight: &CityFlight, dir: &Path, outputs: &Outputs) -> anyh
         (serde_json::to_string_pretty(&flown_geojson(flight))? + "\n").as_bytes(),
     )?;
     for (i, image) in flight.photos.iter().enumerate() {
-        outputs.write(&dir.join(format!("photo-{i}.png")), &crate::fly_cli::png_bytes(image)?)?;
+        outputs.write(
+            &dir.join(format!("photo-{i}.png")),
+            &crate::fly_cli::png_bytes(image)?,
+        )?;
     }
     let mut json = serde_json::to_value(&flight.summary)?;
     json["result"] = serde_json::Value::String(flight.summary.result_line());
@@ -144,7 +165,12 @@ pub fn write_outputs(flight: &CityFlight, dir: &Path, outputs: &Outputs) -> anyh
         (serde_json::to_string_pretty(&json)? + "\n").as_bytes(),
     )?;
     let index_of = |name: &str| flight.city.landmarks.iter().position(|l| l.name == name);
-    let avoided: BTreeSet<usize> = flight.marked.iter().filter(|m| m.avoided).filter_map(|m| index_of(&m.name)).collect();
+    let avoided: BTreeSet<usize> = flight
+        .marked
+        .iter()
+        .filter(|m| m.avoided)
+        .filter_map(|m| index_of(&m.name))
+        .collect();
     let visited: BTreeSet<usize> = flight
         .summary
         .landmarks_visited
@@ -153,7 +179,11 @@ pub fn write_outputs(flight: &CityFlight, dir: &Path, outputs: &Outputs) -> anyh
         .collect();
     let planned: Vec<[f64; 2]> = flight.plan.plan.waypoints_en.clone();
     let flown: Vec<[f64; 2]> = flight.trajectory.iter().map(|r| [r.x_m, r.y_m]).collect();
-    let title = format!("{}   {}", flight.summary.formula, flight.summary.result_line());
+    let title = format!(
+        "{}   {}",
+        flight.summary.formula,
+        flight.summary.result_line()
+    );
     draw(&OutdoorPlanView {
         city: &flight.city,
         path_en: &planned,

@@ -23,7 +23,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Verb {
     /// Ground, plan and fly a command; write photos, trajectory and summary.
-    Fly(fly_cli::FlyArgs),
+    Fly(Box<fly_cli::FlyArgs>),
     /// Record the downward camera's frames of a flight with their ground truth (for
     /// `aerie-agent bench localise`).
     RecordFrames(record_cli::RecordArgs),
@@ -36,7 +36,7 @@ enum Verb {
 
 fn main() -> std::process::ExitCode {
     let result = match Cli::parse().verb {
-        Verb::Fly(args) => fly_cli::run(args),
+        Verb::Fly(args) => fly_cli::run(*args),
         Verb::Bench(verb) => bench_cli::run(verb),
         Verb::RecordFrames(args) => record_cli::run(args),
         Verb::Sitl(args) => sitl_cli::run(args),

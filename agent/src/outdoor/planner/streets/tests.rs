@@ -35,7 +35,10 @@ fn flown(waypoints: &[P2]) -> Vec<P2> {
         let n = (geom::dist(w[0], w[1]) / 0.5).ceil().max(1.0) as usize;
         out.extend((1..=n).map(|k| {
             let t = k as f64 / n as f64;
-            [w[0][0] + t * (w[1][0] - w[0][0]), w[0][1] + t * (w[1][1] - w[0][1])]
+            [
+                w[0][0] + t * (w[1][0] - w[0][0]),
+                w[0][1] + t * (w[1][1] - w[0][1]),
+            ]
         }));
     }
     out
@@ -61,7 +64,10 @@ fn walled_town() -> (Scene, Vec<Footprint>) {
     let mut buildings = Vec::new();
     for x0 in [-100.0, -60.0, -20.0, 20.0, 46.0, 86.0] {
         let x1 = if x0 == 20.0 { 34.0 } else { x0 + 40.0 };
-        buildings.push(tower(vec![[x0, -10.0], [x1, -10.0], [x1, 10.0], [x0, 10.0]], 60.0));
+        buildings.push(tower(
+            vec![[x0, -10.0], [x1, -10.0], [x1, 10.0], [x0, 10.0]],
+            60.0,
+        ));
     }
     let scene = Scene {
         bounds: [[-100.0, -100.0], [126.0, 100.0]],
@@ -76,7 +82,9 @@ fn walled_town() -> (Scene, Vec<Footprint>) {
 fn atoms_trace(p: &StreetPlanner, formula: &Formula, path: &[P2]) -> Vec<trace::Step> {
     let atoms: Vec<String> = formula.atoms().into_iter().collect();
     let grounded = p.planner.ground(&atoms).unwrap();
-    path.iter().map(|&q| p.atoms_at(q, &atoms, &grounded)).collect()
+    path.iter()
+        .map(|&q| p.atoms_at(q, &atoms, &grounded))
+        .collect()
 }
 
 #[test]
@@ -91,7 +99,10 @@ fn the_path_goes_through_the_gap_and_keeps_its_clearance_from_every_wall() {
         .iter()
         .map(|&q| clearance(q, &buildings))
         .fold(f64::INFINITY, f64::min);
-    assert!(worst >= cfg.clearance_m - 1e-6, "came within {worst:.2} m of a wall");
+    assert!(
+        worst >= cfg.clearance_m - 1e-6,
+        "came within {worst:.2} m of a wall"
+    );
     // The only way north is the gap between x = 34 and x = 46.
     let crossing = path
         .windows(2)
@@ -100,11 +111,18 @@ fn the_path_goes_through_the_gap_and_keeps_its_clearance_from_every_wall() {
     assert!((34.0..46.0).contains(&crossing[1][0]), "{crossing:?}");
     assert!(trace::satisfies(&f, &atoms_trace(&p, &f, &path)));
     // Shortened: a handful of corners, not one per grid square.
-    assert!(plan.plan.waypoints_en.len() < 10, "{}", plan.plan.waypoints_en.len());
+    assert!(
+        plan.plan.waypoints_en.len() < 10,
+        "{}",
+        plan.plan.waypoints_en.len()
+    );
     let (atom, _, at) = plan.visits()[0].clone();
     assert_eq!(atom, "cafe");
     let d = geom::dist(plan.plan.waypoints_en[at], [0.0, 60.0]);
-    assert!(d <= cfg.visit_distance_m, "the photo spot is {d:.1} m from the cafe");
+    assert!(
+        d <= cfg.visit_distance_m,
+        "the photo spot is {d:.1} m from the cafe"
+    );
 }
 
 #[test]
@@ -119,7 +137,10 @@ fn going_to_a_place_but_avoiding_another_never_comes_near_the_avoided_one() {
         .iter()
         .map(|&q| shape_distance(q, &bank))
         .fold(f64::INFINITY, f64::min);
-    assert!(nearest > StreetConfig::default().visit_distance_m, "{nearest:.1} m");
+    assert!(
+        nearest > StreetConfig::default().visit_distance_m,
+        "{nearest:.1} m"
+    );
     let trace = atoms_trace(&p, &f, &path);
     assert!(trace.iter().any(|s| s.contains("cafe")));
 }
@@ -145,7 +166,9 @@ fn low_buildings_are_flown_over_but_never_landed_on() {
         landmarks: vec![landmark("cafe", Shape::Point([0.0, 50.0]))],
     };
     let p = StreetPlanner::new(scene, &buildings, StreetConfig::default()).unwrap();
-    let plan = p.plan(&ltl::parse("F cafe").unwrap(), [0.0, -50.0]).unwrap();
+    let plan = p
+        .plan(&ltl::parse("F cafe").unwrap(), [0.0, -50.0])
+        .unwrap();
     let end = *plan.plan.waypoints_en.last().unwrap();
     assert!(!buildings[0].contains(end), "ends over the roof at {end:?}");
     // The visit (and photo) happens over the roof, within the visit distance, before it
@@ -161,9 +184,13 @@ fn low_buildings_are_flown_over_but_never_landed_on() {
 fn a_start_inside_a_building_is_named() {
     let (scene, buildings) = walled_town();
     let p = StreetPlanner::new(scene, &buildings, StreetConfig::default()).unwrap();
-    let err = p.plan(&ltl::parse("F cafe").unwrap(), [0.0, 0.0]).unwrap_err();
+    let err = p
+        .plan(&ltl::parse("F cafe").unwrap(), [0.0, 0.0])
+        .unwrap_err();
     assert!(matches!(err, StreetError::StartBlocked { .. }), "{err}");
-    let err = p.plan(&ltl::parse("F cafe").unwrap(), [500.0, 0.0]).unwrap_err();
+    let err = p
+        .plan(&ltl::parse("F cafe").unwrap(), [500.0, 0.0])
+        .unwrap_err();
     assert!(matches!(err, StreetError::StartOutside { .. }), "{err}");
 }
 
@@ -182,7 +209,9 @@ fn a_landmark_walled_in_by_tall_buildings_is_unreachable_and_named() {
         landmarks: vec![landmark("cafe", Shape::Point([0.0, 0.0]))],
     };
     let p = StreetPlanner::new(scene, &buildings, StreetConfig::default()).unwrap();
-    let err = p.plan(&ltl::parse("F cafe").unwrap(), [0.0, -120.0]).unwrap_err();
+    let err = p
+        .plan(&ltl::parse("F cafe").unwrap(), [0.0, -120.0])
+        .unwrap_err();
     let text = err.to_string();
     assert!(text.contains("cafe"), "{text}");
 }
