@@ -2,6 +2,8 @@
 //! outcome expected; `run` flies it in the twin (offscreen) and `check` compares what the
 //! twin's ground truth and rendered photos say with what was expected.
 
+pub mod outdoor;
+
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_sim::render::photo;
 use aerie_sim::render::RenderConfig;

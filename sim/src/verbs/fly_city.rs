@@ -265,7 +265,7 @@ pub fn fly_city(
     let bar = indicatif::ProgressBar::hidden();
     let (scene, _) = city::load_or_build(&req.osm, Some(region), &req.cache, &bar)?;
     let start_en = city.frame.to_en(req.from);
-    let planner = StreetPlanner::new(Scene::from_city(&city), &footprints(&city), req.street)?;
+    let mut planner = StreetPlanner::new(Scene::from_city(&city), &footprints(&city), req.street)?;
     let plan = planner.plan(&formula, start_en).map_err(|e| match e {
         StreetError::StartBlocked {
             nearest,

@@ -7,8 +7,9 @@
 //! - the free map is a uniform grid of `grid_m` squares whose centres keep `clearance_m`
 //!   plus half a square's diagonal from every footprint in the cruise layer, so any point of a
 //!   free square keeps `clearance_m` (the drone's radius plus a safety margin);
-//! - a square is "at" a landmark when its centre lies within `visit_distance_m` of the
-//!   landmark's shape; the judge reads the flown trajectory the same way;
+//! - a square is "at" a landmark when its centre lies within `visit_distance_m` (less a
+//!   margin for corner cutting) of the landmark's shape; the judge reads the flown trajectory
+//!   at the full visit distance;
 //! - the product search finds the cheapest path whose letters the automaton accepts;
 //! - the path is shortened by line of sight, never changing the letters it reads, and a path
 //!   that ends over a lower roof is extended to open ground so that the drone lands in the
@@ -36,6 +37,11 @@ pub struct StreetConfig {
     pub vertical_clearance_m: f64,
     /// Being within this of a landmark's shape is being at it.
     pub visit_distance_m: f64,
+    /// The plan aims this much further in than the visit distance, so a drone that cuts a
+    /// corner by its waypoint pass radius still arrives, and keeps this much further than the
+    /// visit distance from a landmark it avoids.
+    #[serde(default = "default_visit_margin")]
+    pub visit_margin_m: f64,
     /// Side of a grid square.
     pub grid_m: f64,
 }
@@ -54,8 +60,25 @@ impl Default for StreetConfig {
             clearance_m: DRONE_RADIUS_M + SAFETY_MARGIN_M,
             vertical_clearance_m: 5.0,
             visit_distance_m: 20.0,
+            visit_margin_m: default_visit_margin(),
             grid_m: 2.0,
         }
+    }
+}
+
+fn default_visit_margin() -> f64 {
+    4.0
+}
+
+impl StreetConfig {
+    /// The distance a goal's letter is read at.
+    fn planned_visit_m(&self) -> f64 {
+        (self.visit_distance_m - self.visit_margin_m).max(self.visit_distance_m / 2.0)
+    }
+
+    /// The distance an avoided landmark's letter is read at.
+    fn planned_avoid_m(&self) -> f64 {
+        self.visit_distance_m + self.visit_margin_m.max(0.0)
     }
 }
 
@@ -154,8 +177,13 @@ pub struct StreetPlanner {
     ny: usize,
     /// Grid square -> graph cell, for free squares.
     cell_of: Vec<Option<u32>>,
-    /// Squares over any building at all (where the drone must not land).
+    /// Squares over any building at all (where the drone cannot take off).
     over_roof: Vec<bool>,
+    /// Squares over a building or nearer one than the clearance (where it must not land).
+    no_landing: Vec<bool>,
+    /// Each landmark's cells as a goal (the graph's own) and as something avoided.
+    goal_cells: Vec<Vec<u32>>,
+    avoid_cells: Vec<Vec<u32>>,
 }
 
 /// Most grid squares: a 3 km square at 2 m.
@@ -198,10 +226,12 @@ impl StreetPlanner {
         let keep_off = config.clearance_m + s * std::f64::consts::FRAC_1_SQRT_2;
         let mut blocked = vec![false; nx * ny];
         let mut over_roof = vec![false; nx * ny];
+        let mut no_landing = vec![false; nx * ny];
         let mut walls: Vec<Vec<P2>> = Vec::new();
         for b in buildings {
             let layer = b.in_cruise_layer(&config);
-            let reach = if layer { keep_off } else { 0.0 };
+            // Every building is kept off on the way down to land, whatever its height.
+            let reach = keep_off;
             let Some([blo, bhi]) = geom::bbox(b.rings.iter().flatten().copied()) else {
                 continue;
             };
@@ -212,13 +242,13 @@ impl StreetPlanner {
             };
             for y in span(blo[1], bhi[1], lo[1], ny) {
                 for x in span(blo[0], bhi[0], lo[0], nx) {
+                    let q = y * nx + x;
                     let p = centre(x, y);
                     let inside = b.contains(p);
-                    over_roof[y * nx + x] |= inside;
-                    if layer && !blocked[y * nx + x] {
-                        blocked[y * nx + x] =
-                            inside || b.rings.iter().any(|r| ring_distance(p, r) < keep_off);
-                    }
+                    over_roof[q] |= inside;
+                    let near = inside || b.rings.iter().any(|r| ring_distance(p, r) < keep_off);
+                    no_landing[q] |= near;
+                    blocked[q] |= layer && near;
                 }
             }
             if layer {
@@ -271,11 +301,16 @@ impl StreetPlanner {
                 }
             }
         }
-        let landmark_cells = scene
-            .landmarks
-            .iter()
-            .map(|l| visit_cells(&l.shape, config.visit_distance_m, lo, s, nx, ny, &cell_of))
-            .collect();
+        let cells_at = |d: f64| -> Vec<Vec<u32>> {
+            scene
+                .landmarks
+                .iter()
+                .map(|l| visit_cells(&l.shape, d, lo, s, nx, ny, &cell_of))
+                .collect()
+        };
+        let goal_cells = cells_at(config.planned_visit_m());
+        let avoid_cells = cells_at(config.planned_avoid_m());
+        let landmark_cells = goal_cells.clone();
         let graph = CellGraph {
             kind: PartitionKind::Grid,
             bounds: scene.bounds,
@@ -292,7 +327,39 @@ impl StreetPlanner {
             ny,
             cell_of,
             over_roof,
+            no_landing,
+            goal_cells,
+            avoid_cells,
         })
+    }
+
+    /// Labels the graph for `formula`: a landmark only an avoided atom names is read at the
+    /// avoidance distance, every other at the goal distance.
+    fn label_for(&mut self, formula: &Formula) {
+        let avoided = crate::picture::outdoor::avoided_atoms(formula);
+        let sought: Vec<String> = formula
+            .atoms()
+            .into_iter()
+            .filter(|a| !avoided.contains(a))
+            .collect();
+        let avoided: Vec<String> = avoided.into_iter().collect();
+        let landmarks = |atoms: &[String]| -> std::collections::BTreeSet<usize> {
+            self.planner
+                .ground(atoms)
+                .unwrap_or_default()
+                .into_iter()
+                .flatten()
+                .collect()
+        };
+        let (sought, avoided) = (landmarks(&sought), landmarks(&avoided));
+        for (l, cells) in self.planner.graph.landmark_cells.iter_mut().enumerate() {
+            let source = if avoided.contains(&l) && !sought.contains(&l) {
+                &self.avoid_cells[l]
+            } else {
+                &self.goal_cells[l]
+            };
+            cells.clone_from(source);
+        }
     }
 
     fn square_of(&self, p: P2) -> Option<usize> {
@@ -309,7 +376,8 @@ impl StreetPlanner {
 
     /// The cheapest flight from `start_en` that satisfies `formula` on the street grid,
     /// shortened by line of sight, ending over open ground.
-    pub fn plan(&self, formula: &Formula, start_en: P2) -> Result<StreetPlan, StreetError> {
+    pub fn plan(&mut self, formula: &Formula, start_en: P2) -> Result<StreetPlan, StreetError> {
+        self.label_for(&super::avoid::rewrite(formula));
         let bounds = self.planner.scene.bounds;
         let inside = |p: P2| {
             (bounds[0][0]..=bounds[1][0]).contains(&p[0])
@@ -389,7 +457,7 @@ impl StreetPlanner {
         let last = *plan.cells.last().expect("a path has a cell");
         let roof = |c: u32| {
             self.square_of(graph.cells[c as usize].site)
-                .is_some_and(|q| self.over_roof[q])
+                .is_some_and(|q| self.no_landing[q])
         };
         if !roof(last) {
             return true;

@@ -91,7 +91,7 @@ fn atoms_trace(p: &StreetPlanner, formula: &Formula, path: &[P2]) -> Vec<trace::
 fn the_path_goes_through_the_gap_and_keeps_its_clearance_from_every_wall() {
     let (scene, buildings) = walled_town();
     let cfg = StreetConfig::default();
-    let p = StreetPlanner::new(scene, &buildings, cfg).unwrap();
+    let mut p = StreetPlanner::new(scene, &buildings, cfg).unwrap();
     let f = ltl::parse("F ( cafe )").unwrap();
     let plan = p.plan(&f, [0.0, -60.0]).unwrap();
     let path = flown(&plan.plan.waypoints_en);
@@ -128,7 +128,7 @@ fn the_path_goes_through_the_gap_and_keeps_its_clearance_from_every_wall() {
 #[test]
 fn going_to_a_place_but_avoiding_another_never_comes_near_the_avoided_one() {
     let (scene, buildings) = walled_town();
-    let p = StreetPlanner::new(scene, &buildings, StreetConfig::default()).unwrap();
+    let mut p = StreetPlanner::new(scene, &buildings, StreetConfig::default()).unwrap();
     let f = ltl::parse("F ( cafe & ~ bank )").unwrap();
     let plan = p.plan(&f, [40.0, -60.0]).unwrap();
     let path = flown(&plan.plan.waypoints_en);
@@ -148,7 +148,7 @@ fn going_to_a_place_but_avoiding_another_never_comes_near_the_avoided_one() {
 #[test]
 fn a_sequence_is_flown_in_order() {
     let (scene, buildings) = walled_town();
-    let p = StreetPlanner::new(scene, &buildings, StreetConfig::default()).unwrap();
+    let mut p = StreetPlanner::new(scene, &buildings, StreetConfig::default()).unwrap();
     let f = ltl::parse("F ( bank & F ( cafe ) )").unwrap();
     let plan = p.plan(&f, [-80.0, -60.0]).unwrap();
     let path = flown(&plan.plan.waypoints_en);
@@ -165,7 +165,7 @@ fn low_buildings_are_flown_over_but_never_landed_on() {
         bounds: [[-100.0, -100.0], [100.0, 100.0]],
         landmarks: vec![landmark("cafe", Shape::Point([0.0, 50.0]))],
     };
-    let p = StreetPlanner::new(scene, &buildings, StreetConfig::default()).unwrap();
+    let mut p = StreetPlanner::new(scene, &buildings, StreetConfig::default()).unwrap();
     let plan = p
         .plan(&ltl::parse("F cafe").unwrap(), [0.0, -50.0])
         .unwrap();
@@ -183,7 +183,7 @@ fn low_buildings_are_flown_over_but_never_landed_on() {
 #[test]
 fn a_start_inside_a_building_is_named() {
     let (scene, buildings) = walled_town();
-    let p = StreetPlanner::new(scene, &buildings, StreetConfig::default()).unwrap();
+    let mut p = StreetPlanner::new(scene, &buildings, StreetConfig::default()).unwrap();
     let err = p
         .plan(&ltl::parse("F cafe").unwrap(), [0.0, 0.0])
         .unwrap_err();
@@ -208,7 +208,7 @@ fn a_landmark_walled_in_by_tall_buildings_is_unreachable_and_named() {
         bounds: [[-150.0, -150.0], [150.0, 150.0]],
         landmarks: vec![landmark("cafe", Shape::Point([0.0, 0.0]))],
     };
-    let p = StreetPlanner::new(scene, &buildings, StreetConfig::default()).unwrap();
+    let mut p = StreetPlanner::new(scene, &buildings, StreetConfig::default()).unwrap();
     let err = p
         .plan(&ltl::parse("F cafe").unwrap(), [0.0, -120.0])
         .unwrap_err();
