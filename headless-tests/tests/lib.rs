@@ -9,5 +9,6 @@ mod dependencies;
 mod determinism;
 mod fuzz_scenarios;
 mod invalid_files;
+mod outdoor;
 mod photos;
 mod scenarios;

@@ -175,7 +175,8 @@ impl Planner {
             if cells().next().is_none() {
                 notes.push(format!(
                     "`{atom}` touches no cell of the partition (it lies inside other \
-                     landmarks' footprints, or outside the region)"
+                     landmarks' footprints, walled in by buildings further than the visit \
+                     distance from any street, or outside the region)"
                 ));
             } else if !cells().any(|&c| reached[c as usize]) {
                 notes.push(format!(
