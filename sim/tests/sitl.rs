@@ -72,6 +72,70 @@ fn a_pymavlink_ground_station_arms_takes_off_flies_offboard_and_lands_the_twin()
 }
 
 #[test]
+fn a_pymavlink_ground_station_flies_the_city_twin_over_monaco() {
+    let monaco = repo_root().join("assets/maps/monaco.osm.pbf");
+    let mut sitl = Command::new(env!("CARGO_BIN_EXE_aerie"))
+        .args(["sitl", "--osm"])
+        .arg(&monaco)
+        .args(["--from", "43.7393,7.4279", "--half-size", "200"])
+        .args([
+            "--mavlink",
+            "udpin:127.0.0.1:0",
+            "--speed",
+            "2",
+            "--duration",
+            "120",
+        ])
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("aerie sitl --osm");
+    let mut first = String::new();
+    BufReader::new(sitl.stdout.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    assert!(
+        first.contains("camera drone") && first.contains("buildings"),
+        "{first}"
+    );
+    let at = first.trim().rsplit(' ').next().unwrap().to_string();
+    // Up 10 m over the Place du Casino, 20 m north, then down.
+    let out = Command::new(python())
+        .arg(repo_root().join("agent/tests/mavlink_peer/ground_station.py"))
+        .args(["--connect", &format!("udpout:{at}")])
+        .args(["--north", "20", "--east", "0", "--up", "10"])
+        .output()
+        .expect("the ground station");
+    let _ = sitl.kill();
+    let _ = sitl.wait();
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success() && said.contains("PASS"),
+        "{said}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn the_city_sitl_refuses_a_start_inside_a_building() {
+    let out = Command::new(env!("CARGO_BIN_EXE_aerie"))
+        .args(["sitl", "--osm"])
+        .arg(repo_root().join("assets/maps/monaco.osm.pbf"))
+        .args([
+            "--from",
+            "43.739285,7.428499",
+            "--mavlink",
+            "udpin:127.0.0.1:0",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("inside a building footprint"),
+        "{err}"
+    );
+}
+
+#[test]
 fn arming_is_refused_outside_the_world() {
     let world = World::demo_room();
     let mut vehicle = aerie_sim::SimVehicle::new(&world, world.start, 0);

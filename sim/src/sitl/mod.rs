@@ -148,6 +148,46 @@ impl Sitl {
         })
     }
 
+    /// As [`Self::open`], over the city twin: the camera drone resting on the ground of
+    /// `scene` at `start_en` (ENU metres), its local NED origin there, GLOBAL_POSITION_INT
+    /// counted from `home_lat_lon` (the same point), arming refused inside a footprint. The
+    /// city has no MAVLink camera yet (`config.camera` must be `None`).
+    pub fn open_city(
+        scene: &crate::scene::city::CityScene,
+        footprints: Vec<aerie_agent::outdoor::planner::streets::Footprint>,
+        start_en: [f64; 2],
+        home_lat_lon: [f64; 2],
+        address: &str,
+        config: SitlConfig,
+    ) -> Result<Self, SitlError> {
+        if !(config.speed.is_finite() && (0.1..=20.0).contains(&config.speed)) {
+            return Err(SitlError::Speed(config.speed));
+        }
+        if config.camera.is_some() {
+            return Err(SitlError::Camera(
+                "the city twin answers no MAV_CMD_IMAGE_START_CAPTURE yet".into(),
+            ));
+        }
+        let link = Link::open(address, Duration::ZERO)?;
+        let airframe = crate::flight::airframe::Airframe::camera_drone();
+        let vehicle = SimVehicle::in_city(scene, start_en, &airframe, config.seed);
+        let frame = PlanFrame {
+            local_origin_in_plan_m: [start_en[0], start_en[1], 0.0],
+        };
+        let site = px4::Site::City {
+            footprints,
+            home_lat_lon,
+        };
+        Ok(Self {
+            link,
+            twin: Px4Twin::at(vehicle, site, frame),
+            config,
+            sequence: 0,
+            camera: None,
+            photo_watch: None,
+        })
+    }
+
     /// Where the camera writes its photos, if there is a camera.
     pub fn photos_dir(&self) -> Option<&Path> {
         self.camera.as_ref().map(SitlCamera::dir)

@@ -12,6 +12,7 @@
 use aerie_agent::indoor::world::World;
 use aerie_agent::mavlink::frames::PlanFrame;
 use aerie_agent::mavlink::modes::px4;
+use aerie_agent::outdoor::planner::streets::Footprint;
 use aerie_agent::vehicle::Vehicle;
 use mavlink::dialects::ardupilotmega::{
     MavCmd, MavResult, COMMAND_LONG_DATA, SET_POSITION_TARGET_LOCAL_NED_DATA,
@@ -28,10 +29,68 @@ pub const HOME_AMSL_M: f64 = 488.0;
 /// PX4's force-disarm magic number.
 const FORCE_DISARM: f32 = 21196.0;
 
+/// What the twin flies in, for the autopilot's checks: the room, or a city.
+#[derive(Debug, Clone)]
+pub enum Site {
+    Room(World),
+    City {
+        /// Building footprints (ENU metres of the scene).
+        footprints: Vec<Footprint>,
+        /// Where GLOBAL_POSITION_INT is measured from: the take-off point, `[lat, lon]`.
+        home_lat_lon: [f64; 2],
+    },
+}
+
+/// Outdoors the autopilot refuses a take-off above this (a common legal limit, 120 m).
+pub const CITY_CEILING_M: f64 = 120.0;
+/// PX4's MIS_TAKEOFF_ALT: a take-off without an altitude climbs this high outdoors.
+pub const MIS_TAKEOFF_ALT_M: f64 = 2.5;
+
+impl Site {
+    fn default_takeoff_m(&self) -> f64 {
+        match self {
+            // PX4's MIS_TAKEOFF_ALT (2.5 m) is above most rooms: the first layer.
+            Site::Room(w) => w.geometry.first_layer_altitude_m,
+            Site::City { .. } => MIS_TAKEOFF_ALT_M,
+        }
+    }
+
+    fn ceiling_m(&self) -> f64 {
+        match self {
+            Site::Room(w) => crate::scene::layout::ceiling_height_m(w),
+            Site::City { .. } => CITY_CEILING_M,
+        }
+    }
+
+    /// Whether the drone may arm where it stands: in a free cell of the room, or outdoors
+    /// outside every footprint.
+    fn clear_to_arm(&self, p: [f64; 3]) -> bool {
+        match self {
+            Site::Room(w) => {
+                let column = [p[0], p[1], w.geometry.first_layer_altitude_m];
+                w.cell_at_m(column).is_some_and(|c| w.is_free(c))
+            }
+            Site::City { footprints, .. } => !footprints.iter().any(|f| {
+                f.rings
+                    .iter()
+                    .any(|r| aerie_agent::geom::point_in_ring([p[0], p[1]], r))
+            }),
+        }
+    }
+
+    /// The latitude and longitude GLOBAL_POSITION_INT counts from.
+    pub fn home_lat_lon(&self) -> Option<[f64; 2]> {
+        match self {
+            Site::Room(_) => None,
+            Site::City { home_lat_lon, .. } => Some(*home_lat_lon),
+        }
+    }
+}
+
 pub struct Px4Twin {
     pub vehicle: SimVehicle,
     pub frame: PlanFrame,
-    world: World,
+    pub site: Site,
     pub custom_mode: u32,
     pub battery: f64,
     /// Charge lost per armed second of simulated time.
@@ -48,10 +107,14 @@ pub struct Px4Twin {
 
 impl Px4Twin {
     pub fn new(vehicle: SimVehicle, world: World, frame: PlanFrame) -> Self {
+        Self::at(vehicle, Site::Room(world), frame)
+    }
+
+    pub fn at(vehicle: SimVehicle, site: Site, frame: PlanFrame) -> Self {
         Self {
             vehicle,
             frame,
-            world,
+            site,
             custom_mode: px4::custom_mode(px4::MAIN_AUTO, px4::AUTO_LOITER),
             battery: 1.0,
             battery_drain_per_s: 1.0 / 900.0,
@@ -127,10 +190,9 @@ impl Px4Twin {
                 let altitude_m = if c.param7.is_finite() {
                     c.param7 as f64 - HOME_AMSL_M + self.frame.local_origin_in_plan_m[2]
                 } else {
-                    // PX4's MIS_TAKEOFF_ALT (2.5 m) is above most rooms: the first layer.
-                    self.world.geometry.first_layer_altitude_m
+                    self.site.default_takeoff_m()
                 };
-                let ceiling = crate::scene::layout::ceiling_height_m(&self.world);
+                let ceiling = self.site.ceiling_m();
                 if !(0.2..=ceiling).contains(&altitude_m) {
                     return MavResult::MAV_RESULT_DENIED;
                 }
@@ -175,12 +237,7 @@ impl Px4Twin {
         let Ok(s) = self.vehicle.state() else {
             return MavResult::MAV_RESULT_FAILED;
         };
-        let g = self.world.geometry;
-        let column = [s.position_m[0], s.position_m[1], g.first_layer_altitude_m];
-        let clear = self
-            .world
-            .cell_at_m(column)
-            .is_some_and(|c| self.world.is_free(c));
+        let clear = self.site.clear_to_arm(s.position_m);
         if s.armed || !clear || self.battery < 0.1 {
             return MavResult::MAV_RESULT_DENIED;
         }

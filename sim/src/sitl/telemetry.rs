@@ -47,8 +47,13 @@ pub fn fast(twin: &Px4Twin, now_s: f64) -> Vec<MavMessage> {
     let p = twin.frame.ned_from_plan(s.position_m);
     let v = ned_from_enu(s.velocity_m_s);
     let [roll, pitch, yaw] = s.attitude_rad;
-    let lat = HOME_LAT_DEG + p[0] / METRES_PER_DEGREE;
-    let lon = HOME_LON_DEG + p[1] / (METRES_PER_DEGREE * HOME_LAT_DEG.to_radians().cos());
+    // Indoors a fixed home (PX4 SITL's Zurich default); outdoors the take-off point.
+    let [home_lat, home_lon] = twin
+        .site
+        .home_lat_lon()
+        .unwrap_or([HOME_LAT_DEG, HOME_LON_DEG]);
+    let lat = home_lat + p[0] / METRES_PER_DEGREE;
+    let lon = home_lon + p[1] / (METRES_PER_DEGREE * home_lat.to_radians().cos());
     let yaw_ned = ned_yaw_from_enu(yaw);
     vec![
         MavMessage::LOCAL_POSITION_NED(LOCAL_POSITION_NED_DATA {

@@ -198,7 +198,7 @@ pub fn write_outputs(flight: &CityFlight, dir: &Path, outputs: &Outputs) -> anyh
 
 /// `LAT,LON` in degrees.
 // TODO(after the city-render merge): one parser with `bench city`'s.
-fn parse_lat_lon(s: &str) -> Result<[f64; 2], String> {
+pub fn parse_lat_lon(s: &str) -> Result<[f64; 2], String> {
     let bad = || format!("{s} is not a latitude,longitude");
     let (lat, lon) = s.split_once(',').ok_or_else(bad)?;
     let (lat, lon): (f64, f64) = (

@@ -31,9 +31,25 @@ pub struct SitlArgs {
     /// (default: a fresh directory under the system's temporary directory).
     #[arg(long)]
     photos: Option<PathBuf>,
+    /// Fly over the city twin built from this `.osm.pbf` / `.osm` extract instead of a room
+    /// (with --from; the region is --center/--half-size, or --half-size around --from).
+    #[arg(long)]
+    osm: Option<PathBuf>,
+    /// Where the drone rests at start, `LAT,LON` (with --osm): its local NED origin and the
+    /// home of GLOBAL_POSITION_INT.
+    #[arg(long, value_parser = crate::fly_city_cli::parse_lat_lon, allow_hyphen_values = true)]
+    from: Option<[f64; 2]>,
+    #[arg(long, value_parser = crate::fly_city_cli::parse_lat_lon, allow_hyphen_values = true)]
+    center: Option<[f64; 2]>,
+    /// Half the side of the city region, metres.
+    #[arg(long, default_value_t = 400.0)]
+    half_size: f64,
 }
 
 pub fn run(a: SitlArgs) -> anyhow::Result<()> {
+    if let Some(osm) = &a.osm {
+        return run_city(&a, osm);
+    }
     let world = World::load(&a.world)?;
     let config = SitlConfig {
         speed: a.speed,
@@ -57,6 +73,65 @@ pub fn run(a: SitlArgs) -> anyhow::Result<()> {
     }
     if let Some(dir) = sitl.photos_dir() {
         eprintln!("aerie sitl: photos go to {}", dir.display());
+    }
+    let stop = AtomicBool::new(false);
+    sitl.run(&stop)?;
+    Ok(())
+}
+
+/// `aerie sitl --osm`: the camera drone among the city's buildings (no camera over MAVLink
+/// yet), resting at `--from`.
+fn run_city(a: &SitlArgs, osm: &Path) -> anyhow::Result<()> {
+    use aerie_agent::outdoor::map::Region;
+    use aerie_agent::outdoor::planner::streets::footprints;
+    use aerie_sim::scene::city::{self, CachePolicy, CitySource};
+    let from = a
+        .from
+        .context("--osm needs --from LAT,LON (where the drone rests)")?;
+    anyhow::ensure!(
+        a.half_size.is_finite() && a.half_size > 0.0,
+        "--half-size must be a positive number of metres, not {}",
+        a.half_size
+    );
+    let region = Region::square(a.center.unwrap_or(from), a.half_size);
+    let city_map = CitySource::read(osm)?.city_map(Some(region))?;
+    let bar = indicatif::ProgressBar::hidden();
+    let (scene, _) = city::load_or_build(
+        osm,
+        Some(region),
+        &CachePolicy::Use(city::cache::default_cache_dir()),
+        &bar,
+    )?;
+    let start_en = city_map.frame.to_en(from);
+    let prints = footprints(&city_map);
+    if prints.iter().any(|f| {
+        f.rings
+            .iter()
+            .any(|r| aerie_agent::geom::point_in_ring(start_en, r))
+    }) {
+        anyhow::bail!(
+            "--from {from:?} is inside a building footprint; start in a street or a square"
+        );
+    }
+    let config = SitlConfig {
+        speed: a.speed,
+        duration_s: a.duration,
+        seed: a.seed,
+        camera: None,
+        ..SitlConfig::default()
+    };
+    let mut sitl = Sitl::open_city(&scene, prints, start_en, from, &a.mavlink, config)
+        .with_context(|| format!("aerie sitl on {}", a.mavlink))?;
+    match sitl.local_addr() {
+        Some(at) => println!(
+            "aerie sitl: PX4-like camera drone (system 1) over {} ({} buildings) on udp {at}",
+            osm.display(),
+            scene.buildings.len()
+        ),
+        None => println!(
+            "aerie sitl: PX4-like camera drone (system 1) on {}",
+            a.mavlink
+        ),
     }
     let stop = AtomicBool::new(false);
     sitl.run(&stop)?;
