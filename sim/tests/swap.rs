@@ -205,3 +205,98 @@ fn the_demo_command_flown_over_mavlink_through_aerie_sitl_matches_the_twin_fligh
         "telemetry stalled {gap_ms} ms for the photo"
     );
 }
+
+/// The same swap outdoors: `aerie sitl --osm` over Monaco stands in for the drone, and
+/// `aerie fly --osm ... --vehicle mavlink:` flies a formula through it. Judged from
+/// telemetry, it must succeed and end within 2 m of the twin flight of the same formula.
+#[test]
+fn a_city_flight_over_mavlink_through_aerie_sitl_matches_the_twin_flight() {
+    let _one = crate::one_at_a_time();
+    let dir = tempfile::tempdir().unwrap();
+    let monaco = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/maps/monaco.osm.pbf");
+    let from = "43.7393,7.4279";
+    let formula = "F ( Casino_de_Monte_Carlo & F ( Café_de_Paris ) )";
+    let mut sitl = Killed(
+        Command::new(env!("CARGO_BIN_EXE_aerie"))
+            .args([
+                "sitl",
+                "--osm",
+                monaco,
+                "--from",
+                from,
+                "--half-size",
+                "300",
+            ])
+            .args([
+                "--mavlink",
+                "udpin:127.0.0.1:0",
+                "--speed",
+                "4",
+                "--duration",
+                "900",
+            ])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("aerie sitl --osm"),
+    );
+    let mut first = String::new();
+    BufReader::new(sitl.0.stdout.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    let at = first.trim().rsplit(' ').next().unwrap().to_string();
+    let vehicle = format!("mavlink:udpout:{at}");
+    let (mavlink_out, twin_out) = (dir.path().join("mavlink"), dir.path().join("twin"));
+    let common = [
+        "--osm",
+        monaco,
+        "--from",
+        from,
+        "--ltl",
+        formula,
+        "--headless",
+    ];
+    let said = fly(&[
+        &common[..],
+        &[
+            "--vehicle",
+            &vehicle,
+            "--out",
+            mavlink_out.to_str().unwrap(),
+        ],
+    ]
+    .concat());
+    drop(sitl);
+    assert_eq!(
+        said.lines().last(),
+        Some("result: success"),
+        "over MAVLink:\n{said}"
+    );
+    let said = fly(&[&common[..], &["--out", twin_out.to_str().unwrap()]].concat());
+    assert_eq!(
+        said.lines().last(),
+        Some("result: success"),
+        "in the twin:\n{said}"
+    );
+    let (m, t) = (summary(&mavlink_out), summary(&twin_out));
+    assert_eq!(
+        (m["truth"].as_str(), t["truth"].as_str()),
+        (Some("telemetry"), Some("twin"))
+    );
+    let last = |dir: &Path| -> [f64; 2] {
+        let text = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+        let row: Vec<f64> = text
+            .lines()
+            .last()
+            .unwrap()
+            .split(',')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        // t,lat,lon,alt_m,x_m,y_m,...
+        [row[4], row[5]]
+    };
+    let (a, b) = (last(&mavlink_out), last(&twin_out));
+    let apart = (a[0] - b[0]).hypot(a[1] - b[1]);
+    println!("city swap: ended {apart:.2} m from the twin flight");
+    assert!(apart < 2.0, "ended {apart:.2} m apart: {a:?} vs {b:?}");
+}

@@ -128,6 +128,10 @@ pub struct CityPhoto {
 pub struct CitySummary {
     pub osm: PathBuf,
     pub command: Option<String>,
+    /// What the judge read: `"twin"` (the twin's ground truth) or `"telemetry"`.
+    pub truth: &'static str,
+    /// `"twin"` or `"mavlink:ADDR"`.
+    pub vehicle: String,
     /// The grounded formula.
     pub formula: String,
     /// What the planner read ("avoid" as "never on the way").
@@ -232,16 +236,28 @@ fn shape_points(shape: &Shape) -> Vec<P2> {
     }
 }
 
-/// Grounds, plans and flies `req`. Bad input is an error and nothing flies; a flight that
-/// fails is a `CityFlight` whose summary says why.
-pub fn fly_city(
+/// What a city mission is before anything flies: the grounded formula, the region, its map
+/// and the street plan.
+struct CityMission {
+    command: Option<String>,
+    formula: Formula,
+    region: Region,
+    city: CityMap,
+    planner: StreetPlanner,
+    plan: StreetPlan,
+    avoided: BTreeSet<String>,
+    named: AtomShapes,
+    marked: Vec<Marked>,
+    start_en: P2,
+}
+
+/// Grounds (over the whole file, so a landmark outside a given region is named as outside
+/// rather than as unknown), chooses the region and plans among its buildings.
+fn prepare(
     req: &CityFlyRequest,
+    source: &CitySource,
     ground: GroundOutdoorFn<'_>,
-    camera: Option<CameraFn<'_>>,
-) -> Result<CityFlight, CityFlyError> {
-    let source = CitySource::read(&req.osm)?;
-    // Grounded over the whole file, so a landmark outside a given region is named as outside
-    // rather than as unknown.
+) -> Result<CityMission, CityFlyError> {
     let whole = source.city_map(None)?;
     let (formula, command) = match &req.task {
         CityTask::Command(c) => (
@@ -259,11 +275,8 @@ pub fn fly_city(
             None,
         ),
     };
-    let named = atom_shapes(&whole, &formula)?;
-    let region = choose_region(req, &whole, &named)?;
+    let region = choose_region(req, &whole, &atom_shapes(&whole, &formula)?)?;
     let city = source.city_map(Some(region))?;
-    let bar = indicatif::ProgressBar::hidden();
-    let (scene, _) = city::load_or_build(&req.osm, Some(region), &req.cache, &bar)?;
     let start_en = city.frame.to_en(req.from);
     let mut planner = StreetPlanner::new(Scene::from_city(&city), &footprints(&city), req.street)?;
     let plan = planner.plan(&formula, start_en).map_err(|e| match e {
@@ -282,8 +295,8 @@ pub fn fly_city(
         other => other.into(),
     })?;
     let avoided = avoided_atoms(&plan.plan.planned);
-    let region_named = atom_shapes(&city, &formula)?;
-    let marked: Vec<Marked> = region_named
+    let named = atom_shapes(&city, &formula)?;
+    let marked: Vec<Marked> = named
         .iter()
         .flat_map(|(atom, shapes)| {
             shapes.iter().map(|(name, shape)| Marked {
@@ -294,25 +307,62 @@ pub fn fly_city(
             })
         })
         .collect();
-    let camera = camera.map(|make| make(&scene, &marked));
+    Ok(CityMission {
+        command,
+        formula,
+        region,
+        city,
+        planner,
+        plan,
+        avoided,
+        named,
+        marked,
+        start_en,
+    })
+}
+
+/// What flew and what it recorded, for [`conclude`].
+struct Flown {
+    /// `"twin"` (ground truth) or `"telemetry"` (a MAVLink vehicle's own reports).
+    truth: &'static str,
+    vehicle: String,
+    states: Vec<VehicleState>,
+    collisions: Vec<CityCollision>,
+    outcome: Result<Execution, ExecutiveError>,
+    photo_targets: Vec<(String, String)>,
+    photographing: bool,
+    buildings: usize,
+    physics_steps: u64,
+}
+
+/// Grounds, plans and flies `req` in the city twin. Bad input is an error and nothing flies;
+/// a flight that fails is a `CityFlight` whose summary says why.
+pub fn fly_city(
+    req: &CityFlyRequest,
+    ground: GroundOutdoorFn<'_>,
+    camera: Option<CameraFn<'_>>,
+) -> Result<CityFlight, CityFlyError> {
+    let source = CitySource::read(&req.osm)?;
+    let m = prepare(req, &source, ground)?;
+    let bar = indicatif::ProgressBar::hidden();
+    let (scene, _) = city::load_or_build(&req.osm, Some(m.region), &req.cache, &bar)?;
+    let camera = camera.map(|make| make(&scene, &m.marked));
     let photographing = camera.is_some();
     let (vehicle_plan, photo_targets) =
-        vehicle_plan(&planner, &plan, req.street.cruise_alt_m, photographing);
-    let mut vehicle = SimVehicle::in_city(&scene, start_en, &Airframe::camera_drone(), req.seed);
+        vehicle_plan(&m.planner, &m.plan, req.street.cruise_alt_m, photographing);
+    let mut vehicle = SimVehicle::in_city(&scene, m.start_en, &Airframe::camera_drone(), req.seed);
     if let Some(c) = camera {
         vehicle = vehicle.with_camera(c);
     }
     let executive =
-        Executive::new(ExecutiveConfig::outdoor(CAMERA_DRONE_CRUISE_M_S)).with_origin(city.frame);
+        Executive::new(ExecutiveConfig::outdoor(CAMERA_DRONE_CRUISE_M_S)).with_origin(m.city.frame);
     let outcome = executive.execute(
         &vehicle_plan,
         req.street.cruise_alt_m,
         &mut vehicle,
         &mut |_| {},
     );
-    let truth = vehicle.truth_track().to_vec();
-    let trajectory: Vec<CityRow> = truth.iter().map(|s| row(&city, s)).collect();
-    let collisions: Vec<CityCollision> = vehicle
+    let collisions = vehicle
         .collisions()
         .iter()
         .map(|c| CityCollision {
@@ -322,16 +372,110 @@ pub fn fly_city(
             what: vehicle.hazard_name(c.hazard).to_string(),
         })
         .collect();
-    let (execution, flight_error) = match outcome {
+    let flown = Flown {
+        truth: "twin",
+        vehicle: "twin".into(),
+        states: vehicle.truth_track().to_vec(),
+        collisions,
+        outcome,
+        photo_targets,
+        photographing,
+        buildings: scene.buildings.len(),
+        physics_steps: vehicle.physics().steps(),
+    };
+    Ok(conclude(req, m, flown))
+}
+
+/// As [`fly_city`], flown over MAVLink at `address` (a real drone, or `aerie sitl --osm` on
+/// the same extract and take-off point): the autopilot's local origin is the take-off point,
+/// the geofence the region up to [`crate::sitl::px4::CITY_CEILING_M`], and the judge reads
+/// the telemetry (`truth: "telemetry"`; a collision is not observable that way, so none is
+/// counted). Photos are left out: the city's MAVLink camera is not built.
+pub fn fly_city_mavlink(
+    req: &CityFlyRequest,
+    ground: GroundOutdoorFn<'_>,
+    address: &str,
+) -> Result<CityFlight, CityFlyError> {
+    use aerie_agent::mavlink::{Geofence, MavlinkConfig, MavlinkVehicle, PlanFrame};
+    let source = CitySource::read(&req.osm)?;
+    let m = prepare(req, &source, ground)?;
+    let (vehicle_plan, photo_targets) =
+        vehicle_plan(&m.planner, &m.plan, req.street.cruise_alt_m, false);
+    let [lo, hi] = m.city.bounds_en;
+    let config = MavlinkConfig {
+        frame: PlanFrame {
+            local_origin_in_plan_m: [m.start_en[0], m.start_en[1], 0.0],
+        },
+        geofence: Some(Geofence {
+            min_m: [lo[0], lo[1], 0.0],
+            max_m: hi,
+            ceiling_m: crate::sitl::px4::CITY_CEILING_M,
+        }),
+        waypoint_pass_m: Airframe::camera_drone().waypoint_pass_m,
+        ..MavlinkConfig::default()
+    };
+    let mut states: Vec<VehicleState> = Vec::new();
+    let outcome = (|| -> Result<Execution, ExecutiveError> {
+        let mut vehicle = MavlinkVehicle::connect(address, config)
+            .map_err(|e| ExecutiveError::Vehicle(VehicleError::Link(e.to_string())))?;
+        let first = crate::verbs::fly_mavlink::first_state(&mut vehicle)
+            .map_err(ExecutiveError::Vehicle)?;
+        states.push(first);
+        let executive = Executive::new(ExecutiveConfig::outdoor(CAMERA_DRONE_CRUISE_M_S))
+            .with_origin(m.city.frame);
+        let mut record = |s: &VehicleState| {
+            if states.last().is_none_or(|l| l.time_s != s.time_s) {
+                states.push(*s);
+            }
+        };
+        executive.execute(
+            &vehicle_plan,
+            req.street.cruise_alt_m,
+            &mut vehicle,
+            &mut record,
+        )
+    })();
+    let buildings = m.city.buildings.len();
+    let flown = Flown {
+        truth: "telemetry",
+        vehicle: format!("mavlink:{address}"),
+        states,
+        collisions: Vec::new(),
+        outcome,
+        photo_targets,
+        photographing: false,
+        buildings,
+        physics_steps: 0,
+    };
+    Ok(conclude(req, m, flown))
+}
+
+/// Judges a flight from what it recorded and fills the summary.
+fn conclude(req: &CityFlyRequest, m: CityMission, flown: Flown) -> CityFlight {
+    let CityMission {
+        command,
+        formula,
+        region,
+        city,
+        plan,
+        avoided,
+        named,
+        marked,
+        ..
+    } = m;
+    let truth = flown.states;
+    let trajectory: Vec<CityRow> = truth.iter().map(|s| row(&city, s)).collect();
+    let (execution, flight_error) = match flown.outcome {
         Ok(e) => (Some(e), None),
         Err(ExecutiveError::Vehicle(VehicleError::Collision(why))) => {
             (None, Some(format!("collision: {why}")))
         }
+        Err(ExecutiveError::Vehicle(e)) => (None, Some(aerie_agent::executive::stop_reason(&e))),
         Err(e) => (None, Some(e.to_string())),
     };
     let judged = judge(
         &formula,
-        &region_named,
+        &named,
         &avoided,
         &truth,
         req.street.visit_distance_m,
@@ -339,13 +483,15 @@ pub fn fly_city(
     let mut summary = CitySummary {
         osm: req.osm.clone(),
         command,
+        truth: flown.truth,
+        vehicle: flown.vehicle,
         formula: formula.to_string(),
         planned_formula: plan.plan.planned.to_string(),
         region_center: region.center,
         region_half_size_m: region.half_size_m,
         start_lat_lon: req.from,
         street: req.street,
-        buildings: scene.buildings.len(),
+        buildings: flown.buildings,
         planned_length_m: plan.plan.length_m,
         planned_waypoints: plan
             .plan
@@ -362,7 +508,7 @@ pub fn fly_city(
             .unwrap_or_default(),
         photos: Vec::new(),
         formula_satisfied: judged.satisfied,
-        collisions,
+        collisions: flown.collisions,
         landmarks_visited: judged.visits,
         avoided_entered: judged.avoided_entered,
         distance_m: truth
@@ -372,19 +518,23 @@ pub fn fly_city(
                 ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
             })
             .sum(),
-        flight_time_s: truth.last().map_or(0.0, |s| s.time_s),
+        flight_time_s: match (truth.first(), truth.last()) {
+            (Some(a), Some(b)) => b.time_s - a.time_s,
+            _ => 0.0,
+        },
         max_altitude_m: truth.iter().map(|s| s.position_m[2]).fold(0.0, f64::max),
-        physics_steps: vehicle.physics().steps(),
+        physics_steps: flown.physics_steps,
         result: Ok(()),
     };
     let mut photos = Vec::new();
     if let Some(e) = &execution {
-        for (p, (atom, landmark)) in e.photos.iter().zip(&photo_targets) {
+        for (p, (atom, landmark)) in e.photos.iter().zip(&flown.photo_targets) {
+            let at = truth_at(&truth, p.state.time_s);
             summary.photos.push(CityPhoto {
                 atom: atom.clone(),
                 landmark: landmark.clone(),
-                position_m: truth_at(&truth, p.state.time_s).position_m,
-                heading_deg: truth_at(&truth, p.state.time_s).attitude_rad[2].to_degrees(),
+                position_m: at.position_m,
+                heading_deg: at.attitude_rad[2].to_degrees(),
             });
             photos.push(p.image.clone());
         }
@@ -393,17 +543,17 @@ pub fn fly_city(
         &summary,
         execution.as_ref(),
         flight_error,
-        photographing,
-        photo_targets.len(),
+        flown.photographing,
+        flown.photo_targets.len(),
     );
-    Ok(CityFlight {
+    CityFlight {
         summary,
         trajectory,
         photos,
         city,
         plan,
         marked,
-    })
+    }
 }
 
 /// The region: the request's, with every named landmark inside it; or the square around the

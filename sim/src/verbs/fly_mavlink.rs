@@ -19,7 +19,7 @@ use crate::verbs::fly::{
 use aerie_agent::executive::{stop_reason, Execution, Executive, ExecutiveConfig, ExecutiveError};
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::mavlink::{Geofence, MavlinkConfig, MavlinkVehicle, PlanFrame};
-use aerie_agent::vehicle::{Vehicle, VehicleState};
+use aerie_agent::vehicle::{Vehicle, VehicleError, VehicleState};
 use std::time::{Duration, Instant};
 
 #[derive(Debug, Clone)]
@@ -171,17 +171,22 @@ fn fly_over_mavlink(
 }
 
 fn first_position(vehicle: &mut MavlinkVehicle) -> Result<VehicleState, String> {
+    first_state(vehicle).map_err(|e| stop_reason(&e))
+}
+
+/// The vehicle's first reported state, waiting up to [`FIRST_POSITION_TIMEOUT_S`] for it.
+pub fn first_state(vehicle: &mut MavlinkVehicle) -> Result<VehicleState, VehicleError> {
     let until = Instant::now() + Duration::from_secs_f64(FIRST_POSITION_TIMEOUT_S);
     loop {
         if let Ok(s) = vehicle.state() {
             return Ok(s);
         }
         if Instant::now() > until {
-            return Err(format!(
+            return Err(VehicleError::Link(format!(
                 "the autopilot sent no LOCAL_POSITION_NED within {FIRST_POSITION_TIMEOUT_S} s \
                  of its heartbeat"
-            ));
+            )));
         }
-        vehicle.advance(0.02).map_err(|e| stop_reason(&e))?;
+        vehicle.advance(0.02)?;
     }
 }

@@ -7,7 +7,9 @@ use aerie_agent::outdoor::map::Region;
 use aerie_agent::outdoor::planner::streets::StreetConfig;
 use aerie_agent::picture::outdoor::{draw, OutdoorPlanView};
 use aerie_sim::scene::city::{self, CachePolicy};
-use aerie_sim::verbs::fly_city::{flown_geojson, fly_city, CityFlight, CityFlyRequest, CityTask};
+use aerie_sim::verbs::fly_city::{
+    flown_geojson, fly_city, fly_city_mavlink, CityFlight, CityFlyRequest, CityTask,
+};
 use anyhow::Context;
 use clap::Args;
 use std::collections::BTreeSet;
@@ -51,7 +53,7 @@ pub fn run(
     command: Option<String>,
     seed: u64,
     out: &Path,
-    headless: bool,
+    mavlink: Option<String>,
 ) -> anyhow::Result<()> {
     let from = a
         .from
@@ -103,7 +105,10 @@ pub fn run(
         ),
     };
     let ground = aerie_sim::verbs::grounding::outdoor().map_err(anyhow::Error::msg)?;
-    let flight = fly_city(&req, &ground, None)?;
+    let flight = match &mavlink {
+        Some(address) => fly_city_mavlink(&req, &ground, address)?,
+        None => fly_city(&req, &ground, None)?,
+    };
     outputs.create_dir(out)?;
     write_outputs(&flight, out, &outputs).with_context(|| format!("writing {}", out.display()))?;
     let s = &flight.summary;
@@ -133,7 +138,6 @@ pub fn run(
         out.display()
     );
     println!("{}", s.result_line());
-    let _ = headless;
     if s.result.is_err() {
         std::process::exit(1);
     }

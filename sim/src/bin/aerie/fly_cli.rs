@@ -104,13 +104,11 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
         anyhow::bail!("this build has no window (build with `--features window`); pass --headless");
     }
     if let Some(osm) = &a.city.osm {
-        if matches!(a.vehicle, VehicleChoice::Mavlink(_)) {
-            anyhow::bail!(
-                "--osm flies the city twin only: outdoor flights over MAVLink are not built yet \
-                 (docs/real-drone.md)"
-            );
-        }
-        return crate::fly_city_cli::run(&a.city, osm, a.command, a.seed, &a.out, a.headless);
+        let over = match &a.vehicle {
+            VehicleChoice::Mavlink(address) => Some(address.clone()),
+            _ => None,
+        };
+        return crate::fly_city_cli::run(&a.city, osm, a.command, a.seed, &a.out, over);
     }
     let Some(command) = a.command else {
         anyhow::bail!("give a command, e.g. aerie fly \"go to the green room\" --headless");
