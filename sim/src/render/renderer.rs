@@ -9,6 +9,7 @@
 
 use crate::flight::controller::BodyState;
 use crate::render::adapter::adapter;
+use crate::scene::city::{self, CityScene, LandmarkPin};
 pub use crate::scene::indoor::Shading;
 use crate::scene::indoor::{self, SceneEntities, SceneOptions};
 use crate::vehicle::OnboardCamera;
@@ -106,11 +107,19 @@ const MAX_FRAMES_PER_CAPTURE: usize = 20;
 const WARM_UP_FRAMES: usize = 3;
 /// Bytes per RGBA8 pixel.
 const PIXEL_BYTES: u32 = 4;
-/// The onboard camera sits this far below the body centre.
-const CAMERA_BELOW_M: f32 = 0.04;
+
+/// What a renderer draws, which decides where its cameras sit on the drone.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Drawn {
+    /// The indoor room (`scene::indoor`).
+    Room,
+    /// A city from OSM with its landmark pins (`scene::city::draw`).
+    City,
+}
 
 pub struct Renderer {
     apps: SubApps,
+    drawn: Drawn,
     scene: SceneEntities,
     target: Handle<Image>,
     size: [u32; 2],
@@ -122,6 +131,31 @@ pub struct Renderer {
 impl Renderer {
     /// Builds the scene for `world`. Fails with `NoAdapter` where there is no Vulkan device.
     pub fn new(world: &World, cfg: RenderConfig) -> Result<Self, RenderError> {
+        Self::start(cfg, Drawn::Room, |app_world, target, opts| {
+            indoor::build(app_world, world, target, opts)
+        })
+    }
+
+    /// Builds `scene` with `pins` marked. The forward view is the drone's camera for photos
+    /// (its heading, pitched down 10 degrees, 70 degrees across); the chase view looks at the
+    /// drone from behind and above.
+    pub fn city(
+        scene: &CityScene,
+        pins: &[LandmarkPin],
+        cfg: RenderConfig,
+    ) -> Result<Self, RenderError> {
+        let aspect = cfg.width as f32 / cfg.height.max(1) as f32;
+        Self::start(cfg, Drawn::City, |app_world, target, opts| {
+            city::draw::build(app_world, scene, pins, target, opts, aspect)
+        })
+    }
+
+    /// Checks `cfg`, starts bevy and builds the scene with `build`.
+    fn start(
+        cfg: RenderConfig,
+        drawn: Drawn,
+        build: impl FnOnce(&mut bevy::prelude::World, RenderTarget, &SceneOptions) -> SceneEntities,
+    ) -> Result<Self, RenderError> {
         if cfg.shadows && cfg.shading != Shading::Pbr {
             return Err(RenderError::ShadowsNeedPbr);
         }
@@ -179,14 +213,14 @@ impl Renderer {
             msaa: cfg.msaa,
             shading: cfg.shading,
         };
-        let scene = indoor::build(
+        let scene = build(
             apps.main.world_mut(),
-            world,
             RenderTarget::Image(target.clone().into()),
             &opts,
         );
         Ok(Self {
             apps,
+            drawn,
             scene,
             target,
             size: [cfg.width, cfg.height],
@@ -200,22 +234,13 @@ impl Renderer {
         self.frames
     }
 
-    /// Moves the drone model and the cameras to a body pose (room frame).
+    /// Moves the drone model and the cameras to a body pose (room or scene frame).
     pub fn set_pose(&mut self, body: &BodyState) {
         let w = self.apps.main.world_mut();
-        // bevy and rapier each link their own build of glam; cross over through arrays.
-        let p = Vec3::from_array(body.position_m.as_vec3().to_array());
-        let q = Quat::from_array(body.attitude.as_quat().to_array());
-        let pose = Transform::from_translation(p).with_rotation(q);
-        *w.get_mut::<Transform>(self.scene.drone).expect("drone") = pose;
-        let mount = Transform::from_xyz(0.0, 0.0, -CAMERA_BELOW_M).looking_to(-Vec3::Z, Vec3::X);
-        *w.get_mut::<Transform>(self.scene.onboard_camera)
-            .expect("camera") = pose.mul_transform(mount);
-        let nose = Transform::from_xyz(0.1, 0.0, 0.0).looking_to(Vec3::X, Vec3::Z);
-        *w.get_mut::<Transform>(self.scene.forward_camera)
-            .expect("camera") = pose.mul_transform(nose);
-        *w.get_mut::<Transform>(self.scene.chase_camera)
-            .expect("camera") = indoor::chase_camera_transform(p);
+        match self.drawn {
+            Drawn::Room => indoor::place(w, &self.scene, body),
+            Drawn::City => city::draw::place(w, &self.scene, body),
+        }
     }
 
     /// Renders one frame from `view` and reads it back.
@@ -375,37 +400,6 @@ impl OnboardCamera for Renderer {
 
     fn size(&self) -> [u32; 2] {
         self.size
-    }
-}
-
-/// A renderer made on the first photo, so flights that take none never start bevy.
-pub struct LazyCamera {
-    world: World,
-    config: RenderConfig,
-    renderer: Option<Renderer>,
-}
-
-impl LazyCamera {
-    pub fn new(world: World, config: RenderConfig) -> Self {
-        Self {
-            world,
-            config,
-            renderer: None,
-        }
-    }
-}
-
-impl OnboardCamera for LazyCamera {
-    fn capture(&mut self, body: &BodyState) -> Result<Photo, String> {
-        if self.renderer.is_none() {
-            self.renderer =
-                Some(Renderer::new(&self.world, self.config).map_err(|e| e.to_string())?);
-        }
-        OnboardCamera::capture(self.renderer.as_mut().expect("made above"), body)
-    }
-
-    fn size(&self) -> [u32; 2] {
-        [self.config.width, self.config.height]
     }
 }
 

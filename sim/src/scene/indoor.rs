@@ -47,32 +47,34 @@ pub enum Shading {
 
 /// The sun, in the room frame: from above and a little to the side.
 const SUN_TOWARDS_GROUND: Vec3 = Vec3::new(0.3, 0.2, -1.0);
-const SUN_LUX: f32 = 2500.0;
-const AMBIENT_BRIGHTNESS: f32 = 250.0;
+pub(crate) const SUN_LUX: f32 = 2500.0;
+pub(crate) const AMBIENT_BRIGHTNESS: f32 = 250.0;
 /// bevy's default camera exposure (EV100 9.7), which turns the lights' photometric units into
 /// shader units: 1 / (1.2 * 2^9.7).
 const EXPOSURE: f32 = 1.0 / 997.4;
 
 /// The room frame (z up) in bevy's (y up).
-fn room_to_bevy() -> Quat {
+pub(crate) fn room_to_bevy() -> Quat {
     Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2)
 }
 
 /// A surface's look in whichever material the scene is built with.
 #[derive(Clone)]
-enum Paint {
+pub(crate) enum Paint {
     Pbr(Handle<StandardMaterial>),
     Lambert(Handle<LambertMaterial>),
 }
 
 /// Makes materials in the scene's shading; the Lambert one is lit to match PBR's brightness
 /// for a matte surface.
-struct Painter {
-    shading: Shading,
+pub(crate) struct Painter {
+    pub(crate) shading: Shading,
+    /// The sun's direction of travel, in the room (or scene) frame.
+    pub(crate) sun_towards_ground: Vec3,
 }
 
 impl Painter {
-    fn paint(
+    pub(crate) fn paint(
         &self,
         app_world: &mut bevy::prelude::World,
         color: Color,
@@ -87,7 +89,7 @@ impl Painter {
             };
             return Paint::Pbr(app_world.resource_mut::<Assets<StandardMaterial>>().add(m));
         }
-        let towards_sun = room_to_bevy() * -SUN_TOWARDS_GROUND.normalize();
+        let towards_sun = room_to_bevy() * -self.sun_towards_ground.normalize();
         // PBR's diffuse term is albedo / pi times the light; its ambient term is albedo times
         // the brightness; both scaled by the exposure.
         let m = LambertMaterial {
@@ -102,7 +104,7 @@ impl Painter {
     }
 }
 
-fn spawn_painted(
+pub(crate) fn spawn_painted(
     app_world: &mut bevy::prelude::World,
     bundle: impl Bundle,
     paint: &Paint,
@@ -137,6 +139,7 @@ pub fn build(
         .add(Cuboid::new(1.0, 1.0, 1.0));
     let painter = Painter {
         shading: opts.shading,
+        sun_towards_ground: SUN_TOWARDS_GROUND,
     };
     let wall = painter.paint(app_world, Color::srgb(0.82, 0.82, 0.8), None);
     let obstacle = painter.paint(app_world, Color::srgb(0.3, 0.3, 0.3), None);
@@ -242,7 +245,34 @@ pub fn chase_camera_transform(p: Vec3) -> Transform {
     Transform::from_translation(p + Vec3::new(0.0, -0.5, 2.0)).looking_at(p, Vec3::Y)
 }
 
-fn spawn_drone(
+/// The onboard camera sits this far below the body centre.
+const CAMERA_BELOW_M: f32 = 0.04;
+
+/// Moves the drone model and the cameras to a body pose (room frame).
+pub fn place(
+    app_world: &mut bevy::prelude::World,
+    scene: &SceneEntities,
+    body: &crate::flight::controller::BodyState,
+) {
+    // bevy and rapier each link their own build of glam; cross over through arrays.
+    let p = Vec3::from_array(body.position_m.as_vec3().to_array());
+    let q = Quat::from_array(body.attitude.as_quat().to_array());
+    let pose = Transform::from_translation(p).with_rotation(q);
+    *app_world.get_mut::<Transform>(scene.drone).expect("drone") = pose;
+    let mount = Transform::from_xyz(0.0, 0.0, -CAMERA_BELOW_M).looking_to(-Vec3::Z, Vec3::X);
+    *app_world
+        .get_mut::<Transform>(scene.onboard_camera)
+        .expect("camera") = pose.mul_transform(mount);
+    let nose = Transform::from_xyz(0.1, 0.0, 0.0).looking_to(Vec3::X, Vec3::Z);
+    *app_world
+        .get_mut::<Transform>(scene.forward_camera)
+        .expect("camera") = pose.mul_transform(nose);
+    *app_world
+        .get_mut::<Transform>(scene.chase_camera)
+        .expect("camera") = chase_camera_transform(p);
+}
+
+pub(crate) fn spawn_drone(
     app_world: &mut bevy::prelude::World,
     root: Entity,
     cube: &Handle<Mesh>,

@@ -1,10 +1,14 @@
 //! `aerie bench city --osm FILE [--center LAT,LON --half-size M]`: the city scene's cold build
-//! and cached load, its size, and drone-steps per second among its buildings next to the
-//! empty world's from the same run.
+//! and cached load, its size, drone-steps per second among its buildings next to the empty
+//! world's from the same run, and frames per second of the chase view flying a lap over the
+//! city next to the indoor room's from the same run.
 
 use aerie_agent::cpu_time::thread_cpu_s;
 use aerie_agent::outdoor::map::Region;
+use aerie_agent::indoor::world::World;
+use aerie_sim::flight::controller::BodyState;
 use aerie_sim::flight::physics::PHYSICS_HZ;
+use aerie_sim::render::{tour, RenderConfig, Renderer, View};
 use aerie_sim::scene::city::{self, BuildingShape, CachePolicy, Provenance};
 use aerie_sim::verbs::bench;
 use clap::{Args, ValueEnum};
@@ -47,6 +51,32 @@ pub struct CityArgs {
     cache_dir: Option<PathBuf>,
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Chase-view frames rendered (and read back) along a lap over the city, and as many in
+    /// the indoor room; 0 renders nothing.
+    #[arg(long, default_value_t = 300)]
+    frames: usize,
+    #[arg(long, default_value_t = 320)]
+    width: u32,
+    #[arg(long, default_value_t = 240)]
+    height: u32,
+}
+
+/// Frames drawn before the clock starts: the first ones compile pipelines and upload meshes.
+const RENDER_WARM_UP_FRAMES: usize = 10;
+
+/// Chase-view frames per second along `poses`, each moved to, rendered and read back, after a
+/// warm-up along the same poses.
+fn chase_frames_per_second(r: &mut Renderer, poses: &[BodyState]) -> anyhow::Result<f64> {
+    for p in poses.iter().cycle().take(RENDER_WARM_UP_FRAMES) {
+        r.set_pose(p);
+        r.capture(View::Chase)?;
+    }
+    let started = Instant::now();
+    for p in poses {
+        r.set_pose(p);
+        r.capture(View::Chase)?;
+    }
+    Ok(poses.len() as f64 / started.elapsed().as_secs_f64())
 }
 
 fn parse_lat_lon(s: &str) -> Result<[f64; 2], String> {
@@ -167,5 +197,25 @@ pub fn run(a: CityArgs) -> anyhow::Result<()> {
         "empty_world_drone_steps_per_second: {:.0}",
         empty_rates.per_second
     );
+    if a.frames > 0 {
+        let cfg = RenderConfig {
+            width: a.width,
+            height: a.height,
+            ..RenderConfig::default()
+        };
+        let started = Instant::now();
+        let mut renderer = Renderer::city(&scene, &[], cfg)?;
+        let start_s = started.elapsed().as_secs_f64();
+        let city_fps = chase_frames_per_second(&mut renderer, &tour::city_lap(&scene, a.frames))?;
+        drop(renderer);
+        let room = World::demo_room();
+        let mut renderer = Renderer::new(&room, cfg)?;
+        let room_fps = chase_frames_per_second(&mut renderer, &tour::room_lap(&room, a.frames))?;
+        println!("render_size: {}x{}", a.width, a.height);
+        println!("renderer_start_s: {start_s:.3}");
+        println!("frames_per_second: {city_fps:.1}");
+        println!("indoor_frames_per_second: {room_fps:.1}");
+        println!("frames_per_second_over_indoor: {:.2}", city_fps / room_fps);
+    }
     Ok(())
 }

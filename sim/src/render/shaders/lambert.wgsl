@@ -24,5 +24,11 @@ fn fragment(in: VertexOutput) -> @location(0) vec4<f32> {
 #else
     let base = material.color;
 #endif
-    return vec4<f32>(base.rgb * light, base.a);
+#ifdef VERTEX_COLORS
+    // The city paints its walls, roofs and streets per vertex (one mesh, one material).
+    let painted = base * in.color;
+#else
+    let painted = base;
+#endif
+    return vec4<f32>(painted.rgb * light, painted.a);
 }

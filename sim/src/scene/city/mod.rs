@@ -4,19 +4,25 @@
 //! (`mesh`) that the renderer converts to bevy's, the same buildings as rapier colliders
 //! (`colliders`), and the built scene cached on disk (`cache`) keyed by the extract's
 //! content, the region and the builder's version. Roads (ribbons) and water, parks and
-//! squares (flat areas) lie on the ground; only buildings collide.
+//! squares (flat areas) lie on the ground; only buildings collide. Drawing it: landmark
+//! markers (`pins`), the mesh cut into tiles the cameras cull (`tiles`), and the bevy scene
+//! with its sky, sun, drone and cameras (`draw`, used by `render::Renderer::city`).
 
 pub mod build;
 pub mod cache;
 pub mod colliders;
+pub mod draw;
 pub mod mesh;
+pub mod pins;
 pub mod prism;
 pub mod source;
+pub mod tiles;
 
 pub use build::{build_scene, BUILDER_VERSION};
 pub use cache::CacheKey;
 pub use colliders::{building_colliders, BuildingShape};
 pub use mesh::CityMesh;
+pub use pins::{pin_tints, tint_share, LandmarkPin, PinShape};
 pub use source::CitySource;
 
 use aerie_agent::io::{OutputError, Outputs};
@@ -129,3 +135,5 @@ pub fn load_or_build(
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod draw_tests;

@@ -1,0 +1,251 @@
+//! Landmark markers drawn into the city, so a photo of a landmark can be judged by its pixels:
+//! a point landmark gets a beacon (a pole with a block on top) in its tint, an area landmark
+//! gets its footprint tinted on the ground and the buildings standing on it recoloured. The
+//! tints are saturated hues that nothing else in the city has, so [`tint_share`] can count a
+//! pin's pixels under the matte shading.
+
+use super::mesh::CityMesh;
+use super::prism::{extrude, flat_area, EnPolygon};
+use super::CityScene;
+use crate::render::photo::hsv;
+use aerie_agent::outdoor::map::{EnuFrame, Geometry};
+use aerie_agent::vehicle::Image;
+
+/// A landmark to mark in the drawn city.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LandmarkPin {
+    pub name: String,
+    /// ENU metres: a point, or the outer rings of an area
+    pub shape: PinShape,
+    /// sRGB, distinct per pin so a photo can be judged by its pixels
+    pub tint: [u8; 3],
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum PinShape {
+    /// `[east, north]` metres.
+    Point([f64; 2]),
+    /// Outer rings, `[east, north]` metres, without their closing vertex (a repeated one is
+    /// tolerated).
+    Area(Vec<Vec<[f64; 2]>>),
+}
+
+impl PinShape {
+    /// A landmark's geometry (`[lat, lon]`) in `frame`'s metres: polygons keep their outer
+    /// rings, a line (rare once route relations are dropped) is marked at its middle vertex.
+    pub fn from_geometry(geometry: &Geometry, frame: &EnuFrame) -> PinShape {
+        match geometry {
+            Geometry::Point(p) => PinShape::Point(frame.to_en(*p)),
+            Geometry::Line(line) => PinShape::Point(frame.to_en(line[line.len() / 2])),
+            Geometry::Polygons(polygons) => PinShape::Area(
+                polygons
+                    .iter()
+                    .map(|p| p.outer.iter().map(|&q| frame.to_en(q)).collect())
+                    .collect(),
+            ),
+        }
+    }
+}
+
+/// The beacon of a point landmark: a pole this tall...
+pub const BEACON_HEIGHT_M: f64 = 12.0;
+/// ...this wide...
+const POLE_SIDE_M: f64 = 1.0;
+/// ...with a block this big at its top, so it shows from a street away.
+const MARKER_SIDE_M: f64 = 4.0;
+/// Tinted ground lies above the city's areas (0.02 m) and roads (0.04 m), so it shows
+/// through neither.
+const PIN_AREA_Z_M: f32 = 0.06;
+
+/// Hues [`pin_tints`] hands out, 30 degrees apart: wider than twice [`HUE_TOLERANCE_DEG`],
+/// so no two are confused.
+const PIN_HUES: usize = 12;
+/// A pixel shows a tint when its hue is this close (degrees)...
+const HUE_TOLERANCE_DEG: f64 = 12.0;
+/// ...and it is this saturated and bright. The city's own colours (stone, brick, asphalt,
+/// grass, water, sky) are all below 0.55 saturation.
+const MIN_SATURATION: f64 = 0.65;
+const MIN_VALUE: f64 = 0.08;
+
+/// `n` tints for `n` pins: fully saturated hues 30 degrees apart, in an order that puts
+/// neighbours in the list far apart on the colour wheel. Past 12 they repeat, and
+/// [`tint_share`] cannot tell pins of one hue apart.
+pub fn pin_tints(n: usize) -> Vec<[u8; 3]> {
+    // 5 is coprime with 12: steps of 150 degrees visit every hue once.
+    (0..n)
+        .map(|i| hue_rgb(((i * 5) % PIN_HUES) as f64 * 360.0 / PIN_HUES as f64))
+        .collect()
+}
+
+/// A fully saturated, full-value colour of hue `hue_deg`.
+fn hue_rgb(hue_deg: f64) -> [u8; 3] {
+    let h = hue_deg.rem_euclid(360.0) / 60.0;
+    let x = 1.0 - (h % 2.0 - 1.0).abs();
+    let (r, g, b) = match h as u32 {
+        0 => (1.0, x, 0.0),
+        1 => (x, 1.0, 0.0),
+        2 => (0.0, 1.0, x),
+        3 => (0.0, x, 1.0),
+        4 => (x, 0.0, 1.0),
+        _ => (1.0, 0.0, x),
+    };
+    [r, g, b].map(|c: f64| (c * 255.0).round() as u8)
+}
+
+/// Share of the image's pixels that show `tint`: hue within 12 degrees and saturated, at any
+/// brightness, so the sunlit and the shaded sides of a pin both count. 0 for an unsaturated
+/// tint, which the city's own colours could fake.
+pub fn tint_share(image: &Image, tint: [u8; 3]) -> f64 {
+    let (hue, sat, _) = hsv(tint);
+    if sat < MIN_SATURATION || image.width == 0 || image.height == 0 {
+        return 0.0;
+    }
+    let matching = image
+        .pixels()
+        .filter(|p| {
+            let (h, s, v) = hsv([p[0], p[1], p[2]]);
+            let d = (h - hue).abs();
+            s >= MIN_SATURATION && v >= MIN_VALUE && d.min(360.0 - d) <= HUE_TOLERANCE_DEG
+        })
+        .count();
+    matching as f64 / (f64::from(image.width) * f64::from(image.height))
+}
+
+/// The scene's mesh with `pins` drawn in: beacons and tinted footprints appended, and every
+/// building whose footprint's centre lies inside an area pin painted in its tint.
+pub fn pinned_mesh(scene: &CityScene, pins: &[LandmarkPin]) -> CityMesh {
+    let mut mesh = scene.mesh.clone();
+    for pin in pins {
+        let [r, g, b] = pin.tint;
+        let tint = [r, g, b, 255];
+        match &pin.shape {
+            PinShape::Point(p) => beacon(*p, tint, &mut mesh),
+            PinShape::Area(rings) => {
+                for ring in rings {
+                    let polygon = EnPolygon {
+                        outer: ring.clone(),
+                        holes: vec![],
+                    };
+                    flat_area(&polygon, PIN_AREA_Z_M, tint, &mut mesh);
+                }
+                for b in &scene.buildings {
+                    let range = b.vertices.start as usize..b.vertices.end as usize;
+                    let centre = centre_en(&scene.mesh.positions[range.clone()]);
+                    if rings.iter().any(|ring| contains(ring, centre)) {
+                        mesh.colours[range].fill(tint);
+                    }
+                }
+            }
+        }
+    }
+    mesh
+}
+
+/// A pole with a block on top, standing at `at`.
+fn beacon(at: [f64; 2], tint: [u8; 4], mesh: &mut CityMesh) {
+    let square = |side: f64| {
+        let h = side / 2.0;
+        EnPolygon {
+            outer: vec![
+                [at[0] - h, at[1] - h],
+                [at[0] + h, at[1] - h],
+                [at[0] + h, at[1] + h],
+                [at[0] - h, at[1] + h],
+            ],
+            holes: vec![],
+        }
+    };
+    let top = BEACON_HEIGHT_M;
+    extrude(&square(POLE_SIDE_M), 0.0, top, tint, tint, mesh);
+    extrude(
+        &square(MARKER_SIDE_M),
+        top - MARKER_SIDE_M,
+        top,
+        tint,
+        tint,
+        mesh,
+    );
+}
+
+/// The mean of the vertices' `[east, north]`: inside a convex footprint, and inside most
+/// others.
+fn centre_en(positions: &[[f32; 3]]) -> [f64; 2] {
+    let n = positions.len().max(1) as f64;
+    let (e, north) = positions.iter().fold((0.0, 0.0), |(e, n), p| {
+        (e + f64::from(p[0]), n + f64::from(p[1]))
+    });
+    [e / n, north / n]
+}
+
+/// Whether `p` lies inside `ring` (even-odd rule; either orientation, closed or not).
+fn contains(ring: &[[f64; 2]], p: [f64; 2]) -> bool {
+    let mut inside = false;
+    for i in 0..ring.len() {
+        let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+        if (a[1] > p[1]) != (b[1] > p[1]) {
+            let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
+            if p[0] < x {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn solid(rgb: [u8; 3], n: u32) -> Image {
+        Image {
+            width: n,
+            height: 1,
+            rgba: (0..n).flat_map(|_| [rgb[0], rgb[1], rgb[2], 255]).collect(),
+        }
+    }
+
+    #[test]
+    fn every_tint_reads_as_itself_only_even_in_shade() {
+        let tints = pin_tints(12);
+        for (i, &t) in tints.iter().enumerate() {
+            // Matte shading scales the linear colour; a pure power curve keeps the hue.
+            let shaded = t.map(|c| ((f64::from(c) / 255.0).powf(2.2) * 0.3).powf(1.0 / 2.2));
+            let shaded = shaded.map(|c| (c * 255.0).round() as u8);
+            for (j, &other) in tints.iter().enumerate() {
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert_eq!(tint_share(&solid(t, 3), other), want, "{t:?} vs {other:?}");
+                assert_eq!(tint_share(&solid(shaded, 3), other), want, "{shaded:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_citys_own_colours_are_no_tint() {
+        // Stone, brick, asphalt, grass ground, park, water and the sky.
+        let city = [
+            [196, 190, 178],
+            [186, 160, 140],
+            [80, 80, 84],
+            [150, 158, 140],
+            [110, 160, 90],
+            [90, 140, 190],
+            [160, 196, 232],
+        ];
+        for c in city {
+            for t in pin_tints(12) {
+                assert_eq!(tint_share(&solid(c, 2), t), 0.0, "{c:?} read as {t:?}");
+            }
+        }
+        assert_eq!(tint_share(&solid([200, 200, 200], 2), [200, 200, 200]), 0.0);
+    }
+
+    #[test]
+    fn points_inside_a_ring_are_found_in_either_orientation() {
+        let mut ring = vec![[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]];
+        assert!(contains(&ring, [5.0, 5.0]));
+        assert!(!contains(&ring, [15.0, 5.0]));
+        ring.reverse();
+        assert!(contains(&ring, [1.0, 9.0]));
+        assert!(!contains(&ring, [-1.0, 9.0]));
+    }
+}
