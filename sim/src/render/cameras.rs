@@ -41,7 +41,6 @@ impl OnboardCamera for LazyCamera {
     }
 }
 
-
 /// The outdoor drone's forward camera: its heading, pitched down 10 degrees, 70 degrees
 /// across, over `scene` with `pins` marked; the renderer is made on the first photo. The
 /// scene is shared (`Arc`) with whoever built the colliders from it, not copied.
@@ -65,7 +64,8 @@ impl CityCamera {
     /// The renderer, started if it was not (for the chase view or a bench beside photos).
     pub fn renderer(&mut self) -> Result<&mut Renderer, String> {
         if self.renderer.is_none() {
-            let r = Renderer::city(&self.scene, &self.pins, self.config).map_err(|e| e.to_string())?;
+            let r =
+                Renderer::city(&self.scene, &self.pins, self.config).map_err(|e| e.to_string())?;
             self.renderer = Some(r);
         }
         Ok(self.renderer.as_mut().expect("made above"))

@@ -62,6 +62,9 @@ mod tests {
         let p = &poses[1];
         assert!((p.position_m - DVec3::new(10.0, 25.0, 3.0)).length() < 1e-9);
         let nose = p.attitude * DVec3::X;
-        assert!((nose - DVec3::new(-1.0, 0.0, 0.0)).length() < 1e-9, "{nose:?}");
+        assert!(
+            (nose - DVec3::new(-1.0, 0.0, 0.0)).length() < 1e-9,
+            "{nose:?}"
+        );
     }
 }

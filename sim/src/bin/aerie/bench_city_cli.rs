@@ -4,8 +4,8 @@
 //! city next to the indoor room's from the same run.
 
 use aerie_agent::cpu_time::thread_cpu_s;
-use aerie_agent::outdoor::map::Region;
 use aerie_agent::indoor::world::World;
+use aerie_agent::outdoor::map::Region;
 use aerie_sim::flight::controller::BodyState;
 use aerie_sim::flight::physics::PHYSICS_HZ;
 use aerie_sim::render::{tour, RenderConfig, Renderer, View};

@@ -12,19 +12,19 @@ use indicatif::ProgressBar;
 pub const BUILDER_VERSION: u32 = 2;
 
 /// Grass-grey ground at z = 0 (no roof or drawn underside is ever there).
-const GROUND: [u8; 4] = [150, 158, 140, 255];
+pub(crate) const GROUND: [u8; 4] = [150, 158, 140, 255];
 /// Walls are one of a few stone and brick tones picked by OSM id, so neighbours differ.
-const WALLS: [[u8; 4]; 4] = [
+pub(crate) const WALLS: [[u8; 4]; 4] = [
     [196, 190, 178, 255],
     [176, 170, 162, 255],
     [186, 160, 140, 255],
     [210, 204, 196, 255],
 ];
-const ROOF: [u8; 4] = [120, 118, 116, 255];
-const WATER: [u8; 4] = [90, 140, 190, 255];
-const PARK: [u8; 4] = [110, 160, 90, 255];
-const SQUARE: [u8; 4] = [200, 196, 186, 255];
-const ROAD: [u8; 4] = [80, 80, 84, 255];
+pub(crate) const ROOF: [u8; 4] = [120, 118, 116, 255];
+pub(crate) const WATER: [u8; 4] = [90, 140, 190, 255];
+pub(crate) const PARK: [u8; 4] = [110, 160, 90, 255];
+pub(crate) const SQUARE: [u8; 4] = [200, 196, 186, 255];
+pub(crate) const ROAD: [u8; 4] = [80, 80, 84, 255];
 /// Flat things stand a little above the ground, roads above areas, so the depth test never
 /// has to choose between two surfaces at one height.
 const AREA_Z_M: f32 = 0.02;

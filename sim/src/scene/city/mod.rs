@@ -134,6 +134,6 @@ pub fn load_or_build(
 }
 
 #[cfg(test)]
-mod tests;
-#[cfg(test)]
 mod draw_tests;
+#[cfg(test)]
+mod tests;

@@ -239,6 +239,83 @@ mod tests {
         assert_eq!(tint_share(&solid([200, 200, 200], 2), [200, 200, 200]), 0.0);
     }
 
+    /// Two 10 m buildings side by side: one at x 0..10, one at x 20..30.
+    fn two_buildings() -> CityScene {
+        use super::super::SceneBuilding;
+        use aerie_agent::outdoor::map::OsmKind;
+        let mut mesh = CityMesh::default();
+        let mut buildings = vec![];
+        for (id, x) in [(1, 0.0), (2, 20.0)] {
+            let (v, i) = (mesh.vertex_count() as u32, mesh.indices.len() as u32);
+            let square = EnPolygon {
+                outer: vec![[x, 0.0], [x + 10.0, 0.0], [x + 10.0, 10.0], [x, 10.0]],
+                holes: vec![],
+            };
+            assert!(extrude(&square, 0.0, 10.0, [1; 4], [2; 4], &mut mesh));
+            buildings.push(SceneBuilding {
+                osm_id: id,
+                kind: OsmKind::Way,
+                vertices: v..mesh.vertex_count() as u32,
+                indices: i..mesh.indices.len() as u32,
+                min_height_m: 0.0,
+                height_m: 10.0,
+            });
+        }
+        CityScene {
+            origin_lat_lon: [0.0, 0.0],
+            bounds_en: [[-50.0, -50.0], [50.0, 50.0]],
+            mesh,
+            buildings,
+        }
+    }
+
+    #[test]
+    fn an_area_pin_tints_the_building_standing_on_it_and_a_point_pin_gets_a_beacon() {
+        let scene = two_buildings();
+        let tints = pin_tints(2);
+        let pins = [
+            LandmarkPin {
+                name: "first".into(),
+                shape: PinShape::Area(vec![vec![
+                    [-1.0, -1.0],
+                    [11.0, -1.0],
+                    [11.0, 11.0],
+                    [-1.0, 11.0],
+                ]]),
+                tint: tints[0],
+            },
+            LandmarkPin {
+                name: "mast".into(),
+                shape: PinShape::Point([40.0, 40.0]),
+                tint: tints[1],
+            },
+        ];
+        let mesh = pinned_mesh(&scene, &pins);
+        let rgba = |t: [u8; 3]| [t[0], t[1], t[2], 255];
+        let first = &scene.buildings[0].vertices;
+        let second = &scene.buildings[1].vertices;
+        let colours = |r: &std::ops::Range<u32>| &mesh.colours[r.start as usize..r.end as usize];
+        assert!(colours(first).iter().all(|&c| c == rgba(tints[0])));
+        assert_eq!(
+            colours(second),
+            &scene.mesh.colours[second.start as usize..second.end as usize]
+        );
+        // After the scene: the tinted ground (2 triangles), then the pole and its block, each
+        // 4 walls and a roof (10 triangles), and the block's underside (2).
+        let added = mesh.triangle_count() - scene.mesh.triangle_count();
+        assert_eq!(added, 2 + 10 + 10 + 2);
+        let beacon = &mesh.positions[scene.mesh.vertex_count() + 4..];
+        let top = beacon.iter().map(|p| p[2]).fold(f32::MIN, f32::max);
+        assert_eq!(f64::from(top), BEACON_HEIGHT_M);
+        assert!(beacon
+            .iter()
+            .all(|p| (p[0] - 40.0).abs() <= 2.0 && (p[1] - 40.0).abs() <= 2.0));
+        assert!(mesh.colours[scene.mesh.vertex_count()..]
+            .iter()
+            .skip(4)
+            .all(|&c| c == rgba(tints[1])));
+    }
+
     #[test]
     fn points_inside_a_ring_are_found_in_either_orientation() {
         let mut ring = vec![[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]];

@@ -14,12 +14,14 @@ pub fn tiles(mesh: &CityMesh, side_m: f32) -> Vec<CityMesh> {
     let mut by_tile: BTreeMap<Option<(i32, i32)>, Vec<usize>> = BTreeMap::new();
     for (t, tri) in mesh.indices.chunks_exact(3).enumerate() {
         let p = [tri[0], tri[1], tri[2]].map(|i| mesh.positions[i as usize]);
-        let (lo, hi) = p.iter().fold(([f32::MAX; 2], [f32::MIN; 2]), |(lo, hi), v| {
-            (
-                [lo[0].min(v[0]), lo[1].min(v[1])],
-                [hi[0].max(v[0]), hi[1].max(v[1])],
-            )
-        });
+        let (lo, hi) = p
+            .iter()
+            .fold(([f32::MAX; 2], [f32::MIN; 2]), |(lo, hi), v| {
+                (
+                    [lo[0].min(v[0]), lo[1].min(v[1])],
+                    [hi[0].max(v[0]), hi[1].max(v[1])],
+                )
+            });
         let key = (hi[0] - lo[0] <= side_m && hi[1] - lo[1] <= side_m).then(|| {
             let c = |k: usize| (p[0][k] + p[1][k] + p[2][k]) / 3.0;
             (
