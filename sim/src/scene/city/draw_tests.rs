@@ -7,12 +7,14 @@ use super::draw::SKY_SRGB;
 use super::pins::{pin_tints, tint_share, LandmarkPin, PinShape};
 use super::{build_scene, source::CitySource, CityScene};
 use crate::flight::controller::BodyState;
-use crate::render::{RenderConfig, Renderer, View};
+use crate::render::{CityCamera, RenderConfig, Renderer, View};
+use crate::vehicle::OnboardCamera;
 use aerie_agent::outdoor::map::{CityMap, Region};
 use aerie_agent::vehicle::Image;
 use indicatif::ProgressBar;
 use rapier3d::glamx::{DQuat, DVec3};
 use std::path::Path;
+use std::sync::Arc;
 
 /// Around the Casino de Monte-Carlo, as in the agent's map tests.
 const CASINO_SQUARE: [f64; 2] = [43.7393, 7.4279];
@@ -134,8 +136,8 @@ fn a_camera_above_a_street_sees_buildings_ground_and_sky() {
     }
 }
 
-/// A photo from `distance_m` off `target`, `altitude_m` up, facing it (or facing away).
-fn photo(r: &mut Renderer, target: [f64; 2], from_bearing_rad: f64, facing: bool) -> Image {
+/// A forward photo from 70 m off `target`, 40 m up, facing it (or facing away).
+fn photo(camera: &mut CityCamera, target: [f64; 2], from_bearing_rad: f64, facing: bool) -> Image {
     let (distance_m, altitude_m) = (70.0, 40.0);
     let at = [
         target[0] + distance_m * from_bearing_rad.cos(),
@@ -144,8 +146,7 @@ fn photo(r: &mut Renderer, target: [f64; 2], from_bearing_rad: f64, facing: bool
     ];
     let towards = from_bearing_rad + std::f64::consts::PI;
     let heading = if facing { towards } else { from_bearing_rad };
-    r.set_pose(&level(at, heading));
-    r.capture(View::Forward).unwrap()
+    camera.capture(&level(at, heading)).unwrap()
 }
 
 #[test]
@@ -167,7 +168,7 @@ fn a_pinned_landmark_shows_in_a_photo_aimed_at_it_and_not_in_one_aimed_away() {
             tint,
         })
         .collect();
-    let mut r = Renderer::city(&scene, &pins, small()).unwrap();
+    let mut camera = CityCamera::new(Arc::new(scene), pins.clone(), small());
     // Measured at 160x120 from 70 m: the casino's beacon 0.0027 of the photo from every side
     // (about 50 pixels), the Sun Tower's walls 0.31 to 0.41; none of either facing away.
     let least = [0.001, 0.1];
@@ -183,8 +184,8 @@ fn a_pinned_landmark_shows_in_a_photo_aimed_at_it_and_not_in_one_aimed_away() {
         };
         for bearing_deg in [0.0f64, 180.0] {
             let b = bearing_deg.to_radians();
-            let at = tint_share(&photo(&mut r, target, b, true), tint);
-            let away = tint_share(&photo(&mut r, target, b, false), tint);
+            let at = tint_share(&photo(&mut camera, target, b, true), tint);
+            let away = tint_share(&photo(&mut camera, target, b, false), tint);
             assert!(at > least, "{} from {bearing_deg}: {at}", pin.name);
             assert!(away < 2e-4, "{} behind the camera: {away}", pin.name);
         }
