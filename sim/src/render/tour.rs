@@ -7,7 +7,8 @@ use crate::scene::city::CityScene;
 use aerie_agent::indoor::world::World;
 use rapier3d::glamx::{DQuat, DVec3};
 
-/// The city lap's altitude: over most roofs, so the chase camera looks across the city.
+/// The city lap's default altitude: a cruise altitude, over a low town's roofs and among a
+/// city centre's towers.
 pub const CITY_LAP_ALTITUDE_M: f64 = 40.0;
 
 /// `n` poses on a circle about `centre` (radius `radius_m`, at `altitude_m`), counter-
@@ -30,16 +31,12 @@ pub fn lap(centre: [f64; 2], radius_m: f64, altitude_m: f64, n: usize) -> Vec<Bo
         .collect()
 }
 
-/// A lap over `scene`: a third of the way out from its centre to its nearer edge.
-pub fn city_lap(scene: &CityScene, n: usize) -> Vec<BodyState> {
+/// A lap over `scene` at `altitude_m`: a third of the way out from its centre to its nearer
+/// edge.
+pub fn city_lap(scene: &CityScene, altitude_m: f64, n: usize) -> Vec<BodyState> {
     let [[x0, y0], [x1, y1]] = scene.bounds_en;
     let radius = ((x1 - x0).min(y1 - y0) / 6.0).max(1.0);
-    lap(
-        [(x0 + x1) / 2.0, (y0 + y1) / 2.0],
-        radius,
-        CITY_LAP_ALTITUDE_M,
-        n,
-    )
+    lap([(x0 + x1) / 2.0, (y0 + y1) / 2.0], radius, altitude_m, n)
 }
 
 /// A lap of `world`'s room at the start cell's height, a quarter of the room across.

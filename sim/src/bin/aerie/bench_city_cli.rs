@@ -3,7 +3,7 @@
 //! world's from the same run, and frames per second of the chase view flying a lap over the
 //! city next to the indoor room's from the same run.
 
-use aerie_agent::cpu_time::thread_cpu_s;
+use aerie_agent::cpu_time::{process_cpu_s, thread_cpu_s};
 use aerie_agent::indoor::world::World;
 use aerie_agent::outdoor::map::Region;
 use aerie_sim::flight::controller::BodyState;
@@ -59,24 +59,45 @@ pub struct CityArgs {
     width: u32,
     #[arg(long, default_value_t = 240)]
     height: u32,
+    /// Altitude of the lap the chase view is timed along, metres.
+    #[arg(long, default_value_t = tour::CITY_LAP_ALTITUDE_M)]
+    lap_altitude: f64,
+    /// Writes the city's chase view at the lap's start here (PNG), to see what was timed.
+    #[arg(long)]
+    save_frame: Option<PathBuf>,
 }
 
 /// Frames drawn before the clock starts: the first ones compile pipelines and upload meshes.
 const RENDER_WARM_UP_FRAMES: usize = 10;
 
+struct FrameRates {
+    per_second: f64,
+    /// Process CPU (bevy's threads and lavapipe's together) per frame: what a frame costs
+    /// whatever else shares the machine.
+    cpu_ms_per_frame: Option<f64>,
+}
+
 /// Chase-view frames per second along `poses`, each moved to, rendered and read back, after a
 /// warm-up along the same poses.
-fn chase_frames_per_second(r: &mut Renderer, poses: &[BodyState]) -> anyhow::Result<f64> {
+fn chase_frames_per_second(r: &mut Renderer, poses: &[BodyState]) -> anyhow::Result<FrameRates> {
     for p in poses.iter().cycle().take(RENDER_WARM_UP_FRAMES) {
         r.set_pose(p);
         r.capture(View::Chase)?;
     }
     let started = Instant::now();
+    let cpu_started = process_cpu_s();
     for p in poses {
         r.set_pose(p);
         r.capture(View::Chase)?;
     }
-    Ok(poses.len() as f64 / started.elapsed().as_secs_f64())
+    let wall_s = started.elapsed().as_secs_f64();
+    let n = poses.len() as f64;
+    Ok(FrameRates {
+        per_second: n / wall_s,
+        cpu_ms_per_frame: process_cpu_s()
+            .zip(cpu_started)
+            .map(|(end, start)| 1000.0 * (end - start) / n),
+    })
 }
 
 fn parse_lat_lon(s: &str) -> Result<[f64; 2], String> {
@@ -206,16 +227,30 @@ pub fn run(a: CityArgs) -> anyhow::Result<()> {
         let started = Instant::now();
         let mut renderer = Renderer::city(&scene, &[], cfg)?;
         let start_s = started.elapsed().as_secs_f64();
-        let city_fps = chase_frames_per_second(&mut renderer, &tour::city_lap(&scene, a.frames))?;
+        let lap = tour::city_lap(&scene, a.lap_altitude, a.frames);
+        if let Some(path) = &a.save_frame {
+            renderer.set_pose(&lap[0]);
+            let frame = renderer.capture(View::Chase)?;
+            aerie_sim::render::photo::save_png(&frame, path)?;
+        }
+        let city_fps = chase_frames_per_second(&mut renderer, &lap)?;
         drop(renderer);
         let room = World::demo_room();
         let mut renderer = Renderer::new(&room, cfg)?;
         let room_fps = chase_frames_per_second(&mut renderer, &tour::room_lap(&room, a.frames))?;
         println!("render_size: {}x{}", a.width, a.height);
+        println!("lap_altitude_m: {}", a.lap_altitude);
         println!("renderer_start_s: {start_s:.3}");
-        println!("frames_per_second: {city_fps:.1}");
-        println!("indoor_frames_per_second: {room_fps:.1}");
-        println!("frames_per_second_over_indoor: {:.2}", city_fps / room_fps);
+        if let (Some(city), Some(room)) = (city_fps.cpu_ms_per_frame, room_fps.cpu_ms_per_frame) {
+            println!("cpu_ms_per_frame: {city:.2}");
+            println!("indoor_cpu_ms_per_frame: {room:.2}");
+        }
+        println!("frames_per_second: {:.1}", city_fps.per_second);
+        println!("indoor_frames_per_second: {:.1}", room_fps.per_second);
+        println!(
+            "frames_per_second_over_indoor: {:.2}",
+            city_fps.per_second / room_fps.per_second
+        );
     }
     Ok(())
 }
