@@ -1,5 +1,6 @@
 //! A matte (Lambert) material for the scene when shadows are off: base colour (times an
-//! optional texture) lit by one sun and an even ambient term. On lavapipe bevy's PBR shader
+//! optional texture and the vertex colours) lit by one sun and an even ambient term, under an
+//! optional distance haze (the city's). On lavapipe bevy's PBR shader
 //! costs about 110 ns a pixel even unlit, which held the onboard camera under 50 frames per
 //! second; this shader does the little a matte room needs. With shadows on, the scene uses
 //! bevy's `StandardMaterial`, which samples the shadow maps.
@@ -21,6 +22,10 @@ pub struct LambertParams {
     pub sun: Vec4,
     /// x: the ambient light's strength.
     pub ambient: Vec4,
+    /// rgb: the distance haze's colour (linear).
+    pub fog_colour: Vec4,
+    /// x: where the haze starts, y: where it hides everything (metres); y = 0: no haze.
+    pub fog_range: Vec4,
 }
 
 #[derive(Asset, TypePath, AsBindGroup, Debug, Clone)]

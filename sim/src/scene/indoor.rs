@@ -18,6 +18,7 @@ use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat, T
 /// The largest texture side every WebGPU adapter takes, used when there is no adapter to ask.
 const WEBGPU_MAX_TEXTURE_SIDE: u32 = 8192;
 /// Entities the renderer moves or switches.
+#[derive(Debug, Clone, Copy)]
 pub struct SceneEntities {
     pub root: Entity,
     pub drone: Entity,
@@ -71,6 +72,8 @@ pub(crate) struct Painter {
     pub(crate) shading: Shading,
     /// The sun's direction of travel, in the room (or scene) frame.
     pub(crate) sun_towards_ground: Vec3,
+    /// Distance haze: its colour and where it starts and is complete (metres); none indoors.
+    pub(crate) haze: Option<(Color, [f32; 2])>,
 }
 
 impl Painter {
@@ -97,6 +100,12 @@ impl Painter {
                 color: color.to_linear().to_vec4(),
                 sun: towards_sun.extend(SUN_LUX * EXPOSURE / std::f32::consts::PI),
                 ambient: Vec4::new(AMBIENT_BRIGHTNESS * EXPOSURE, 0.0, 0.0, 0.0),
+                fog_colour: self
+                    .haze
+                    .map_or(Vec4::ZERO, |(c, _)| c.to_linear().to_vec4()),
+                fog_range: self
+                    .haze
+                    .map_or(Vec4::ZERO, |(_, [a, b])| Vec4::new(a, b, 0.0, 0.0)),
             },
             texture,
         };
@@ -140,6 +149,7 @@ pub fn build(
     let painter = Painter {
         shading: opts.shading,
         sun_towards_ground: SUN_TOWARDS_GROUND,
+        haze: None,
     };
     let wall = painter.paint(app_world, Color::srgb(0.82, 0.82, 0.8), None);
     let obstacle = painter.paint(app_world, Color::srgb(0.3, 0.3, 0.3), None);

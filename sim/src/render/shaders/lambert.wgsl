@@ -2,6 +2,7 @@
 // see colours and floor texture, at a fraction of the PBR shader's cost on a CPU rasteriser.
 
 #import bevy_pbr::forward_io::VertexOutput
+#import bevy_pbr::mesh_view_bindings::view
 
 struct Lambert {
     color: vec4<f32>,
@@ -9,6 +10,10 @@ struct Lambert {
     sun: vec4<f32>,
     // x: the ambient light's strength.
     ambient: vec4<f32>,
+    // rgb: the haze's colour (the sky's, linear); w unused.
+    fog_colour: vec4<f32>,
+    // x: where the haze starts, y: where it hides everything (metres); y = 0: no haze.
+    fog_range: vec4<f32>,
 }
 
 @group(#{MATERIAL_BIND_GROUP}) @binding(0) var<uniform> material: Lambert;
@@ -30,5 +35,12 @@ fn fragment(in: VertexOutput) -> @location(0) vec4<f32> {
 #else
     let painted = base;
 #endif
-    return vec4<f32>(painted.rgb * light, painted.a);
+    var rgb = painted.rgb * light;
+    if material.fog_range.y > 0.0 {
+        // Distance haze, so what the city's view range cuts off has faded into the sky first.
+        let d = distance(in.world_position.xyz, view.world_position);
+        let f = clamp((d - material.fog_range.x) / (material.fog_range.y - material.fog_range.x), 0.0, 1.0);
+        rgb = mix(rgb, material.fog_colour.rgb, f);
+    }
+    return vec4<f32>(rgb, painted.a);
 }

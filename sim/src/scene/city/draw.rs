@@ -1,11 +1,12 @@
 //! The city in bevy: the scene's mesh with its landmark pins (`pins`), cut into tiles so the
-//! cameras cull what they cannot see (`tiles`), under a sky and a low sun that lights walls as
-//! well as roofs; a drone drawn large enough to see from the chase camera, and its cameras.
+//! cameras cull what they cannot see (`tiles`) and what lies past their view range (hidden by
+//! a haze first), under a sky and a low sun that lights walls as well as roofs; a drone drawn
+//! large enough to see from the chase camera, and its cameras.
 //! As indoors, everything hangs under one root that turns the scene's ENU frame (z up) into
 //! bevy's (y up).
 
 use super::pins::{pinned_mesh, LandmarkPin};
-use super::tiles::tiles;
+use super::tiles::{tiles, Tiles};
 use super::CityScene;
 use crate::flight::controller::BodyState;
 use crate::scene::indoor::{
@@ -13,8 +14,10 @@ use crate::scene::indoor::{
     AMBIENT_BRIGHTNESS, SUN_LUX,
 };
 use bevy::camera::visibility::RenderLayers;
+use bevy::camera::visibility::VisibilityRange;
 use bevy::camera::RenderTarget;
 use bevy::light::GlobalAmbientLight;
+use bevy::pbr::{DistanceFog, FogFalloff};
 use bevy::prelude::*;
 
 /// The sun, in the scene frame: low enough (35 degrees) that walls facing it are lit
@@ -27,6 +30,12 @@ pub const SKY_SRGB: [u8; 3] = [160, 196, 232];
 const TILE_SIDE_M: f32 = 100.0;
 /// The cameras see this far (a city centre's width)...
 const FAR_M: f32 = 5000.0;
+/// ...but a tile whose centre is further than this is not drawn: on a CPU renderer the
+/// triangles of distant tiles, a pixel or less each, cost most of a frame over a city centre.
+const VIEW_RANGE_M: f32 = 1400.0;
+/// The haze that hides the view range's edge: from clear here to the sky's colour there, a
+/// tile's half-diagonal short of the range, so no tile pops in visibly.
+const HAZE_M: [f32; 2] = [700.0, VIEW_RANGE_M - 75.0];
 /// ...and no nearer than this: the drone's own size, closer than any wall it may fly by.
 const NEAR_M: f32 = 0.2;
 /// The forward camera: horizontal field of view, and how far it looks down.
@@ -58,17 +67,32 @@ pub fn build(
             Visibility::default(),
         ))
         .id();
+    let [r, g, b] = SKY_SRGB;
+    let sky = Color::srgb_u8(r, g, b);
     let painter = Painter {
         shading: opts.shading,
         sun_towards_ground: SUN_TOWARDS_GROUND,
+        haze: Some((sky, HAZE_M)),
     };
     // White: the vertex colours paint the city.
     let city = painter.paint(app_world, Color::WHITE, None);
-    for tile in tiles(&pinned_mesh(scene, pins), TILE_SIDE_M) {
+    let range = VisibilityRange {
+        start_margin: 0.0..0.0,
+        end_margin: VIEW_RANGE_M..VIEW_RANGE_M,
+        // The tiles' origin is the scene's; their boxes' centres are where they are.
+        use_aabb: true,
+    };
+    let Tiles { tiles, oversized } = tiles(&pinned_mesh(scene, pins), TILE_SIDE_M);
+    // The ground (and anything as wide) is drawn to the horizon, under the haze.
+    let ranged = tiles.into_iter().map(|t| (t, true));
+    for (tile, in_range_only) in ranged.chain(oversized.map(|t| (t, false))) {
         let mesh = app_world
             .resource_mut::<Assets<Mesh>>()
             .add(tile.to_bevy_mesh());
-        spawn_painted(app_world, (Mesh3d(mesh), ChildOf(root)), &city);
+        let e = spawn_painted(app_world, (Mesh3d(mesh), ChildOf(root)), &city);
+        if in_range_only {
+            app_world.entity_mut(e).insert(range.clone());
+        }
     }
     let unit_cube = app_world
         .resource_mut::<Assets<Mesh>>()
@@ -96,32 +120,41 @@ pub fn build(
         Transform::default().looking_to(SUN_TOWARDS_GROUND, Vec3::Y),
         ChildOf(root),
     ));
-    let [r, g, b] = SKY_SRGB;
-    let sky = Color::srgb_u8(r, g, b);
     let camera = |app_world: &mut World, order: isize, vfov: f32, layers: RenderLayers| {
-        app_world
-            .spawn((
-                Camera3d::default(),
-                Camera {
-                    is_active: false,
-                    order,
-                    clear_color: ClearColorConfig::Custom(sky),
-                    ..default()
+        let mut e = app_world.spawn((
+            Camera3d::default(),
+            Camera {
+                is_active: false,
+                order,
+                clear_color: ClearColorConfig::Custom(sky),
+                ..default()
+            },
+            target.clone(),
+            Projection::Perspective(PerspectiveProjection {
+                fov: vfov,
+                near: NEAR_M,
+                far: FAR_M,
+                ..default()
+            }),
+            bevy::core_pipeline::tonemapping::Tonemapping::None,
+            if opts.msaa { Msaa::Sample4 } else { Msaa::Off },
+            layers,
+            Transform::default(),
+            ChildOf(root),
+        ));
+        // The matte material hazes by itself; bevy's PBR takes the haze from the camera.
+        if opts.shading == Shading::Pbr {
+            e.insert(DistanceFog {
+                color: sky,
+                directional_light_color: Color::NONE,
+                falloff: FogFalloff::Linear {
+                    start: HAZE_M[0],
+                    end: HAZE_M[1],
                 },
-                target.clone(),
-                Projection::Perspective(PerspectiveProjection {
-                    fov: vfov,
-                    near: NEAR_M,
-                    far: FAR_M,
-                    ..default()
-                }),
-                bevy::core_pipeline::tonemapping::Tonemapping::None,
-                if opts.msaa { Msaa::Sample4 } else { Msaa::Off },
-                layers,
-                Transform::default(),
-                ChildOf(root),
-            ))
-            .id()
+                ..default()
+            });
+        }
+        e.id()
     };
     // bevy's field of view is vertical; the forward camera's is given across.
     let half_h = (FORWARD_HFOV_DEG.to_radians() / 2.0).tan();

@@ -6,10 +6,18 @@
 use super::mesh::CityMesh;
 use std::collections::BTreeMap;
 
+/// A city mesh in tiles.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Tiles {
+    /// By tile (west to east, then south to north within a column).
+    pub tiles: Vec<CityMesh>,
+    /// Triangles wider than a tile (the ground), if any.
+    pub oversized: Option<CityMesh>,
+}
+
 /// `mesh` in tiles `side_m` metres square (ENU x, y), each re-indexed over the vertices its
-/// triangles use, in a stable order (by tile, the oversized triangles last). Every triangle
-/// lands in exactly one tile.
-pub fn tiles(mesh: &CityMesh, side_m: f32) -> Vec<CityMesh> {
+/// triangles use. Every triangle lands in exactly one tile.
+pub fn tiles(mesh: &CityMesh, side_m: f32) -> Tiles {
     // `None`: a triangle wider than a tile.
     let mut by_tile: BTreeMap<Option<(i32, i32)>, Vec<usize>> = BTreeMap::new();
     for (t, tri) in mesh.indices.chunks_exact(3).enumerate() {
@@ -31,13 +39,12 @@ pub fn tiles(mesh: &CityMesh, side_m: f32) -> Vec<CityMesh> {
         });
         by_tile.entry(key).or_default().push(t);
     }
-    // Oversized triangles sort first under `Option`'s order; put them last.
     let oversized = by_tile.remove(&None);
     // Where each vertex went in the tile being made: (tile number, index in it).
     let mut placed = vec![(usize::MAX, 0u32); mesh.vertex_count()];
-    by_tile
+    let mut made: Vec<CityMesh> = by_tile
         .into_values()
-        .chain(oversized)
+        .chain(oversized.clone())
         .enumerate()
         .map(|(tile, triangles)| {
             let mut out = CityMesh::default();
@@ -54,7 +61,12 @@ pub fn tiles(mesh: &CityMesh, side_m: f32) -> Vec<CityMesh> {
             }
             out
         })
-        .collect()
+        .collect();
+    let oversized = oversized.and_then(|_| made.pop());
+    Tiles {
+        tiles: made,
+        oversized,
+    }
 }
 
 #[cfg(test)]
@@ -81,12 +93,14 @@ mod tests {
         quad_at(&mut mesh, 20.0, 12.0, 5.0);
         quad_at(&mut mesh, 150.0, -40.0, 5.0);
         quad_at(&mut mesh, -500.0, -500.0, 1000.0);
-        let tiles = tiles(&mesh, 100.0);
+        let Tiles { tiles, oversized } = tiles(&mesh, 100.0);
         let counts: Vec<usize> = tiles.iter().map(|t| t.triangle_count()).collect();
-        // Tile (0,0) holds the first two quads, tile (1,-1) the third, the ground is last.
-        assert_eq!(counts, [4, 2, 2]);
-        assert_eq!(tiles[2].positions[0], [-500.0, -500.0, 0.0]);
-        for t in &tiles {
+        // Tile (0,0) holds the first two quads, tile (1,-1) the third; the ground its own.
+        assert_eq!(counts, [4, 2]);
+        let ground = oversized.expect("the ground is wider than a tile");
+        assert_eq!(ground.triangle_count(), 2);
+        assert_eq!(ground.positions[0], [-500.0, -500.0, 0.0]);
+        for t in tiles.iter().chain([&ground]) {
             assert!(t.indices.iter().all(|&i| (i as usize) < t.vertex_count()));
             // Each quad's 4 vertices come along, no more.
             assert_eq!(t.vertex_count(), 2 * t.triangle_count());
