@@ -317,6 +317,38 @@ mod tests {
     }
 
     #[test]
+    fn a_landmarks_geometry_becomes_a_pin_in_scene_metres() {
+        use aerie_agent::outdoor::map::Polygon;
+        let frame = EnuFrame::new([43.7393, 7.4279]);
+        let ll = |e: f64, n: f64| {
+            let g = frame.to_wgs84([e, n, 0.0]);
+            [g[0], g[1]]
+        };
+        let near = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]) < 1e-6;
+        match PinShape::from_geometry(&Geometry::Point(ll(30.0, -20.0)), &frame) {
+            PinShape::Point(p) => assert!(near(p, [30.0, -20.0]), "{p:?}"),
+            other => panic!("{other:?}"),
+        }
+        let line = Geometry::Line(vec![ll(0.0, 0.0), ll(10.0, 0.0), ll(20.0, 0.0)]);
+        match PinShape::from_geometry(&line, &frame) {
+            PinShape::Point(p) => assert!(near(p, [10.0, 0.0]), "{p:?}"),
+            other => panic!("{other:?}"),
+        }
+        let square = vec![ll(0.0, 0.0), ll(10.0, 0.0), ll(10.0, 10.0), ll(0.0, 10.0)];
+        let polygon = Polygon {
+            outer: square,
+            holes: vec![vec![ll(4.0, 4.0), ll(6.0, 4.0), ll(6.0, 6.0)]],
+        };
+        match PinShape::from_geometry(&Geometry::Polygons(vec![polygon]), &frame) {
+            PinShape::Area(rings) => {
+                assert_eq!(rings.len(), 1, "the outer ring only");
+                assert!(near(rings[0][2], [10.0, 10.0]), "{:?}", rings[0]);
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
     fn points_inside_a_ring_are_found_in_either_orientation() {
         let mut ring = vec![[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]];
         assert!(contains(&ring, [5.0, 5.0]));
