@@ -47,7 +47,7 @@ const CHASE_UP_M: f32 = 7.0;
 const CHASE_VFOV_DEG: f32 = 60.0;
 /// The drone is drawn this many times its size: a 0.3 m quad would be a few pixels from the
 /// chase camera.
-const DRONE_DRAWN_SCALE: f32 = 6.0;
+const DRONE_DRAWN_SCALE: f32 = 10.0;
 /// The drone model's render layer: only the chase camera sees it, so it never blocks the
 /// forward or onboard camera.
 const DRONE_LAYER: usize = 1;

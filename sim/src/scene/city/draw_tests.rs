@@ -133,6 +133,19 @@ fn a_camera_above_a_street_sees_buildings_ground_and_sky() {
             ground_bottom > 0.2,
             "{view:?}: ground is {ground_bottom} of the bottom rows"
         );
+        // The drone (near-black; nothing in the city is that dark) is in the middle of the
+        // chase view and nowhere in the forward photo.
+        let (w, h) = (image.width, image.height);
+        let dark = |xs: std::ops::Range<u32>, ys: std::ops::Range<u32>| {
+            ys.flat_map(|y| xs.clone().map(move |x| (x, y)))
+                .filter(|&(x, y)| image.pixel(x, y)[..3].iter().all(|&c| c < 40))
+                .count()
+        };
+        let middle = dark(w / 2 - 20..w / 2 + 20, h / 2 - 20..h / 2 + 20);
+        match view {
+            View::Chase => assert!(middle >= 10, "the drone covers {middle} pixels"),
+            _ => assert_eq!(dark(0..w, 0..h), 0, "the drone is in the forward photo"),
+        }
     }
 }
 
