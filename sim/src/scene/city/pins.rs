@@ -47,7 +47,10 @@ impl PinShape {
     }
 }
 
-/// The beacon of a point landmark: a pole this tall...
+/// The beacon of a point landmark: a pole this tall... The forward camera (10 degrees down,
+/// 70 across at 4:3) sees from about 38 degrees below the horizon to 18 above, so from an
+/// altitude `h` over 12 m a beacon's top shows from `(h - 12 m) / tan 38°` away and further:
+/// 23 m from 30 m up.
 pub const BEACON_HEIGHT_M: f64 = 12.0;
 /// ...this wide...
 const POLE_SIDE_M: f64 = 1.0;
