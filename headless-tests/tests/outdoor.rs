@@ -1,6 +1,7 @@
 //! Flies every scenario in `scenarios/outdoor/` over its city twin (Monaco, Baltimore, a
-//! hand-made walled courtyard) and checks each from ground truth; refusals are checked by
-//! their messages, with nothing flown.
+//! hand-made walled courtyard), photographing each landmark it visits, and checks each from
+//! ground truth and the photos' pixels; refusals are checked by their messages, with nothing
+//! flown.
 
 use aerie_headless_tests::outdoor::{check_outdoor, run_outdoor, OutdoorOutcome, OutdoorScenario};
 use aerie_headless_tests::{scenario_files, scenarios_dir};
@@ -20,7 +21,7 @@ fn every_outdoor_scenario_flies_or_is_refused_as_expected() {
             &scenario,
             path,
             &ground,
-            None,
+            Some(&aerie_sim::verbs::fly_city::forward_camera),
             CachePolicy::Use(cache.clone()),
         )
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()));

@@ -8,7 +8,11 @@
 //! - the drone never touched a building, and it ended on the ground.
 
 use crate::flight::airframe::{Airframe, CAMERA_DRONE_CRUISE_M_S};
-use crate::scene::city::{self, CachePolicy, CityError, CityScene, CitySource};
+use crate::render::CityCamera;
+use crate::scene::city::{
+    self, pin_tints, tint_share, CachePolicy, CityError, CityScene, CitySource, LandmarkPin,
+    PinShape,
+};
 use crate::vehicle::{OnboardCamera, SimVehicle};
 use aerie_agent::executive::{Execution, Executive, ExecutiveConfig, ExecutiveError, StepReport};
 use aerie_agent::geom::{self, P2};
@@ -47,6 +51,39 @@ pub struct Marked {
     pub shape: Shape,
     /// Whether the formula avoids it.
     pub avoided: bool,
+    /// Its pin's tint, distinct per landmark, by which a photo shows it.
+    pub tint: [u8; 3],
+}
+
+/// A photo shows its landmark when the landmark's tint covers at least this share of it (a
+/// beacon's 1 m pole seen from the visit distance covers about 0.05, a tinted building far
+/// more; nothing else in the city has the tints).
+pub const PHOTO_MIN_TINT_SHARE: f64 = 0.005;
+
+/// The city's onboard camera for `aerie fly --osm`: the forward camera over the scene with a
+/// pin for each landmark the formula names.
+pub fn forward_camera(scene: &CityScene, marked: &[Marked]) -> Box<dyn OnboardCamera> {
+    Box::new(CityCamera::new(
+        std::sync::Arc::new(scene.clone()),
+        pins(marked),
+        crate::render::RenderConfig::default(),
+    ))
+}
+
+/// The pins that mark `marked` in the drawn city.
+pub fn pins(marked: &[Marked]) -> Vec<LandmarkPin> {
+    marked
+        .iter()
+        .map(|m| LandmarkPin {
+            name: m.name.clone(),
+            shape: match &m.shape {
+                Shape::Point(p) => PinShape::Point(*p),
+                Shape::Line(pts) => PinShape::Point(pts[pts.len() / 2]),
+                Shape::Area(rings) => PinShape::Area(rings.clone()),
+            },
+            tint: m.tint,
+        })
+        .collect()
 }
 
 pub struct CityFlyRequest {
@@ -122,6 +159,9 @@ pub struct CityPhoto {
     pub landmark: String,
     pub position_m: [f64; 3],
     pub heading_deg: f64,
+    /// The share of the photo in the landmark's tint, from its pixels.
+    pub tint_share: f64,
+    pub shows_landmark: bool,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -199,6 +239,8 @@ pub struct CityFlight {
     pub city: CityMap,
     pub plan: StreetPlan,
     pub marked: Vec<Marked>,
+    /// The city twin it flew in (`None` over MAVLink).
+    pub scene: Option<CityScene>,
 }
 
 /// Each atom of a formula with the landmarks it names: (name, shape).
@@ -296,7 +338,7 @@ fn prepare(
     })?;
     let avoided = avoided_atoms(&plan.plan.planned);
     let named = atom_shapes(&city, &formula)?;
-    let marked: Vec<Marked> = named
+    let mut marked: Vec<Marked> = named
         .iter()
         .flat_map(|(atom, shapes)| {
             shapes.iter().map(|(name, shape)| Marked {
@@ -304,9 +346,14 @@ fn prepare(
                 name: name.clone(),
                 shape: shape.clone(),
                 avoided: avoided.contains(atom),
+                tint: [0; 3],
             })
         })
         .collect();
+    let tints = pin_tints(marked.len());
+    for (m, tint) in marked.iter_mut().zip(tints) {
+        m.tint = tint;
+    }
     Ok(CityMission {
         command,
         formula,
@@ -383,7 +430,9 @@ pub fn fly_city(
         buildings: scene.buildings.len(),
         physics_steps: vehicle.physics().steps(),
     };
-    Ok(conclude(req, m, flown))
+    let mut flight = conclude(req, m, flown);
+    flight.scene = Some(scene);
+    Ok(flight)
 }
 
 /// As [`fly_city`], flown over MAVLink at `address` (a real drone, or `aerie sitl --osm` on
@@ -530,11 +579,15 @@ fn conclude(req: &CityFlyRequest, m: CityMission, flown: Flown) -> CityFlight {
     if let Some(e) = &execution {
         for (p, (atom, landmark)) in e.photos.iter().zip(&flown.photo_targets) {
             let at = truth_at(&truth, p.state.time_s);
+            let tint = marked.iter().find(|m| &m.name == landmark).map(|m| m.tint);
+            let share = tint.map_or(0.0, |t| tint_share(&p.image, t));
             summary.photos.push(CityPhoto {
                 atom: atom.clone(),
                 landmark: landmark.clone(),
                 position_m: at.position_m,
                 heading_deg: at.attitude_rad[2].to_degrees(),
+                tint_share: share,
+                shows_landmark: share >= PHOTO_MIN_TINT_SHARE,
             });
             photos.push(p.image.clone());
         }
@@ -553,6 +606,7 @@ fn conclude(req: &CityFlyRequest, m: CityMission, flown: Flown) -> CityFlight {
         city,
         plan,
         marked,
+        scene: None,
     }
 }
 
@@ -627,7 +681,7 @@ fn vehicle_plan(
         });
         for (atom, landmark, _) in visits.iter().filter(|v| v.2 == i) {
             let l = &planner.planner.scene.landmarks[*landmark];
-            let aim = nearest_point(*p, &l.shape);
+            let aim = aim_point(&l.shape);
             let heading = (aim[1] - p[1]).atan2(aim[0] - p[0]).to_degrees();
             if photographing {
                 steps.push(PlanStep::Face {
@@ -647,23 +701,17 @@ fn vehicle_plan(
     )
 }
 
-/// The point of `shape` nearest `p` (for an area, its nearest vertex or `p` inside it), to
-/// aim the camera at; the centroid of the shape's points when `p` stands on it.
-fn nearest_point(p: P2, shape: &Shape) -> P2 {
+/// Where to aim the camera at a landmark: a point itself; an area's centroid (the mean of its
+/// vertices). Not the nearest part: the forward camera looks 10 to 38 degrees down at most,
+/// so from the cruise altitude the ground of a footprint within about 40 m is under its view,
+/// and what stands at the nearest edge is often another building.
+fn aim_point(shape: &Shape) -> P2 {
     let pts = shape_points(shape);
-    let centroid = {
-        let n = pts.len().max(1) as f64;
-        [
-            pts.iter().map(|q| q[0]).sum::<f64>() / n,
-            pts.iter().map(|q| q[1]).sum::<f64>() / n,
-        ]
-    };
-    if shape_distance(p, shape) < 1.0 {
-        return centroid;
-    }
-    pts.into_iter()
-        .min_by(|a, b| geom::dist(*a, p).total_cmp(&geom::dist(*b, p)))
-        .unwrap_or(centroid)
+    let n = pts.len().max(1) as f64;
+    [
+        pts.iter().map(|q| q[0]).sum::<f64>() / n,
+        pts.iter().map(|q| q[1]).sum::<f64>() / n,
+    ]
 }
 
 struct Judged {
@@ -773,6 +821,12 @@ fn verdict(
         return Err(format!(
             "took {} photo(s), the plan has {photos_planned}",
             s.photos.len()
+        ));
+    }
+    if let Some((i, p)) = s.photos.iter().enumerate().find(|(_, p)| !p.shows_landmark) {
+        return Err(format!(
+            "photo {i} does not show {} (its tint covers {:.4} of it, under {PHOTO_MIN_TINT_SHARE})",
+            p.landmark, p.tint_share
         ));
     }
     Ok(())

@@ -53,6 +53,7 @@ pub fn run(
     command: Option<String>,
     seed: u64,
     out: &Path,
+    headless: bool,
     mavlink: Option<String>,
 ) -> anyhow::Result<()> {
     let from = a
@@ -107,7 +108,11 @@ pub fn run(
     let ground = aerie_sim::verbs::grounding::outdoor().map_err(anyhow::Error::msg)?;
     let flight = match &mavlink {
         Some(address) => fly_city_mavlink(&req, &ground, address)?,
-        None => fly_city(&req, &ground, None)?,
+        None => fly_city(
+            &req,
+            &ground,
+            Some(&aerie_sim::verbs::fly_city::forward_camera),
+        )?,
     };
     outputs.create_dir(out)?;
     write_outputs(&flight, out, &outputs).with_context(|| format!("writing {}", out.display()))?;
@@ -138,6 +143,26 @@ pub fn run(
         out.display()
     );
     println!("{}", s.result_line());
+    #[cfg(feature = "window")]
+    if let (false, Some(scene)) = (headless, &flight.scene) {
+        let rows = flight
+            .trajectory
+            .iter()
+            .map(|r| aerie_sim::verbs::fly::TrajectoryRow {
+                t: r.t,
+                x: r.x_m,
+                y: r.y_m,
+                z: r.z_m,
+                roll: r.roll,
+                pitch: r.pitch,
+                yaw: r.yaw,
+            })
+            .collect();
+        let pins = aerie_sim::verbs::fly_city::pins(&flight.marked);
+        aerie_sim::window::replay_city(scene, &pins, &s.formula, rows);
+    }
+    #[cfg(not(feature = "window"))]
+    let _ = headless;
     if s.result.is_err() {
         std::process::exit(1);
     }

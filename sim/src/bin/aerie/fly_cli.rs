@@ -108,7 +108,7 @@ pub fn run(a: FlyArgs) -> anyhow::Result<()> {
             VehicleChoice::Mavlink(address) => Some(address.clone()),
             _ => None,
         };
-        return crate::fly_city_cli::run(&a.city, osm, a.command, a.seed, &a.out, over);
+        return crate::fly_city_cli::run(&a.city, osm, a.command, a.seed, &a.out, a.headless, over);
     }
     let Some(command) = a.command else {
         anyhow::bail!("give a command, e.g. aerie fly \"go to the green room\" --headless");

@@ -1,6 +1,7 @@
 //! Landmark markers drawn into the city, so a photo of a landmark can be judged by its pixels:
 //! a point landmark gets a beacon (a pole with a block on top) in its tint, an area landmark
-//! gets its footprint tinted on the ground and the buildings standing on it recoloured. The
+//! gets its footprint tinted on the ground, the buildings standing on it recoloured and a
+//! beacon at its centre. The
 //! tints are saturated hues that nothing else in the city has, so [`tint_share`] can count a
 //! pin's pixels under the matte shading.
 
@@ -48,12 +49,13 @@ impl PinShape {
 }
 
 /// The beacon of a point landmark: a pole this tall... The forward camera (10 degrees down,
-/// 70 across at 4:3) sees from about 38 degrees below the horizon to 18 above, so from an
-/// altitude `h` over 12 m a beacon's top shows from `(h - 12 m) / tan 38°` away and further:
-/// 23 m from 30 m up.
-pub const BEACON_HEIGHT_M: f64 = 12.0;
+/// 70 across at 4:3) sees from about 38 degrees below the horizon to 18 above, so a short
+/// beacon would leave the view as the drone comes near it (a 12 m one shows from 23 m away
+/// at 30 m up, and the drone photographs from within the visit distance). Rising through any
+/// cruise layer, the pole is in view from every distance, like a map pin in the sky.
+pub const BEACON_HEIGHT_M: f64 = 150.0;
 /// ...this wide...
-const POLE_SIDE_M: f64 = 1.0;
+const POLE_SIDE_M: f64 = 2.0;
 /// ...with a block this big at its top, so it shows from a street away.
 const MARKER_SIDE_M: f64 = 4.0;
 /// Tinted ground lies above the city's areas (0.02 m) and roads (0.04 m), so it shows
@@ -131,6 +133,15 @@ pub fn pinned_mesh(scene: &CityScene, pins: &[LandmarkPin]) -> CityMesh {
                     };
                     flat_area(&polygon, PIN_AREA_Z_M, tint, &mut mesh);
                 }
+                // And a beacon at its centre (the mean of its vertices, where the drone aims
+                // its photo): a tinted footprint near the drone lies under the camera's view,
+                // and one that does not triangulate (a self-touching ring) is not drawn.
+                let n = rings.iter().map(Vec::len).sum::<usize>().max(1) as f64;
+                let (e, north) = rings
+                    .iter()
+                    .flatten()
+                    .fold((0.0, 0.0), |(e, n), p| (e + p[0], n + p[1]));
+                beacon([e / n, north / n], tint, &mut mesh);
                 for b in &scene.buildings {
                     let range = b.vertices.start as usize..b.vertices.end as usize;
                     let centre = centre_en(&scene.mesh.positions[range.clone()]);
@@ -303,19 +314,27 @@ mod tests {
             colours(second),
             &scene.mesh.colours[second.start as usize..second.end as usize]
         );
-        // After the scene: the tinted ground (2 triangles), then the pole and its block, each
-        // 4 walls and a roof (10 triangles), and the block's underside (2).
+        // After the scene: the tinted ground (2 triangles) and the area's beacon at its
+        // centre, then the point's beacon; a beacon is a pole and a block, each 4 walls and a
+        // roof (10 triangles), and the block's underside (2).
+        let beacon_triangles = 10 + 10 + 2;
         let added = mesh.triangle_count() - scene.mesh.triangle_count();
-        assert_eq!(added, 2 + 10 + 10 + 2);
-        let beacon = &mesh.positions[scene.mesh.vertex_count() + 4..];
-        let top = beacon.iter().map(|p| p[2]).fold(f32::MIN, f32::max);
-        assert_eq!(f64::from(top), BEACON_HEIGHT_M);
-        assert!(beacon
+        assert_eq!(added, 2 + 2 * beacon_triangles);
+        let area_end =
+            mesh.vertex_count() - (mesh.vertex_count() - scene.mesh.vertex_count() - 4) / 2;
+        let (area_beacon, point_beacon) = (
+            &mesh.positions[scene.mesh.vertex_count() + 4..area_end],
+            &mesh.positions[area_end..],
+        );
+        for (beacon, at) in [(area_beacon, 5.0), (point_beacon, 40.0)] {
+            let top = beacon.iter().map(|p| p[2]).fold(f32::MIN, f32::max);
+            assert_eq!(f64::from(top), BEACON_HEIGHT_M);
+            assert!(beacon
+                .iter()
+                .all(|p| (p[0] - at).abs() <= 2.0 && (p[1] - at).abs() <= 2.0));
+        }
+        assert!(mesh.colours[area_end..]
             .iter()
-            .all(|p| (p[0] - 40.0).abs() <= 2.0 && (p[1] - 40.0).abs() <= 2.0));
-        assert!(mesh.colours[scene.mesh.vertex_count()..]
-            .iter()
-            .skip(4)
             .all(|&c| c == rgba(tints[1])));
     }
 
