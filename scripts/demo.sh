@@ -35,9 +35,16 @@ agent plan --osm assets/maps/monaco.osm.pbf --from 43.7393,7.4279 --ltl "$formul
     --out "$out/monaco/plan.geojson"
 
 echo
+echo "== outdoor, flown over the Monaco city twin (offscreen), from the quay of Port Hercule"
+"$bin/aerie" fly --osm assets/maps/monaco.osm.pbf --from 43.7347,7.4222 --ltl "$formula" \
+    --headless --out "$out/monaco-fly"
+
+echo
 echo "== open these to look at what happened"
 echo "  $out/fly/map.png            the indoor flight from above: rooms, boxes, plan, path flown, photo spots"
 echo "  $out/fly/photo-0.png        the photo the drone took"
 echo "  $out/fly/summary.json       grounding, plan, steps and the result, from the twin's ground truth"
 echo "  $out/monaco/map.png         the outdoor plan from above: landmarks, footprints, the path"
 echo "  $out/monaco/plan.geojson    the same plan for any map viewer (e.g. geojson.io)"
+echo "  $out/monaco-fly/map.png     the city flight from above: buildings, the plan, the path flown"
+echo "  $out/monaco-fly/photo-0.png the forward camera's photo of the casino (its beacon)"

@@ -101,6 +101,7 @@ impl OutdoorScenario {
             },
             seed: self.seed,
             cache,
+            progress: false,
         })
     }
 }

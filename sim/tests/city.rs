@@ -102,6 +102,7 @@ fn request(task: CityTask, from: [f64; 2]) -> CityFlyRequest {
         street: StreetConfig::default(),
         seed: 1,
         cache: CachePolicy::Off,
+        progress: false,
     }
 }
 

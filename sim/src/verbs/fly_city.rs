@@ -96,6 +96,8 @@ pub struct CityFlyRequest {
     pub street: StreetConfig,
     pub seed: u64,
     pub cache: CachePolicy,
+    /// Shows a progress bar while the scene is built (not when it comes from the cache).
+    pub progress: bool,
 }
 
 /// Around the start and the landmarks when no region is given.
@@ -391,7 +393,16 @@ pub fn fly_city(
 ) -> Result<CityFlight, CityFlyError> {
     let source = CitySource::read(&req.osm)?;
     let m = prepare(req, &source, ground)?;
-    let bar = indicatif::ProgressBar::hidden();
+    let bar = if req.progress {
+        indicatif::ProgressBar::new(0).with_style(
+            indicatif::ProgressStyle::with_template(
+                "building the city {bar:40} {pos}/{len} buildings",
+            )
+            .expect("a valid template"),
+        )
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
     let (scene, _) = city::load_or_build(&req.osm, Some(m.region), &req.cache, &bar)?;
     let camera = camera.map(|make| make(&scene, &m.marked));
     let photographing = camera.is_some();

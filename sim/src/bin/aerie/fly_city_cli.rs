@@ -99,6 +99,7 @@ pub fn run(
         task,
         street,
         seed,
+        progress: true,
         cache: CachePolicy::Use(
             a.cache_dir
                 .clone()
