@@ -3,6 +3,7 @@
 //! world's from the same run, and frames per second of the chase view flying a lap over the
 //! city next to the indoor room's from the same run.
 
+use crate::fly_city_cli::parse_lat_lon;
 use aerie_agent::cpu_time::{process_cpu_s, thread_cpu_s};
 use aerie_agent::indoor::world::World;
 use aerie_agent::outdoor::map::Region;
@@ -98,19 +99,6 @@ fn chase_frames_per_second(r: &mut Renderer, poses: &[BodyState]) -> anyhow::Res
             .zip(cpu_started)
             .map(|(end, start)| 1000.0 * (end - start) / n),
     })
-}
-
-fn parse_lat_lon(s: &str) -> Result<[f64; 2], String> {
-    let bad = || format!("{s} is not a latitude,longitude");
-    let (lat, lon) = s.split_once(',').ok_or_else(bad)?;
-    let (lat, lon): (f64, f64) = (
-        lat.trim().parse().map_err(|_| bad())?,
-        lon.trim().parse().map_err(|_| bad())?,
-    );
-    if !(lat.abs() <= 90.0 && lon.abs() <= 180.0) {
-        return Err(bad());
-    }
-    Ok([lat, lon])
 }
 
 struct Rates {

@@ -226,8 +226,7 @@ pub fn write_outputs(flight: &CityFlight, dir: &Path, outputs: &Outputs) -> anyh
     Ok(())
 }
 
-/// `LAT,LON` in degrees.
-// TODO(after the city-render merge): one parser with `bench city`'s.
+/// `LAT,LON` in degrees (`fly --osm`, `sitl --osm` and `bench city` read points so).
 pub fn parse_lat_lon(s: &str) -> Result<[f64; 2], String> {
     let bad = || format!("{s} is not a latitude,longitude");
     let (lat, lon) = s.split_once(',').ok_or_else(bad)?;
