@@ -428,30 +428,28 @@ impl Run<'_> {
     /// Turns on the spot by `degrees` (left positive) and waits until the heading is within
     /// the yaw tolerance and the vehicle is settled.
     fn yaw(&mut self, degrees: f64) -> Result<StepReport, ExecutiveError> {
-        let start = self.vehicle.state()?;
-        let target = start.attitude_rad[2] + degrees.to_radians();
-        self.vehicle.yaw_to(target)?;
-        let (tol, slow) = (self.cfg.yaw_tolerance_rad, self.cfg.settle_speed_m_s);
-        let report = self.wait(
-            |s| angle_between(s.attitude_rad[2], target) < tol && s.speed_m_s() < slow,
+        let heading = self.vehicle.state()?.attitude_rad[2];
+        self.turn_to(
+            heading + degrees.to_radians(),
             format!("yaw {degrees:+.0} deg"),
-            start.time_s,
-            None,
-            None,
-        )?;
-        self.steps.push(report.clone());
-        Ok(report)
+        )
     }
 
-    /// Turns on the spot to `heading_deg` (counter-clockwise from +x) and waits as `yaw` does.
+    /// Turns on the spot to `heading_deg` (counter-clockwise from +x), as `yaw` does.
     fn face(&mut self, heading_deg: f64) -> Result<StepReport, ExecutiveError> {
+        self.turn_to(
+            heading_deg.to_radians(),
+            format!("face {heading_deg:.0} deg"),
+        )
+    }
+
+    fn turn_to(&mut self, target: f64, what: String) -> Result<StepReport, ExecutiveError> {
         let start = self.vehicle.state()?;
-        let target = heading_deg.to_radians();
         self.vehicle.yaw_to(target)?;
         let (tol, slow) = (self.cfg.yaw_tolerance_rad, self.cfg.settle_speed_m_s);
         let report = self.wait(
             |s| angle_between(s.attitude_rad[2], target) < tol && s.speed_m_s() < slow,
-            format!("face {heading_deg:.0} deg"),
+            what,
             start.time_s,
             None,
             None,
