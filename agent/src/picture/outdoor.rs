@@ -1,6 +1,7 @@
 //! `map.png` of an outdoor plan, seen from above in the map's east-north frame: building
 //! footprints, landmarks (the ones the formula avoids in red, the ones the path visits in
-//! green), the planned path, a legend, a scale bar and the OpenStreetMap attribution the
+//! green) with their names (the task's large; the others small, where they fit), the planned
+//! path (and the flown one), a legend, a scale bar and the OpenStreetMap attribution the
 //! licence asks for.
 
 use super::canvas::{Canvas, Rgb};
@@ -22,6 +23,8 @@ const AVOIDED_EDGE: Rgb = [200, 0, 0];
 const VISITED: Rgb = [150, 220, 150];
 const VISITED_EDGE: Rgb = [0, 130, 0];
 const INK: Rgb = [0, 0, 0];
+/// Names of the landmarks the task is not about.
+const PLAIN_LABEL: Rgb = [90, 100, 130];
 const WHITE: Rgb = [255, 255, 255];
 
 pub const ATTRIBUTION: &str = "© OpenStreetMap contributors";
@@ -214,6 +217,33 @@ pub fn draw(v: &OutdoorPlanView<'_>) -> Canvas {
     if let (Some(&first), Some(&last)) = (v.path_en.first(), v.path_en.last()) {
         c.start_mark(layout.px(first));
         c.end_mark(layout.px(last));
+    }
+    // Every other landmark's name, small and grey, where it does not cover a name already
+    // placed (the task's names are placed first, so they always show).
+    let task_box = |i: usize| {
+        let [x, y] = to_px(anchor(&v.city.landmarks[i].geometry));
+        let w = Canvas::text_width(&v.city.landmarks[i].name, 2);
+        [x + 8.0, y - 9.0, x + 12.0 + w, y + 9.0]
+    };
+    let mut placed: Vec<[f64; 4]> = v
+        .visited
+        .iter()
+        .chain(v.avoided)
+        .map(|&i| task_box(i))
+        .collect();
+    let overlaps =
+        |a: &[f64; 4], b: &[f64; 4]| a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3];
+    for (i, l) in v.city.landmarks.iter().enumerate() {
+        if v.visited.contains(&i) || v.avoided.contains(&i) {
+            continue;
+        }
+        let [x, y] = to_px(anchor(&l.geometry));
+        let w = Canvas::text_width(&l.name, 1);
+        let label = [x + 5.0, y - 4.0, x + 7.0 + w, y + 5.0];
+        if !placed.iter().any(|p| overlaps(p, &label)) {
+            c.text(x + 6.0, y - 3.0, 1, &l.name, PLAIN_LABEL);
+            placed.push(label);
+        }
     }
     // Labels of the landmarks the task is about, on a white patch so they read over anything.
     for &i in v.visited.iter().chain(v.avoided) {

@@ -11,7 +11,7 @@ use crate::flight::airframe::{Airframe, CAMERA_DRONE_CRUISE_M_S};
 use crate::render::CityCamera;
 use crate::scene::city::{
     self, pin_tints, tint_share, CachePolicy, CityError, CityScene, CitySource, LandmarkPin,
-    PinShape,
+    PinKind, PinShape,
 };
 use crate::vehicle::{OnboardCamera, SimVehicle};
 use aerie_agent::executive::{Execution, Executive, ExecutiveConfig, ExecutiveError, StepReport};
@@ -40,8 +40,8 @@ pub enum CityTask {
 pub type GroundOutdoorFn<'a> = &'a dyn Fn(&str, &CityMap) -> Result<Formula, String>;
 
 /// Makes the onboard camera for a built scene (the forward camera that photographs
-/// landmarks), given the landmarks to mark in it.
-pub type CameraFn<'a> = &'a dyn Fn(&CityScene, &[Marked]) -> Box<dyn OnboardCamera>;
+/// landmarks), given the pins that mark the landmarks in it.
+pub type CameraFn<'a> = &'a dyn Fn(&CityScene, &[LandmarkPin]) -> Box<dyn OnboardCamera>;
 
 /// A landmark the flight is about, as the scene marks it.
 #[derive(Debug, Clone, PartialEq)]
@@ -60,18 +60,33 @@ pub struct Marked {
 /// more; nothing else in the city has the tints).
 pub const PHOTO_MIN_TINT_SHARE: f64 = 0.005;
 
-/// The city's onboard camera for `aerie fly --osm`: the forward camera over the scene with a
-/// pin for each landmark the formula names.
-pub fn forward_camera(scene: &CityScene, marked: &[Marked]) -> Box<dyn OnboardCamera> {
+/// The city's onboard camera for `aerie fly --osm`: the forward camera over the scene with
+/// its pins.
+pub fn forward_camera(scene: &CityScene, pins: &[LandmarkPin]) -> Box<dyn OnboardCamera> {
     Box::new(CityCamera::new(
         std::sync::Arc::new(scene.clone()),
-        pins(marked),
+        pins.to_vec(),
         crate::render::RenderConfig::default(),
     ))
 }
 
-/// The pins that mark `marked` in the drawn city.
-pub fn pins(marked: &[Marked]) -> Vec<LandmarkPin> {
+/// The pins of a city flight: a task pin for each landmark the formula names (in its own
+/// tint), a plain marker for every other landmark of the map.
+pub fn pins(city: &CityMap, marked: &[Marked]) -> Vec<LandmarkPin> {
+    let plain = city
+        .landmarks
+        .iter()
+        .filter(|l| !marked.iter().any(|m| m.name == l.name))
+        .map(|l| LandmarkPin {
+            name: l.name.clone(),
+            shape: PinShape::from_geometry(&l.geometry, &city.frame),
+            tint: city::pins::PLAIN_MARKER,
+            kind: PinKind::Plain,
+        });
+    task_pins(marked).into_iter().chain(plain).collect()
+}
+
+fn task_pins(marked: &[Marked]) -> Vec<LandmarkPin> {
     marked
         .iter()
         .map(|m| LandmarkPin {
@@ -82,6 +97,7 @@ pub fn pins(marked: &[Marked]) -> Vec<LandmarkPin> {
                 Shape::Area(rings) => PinShape::Area(rings.clone()),
             },
             tint: m.tint,
+            kind: PinKind::Task,
         })
         .collect()
 }
@@ -241,8 +257,9 @@ pub struct CityFlight {
     pub city: CityMap,
     pub plan: StreetPlan,
     pub marked: Vec<Marked>,
-    /// The city twin it flew in (`None` over MAVLink).
+    /// The city twin it flew in (`None` over MAVLink), and the pins drawn in it.
     pub scene: Option<CityScene>,
+    pub pins: Vec<LandmarkPin>,
 }
 
 /// Each atom of a formula with the landmarks it names: (name, shape).
@@ -404,7 +421,8 @@ pub fn fly_city(
         indicatif::ProgressBar::hidden()
     };
     let (scene, _) = city::load_or_build(&req.osm, Some(m.region), &req.cache, &bar)?;
-    let camera = camera.map(|make| make(&scene, &m.marked));
+    let pins = pins(&m.city, &m.marked);
+    let camera = camera.map(|make| make(&scene, &pins));
     let photographing = camera.is_some();
     let (vehicle_plan, photo_targets) =
         vehicle_plan(&m.planner, &m.plan, req.street.cruise_alt_m, photographing);
@@ -443,6 +461,7 @@ pub fn fly_city(
     };
     let mut flight = conclude(req, m, flown);
     flight.scene = Some(scene);
+    flight.pins = pins;
     Ok(flight)
 }
 
@@ -618,6 +637,7 @@ fn conclude(req: &CityFlyRequest, m: CityMission, flown: Flown) -> CityFlight {
         plan,
         marked,
         scene: None,
+        pins: Vec::new(),
     }
 }
 

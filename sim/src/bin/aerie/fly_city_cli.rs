@@ -159,8 +159,7 @@ pub fn run(
                 yaw: r.yaw,
             })
             .collect();
-        let pins = aerie_sim::verbs::fly_city::pins(&flight.marked);
-        aerie_sim::window::replay_city(scene, &pins, &s.formula, rows);
+        aerie_sim::window::replay_city(scene, &flight.pins, &s.formula, rows);
     }
     #[cfg(not(feature = "window"))]
     let _ = headless;

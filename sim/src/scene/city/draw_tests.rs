@@ -4,7 +4,7 @@
 
 use super::build::{GROUND, PARK, ROAD, ROOF, SQUARE, WALLS, WATER};
 use super::draw::SKY_SRGB;
-use super::pins::{pin_tints, tint_share, LandmarkPin, PinShape};
+use super::pins::{pin_tints, tint_share, LandmarkPin, PinKind, PinShape};
 use super::{build_scene, source::CitySource, CityScene};
 use crate::flight::controller::BodyState;
 use crate::render::{CityCamera, RenderConfig, Renderer, View};
@@ -179,6 +179,7 @@ fn a_pinned_landmark_shows_in_a_photo_aimed_at_it_and_not_in_one_aimed_away() {
             name: name.to_string(),
             shape: PinShape::from_geometry(&landmark(name).geometry, &map.frame),
             tint,
+            kind: PinKind::Task,
         })
         .collect();
     let mut camera = CityCamera::new(Arc::new(scene), pins.clone(), small());

@@ -20,7 +20,25 @@ pub struct LandmarkPin {
     pub shape: PinShape,
     /// sRGB, distinct per pin so a photo can be judged by its pixels
     pub tint: [u8; 3],
+    pub kind: PinKind,
 }
+
+/// How loudly a landmark is marked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PinKind {
+    /// A landmark the task is about: a tall beacon in its tint, its footprint and buildings
+    /// tinted, so a photo of it is judged by its pixels.
+    #[default]
+    Task,
+    /// Any other landmark of the map: a short marker in [`PLAIN_MARKER`], an unsaturated
+    /// colour [`tint_share`] never counts, so it marks the place without faking a task pin.
+    Plain,
+}
+
+/// The plain markers' colour: a pale slate, saturation 0.2.
+pub const PLAIN_MARKER: [u8; 3] = [150, 160, 190];
+/// A plain marker's height: a lamp-post-like pole with its block at the top.
+pub const PLAIN_MARKER_HEIGHT_M: f64 = 8.0;
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum PinShape {
@@ -123,8 +141,31 @@ pub fn pinned_mesh(scene: &CityScene, pins: &[LandmarkPin]) -> CityMesh {
     for pin in pins {
         let [r, g, b] = pin.tint;
         let tint = [r, g, b, 255];
+        if pin.kind == PinKind::Plain {
+            let [r, g, b] = PLAIN_MARKER;
+            let at = match &pin.shape {
+                PinShape::Point(p) => *p,
+                PinShape::Area(rings) => mean_vertex(rings),
+            };
+            beacon(
+                at,
+                PLAIN_MARKER_HEIGHT_M,
+                1.0,
+                2.0,
+                [r, g, b, 255],
+                &mut mesh,
+            );
+            continue;
+        }
         match &pin.shape {
-            PinShape::Point(p) => beacon(*p, tint, &mut mesh),
+            PinShape::Point(p) => beacon(
+                *p,
+                BEACON_HEIGHT_M,
+                POLE_SIDE_M,
+                MARKER_SIDE_M,
+                tint,
+                &mut mesh,
+            ),
             PinShape::Area(rings) => {
                 for ring in rings {
                     let polygon = EnPolygon {
@@ -136,12 +177,14 @@ pub fn pinned_mesh(scene: &CityScene, pins: &[LandmarkPin]) -> CityMesh {
                 // And a beacon at its centre (the mean of its vertices, where the drone aims
                 // its photo): a tinted footprint near the drone lies under the camera's view,
                 // and one that does not triangulate (a self-touching ring) is not drawn.
-                let n = rings.iter().map(Vec::len).sum::<usize>().max(1) as f64;
-                let (e, north) = rings
-                    .iter()
-                    .flatten()
-                    .fold((0.0, 0.0), |(e, n), p| (e + p[0], n + p[1]));
-                beacon([e / n, north / n], tint, &mut mesh);
+                beacon(
+                    mean_vertex(rings),
+                    BEACON_HEIGHT_M,
+                    POLE_SIDE_M,
+                    MARKER_SIDE_M,
+                    tint,
+                    &mut mesh,
+                );
                 for b in &scene.buildings {
                     let range = b.vertices.start as usize..b.vertices.end as usize;
                     let centre = centre_en(&scene.mesh.positions[range.clone()]);
@@ -155,8 +198,18 @@ pub fn pinned_mesh(scene: &CityScene, pins: &[LandmarkPin]) -> CityMesh {
     mesh
 }
 
-/// A pole with a block on top, standing at `at`.
-fn beacon(at: [f64; 2], tint: [u8; 4], mesh: &mut CityMesh) {
+/// The mean of rings' vertices: where an area's beacon stands (and the drone aims).
+fn mean_vertex(rings: &[Vec<[f64; 2]>]) -> [f64; 2] {
+    let n = rings.iter().map(Vec::len).sum::<usize>().max(1) as f64;
+    let (e, north) = rings
+        .iter()
+        .flatten()
+        .fold((0.0, 0.0), |(e, n), p| (e + p[0], n + p[1]));
+    [e / n, north / n]
+}
+
+/// A pole `pole_m` wide with a block `block_m` wide at its top, `top_m` tall, at `at`.
+fn beacon(at: [f64; 2], top_m: f64, pole_m: f64, block_m: f64, tint: [u8; 4], mesh: &mut CityMesh) {
     let square = |side: f64| {
         let h = side / 2.0;
         EnPolygon {
@@ -169,16 +222,8 @@ fn beacon(at: [f64; 2], tint: [u8; 4], mesh: &mut CityMesh) {
             holes: vec![],
         }
     };
-    let top = BEACON_HEIGHT_M;
-    extrude(&square(POLE_SIDE_M), 0.0, top, tint, tint, mesh);
-    extrude(
-        &square(MARKER_SIDE_M),
-        top - MARKER_SIDE_M,
-        top,
-        tint,
-        tint,
-        mesh,
-    );
+    extrude(&square(pole_m), 0.0, top_m, tint, tint, mesh);
+    extrude(&square(block_m), top_m - block_m, top_m, tint, tint, mesh);
 }
 
 /// The mean of the vertices' `[east, north]`: inside a convex footprint, and inside most
@@ -297,11 +342,13 @@ mod tests {
                     [-1.0, 11.0],
                 ]]),
                 tint: tints[0],
+                kind: PinKind::Task,
             },
             LandmarkPin {
                 name: "mast".into(),
                 shape: PinShape::Point([40.0, 40.0]),
                 tint: tints[1],
+                kind: PinKind::Task,
             },
         ];
         let mesh = pinned_mesh(&scene, &pins);
@@ -336,6 +383,40 @@ mod tests {
         assert!(mesh.colours[area_end..]
             .iter()
             .all(|&c| c == rgba(tints[1])));
+    }
+
+    #[test]
+    fn a_plain_marker_is_short_unsaturated_and_recolours_nothing() {
+        let scene = two_buildings();
+        let pins = [LandmarkPin {
+            name: "plain".into(),
+            shape: PinShape::Area(vec![vec![
+                [-1.0, -1.0],
+                [11.0, -1.0],
+                [11.0, 11.0],
+                [-1.0, 11.0],
+            ]]),
+            tint: PLAIN_MARKER,
+            kind: PinKind::Plain,
+        }];
+        let mesh = pinned_mesh(&scene, &pins);
+        // The buildings keep their colours; only a marker was added, at the area's centre.
+        let n = scene.mesh.vertex_count();
+        assert_eq!(&mesh.colours[..n], &scene.mesh.colours[..]);
+        let marker = &mesh.positions[n..];
+        let top = marker.iter().map(|p| p[2]).fold(f32::MIN, f32::max);
+        assert_eq!(f64::from(top), PLAIN_MARKER_HEIGHT_M);
+        assert!(marker
+            .iter()
+            .all(|p| (p[0] - 5.0).abs() <= 1.0 && (p[1] - 5.0).abs() <= 1.0));
+        // Its colour is one no photo judge counts.
+        let image = Image {
+            width: 1,
+            height: 1,
+            rgba: vec![PLAIN_MARKER[0], PLAIN_MARKER[1], PLAIN_MARKER[2], 255],
+        };
+        assert_eq!(tint_share(&image, PLAIN_MARKER), 0.0);
+        assert!(pin_tints(12).iter().all(|&t| tint_share(&image, t) == 0.0));
     }
 
     #[test]
