@@ -272,3 +272,46 @@ fn an_underground_station_is_a_landmark_but_no_solid_of_the_city() {
     // overpass) stays.
     assert_eq!(ids, [10, 15, 20]);
 }
+
+#[test]
+fn a_landmark_outside_the_planned_square_is_named_as_outside_with_the_half_size_to_hold_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("plan.geojson");
+    // 100 m from the Fontvieille side: the casino is in the file, far outside the square.
+    let o = agent(&[
+        "plan",
+        "--osm",
+        monaco().to_str().unwrap(),
+        "--from",
+        "43.7310,7.4200",
+        "--half-size",
+        "100",
+        "--ltl",
+        "F ( Casino_de_Monte_Carlo )",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success()
+            && err.contains("Casino de Monte Carlo is in")
+            && err.contains("outside the 200 m square")
+            && err.contains("--half-size"),
+        "{err}"
+    );
+    assert!(!out.exists(), "nothing is written");
+    // And a name that is nowhere in the file is still unknown, with the closest names.
+    let o = agent(&[
+        "plan",
+        "--osm",
+        monaco().to_str().unwrap(),
+        "--from",
+        "43.7310,7.4200",
+        "--ltl",
+        "F ( Casino_de_Monte_Carlos )",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("no landmark is called"), "{err}");
+}

@@ -243,7 +243,12 @@ pub fn plan(args: &PlanArgs) -> Result<()> {
     let build_ms = ms(t.elapsed());
     let start = args.from.map_or([0.0, 0.0], |p| city.frame.to_en(p));
     let t = Instant::now();
-    let result = planner.plan(&formula, start)?;
+    let result = match planner.plan(&formula, start) {
+        Err(planner::PlanError::UnknownLandmark(unknown)) if opts.region.is_some() => {
+            return Err(outside_region(args, &formula, &opts, unknown));
+        }
+        r => r?,
+    };
     let plan_ms = ms(t.elapsed());
     let plan = result.to_wgs84_plan(&city.frame, args.alt);
     let name = match args.partition {
@@ -281,6 +286,60 @@ pub fn plan(args: &PlanArgs) -> Result<()> {
     println!("load_ms: {load_ms:.1}  partition_ms: {build_ms:.1}  planning_ms: {plan_ms:.3}");
     println!("wrote {} and {}", args.out.display(), map_png.display());
     Ok(())
+}
+
+/// Why an atom is unknown in the region: if the whole file has it, it lies outside the
+/// square, and the error says the `--half-size` that would hold it; otherwise the unknown
+/// landmark as it was.
+fn outside_region(
+    args: &PlanArgs,
+    formula: &ltl::Formula,
+    opts: &LoadOptions,
+    unknown: planner::UnknownLandmark,
+) -> anyhow::Error {
+    let region = opts.region.expect("a region was asked for");
+    let Ok(whole) = map::load(&args.osm, &LoadOptions::default()) else {
+        return unknown.into();
+    };
+    let scene = Scene::from_city(&whole);
+    let names = planner::NameIndex::new(&scene);
+    let centre = whole.frame.to_en(region.center);
+    let mut outside = Vec::new();
+    let mut needed = region.half_size_m;
+    for atom in formula.atoms() {
+        let Ok(found) = names.resolve(&atom) else {
+            continue;
+        };
+        for &i in found {
+            let l = &scene.landmarks[i];
+            let points: Vec<[f64; 2]> = match &l.shape {
+                planner::Shape::Point(p) => vec![*p],
+                planner::Shape::Line(ps) => ps.clone(),
+                planner::Shape::Area(rings) => rings.iter().flatten().copied().collect(),
+            };
+            let reach = points
+                .iter()
+                .map(|p| (p[0] - centre[0]).abs().max((p[1] - centre[1]).abs()))
+                .fold(0.0, f64::max);
+            if reach > region.half_size_m {
+                needed = needed.max(reach);
+                outside.push(l.name.clone());
+            }
+        }
+    }
+    if outside.is_empty() {
+        return unknown.into();
+    }
+    outside.dedup();
+    anyhow::anyhow!(
+        "{} {} in {} but outside the {} m square around {:?}; --half-size {:.0} would hold it",
+        outside.join(", "),
+        if outside.len() == 1 { "is" } else { "are" },
+        args.osm.display(),
+        2.0 * region.half_size_m,
+        region.center,
+        (needed + 20.0).ceil()
+    )
 }
 
 /// The plan seen from above: the landmarks the formula avoids in red, those it visits in
