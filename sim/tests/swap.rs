@@ -206,9 +206,11 @@ fn the_demo_command_flown_over_mavlink_through_aerie_sitl_matches_the_twin_fligh
     );
 }
 
-/// The same swap outdoors: `aerie sitl --osm` over Monaco stands in for the drone, and
-/// `aerie fly --osm ... --vehicle mavlink:` flies a formula through it. Judged from
-/// telemetry, it must succeed and end within 2 m of the twin flight of the same formula.
+/// The same swap outdoors: `aerie sitl --osm` over Monaco, with the formula's landmarks
+/// marked, stands in for the drone, and `aerie fly --osm ... --vehicle mavlink:` flies a
+/// formula through it. Judged from telemetry, it must succeed, each photo (taken by the sitl,
+/// fetched from its file:// URI) must show its landmark's pin by its pixels, and it must end
+/// within 2 m of the twin flight of the same formula.
 #[test]
 fn a_city_flight_over_mavlink_through_aerie_sitl_matches_the_twin_flight() {
     let _one = crate::one_at_a_time();
@@ -226,7 +228,13 @@ fn a_city_flight_over_mavlink_through_aerie_sitl_matches_the_twin_flight() {
                 from,
                 "--half-size",
                 "300",
+                "--mark",
+                "Casino_de_Monte_Carlo",
+                "--mark",
+                "Café_de_Paris",
             ])
+            .arg("--photos")
+            .arg(dir.path().join("sitl-photos"))
             .args([
                 "--mavlink",
                 "udpin:127.0.0.1:0",
@@ -295,6 +303,13 @@ fn a_city_flight_over_mavlink_through_aerie_sitl_matches_the_twin_flight() {
         // t,lat,lon,alt_m,x_m,y_m,...
         [row[4], row[5]]
     };
+    // Both photos came over MAVLink, each showing its landmark's pin.
+    let photos = m["photos"].as_array().expect("photos");
+    assert_eq!(photos.len(), 2, "{photos:?}");
+    for (i, p) in photos.iter().enumerate() {
+        assert_eq!(p["shows_landmark"], true, "{p}");
+        assert!(mavlink_out.join(format!("photo-{i}.png")).exists());
+    }
     let (a, b) = (last(&mavlink_out), last(&twin_out));
     let apart = (a[0] - b[0]).hypot(a[1] - b[1]);
     println!("city swap: ended {apart:.2} m from the twin flight");

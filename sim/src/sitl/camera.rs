@@ -73,6 +73,16 @@ impl SitlCamera {
         dir: PathBuf,
         outputs: Outputs,
     ) -> Result<Self, String> {
+        Self::start_with(
+            Box::new(move || Box::new(LazyCamera::new(world, config))),
+            dir,
+            outputs,
+        )
+    }
+
+    /// As [`Self::start`], with any onboard camera (the city's), made on the camera thread
+    /// by `make` so the renderer stays on the thread that uses it.
+    pub fn start_with(make: CameraMaker, dir: PathBuf, outputs: Outputs) -> Result<Self, String> {
         outputs
             .check(&dir)
             .map_err(|e| format!("the photo directory {}: {e}", dir.display()))?;
@@ -86,9 +96,9 @@ impl SitlCamera {
             .name("sitl-camera".into())
             .spawn(move || {
                 // Made here: the renderer stays on the thread that uses it.
-                let mut camera = LazyCamera::new(world, config);
+                let mut camera = make();
                 for t in inbox {
-                    let uri = shoot(&mut camera, &t, &out, &outputs);
+                    let uri = shoot(camera.as_mut(), &t, &out, &outputs);
                     let captured = Captured {
                         index: t.index,
                         time_boot_ms: t.time_boot_ms,
@@ -154,8 +164,11 @@ impl Drop for SitlCamera {
     }
 }
 
+/// Makes the camera on the camera thread.
+pub type CameraMaker = Box<dyn FnOnce() -> Box<dyn OnboardCamera> + Send>;
+
 fn shoot(
-    camera: &mut LazyCamera,
+    camera: &mut dyn OnboardCamera,
     t: &Trigger,
     dir: &Path,
     outputs: &Outputs,

@@ -150,10 +150,12 @@ impl Sitl {
 
     /// As [`Self::open`], over the city twin: the camera drone resting on the ground of
     /// `scene` at `start_en` (ENU metres), its local NED origin there, GLOBAL_POSITION_INT
-    /// counted from `home_lat_lon` (the same point), arming refused inside a footprint. The
-    /// city has no MAVLink camera yet (`config.camera` must be `None`).
+    /// counted from `home_lat_lon` (the same point), arming refused inside a footprint. With
+    /// `config.camera`, its forward camera answers MAV_CMD_IMAGE_START_CAPTURE over the city
+    /// drawn with `pins`.
     pub fn open_city(
         scene: &crate::scene::city::CityScene,
+        pins: Vec<crate::scene::city::LandmarkPin>,
         footprints: Vec<aerie_agent::outdoor::planner::streets::Footprint>,
         start_en: [f64; 2],
         home_lat_lon: [f64; 2],
@@ -163,11 +165,25 @@ impl Sitl {
         if !(config.speed.is_finite() && (0.1..=20.0).contains(&config.speed)) {
             return Err(SitlError::Speed(config.speed));
         }
-        if config.camera.is_some() {
-            return Err(SitlError::Camera(
-                "the city twin answers no MAV_CMD_IMAGE_START_CAPTURE yet".into(),
-            ));
-        }
+        let camera = match config.camera {
+            Some(render) => {
+                let scene = std::sync::Arc::new(scene.clone());
+                Some(
+                    SitlCamera::start_with(
+                        Box::new(move || {
+                            Box::new(crate::render::CityCamera::new(scene, pins, render))
+                        }),
+                        config
+                            .photos_dir
+                            .clone()
+                            .unwrap_or_else(camera::default_photo_dir),
+                        aerie_agent::io::Outputs::new(&config.inputs),
+                    )
+                    .map_err(SitlError::Camera)?,
+                )
+            }
+            None => None,
+        };
         let link = Link::open(address, Duration::ZERO)?;
         let airframe = crate::flight::airframe::Airframe::camera_drone();
         let vehicle = SimVehicle::in_city(scene, start_en, &airframe, config.seed);
@@ -183,7 +199,7 @@ impl Sitl {
             twin: Px4Twin::at(vehicle, site, frame),
             config,
             sequence: 0,
-            camera: None,
+            camera,
             photo_watch: None,
         })
     }

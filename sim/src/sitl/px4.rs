@@ -10,12 +10,14 @@
 //! - Arming is refused inside an obstacle, outside the world, on a flat battery, or twice.
 
 use aerie_agent::indoor::world::World;
+use aerie_agent::mavlink::frames::enu_yaw_from_ned;
 use aerie_agent::mavlink::frames::PlanFrame;
 use aerie_agent::mavlink::modes::px4;
 use aerie_agent::outdoor::planner::streets::Footprint;
 use aerie_agent::vehicle::Vehicle;
 use mavlink::dialects::ardupilotmega::{
-    MavCmd, MavResult, COMMAND_LONG_DATA, SET_POSITION_TARGET_LOCAL_NED_DATA,
+    MavCmd, MavResult, PositionTargetTypemask, COMMAND_LONG_DATA,
+    SET_POSITION_TARGET_LOCAL_NED_DATA,
 };
 
 use crate::SimVehicle;
@@ -100,6 +102,8 @@ pub struct Px4Twin {
     /// The target the twin flies in OFFBOARD (plan frame), and the one last handed to it.
     setpoint_m: Option<[f64; 3]>,
     flying_to_m: Option<[f64; 3]>,
+    /// The heading the setpoints ask for (ENU, counter-clockwise from east), if any.
+    setpoint_yaw_rad: Option<f64>,
     hold_since_loss_s: Option<f64>,
     taking_off_to_m: Option<f64>,
     pub setpoints_received: u64,
@@ -121,6 +125,7 @@ impl Px4Twin {
             setpoint_times: Vec::new(),
             setpoint_m: None,
             flying_to_m: None,
+            setpoint_yaw_rad: None,
             hold_since_loss_s: None,
             taking_off_to_m: None,
             setpoints_received: 0,
@@ -166,6 +171,13 @@ impl Px4Twin {
         let ned = [sp.x as f64, sp.y as f64, sp.z as f64];
         if ned.iter().all(|v| v.is_finite()) {
             self.setpoint_m = Some(self.frame.plan_from_ned(ned));
+        }
+        // A heading too, unless the mask says to ignore it (as PX4 reads the type mask).
+        let yaw_ignored = sp
+            .type_mask
+            .contains(PositionTargetTypemask::POSITION_TARGET_TYPEMASK_YAW_IGNORE);
+        if !yaw_ignored && sp.yaw.is_finite() {
+            self.setpoint_yaw_rad = Some(enu_yaw_from_ned(f64::from(sp.yaw)));
         }
     }
 
@@ -265,6 +277,15 @@ impl Px4Twin {
                 if moved {
                     self.flying_to_m = Some(target);
                     let _ = self.vehicle.go_to(target);
+                }
+                if let Some(yaw) = self.setpoint_yaw_rad {
+                    // The heading alone: the position setpoint stays the route's.
+                    let id = self.vehicle.drone_id();
+                    self.vehicle
+                        .physics_mut()
+                        .drone_mut(id)
+                        .autopilot
+                        .set_yaw(yaw);
                 }
             }
         } else if let Some(since) = self.hold_since_loss_s {

@@ -10,8 +10,8 @@
 use crate::flight::airframe::{Airframe, CAMERA_DRONE_CRUISE_M_S};
 use crate::render::CityCamera;
 use crate::scene::city::{
-    self, pin_tints, tint_share, CachePolicy, CityError, CityScene, CitySource, LandmarkPin,
-    PinKind, PinShape,
+    self, city_pins, task_tint, tint_share, CachePolicy, CityError, CityScene, CitySource,
+    LandmarkPin,
 };
 use crate::vehicle::{OnboardCamera, SimVehicle};
 use aerie_agent::executive::{Execution, Executive, ExecutiveConfig, ExecutiveError, StepReport};
@@ -71,35 +71,15 @@ pub fn forward_camera(scene: &CityScene, pins: &[LandmarkPin]) -> Box<dyn Onboar
 }
 
 /// The pins of a city flight: a task pin for each landmark the formula names (in its own
-/// tint), a plain marker for every other landmark of the map.
+/// tint), a plain marker for every other landmark of the map (see
+/// [`city::pins::city_pins`]).
 pub fn pins(city: &CityMap, marked: &[Marked]) -> Vec<LandmarkPin> {
-    let plain = city
-        .landmarks
-        .iter()
-        .filter(|l| !marked.iter().any(|m| m.name == l.name))
-        .map(|l| LandmarkPin {
-            name: l.name.clone(),
-            shape: PinShape::from_geometry(&l.geometry, &city.frame),
-            tint: city::pins::PLAIN_MARKER,
-            kind: PinKind::Plain,
-        });
-    task_pins(marked).into_iter().chain(plain).collect()
+    city_pins(city, &task_names(marked))
 }
 
-fn task_pins(marked: &[Marked]) -> Vec<LandmarkPin> {
-    marked
-        .iter()
-        .map(|m| LandmarkPin {
-            name: m.name.clone(),
-            shape: match &m.shape {
-                Shape::Point(p) => PinShape::Point(*p),
-                Shape::Line(pts) => PinShape::Point(pts[pts.len() / 2]),
-                Shape::Area(rings) => PinShape::Area(rings.clone()),
-            },
-            tint: m.tint,
-            kind: PinKind::Task,
-        })
-        .collect()
+/// The names of the landmarks a flight is about.
+pub fn task_names(marked: &[Marked]) -> BTreeSet<String> {
+    marked.iter().map(|m| m.name.clone()).collect()
 }
 
 pub struct CityFlyRequest {
@@ -369,9 +349,9 @@ fn prepare(
             })
         })
         .collect();
-    let tints = pin_tints(marked.len());
-    for (m, tint) in marked.iter_mut().zip(tints) {
-        m.tint = tint;
+    let task = task_names(&marked);
+    for m in marked.iter_mut() {
+        m.tint = task_tint(&task, &m.name).expect("a marked landmark is in the task");
     }
     Ok(CityMission {
         command,
@@ -397,6 +377,8 @@ struct Flown {
     outcome: Result<Execution, ExecutiveError>,
     photo_targets: Vec<(String, String)>,
     photographing: bool,
+    /// Whether each photo must show its landmark's pin.
+    judge_pins: bool,
     buildings: usize,
     physics_steps: u64,
 }
@@ -456,6 +438,7 @@ pub fn fly_city(
         outcome,
         photo_targets,
         photographing,
+        judge_pins: true,
         buildings: scene.buildings.len(),
         physics_steps: vehicle.physics().steps(),
     };
@@ -469,17 +452,20 @@ pub fn fly_city(
 /// the same extract and take-off point): the autopilot's local origin is the take-off point,
 /// the geofence the region up to [`crate::sitl::px4::CITY_CEILING_M`], and the judge reads
 /// the telemetry (`truth: "telemetry"`; a collision is not observable that way, so none is
-/// counted). Photos are left out: the city's MAVLink camera is not built.
+/// counted). Photos go the MAVLink way (MAV_CMD_IMAGE_START_CAPTURE, the image fetched from
+/// its URI), judged by their pins or kept, as `photos` says.
 pub fn fly_city_mavlink(
     req: &CityFlyRequest,
     ground: GroundOutdoorFn<'_>,
     address: &str,
+    photos: MavlinkPhotos,
 ) -> Result<CityFlight, CityFlyError> {
     use aerie_agent::mavlink::{Geofence, MavlinkConfig, MavlinkVehicle, PlanFrame};
     let source = CitySource::read(&req.osm)?;
     let m = prepare(req, &source, ground)?;
+    let photographing = photos != MavlinkPhotos::None;
     let (vehicle_plan, photo_targets) =
-        vehicle_plan(&m.planner, &m.plan, req.street.cruise_alt_m, false);
+        vehicle_plan(&m.planner, &m.plan, req.street.cruise_alt_m, photographing);
     let [lo, hi] = m.city.bounds_en;
     let config = MavlinkConfig {
         frame: PlanFrame {
@@ -522,11 +508,23 @@ pub fn fly_city_mavlink(
         collisions: Vec::new(),
         outcome,
         photo_targets,
-        photographing: false,
+        photographing,
+        judge_pins: photos == MavlinkPhotos::Judged,
         buildings,
         physics_steps: 0,
     };
     Ok(conclude(req, m, flown))
+}
+
+/// What a city flight over MAVLink does about photos.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MavlinkPhotos {
+    /// Photograph each landmark and judge each photo by its landmark's pin: for `aerie sitl
+    /// --osm --mark ...`, which draws the task's pins in the same tints.
+    Judged,
+    /// Photograph and keep them, unjudged: a real drone's photos show no pins.
+    Kept,
+    None,
 }
 
 /// Judges a flight from what it recorded and fills the summary.
@@ -627,6 +625,7 @@ fn conclude(req: &CityFlyRequest, m: CityMission, flown: Flown) -> CityFlight {
         execution.as_ref(),
         flight_error,
         flown.photographing,
+        flown.judge_pins,
         flown.photo_targets.len(),
     );
     CityFlight {
@@ -812,6 +811,7 @@ fn verdict(
     execution: Option<&Execution>,
     flight_error: Option<String>,
     photographing: bool,
+    judge_pins: bool,
     photos_planned: usize,
 ) -> Result<(), String> {
     if let Some(c) = s.collisions.first() {
@@ -854,7 +854,8 @@ fn verdict(
             s.photos.len()
         ));
     }
-    if let Some((i, p)) = s.photos.iter().enumerate().find(|(_, p)| !p.shows_landmark) {
+    let unseen = s.photos.iter().enumerate().find(|(_, p)| !p.shows_landmark);
+    if let (true, Some((i, p))) = (judge_pins, unseen) {
         return Err(format!(
             "photo {i} does not show {} (its tint covers {:.4} of it, under {PHOTO_MIN_TINT_SHARE})",
             p.landmark, p.tint_share

@@ -8,7 +8,7 @@ use aerie_agent::outdoor::planner::streets::StreetConfig;
 use aerie_agent::picture::outdoor::{draw, OutdoorPlanView};
 use aerie_sim::scene::city::{self, CachePolicy};
 use aerie_sim::verbs::fly_city::{
-    flown_geojson, fly_city, fly_city_mavlink, CityFlight, CityFlyRequest, CityTask,
+    flown_geojson, fly_city, fly_city_mavlink, CityFlight, CityFlyRequest, CityTask, MavlinkPhotos,
 };
 use anyhow::Context;
 use clap::Args;
@@ -41,6 +41,10 @@ pub struct CityArgs {
     /// Being within this many metres of a landmark is being at it.
     #[arg(long, default_value_t = StreetConfig::default().visit_distance_m)]
     pub visit_distance: f64,
+    /// With `--vehicle mavlink:`: keep the photos without judging them by their landmarks'
+    /// pins (a real drone's photos show no pins; `aerie sitl --osm --mark ...` draws them).
+    #[arg(long)]
+    pub photos_unjudged: bool,
     /// Folder of built city scenes (default `$AERIE_CACHE_DIR/city`, else
     /// `~/.cache/aerie/city`).
     #[arg(long)]
@@ -108,7 +112,14 @@ pub fn run(
     };
     let ground = aerie_sim::verbs::grounding::outdoor().map_err(anyhow::Error::msg)?;
     let flight = match &mavlink {
-        Some(address) => fly_city_mavlink(&req, &ground, address)?,
+        Some(address) => {
+            let photos = if a.photos_unjudged {
+                MavlinkPhotos::Kept
+            } else {
+                MavlinkPhotos::Judged
+            };
+            fly_city_mavlink(&req, &ground, address, photos)?
+        }
         None => fly_city(
             &req,
             &ground,

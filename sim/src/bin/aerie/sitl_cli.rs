@@ -44,6 +44,11 @@ pub struct SitlArgs {
     /// Half the side of the city region, metres.
     #[arg(long, default_value_t = 400.0)]
     half_size: f64,
+    /// With --osm: a landmark to mark with a task pin (an atom, as in a formula:
+    /// `Casino_de_Monte_Carlo`), so that photos of it can be judged by their pixels; repeat
+    /// for each. Every other landmark gets a plain marker.
+    #[arg(long)]
+    mark: Vec<String>,
 }
 
 pub fn run(a: SitlArgs) -> anyhow::Result<()> {
@@ -79,8 +84,9 @@ pub fn run(a: SitlArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// `aerie sitl --osm`: the camera drone among the city's buildings (no camera over MAVLink
-/// yet), resting at `--from`.
+/// `aerie sitl --osm`: the camera drone among the city's buildings, resting at `--from`, its
+/// forward camera answering MAV_CMD_IMAGE_START_CAPTURE over the city with the `--mark`ed
+/// landmarks pinned.
 fn run_city(a: &SitlArgs, osm: &Path) -> anyhow::Result<()> {
     use aerie_agent::outdoor::map::Region;
     use aerie_agent::outdoor::planner::streets::footprints;
@@ -113,14 +119,29 @@ fn run_city(a: &SitlArgs, osm: &Path) -> anyhow::Result<()> {
             "--from {from:?} is inside a building footprint; start in a street or a square"
         );
     }
+    let names = aerie_agent::outdoor::planner::NameIndex::new(
+        &aerie_agent::outdoor::planner::Scene::from_city(&city_map),
+    );
+    let mut task = std::collections::BTreeSet::new();
+    for atom in &a.mark {
+        for &i in names
+            .resolve(atom)
+            .map_err(|e| anyhow::anyhow!("--mark {atom}: {e}"))?
+        {
+            task.insert(city_map.landmarks[i].name.clone());
+        }
+    }
+    let pins = city::city_pins(&city_map, &task);
     let config = SitlConfig {
         speed: a.speed,
         duration_s: a.duration,
         seed: a.seed,
-        camera: None,
+        camera: Some(RenderConfig::default()),
+        photos_dir: a.photos.clone(),
+        inputs: vec![osm.to_path_buf()],
         ..SitlConfig::default()
     };
-    let mut sitl = Sitl::open_city(&scene, prints, start_en, from, &a.mavlink, config)
+    let mut sitl = Sitl::open_city(&scene, pins, prints, start_en, from, &a.mavlink, config)
         .with_context(|| format!("aerie sitl on {}", a.mavlink))?;
     match sitl.local_addr() {
         Some(at) => println!(
@@ -132,6 +153,9 @@ fn run_city(a: &SitlArgs, osm: &Path) -> anyhow::Result<()> {
             "aerie sitl: PX4-like camera drone (system 1) on {}",
             a.mavlink
         ),
+    }
+    if let Some(dir) = sitl.photos_dir() {
+        eprintln!("aerie sitl: photos go to {}", dir.display());
     }
     let stop = AtomicBool::new(false);
     sitl.run(&stop)?;

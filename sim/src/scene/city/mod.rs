@@ -22,7 +22,7 @@ pub use build::{build_scene, BUILDER_VERSION};
 pub use cache::CacheKey;
 pub use colliders::{building_colliders, BuildingShape};
 pub use mesh::CityMesh;
-pub use pins::{pin_tints, tint_share, LandmarkPin, PinKind, PinShape};
+pub use pins::{city_pins, pin_tints, task_tint, tint_share, LandmarkPin, PinKind, PinShape};
 pub use source::CitySource;
 
 use aerie_agent::io::{OutputError, Outputs};

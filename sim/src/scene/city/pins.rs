@@ -115,6 +115,37 @@ fn hue_rgb(hue_deg: f64) -> [u8; 3] {
     [r, g, b].map(|c: f64| (c * 255.0).round() as u8)
 }
 
+/// The pins of a task over `city`: each landmark named in `task` in a tint of its own, the
+/// tints handed out in the names' sorted order (so the twin, `aerie sitl` and the judge agree
+/// on them from the names alone), and a plain marker for every other landmark.
+pub fn city_pins(
+    city: &aerie_agent::outdoor::map::CityMap,
+    task: &std::collections::BTreeSet<String>,
+) -> Vec<LandmarkPin> {
+    city.landmarks
+        .iter()
+        .map(|l| {
+            let tint = task_tint(task, &l.name);
+            LandmarkPin {
+                name: l.name.clone(),
+                shape: PinShape::from_geometry(&l.geometry, &city.frame),
+                tint: tint.unwrap_or(PLAIN_MARKER),
+                kind: if tint.is_some() {
+                    PinKind::Task
+                } else {
+                    PinKind::Plain
+                },
+            }
+        })
+        .collect()
+}
+
+/// The tint of `name` among the task's landmarks (see [`city_pins`]).
+pub fn task_tint(task: &std::collections::BTreeSet<String>, name: &str) -> Option<[u8; 3]> {
+    let i = task.iter().position(|n| n == name)?;
+    pin_tints(task.len()).get(i).copied()
+}
+
 /// Share of the image's pixels that show `tint`: hue within 12 degrees and saturated, at any
 /// brightness, so the sunlit and the shaded sides of a pin both count. 0 for an unsaturated
 /// tint, which the city's own colours could fake.
