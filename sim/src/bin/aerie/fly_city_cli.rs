@@ -192,17 +192,12 @@ pub fn write_outputs(flight: &CityFlight, dir: &Path, outputs: &Outputs) -> anyh
         &dir.join("flown.geojson"),
         (serde_json::to_string_pretty(&flown_geojson(flight))? + "\n").as_bytes(),
     )?;
-    for (i, image) in flight.photos.iter().enumerate() {
-        outputs.write(
-            &dir.join(format!("photo-{i}.png")),
-            &crate::fly_cli::png_bytes(image)?,
-        )?;
-    }
-    let mut json = serde_json::to_value(&flight.summary)?;
-    json["result"] = serde_json::Value::String(flight.summary.result_line());
-    outputs.write(
-        &dir.join("summary.json"),
-        (serde_json::to_string_pretty(&json)? + "\n").as_bytes(),
+    crate::fly_cli::write_photos_and_summary(
+        dir,
+        &flight.photos,
+        &flight.summary,
+        &flight.summary.result_line(),
+        outputs,
     )?;
     let index_of = |name: &str| flight.city.landmarks.iter().position(|l| l.name == name);
     let avoided: BTreeSet<usize> = flight

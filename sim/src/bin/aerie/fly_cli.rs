@@ -244,14 +244,12 @@ pub fn write_outputs(
         csv.serialize(row)?;
     }
     outputs.write(&dir.join("trajectory.csv"), &csv.into_inner()?)?;
-    for (i, image) in flight.photos.iter().enumerate() {
-        outputs.write(&dir.join(format!("photo-{i}.png")), &png_bytes(image)?)?;
-    }
-    let mut json = serde_json::to_value(&flight.summary)?;
-    json["result"] = serde_json::Value::String(flight.summary.result_line());
-    outputs.write(
-        &dir.join("summary.json"),
-        (serde_json::to_string_pretty(&json)? + "\n").as_bytes(),
+    write_photos_and_summary(
+        dir,
+        &flight.photos,
+        &flight.summary,
+        &flight.summary.result_line(),
+        outputs,
     )?;
     map_picture(world, flight).save_png(&dir.join("map.png"), outputs)?;
     if !flight.estimates.is_empty() {
@@ -262,6 +260,27 @@ pub fn write_outputs(
         outputs.write(&dir.join("estimate.csv"), &csv.into_inner()?)?;
         localisation_picture(flight).save_png(&dir.join("localisation.png"), outputs)?;
     }
+    Ok(())
+}
+
+/// Writes `photo-N.png` for each photo and `summary.json` (with its `result` as the line the
+/// binary ends with), atomically and never over an input.
+pub fn write_photos_and_summary(
+    dir: &Path,
+    photos: &[aerie_agent::vehicle::Image],
+    summary: &impl serde::Serialize,
+    result_line: &str,
+    outputs: &Outputs,
+) -> anyhow::Result<()> {
+    for (i, image) in photos.iter().enumerate() {
+        outputs.write(&dir.join(format!("photo-{i}.png")), &png_bytes(image)?)?;
+    }
+    let mut json = serde_json::to_value(summary)?;
+    json["result"] = serde_json::Value::String(result_line.to_string());
+    outputs.write(
+        &dir.join("summary.json"),
+        (serde_json::to_string_pretty(&json)? + "\n").as_bytes(),
+    )?;
     Ok(())
 }
 

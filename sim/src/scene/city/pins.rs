@@ -9,6 +9,7 @@ use super::mesh::CityMesh;
 use super::prism::{extrude, flat_area, EnPolygon};
 use super::CityScene;
 use crate::render::photo::hsv;
+use aerie_agent::geom::point_in_ring;
 use aerie_agent::outdoor::map::{EnuFrame, Geometry};
 use aerie_agent::vehicle::Image;
 
@@ -219,7 +220,7 @@ pub fn pinned_mesh(scene: &CityScene, pins: &[LandmarkPin]) -> CityMesh {
                 for b in &scene.buildings {
                     let range = b.vertices.start as usize..b.vertices.end as usize;
                     let centre = centre_en(&scene.mesh.positions[range.clone()]);
-                    if rings.iter().any(|ring| contains(ring, centre)) {
+                    if rings.iter().any(|ring| point_in_ring(centre, ring)) {
                         mesh.colours[range].fill(tint);
                     }
                 }
@@ -265,21 +266,6 @@ fn centre_en(positions: &[[f32; 3]]) -> [f64; 2] {
         (e + f64::from(p[0]), n + f64::from(p[1]))
     });
     [e / n, north / n]
-}
-
-/// Whether `p` lies inside `ring` (even-odd rule; either orientation, closed or not).
-fn contains(ring: &[[f64; 2]], p: [f64; 2]) -> bool {
-    let mut inside = false;
-    for i in 0..ring.len() {
-        let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
-        if (a[1] > p[1]) != (b[1] > p[1]) {
-            let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
-            if p[0] < x {
-                inside = !inside;
-            }
-        }
-    }
-    inside
 }
 
 #[cfg(test)]
@@ -480,15 +466,5 @@ mod tests {
             }
             other => panic!("{other:?}"),
         }
-    }
-
-    #[test]
-    fn points_inside_a_ring_are_found_in_either_orientation() {
-        let mut ring = vec![[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]];
-        assert!(contains(&ring, [5.0, 5.0]));
-        assert!(!contains(&ring, [15.0, 5.0]));
-        ring.reverse();
-        assert!(contains(&ring, [1.0, 9.0]));
-        assert!(!contains(&ring, [-1.0, 9.0]));
     }
 }
