@@ -7,9 +7,7 @@
 //! would see a lost link and PX4's rules an offboard loss.
 
 use crate::flight::controller::BodyState;
-use crate::render::{LazyCamera, RenderConfig};
 use crate::vehicle::OnboardCamera;
-use aerie_agent::indoor::world::World;
 use aerie_agent::io::Outputs;
 use aerie_agent::mavlink::camera::file_uri;
 use mavlink::dialects::ardupilotmega::{MavBool, MavMessage, CAMERA_IMAGE_CAPTURED_DATA};
@@ -67,21 +65,8 @@ pub struct SitlCamera {
 impl SitlCamera {
     /// A camera writing into `dir` (created with the first photo, so a sitl that takes none
     /// leaves nothing behind); `outputs` knows the sitl's inputs, so no photo replaces one.
-    pub fn start(
-        world: World,
-        config: RenderConfig,
-        dir: PathBuf,
-        outputs: Outputs,
-    ) -> Result<Self, String> {
-        Self::start_with(
-            Box::new(move || Box::new(LazyCamera::new(world, config))),
-            dir,
-            outputs,
-        )
-    }
-
-    /// As [`Self::start`], with any onboard camera (the city's), made on the camera thread
-    /// by `make` so the renderer stays on the thread that uses it.
+    /// The camera (the room's or the city's) is made on the camera thread by `make`, so the
+    /// renderer stays on the thread that uses it.
     pub fn start_with(make: CameraMaker, dir: PathBuf, outputs: Outputs) -> Result<Self, String> {
         outputs
             .check(&dir)

@@ -109,6 +109,27 @@ impl StreamWatch {
     }
 }
 
+/// The sitl's camera thread when `config` asks for a camera, the camera made by `make` there.
+fn start_camera(
+    config: &SitlConfig,
+    make: impl FnOnce(RenderConfig) -> camera::CameraMaker,
+) -> Result<Option<SitlCamera>, SitlError> {
+    let Some(render) = config.camera else {
+        return Ok(None);
+    };
+    let dir = config
+        .photos_dir
+        .clone()
+        .unwrap_or_else(camera::default_photo_dir);
+    SitlCamera::start_with(
+        make(render),
+        dir,
+        aerie_agent::io::Outputs::new(&config.inputs),
+    )
+    .map(Some)
+    .map_err(SitlError::Camera)
+}
+
 impl Sitl {
     /// Opens `address` (usually `udpin:HOST:PORT`: a ground station sends first) over a drone
     /// resting at the world's start.
@@ -123,21 +144,10 @@ impl Sitl {
         let frame = PlanFrame {
             local_origin_in_plan_m: [x, y, 0.0],
         };
-        let camera = match config.camera {
-            Some(render) => Some(
-                SitlCamera::start(
-                    world.clone(),
-                    render,
-                    config
-                        .photos_dir
-                        .clone()
-                        .unwrap_or_else(camera::default_photo_dir),
-                    aerie_agent::io::Outputs::new(&config.inputs),
-                )
-                .map_err(SitlError::Camera)?,
-            ),
-            None => None,
-        };
+        let room = world.clone();
+        let camera = start_camera(&config, move |render| {
+            Box::new(move || Box::new(crate::render::LazyCamera::new(room, render)))
+        })?;
         Ok(Self {
             link,
             twin: Px4Twin::new(vehicle, world.clone(), frame),
@@ -165,25 +175,16 @@ impl Sitl {
         if !(config.speed.is_finite() && (0.1..=20.0).contains(&config.speed)) {
             return Err(SitlError::Speed(config.speed));
         }
-        let camera = match config.camera {
-            Some(render) => {
-                let scene = std::sync::Arc::new(scene.clone());
-                Some(
-                    SitlCamera::start_with(
-                        Box::new(move || {
-                            Box::new(crate::render::CityCamera::new(scene, pins, render))
-                        }),
-                        config
-                            .photos_dir
-                            .clone()
-                            .unwrap_or_else(camera::default_photo_dir),
-                        aerie_agent::io::Outputs::new(&config.inputs),
-                    )
-                    .map_err(SitlError::Camera)?,
-                )
-            }
-            None => None,
-        };
+        let scene_for_camera = std::sync::Arc::new(scene.clone());
+        let camera = start_camera(&config, move |render| {
+            Box::new(move || {
+                Box::new(crate::render::CityCamera::new(
+                    scene_for_camera,
+                    pins,
+                    render,
+                ))
+            })
+        })?;
         let link = Link::open(address, Duration::ZERO)?;
         let airframe = crate::flight::airframe::Airframe::camera_drone();
         let vehicle = SimVehicle::in_city(scene, start_en, &airframe, config.seed);
