@@ -149,6 +149,26 @@ fn eval_counts_unreadable_rows_and_missing_maps() {
     assert_eq!(report.outcomes.get(&Outcome::Unreadable), Some(&1));
     assert_eq!(report.outcomes.get(&Outcome::MissingMap), Some(&1));
     assert!(report.map_errors.contains_key("atlantis_2"));
+
+    // Calibration counts the same rows: each setting sees n = 3, the unreadable row and the
+    // missing map failing under every one, and the shipped constants agree with `evaluate`.
+    use aerie_agent::outdoor::language::eval::calibrate;
+    use aerie_agent::outdoor::language::ground::{JointSettings, JOINT};
+    let grid = [
+        JOINT,
+        JointSettings {
+            threshold: Some(1.5),
+            ..JOINT
+        },
+    ];
+    let tallies = calibrate(&data, &t, ResolverKind::Lexical, &mut maps, &grid);
+    assert_eq!(tallies[0].n, 3);
+    assert_eq!(tallies[0].correct, report.correct());
+    // A threshold nothing reaches refuses the one readable row on a map.
+    assert_eq!(
+        (tallies[1].n, tallies[1].correct, tallies[1].refused),
+        (3, 0, 1)
+    );
 }
 
 #[test]
@@ -455,5 +475,89 @@ fn bench_language_refuses_nothing_to_time() {
     assert!(
         !out.status.success() && err.contains("no commands"),
         "{err}"
+    );
+}
+
+fn ground_on(map_json: &str, command: &str) -> Result<String, OutdoorGroundingError> {
+    let t = translator(TranslatorKind::Minilm);
+    let e = encoder();
+    let index =
+        LandmarkIndex::build(LandmarkMap::from_json(map_json).unwrap(), Some(&e), None).unwrap();
+    ground(&t, ResolverKind::Hybrid, &index, Some(&e), command).map(|g| g.grounded.to_string())
+}
+
+#[test]
+fn a_street_flown_along_is_no_place_to_go() {
+    let map = r#"{
+        "Norwood House": {"addr:street": "Waterman Street", "addr:housenumber": "120"},
+        "Mencoff Hall": {"addr:street": "Waterman Street", "addr:housenumber": "75"},
+        "Arnold Laboratory": {"addr:street": "Waterman Street", "addr:housenumber": "97"},
+        "City Hall": {"amenity": "townhall"}
+    }"#;
+    for command in [
+        "fly down waterman street and land at norwood house",
+        "head west along waterman st, then go to norwood house",
+    ] {
+        assert_eq!(
+            ground_on(map, command).unwrap_or_else(|e| panic!("{command}: {e}")),
+            "F norwood_house",
+            "{command}"
+        );
+    }
+}
+
+#[test]
+fn everyday_words_find_places_osm_tags_in_its_own_words() {
+    let map = r#"{
+        "Prince's Tea": {"shop": "confectionery"},
+        "Chopard Boutique": {"shop": "jewelry"},
+        "Fnac": {"shop": "electronics"},
+        "City Hall": {"amenity": "townhall"}
+    }"#;
+    assert_eq!(
+        ground_on(map, "take me to the sweet shop").unwrap(),
+        "F prince's_tea"
+    );
+    assert_eq!(
+        ground_on(map, "where's the electronics store, go there").unwrap(),
+        "F fnac"
+    );
+}
+
+#[test]
+fn initials_and_a_name_with_its_own_article_resolve() {
+    let map = r#"{
+        "Urban Environmental Lab": {"building": "school"},
+        "The Power Plant": {"building": "yes"},
+        "Power Plant Live!": {"amenity": "nightclub"},
+        "Hillel House": {"building": "yes"}
+    }"#;
+    assert_eq!(
+        ground_on(map, "fly 2 the UEL").unwrap(),
+        "F urban_environmental_lab"
+    );
+    assert_eq!(
+        ground_on(map, "go to the power plant").unwrap(),
+        "F the_power_plant"
+    );
+}
+
+#[test]
+fn a_loose_phrase_that_is_no_place_does_not_sink_the_command() {
+    // "for my lunch" resolves loosely to either restaurant: the reading without it wins
+    // instead of a question about which restaurant.
+    let map = r#"{
+        "Hard Rock Cafe": {"amenity": "restaurant", "cuisine": "american"},
+        "Panera Bread": {"amenity": "restaurant"},
+        "Roys": {"amenity": "restaurant"},
+        "USCGC Taney": {"historic": "ship"}
+    }"#;
+    assert_eq!(
+        ground_on(
+            map,
+            "fly to the hard rock cafe for my lunch but steer clear of the taney"
+        )
+        .unwrap(),
+        "F (hard_rock_cafe & ~ uscgc_taney)"
     );
 }

@@ -9,7 +9,7 @@ use aerie_agent::outdoor::language::eval::{
     evaluate, read_eval_csv, shape, EvalData, MapCache, Outcome, Report,
 };
 use aerie_agent::outdoor::language::ground::ground as ground_command;
-use aerie_agent::outdoor::language::ground::OutdoorGroundingError;
+use aerie_agent::outdoor::language::ground::{prepare, OutdoorGroundingError, JOINT};
 use aerie_agent::outdoor::language::index::{cache_root, LandmarkIndex};
 use aerie_agent::outdoor::language::landmark_map::LandmarkMap;
 use aerie_agent::outdoor::language::resolve::ResolverKind;
@@ -41,6 +41,10 @@ pub struct OutdoorGroundArgs {
     /// tfidf, name or lexical.
     #[arg(long, default_value = "hybrid")]
     resolver: ResolverKind,
+    /// Also print every reading the joint grounder weighed, with each expression's best
+    /// landmark.
+    #[arg(long)]
+    explain: bool,
 }
 
 #[derive(clap::Args)]
@@ -66,6 +70,11 @@ pub struct EvalLandmarksArgs {
     /// Read the minilm heads from this folder instead of the shipped ones.
     #[arg(long)]
     minilm_dir: Option<PathBuf>,
+    /// Instead of the report: accuracy and refusals of each model under a grid of the joint
+    /// grounder's constants (weight, span baseline, threshold), for choosing them on a tuning
+    /// set. Never run it on a blind set.
+    #[arg(long)]
+    calibrate: bool,
 }
 
 #[derive(clap::Args)]
@@ -128,7 +137,7 @@ pub struct TrainLtlArgs {
     #[arg(long, default_value_t = 4)]
     lifted_copies: usize,
     /// minilm: generated training commands per shape.
-    #[arg(long, default_value_t = 2500)]
+    #[arg(long, default_value_t = 3000)]
     generated_per_shape: usize,
     /// minilm: passes over the training words.
     #[arg(long)]
@@ -178,6 +187,20 @@ pub fn ground(command: &str, map: &Path, args: &OutdoorGroundArgs) -> Result<()>
     let encoder = load_encoder(resolver.needs_encoder())?;
     let landmarks = LandmarkMap::load(map)?;
     let index = LandmarkIndex::build(landmarks, encoder.as_ref(), Some(&embedding_cache()))?;
+    if args.explain {
+        let prepared = prepare(
+            &translator,
+            resolver,
+            &index,
+            encoder.as_ref(),
+            command,
+            std::slice::from_ref(&JOINT),
+        )?;
+        println!("readings (log P, lifted, best landmarks):");
+        for line in prepared.explain(&index) {
+            println!("  {line}");
+        }
+    }
     let g = ground_command(&translator, resolver, &index, encoder.as_ref(), command)?;
     println!("lifted:   {}", g.lifted_text());
     for e in &g.expressions {
@@ -229,6 +252,12 @@ pub fn eval(args: &EvalLandmarksArgs) -> Result<()> {
             _ => kind.default_dir(&assets),
         };
         let translator = load_translator(kind, Some(&dir))?;
+        if args.calibrate {
+            for &resolver in &resolvers {
+                print_calibration(&data, &translator, resolver, &mut maps, kind);
+            }
+            continue;
+        }
         for &resolver in &resolvers {
             let report = evaluate_and_print(
                 &data,
@@ -248,6 +277,50 @@ pub fn eval(args: &EvalLandmarksArgs) -> Result<()> {
         println!("{}", report.accuracy_line());
     }
     Ok(())
+}
+
+fn print_calibration(
+    data: &EvalData,
+    translator: &Translator,
+    resolver: ResolverKind,
+    maps: &mut aerie_agent::outdoor::language::eval::MapCache,
+    kind: TranslatorKind,
+) {
+    use aerie_agent::outdoor::language::eval::calibrate;
+    use aerie_agent::outdoor::language::ground::JointSettings;
+    let mut grid = Vec::new();
+    for joint_weight in [2.0, 4.0, 8.0] {
+        for span_baseline in [0.0, 0.3, 0.4, 0.5, 0.6] {
+            for threshold in [0.3, 0.35, 0.4] {
+                grid.push(JointSettings {
+                    joint_weight,
+                    span_baseline,
+                    threshold: Some(threshold),
+                    ..JOINT
+                });
+            }
+        }
+    }
+    println!(
+        "== calibration: model {} / resolver {} ==",
+        kind.label(),
+        resolver.label()
+    );
+    for (s, t) in grid
+        .iter()
+        .zip(calibrate(data, translator, resolver, maps, &grid))
+    {
+        println!(
+            "  weight {:.1} baseline {:.2} threshold {:.2}: correct {}/{} = {:.4}, refused {}",
+            s.joint_weight,
+            s.span_baseline,
+            s.threshold.unwrap_or(resolver.threshold()),
+            t.correct,
+            t.n,
+            t.correct as f64 / t.n.max(1) as f64,
+            t.refused
+        );
+    }
 }
 
 /// Runs `evaluate` and prints accuracy per shape with each shape's failures, and the
@@ -376,6 +449,7 @@ pub fn cross_city(args: &EvalCrossCityArgs) -> Result<()> {
     let started = std::time::Instant::now();
     let config = MinilmDatasetConfig {
         generated_per_shape: args.generated_per_shape,
+        phrasing: aerie_agent::outdoor::language::generate::Phrasing::Training,
         ..MinilmDatasetConfig::new(
             &default_assets()?.join("corpora"),
             args.train_maps.clone(),

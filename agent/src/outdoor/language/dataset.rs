@@ -111,6 +111,10 @@ pub struct MinilmDatasetConfig {
     /// Augmented copies of each corpus sentence of the family.
     pub corpus_copies: usize,
     pub validation_per_shape: usize,
+    /// Which phrase lists the generator draws from: the shipped heads learn from all of
+    /// them; the cross-city evaluation trains on `Training` and tests on `All`, so it meets
+    /// wordings its heads never saw.
+    pub phrasing: super::generate::Phrasing,
 }
 
 impl MinilmDatasetConfig {
@@ -119,9 +123,10 @@ impl MinilmDatasetConfig {
             corpora_dir: corpora_dir.to_path_buf(),
             maps,
             seed,
-            generated_per_shape: 2500,
+            generated_per_shape: 3000,
             corpus_copies: 2,
             validation_per_shape: 150,
+            phrasing: super::generate::Phrasing::All,
         }
     }
 }
@@ -144,7 +149,7 @@ pub fn landmark_pool(maps: &[PathBuf]) -> Result<Vec<Categories>, DatasetError> 
 }
 
 pub fn build_minilm(config: &MinilmDatasetConfig) -> Result<MinilmDataset, DatasetError> {
-    use super::generate::{generate, plannable, Phrasing, Pool};
+    use super::generate::{generate, plannable, Pool};
     use super::minilm::TrainingExample;
     use super::structure::roles_of;
     let categories = landmark_pool(&config.maps)?;
@@ -152,7 +157,7 @@ pub fn build_minilm(config: &MinilmDatasetConfig) -> Result<MinilmDataset, Datas
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     let mut train = Vec::new();
     for i in 0..3 * config.generated_per_shape {
-        let g = generate(&mut rng, &pool, Phrasing::Training, i % 3, false);
+        let g = generate(&mut rng, &pool, config.phrasing, i % 3, false);
         train.push(TrainingExample {
             tokens: g.tokens,
             spans: g.spans,
@@ -195,7 +200,7 @@ pub fn build_minilm(config: &MinilmDatasetConfig) -> Result<MinilmDataset, Datas
         let pool = Pool::new(plannable(landmark_pool(std::slice::from_ref(path))?));
         let per_shape = config.validation_per_shape.div_ceil(config.maps.len());
         for i in 0..3 * per_shape {
-            let g = generate(&mut rng, &pool, Phrasing::Training, i % 3, true);
+            let g = generate(&mut rng, &pool, config.phrasing, i % 3, true);
             validation.push((path.clone(), g));
         }
     }

@@ -169,7 +169,17 @@ const SENTENCE_THEN: [&str; 8] = [
     "and then",
 ];
 /// Sequences written with the second place first: `{A}` is still visited first.
-const REVERSED: [&str; 18] = [
+const REVERSED: [&str; 28] = [
+    "{B} is the last stop . before that {v} {A}",
+    "{V} {B} . but first {v} {A}",
+    "{V} {B} . before that stop at {A}",
+    "on your way to {B} {v} {A}",
+    "{B} is the last stop , before that {v} {A}",
+    "{B} is the final destination but stop at {A} on the way",
+    "end up at {B} but {v} {A} before that",
+    "{V} {B} , but before that stop at {A}",
+    "{B} is where you end but {v} {A} first",
+    "on the way to {B} {v} {A}",
     "{V} {B} but on the way stop at {A}",
     "{V} {B} and on the way {v} {A}",
     "{V} {B} stopping at {A} on the way",
@@ -190,7 +200,13 @@ const REVERSED: [&str; 18] = [
     "{V} {B} and visit {A} beforehand",
 ];
 /// Sequences in the words' order, beyond "{V} A {then} {v} B".
-const FORWARD: [&str; 19] = [
+const FORWARD: [&str; 25] = [
+    "after you {v} {A} , {v} {B}",
+    "so first {v} {A} , and then {v} {B}",
+    "first stop is {A} and second stop is {B}",
+    "the first stop is {A} , the second is {B}",
+    "{V} {A} , once done there {v} {B}",
+    "start with {A} and finish at {B}",
     "{V} {A} before going to {B}",
     "once you have been to {A} {v} {B}",
     "after {A} {v} {B}",
@@ -212,7 +228,17 @@ const FORWARD: [&str; 19] = [
     "{V} {A} before you {v} {B}",
 ];
 /// Avoidances: `{A}` is the goal, `{B}` is avoided.
-const AVOID: [&str; 40] = [
+const AVOID: [&str; 50] = [
+    "{V} {A} but make sure you go around {B} on the way there",
+    "{V} {A} . {B} is off limits",
+    "{V} {A} and give {B} a wide berth",
+    "{V} {A} but stay out of the way of {B}",
+    "{V} {A} but keep your distance from {B}",
+    "{V} {A} and dodge {B}",
+    "{V} {A} but {B} is closed so stay clear of it",
+    "{V} {A} , {B} has drones banned so keep away from it",
+    "{V} {A} but dont fly anywhere near {B}",
+    "{B} is off limits , {v} {A}",
     "{V} {A} but avoid {B}",
     "{V} {A} while avoiding {B}",
     "{V} {A} and avoid {B}",
@@ -255,7 +281,11 @@ const AVOID: [&str; 40] = [
     "{V} {A} and keep out of {B}",
 ];
 /// Second sentences that add an avoidance to a visit.
-const AVOID_SENTENCE: [&str; 8] = [
+const AVOID_SENTENCE: [&str; 12] = [
+    "give {B} a wide berth",
+    "keep your distance from {B}",
+    "{B} is off limits",
+    "stay out of the way of {B}",
     "avoid {B}",
     "stay away from {B}",
     "do not go near {B}",
@@ -285,6 +315,68 @@ const MANOEUVRES: [&str; 18] = [
     "head south",
     "bear left",
     "go east",
+];
+/// Manoeuvres along a named street (`{S}`), naming no landmark: the street is not a place
+/// to visit ("fly down thayer street and land at louies").
+const STREET_MOVES: [&str; 14] = [
+    "fly down {S}",
+    "head east along {S}",
+    "turn left on {S}",
+    "go straight up {S}",
+    "follow {S}",
+    "take {S} north",
+    "head west on {S}",
+    "turn right onto {S}",
+    "fly along {S}",
+    "go down {S} for a bit",
+    "keep going up {S}",
+    "hang a left on {S}",
+    "cross {S}",
+    "fly south down {S}",
+];
+/// What people add after a name to say which place they mean; the street or the other
+/// landmark (`{C}`) only locates the goal and is no part of the task.
+const LOCATORS: [&str; 14] = [
+    "on {S}",
+    ", the one on {S}",
+    "down on {S}",
+    ", its on {S}",
+    "next to {C}",
+    "across from {C}",
+    "behind {C}",
+    ", the one near {C}",
+    "opposite {C}",
+    "inside {C}",
+    "around the corner from {C}",
+    ", its the one on {S}",
+    "across the street from {C}",
+    "up the road from {C}",
+];
+/// Sequences said with as few words as possible ("chanel then dior").
+const TERSE_SEQUENCE: [&str; 10] = [
+    "{A} then {B}",
+    "{A} , then {B}",
+    "{A} and then {B}",
+    "{A} followed by {B}",
+    "{B} after {A}",
+    "{A} first then {B}",
+    "{A} and {B} after",
+    "{A} . then {B}",
+    "{A} , {B} after that",
+    "{A} then on to {B}",
+];
+/// Avoidances said with as few words as possible ("cipriani no neuehouse").
+const TERSE_AVOID: [&str; 10] = [
+    "{A} avoid {B}",
+    "{A} but not {B}",
+    "{A} no {B}",
+    "{A} , stay away from {B}",
+    "{A} , dont touch {B}",
+    "{A} without {B}",
+    "{A} , stay out of the way of {B}",
+    "{A} but skip {B}",
+    "{A} , keep off {B}",
+    "{A} , not near {B}",
 ];
 /// Everyday names for what OSM tags a place as, by the description's last words.
 const SYNONYMS: [(&str, &[&str]); 14] = [
@@ -371,6 +463,8 @@ pub struct Pool {
     word_counts: BTreeMap<String, usize>,
     /// How many landmarks share each address.
     address_counts: BTreeMap<String, usize>,
+    /// The streets of the landmarks' addresses, lowercased (for manoeuvres and locators).
+    streets: Vec<String>,
 }
 
 impl Pool {
@@ -392,13 +486,82 @@ impl Pool {
                 *word_counts.entry(w).or_default() += 1;
             }
         }
+        let mut streets: Vec<String> = landmarks
+            .iter()
+            .filter_map(|c| c.address.as_deref())
+            .map(|a| {
+                let w = words(a);
+                let number = w
+                    .first()
+                    .is_some_and(|n| n.chars().any(|c| c.is_ascii_digit()));
+                w[usize::from(number)..].join(" ")
+            })
+            .filter(|s| !s.is_empty())
+            .collect();
+        streets.sort();
+        streets.dedup();
         Self {
             landmarks,
             description_counts,
             word_counts,
             address_counts,
+            streets,
         }
     }
+}
+
+/// Street-kind words people drop or shorten ("thayer" for "Thayer Street").
+const STREET_KINDS: [(&str, &str); 6] = [
+    ("street", "st"),
+    ("avenue", "ave"),
+    ("boulevard", "blvd"),
+    ("road", "rd"),
+    ("place", "pl"),
+    ("lane", "ln"),
+];
+
+/// A street as people say it: whole, its kind shortened, or the kind left off.
+fn spoken_street(rng: &mut impl Rng, pool: &Pool) -> Option<String> {
+    let street = pool.streets.choose(rng)?;
+    let mut w: Vec<&str> = street.split(' ').collect();
+    if let Some(&(kind, short)) = w
+        .last()
+        .and_then(|last| STREET_KINDS.iter().find(|(k, _)| k == last))
+    {
+        match rng.random_range(0..3) {
+            0 if w.len() > 1 => {
+                w.pop();
+            }
+            1 => {
+                w.pop();
+                w.push(short);
+            }
+            _ => debug_assert_eq!(w.last(), Some(&kind)),
+        }
+    }
+    Some(w.join(" "))
+}
+
+/// A manoeuvre naming no place: half of them along one of the pool's streets.
+fn manoeuvre_text(rng: &mut impl Rng, pool: &Pool, phrasing: Phrasing) -> String {
+    let street = rng
+        .random_bool(0.5)
+        .then(|| pick(rng, &STREET_MOVES, phrasing))
+        .and_then(|t| locate(rng, pool, t));
+    street.unwrap_or_else(|| pick(rng, &MANOEUVRES, phrasing).to_string())
+}
+
+/// `t` with `{S}` a street and `{C}` some landmark's name; `None` when the pool has no street.
+fn locate(rng: &mut impl Rng, pool: &Pool, t: &str) -> Option<String> {
+    let mut out = t.to_string();
+    if out.contains("{S}") {
+        out = out.replace("{S}", &spoken_street(rng, pool)?);
+    }
+    if out.contains("{C}") {
+        let c = pool.landmarks.choose(rng)?;
+        out = out.replace("{C}", &words(&c.name).join(" "));
+    }
+    Some(out)
 }
 
 /// The spoken descriptions of a landmark: its description's last one or two words and their
@@ -545,7 +708,12 @@ impl Builder {
 }
 
 /// One command about `targets` (landmark indices into the pool) with `roles`.
-fn compose(rng: &mut impl Rng, phrasing: Phrasing, shape: usize) -> (Builder, Vec<Role>) {
+fn compose(
+    rng: &mut impl Rng,
+    pool: &Pool,
+    phrasing: Phrasing,
+    shape: usize,
+) -> (Builder, Vec<Role>) {
     let mut b = Builder { pieces: Vec::new() };
     if rng.random_bool(0.08) {
         b.text(pick(rng, &ASIDES, phrasing));
@@ -554,21 +722,28 @@ fn compose(rng: &mut impl Rng, phrasing: Phrasing, shape: usize) -> (Builder, Ve
     if rng.random_bool(0.25) {
         b.text(pick(rng, &OPENERS, phrasing));
     }
-    let manoeuvre = rng.random_bool(0.12);
+    let manoeuvre = rng.random_bool(0.15);
     if manoeuvre && rng.random_bool(0.5) {
-        b.text(pick(rng, &MANOEUVRES, phrasing));
+        b.text(&manoeuvre_text(rng, pool, phrasing));
         b.text(if rng.random_bool(0.5) { "and" } else { "then" });
     }
     let roles = match shape {
         0 => {
-            b.text(pick(rng, &VISIT, phrasing));
+            // "nice slice pls": a name alone is a command too.
+            if !rng.random_bool(0.08) {
+                b.text(pick(rng, &VISIT, phrasing));
+            }
             b.pieces.push((String::new(), Some(0)));
             vec![Role::First]
         }
         1 => {
             // slot 0 is visited first whatever the wording's order.
             match rng.random_range(0..100) {
-                0..=44 => {
+                0..=9 => {
+                    let t = pick(rng, &TERSE_SEQUENCE, phrasing);
+                    b.template(rng, t, phrasing, [0, 1]);
+                }
+                10..=44 => {
                     b.text(pick(rng, &VISIT, phrasing));
                     b.pieces.push((String::new(), Some(0)));
                     if rng.random_bool(0.2) {
@@ -608,6 +783,9 @@ fn compose(rng: &mut impl Rng, phrasing: Phrasing, shape: usize) -> (Builder, Ve
                     b.text(".");
                     b.template(rng, avoid, phrasing, [0, 1]);
                 }
+            } else if rng.random_bool(0.12) {
+                let t = pick(rng, &TERSE_AVOID, phrasing);
+                b.template(rng, t, phrasing, [0, 1]);
             } else {
                 let t = pick(rng, &AVOID, phrasing);
                 b.template(rng, t, phrasing, [0, 1]);
@@ -618,8 +796,18 @@ fn compose(rng: &mut impl Rng, phrasing: Phrasing, shape: usize) -> (Builder, Ve
     if manoeuvre && b.pieces.len() > 2 && rng.random_bool(0.5) {
         let at = rng.random_range(1..b.pieces.len());
         if b.pieces[at - 1].1.is_some() {
-            let m = pick(rng, &MANOEUVRES, phrasing);
+            let m = manoeuvre_text(rng, pool, phrasing);
             b.pieces.insert(at, (format!(", {m},"), None));
+        }
+    }
+    // Which place is meant, said by where it is: the first place visited gets a street or a
+    // neighbour after it, which the task does not name.
+    if rng.random_bool(0.12) {
+        if let Some(at) = b.pieces.iter().position(|p| p.1 == Some(0)) {
+            let t = pick(rng, &LOCATORS, phrasing);
+            if let Some(l) = locate(rng, pool, t) {
+                b.pieces.insert(at + 1, (l, None));
+            }
         }
     }
     if rng.random_bool(0.2) {
@@ -636,7 +824,7 @@ pub fn generate(
     shape: usize,
     unique: bool,
 ) -> GeneratedCommand {
-    let (builder, roles) = compose(rng, phrasing, shape);
+    let (builder, roles) = compose(rng, pool, phrasing, shape);
     let mut chosen: Vec<usize> = Vec::new();
     while chosen.len() < roles.len() {
         let i = rng.random_range(0..pool.landmarks.len());

@@ -58,6 +58,10 @@ pub struct JointSettings {
     /// Nats of translation log-probability one unit of resolution score is worth when
     /// readings compete.
     pub joint_weight: f32,
+    /// What an expression must score to add to its reading: each expression adds
+    /// `joint_weight * (score - span_baseline)`, so a stray span that resolves only loosely
+    /// ("for my lunch" -> Panera Bread, 0.38) costs its reading instead of paying for it.
+    pub span_baseline: f32,
     /// Two candidates closer than this in score are a tie the user must settle.
     pub tie_margin: f32,
     /// An expression whose best candidate scores below this resolves to nothing; `None`
@@ -65,10 +69,13 @@ pub struct JointSettings {
     pub threshold: Option<f32>,
 }
 
-/// Chosen on generated validation commands over the training maps (`train ltl --ltl-model
-/// minilm` prints the grid it was chosen from), never on the dev or blind sets.
+/// The weight and threshold were chosen on generated validation commands over the training
+/// maps (`train ltl --ltl-model minilm` prints that grid); the span baseline on the
+/// hand-written tuning set (`eval landmarks --calibrate` on `assets/devset-crowd`). Never on
+/// a blind set.
 pub const JOINT: JointSettings = JointSettings {
     joint_weight: 4.0,
+    span_baseline: 0.5,
     tie_margin: 0.005,
     threshold: None,
 };
@@ -147,6 +154,7 @@ pub fn ground_with(
 /// not depend on the joint settings, so calibration computes it once per command.
 pub struct Prepared {
     resolver: ResolverKind,
+    tokens: Vec<String>,
     readings: Vec<Reading>,
     texts: Vec<String>,
     tops: Vec<Vec<Candidate>>,
@@ -206,18 +214,20 @@ pub fn prepare(
         let mut names: Vec<&str> = best.iter().flatten().map(|c| c.name.as_str()).collect();
         names.sort_unstable();
         let acceptable = !best.is_empty()
+            && !names_a_street(index, &tokens, first)
             && names.windows(2).all(|w| w[0] != w[1])
             && best.iter().all(|c| c.is_some_and(|c| c.score >= strictest));
         let mut keep: Vec<bool> = vec![true; rest.len()];
         if acceptable {
             let first_sum: f32 = best.iter().flatten().map(|c| c.score).sum();
+            let first_n = best.len() as f32;
             // A little slack, so rounding never drops a reading that could tie.
             const SLACK: f32 = 1e-3;
             for (k, r) in keep.iter_mut().zip(rest) {
                 let n = r.lifted.expressions.len() as f32;
                 *k = settings.iter().any(|s| {
-                    r.log_prob + s.joint_weight * n + SLACK
-                        >= first.log_prob + s.joint_weight * first_sum
+                    r.log_prob + s.joint_weight * n * (1.0 - s.span_baseline) + SLACK
+                        >= first.log_prob + s.joint_weight * (first_sum - first_n * s.span_baseline)
                 });
             }
         }
@@ -229,13 +239,68 @@ pub fn prepare(
     }
     Ok(Prepared {
         resolver,
+        tokens,
         readings,
         texts,
         tops,
     })
 }
 
+/// Whether one of the reading's expressions names a street rather than a place.
+fn names_a_street(index: &LandmarkIndex, tokens: &[String], reading: &Reading) -> bool {
+    reading.lifted.expressions.iter().enumerate().any(|(k, e)| {
+        let before = reading
+            .spans
+            .get(k)
+            .and_then(|&(start, _)| start.checked_sub(1))
+            .and_then(|i| tokens.get(i))
+            .map(String::as_str);
+        index.names_a_street(e, before)
+    })
+}
+
 impl Prepared {
+    fn names_a_street(&self, index: &LandmarkIndex, reading: &Reading) -> bool {
+        names_a_street(index, &self.tokens, reading)
+    }
+
+    /// Every reading considered, likeliest first, with each expression's best landmark: what
+    /// `ground --explain` prints.
+    pub fn explain(&self, index: &LandmarkIndex) -> Vec<String> {
+        self.readings
+            .iter()
+            .map(|r| {
+                let places: Vec<String> = r
+                    .lifted
+                    .expressions
+                    .iter()
+                    .map(|e| {
+                        let top = self
+                            .texts
+                            .iter()
+                            .position(|t| t == e)
+                            .and_then(|i| self.tops[i].first());
+                        match top {
+                            Some(c) => format!("{e:?} -> {} ({:.3})", c.name, c.score),
+                            None => format!("{e:?} -> nothing"),
+                        }
+                    })
+                    .collect();
+                let street = if self.names_a_street(index, r) {
+                    "  [names a street]"
+                } else {
+                    ""
+                };
+                format!(
+                    "{:8.3}  {}  {}{street}",
+                    r.log_prob,
+                    lifted_text(&r.lifted),
+                    places.join(", ")
+                )
+            })
+            .collect()
+    }
+
     /// The best reading whose every expression resolves under `settings`, grounded.
     pub fn choose(
         &self,
@@ -244,6 +309,7 @@ impl Prepared {
     ) -> Result<OutdoorGrounding, OutdoorGroundingError> {
         let JointSettings {
             joint_weight,
+            span_baseline,
             tie_margin,
             ..
         } = *settings;
@@ -252,24 +318,31 @@ impl Prepared {
         let top_of = |e: &String| &tops[texts.iter().position(|t| t == e).expect("resolved")];
         let threshold = settings.threshold.unwrap_or(resolver.threshold());
         let mut best: Option<(f32, &Reading)> = None;
-        for r in readings {
-            let mut total = r.log_prob;
-            let mut good = true;
-            let mut places: Vec<&str> = Vec::new();
-            for e in &r.lifted.expressions {
-                let best = top_of(e).first();
-                let score = best.map_or(f32::MIN, |c| c.score);
-                good &= score >= threshold;
-                total += joint_weight * score;
-                // Two expressions on one landmark would repeat an atom ("i want pizza, go to
-                // nice slice"): some other reading says it better.
-                if let Some(c) = best {
-                    good &= !places.contains(&c.name.as_str());
-                    places.push(&c.name);
+        // A reading that makes a street a place ("fly down waterman street to norwood
+        // house") loses to one that does not; only when every reading does is it taken.
+        for allow_streets in [false, true] {
+            for r in readings {
+                let mut total = r.log_prob;
+                let mut good = allow_streets || !self.names_a_street(index, r);
+                let mut places: Vec<&str> = Vec::new();
+                for e in &r.lifted.expressions {
+                    let best = top_of(e).first();
+                    let score = best.map_or(f32::MIN, |c| c.score);
+                    good &= score >= threshold;
+                    total += joint_weight * (score - span_baseline);
+                    // Two expressions on one landmark would repeat an atom ("i want pizza, go
+                    // to nice slice"): some other reading says it better.
+                    if let Some(c) = best {
+                        good &= !places.contains(&c.name.as_str());
+                        places.push(&c.name);
+                    }
+                }
+                if good && best.as_ref().is_none_or(|b| total > b.0) {
+                    best = Some((total, r));
                 }
             }
-            if good && best.as_ref().is_none_or(|b| total > b.0) {
-                best = Some((total, r));
+            if best.is_some() {
+                break;
             }
         }
         let Some((_, reading)) = best else {

@@ -38,6 +38,12 @@ pub struct LandmarkIndex {
     pub name_trigrams: Vec<Vec<(String, Trigrams)>>,
     /// Trigrams of each landmark's address, where it has one, with its house numbers.
     pub address_trigrams: Vec<Option<(Trigrams, Option<HouseNumbers>)>>,
+    /// The initials of each landmark's name, where it has three or more telling words
+    /// ("uel" for Urban Environmental Lab).
+    pub acronyms: Vec<Option<String>>,
+    /// The streets of the map's addresses: a referring expression that names one of them
+    /// ("down waterman street") says where to fly, not where to go.
+    pub streets: Vec<Street>,
     pub tfidf: TfIdf,
     vectors: Option<Vectors>,
 }
@@ -72,12 +78,26 @@ impl LandmarkIndex {
                     .flat_map(|v| v.split(';'))
                     .map(str::trim)
                     .filter(|v| !v.is_empty() && *v != l.name);
-                std::iter::once(l.name.as_str())
-                    .chain(others)
-                    .map(|n| (n.to_string(), Trigrams::of(n)))
+                let names: Vec<&str> = std::iter::once(l.name.as_str()).chain(others).collect();
+                // "The Power Plant" is said "the power plant", whose article the resolver
+                // trims: the name without its own article must match that as well.
+                let without_article = names.iter().filter_map(|n| {
+                    let trimmed = super::resolve::trim_expression(n);
+                    (trimmed.len() < n.len()).then_some(trimmed)
+                });
+                names
+                    .iter()
+                    .map(|n| n.to_string())
+                    .chain(without_article.collect::<Vec<_>>())
+                    .map(|n| {
+                        let grams = Trigrams::of(&n);
+                        (n, grams)
+                    })
                     .collect()
             })
             .collect();
+        let acronyms = map.landmarks.iter().map(|l| acronym(&l.name)).collect();
+        let streets = streets_of(&map);
         let address_trigrams = map
             .landmarks
             .iter()
@@ -104,9 +124,66 @@ impl LandmarkIndex {
             categories,
             name_trigrams,
             address_trigrams,
+            acronyms,
+            streets,
             tfidf,
             vectors,
         })
+    }
+
+    /// Whether a referring expression names one of the map's streets rather than a place:
+    /// it spells a street (whole, or without its kind word: "thayer") at least as well as any
+    /// landmark's name, or it follows a word of moving along one ("down", "along", "up").
+    pub fn names_a_street(&self, expression: &str, word_before: Option<&str>) -> bool {
+        let words = super::lexical::words(expression);
+        let skip = words
+            .iter()
+            .take_while(|w| {
+                ALONG_WORDS.contains(&w.as_str()) || STREET_PREPOSITIONS.contains(&w.as_str())
+            })
+            .count();
+        let after_along = words[..skip]
+            .iter()
+            .any(|w| ALONG_WORDS.contains(&w.as_str()))
+            || word_before.is_some_and(|w| ALONG_WORDS.contains(&w));
+        let rest = &words[skip.min(words.len())..];
+        if rest.is_empty() {
+            return false;
+        }
+        let said = Trigrams::of(&rest.join(" "));
+        let core: Vec<&str> = rest
+            .iter()
+            .map(String::as_str)
+            .filter(|w| !STREET_KINDS.contains(w))
+            .collect();
+        let said_core = (!core.is_empty()).then(|| Trigrams::of(&core.join(" ")));
+        let street = self
+            .streets
+            .iter()
+            .map(|s| {
+                let core = match (&s.core, &said_core) {
+                    (Some(a), Some(b)) => a.cosine(b),
+                    _ => 0.0,
+                };
+                s.whole.cosine(&said).max(core)
+            })
+            .fold(0.0, f32::max);
+        // A street the map's addresses never give still ends in a street's word
+        // ("albemarle street"), unless it is some landmark's name.
+        let says_street = rest
+            .last()
+            .is_some_and(|w| SPOKEN_STREET_KINDS.contains(&w.as_str()));
+        if street < STREET_MATCH && !says_street {
+            return false;
+        }
+        let street = street.max(if says_street { STREET_MATCH } else { 0.0 });
+        let name = self
+            .name_trigrams
+            .iter()
+            .flatten()
+            .map(|(_, g)| g.cosine(&said))
+            .fold(0.0, f32::max);
+        after_along || street > name
     }
 
     pub fn has_vectors(&self) -> bool {
@@ -127,6 +204,103 @@ impl LandmarkIndex {
     pub fn combination_vectors(&self) -> Option<&[Vec<f32>]> {
         self.vectors.as_ref().map(|v| v.combination.as_slice())
     }
+}
+
+/// Words an acronym skips ("Consulate of Belgium" -> "cb").
+const ACRONYM_SKIPS: [&str; 12] = [
+    "of", "the", "and", "for", "at", "in", "on", "de", "du", "des", "la", "le",
+];
+
+/// The initials of a name of three or more telling words, lowercased.
+pub fn acronym(name: &str) -> Option<String> {
+    let initials: String = super::lexical::words(name)
+        .iter()
+        .filter(|w| !ACRONYM_SKIPS.contains(&w.as_str()))
+        .filter_map(|w| w.chars().next())
+        .collect();
+    (initials.chars().count() >= 3 && initials.chars().all(char::is_alphabetic)).then_some(initials)
+}
+
+/// A street of the map, whole ("waterman street") and as people shorten it ("waterman").
+#[derive(Debug, Clone)]
+pub struct Street {
+    pub name: String,
+    pub whole: Trigrams,
+    /// The name without its kind word ("street", "avenue", "boulevard", ...), if it has one.
+    pub core: Option<Trigrams>,
+}
+
+/// Words of moving along a street ("fly down thayer", "head west along waterman street").
+const ALONG_WORDS: [&str; 7] = ["down", "up", "along", "onto", "via", "across", "through"];
+
+/// The last words that make an expression a street's name even where no address of the
+/// map gives it ("place", "square" and "way" name landmarks too often to count).
+const SPOKEN_STREET_KINDS: [&str; 9] = [
+    "street",
+    "st",
+    "avenue",
+    "ave",
+    "boulevard",
+    "blvd",
+    "road",
+    "rd",
+    "lane",
+];
+
+/// Words before a street that say nothing of moving along it ("on thayer", "the waterman").
+const STREET_PREPOSITIONS: [&str; 5] = ["on", "at", "in", "to", "the"];
+
+/// Trigram cosine at or above which an expression spells a street.
+const STREET_MATCH: f32 = 0.8;
+
+/// The words that say a name is a street's.
+pub const STREET_KINDS: [&str; 18] = [
+    "street",
+    "st",
+    "avenue",
+    "ave",
+    "boulevard",
+    "blvd",
+    "road",
+    "rd",
+    "place",
+    "lane",
+    "drive",
+    "way",
+    "square",
+    "rue",
+    "avenida",
+    "rua",
+    "calle",
+    "quai",
+];
+
+fn streets_of(map: &LandmarkMap) -> Vec<Street> {
+    let names: BTreeSet<String> = map
+        .landmarks
+        .iter()
+        .filter_map(|l| l.tags.get("addr:street"))
+        .map(|s| s.trim().to_lowercase())
+        .filter(|s| !s.is_empty())
+        .collect();
+    names
+        .into_iter()
+        .map(|name| {
+            let words = super::lexical::words(&name);
+            let core: Vec<&str> = words
+                .iter()
+                .map(String::as_str)
+                .filter(|w| !STREET_KINDS.contains(w))
+                .collect();
+            let core = (!core.is_empty() && core.len() < words.len())
+                .then(|| Trigrams::of(&core.join(" ")));
+            Street {
+                whole: Trigrams::of(&name),
+                core,
+                name,
+            }
+        })
+        .collect()
 }
 
 /// Tags that name a place besides `name`: an English name on a map in another language
@@ -260,4 +434,47 @@ fn cached_embeddings(
     std::fs::write(&tmp, bytes).map_err(cache_err)?;
     std::fs::rename(&tmp, &path).map_err(cache_err)?;
     Ok(vectors)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn index_of(json: &str) -> LandmarkIndex {
+        LandmarkIndex::build(LandmarkMap::from_json(json).unwrap(), None, None).unwrap()
+    }
+
+    #[test]
+    fn initials_of_long_names_only() {
+        assert_eq!(acronym("Urban Environmental Lab").as_deref(), Some("uel"));
+        assert_eq!(
+            acronym("Consulate of the Republic of Belgium").as_deref(),
+            Some("crb")
+        );
+        assert_eq!(acronym("Nice Slice"), None);
+        assert_eq!(acronym("Pier 4 Building"), None);
+    }
+
+    #[test]
+    fn streets_are_told_from_places() {
+        let index = index_of(
+            r#"{
+            "Norwood House": {"addr:street": "Waterman Street"},
+            "Boulevard des Moulins": {"place": "square", "addr:street": "Boulevard des Moulins"},
+            "Keeney Quad": {"building": "dormitory"}
+        }"#,
+        );
+        assert!(index.names_a_street("waterman street", None));
+        assert!(index.names_a_street("down waterman", None));
+        assert!(index.names_a_street("waterman st", Some("along")));
+        assert!(
+            index.names_a_street("albemarle street", None),
+            "a street's word"
+        );
+        assert!(!index.names_a_street("norwood house", None));
+        assert!(!index.names_a_street("keeney quad", Some("down")));
+        // A landmark named like its street is a place, unless flown along.
+        assert!(!index.names_a_street("boulevard des moulins", None));
+        assert!(index.names_a_street("boulevard des moulins", Some("up")));
+    }
 }

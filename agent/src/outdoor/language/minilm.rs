@@ -26,7 +26,10 @@ const B: usize = 1;
 const I: usize = 2;
 const TAG_INPUT: usize = 3 * EMBEDDING_DIM;
 const ROLE_EXTRA: usize = 6;
-const ROLE_INPUT: usize = 4 * EMBEDDING_DIM + ROLE_EXTRA;
+/// Words read one by one on each side of an expression, articles skipped.
+const BEFORE_WORDS: usize = 3;
+const AFTER_WORDS: usize = 2;
+const ROLE_INPUT: usize = (6 + BEFORE_WORDS + AFTER_WORDS) * EMBEDDING_DIM + ROLE_EXTRA;
 /// The most distinct expressions a command may hold (4^n role assignments are tried).
 pub const MAX_EXPRESSIONS: usize = 5;
 
@@ -113,6 +116,7 @@ impl Heads {
     /// log P(role) of each span (`spans` are the distinct expressions, in order).
     pub fn role_log_probs(
         &self,
+        tokens: &[String],
         states: &WordStates,
         spans: &[(usize, usize)],
     ) -> Result<Vec<Vec<f32>>, LtlModelError> {
@@ -120,7 +124,7 @@ impl Heads {
             return Ok(Vec::new());
         }
         let rows = (0..spans.len())
-            .flat_map(|k| role_features(states, spans, k))
+            .flat_map(|k| role_features(tokens, states, spans, k))
             .collect();
         self.log_probs(&self.role, rows, ROLE_INPUT)
     }
@@ -150,14 +154,56 @@ fn tag_features(states: &WordStates, i: usize) -> Vec<f32> {
     out
 }
 
-/// An expression's words, up to three words either side, the sentence, and where it sits.
-fn role_features(states: &WordStates, spans: &[(usize, usize)], k: usize) -> Vec<f32> {
+/// Articles, skipped when the words beside an expression are read one by one: "go around
+/// the X" and "go around X" say the same.
+const ARTICLES: [&str; 3] = ["the", "a", "an"];
+
+/// An expression's words, up to three words either side (as means, and the nearest ones one
+/// by one, articles skipped: "around", "go" for "go around the X"), the words between it and
+/// the expressions beside it (the connectives: "but before that", "on your way to"), the
+/// sentence, and where it sits.
+fn role_features(
+    tokens: &[String],
+    states: &WordStates,
+    spans: &[(usize, usize)],
+    k: usize,
+) -> Vec<f32> {
     let (start, end) = spans[k];
     let n = states.words.max(1) as f32;
+    let before = if k == 0 { 0 } else { spans[k - 1].1.min(start) };
+    let after = spans.get(k + 1).map_or(states.words, |s| s.0.max(end));
+    let telling = |i: &usize| {
+        tokens
+            .get(*i)
+            .is_none_or(|t| !ARTICLES.contains(&t.as_str()))
+    };
     let mut out = Vec::with_capacity(ROLE_INPUT);
     push_mean(&mut out, states, start, end);
     push_mean(&mut out, states, start.saturating_sub(3), start);
     push_mean(&mut out, states, end, (end + 3).min(states.words));
+    push_mean(&mut out, states, before, start);
+    push_mean(&mut out, states, end, after);
+    let nearest_before: Vec<usize> = (0..start)
+        .rev()
+        .filter(telling)
+        .take(BEFORE_WORDS)
+        .collect();
+    let nearest_after: Vec<usize> = (end..states.words)
+        .filter(telling)
+        .take(AFTER_WORDS)
+        .collect();
+    for slot in 0..BEFORE_WORDS {
+        match nearest_before.get(slot) {
+            Some(&w) => push_mean(&mut out, states, w, w + 1),
+            None => out.resize(out.len() + EMBEDDING_DIM, 0.0),
+        }
+    }
+    for slot in 0..AFTER_WORDS {
+        match nearest_after.get(slot) {
+            Some(&w) => push_mean(&mut out, states, w, w + 1),
+            None => out.resize(out.len() + EMBEDDING_DIM, 0.0),
+        }
+    }
     out.extend_from_slice(&states.sentence);
     out.extend_from_slice(&[
         start as f32 / n,
@@ -323,7 +369,7 @@ impl MinilmTranslator {
         if expressions.len() > MAX_EXPRESSIONS {
             return Err(LtlModelError::TooManyExpressions(MAX_EXPRESSIONS));
         }
-        let role_lp = self.heads.role_log_probs(&a.states, &firsts)?;
+        let role_lp = self.heads.role_log_probs(&a.tokens, &a.states, &firsts)?;
         let (roles, role_score) =
             assign_roles(&role_lp).ok_or(LtlModelError::NoTemplate(expressions.len()))?;
         let slots: Vec<(String, Role)> = roles
@@ -343,7 +389,7 @@ impl MinilmTranslator {
     }
 
     /// The best reading, then variants of its spans (each trimmed or widened by a word, two
-    /// neighbours joined over the word between them, one left out), best first.
+    /// neighbours joined over the word between them, any of them left out), best first.
     pub fn readings(&self, tokens: &[String]) -> Result<Vec<Reading>, LtlModelError> {
         let a = self.analyse(tokens)?;
         let (best, _) = viterbi(&a.tag_log_probs);
@@ -378,9 +424,19 @@ impl MinilmTranslator {
                 v.remove(k + 1);
                 variants.push(v);
             }
-            if best.len() >= 2 {
-                let mut v = best.clone();
-                v.remove(k);
+        }
+        // Every non-empty subset of the spans (one left out, two, ...): a command may hold
+        // several words that are no place ("pick up new cleats at city sports, then pembroke
+        // field for a pickup game"), and only the resolver can tell which. Subsets reuse the
+        // spans' texts, so they cost role-head passes, no new embeddings.
+        if (2..=MAX_EXPRESSIONS).contains(&best.len()) {
+            for mask in 1..(1u32 << best.len()) - 1 {
+                let v: Vec<(usize, usize)> = best
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, _)| mask & (1 << i) != 0)
+                    .map(|(_, s)| *s)
+                    .collect();
                 variants.push(v);
             }
         }
@@ -526,7 +582,10 @@ pub fn train(
         let picked = span_batches.next(span_batch);
         let rows: Vec<f32> = picked
             .iter()
-            .flat_map(|&j| role_features(&states[spans[j].0], &distinct[spans[j].0], spans[j].1))
+            .flat_map(|&j| {
+                let i = spans[j].0;
+                role_features(&examples[i].tokens, &states[i], &distinct[i], spans[j].1)
+            })
             .collect();
         let targets: Vec<u32> = picked.iter().map(|&j| spans[j].2.index() as u32).collect();
         let x = Tensor::from_vec(rows, (picked.len(), ROLE_INPUT), &device)?;

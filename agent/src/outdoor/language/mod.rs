@@ -7,12 +7,15 @@
 //!
 //! - map side: `landmarks` (map files, the evaluation contract's naming rules), `describe`
 //!   (name / address / description categories), `lexical` (trigrams, tf-idf), `embed`
-//!   (all-MiniLM-L6-v2 in candle), `index` (per-map vectors, cached on disk), `resolve` (the
-//!   resolvers), `tune` (choosing their constants on the augmentation maps);
+//!   (all-MiniLM-L6-v2 in candle), `index` (per-map vectors, cached on disk; acronyms and
+//!   streets), `everyday` (everyday words for OSM kinds: "sweet shop" = `shop=confectionery`),
+//!   `resolve` (the resolvers), `tune` (choosing their constants on the augmentation maps);
 //! - language side: `corpus` (training corpora as lifted sentences), `augment` and `dataset`
-//!   (landmark substitution, splits), `encoder` (BiGRU), `tagger` (default model: expression
-//!   tagger + lifted-formula classifier), `copynet` (the landmark-resolution study's copy-attention seq2seq),
-//!   `translate` (either, selectable), `model_io` (weights, metadata, training plumbing);
+//!   (landmark substitution, splits), `generate` and `noise` (the training generator),
+//!   `minilm` and `structure` (the default translator: frozen MiniLM word vectors under a span
+//!   head and a role head), `encoder` (BiGRU), `tagger` (expression tagger + lifted-formula
+//!   classifier), `copynet` (the landmark-resolution study's copy-attention seq2seq),
+//!   `translate` (any of them, selectable), `model_io` (weights, metadata, training plumbing);
 //! - together: `ground` (command -> grounding) and `eval` (the `eval landmarks` contract).
 
 pub mod augment;
@@ -22,6 +25,7 @@ pub mod describe;
 pub mod embed;
 pub mod encoder;
 pub mod eval;
+pub mod everyday;
 pub mod generate;
 pub mod ground;
 pub mod index;

@@ -12,6 +12,7 @@
 //!   resolve as well as descriptions.
 
 use super::embed::{dot, normalise, EmbedError, SentenceEncoder};
+use super::everyday;
 use super::index::LandmarkIndex;
 use super::lexical::Trigrams;
 
@@ -129,6 +130,11 @@ pub struct Components {
 /// Street" for 75-91) keeps this share of its trigram score: the street alone is not the place.
 const OTHER_NUMBER: f32 = 0.5;
 
+/// An address said as written keeps this share of its trigram score, so a place named as
+/// said beats a place that only stands at that address ("square beaumarchais" is the square,
+/// not the hotel at Square Beaumarchais).
+const ADDRESS_SHARE: f32 = 0.95;
+
 /// A name that does not start with the expression's first letter keeps this share of its
 /// trigram score. As in Jaro-Winkler, agreement at the start counts for more: people misspell
 /// the middle of a name, and short names that only share an ending ("marina", "Czarina")
@@ -141,10 +147,18 @@ fn initial(text: &str) -> Option<char> {
         .map(|c| c.to_ascii_lowercase())
 }
 
+/// What a one-word expression equal to a landmark's initials scores ("the uel"): below a
+/// name said in full, so a place really called "Bar" beats the initials of "Baltimore Art
+/// Reserve" for "bar".
+const ACRONYM_SCORE: f32 = 0.85;
+
 /// Trigram cosine of the expression against each landmark's names and address, the best one.
 fn lexical_scores(index: &LandmarkIndex, expression: &str) -> Vec<f32> {
     let q = Trigrams::of(expression);
     let first = initial(expression);
+    let one_word = Some(super::lexical::words(expression))
+        .filter(|w| w.len() == 1)
+        .map(|w| w.concat());
     let numbers: Vec<u32> = expression
         .split(|c: char| !c.is_ascii_digit())
         .filter_map(|d| d.parse().ok())
@@ -174,7 +188,12 @@ fn lexical_scores(index: &LandmarkIndex, expression: &str) -> Vec<f32> {
                     _ => score,
                 }
             });
-            name.max(address)
+            name.max(ADDRESS_SHARE * address)
+        })
+        .zip(&index.acronyms)
+        .map(|(score, acronym)| match (acronym, &one_word) {
+            (Some(a), Some(w)) if a == w => score.max(ACRONYM_SCORE),
+            _ => score,
         })
         .collect()
 }
@@ -194,11 +213,28 @@ fn embedding_scores(
     Ok(vectors.iter().map(|v| dot(query, v)).collect())
 }
 
-/// The resolver's final scores from its ingredients.
-fn final_scores(kind: ResolverKind, c: Components) -> Vec<f32> {
+/// The resolver's final scores from its ingredients; `hybrid` also lifts the landmarks of a
+/// kind the expression asks for in everyday words (`everyday`).
+fn final_scores(
+    kind: ResolverKind,
+    index: &LandmarkIndex,
+    expression: &str,
+    c: Components,
+) -> Vec<f32> {
     match kind {
         ResolverKind::Lexical => c.lexical,
-        ResolverKind::Hybrid => mix(&c, HYBRID_EMBEDDING_WEIGHT),
+        ResolverKind::Hybrid => {
+            let mut scores = mix(&c, HYBRID_EMBEDDING_WEIGHT);
+            let kinds = everyday::kinds_asked(expression);
+            if !kinds.is_empty() {
+                for (score, landmark) in scores.iter_mut().zip(&index.map.landmarks) {
+                    if everyday::is_of_kind(landmark, &kinds) {
+                        *score = everyday::lifted(*score);
+                    }
+                }
+            }
+            scores
+        }
         _ => c
             .embedding
             .expect("an embedding resolver has embedding scores"),
@@ -271,7 +307,7 @@ pub fn score_all(
         return Ok(index.tfidf.scores(&expression));
     }
     let c = components(kind, index, encoder, expression)?;
-    Ok(final_scores(kind, c))
+    Ok(final_scores(kind, index, expression, c))
 }
 
 /// The `k` best landmarks, best first; ties broken by name so the order is stable.
@@ -316,7 +352,7 @@ pub fn score_many(
                 embedding: Some(embedding_scores(kind, index, &query)?),
                 lexical: lexical_scores(index, expression),
             };
-            Ok(final_scores(kind, c))
+            Ok(final_scores(kind, index, expression, c))
         })
         .collect()
 }
