@@ -20,8 +20,11 @@ pub fn lifted(score: f32) -> f32 {
     (score + KIND_LIFT).clamp(KIND_FLOOR, 1.0)
 }
 
+/// An OSM tag, key and value.
+type Tag = (&'static str, &'static str);
+
 /// Phrases (whole words, in order) and the tags, any of which marks the kind they mean.
-const KINDS: &[(&[&str], &[(&str, &str)])] = &[
+const KINDS: &[(&[&str], &[Tag])] = &[
     (
         &[
             "sweet shop",
@@ -206,7 +209,7 @@ fn contains_phrase(words: &[String], phrase: &str) -> bool {
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct KindsAsked {
     pub phrases: Vec<&'static str>,
-    pub tags: Vec<(&'static str, &'static str)>,
+    pub tags: Vec<Tag>,
 }
 
 impl KindsAsked {
