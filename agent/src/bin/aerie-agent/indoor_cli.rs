@@ -450,11 +450,20 @@ pub struct TrainDroneArgs {
     /// One encoder for both heads (the J-DRAGGN variant) instead of one per head.
     #[arg(long)]
     shared_encoder: bool,
+    /// Let the unit encoder read the words that name an argument ("3", "five", "blue"),
+    /// which it reads as `<unk>` by default (measured: see README, held-out pairs).
+    #[arg(long)]
+    unit_reads_argument_words: bool,
     /// `unit argument` pairs removed from training and validated on alone (comma-separated,
     /// e.g. "back 4,down 3"): measures unit x argument combinations never seen together.
     #[arg(long)]
     holdout_pairs: Option<String>,
 }
+
+/// The validation split of the held-out pairs' rows, which trains nothing.
+const HELD_OUT_SPLIT: &str = "held_out_pairs";
+/// Where `train drone --holdout-pairs` writes those rows, beside the model.
+const HELD_OUT_FILE: &str = "held_out_pairs.csv";
 
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum PoolingArg {
@@ -513,7 +522,7 @@ pub fn train(args: &TrainDroneArgs) -> Result<()> {
             );
         }
         splits.push(Split {
-            name: "held_out_pairs".into(),
+            name: HELD_OUT_SPLIT.into(),
             train: Vec::new(),
             validation: held_out_rows,
         });
@@ -540,6 +549,7 @@ pub fn train(args: &TrainDroneArgs) -> Result<()> {
         argument_word_dropout: args.argument_word_dropout,
         members: args.members,
         seed: args.seed,
+        hide_argument_words_from_unit: !args.unit_reads_argument_words && !args.shared_encoder,
         ..TrainConfig::default()
     };
     let bar = indicatif::ProgressBar::new(0);
@@ -578,6 +588,22 @@ pub fn train(args: &TrainDroneArgs) -> Result<()> {
     })?;
     bar.finish_and_clear();
     model.save(&args.out, &outputs)?;
+    if let Some(held) = splits.iter().find(|s| s.name == HELD_OUT_SPLIT) {
+        // The held-out rows beside the model, to score them again, alone and end to end.
+        let path = args.out.join(HELD_OUT_FILE);
+        let mut writer = csv::Writer::from_writer(Vec::new());
+        for e in &held.validation {
+            writer.write_record([format!("{} {}", e.unit, e.argument), e.command.clone()])?;
+        }
+        outputs.write(&path, &writer.into_inner()?)?;
+        let (data, model) = (path.display(), args.out.display());
+        println!(
+            "held-out pairs: {} rows in {data}; score them with\n  \
+             aerie-agent eval drone --data {data} --model {model}   (the model alone)\n  \
+             aerie-agent eval drone --data {data} --model {model} --as-steps   (through the front end)",
+            held.validation.len()
+        );
+    }
     let ensemble: Vec<String> = model
         .validation
         .iter()

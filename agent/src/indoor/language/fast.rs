@@ -167,17 +167,22 @@ impl FastEnsemble {
         Ok(Self { config, members })
     }
 
-    /// Averaged (unit, argument) probabilities for one command's token ids.
-    pub fn probabilities(&self, ids: &[u32]) -> (Vec<f32>, Vec<f32>) {
-        let ids: Vec<u32> = if ids.is_empty() {
-            vec![0]
-        } else {
-            ids.to_vec()
+    /// Averaged (unit, argument) probabilities for one command's token ids, as the unit
+    /// encoder reads them (`unit_ids`, argument words hidden) and as they are (`ids`). With
+    /// one encoder shared by both heads, it reads `unit_ids`, as in training.
+    pub fn probabilities(&self, unit_ids: &[u32], ids: &[u32]) -> (Vec<f32>, Vec<f32>) {
+        let nonempty = |ids: &[u32]| -> Vec<u32> {
+            if ids.is_empty() {
+                vec![0]
+            } else {
+                ids.to_vec()
+            }
         };
+        let (unit_ids, ids) = (nonempty(unit_ids), nonempty(ids));
         let mut unit_sum: Vec<f32> = Vec::new();
         let mut arg_sum: Vec<f32> = Vec::new();
         for m in &self.members {
-            let shared = m.encoders[0].run(&ids);
+            let shared = m.encoders[0].run(&unit_ids);
             let own = m.encoders.get(1).map(|e| e.run(&ids));
             let u = m.unit_head.run(&shared, self.config.pooling);
             let a = m.argument_head.run(

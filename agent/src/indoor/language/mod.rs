@@ -1,6 +1,7 @@
 //! Indoor grounding: a command -> callable unit + argument (a reward function or a primitive
 //! action), checked against the world before anything is planned.
 
+pub mod argument_words;
 pub mod drone_corpus;
 pub mod fast;
 pub mod grounder;

@@ -19,6 +19,10 @@ pub struct ModelCard {
     pub members: usize,
     pub vocab: Vec<String>,
     pub arguments: Vec<String>,
+    /// Words the unit encoder reads as `<unk>` (`argument_words`): they name an argument,
+    /// never a unit. Empty for models trained before this was measured.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub unit_hidden_words: Vec<String>,
     /// How the weights were made (seed, data, validation accuracy), for the record.
     #[serde(default)]
     pub training: serde_json::Value,
@@ -56,6 +60,8 @@ pub struct Predictor {
     fast: Option<FastEnsemble>,
     vocab: Vocab,
     arguments: Vec<String>,
+    /// Per vocabulary id: whether the unit encoder reads it as `<unk>`.
+    unit_hidden: Vec<bool>,
     /// For each unit, the argument indices it accepts.
     compatible: Vec<Vec<usize>>,
     device: Device,
@@ -102,8 +108,13 @@ impl Predictor {
                 )
             })
             .collect::<candle_core::Result<Vec<_>>>()?;
-        let predictor =
-            Self::from_parts(nets, Vocab::from_tokens(card.vocab), card.arguments, device);
+        let predictor = Self::from_parts(
+            nets,
+            Vocab::from_tokens(card.vocab),
+            card.arguments,
+            &card.unit_hidden_words,
+            device,
+        );
         Ok(Self {
             fast: Some(fast),
             ..predictor
@@ -114,8 +125,13 @@ impl Predictor {
         nets: Vec<GroundingNet>,
         vocab: Vocab,
         arguments: Vec<String>,
+        unit_hidden_words: &[String],
         device: Device,
     ) -> Self {
+        let mut unit_hidden = vec![false; vocab.len()];
+        for id in unit_hidden_words.iter().filter_map(|w| vocab.id(w)) {
+            unit_hidden[id as usize] = true;
+        }
         let compatible = CallableUnit::ALL
             .iter()
             .map(|u| {
@@ -129,9 +145,23 @@ impl Predictor {
             fast: None,
             vocab,
             arguments,
+            unit_hidden,
             compatible,
             device,
         }
+    }
+
+    /// The ids the unit encoder reads: each argument word as `<unk>` (id 1).
+    pub fn unit_ids(&self, ids: &[u32]) -> Vec<u32> {
+        ids.iter()
+            .map(|&i| {
+                if self.unit_hidden.get(i as usize).copied().unwrap_or(false) {
+                    1
+                } else {
+                    i
+                }
+            })
+            .collect()
     }
 
     pub fn vocab(&self) -> &Vocab {
@@ -144,7 +174,8 @@ impl Predictor {
         let tokens = tokenize(command);
         match &self.fast {
             Some(fast) => {
-                let (unit_p, arg_p) = fast.probabilities(&self.vocab.encode(&tokens));
+                let ids = self.vocab.encode(&tokens);
+                let (unit_p, arg_p) = fast.probabilities(&self.unit_ids(&ids), &ids);
                 Ok(self.decode(&unit_p, &arg_p))
             }
             None => Ok(self.predict_batch(&[tokens])?.remove(0)),
@@ -161,11 +192,13 @@ impl Predictor {
         commands: &[Vec<String>],
     ) -> Result<Vec<Prediction>, candle_core::Error> {
         let ids: Vec<Vec<u32>> = commands.iter().map(|t| self.vocab.encode(t)).collect();
+        let unit_ids: Vec<Vec<u32>> = ids.iter().map(|i| self.unit_ids(i)).collect();
         let (ids, mask) = batch_tensors(&ids, &self.device)?;
+        let (unit_ids, _) = batch_tensors(&unit_ids, &self.device)?;
         let mut unit_sum: Option<Tensor> = None;
         let mut arg_sum: Option<Tensor> = None;
         for net in &self.nets {
-            let (unit_logits, arg_logits) = net.forward(&ids, &mask)?;
+            let (unit_logits, arg_logits) = net.forward_train(&unit_ids, &ids, &mask, None)?;
             let u = candle_nn::ops::softmax_last_dim(&unit_logits)?;
             let a = candle_nn::ops::softmax_last_dim(&arg_logits)?;
             unit_sum = Some(match unit_sum {
@@ -220,4 +253,27 @@ impl Predictor {
 /// Converts a tensor of class indices for the loss.
 pub fn targets(indices: &[u32], device: &Device) -> candle_core::Result<Tensor> {
     Tensor::from_vec(indices.to_vec(), indices.len(), device)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_unit_encoder_reads_argument_words_as_unknown_and_the_rest_as_they_are() {
+        let vocab: Vec<String> = ["<pad>", "<unk>", "fly", "right", "3", "cells", "blue"]
+            .map(String::from)
+            .to_vec();
+        let hidden = ["3".to_string(), "blue".to_string(), "absent".to_string()];
+        let p = Predictor::from_parts(
+            Vec::new(),
+            Vocab::from_tokens(vocab),
+            Vec::new(),
+            &hidden,
+            Device::Cpu,
+        );
+        let ids = p.vocab().encode(&tokenize("fly right 3 cells blue zebra"));
+        assert_eq!(ids, [2, 3, 4, 5, 6, 1]);
+        assert_eq!(p.unit_ids(&ids), [2, 3, 1, 5, 1, 1]);
+    }
 }

@@ -1,5 +1,6 @@
 //! Training the grounding network from the drone corpus, reproducibly from a seed.
 
+use super::argument_words::argument_words;
 use super::drone_corpus::DroneExample;
 use super::model::{batch_tensors, DropoutRng, GroundingNet, ModelConfig};
 use super::predictor::{targets, ModelCard, Predictor, CARD_FILE, WEIGHTS_FILE};
@@ -34,6 +35,10 @@ pub struct TrainConfig {
     pub seed: u64,
     /// Networks in the ensemble.
     pub members: usize,
+    /// The unit encoder reads the words that name an argument (`argument_words`) as
+    /// `<unk>`, so a unit is never read from its argument (needs independent encoders).
+    #[serde(default)]
+    pub hide_argument_words_from_unit: bool,
 }
 
 impl Default for TrainConfig {
@@ -49,6 +54,7 @@ impl Default for TrainConfig {
             argument_word_dropout: 0.3,
             seed: 0,
             members: 5,
+            hide_argument_words_from_unit: true,
         }
     }
 }
@@ -84,6 +90,14 @@ impl TrainConfig {
             if !(0.0..1.0).contains(&p) {
                 return bad(field, format!("{p} must be a probability in [0, 1)"));
             }
+        }
+        if self.hide_argument_words_from_unit && !self.model.independent {
+            return bad(
+                "hide_argument_words_from_unit",
+                "needs one encoder per head: a shared encoder would hide them from the argument \
+                 head too"
+                    .into(),
+            );
         }
         Ok(())
     }
@@ -172,10 +186,24 @@ struct Encoded {
 struct Prepared {
     vocab: Vocab,
     arguments: Vec<String>,
+    /// Words the unit encoder reads as `<unk>`.
+    unit_hidden_words: Vec<String>,
     rows: Vec<Encoded>,
 }
 
-fn prepare(splits: &[Split]) -> Result<Prepared, TrainError> {
+impl Prepared {
+    fn predictor(&self, nets: Vec<GroundingNet>, device: &Device) -> Predictor {
+        Predictor::from_parts(
+            nets,
+            self.vocab.clone(),
+            self.arguments.clone(),
+            &self.unit_hidden_words,
+            device.clone(),
+        )
+    }
+}
+
+fn prepare(splits: &[Split], config: &TrainConfig) -> Result<Prepared, TrainError> {
     let train_rows: Vec<&DroneExample> = splits.iter().flat_map(|s| &s.train).collect();
     if train_rows.is_empty() {
         return Err(TrainError::NoData);
@@ -204,9 +232,15 @@ fn prepare(splits: &[Split]) -> Result<Prepared, TrainError> {
             argument: arg_index[e.argument.as_str()],
         })
         .collect();
+    let unit_hidden_words = if config.hide_argument_words_from_unit {
+        argument_words(&train_rows)
+    } else {
+        Vec::new()
+    };
     Ok(Prepared {
         vocab,
         arguments,
+        unit_hidden_words,
         rows,
     })
 }
@@ -220,7 +254,7 @@ pub fn train(
     on_event: &mut dyn FnMut(TrainEvent),
 ) -> Result<TrainedModel, TrainError> {
     config.check()?;
-    let prepared = prepare(splits)?;
+    let prepared = prepare(splits, config)?;
     let device = Device::Cpu;
     let steps_per_member = prepared.rows.len().div_ceil(config.batch_size) * config.epochs;
     let total = steps_per_member * config.members;
@@ -259,12 +293,7 @@ pub fn train(
             )
         })
         .collect::<candle_core::Result<Vec<_>>>()?;
-    let ensemble = Predictor::from_parts(
-        nets,
-        prepared.vocab.clone(),
-        prepared.arguments.clone(),
-        device,
-    );
+    let ensemble = prepared.predictor(nets, &device);
     let mut validation = BTreeMap::new();
     for s in splits.iter().filter(|s| !s.validation.is_empty()) {
         validation.insert(s.name.clone(), accuracy(&ensemble, &s.validation)?);
@@ -274,6 +303,7 @@ pub fn train(
         "config": config,
         "splits": splits.iter().map(|s| serde_json::json!({"name": s.name, "train": s.train.len(), "validation": s.validation.len()})).collect::<Vec<_>>(),
         "best_epoch_per_member": best_epochs,
+        "unit_hidden_words": prepared.unit_hidden_words.len(),
         "ensemble_validation": validation,
     });
     let card = ModelCard {
@@ -281,6 +311,7 @@ pub fn train(
         members: config.members,
         vocab: prepared.vocab.tokens().to_vec(),
         arguments: prepared.arguments,
+        unit_hidden_words: prepared.unit_hidden_words,
         training,
     };
     Ok(TrainedModel {
@@ -319,12 +350,7 @@ fn train_member(
     let net = new_net(config.model, prepared, vb.clone())?;
     GroundingNet::seed_parameters(&varmap, seed)?;
     // A second view of the same variables, for validation while training.
-    let predictor = Predictor::from_parts(
-        vec![new_net(config.model, prepared, vb)?],
-        prepared.vocab.clone(),
-        prepared.arguments.clone(),
-        device.clone(),
-    );
+    let predictor = prepared.predictor(vec![new_net(config.model, prepared, vb)?], device);
     let params = candle_nn::ParamsAdamW {
         lr: config.learning_rate,
         weight_decay: 0.0,
@@ -342,15 +368,22 @@ fn train_member(
         let mut loss_sum = 0.0;
         for (b, chunk) in order.chunks(config.batch_size).enumerate() {
             let batch: Vec<&Encoded> = chunk.iter().map(|&i| &prepared.rows[i]).collect();
-            let mut hide = |p: f32| -> Vec<Vec<u32>> {
+            let mut hide = |p: f32, unit: bool| -> Vec<Vec<u32>> {
                 let mut keep = |t: u32| if rng.random::<f32>() < p { 1 } else { t };
                 batch
                     .iter()
-                    .map(|e| e.ids.iter().map(|&t| keep(t)).collect())
+                    .map(|e| {
+                        let ids: Vec<u32> = e.ids.iter().map(|&t| keep(t)).collect();
+                        if unit {
+                            predictor.unit_ids(&ids)
+                        } else {
+                            ids
+                        }
+                    })
                     .collect()
             };
-            let (unit_ids, mask) = batch_tensors(&hide(config.word_dropout), device)?;
-            let (arg_ids, _) = batch_tensors(&hide(config.argument_word_dropout), device)?;
+            let (unit_ids, mask) = batch_tensors(&hide(config.word_dropout, true), device)?;
+            let (arg_ids, _) = batch_tensors(&hide(config.argument_word_dropout, false), device)?;
             let (unit_logits, arg_logits) =
                 net.forward_train(&unit_ids, &arg_ids, &mask, Some(DropoutRng(&mut rng)))?;
             let unit_t = targets(&batch.iter().map(|e| e.unit).collect::<Vec<_>>(), device)?;
