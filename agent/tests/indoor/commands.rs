@@ -348,3 +348,32 @@ fn seeded_random_commands_are_read_or_refused_and_never_panic() {
         "{read} read, {asked} asked, {refused} refused"
     );
 }
+
+/// The causes behind the crowd tuning set's misses, each in words of its own (not the
+/// set's rows): a hedge read as a colour, "right" as emphasis, a landing said with "set",
+/// a photo of nothing named, and "one of the boxes" read as an amount.
+#[test]
+fn hedges_emphasis_and_choices_are_not_read_as_colours_directions_or_amounts() {
+    let r = reader();
+    let w = World::demo_room();
+    assert_eq!(
+        steps(&r, "take off, then wait for like 6 seconds", &w),
+        "takeoff ; hover 6"
+    );
+    assert_eq!(steps(&r, "snap a picture right now", &w), "take_photo");
+    assert_eq!(steps(&r, "take a photo right here", &w), "take_photo");
+    assert_eq!(steps(&r, "turn right now", &w), "yaw right 90");
+    assert_eq!(
+        steps(&r, "fly up one cell and set it down", &w),
+        "move up 1 ; land"
+    );
+    for command in [
+        "go to one of the rooms",
+        "take a picture of one of the boxes",
+    ] {
+        match r.read(command, &w).unwrap().outcome {
+            Outcome::Ask(q) => assert_eq!(q.choices, ["red", "green", "blue"], "{command}"),
+            other => panic!("{command}: {other:?}"),
+        }
+    }
+}

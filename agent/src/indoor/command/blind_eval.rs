@@ -4,7 +4,7 @@
 //! or when a `refuse` row is refused. Every row counts: one that cannot be read (bad CSV, an
 //! unknown world, an `expected` that is no step) is a failure, listed with its line.
 
-use super::reader::Asked;
+use super::question::Asked;
 use super::step::{steps_text, Step};
 use crate::indoor::world::World;
 use std::collections::BTreeMap;

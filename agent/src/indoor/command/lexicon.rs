@@ -78,6 +78,8 @@ pub const CLAUSE_VERBS: &[&str] = &[
     "finish",
     "picture",
     "photo",
+    "set",
+    "settle",
 ];
 
 /// Direction words and the move they name.
@@ -255,6 +257,17 @@ pub const FILLERS: &[&str] = &[
     "thanks",
     "thank",
     "once",
+    // Spoken hedges ("hover for like 4 seconds", "kind of slowly"): common words a speller
+    // must not read as a nearby command word ("like" is one edit from "lime").
+    "like",
+    "maybe",
+    "kind",
+    "sort",
+    "um",
+    "uh",
+    "really",
+    "actually",
+    "basically",
 ];
 
 /// Words that open a clause without adding to it ("first", "then", "after that").
@@ -322,6 +335,8 @@ pub fn all_words() -> impl Iterator<Item = &'static str> {
             "circle",
             "which",
             "over",
+            "put",
+            "her",
         ])
         .copied()
 }

@@ -244,6 +244,11 @@ pub fn find_quantities(words: &[String]) -> Vec<Quantity> {
             continue;
         };
         let mut end = i + taken;
+        // "one of the boxes", "two of the rooms": a choice among things, not an amount.
+        if is(words, end, "of") && number_at(words, i).is_some() {
+            i = end + 1;
+            continue;
+        }
         // "3 more cells", "two extra squares"
         if is(words, end, "more") || is(words, end, "extra") {
             end += 1;
@@ -292,6 +297,9 @@ mod tests {
         assert_eq!(read("two minutes"), [(120.0, Some(Unit::Seconds))]);
         assert_eq!(read("turn 45 degrees"), [(45.0, Some(Unit::Degrees))]);
         assert_eq!(read("go to the red room"), []);
+        assert_eq!(read("photograph one of the boxes"), []);
+        assert_eq!(read("go to either of the two rooms"), [(2.0, None)]);
+        assert_eq!(read("a couple of cells"), [(2.0, Some(Unit::Cells))]);
     }
 
     #[test]

@@ -43,6 +43,23 @@ fn names_a_place(words: &[String]) -> bool {
     words.iter().any(|w| is_colour_word(w))
 }
 
+/// "set down", "set it down", "put her down": a landing, said with a verb that alone means
+/// nothing to the drone ("go down" is a move, so only these verbs count).
+fn sets_down(words: &[String]) -> bool {
+    words.iter().enumerate().any(|(i, w)| {
+        matches!(w.as_str(), "set" | "put" | "settle")
+            && (is_at(words, i + 1, "down")
+                || matches!(
+                    words.get(i + 1).map(String::as_str),
+                    Some("it" | "her" | "yourself")
+                ) && is_at(words, i + 2, "down"))
+    })
+}
+
+fn is_at(words: &[String], i: usize, w: &str) -> bool {
+    words.get(i).is_some_and(|x| x == w)
+}
+
 /// Reads a clause as a flight verb, if it is one.
 pub fn read_flight_verb(words: &[String], quantities: &[Quantity]) -> Option<VerbReading> {
     let first = words.first()?.as_str();
@@ -61,7 +78,11 @@ pub fn read_flight_verb(words: &[String], quantities: &[Quantity]) -> Option<Ver
     {
         return Some(VerbReading::Step(Step::TakeOff));
     }
-    if (has(words, "land") || has(words, "touchdown") || pair(words, "touch", "down")) && !place
+    if (has(words, "land")
+        || has(words, "touchdown")
+        || pair(words, "touch", "down")
+        || sets_down(words))
+        && !place
         || (has(words, "landing")
             && only_fillers(words, &["landing", "make", "a", "begin", "start"]))
     {
@@ -225,6 +246,9 @@ mod tests {
             ("land", "land"),
             ("please land the drone", "land"),
             ("touch down", "land"),
+            ("set down", "land"),
+            ("set it down gently", "land"),
+            ("put her down", "land"),
             ("hover for 5 seconds", "hover 5"),
             ("wait three seconds", "hover 3"),
             ("hover for half a minute", "hover 30"),
