@@ -1,7 +1,7 @@
 //! When a guess the grounder is unsure of is still taken: the clause's own words name the
 //! same thing.
 
-use super::lexicon::{direction_of, BOX_NOUNS};
+use super::lexicon::{named_directions, BOX_NOUNS};
 use super::step::Direction;
 use crate::indoor::CallableUnit;
 
@@ -35,7 +35,7 @@ pub(super) fn agrees(
             .is_some_and(|(b, r)| named(b) && named(r) && only(&[b, r]) && photo_word && room_noun),
         CallableUnit::TakePhoto => photo_word && colours.is_empty(),
         _ => {
-            let dirs: Vec<Direction> = clause.iter().filter_map(|w| direction_of(w)).collect();
+            let dirs: Vec<Direction> = named_directions(clause);
             colours.is_empty() && !dirs.is_empty() && dirs.iter().all(|d| d.name() == unit.name())
         }
     }

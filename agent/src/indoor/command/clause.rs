@@ -5,7 +5,8 @@
 use super::agreement::{agrees, AGREEMENT_FLOOR};
 use super::errors::StepError;
 use super::lexicon::{
-    direction_of, BOX_NOUNS, FILLERS, OPENERS, OTHER_COLOUR_WORDS, PHOTO_WORDS, ROOM_NOUNS,
+    direction_of, named_directions, BOX_NOUNS, FILLERS, OPENERS, OTHER_COLOUR_WORDS, PHOTO_WORDS,
+    ROOM_NOUNS,
 };
 use super::numbers::{find_quantities, Quantity, Unit};
 use super::question::{ask_or_take, Asked};
@@ -15,7 +16,7 @@ use super::step::{goal_steps, Direction, Step};
 use super::verbs::{read_flight_verb, VerbReading};
 use crate::indoor::language::{Grounder, IndoorGroundingError};
 use crate::indoor::world::{is_colour_word, World};
-use crate::indoor::IndoorTask;
+use crate::indoor::{CallableUnit, IndoorTask};
 use crate::vehicle::MAX_DURATION_S;
 
 #[derive(Default)]
@@ -171,15 +172,30 @@ fn read_clause_inner(
     }
     let text = model_text(clause, amount);
     let (unit, argument, confidence, task) = match grounder.ground(&text, world) {
-        Ok(g) => (g.unit, g.argument, g.confidence, g.task),
+        Ok(g) => match colour_named(g.unit, &g.argument, colours) {
+            Some(c) => {
+                let task = IndoorTask::from_grounding(g.unit, &c, world)
+                    .map_err(IndoorGroundingError::from)?;
+                (g.unit, c, g.confidence, task)
+            }
+            None => (g.unit, g.argument, g.confidence, g.task),
+        },
         Err(IndoorGroundingError::LowConfidence {
             unit,
             argument,
             confidence,
             ..
         }) if confidence >= AGREEMENT_FLOOR
-            && agrees(unit, &argument, clause, colours, photo_word, room_noun) =>
+            && agrees(
+                unit,
+                &colour_named(unit, &argument, colours).unwrap_or_else(|| argument.clone()),
+                clause,
+                colours,
+                photo_word,
+                room_noun,
+            ) =>
         {
+            let argument = colour_named(unit, &argument, colours).unwrap_or(argument);
             let mut task = IndoorTask::from_grounding(unit, &argument, world)
                 .map_err(IndoorGroundingError::from)?;
             // The model was unsure of its count, and the words give none: one cell.
@@ -189,11 +205,29 @@ fn read_clause_inner(
             (unit, argument, confidence, task)
         }
         Err(e @ IndoorGroundingError::LowConfidence { .. })
+            if room_noun && !photo_word && !box_noun && quantities.is_empty() =>
+        {
+            // "come back to the red room": the model is unsure, but the words name one room
+            // and no photo, box or amount; the room is theirs (a direction said on the way,
+            // "back" or "left into", is how to get there).
+            match colours.split_first() {
+                Some((&c, rest)) if rest.iter().all(|r| *r == c) => {
+                    let task = IndoorTask::from_grounding(CallableUnit::AgentInRoom, c, world)
+                        .map_err(IndoorGroundingError::from)?;
+                    let steps = goal_steps(&task, world).expect("a room is a goal");
+                    return Ok(ClauseReading::Steps(
+                        steps.into_iter().map(|s| (s, Source::Rule)).collect(),
+                    ));
+                }
+                _ => return Err(e.into()),
+            }
+        }
+        Err(e @ IndoorGroundingError::LowConfidence { .. })
             if colours.is_empty() && !photo_word && !room_noun && !box_noun =>
         {
             // "go higher": the model is unsure, but the words name one direction and
             // nothing else; the move is theirs (one cell unless an amount is given).
-            let dirs: Vec<Direction> = clause.iter().filter_map(|w| direction_of(w)).collect();
+            let dirs: Vec<Direction> = named_directions(clause);
             match dirs.split_first() {
                 Some((&d, rest)) if rest.iter().all(|r| *r == d) => {
                     let cells = match amount {
@@ -230,7 +264,7 @@ fn read_clause_inner(
             Some(guessed) => {
                 // The words name one direction: that is the move's, whatever the model
                 // made of a direction and a count it never saw together.
-                let named: Vec<Direction> = clause.iter().filter_map(|w| direction_of(w)).collect();
+                let named: Vec<Direction> = named_directions(clause);
                 let direction = match named.split_first() {
                     Some((&d, rest)) if rest.iter().all(|r| *r == d) => d,
                     _ => guessed,
@@ -251,6 +285,17 @@ fn read_clause_inner(
         steps.push((Step::Land, Source::Rule));
     }
     Ok(ClauseReading::Steps(steps))
+}
+
+/// The colour the clause names, when the model read a room or a box of another colour: a
+/// clause that names one colour means that one ("take a photo of cube b" read as `green`
+/// when training never put "blue" with a lone box), as a move's direction is the words'.
+fn colour_named(unit: CallableUnit, argument: &str, colours: &[&str]) -> Option<String> {
+    if !matches!(unit, CallableUnit::PhotoInDrone | CallableUnit::AgentInRoom) {
+        return None;
+    }
+    let (first, rest) = colours.split_first()?;
+    (rest.iter().all(|c| c == first) && *first != argument).then(|| first.to_string())
 }
 
 /// The colour of the box a clause names when the next clause photographs nothing else

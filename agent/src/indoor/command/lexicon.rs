@@ -123,6 +123,30 @@ pub fn direction_of(word: &str) -> Option<Direction> {
         .map(|(_, d)| *d)
 }
 
+/// The directions a clause names, in order. The "back" of "come back down" or "go back up"
+/// belongs to the verb (come back, return) when another direction follows it: the move is
+/// the other one.
+pub fn named_directions(words: &[String]) -> Vec<Direction> {
+    words
+        .iter()
+        .enumerate()
+        .filter(|&(i, w)| {
+            let phrasal_back = w == "back"
+                && i.checked_sub(1).is_some_and(|j| {
+                    matches!(
+                        words[j].as_str(),
+                        "come" | "coming" | "go" | "going" | "get"
+                    )
+                })
+                && words
+                    .get(i + 1)
+                    .is_some_and(|n| direction_of(n).is_some_and(|d| d != Direction::Back));
+            !phrasal_back
+        })
+        .filter_map(|(_, w)| direction_of(w))
+        .collect()
+}
+
 pub const ROOM_NOUNS: &[&str] = &["room", "rooms", "area", "zone"];
 pub const BOX_NOUNS: &[&str] = &[
     "box", "boxes", "cube", "cubes", "crate", "object", "package",
@@ -377,3 +401,21 @@ pub const OTHER_COLOUR_WORDS: &[&str] = &[
     "cream",
     "charcoal",
 ];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::indoor::command::words::split_words;
+
+    #[test]
+    fn the_back_of_come_back_down_is_the_verb_s() {
+        let dirs = |t: &str| named_directions(&split_words(t));
+        assert_eq!(dirs("come back down 1 level"), [Direction::Down]);
+        assert_eq!(dirs("go back up"), [Direction::Up]);
+        assert_eq!(dirs("go back 2 cells"), [Direction::Back]);
+        assert_eq!(
+            dirs("fly back and down"),
+            [Direction::Back, Direction::Down]
+        );
+    }
+}

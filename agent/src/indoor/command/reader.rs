@@ -17,7 +17,9 @@ use super::numbers::{find_quantities, number_words};
 use super::question::Question;
 use super::spelling::{Speller, Spelling};
 use super::step::{Direction, Step};
-use super::tidy::{drop_emphatic_right, expand_colour_letters, strip_politeness};
+use super::tidy::{
+    coloured_block_is_a_box, drop_emphatic_right, expand_colour_letters, strip_politeness,
+};
 use super::words::{split_words, BREAK};
 use crate::indoor::language::Grounder;
 use crate::indoor::world::{World, PALETTE, UNPAINTABLE_COLOUR_WORDS};
@@ -89,7 +91,8 @@ impl CommandReader {
             .chain(lexicon::all_words())
             .chain(number_words())
             .collect();
-        let speller = Speller::new(preferred, model_words.iter().map(String::as_str));
+        let speller = Speller::new(preferred, model_words.iter().map(String::as_str))
+            .with_rule_words(lexicon::DIRECTION_WORDS.iter().map(|(w, _)| *w));
         Self { grounder, speller }
     }
 
@@ -119,6 +122,7 @@ impl CommandReader {
             }
         }
         expand_colour_letters(&mut words);
+        coloured_block_is_a_box(&mut words);
         let words = drop_emphatic_right(strip_politeness(words));
         let clauses = split_clauses(&words);
         let mut steps: Vec<ReadStep> = Vec::new();

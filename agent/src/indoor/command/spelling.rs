@@ -17,6 +17,11 @@ pub enum Spelling {
 
 pub struct Speller {
     known: HashSet<String>,
+    /// The preferred words themselves.
+    preferred: HashSet<String>,
+    /// Words the front end reads by rule (directions): a word known only to the model that is
+    /// one slip from one of these is read as it ("foward", a typo the corpus itself has).
+    rule_words: Vec<String>,
     /// Candidates in order of preference: a tie between two equally close words goes to the
     /// earlier one (the words commands are about come first).
     candidates: Vec<String>,
@@ -30,12 +35,26 @@ impl Speller {
     ) -> Self {
         let mut known = HashSet::new();
         let mut candidates = Vec::new();
-        for w in preferred.into_iter().chain(others) {
+        let ordered: Vec<&str> = preferred.into_iter().collect();
+        let preferred: HashSet<String> = ordered.iter().map(|w| w.to_string()).collect();
+        for w in ordered.into_iter().chain(others) {
             if known.insert(w.to_string()) && w.chars().count() > 1 {
                 candidates.push(w.to_string());
             }
         }
-        Self { known, candidates }
+        Self {
+            known,
+            preferred,
+            rule_words: Vec::new(),
+            candidates,
+        }
+    }
+
+    /// See [`Speller::rule_words`]: only words of four letters or more, one edit away with the
+    /// same start, so "lift" (a word of its own) is never "left".
+    pub fn with_rule_words<'a>(mut self, words: impl IntoIterator<Item = &'a str>) -> Self {
+        self.rule_words = words.into_iter().map(str::to_string).collect();
+        self
     }
 
     pub fn is_known(&self, word: &str) -> bool {
@@ -43,6 +62,16 @@ impl Speller {
     }
 
     pub fn read(&self, word: &str) -> Spelling {
+        if self.known.contains(word) && !self.preferred.contains(word) && word.chars().count() >= 4
+        {
+            let slip = self
+                .rule_words
+                .iter()
+                .find(|r| same_start(word, r) && edit_distance(word, r) == 1);
+            if let Some(r) = slip {
+                return Spelling::Corrected(r.clone());
+            }
+        }
         if self.known.contains(word) || word.bytes().any(|b| b.is_ascii_digit()) {
             return Spelling::Known;
         }
@@ -166,5 +195,12 @@ mod tests {
         assert_eq!(short.read("tho"), Spelling::Unknown);
         assert_eq!(s.read("room"), Spelling::Known);
         assert_eq!(s.read("12"), Spelling::Known);
+        // A typo the model's own vocabulary holds is still read as the direction it means.
+        let rules = Speller::new(["forward", "left", "lift"], ["foward", "fork", "lefts"])
+            .with_rule_words(["forward", "left"]);
+        assert_eq!(rules.read("foward"), Spelling::Corrected("forward".into()));
+        assert_eq!(rules.read("lift"), Spelling::Known);
+        assert_eq!(rules.read("fork"), Spelling::Known);
+        assert_eq!(rules.read("lefts"), Spelling::Corrected("left".into()));
     }
 }

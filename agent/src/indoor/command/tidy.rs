@@ -4,6 +4,7 @@
 
 use super::lexicon::{BOX_NOUNS, ROOM_NOUNS, TURN_VERBS};
 use super::words::BREAK;
+use crate::indoor::world::is_colour_word;
 
 /// "could you ...", "i want you to ...", "... for me": said to be polite, and no part of
 /// the task; the model never saw them.
@@ -78,6 +79,15 @@ pub(super) fn expand_colour_letters(words: &mut [String]) {
     }
 }
 
+/// "the blue block": a block right after a colour is a box ("3 blocks" stays a count).
+pub(super) fn coloured_block_is_a_box(words: &mut [String]) {
+    for i in 1..words.len() {
+        if matches!(words[i].as_str(), "block" | "blocks") && is_colour_word(&words[i - 1]) {
+            words[i] = if words[i] == "block" { "box" } else { "boxes" }.to_string();
+        }
+    }
+}
+
 /// Verbs after which "right" is the way to go or turn ("go right now" is a move).
 const MOVE_VERBS: &[&str] = &[
     "go", "fly", "move", "head", "shift", "strafe", "step", "veer", "drift", "slide", "steer",
@@ -110,6 +120,7 @@ mod tests {
     fn tidy(text: &str) -> String {
         let mut words = split_words(text);
         expand_colour_letters(&mut words);
+        coloured_block_is_a_box(&mut words);
         drop_emphatic_right(strip_politeness(words)).join(" ")
     }
 
@@ -125,5 +136,7 @@ mod tests {
         assert_eq!(tidy("go right now"), "go right now");
         assert_eq!(tidy("fly right 2 cells for me"), "fly right 2 cells");
         assert_eq!(tidy("photograph cube g"), "photograph cube green");
+        assert_eq!(tidy("fly above the blue block"), "fly above the blue box");
+        assert_eq!(tidy("fly 3 blocks left"), "fly 3 blocks left");
     }
 }
