@@ -92,6 +92,60 @@ fn eval_prints_per_unit_accuracy_and_ends_with_the_accuracy_line() {
 }
 
 #[test]
+fn held_out_pairs_are_written_beside_the_model_and_score_again() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("small.csv");
+    let rows: Vec<String> = std::fs::read_to_string(corpus("vanilla_pruned_actions_train.csv"))
+        .unwrap()
+        .lines()
+        .take(300)
+        .map(str::to_string)
+        .collect();
+    std::fs::write(&data, rows.join("\n")).unwrap();
+    let out_dir = dir.path().join("held");
+    let o = agent(&[
+        "train",
+        "drone",
+        "--data",
+        data.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--epochs",
+        "1",
+        "--members",
+        "1",
+        "--holdout-pairs",
+        "forward 1,up 2",
+    ]);
+    let out = stdout(&o);
+    assert!(o.status.success(), "{out}\n{}", stderr(&o));
+    let held = std::fs::read_to_string(out_dir.join("held_out_pairs.csv")).unwrap();
+    let labels: std::collections::BTreeSet<&str> =
+        held.lines().map(|l| l.split(',').next().unwrap()).collect();
+    assert_eq!(
+        labels.into_iter().collect::<Vec<_>>(),
+        ["forward 1", "up 2"]
+    );
+    assert!(
+        out.contains(&format!("held-out pairs: {} rows", held.lines().count())),
+        "{out}"
+    );
+    let card = std::fs::read_to_string(out_dir.join("model.json")).unwrap();
+    assert!(card.contains("\"unit_hidden_words\""), "{card}");
+    let o = agent(&[
+        "eval",
+        "drone",
+        "--data",
+        out_dir.join("held_out_pairs.csv").to_str().unwrap(),
+        "--model",
+        out_dir.to_str().unwrap(),
+        "--as-steps",
+    ]);
+    let last = stdout(&o).lines().last().unwrap_or("").to_string();
+    assert!(last.starts_with("accuracy: "), "{}", stdout(&o));
+}
+
+#[test]
 fn training_is_reproducible_from_a_seed_and_its_model_evaluates() {
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("small.csv");
