@@ -116,7 +116,7 @@ pub fn ground(command: &str, args: &IndoorGroundArgs) -> Result<std::process::Ex
     for (i, r) in read.iter().enumerate() {
         let how = match &r.source {
             Source::Rule => {
-                "rules: a flight verb, a lone direction, or the only room or box".to_string()
+                "rules: a flight verb, the words' own direction, room or box, or a photo of nothing named".to_string()
             }
             Source::Model {
                 unit,
