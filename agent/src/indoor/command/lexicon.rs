@@ -78,6 +78,8 @@ pub const CLAUSE_VERBS: &[&str] = &[
     "finish",
     "picture",
     "photo",
+    "set",
+    "settle",
 ];
 
 /// Direction words and the move they name.
@@ -119,6 +121,30 @@ pub fn direction_of(word: &str) -> Option<Direction> {
         .iter()
         .find(|(w, _)| *w == word)
         .map(|(_, d)| *d)
+}
+
+/// The directions a clause names, in order. The "back" of "come back down" or "go back up"
+/// belongs to the verb (come back, return) when another direction follows it: the move is
+/// the other one.
+pub fn named_directions(words: &[String]) -> Vec<Direction> {
+    words
+        .iter()
+        .enumerate()
+        .filter(|&(i, w)| {
+            let phrasal_back = w == "back"
+                && i.checked_sub(1).is_some_and(|j| {
+                    matches!(
+                        words[j].as_str(),
+                        "come" | "coming" | "go" | "going" | "get"
+                    )
+                })
+                && words
+                    .get(i + 1)
+                    .is_some_and(|n| direction_of(n).is_some_and(|d| d != Direction::Back));
+            !phrasal_back
+        })
+        .filter_map(|(_, w)| direction_of(w))
+        .collect()
 }
 
 pub const ROOM_NOUNS: &[&str] = &["room", "rooms", "area", "zone"];
@@ -255,6 +281,17 @@ pub const FILLERS: &[&str] = &[
     "thanks",
     "thank",
     "once",
+    // Spoken hedges ("hover for like 4 seconds", "kind of slowly"): common words a speller
+    // must not read as a nearby command word ("like" is one edit from "lime").
+    "like",
+    "maybe",
+    "kind",
+    "sort",
+    "um",
+    "uh",
+    "really",
+    "actually",
+    "basically",
 ];
 
 /// Words that open a clause without adding to it ("first", "then", "after that").
@@ -322,6 +359,8 @@ pub fn all_words() -> impl Iterator<Item = &'static str> {
             "circle",
             "which",
             "over",
+            "put",
+            "her",
         ])
         .copied()
 }
@@ -362,3 +401,21 @@ pub const OTHER_COLOUR_WORDS: &[&str] = &[
     "cream",
     "charcoal",
 ];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::indoor::command::words::split_words;
+
+    #[test]
+    fn the_back_of_come_back_down_is_the_verb_s() {
+        let dirs = |t: &str| named_directions(&split_words(t));
+        assert_eq!(dirs("come back down 1 level"), [Direction::Down]);
+        assert_eq!(dirs("go back up"), [Direction::Up]);
+        assert_eq!(dirs("go back 2 cells"), [Direction::Back]);
+        assert_eq!(
+            dirs("fly back and down"),
+            [Direction::Back, Direction::Down]
+        );
+    }
+}
