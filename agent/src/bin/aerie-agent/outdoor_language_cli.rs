@@ -478,10 +478,10 @@ pub fn cross_city(args: &EvalCrossCityArgs) -> Result<()> {
     let mut csv = String::from("nl_command,ltl,map_name\n");
     for i in 0..3 * args.per_shape {
         let g = generate(&mut rng, &pool, Phrasing::All, i % 3, true);
-        csv.push_str(&format!(
-            "\"{}\",{},{key}\n",
-            g.text.replace('"', "\"\""),
-            g.reference()
+        csv.push_str(&aerie_agent::outdoor::language::eval::csv_row(
+            &g.text,
+            &g.reference().to_string(),
+            &key,
         ));
     }
     let commands = args.out.join("commands.csv");

@@ -409,6 +409,18 @@ pub fn evaluate(
     })
 }
 
+/// One `nl_command,ltl,map_name` row, every field quoted (RFC 4180): a command holds commas,
+/// and so may an atom (`neves_&_filha,_lda`).
+pub fn csv_row(command: &str, formula: &str, map_name: &str) -> String {
+    let quoted = |f: &str| format!("\"{}\"", f.replace('"', "\"\""));
+    format!(
+        "{},{},{}\n",
+        quoted(command),
+        quoted(formula),
+        quoted(map_name)
+    )
+}
+
 /// How one setting of the joint grounder did on a set: correct and refused rows of `n`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct CalibrationTally {
@@ -470,6 +482,23 @@ fn clone_error(e: &OutdoorGroundingError) -> OutdoorGroundingError {
 mod tests {
     use super::*;
     use crate::ltl::parse_infix;
+
+    #[test]
+    fn written_rows_read_back_whole() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("rows.csv");
+        let command = "drop by \"the\" neves filha, then the jazz";
+        let formula = "F (neves_&_filha,_lda & F jazz_story)";
+        let text = format!(
+            "nl_command,ltl,map_name\n{}",
+            csv_row(command, formula, "porto-centre")
+        );
+        std::fs::write(&path, text).unwrap();
+        let data = read_eval_csv(&path).unwrap();
+        assert!(data.unreadable.is_empty(), "{:?}", data.unreadable);
+        assert_eq!(data.rows[0].command, command);
+        assert_eq!(data.rows[0].reference.to_string(), formula);
+    }
 
     #[test]
     fn conjunctions_commute_and_atoms_fold() {
