@@ -172,7 +172,7 @@ impl LandmarkIndex {
         // ("albemarle street"), unless it is some landmark's name.
         let says_street = rest
             .last()
-            .is_some_and(|w| SPOKEN_STREET_KINDS.contains(&w.as_str()));
+            .is_some_and(|w| STREET_KINDS[..SPOKEN_STREET_KINDS].contains(&w.as_str()));
         if street < STREET_MATCH && !says_street {
             return false;
         }
@@ -233,19 +233,9 @@ pub struct Street {
 /// Words of moving along a street ("fly down thayer", "head west along waterman street").
 const ALONG_WORDS: [&str; 7] = ["down", "up", "along", "onto", "via", "across", "through"];
 
-/// The last words that make an expression a street's name even where no address of the
-/// map gives it ("place", "square" and "way" name landmarks too often to count).
-const SPOKEN_STREET_KINDS: [&str; 9] = [
-    "street",
-    "st",
-    "avenue",
-    "ave",
-    "boulevard",
-    "blvd",
-    "road",
-    "rd",
-    "lane",
-];
+/// How many of `STREET_KINDS`, from the first, make an expression a street's name even where
+/// no address of the map gives it ("place", "square" and "way" name landmarks too often).
+const SPOKEN_STREET_KINDS: usize = 9;
 
 /// Words before a street that say nothing of moving along it ("on thayer", "the waterman").
 const STREET_PREPOSITIONS: [&str; 5] = ["on", "at", "in", "to", "the"];
@@ -253,7 +243,7 @@ const STREET_PREPOSITIONS: [&str; 5] = ["on", "at", "in", "to", "the"];
 /// Trigram cosine at or above which an expression spells a street.
 const STREET_MATCH: f32 = 0.8;
 
-/// The words that say a name is a street's.
+/// The words that say a name is a street's, those people say of any street first.
 pub const STREET_KINDS: [&str; 18] = [
     "street",
     "st",
@@ -263,8 +253,8 @@ pub const STREET_KINDS: [&str; 18] = [
     "blvd",
     "road",
     "rd",
-    "place",
     "lane",
+    "place",
     "drive",
     "way",
     "square",
