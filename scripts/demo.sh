@@ -13,8 +13,9 @@ scripts/setup.sh
 out="${AERIE_DEMO_OUT:-out/demo}"
 mkdir -p "$out/monaco"
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-/tmp}"
-# --workspace: features unified as `cargo test --workspace` unifies them, so nothing rebuilds.
-cargo build --locked --workspace --bins
+# --workspace and the window: the features `scripts/test.sh` builds with, so nothing rebuilds
+# (the desktop app, `aerie app`, is in this binary too).
+cargo build --locked --workspace --bins --features aerie-sim/window
 bin="${CARGO_TARGET_DIR:-target}/debug"
 agent() { "$bin/aerie-agent" "$@"; }
 

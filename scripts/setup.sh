@@ -2,14 +2,20 @@
 # Installs what aerie needs beyond the Rust toolchain; safe to run again (does nothing when
 # everything is there).
 #  - Debian packages: Mesa's lavapipe (offscreen rendering on the CPU), pkg-config, and g++
-#    (libFuzzer's runtime, built for scripts/fuzz.sh).
+#    (libFuzzer's runtime, built for scripts/fuzz.sh); for the desktop app, libudev (gamepads)
+#    and the X libraries, and Xvfb, xdotool and ImageMagick for its tests.
 #  - The all-MiniLM-L6-v2 sentence encoder for outdoor landmark resolution (90 MB, cached).
 #  - .venv-mavlink/: pymavlink, pinned, the independent MAVLink peer of agent/tests/mavlink.rs
 #    (a PX4-like autopilot emulator and a ground station, in agent/tests/mavlink_peer/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-packages=(mesa-vulkan-drivers libvulkan1 pkg-config g++ python3-venv)
+packages=(mesa-vulkan-drivers libvulkan1 pkg-config g++ python3-venv
+    # The desktop app (`aerie app`, the `window` feature): libudev to build gilrs (gamepads),
+    # the X client libraries winit loads at run time, and for its tests a virtual display,
+    # injected input and screenshots.
+    libudev-dev libx11-6 libx11-xcb1 libxcursor1 libxi6 libxrandr2 libxkbcommon-x11-0
+    xvfb xdotool imagemagick)
 missing=()
 for p in "${packages[@]}"; do
     dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")

@@ -11,7 +11,10 @@
 //!
 //! `SimVehicle` puts one drone behind the agent's `Vehicle` trait.
 
+#[cfg(feature = "window")]
+pub mod app;
 pub mod flight;
+pub mod live;
 pub mod render;
 pub mod scene;
 pub mod sitl;

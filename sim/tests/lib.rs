@@ -6,6 +6,8 @@ mod cli;
 mod flight;
 mod fly_mavlink;
 mod judge;
+mod live;
+mod pilot_input;
 mod sitl;
 mod swap;
 

@@ -73,6 +73,7 @@ impl<'w> DroneMdp<'w> {
             IndoorTask::PhotoThenRoom { box_index, room } => {
                 s.photo == Some(box_index) && self.room_at(s.cell) == Some(room)
             }
+            IndoorTask::AgentAtCell { cell } => s.cell == cell,
             IndoorTask::Primitive { .. } => false,
         }
     }

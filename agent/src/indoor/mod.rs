@@ -8,6 +8,7 @@ pub mod cell_text;
 pub mod command;
 pub mod floor;
 pub mod language;
+pub mod markers;
 pub mod mdp;
 pub mod planner;
 pub mod sequence;

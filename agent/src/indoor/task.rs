@@ -1,7 +1,7 @@
 //! What an indoor command asks for: a reward function (callable unit + argument, I-DRAGGN
 //! style) or a primitive action repeated a number of times.
 
-use crate::indoor::world::World;
+use crate::indoor::world::{Cell, World};
 use serde::{Deserialize, Serialize};
 
 /// The callable units of the drone corpus. Goal units are reward functions; the others are
@@ -155,6 +155,8 @@ pub enum IndoorTask {
     PhotoThenRoom { box_index: usize, room: usize },
     /// Run a primitive action `count` times (a photo runs once).
     Primitive { action: Action, count: u32 },
+    /// Reach one cell: a goal placed by hand (the desktop app's markers), never by language.
+    AgentAtCell { cell: Cell },
 }
 
 #[derive(Debug, thiserror::Error, PartialEq, Eq)]
@@ -236,6 +238,9 @@ impl IndoorTask {
                 "reward 1000 when the drone holds a photo of the {} box and is in the {} room; -1 per step",
                 world.boxes[*box_index].colour, world.rooms[*room].colour
             ),
+            Self::AgentAtCell { cell } => {
+                format!("reward 1000 when the drone is in cell {cell}; -1 per step")
+            }
             Self::Primitive { action: Action::TakePhoto, .. } => {
                 "primitive action: take a photo of what is below".to_string()
             }

@@ -631,7 +631,7 @@ pub fn judge(
         IndoorTask::PhotoInDrone { box_index } => (Some(box_index), None),
         IndoorTask::PhotoThenRoom { box_index, room } => (Some(box_index), Some(room)),
         IndoorTask::AgentInRoom { room } => (None, Some(room)),
-        IndoorTask::Primitive { .. } => (None, None),
+        IndoorTask::Primitive { .. } | IndoorTask::AgentAtCell { .. } => (None, None),
     };
     if let Some(b) = wanted_box {
         let colour = world.boxes[b].colour.as_str();
@@ -650,8 +650,10 @@ pub fn judge(
             return Err(format!("ended in the {at} room, not the {colour} room"));
         }
     }
-    if matches!(expected.task, IndoorTask::Primitive { .. })
-        && summary.final_cell != Some(expected.end_cell)
+    if matches!(
+        expected.task,
+        IndoorTask::Primitive { .. } | IndoorTask::AgentAtCell { .. }
+    ) && summary.final_cell != Some(expected.end_cell)
     {
         return Err(format!(
             "ended in cell {:?}, not the planned {}",

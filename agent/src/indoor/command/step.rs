@@ -211,7 +211,7 @@ pub fn goal_steps(task: &IndoorTask, world: &World) -> Option<Vec<Step>> {
         IndoorTask::AgentInRoom { room: r } => vec![room(r)],
         IndoorTask::PhotoInDrone { box_index } => vec![photo(box_index)],
         IndoorTask::PhotoThenRoom { box_index, room: r } => vec![photo(box_index), room(r)],
-        IndoorTask::Primitive { .. } => return None,
+        IndoorTask::Primitive { .. } | IndoorTask::AgentAtCell { .. } => return None,
     })
 }
 

@@ -24,6 +24,9 @@ pub enum BenchVerb {
     /// The city scene from an OSM extract: cold build, cached load, and drone-steps per
     /// second among its buildings beside the empty world's.
     City(city::CityArgs),
+    /// The desktop app's frames per second with the twin flying, panels on and off (needs a
+    /// display: `xvfb-run -s "-screen 0 1280x720x24" aerie bench app`).
+    App(crate::app_cli::BenchAppArgs),
 }
 
 #[derive(Args)]
@@ -64,6 +67,7 @@ pub fn run(verb: BenchVerb) -> anyhow::Result<()> {
         BenchVerb::Render(a) => render(a),
         BenchVerb::Mavlink(a) => crate::bench_mavlink::run(a),
         BenchVerb::City(a) => city::run(a),
+        BenchVerb::App(a) => crate::app_cli::bench(a),
     }
 }
 

@@ -1,6 +1,7 @@
 //! `aerie`: fly a plain-language command in the digital twin, or measure the twin.
 //! Each verb is a few lines over a library call in `aerie_sim`.
 
+mod app_cli;
 mod bench_cli;
 mod bench_mavlink;
 mod fly_city_cli;
@@ -32,6 +33,9 @@ enum Verb {
     Bench(bench_cli::BenchVerb),
     /// The twin as a PX4-like MAVLink vehicle, for ground stations and MavlinkVehicle.
     Sitl(sitl_cli::SitlArgs),
+    /// The interactive desktop simulation: a live window with a command box, markers and
+    /// direct control (built with the `window` feature).
+    App(Box<app_cli::AppArgs>),
 }
 
 fn main() -> std::process::ExitCode {
@@ -40,6 +44,7 @@ fn main() -> std::process::ExitCode {
         Verb::Bench(verb) => bench_cli::run(verb),
         Verb::RecordFrames(args) => record_cli::run(args),
         Verb::Sitl(args) => sitl_cli::run(args),
+        Verb::App(args) => app_cli::run(*args),
     };
     // One line that says what is wrong (with its causes), as `aerie-agent` does; no backtrace.
     match result {

@@ -1,0 +1,207 @@
+//! Markers placed by hand on the room's floor grid (the thesis's mixed-reality interface with
+//! a mouse): a left click on a free cell places one (a goal, or a photo to take there), a
+//! click on a marker selects it and dragging moves it, Delete removes the selected one; the
+//! panel orders them and flies them (or M). A click on a blocked cell or outside the room is
+//! refused there and then, with the reason, and nothing is placed.
+
+use super::scene::{to_room, Handles};
+use super::view::ViewRect;
+use super::Room;
+use crate::live::input::PilotInput;
+use aerie_agent::indoor::markers::{check_cell, Marker, MarkerKind};
+use aerie_agent::indoor::world::{Cell, World};
+use bevy::prelude::*;
+use bevy::window::PrimaryWindow;
+
+#[derive(Resource, Debug)]
+pub struct Markers {
+    pub list: Vec<Marker>,
+    /// What a new marker is.
+    pub kind: MarkerKind,
+    pub selected: Option<usize>,
+    dragging: Option<usize>,
+    /// Why the last click placed nothing.
+    pub refusal: Option<String>,
+    entities: Vec<Entity>,
+    drawn: Option<(Vec<Marker>, Option<usize>)>,
+}
+
+impl Default for Markers {
+    fn default() -> Self {
+        Self {
+            list: Vec::new(),
+            kind: MarkerKind::Goal,
+            selected: None,
+            dragging: None,
+            refusal: None,
+            entities: Vec::new(),
+            drawn: None,
+        }
+    }
+}
+
+impl Markers {
+    pub fn remove(&mut self, i: usize) {
+        if i < self.list.len() {
+            self.list.remove(i);
+            self.selected = None;
+            self.dragging = None;
+        }
+    }
+}
+
+/// The floor-grid cell under the cursor, at the first layer (where markers are placed).
+fn cell_under(camera: &Camera, at: &GlobalTransform, cursor: Vec2, world: &World) -> Option<Cell> {
+    let ray = camera.viewport_to_world(at, cursor).ok()?;
+    let origin = to_room(ray.origin);
+    let dir = to_room(*ray.direction);
+    let g = world.geometry;
+    let h = g.first_layer_altitude_m as f32;
+    if dir.z.abs() < 1e-6 {
+        return None;
+    }
+    let t = (h - origin.z) / dir.z;
+    if t <= 0.0 {
+        return None;
+    }
+    let p = origin + t * dir;
+    let side = g.cell_side_m as f32;
+    Some(Cell::new(
+        (p.x / side).floor() as i32,
+        (p.y / side).floor() as i32,
+        0,
+    ))
+}
+
+#[allow(clippy::too_many_arguments)]
+pub fn mouse(
+    buttons: Res<ButtonInput<MouseButton>>,
+    keys: Res<ButtonInput<KeyCode>>,
+    pilot: Res<PilotInput>,
+    window: Single<&Window, With<PrimaryWindow>>,
+    rect: Res<ViewRect>,
+    cameras: Query<(&Camera, &GlobalTransform)>,
+    handles: Res<Handles>,
+    room: Res<Room>,
+    mut markers: ResMut<Markers>,
+) {
+    if buttons.just_released(MouseButton::Left) {
+        markers.dragging = None;
+    }
+    if !pilot.keyboard_captured && keys.any_just_pressed([KeyCode::Delete, KeyCode::Backspace]) {
+        if let Some(i) = markers.selected {
+            markers.remove(i);
+        }
+    }
+    let Some(cursor) = window.cursor_position().filter(|c| rect.contains(*c)) else {
+        return;
+    };
+    let Ok((camera, at)) = cameras.get(handles.entities.chase_camera) else {
+        return;
+    };
+    let world = &room.0;
+    let Some(cell) = cell_under(camera, at, cursor, world) else {
+        return;
+    };
+    if buttons.just_pressed(MouseButton::Left) {
+        if let Some(i) = markers.list.iter().position(|m| m.cell == cell) {
+            markers.selected = Some(i);
+            markers.dragging = Some(i);
+            markers.refusal = None;
+            return;
+        }
+        match check_cell(world, cell) {
+            Ok(()) => {
+                let kind = markers.kind;
+                markers.list.push(Marker { cell, kind });
+                let i = markers.list.len() - 1;
+                super::sync::say(&format!("marker {}: {kind:?} at {cell}", i + 1));
+                markers.selected = Some(i);
+                markers.dragging = Some(i);
+                markers.refusal = None;
+            }
+            Err(e) => {
+                let why = format!("not placed: {e}");
+                super::sync::say(&format!("marker refused: {e}"));
+                markers.refusal = Some(why);
+            }
+        }
+        return;
+    }
+    if let Some(i) = markers
+        .dragging
+        .filter(|_| buttons.pressed(MouseButton::Left))
+    {
+        if markers.list.get(i).is_some_and(|m| m.cell != cell) {
+            match check_cell(world, cell) {
+                Ok(()) => {
+                    markers.list[i].cell = cell;
+                    markers.refusal = None;
+                }
+                Err(e) => markers.refusal = Some(format!("cannot move it there: {e}")),
+            }
+        }
+    }
+}
+
+/// Redraws the markers when they change: a cube over each cell, selected in white.
+pub fn draw(
+    mut commands: Commands,
+    mut markers: ResMut<Markers>,
+    handles: Res<Handles>,
+    room: Res<Room>,
+) {
+    let now = (markers.list.clone(), markers.selected);
+    if markers.drawn.as_ref() == Some(&now) {
+        return;
+    }
+    for e in std::mem::take(&mut markers.entities) {
+        commands.entity(e).despawn();
+    }
+    let world = &room.0;
+    let markers = &mut *markers;
+    for (i, m) in markers.list.iter().enumerate() {
+        let [x, y, z] = world.cell_centre_m(m.cell).map(|v| v as f32);
+        let material = if Some(i) == markers.selected {
+            handles.selected.clone()
+        } else if m.kind == MarkerKind::Photo {
+            handles.photo.clone()
+        } else {
+            handles.goal.clone()
+        };
+        let e = commands
+            .spawn((
+                Mesh3d(handles.cube.clone()),
+                MeshMaterial3d(material),
+                Transform::from_xyz(x, y, z).with_scale(Vec3::splat(0.16)),
+                ChildOf(handles.entities.root),
+            ))
+            .id();
+        markers.entities.push(e);
+    }
+    markers.drawn = Some(now);
+}
+
+/// M flies the markers, as the panel's button does.
+pub fn fly_key(
+    keys: Res<ButtonInput<KeyCode>>,
+    pilot: Res<PilotInput>,
+    markers: Res<Markers>,
+    twin: Res<super::Twin>,
+    room: Res<Room>,
+) {
+    if pilot.keyboard_captured || !keys.just_pressed(KeyCode::KeyM) || markers.list.is_empty() {
+        return;
+    }
+    fly(&markers, &twin, &room);
+}
+
+/// Sends the markers, in their order, as a mission.
+pub fn fly(markers: &Markers, twin: &super::Twin, room: &Room) {
+    super::sync::say(&format!("markers: flying {}", markers.list.len()));
+    let mission = crate::live::missions::marker_mission(room.0.clone(), markers.list.clone());
+    twin.0
+        .lock()
+        .expect("the twin")
+        .send(crate::live::Order::Fly(mission));
+}

@@ -1,0 +1,93 @@
+//! The room in the window: the same scene builder as the offscreen renderer and the replay,
+//! matte-shaded (lavapipe draws it several times faster than PBR with shadows), the main view
+//! through the chase camera (moved by `view`), and the forward camera drawing into an image
+//! for the onboard panel.
+
+use crate::scene::indoor::{self, SceneEntities, SceneOptions, Shading};
+use aerie_agent::indoor::world::World;
+use bevy::camera::{ImageRenderTarget, RenderTarget};
+use bevy::prelude::*;
+use bevy::window::WindowRef;
+use bevy_egui::PrimaryEguiContext;
+
+/// The onboard panel's size, in pixels.
+pub const ONBOARD_SIZE: [u32; 2] = [320, 240];
+
+/// What the other systems draw with.
+#[derive(Resource, Clone)]
+pub struct Handles {
+    pub entities: SceneEntities,
+    pub onboard: Handle<Image>,
+    pub cube: Handle<Mesh>,
+    pub route: Handle<StandardMaterial>,
+    pub goal: Handle<StandardMaterial>,
+    pub photo: Handle<StandardMaterial>,
+    pub selected: Handle<StandardMaterial>,
+}
+
+pub fn build(app_world: &mut bevy::prelude::World, world: &World) {
+    let opts = SceneOptions {
+        shadows: false,
+        msaa: false,
+        shading: Shading::Matte,
+    };
+    let entities = indoor::build(
+        app_world,
+        world,
+        RenderTarget::Window(WindowRef::Primary),
+        &opts,
+    );
+    let main = entities.chase_camera;
+    app_world
+        .get_mut::<Camera>(main)
+        .expect("the chase camera")
+        .is_active = true;
+    app_world.entity_mut(main).insert(PrimaryEguiContext);
+    let [w, h] = ONBOARD_SIZE;
+    let onboard = app_world
+        .resource_mut::<Assets<Image>>()
+        .add(indoor::render_target(w, h));
+    let forward = entities.forward_camera;
+    let mut camera = app_world
+        .get_mut::<Camera>(forward)
+        .expect("the forward camera");
+    camera.is_active = true;
+    // Drawn before the main view, into its own image.
+    camera.order = -1;
+    app_world
+        .entity_mut(forward)
+        .insert(RenderTarget::Image(ImageRenderTarget::from(
+            onboard.clone(),
+        )));
+    let cube = app_world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Cuboid::new(1.0, 1.0, 1.0));
+    let mut materials = app_world.resource_mut::<Assets<StandardMaterial>>();
+    let mut flat = |c: Color| {
+        materials.add(StandardMaterial {
+            base_color: c,
+            unlit: true,
+            ..default()
+        })
+    };
+    let handles = Handles {
+        entities,
+        onboard,
+        cube,
+        route: flat(Color::srgb(1.0, 0.85, 0.1)),
+        goal: flat(Color::srgb(0.1, 0.8, 0.9)),
+        photo: flat(Color::srgb(0.9, 0.2, 0.8)),
+        selected: flat(Color::WHITE),
+    };
+    app_world.insert_resource(handles);
+}
+
+/// A room-frame point in bevy's world (the scene's root turns z-up into y-up).
+pub fn to_bevy(p: [f64; 3]) -> Vec3 {
+    crate::scene::indoor::room_to_bevy() * Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32)
+}
+
+/// A bevy-world point in the room frame.
+pub fn to_room(p: Vec3) -> Vec3 {
+    crate::scene::indoor::room_to_bevy().inverse() * p
+}

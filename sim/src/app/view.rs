@@ -1,0 +1,124 @@
+//! The main view: an orbit camera around a point of the room (right-drag turns, middle-drag
+//! or shift + right-drag pans, the wheel zooms), or the chase view behind the drone (C, or
+//! the panel's switch). Our own ~80 lines rather than bevy_panorbit_camera: the camera lives in
+//! the room frame under the scene's root, and the mouse must leave the egui panels alone.
+
+use super::Room;
+use crate::live::input::PilotInput;
+use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll, MouseScrollUnit};
+use bevy::prelude::*;
+use bevy::window::PrimaryWindow;
+use bevy_egui::egui;
+
+#[derive(Resource, Debug, Clone)]
+pub struct Orbit {
+    /// The point looked at, room frame (metres, z up).
+    pub target: Vec3,
+    /// Around the vertical, from +x (radians).
+    pub yaw: f32,
+    /// Above the horizontal (radians).
+    pub pitch: f32,
+    pub distance: f32,
+    /// The chase view instead of the orbit.
+    pub chase: bool,
+    ready: bool,
+}
+
+impl Default for Orbit {
+    fn default() -> Self {
+        Self {
+            target: Vec3::ZERO,
+            yaw: -std::f32::consts::FRAC_PI_2,
+            pitch: 1.2,
+            distance: 6.0,
+            chase: false,
+            ready: false,
+        }
+    }
+}
+
+impl Orbit {
+    /// The camera's pose in the room frame.
+    pub fn transform(&self) -> Transform {
+        let (sp, cp) = self.pitch.sin_cos();
+        let (sy, cy) = self.yaw.sin_cos();
+        let eye = self.target + self.distance * Vec3::new(cp * cy, cp * sy, sp);
+        Transform::from_translation(eye).looking_at(self.target, Vec3::Z)
+    }
+}
+
+/// The part of the window the 3D view shows, not under a panel (egui points), set by the
+/// panels each frame; the mouse only steers the view and places markers there.
+#[derive(Resource, Default, Debug, Clone, Copy)]
+pub struct ViewRect(pub Option<egui::Rect>);
+
+impl ViewRect {
+    pub fn contains(&self, cursor: Vec2) -> bool {
+        self.0
+            .is_some_and(|r| r.contains(egui::pos2(cursor.x, cursor.y)))
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+pub fn orbit_controls(
+    buttons: Res<ButtonInput<MouseButton>>,
+    keys: Res<ButtonInput<KeyCode>>,
+    motion: Res<AccumulatedMouseMotion>,
+    scroll: Res<AccumulatedMouseScroll>,
+    pilot: Res<PilotInput>,
+    window: Single<&Window, With<PrimaryWindow>>,
+    rect: Res<ViewRect>,
+    room: Res<Room>,
+    mut orbit: ResMut<Orbit>,
+) {
+    if !orbit.ready {
+        let w = &room.0;
+        let s = w.geometry.cell_side_m as f32;
+        let (x, y) = (w.size.x as f32 * s, w.size.y as f32 * s);
+        orbit.target = Vec3::new(x / 2.0, y / 2.0, 0.3);
+        orbit.distance = 1.3 * x.max(y) + 1.0;
+        orbit.ready = true;
+    }
+    if !pilot.keyboard_captured && keys.just_pressed(KeyCode::KeyC) {
+        orbit.chase = !orbit.chase;
+    }
+    let over_view = window.cursor_position().is_some_and(|c| rect.contains(c));
+    if !over_view {
+        return;
+    }
+    let d = motion.delta;
+    let shift = keys.any_pressed([KeyCode::ShiftLeft, KeyCode::ShiftRight]);
+    let pan =
+        buttons.pressed(MouseButton::Middle) || (shift && buttons.pressed(MouseButton::Right));
+    if pan {
+        let t = orbit.transform();
+        let k = orbit.distance * 0.002;
+        let right = t.right().as_vec3();
+        let ahead = Vec3::new(-orbit.yaw.cos(), -orbit.yaw.sin(), 0.0);
+        orbit.target += (-right * d.x + ahead * d.y) * k;
+    } else if buttons.pressed(MouseButton::Right) {
+        orbit.yaw -= d.x * 0.01;
+        orbit.pitch = (orbit.pitch + d.y * 0.01).clamp(0.1, 1.55);
+    }
+    let lines = match scroll.unit {
+        MouseScrollUnit::Line => scroll.delta.y,
+        MouseScrollUnit::Pixel => scroll.delta.y / 40.0,
+    };
+    if lines != 0.0 {
+        orbit.distance = (orbit.distance * (1.0 - 0.1 * lines)).clamp(0.5, 500.0);
+    }
+}
+
+/// The orbit's pose onto the main camera, after the drone (and the chase pose) were placed.
+pub fn place_cameras(
+    orbit: Res<Orbit>,
+    handles: Res<super::scene::Handles>,
+    mut transforms: Query<&mut Transform>,
+) {
+    if orbit.chase {
+        return;
+    }
+    if let Ok(mut t) = transforms.get_mut(handles.entities.chase_camera) {
+        *t = orbit.transform();
+    }
+}

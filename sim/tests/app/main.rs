@@ -1,0 +1,331 @@
+//! The desktop app in a real X window (Xvfb, drawn by lavapipe), driven from outside as a
+//! person would: real key presses, typing and clicks through the X server (xdotool), and a
+//! screenshot of the screen (ImageMagick's `import`). One session, in order: the launch
+//! screenshot (the room and the command box, by pixels), a typed command flown to its room,
+//! keys that move the drone the way they say, a marker placed by a click and flown to, and a
+//! click outside the room refused. Built only with `--features window`; needs `Xvfb`,
+//! `xdotool` and `import` (scripts/setup.sh installs them).
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc::{self, Receiver};
+use std::time::{Duration, Instant};
+
+/// A virtual X display, closed on drop.
+struct Display {
+    server: Child,
+    name: String,
+}
+
+impl Display {
+    fn start() -> Display {
+        // A display number no other test run on this machine is likely to hold.
+        for n in (90 + std::process::id() % 50)..200 {
+            if Path::new(&format!("/tmp/.X11-unix/X{n}")).exists() {
+                continue;
+            }
+            let server = Command::new("Xvfb")
+                .args([
+                    &format!(":{n}"),
+                    "-screen",
+                    "0",
+                    "1280x720x24",
+                    "-nolisten",
+                    "tcp",
+                ])
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .spawn()
+                .expect("Xvfb (Debian xvfb; scripts/setup.sh installs it)");
+            let socket = format!("/tmp/.X11-unix/X{n}");
+            let until = Instant::now() + Duration::from_secs(10);
+            while !Path::new(&socket).exists() && Instant::now() < until {
+                std::thread::sleep(Duration::from_millis(50));
+            }
+            assert!(Path::new(&socket).exists(), "Xvfb :{n} did not start");
+            return Display {
+                server,
+                name: format!(":{n}"),
+            };
+        }
+        panic!("no free X display number");
+    }
+
+    fn tool(&self, program: &str, args: &[&str]) -> String {
+        let out = Command::new(program)
+            .args(args)
+            .env("DISPLAY", &self.name)
+            .output()
+            .unwrap_or_else(|e| panic!("{program}: {e}"));
+        assert!(
+            out.status.success(),
+            "{program} {args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    }
+
+    fn xdotool(&self, args: &[&str]) -> String {
+        self.tool("xdotool", args)
+    }
+}
+
+impl Drop for Display {
+    fn drop(&mut self) {
+        let _ = self.server.kill();
+        let _ = self.server.wait();
+    }
+}
+
+/// The app, its stdout read line by line on a thread.
+struct App {
+    child: Child,
+    lines: Receiver<String>,
+    seen: Vec<String>,
+}
+
+impl App {
+    fn start(display: &Display) -> App {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_aerie"))
+            .args(["app", "--trace"])
+            .env("DISPLAY", &display.name)
+            .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+            .env_remove("WAYLAND_DISPLAY")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .expect("the aerie binary");
+        let stdout = child.stdout.take().expect("stdout");
+        let (tx, rx) = mpsc::channel();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+                if tx.send(line).is_err() {
+                    break;
+                }
+            }
+        });
+        App {
+            child,
+            lines: rx,
+            seen: Vec::new(),
+        }
+    }
+
+    /// The first line from now on that starts with `prefix`.
+    fn wait_for(&mut self, prefix: &str, timeout: Duration) -> String {
+        let until = Instant::now() + timeout;
+        loop {
+            let left = until.saturating_duration_since(Instant::now());
+            match self.lines.recv_timeout(left) {
+                Ok(line) => {
+                    self.seen.push(line.clone());
+                    if line.starts_with(prefix) {
+                        return line;
+                    }
+                }
+                Err(_) => panic!(
+                    "no line starting {prefix:?} within {timeout:?}; the last lines:\n{}",
+                    self.seen[self.seen.len().saturating_sub(15)..].join("\n")
+                ),
+            }
+        }
+    }
+
+    /// The drone's latest true state line: (time, [x, y, z], yaw, mode).
+    fn state(&mut self) -> (f64, [f64; 3], f64, String) {
+        let line = self.wait_for("state:", Duration::from_secs(10));
+        let w: Vec<&str> = line.split_whitespace().collect();
+        let f = |i: usize| w[i].parse::<f64>().unwrap_or_else(|_| panic!("{line}"));
+        (f(2), [f(4), f(5), f(6)], f(8), w[w.len() - 1].to_string())
+    }
+
+    /// Waits until a state line says the drone has stopped (`mode` and speed from two lines).
+    fn settle(&mut self, seconds: f64) -> (f64, [f64; 3], f64, String) {
+        let start = self.state().0;
+        loop {
+            let s = self.state();
+            if s.0 >= start + seconds {
+                return s;
+            }
+        }
+    }
+}
+
+impl Drop for App {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn screenshot(display: &Display, path: &Path) -> image::RgbaImage {
+    display.tool("import", &["-window", "root", path.to_str().unwrap()]);
+    image::open(path).expect("the screenshot").to_rgba8()
+}
+
+/// Pixels of a region whose colour is near `rgb`.
+fn share_near(img: &image::RgbaImage, region: [u32; 4], rgb: [u8; 3], tol: i32) -> f64 {
+    let [x0, y0, x1, y1] = region;
+    let mut n = 0;
+    let mut near = 0;
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let p = img.get_pixel(x, y);
+            n += 1;
+            if (0..3).all(|i| (i32::from(p[i]) - i32::from(rgb[i])).abs() <= tol) {
+                near += 1;
+            }
+        }
+    }
+    f64::from(near) / f64::from(n.max(1))
+}
+
+/// The room's floor shows its three rooms' tints in the middle of the window.
+fn room_tints(img: &image::RgbaImage) -> [usize; 3] {
+    let mut counts = [0; 3];
+    for y in 80..560 {
+        for x in 360..930 {
+            let p = img.get_pixel(x, y);
+            let (r, g, b) = (i32::from(p[0]), i32::from(p[1]), i32::from(p[2]));
+            if r > g + 25 && r > b + 25 {
+                counts[0] += 1;
+            } else if g > r + 25 && g > b + 15 {
+                counts[1] += 1;
+            } else if b > r + 25 && b > g + 15 {
+                counts[2] += 1;
+            }
+        }
+    }
+    counts
+}
+
+fn cell_pixel(app: &App, cell: &str) -> (String, String) {
+    let line = app
+        .seen
+        .iter()
+        .find(|l| l.starts_with(&format!("cell {cell} at pixel")))
+        .unwrap_or_else(|| panic!("the app did not say where {cell} is"));
+    let inside = line.split("pixel (").nth(1).unwrap().trim_end_matches(')');
+    let (x, y) = inside.split_once(", ").unwrap();
+    (x.to_string(), y.to_string())
+}
+
+#[test]
+fn the_desktop_app_launches_flies_a_typed_command_keys_and_a_clicked_marker() {
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("app-test");
+    std::fs::create_dir_all(&out).unwrap();
+    let display = Display::start();
+    let mut app = App::start(&display);
+    app.wait_for("ready", Duration::from_secs(120));
+    let window = display
+        .xdotool(&["search", "--sync", "--name", "aerie"])
+        .lines()
+        .next()
+        .expect("the app's window")
+        .to_string();
+    display.xdotool(&["windowfocus", "--sync", &window]);
+    // Wait for the cell positions (printed right after "ready").
+    app.wait_for("state:", Duration::from_secs(10));
+
+    // Launch: the room (its three tinted rooms) and the command box (egui's dark text field
+    // inside the lighter left panel).
+    // The first frames may still be on their way to the X server: look until they are there.
+    let until = Instant::now() + Duration::from_secs(30);
+    let (shot, tints) = loop {
+        let shot = screenshot(&display, &out.join("launch.png"));
+        let tints = room_tints(&shot);
+        let ring = share_near(&shot, [12, 26, 325, 27], [192, 222, 255], 12);
+        if (tints.iter().all(|&n| n > 500) && ring > 0.8) || Instant::now() > until {
+            break (shot, tints);
+        }
+        std::thread::sleep(Duration::from_millis(500));
+    };
+    assert!(
+        tints.iter().all(|&n| n > 500),
+        "room tints {tints:?}: the room is not drawn"
+    );
+    let panel = share_near(&shot, [0, 200, 330, 700], [27, 27, 27], 6);
+    assert!(panel > 0.5, "the left panel covers {panel} of its area");
+    let field = share_near(&shot, [12, 28, 325, 43], [10, 10, 10], 6);
+    assert!(field > 0.6, "the command box covers {field} of its strip");
+    // egui rings the field that has the keyboard: the command box, from the start.
+    let ring = share_near(&shot, [12, 26, 325, 27], [192, 222, 255], 12);
+    assert!(
+        ring > 0.8,
+        "the command box's focus ring covers {ring} of its top edge"
+    );
+
+    // Language: the box has the keyboard from the start.
+    display.xdotool(&["type", "--delay", "30", "go to the green room"]);
+    display.xdotool(&["key", "Return"]);
+    assert_eq!(
+        app.wait_for("grounded:", Duration::from_secs(20)),
+        "grounded: room green"
+    );
+    let moving = app.wait_for("moving:", Duration::from_secs(20));
+    assert_eq!(
+        app.wait_for("flight:", Duration::from_secs(120)),
+        "flight: go to the green room"
+    );
+    assert_eq!(
+        app.wait_for("result:", Duration::from_secs(5)),
+        "result: success"
+    );
+    eprintln!("{moving}");
+
+    // Keys: Escape hands them back to the drone; T takes off, S flies back, R climbs, L lands.
+    display.xdotool(&["key", "Escape"]);
+    display.xdotool(&["key", "t"]);
+    let (_, up, yaw, _) = app.settle(4.0);
+    assert!(up[2] > 0.3, "take-off left the drone at {up:?}");
+    let hold = |key: &str, seconds: &str| {
+        display.xdotool(&["keydown", key]);
+        std::thread::sleep(Duration::from_secs_f64(seconds.parse().unwrap()));
+        display.xdotool(&["keyup", key]);
+    };
+    // Back (S), not forward: the green room's wall with the blue room is just ahead.
+    hold("s", "1.0");
+    let (_, fwd, _, mode) = app.settle(1.5);
+    let along = (fwd[0] - up[0]) * yaw.cos() + (fwd[1] - up[1]) * yaw.sin();
+    assert!(
+        along < -0.15,
+        "S moved {along} m along the heading ({up:?} -> {fwd:?})"
+    );
+    assert_eq!(mode, "Direct");
+    hold("r", "0.8");
+    let (_, higher, ..) = app.settle(1.5);
+    assert!(
+        higher[2] > fwd[2] + 0.1,
+        "R climbed from {fwd:?} to {higher:?}"
+    );
+    display.xdotool(&["key", "l"]);
+    let (_, landed, ..) = app.settle(5.0);
+    assert!(landed[2] < 0.1, "L left the drone at {landed:?}");
+
+    // Markers: a click outside the room is refused; a click on a free cell places a marker,
+    // and M flies to it.
+    let (x, y) = cell_pixel(&app, "(-1, 1, 0)");
+    display.xdotool(&["mousemove", "--window", &window, &x, &y, "click", "1"]);
+    let refused = app.wait_for("marker refused:", Duration::from_secs(10));
+    assert!(refused.contains("outside the room"), "{refused}");
+    let (x, y) = cell_pixel(&app, "(3, 0, 0)");
+    display.xdotool(&["mousemove", "--window", &window, &x, &y, "click", "1"]);
+    let placed = app.wait_for("marker 1:", Duration::from_secs(10));
+    assert_eq!(placed, "marker 1: Goal at (3, 0, 0)");
+    display.xdotool(&["key", "m"]);
+    assert_eq!(
+        app.wait_for("flight:", Duration::from_secs(120)),
+        "flight: 1 marker"
+    );
+    assert_eq!(
+        app.wait_for("result:", Duration::from_secs(5)),
+        "result: success"
+    );
+    let (_, end, ..) = app.settle(0.5);
+    assert_eq!(
+        ((end[0] / 0.5).floor(), (end[1] / 0.5).floor()),
+        (3.0, 0.0),
+        "{end:?}"
+    );
+}
