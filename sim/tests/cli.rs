@@ -132,3 +132,33 @@ fn fly_over_mavlink_refuses_twin_only_flags_and_a_bad_vehicle_by_name() {
         );
     }
 }
+
+/// `aerie app` without a display says so and points at the headless tools (a build without
+/// the window says how to build it); bad arguments are named; nothing opens or flies.
+#[test]
+fn app_without_a_display_or_with_bad_arguments_says_why_and_opens_nothing() {
+    let app = |args: &[&str]| {
+        let o = Command::new(env!("CARGO_BIN_EXE_aerie"))
+            .arg("app")
+            .args(args)
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .unwrap();
+        assert!(!o.status.success(), "{args:?} succeeded");
+        assert!(!String::from_utf8_lossy(&o.stdout).contains("result:"));
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let err = app(&[]);
+    if cfg!(feature = "window") {
+        assert!(
+            err.contains("no display") && err.contains("--headless"),
+            "{err}"
+        );
+    } else {
+        assert!(err.contains("--features window"), "{err}");
+    }
+    assert!(app(&["--size", "big"]).contains("WIDTHxHEIGHT"));
+    assert!(app(&["--vehicle", "kite"]).contains("expected `twin` or `mavlink:ADDR`"));
+    assert!(app(&["--world", "/no/such/world.ron"]).contains("world.ron"));
+}

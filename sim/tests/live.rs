@@ -9,29 +9,33 @@ use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::vehicle::VehicleState;
 use aerie_sim::live::missions::{command_mission, marker_mission};
 use aerie_sim::live::{
-    Event, Keys, LiveConfig, LiveTwin, LiveVehicle, Mode, Order, Stick, VirtualClock,
+    Event, Keys, LiveConfig, LiveTwin, LiveVehicle, Mode, Order, ScaledClock, Stick, VirtualClock,
 };
 use aerie_sim::SimVehicle;
 use std::time::Duration;
 
-/// A twin on a clock that never sleeps. It runs far faster than this thread sends sticks, so
-/// a stick heard is held for `stick_timeout` of twin time: long, except where the timeout is
-/// what is tested.
-fn twin_with(world: &World, stick_timeout: Duration) -> LiveTwin {
+/// A twin on a clock that never sleeps, for missions (nothing to keep up with).
+fn twin(world: &World) -> LiveTwin {
+    twin_on(world, Box::new(VirtualClock::default()))
+}
+
+/// A twin paced to a clock 20 times the wall's, for the sticks: this thread sends them every
+/// millisecond (0.02 s of twin time), so they are held while they should be and a silence is
+/// the twin's 0.5 s timeout, as in the app.
+fn piloted(world: &World) -> LiveTwin {
+    twin_on(world, Box::new(ScaledClock::new(20.0)))
+}
+
+fn twin_on(world: &World, clock: Box<dyn aerie_sim::live::Clock>) -> LiveTwin {
     let w = world.clone();
     let altitude = world.cell_centre_m(world.start)[2];
-    let mut cfg = LiveConfig::indoor(altitude, 2.0);
-    cfg.stick_timeout = stick_timeout;
+    let cfg = LiveConfig::indoor(altitude, 2.0);
     LiveTwin::start(
         Box::new(move || Ok(Box::new(SimVehicle::new(&w, w.start, 7)) as Box<dyn LiveVehicle>)),
-        Box::new(VirtualClock::default()),
+        clock,
         cfg,
     )
     .unwrap()
-}
-
-fn twin(world: &World) -> LiveTwin {
-    twin_with(world, Duration::from_secs(3600))
 }
 
 /// Events until a mission finishes (the twin runs as fast as it can on a virtual clock).
@@ -100,7 +104,7 @@ fn a_command_is_flown_from_where_the_drone_is_and_judged_from_ground_truth() {
 #[test]
 fn the_pilot_takes_over_mid_mission_where_the_drone_is_and_it_holds() {
     let world = World::demo_room();
-    let t = twin(&world);
+    let t = piloted(&world);
     t.send(Order::Fly(command_mission(
         world.clone(),
         "go to the green room".into(),
@@ -138,7 +142,7 @@ fn the_pilot_takes_over_mid_mission_where_the_drone_is_and_it_holds() {
 #[test]
 fn keys_fly_the_drone_the_way_they_say() {
     let world = World::demo_room();
-    let t = twin(&world);
+    let t = piloted(&world);
     let up = take_off(&t);
     assert!(up.position_m[2] > 0.3, "{up:?}");
     let yaw = up.attitude_rad[2];
@@ -180,14 +184,15 @@ fn keys_fly_the_drone_the_way_they_say() {
         -(d[0] * right_of[0] + d[1] * right_of[1]) > 0.2,
         "left moved {d:?}"
     );
+    // Up, not down: the drone flies a layer above the setpoint's floor, with less room below.
     let (d, ..) = go(
         Keys {
-            down: true,
+            up: true,
             ..Keys::default()
         },
         0.5,
     );
-    assert!(d[2] < -0.1, "down moved {d:?}");
+    assert!(d[2] > 0.1, "up moved {d:?}");
     let (_, before, after) = go(
         Keys {
             yaw_left: true,
@@ -205,7 +210,7 @@ fn keys_fly_the_drone_the_way_they_say() {
 #[test]
 fn a_stick_that_falls_silent_reads_as_centred_and_the_drone_holds() {
     let world = World::demo_room();
-    let t = twin_with(&world, Duration::from_millis(500));
+    let t = piloted(&world);
     let up = take_off(&t);
     // Full forward once, then nothing more: a gamepad unplugged mid-flight.
     t.send(Order::Stick(Stick {
@@ -275,7 +280,7 @@ fn markers_are_flown_in_order_with_a_photo_where_asked_and_judged_from_ground_tr
 #[test]
 fn the_emergency_stop_cuts_the_motors_in_the_air() {
     let world = World::demo_room();
-    let t = twin(&world);
+    let t = piloted(&world);
     let up = take_off(&t);
     assert!(!up.on_ground);
     t.send(Order::EmergencyStop);

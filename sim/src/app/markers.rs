@@ -12,6 +12,7 @@ use aerie_agent::indoor::markers::{check_cell, Marker, MarkerKind};
 use aerie_agent::indoor::world::{Cell, World};
 use bevy::prelude::*;
 use bevy::window::PrimaryWindow;
+use bevy_egui::input::EguiWantsInput;
 
 #[derive(Resource, Debug)]
 pub struct Markers {
@@ -83,6 +84,7 @@ pub fn mouse(
     cameras: Query<(&Camera, &GlobalTransform)>,
     handles: Res<Handles>,
     room: Res<Room>,
+    egui_wants: Option<Res<EguiWantsInput>>,
     mut markers: ResMut<Markers>,
 ) {
     if buttons.just_released(MouseButton::Left) {
@@ -96,6 +98,13 @@ pub fn mouse(
     let Some(cursor) = window.cursor_position().filter(|c| rect.contains(*c)) else {
         return;
     };
+    // A click on a dialog over the view is the dialog's.
+    if egui_wants
+        .as_ref()
+        .is_some_and(|w| w.is_pointer_over_area())
+    {
+        return;
+    }
     let Ok((camera, at)) = cameras.get(handles.entities.chase_camera) else {
         return;
     };

@@ -19,8 +19,11 @@ mod sync;
 mod view;
 
 use crate::live::input::{read_pilot_input, PilotInput};
+use crate::live::twin::{BuildVehicle, Telemetered};
 use crate::live::{LiveConfig, LiveTwin, LiveVehicle, WallClock};
 use crate::render::{LazyCamera, RenderConfig};
+use crate::vehicle::OnboardCamera;
+use crate::verbs::fly_mavlink::MavlinkFlyRequest;
 use crate::SimVehicle;
 use aerie_agent::indoor::command::CommandReader;
 use aerie_agent::indoor::language::Grounder;
@@ -30,9 +33,21 @@ use bevy::window::{PresentMode, WindowResolution};
 use bevy_egui::{EguiGlobalSettings, EguiPlugin, EguiPrimaryContextPass};
 use std::sync::Mutex;
 
+/// What flies.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum VehicleChoice {
+    /// The digital twin, live.
+    Twin,
+    /// A MAVLink autopilot at this address (a real drone, or `aerie sitl`), judged from its
+    /// telemetry; its local origin is the start cell's centre on the floor, as for
+    /// `aerie fly --vehicle mavlink:ADDR`.
+    Mavlink(String),
+}
+
 /// What `aerie app` opens.
 pub struct AppOptions {
     pub world: World,
+    pub vehicle: VehicleChoice,
     pub start: Cell,
     pub seed: u64,
     pub width: u32,
@@ -97,13 +112,28 @@ pub fn run(opts: AppOptions) -> Result<(), String> {
     let g = world.geometry;
     let ceiling = g.first_layer_altitude_m + (world.size.z as f64 - 0.5) * g.layer_height_m;
     let (w, start, seed) = (world.clone(), opts.start, opts.seed);
-    let twin = LiveTwin::start(
-        Box::new(move || {
-            // The photo camera renders offscreen on the twin's thread, as `aerie fly` does.
-            let camera = LazyCamera::new(w.clone(), RenderConfig::default());
-            let v = SimVehicle::new(&w, start, seed).with_camera(Box::new(camera));
+    let build: BuildVehicle = match opts.vehicle.clone() {
+        VehicleChoice::Mavlink(address) => Box::new(move || {
+            let req =
+                MavlinkFlyRequest::new(w.clone(), start, String::new(), seed, address.clone());
+            let v = Telemetered::connect(&address, req.config)?;
             Ok(Box::new(v) as Box<dyn LiveVehicle>)
         }),
+        VehicleChoice::Twin => Box::new(move || {
+            // The photo camera renders offscreen on the twin's thread, as `aerie fly` does.
+            let mut camera = LazyCamera::new(w.clone(), RenderConfig::default());
+            // Its renderer starts on the first photo; started here, before the twin keeps
+            // time, so that the first photo of a flight does not stall it.
+            let v = SimVehicle::new(&w, start, seed);
+            camera
+                .capture(&v.body_state())
+                .map_err(|e| format!("the photo camera: {e}"))?;
+            let v = v.with_camera(Box::new(camera));
+            Ok(Box::new(v) as Box<dyn LiveVehicle>)
+        }),
+    };
+    let twin = LiveTwin::start(
+        build,
         Box::new(WallClock::new()),
         LiveConfig::indoor(altitude, ceiling),
     )?;
@@ -111,7 +141,10 @@ pub fn run(opts: AppOptions) -> Result<(), String> {
     let mut app = App::new();
     app.add_plugins(DefaultPlugins.set(WindowPlugin {
         primary_window: Some(Window {
-            title: format!("aerie — {}", world.name),
+            title: match &opts.vehicle {
+                VehicleChoice::Twin => format!("aerie — {} (twin)", world.name),
+                VehicleChoice::Mavlink(a) => format!("aerie — {} (mavlink:{a})", world.name),
+            },
             resolution: WindowResolution::new(opts.width, opts.height),
             // Frames as fast as they come: the bench measures them, and the twin is paced
             // on its own thread anyway.
@@ -149,6 +182,7 @@ pub fn run(opts: AppOptions) -> Result<(), String> {
             (panel::capture_keyboard, read_pilot_input, sync::send_pilot).chain(),
             view::orbit_controls,
             view::place_cameras.after(sync::pull_twin),
+            view::fit_viewport,
             markers::mouse,
             markers::draw,
             markers::fly_key,

@@ -277,6 +277,7 @@ pub fn panels(
             });
             let mut swap: Option<(usize, usize)> = None;
             let mut delete: Option<usize> = None;
+            let mut select: Option<usize> = None;
             let n = markers.list.len();
             for (i, m) in markers.list.iter().enumerate() {
                 p.horizontal(|h| {
@@ -287,19 +288,17 @@ pub fn panels(
                     let text = format!("{}. {kind} at {}", i + 1, m.cell);
                     let selected = markers.selected == Some(i);
                     if h.selectable_label(selected, text).clicked() {
-                        swap = None;
+                        select = Some(i);
                     }
-                    if h.add_enabled(i > 0, egui::Button::new("\u{2191}"))
-                        .clicked()
-                    {
+                    if h.add_enabled(i > 0, egui::Button::new("up")).clicked() {
                         swap = Some((i, i - 1));
                     }
-                    if h.add_enabled(i + 1 < n, egui::Button::new("\u{2193}"))
+                    if h.add_enabled(i + 1 < n, egui::Button::new("down"))
                         .clicked()
                     {
                         swap = Some((i, i + 1));
                     }
-                    if h.button("\u{2715}").clicked() {
+                    if h.button("delete").clicked() {
                         delete = Some(i);
                     }
                 });
@@ -307,6 +306,9 @@ pub fn panels(
             if let Some((a, b)) = swap {
                 markers.list.swap(a, b);
                 markers.selected = Some(b);
+            }
+            if let Some(i) = select {
+                markers.selected = Some(i);
             }
             if let Some(i) = delete {
                 markers.remove(i);

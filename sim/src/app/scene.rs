@@ -42,7 +42,19 @@ pub fn build(app_world: &mut bevy::prelude::World, world: &World) {
         .get_mut::<Camera>(main)
         .expect("the chase camera")
         .is_active = true;
-    app_world.entity_mut(main).insert(PrimaryEguiContext);
+    // The panels draw through a camera of their own over the whole window, so that the room's
+    // camera can draw only the part the panels leave (`panel::panels` sets its viewport): on a
+    // CPU renderer the pixels under the panels would cost as much as the ones seen.
+    app_world.spawn((
+        Camera2d,
+        Camera {
+            order: 10,
+            clear_color: ClearColorConfig::None,
+            ..default()
+        },
+        RenderTarget::Window(WindowRef::Primary),
+        PrimaryEguiContext,
+    ));
     let [w, h] = ONBOARD_SIZE;
     let onboard = app_world
         .resource_mut::<Assets<Image>>()

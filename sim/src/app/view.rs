@@ -9,6 +9,7 @@ use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll, MouseSc
 use bevy::prelude::*;
 use bevy::window::PrimaryWindow;
 use bevy_egui::egui;
+use bevy_egui::input::EguiWantsInput;
 
 #[derive(Resource, Debug, Clone)]
 pub struct Orbit {
@@ -59,6 +60,36 @@ impl ViewRect {
     }
 }
 
+/// The main camera draws only the view's rectangle (the panels cover the rest).
+pub fn fit_viewport(
+    rect: Res<ViewRect>,
+    window: Single<&Window, With<PrimaryWindow>>,
+    handles: Res<super::scene::Handles>,
+    mut cameras: Query<&mut Camera>,
+) {
+    let Some(r) = rect.0 else { return };
+    let scale = window.scale_factor();
+    let size = window.physical_size();
+    let x0 = ((r.min.x * scale).round().max(0.0) as u32).min(size.x.saturating_sub(1));
+    let y0 = ((r.min.y * scale).round().max(0.0) as u32).min(size.y.saturating_sub(1));
+    let x1 = ((r.max.x * scale).round() as u32).clamp(x0 + 1, size.x.max(x0 + 1));
+    let y1 = ((r.max.y * scale).round() as u32).clamp(y0 + 1, size.y.max(y0 + 1));
+    let viewport = bevy::camera::Viewport {
+        physical_position: UVec2::new(x0, y0),
+        physical_size: UVec2::new(x1 - x0, y1 - y0),
+        ..default()
+    };
+    if let Ok(mut camera) = cameras.get_mut(handles.entities.chase_camera) {
+        let same = camera.viewport.as_ref().is_some_and(|v| {
+            v.physical_position == viewport.physical_position
+                && v.physical_size == viewport.physical_size
+        });
+        if !same {
+            camera.viewport = Some(viewport);
+        }
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 pub fn orbit_controls(
     buttons: Res<ButtonInput<MouseButton>>,
@@ -69,6 +100,7 @@ pub fn orbit_controls(
     window: Single<&Window, With<PrimaryWindow>>,
     rect: Res<ViewRect>,
     room: Res<Room>,
+    egui_wants: Option<Res<EguiWantsInput>>,
     mut orbit: ResMut<Orbit>,
 ) {
     if !orbit.ready {
@@ -83,7 +115,8 @@ pub fn orbit_controls(
         orbit.chase = !orbit.chase;
     }
     let over_view = window.cursor_position().is_some_and(|c| rect.contains(c));
-    if !over_view {
+    let over_dialog = egui_wants.is_some_and(|w| w.is_pointer_over_area());
+    if !over_view || over_dialog {
         return;
     }
     let d = motion.delta;

@@ -162,7 +162,10 @@ impl DirectPilot {
     /// Moves the setpoint for `dt_s` of `stick`; returns it.
     pub fn step(&mut self, stick: Stick, state: &VehicleState, dt_s: f64, cfg: &DirectConfig) {
         let s = stick.clamped();
-        self.yaw_rad = wrap(self.yaw_rad + s.yaw_left * cfg.yaw_rad_s * dt_s);
+        // Wrapped only when it turns, so a heading held is held exactly.
+        if s.yaw_left != 0.0 {
+            self.yaw_rad = wrap(self.yaw_rad + s.yaw_left * cfg.yaw_rad_s * dt_s);
+        }
         // The drone's frame: forward along its heading, right 90 degrees clockwise of it.
         let (sin, cos) = self.yaw_rad.sin_cos();
         let v = cfg.horizontal_m_s * dt_s;

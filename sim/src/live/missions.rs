@@ -4,7 +4,7 @@
 //! placed by hand.
 
 use super::twin::{Flying, Mission};
-use crate::verbs::fly::{fill_ground_truth, steps_mission, Summary, Truth};
+use crate::verbs::fly::{fill_ground_truth, steps_mission, Summary};
 use aerie_agent::executive::{Execution, Executive, ExecutiveConfig};
 use aerie_agent::indoor::command::Step;
 use aerie_agent::indoor::markers::{plan_markers, Marker, MarkerKind, MarkerPlan};
@@ -41,10 +41,7 @@ fn fly_plan(
     let execution = Executive::new(ExecutiveConfig::default())
         .execute(plan, altitude, vehicle, &mut |_| {})
         .map_err(|e| format!("stopped: {e}"))?;
-    let truth = vehicle
-        .truth_track()
-        .ok_or("this vehicle has no ground truth to judge by")?;
-    fill_ground_truth(world, &execution, truth, summary);
+    fill_ground_truth(world, &execution, vehicle.track(), summary);
     Ok(execution)
 }
 
@@ -55,14 +52,8 @@ pub fn command_mission(world: World, command: String, steps: Vec<Step>) -> Missi
         fly: Box::new(move |vehicle| {
             let now = vehicle.truth_state();
             let start = start_cell(&world, &now)?;
-            let mut summary = Summary::before_flight(
-                &world,
-                start,
-                &command,
-                0,
-                &now,
-                ("twin".into(), Truth::Twin),
-            );
+            let mut summary =
+                Summary::before_flight(&world, start, &command, 0, &now, vehicle.truth());
             let read = |_: &str, _: &World| Ok(steps.clone());
             let mut photos = Vec::new();
             steps_mission(
@@ -94,15 +85,14 @@ pub fn marker_mission(world: World, markers: Vec<Marker>) -> Mission {
             let start = start_cell(&world, &now)?;
             let planned = plan_markers(&world, &markers, start).map_err(|e| e.to_string())?;
             let mut summary =
-                Summary::before_flight(&world, start, &what, 0, &now, ("twin".into(), Truth::Twin));
+                Summary::before_flight(&world, start, &what, 0, &now, vehicle.truth());
             let execution = fly_plan(&world, start, &planned.plan, vehicle, &mut summary)?;
-            let truth = vehicle.truth_track().unwrap_or(&[]);
-            judge_markers(&world, &planned, &execution, truth)
+            judge_markers(&world, &planned, &execution, vehicle.track())
         }),
     }
 }
 
-/// The markers' judge, from ground truth alone.
+/// The markers' judge, from ground truth alone (`truth`: the mission's track).
 pub fn judge_markers(
     world: &World,
     planned: &MarkerPlan,

@@ -16,5 +16,5 @@ pub mod pace;
 pub mod twin;
 
 pub use direct::{DirectConfig, DirectPilot, Keys, Stick, Sticks};
-pub use pace::{Clock, Pacer, VirtualClock, WallClock};
+pub use pace::{Clock, Pacer, ScaledClock, VirtualClock, WallClock};
 pub use twin::{Event, Flying, Live, LiveConfig, LiveTwin, LiveVehicle, Mission, Mode, Order};

@@ -56,6 +56,35 @@ impl Clock for VirtualClock {
     }
 }
 
+/// The machine's clock run `rate` times faster: a twin paced to it flies `rate` seconds per
+/// wall second, still paced, so whoever drives it (a test sending sticks) keeps up.
+pub struct ScaledClock {
+    start: Instant,
+    rate: f64,
+}
+
+impl ScaledClock {
+    pub fn new(rate: f64) -> Self {
+        assert!(
+            rate.is_finite() && rate > 0.0,
+            "a clock rate must be positive"
+        );
+        Self {
+            start: Instant::now(),
+            rate,
+        }
+    }
+}
+
+impl Clock for ScaledClock {
+    fn elapsed(&self) -> Duration {
+        self.start.elapsed().mul_f64(self.rate)
+    }
+    fn sleep(&mut self, d: Duration) {
+        std::thread::sleep(d.div_f64(self.rate));
+    }
+}
+
 /// How far behind the wall clock the twin may fall before it stops trying to catch up.
 pub const MAX_LAG: Duration = Duration::from_millis(250);
 

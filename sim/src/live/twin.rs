@@ -12,7 +12,9 @@
 
 use super::direct::{DirectConfig, DirectPilot, Stick};
 use super::pace::{Clock, Pacer};
+use crate::verbs::fly::Truth;
 use crate::SimVehicle;
+use aerie_agent::mavlink::{MavlinkConfig, MavlinkVehicle};
 use aerie_agent::plan::{Plan, PlanStep};
 use aerie_agent::vehicle::{
     Failsafe, FlightMode, Image, Vehicle, VehicleCommand, VehicleError, VehicleState,
@@ -25,19 +27,74 @@ use std::time::Duration;
 
 /// A vehicle the live twin can fly: the agent's `Vehicle`, and where it truly is.
 pub trait LiveVehicle: Vehicle {
-    /// Where the vehicle truly is (the twin's physics), for drawing it and for the judge.
+    /// Where the vehicle is by the best account there is, for drawing it and for the judge:
+    /// the twin's physics, or a real drone's own telemetry.
     fn truth_state(&self) -> VehicleState;
-    /// Every true state so far, when the vehicle knows them (the twin does; a real drone's
-    /// only account is its telemetry).
-    fn truth_track(&self) -> Option<&[VehicleState]>;
+    /// What that account is, and what flies (`twin`, `mavlink:ADDR`).
+    fn truth(&self) -> (String, Truth);
 }
 
 impl LiveVehicle for SimVehicle {
     fn truth_state(&self) -> VehicleState {
         SimVehicle::truth_state(self)
     }
-    fn truth_track(&self) -> Option<&[VehicleState]> {
-        Some(SimVehicle::truth_track(self))
+    fn truth(&self) -> (String, Truth) {
+        ("twin".into(), Truth::Twin)
+    }
+}
+
+/// A MAVLink autopilot (a real drone, or `aerie sitl`), whose only account of itself is its
+/// telemetry: the last state it reported stands until the next.
+pub struct Telemetered {
+    vehicle: MavlinkVehicle,
+    address: String,
+    last: VehicleState,
+}
+
+impl Telemetered {
+    /// Connects and waits for the first position report.
+    pub fn connect(address: &str, config: MavlinkConfig) -> Result<Self, String> {
+        let mut vehicle = MavlinkVehicle::connect(address, config)
+            .map_err(|e| format!("cannot connect to {address}: {e}"))?;
+        let last = crate::verbs::fly_mavlink::first_state(&mut vehicle)
+            .map_err(|e| format!("{address}: {e}"))?;
+        Ok(Self {
+            vehicle,
+            address: address.to_string(),
+            last,
+        })
+    }
+}
+
+impl Vehicle for Telemetered {
+    fn state(&self) -> Result<VehicleState, VehicleError> {
+        self.vehicle.state()
+    }
+    fn command(&mut self, cmd: VehicleCommand) -> Result<(), VehicleError> {
+        self.vehicle.command(cmd)
+    }
+    fn advance(&mut self, dt_s: f64) -> Result<VehicleState, VehicleError> {
+        let s = self.vehicle.advance(dt_s)?;
+        self.last = s;
+        Ok(s)
+    }
+    fn capture_photo(&mut self) -> Result<Image, VehicleError> {
+        self.vehicle.capture_photo()
+    }
+    fn status(&self) -> aerie_agent::vehicle::VehicleStatus {
+        self.vehicle.status()
+    }
+    fn emergency_stop(&mut self) -> Result<(), VehicleError> {
+        self.vehicle.emergency_stop()
+    }
+}
+
+impl LiveVehicle for Telemetered {
+    fn truth_state(&self) -> VehicleState {
+        self.last
+    }
+    fn truth(&self) -> (String, Truth) {
+        (format!("mavlink:{}", self.address), Truth::Telemetry)
     }
 }
 
@@ -374,10 +431,12 @@ impl Control {
 
     fn fly_mission(&mut self, vehicle: &mut dyn LiveVehicle, mission: Mission) {
         let what = mission.what.clone();
+        let first = vehicle.truth_state();
         let mut flying = Flying {
             vehicle,
             control: self,
             what: what.clone(),
+            track: vec![first],
         };
         let result = (mission.fly)(&mut flying);
         let _ = self.events.send(Event::Finished { what, result });
@@ -426,11 +485,20 @@ pub struct Flying<'a> {
     vehicle: &'a mut dyn LiveVehicle,
     control: &'a mut Control,
     what: String,
+    /// The vehicle's true states (the twin's physics, or the telemetry) since the mission
+    /// began, each once: what the judge reads.
+    track: Vec<VehicleState>,
 }
 
 impl Flying<'_> {
-    pub fn truth_track(&self) -> Option<&[VehicleState]> {
-        self.vehicle.truth_track()
+    /// Where the vehicle was at each step of this mission, by the best account there is.
+    pub fn track(&self) -> &[VehicleState] {
+        &self.track
+    }
+
+    /// What flies and what the track is.
+    pub fn truth(&self) -> (String, Truth) {
+        self.vehicle.truth()
     }
 
     pub fn truth_state(&self) -> VehicleState {
@@ -492,6 +560,9 @@ impl Vehicle for Flying<'_> {
         }
         let state = self.vehicle.advance(dt_s)?;
         let truth = self.vehicle.truth_state();
+        if self.track.last().is_none_or(|l| l.time_s != truth.time_s) {
+            self.track.push(truth);
+        }
         let what = self.what.clone();
         self.control
             .publish(&state, truth, Mode::Mission, Some(what.as_str()));

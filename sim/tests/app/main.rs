@@ -85,10 +85,21 @@ struct App {
     seen: Vec<String>,
 }
 
+/// One window at a time: two apps drawing on lavapipe at once starve each other on 2 cores.
+fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    static ONE: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    ONE.lock().unwrap_or_else(|p| p.into_inner())
+}
+
 impl App {
     fn start(display: &Display) -> App {
+        Self::start_with(display, &[])
+    }
+
+    fn start_with(display: &Display, args: &[&str]) -> App {
         let mut child = Command::new(env!("CARGO_BIN_EXE_aerie"))
             .args(["app", "--trace"])
+            .args(args)
             .env("DISPLAY", &display.name)
             .env("XDG_RUNTIME_DIR", std::env::temp_dir())
             .env_remove("WAYLAND_DISPLAY")
@@ -213,6 +224,7 @@ fn cell_pixel(app: &App, cell: &str) -> (String, String) {
 
 #[test]
 fn the_desktop_app_launches_flies_a_typed_command_keys_and_a_clicked_marker() {
+    let _one = one_at_a_time();
     let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("app-test");
     std::fs::create_dir_all(&out).unwrap();
     let display = Display::start();
@@ -327,5 +339,82 @@ fn the_desktop_app_launches_flies_a_typed_command_keys_and_a_clicked_marker() {
         ((end[0] / 0.5).floor(), (end[1] / 0.5).floor()),
         (3.0, 0.0),
         "{end:?}"
+    );
+}
+
+/// `aerie sitl` on loopback, killed on drop.
+struct Sitl(Child);
+
+impl Drop for Sitl {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+#[test]
+fn the_desktop_app_flies_a_typed_command_on_a_mavlink_autopilot_judged_by_its_telemetry() {
+    let _one = one_at_a_time();
+    let mut sitl = Command::new(env!("CARGO_BIN_EXE_aerie"))
+        .args([
+            "sitl",
+            "--world",
+            "indoor",
+            "--mavlink",
+            "udpin:127.0.0.1:0",
+        ])
+        .args(["--duration", "150"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("aerie sitl");
+    let mut first = String::new();
+    BufReader::new(sitl.stdout.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    let _sitl = Sitl(sitl);
+    assert!(first.contains("on udp 127.0.0.1:"), "{first}");
+    let at = first.trim().rsplit(' ').next().unwrap().to_string();
+    let display = Display::start();
+    let vehicle = format!("mavlink:udpout:{at}");
+    let mut app = App::start_with(&display, &["--vehicle", &vehicle]);
+    app.wait_for("ready", Duration::from_secs(120));
+    let window = display
+        .xdotool(&["search", "--sync", "--name", "aerie"])
+        .lines()
+        .next()
+        .expect("the app's window")
+        .to_string();
+    display.xdotool(&["windowfocus", "--sync", &window]);
+    app.wait_for("state:", Duration::from_secs(10));
+    // The command box must have the keyboard before typing (see the first test).
+    let until = Instant::now() + Duration::from_secs(30);
+    let shot = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("app-mavlink.png");
+    while share_near(
+        &screenshot(&display, &shot),
+        [12, 26, 325, 27],
+        [192, 222, 255],
+        12,
+    ) < 0.8
+    {
+        assert!(
+            Instant::now() < until,
+            "the command box never had the keyboard"
+        );
+        std::thread::sleep(Duration::from_millis(500));
+    }
+    display.xdotool(&["type", "--delay", "30", "go to the blue room"]);
+    display.xdotool(&["key", "Return"]);
+    assert_eq!(
+        app.wait_for("grounded:", Duration::from_secs(20)),
+        "grounded: room blue"
+    );
+    assert_eq!(
+        app.wait_for("flight:", Duration::from_secs(120)),
+        "flight: go to the blue room"
+    );
+    assert_eq!(
+        app.wait_for("result:", Duration::from_secs(5)),
+        "result: success"
     );
 }

@@ -15,7 +15,9 @@ pub struct AppArgs {
     /// An OSM extract to fly over instead of the room.
     #[arg(long)]
     osm: Vec<PathBuf>,
-    /// What flies: `twin` (the digital twin), or `mavlink:ADDR` (a real drone).
+    /// What flies: `twin` (the digital twin, live), or `mavlink:ADDR` (a MAVLink autopilot:
+    /// a real drone, or `aerie sitl`; ADDR as for `aerie fly --vehicle`, e.g.
+    /// `udpout:127.0.0.1:14540`), judged from its telemetry.
     #[arg(long, default_value = "twin")]
     vehicle: String,
     /// Start cell as x,y,z (default: the world's start).
@@ -51,6 +53,21 @@ pub fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
     Ok((w, h))
 }
 
+/// What flies, as the app's options say it.
+#[derive(Debug, Clone)]
+pub enum VehicleArg {
+    Twin,
+    Mavlink(String),
+}
+
+fn parse_vehicle(v: &str) -> anyhow::Result<VehicleArg> {
+    match v.strip_prefix("mavlink:") {
+        _ if v == "twin" => Ok(VehicleArg::Twin),
+        Some(address) if !address.is_empty() => Ok(VehicleArg::Mavlink(address.to_string())),
+        _ => bail!("--vehicle {v}: expected `twin` or `mavlink:ADDR`"),
+    }
+}
+
 pub fn run(a: AppArgs) -> anyhow::Result<()> {
     if let Some(f) = a.osm.first() {
         bail!(
@@ -59,14 +76,7 @@ pub fn run(a: AppArgs) -> anyhow::Result<()> {
             f.display()
         );
     }
-    match a.vehicle.as_str() {
-        "twin" => {}
-        v if v.starts_with("mavlink:") => bail!(
-            "--vehicle {v}: the desktop app flies the twin only so far; fly a real drone with \
-             `aerie fly --vehicle {v} ...`"
-        ),
-        v => bail!("--vehicle {v}: expected `twin` or `mavlink:ADDR`"),
-    }
+    let vehicle = parse_vehicle(&a.vehicle)?;
     let (width, height) = parse_size(&a.size)?;
     let world = World::load(&a.world)?;
     let start = a.start.unwrap_or(world.start);
@@ -75,12 +85,18 @@ pub fn run(a: AppArgs) -> anyhow::Result<()> {
             bail!("--bench-seconds {s}: expected 0 to 3600 seconds");
         }
     }
-    open(world, start, a.seed, (width, height), &a)
+    open(world, vehicle, start, (width, height), &a)
 }
 
 #[cfg(feature = "window")]
-fn open(world: World, start: Cell, seed: u64, size: (u32, u32), a: &AppArgs) -> anyhow::Result<()> {
-    use aerie_sim::app::{AppOptions, BenchRun};
+fn open(
+    world: World,
+    vehicle: VehicleArg,
+    start: Cell,
+    size: (u32, u32),
+    a: &AppArgs,
+) -> anyhow::Result<()> {
+    use aerie_sim::app::{AppOptions, BenchRun, VehicleChoice};
     let bench = a.bench_seconds.map(|seconds| BenchRun {
         seconds,
         warmup_seconds: 3.0,
@@ -89,8 +105,12 @@ fn open(world: World, start: Cell, seed: u64, size: (u32, u32), a: &AppArgs) -> 
     });
     aerie_sim::app::run(AppOptions {
         world,
+        vehicle: match vehicle {
+            VehicleArg::Twin => VehicleChoice::Twin,
+            VehicleArg::Mavlink(address) => VehicleChoice::Mavlink(address),
+        },
         start,
-        seed,
+        seed: a.seed,
         width: size.0,
         height: size.1,
         bench,
@@ -100,7 +120,7 @@ fn open(world: World, start: Cell, seed: u64, size: (u32, u32), a: &AppArgs) -> 
 }
 
 #[cfg(not(feature = "window"))]
-fn open(_: World, _: Cell, _: u64, _: (u32, u32), _: &AppArgs) -> anyhow::Result<()> {
+fn open(_: World, _: VehicleArg, _: Cell, _: (u32, u32), _: &AppArgs) -> anyhow::Result<()> {
     bail!(
         "this aerie was built without its window; build the desktop app with \
          `cargo build --release -p aerie-sim --features window`"
@@ -117,7 +137,7 @@ pub struct BenchAppArgs {
     /// The command flown while measuring.
     #[arg(
         long,
-        default_value = "take a photo of the blue box, then go to the green room, then go to the red room"
+        default_value = "take a photo of the blue box, then go to the green room"
     )]
     command: String,
 }
