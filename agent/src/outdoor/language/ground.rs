@@ -154,8 +154,9 @@ pub fn ground_with(
 /// not depend on the joint settings, so calibration computes it once per command.
 pub struct Prepared {
     resolver: ResolverKind,
-    tokens: Vec<String>,
     readings: Vec<Reading>,
+    /// Per reading, whether one of its expressions names a street (`names_a_street`).
+    streets: Vec<bool>,
     texts: Vec<String>,
     tops: Vec<Vec<Candidate>>,
 }
@@ -178,6 +179,7 @@ pub fn prepare(
         return Err(OutdoorGroundingError::EmptyCommand);
     }
     let mut readings = translator.readings(&tokens)?;
+    let mut street_test = StreetTest::new(index, &tokens);
     // Stable: readings of equal probability keep the translator's order.
     readings.sort_by(|a, b| b.log_prob.total_cmp(&a.log_prob));
     let mut texts: Vec<String> = Vec::new();
@@ -214,7 +216,7 @@ pub fn prepare(
         let mut names: Vec<&str> = best.iter().flatten().map(|c| c.name.as_str()).collect();
         names.sort_unstable();
         let acceptable = !best.is_empty()
-            && !names_a_street(index, &tokens, first)
+            && !street_test.reading(first)
             && names.windows(2).all(|w| w[0] != w[1])
             && best.iter().all(|c| c.is_some_and(|c| c.score >= strictest));
         let mut keep: Vec<bool> = vec![true; rest.len()];
@@ -237,39 +239,61 @@ pub fn prepare(
             resolve(&readings[1..], &mut texts, &mut tops)?;
         }
     }
+    let streets = readings.iter().map(|r| street_test.reading(r)).collect();
     Ok(Prepared {
         resolver,
-        tokens,
         readings,
+        streets,
         texts,
         tops,
     })
 }
 
-/// Whether one of the reading's expressions names a street rather than a place.
-fn names_a_street(index: &LandmarkIndex, tokens: &[String], reading: &Reading) -> bool {
-    reading.lifted.expressions.iter().enumerate().any(|(k, e)| {
-        let before = reading
-            .spans
-            .get(k)
-            .and_then(|&(start, _)| start.checked_sub(1))
-            .and_then(|i| tokens.get(i))
-            .map(String::as_str);
-        index.names_a_street(e, before)
-    })
+/// Whether a reading's expressions name streets rather than places, each (expression, word
+/// before it) tested once: the readings of one command share most of their spans, and the
+/// test compares trigrams with every street and landmark name of the map.
+struct StreetTest<'a> {
+    index: &'a LandmarkIndex,
+    tokens: &'a [String],
+    known: std::collections::BTreeMap<(String, Option<&'a str>), bool>,
+}
+
+impl<'a> StreetTest<'a> {
+    fn new(index: &'a LandmarkIndex, tokens: &'a [String]) -> Self {
+        Self {
+            index,
+            tokens,
+            known: Default::default(),
+        }
+    }
+
+    /// Whether one of the reading's expressions names a street rather than a place.
+    fn reading(&mut self, reading: &Reading) -> bool {
+        let tokens = self.tokens;
+        reading.lifted.expressions.iter().enumerate().any(|(k, e)| {
+            let before = reading
+                .spans
+                .get(k)
+                .and_then(|&(start, _)| start.checked_sub(1))
+                .and_then(|i| tokens.get(i))
+                .map(String::as_str);
+            let index = self.index;
+            *self
+                .known
+                .entry((e.clone(), before))
+                .or_insert_with(|| index.names_a_street(e, before))
+        })
+    }
 }
 
 impl Prepared {
-    fn names_a_street(&self, index: &LandmarkIndex, reading: &Reading) -> bool {
-        names_a_street(index, &self.tokens, reading)
-    }
-
     /// Every reading considered, likeliest first, with each expression's best landmark: what
     /// `ground --explain` prints.
-    pub fn explain(&self, index: &LandmarkIndex) -> Vec<String> {
+    pub fn explain(&self) -> Vec<String> {
         self.readings
             .iter()
-            .map(|r| {
+            .enumerate()
+            .map(|(i, r)| {
                 let places: Vec<String> = r
                     .lifted
                     .expressions
@@ -286,7 +310,7 @@ impl Prepared {
                         }
                     })
                     .collect();
-                let street = if self.names_a_street(index, r) {
+                let street = if self.streets[i] {
                     "  [names a street]"
                 } else {
                     ""
@@ -321,9 +345,9 @@ impl Prepared {
         // A reading that makes a street a place ("fly down waterman street to norwood
         // house") loses to one that does not; only when every reading does is it taken.
         for allow_streets in [false, true] {
-            for r in readings {
+            for (r, &street) in readings.iter().zip(&self.streets) {
                 let mut total = r.log_prob;
-                let mut good = allow_streets || !self.names_a_street(index, r);
+                let mut good = allow_streets || !street;
                 let mut places: Vec<&str> = Vec::new();
                 for e in &r.lifted.expressions {
                     let best = top_of(e).first();
