@@ -561,3 +561,35 @@ fn a_loose_phrase_that_is_no_place_does_not_sink_the_command() {
         "F (hard_rock_cafe & ~ uscgc_taney)"
     );
 }
+
+/// `aerie-agent ground ... | head` panicked ("failed printing to stdout: Broken pipe") once
+/// `head` had its lines: a reader that closes the pipe early must end the program quietly.
+#[test]
+fn a_closed_stdout_pipe_ends_the_cli_quietly() {
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_aerie-agent"))
+        .args([
+            "eval",
+            "landmarks",
+            "--data",
+            "assets/devset/devset.csv",
+            "--maps",
+            "assets/devset/maps",
+            "--ltl-models",
+            "tagger",
+            "--resolvers",
+            "name",
+            "--show-failures",
+            "1000",
+        ])
+        .current_dir(assets().join(".."))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Closed before the child has loaded its model, so its first line meets a closed pipe.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{:?}: {err}", out.status);
+    assert!(!err.contains("panicked"), "{err}");
+}

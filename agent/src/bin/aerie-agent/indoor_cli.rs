@@ -100,19 +100,19 @@ pub fn ground(command: &str, args: &IndoorGroundArgs) -> Result<std::process::Ex
     }
     let reader = CommandReader::new(grounder);
     let reading = reader.read(command, &world)?;
-    println!("command: {command}");
+    outln!("command: {command}");
     for note in &reading.notes {
-        println!("note: {note}");
+        outln!("note: {note}");
     }
     let read = match &reading.outcome {
         Outcome::Ask(q) => {
-            println!("ask: {q}");
-            println!("  (from {:?}; choices: {})", q.clause, q.choices.join(", "));
+            outln!("ask: {q}");
+            outln!("  (from {:?}; choices: {})", q.clause, q.choices.join(", "));
             return Ok(std::process::ExitCode::from(ASK_EXIT_CODE));
         }
         Outcome::Steps(read) => read,
     };
-    println!("steps ({}):", read.len());
+    outln!("steps ({}):", read.len());
     for (i, r) in read.iter().enumerate() {
         let how = match &r.source {
             Source::Rule => {
@@ -124,7 +124,7 @@ pub fn ground(command: &str, args: &IndoorGroundArgs) -> Result<std::process::Ex
                 confidence,
             } => format!("callable unit: {unit}, argument: {argument}, confidence {confidence:.3}"),
         };
-        println!("  {}. {}  <- {:?} ({how})", i + 1, r.step, r.clause);
+        outln!("  {}. {}  <- {:?} ({how})", i + 1, r.step, r.clause);
     }
     let steps: Vec<Step> = read.iter().map(|r| r.step.clone()).collect();
     let planner = match args.planner {
@@ -132,7 +132,7 @@ pub fn ground(command: &str, args: &IndoorGroundArgs) -> Result<std::process::Ex
         PlannerArg::InOrder => GoalPlanner::InOrder,
     };
     let planned = plan_sequence_with(&world, &steps, start, planner)?;
-    println!(
+    outln!(
         "plan ({} actions; {}):",
         planned.action_count(),
         match planner {
@@ -145,7 +145,7 @@ pub fn ground(command: &str, args: &IndoorGroundArgs) -> Result<std::process::Ex
         let reward = goal_task(&leg.step, &world)
             .and_then(|t| t.ok())
             .map(|t| t.describe(&world));
-        println!(
+        outln!(
             "  {}. {}{}",
             i + 1,
             leg.step,
@@ -153,7 +153,7 @@ pub fn ground(command: &str, args: &IndoorGroundArgs) -> Result<std::process::Ex
         );
         print_leg(&world, &leg.actions, &leg.cells, &leg.plan_steps);
         if let Some(why) = &leg.stopped {
-            println!("     stopped early: {why}");
+            outln!("     stopped early: {why}");
         }
     }
     Ok(std::process::ExitCode::SUCCESS)
@@ -162,12 +162,12 @@ pub fn ground(command: &str, args: &IndoorGroundArgs) -> Result<std::process::Ex
 fn print_leg(world: &World, actions: &[Action], cells: &[Cell], plan_steps: &[PlanStep]) {
     if !actions.is_empty() {
         let names: Vec<&str> = actions.iter().map(|a| a.name()).collect();
-        println!("     actions: {}", names.join(" "));
+        outln!("     actions: {}", names.join(" "));
         let cs: Vec<String> = cells
             .iter()
             .map(|c| format!("({},{},{})", c.x, c.y, c.z))
             .collect();
-        println!("     cells: {}", cs.join(" -> "));
+        outln!("     cells: {}", cs.join(" -> "));
         let ms: Vec<String> = cells
             .iter()
             .map(|c| {
@@ -175,7 +175,7 @@ fn print_leg(world: &World, actions: &[Action], cells: &[Cell], plan_steps: &[Pl
                 format!("({:.2},{:.2},{:.2})", m[0], m[1], m[2])
             })
             .collect();
-        println!("     metres: {}", ms.join(" -> "));
+        outln!("     metres: {}", ms.join(" -> "));
     } else {
         let what: Vec<String> = plan_steps
             .iter()
@@ -188,7 +188,7 @@ fn print_leg(world: &World, actions: &[Action], cells: &[Cell], plan_steps: &[Pl
                 other => format!("{other:?}"),
             })
             .collect();
-        println!(
+        outln!(
             "     executive: {}",
             if what.is_empty() {
                 "(nothing: already there)".to_string()
@@ -201,11 +201,11 @@ fn print_leg(world: &World, actions: &[Action], cells: &[Cell], plan_steps: &[Pl
 
 fn ground_single(grounder: &Grounder, command: &str, world: &World, start: Cell) -> Result<()> {
     let g = grounder.ground(command, world)?;
-    println!("command: {command}");
-    println!("callable unit: {}", g.unit);
-    println!("argument: {}", g.argument);
-    println!("confidence: {:.3}", g.confidence);
-    println!("reward function: {}", g.task.describe(world));
+    outln!("command: {command}");
+    outln!("callable unit: {}", g.unit);
+    outln!("argument: {}", g.argument);
+    outln!("confidence: {:.3}", g.confidence);
+    outln!("reward function: {}", g.task.describe(world));
     let plan = plan_task(world, &g.task, start)?;
     print_plan(world, &g.task, &plan);
     Ok(())
@@ -218,8 +218,8 @@ fn print_plan(world: &World, task: &IndoorTask, p: &IndoorPlan) {
     } else {
         "value iteration"
     };
-    println!("plan ({kind}, {} actions):", p.actions.len());
-    println!(
+    outln!("plan ({kind}, {} actions):", p.actions.len());
+    outln!(
         "  actions: {}",
         if actions.is_empty() {
             "(none: already there)".into()
@@ -232,7 +232,7 @@ fn print_plan(world: &World, task: &IndoorTask, p: &IndoorPlan) {
         .iter()
         .map(|c| format!("({},{},{})", c.x, c.y, c.z))
         .collect();
-    println!("  cells: {}", cells.join(" -> "));
+    outln!("  cells: {}", cells.join(" -> "));
     let metres: Vec<String> = p
         .cells
         .iter()
@@ -241,9 +241,9 @@ fn print_plan(world: &World, task: &IndoorTask, p: &IndoorPlan) {
             format!("({:.2},{:.2},{:.2})", m[0], m[1], m[2])
         })
         .collect();
-    println!("  metres: {}", metres.join(" -> "));
+    outln!("  metres: {}", metres.join(" -> "));
     if let Some(why) = &p.stopped {
-        println!("  stopped early: {why}");
+        outln!("  stopped early: {why}");
     }
 }
 
@@ -305,20 +305,25 @@ pub fn eval(args: &EvalDroneArgs) -> Result<()> {
         let ok = p.unit == e.unit && p.argument == e.argument;
         correct += usize::from(ok);
         if !ok && args.show_errors {
-            println!(
+            outln!(
                 "wrong: {:?}: expected `{} {}`, got `{} {}` ({:.2})",
-                e.command, e.unit, e.argument, p.unit, p.argument, p.confidence
+                e.command,
+                e.unit,
+                e.argument,
+                p.unit,
+                p.argument,
+                p.confidence
             );
         }
         let entry = per_unit.entry(e.unit.name()).or_default();
         entry.0 += usize::from(ok);
         entry.1 += 1;
     }
-    println!("per callable unit:");
+    outln!("per callable unit:");
     for (unit, (c, n)) in &per_unit {
-        println!("  {unit:<30} {:.4} ({c}/{n})", *c as f64 / *n as f64);
+        outln!("  {unit:<30} {:.4} ({c}/{n})", *c as f64 / *n as f64);
     }
-    println!(
+    outln!(
         "accuracy: {:.4} (n={})",
         correct as f64 / rows.len() as f64,
         rows.len()
@@ -377,7 +382,7 @@ fn eval_corpus_as_steps(path: &Path, rows: &[DroneExample], args: &EvalDroneArgs
         &mut |_| Ok(tall.clone()),
         &mut |command, world| answer(&reader, args.reader, command, world),
     )?;
-    print!("{}", report.render(args.show_errors));
+    out!("{}", report.render(args.show_errors));
     Ok(())
 }
 
@@ -403,14 +408,14 @@ fn eval_blind(path: &Path, args: &EvalDroneArgs) -> Result<()> {
     let report = evaluate(&text, &path.display().to_string(), &mut |command, world| {
         answer(&reader, args.reader, command, world)
     })?;
-    println!(
+    outln!(
         "reader: {}",
         match args.reader {
             ReaderArg::Clauses => "clauses (front end around the I-DRAGGN grounder)",
             ReaderArg::Single => "single (the I-DRAGGN grounder alone)",
         }
     );
-    print!("{}", report.render(args.show_errors));
+    out!("{}", report.render(args.show_errors));
     Ok(())
 }
 
@@ -528,7 +533,7 @@ pub fn train(args: &TrainDroneArgs) -> Result<()> {
         });
     }
     for (s, (_, t)) in splits.iter().zip(&test) {
-        println!(
+        outln!(
             "{}: {} train, {} validation, {} test (never used in training)",
             s.name,
             s.train.len(),
@@ -580,7 +585,7 @@ pub fn train(args: &TrainDroneArgs) -> Result<()> {
             );
             // A hidden bar (output not a terminal) swallows println: print directly then.
             if bar.is_hidden() {
-                println!("{line}");
+                outln!("{line}");
             } else {
                 bar.println(line);
             }
@@ -597,7 +602,7 @@ pub fn train(args: &TrainDroneArgs) -> Result<()> {
         }
         outputs.write(&path, &writer.into_inner()?)?;
         let (data, model) = (path.display(), args.out.display());
-        println!(
+        outln!(
             "held-out pairs: {} rows in {data}; score them with\n  \
              aerie-agent eval drone --data {data} --model {model}   (the model alone)\n  \
              aerie-agent eval drone --data {data} --model {model} --as-steps   (through the front end)",
@@ -609,8 +614,8 @@ pub fn train(args: &TrainDroneArgs) -> Result<()> {
         .iter()
         .map(|(k, v)| format!("{k}={v:.4}"))
         .collect();
-    println!("ensemble validation: {}", ensemble.join(" "));
-    println!(
+    outln!("ensemble validation: {}", ensemble.join(" "));
+    outln!(
         "kept epochs {:?} of {}; trained in {:.1} s; wrote {}",
         model.best_epochs,
         args.epochs,
@@ -674,19 +679,19 @@ pub fn bench(args: &BenchIndoorArgs) -> Result<()> {
         std::hint::black_box(tokenize(&e.command));
     }
     let tokenize_ms = t.elapsed().as_secs_f64() * 1e3 / sample.len() as f64;
-    println!(
+    outln!(
         "threads: {}",
         std::env::var("RAYON_NUM_THREADS")
             .unwrap_or_else(|_| "all (set RAYON_NUM_THREADS=1 for one core)".into())
     );
-    println!(
+    outln!(
         "inference_ms_per_command: {per_command_ms:.3} (n={}; target 5 ms: {:.2}x of budget)",
         sample.len(),
         per_command_ms / 5.0
     );
     let refused: usize = refusals.values().sum();
     let kinds: Vec<String> = refusals.iter().map(|(k, n)| format!("{k} {n}")).collect();
-    println!(
+    outln!(
         "grounding_errors: {refused} of {} ({})",
         sample.len(),
         if kinds.is_empty() {
@@ -695,11 +700,11 @@ pub fn bench(args: &BenchIndoorArgs) -> Result<()> {
             kinds.join(", ")
         }
     );
-    println!(
+    outln!(
         "candle_path_ms_per_command: {candle_ms:.3} (the fast path takes {:.2}x of it; {candle_errors} errors)",
         per_command_ms / candle_ms
     );
-    println!("tokenize_ms_per_command: {tokenize_ms:.4}");
+    outln!("tokenize_ms_per_command: {tokenize_ms:.4}");
     bench_front_end(&grounder, &sample, args.repeats)?;
 
     for (name, world) in [
@@ -715,16 +720,16 @@ pub fn bench(args: &BenchIndoorArgs) -> Result<()> {
         let model = train_model(&splits, &TrainConfig::default(), &mut |_| {})?;
         let secs = t.elapsed().as_secs_f64();
         let config = TrainConfig::default();
-        println!(
+        outln!(
             "training_seconds: {secs:.1} ({} members x {} epochs, {} rows; target 300 s: {:.2}x of budget)",
             config.members,
             config.epochs,
             splits.iter().map(|s| s.train.len()).sum::<usize>(),
             secs / 300.0
         );
-        println!("training_validation: {:?}", model.validation);
+        outln!("training_validation: {:?}", model.validation);
         for (name, rows) in &test {
-            println!(
+            outln!(
                 "training_test_{name}: {:.4} (n={})",
                 accuracy(model.predictor(), rows)?,
                 rows.len()
@@ -763,7 +768,7 @@ fn bench_front_end(grounder: &Grounder, sample: &[&DroneExample], repeats: usize
     };
     let (front_ms, front_ok) = time(&|c, w| reader.read(c, w).is_ok());
     let (single_ms, single_ok) = time(&|c, w| grounder.ground(c, w).is_ok());
-    println!(
+    outln!(
         "front_end_ms_per_command: {front_ms:.3} (n={}, {front_ok} read; single-unit grounder on the same commands {single_ms:.3} ms, {single_ok} grounded; ratio {:.2}x; target 5 ms: {:.2}x of budget)",
         commands.len(),
         front_ms / single_ms,
@@ -829,7 +834,7 @@ fn bench_sequence_vs_joint(name: &str, world: &World) -> Result<()> {
         .count();
     let total = |v: &[usize]| v.iter().sum::<usize>() as f64 / v.len().max(1) as f64;
     let joint_found: Vec<usize> = joint.iter().flatten().copied().collect();
-    println!(
+    outln!(
         "sequence_vs_joint_{name}: {} chains of 2-3 goals; rewards in order (value iteration) {:.2} actions, planned in {sequence_ms:.3} ms; joint (LTL product) {:.2} actions, {joint_ms:.3} ms; in order as short in {equal} of {}, {:.1}% longer overall",
         chains.len(),
         total(&sequence),
@@ -887,7 +892,7 @@ fn bench_planning(name: &str, world: &World, repeats: usize) -> Result<()> {
         }
     }
     let bfs_ms = t.elapsed().as_secs_f64() * 1e3 / runs;
-    println!(
+    outln!(
         "value_iteration_{name}_ms: {vi_ms:.3} (mean sweeps {:.1}; bfs baseline {bfs_ms:.4} ms; ratio {:.1}x)",
         sweeps as f64 / runs,
         vi_ms / bfs_ms
@@ -898,7 +903,7 @@ fn bench_planning(name: &str, world: &World, repeats: usize) -> Result<()> {
         .filter(|(_, (vi, bfs))| Some(**vi) != **bfs)
         .map(|(task, (vi, bfs))| format!("{} vi {vi} bfs {bfs:?}", task.describe(world)))
         .collect();
-    println!(
+    outln!(
         "plan_lengths_{name}: {} of {} tasks as short as bfs (mean {:.2} actions){}",
         tasks.len() - differ.len(),
         tasks.len(),

@@ -63,7 +63,7 @@ pub fn map(args: &MapArgs) -> Result<()> {
     let build_s = started.elapsed().as_secs_f64();
     map.save(&args.out, &outputs)?;
     let [w, d] = map.extent_m();
-    println!(
+    outln!(
         "world: {} floor: {w:.2} x {d:.2} m features: {} ({:.0} per m2) build_s: {build_s:.2} \
          fingerprint: {:016x}",
         world.name,
@@ -71,7 +71,7 @@ pub fn map(args: &MapArgs) -> Result<()> {
         map.features().len() as f64 / (w * d),
         map.fingerprint()
     );
-    println!("wrote {}", args.out.display());
+    outln!("wrote {}", args.out.display());
     Ok(())
 }
 
@@ -139,7 +139,7 @@ pub fn synth(args: &SynthArgs) -> Result<()> {
         },
         &outputs,
     )?;
-    println!(
+    outln!(
         "wrote {} frames of a figure of eight over {} into {}",
         args.frames,
         world.name,
@@ -291,7 +291,7 @@ fn global_localisation(
         }
     }
     if tried > 0 {
-        println!(
+        outln!(
             "global: found: {found}/{tried} ms: {:.2} rmse_m: {:.4} (one frame, whole map, {} \
              map features)",
             1e3 * cpu_s / tried as f64,
@@ -347,14 +347,14 @@ pub fn bench(args: &BenchLocaliseArgs) -> Result<()> {
                 &SyntheticFlight::default(),
                 &Outputs::default(),
             )?;
-            println!("flight: synthetic figure of eight over the demo room, 300 frames at 30 Hz");
+            outln!("flight: synthetic figure of eight over the demo room, 300 frames at 30 Hz");
             dir
         }
     };
     let flight = RecordedFlight::load(&dir)
         .with_context(|| format!("reading the flight in {}", dir.display()))?;
     if args.frames.is_some() {
-        println!(
+        outln!(
             "flight: {} frames from {} (world {} from {WORLD_RON})",
             flight.frames.len(),
             dir.display(),
@@ -376,7 +376,7 @@ pub fn bench(args: &BenchLocaliseArgs) -> Result<()> {
         };
         FloorMap::build(&flight.world, &params)?
     };
-    println!(
+    outln!(
         "map: {} features at {} px/m, ready in {:.2} s",
         map.features().len(),
         map.params().pixels_per_m,
@@ -396,7 +396,7 @@ pub fn bench(args: &BenchLocaliseArgs) -> Result<()> {
         .map(|img| orb::extract(img, &orb_config).len())
         .sum();
     let orb_ms = 1e3 * (thread_cpu_s().unwrap_or(0.0) - t0) / sample.len() as f64;
-    println!(
+    outln!(
         "orb_320x240: features: {:.0} ms: {orb_ms:.2} (up to 500 a frame, one thread)",
         found as f64 / sample.len() as f64
     );
@@ -405,7 +405,7 @@ pub fn bench(args: &BenchLocaliseArgs) -> Result<()> {
 
     let pidrone = MclConfig::pidrone();
     let base = run(&flight, &images, &map, pidrone.clone())?;
-    println!("{}", describe("baseline: pidrone ", &pidrone, &base));
+    outln!("{}", describe("baseline: pidrone ", &pidrone, &base));
     let base_ms = (base.features_s + base.filter_s) / base.frames as f64;
     for &particles in &args.particles {
         let config = MclConfig {
@@ -415,7 +415,7 @@ pub fn bench(args: &BenchLocaliseArgs) -> Result<()> {
         };
         let f = run(&flight, &images, &map, config.clone())?;
         let ms = (f.features_s + f.filter_s) / f.frames as f64;
-        println!(
+        outln!(
             "{} speed_vs_pidrone: {:.2} rmse_vs_pidrone: {:.3}",
             describe("", &config, &f),
             base_ms / ms,

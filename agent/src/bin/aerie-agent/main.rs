@@ -1,5 +1,21 @@
 //! `aerie-agent`: the agent's command line. Each verb is a thin shell over a library call.
 
+/// `println!` for the verbs' output, which ends the program quietly when stdout is a pipe
+/// the reader has closed (`aerie-agent ground ... | head`): the reader has what it wanted,
+/// so that is no failure. std's `println!` panics there, since Rust ignores SIGPIPE.
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::write_stdout(format_args!($($arg)*), true)
+    };
+}
+
+/// `print!` with `outln!`'s handling of a closed pipe.
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::write_stdout(format_args!($($arg)*), false)
+    };
+}
+
 mod indoor_cli;
 mod localise_cli;
 mod outdoor_cli;
@@ -100,6 +116,25 @@ enum BenchTarget {
     Language(outdoor_language_cli::BenchLanguageArgs),
     /// Localiser speed and accuracy over a recorded flight, PiDrone's filter first.
     Localise(localise_cli::BenchLocaliseArgs),
+}
+
+/// Writes to stdout; a closed pipe ends the program with success (see `outln!`), any other
+/// failure to write is a panic, as with `println!`.
+fn write_stdout(args: std::fmt::Arguments, newline: bool) {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    let written = stdout.write_fmt(args).and_then(|()| {
+        if newline {
+            stdout.write_all(b"\n")
+        } else {
+            Ok(())
+        }
+    });
+    match written {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
+        Err(e) => panic!("failed printing to stdout: {e}"),
+    }
 }
 
 fn main() -> std::process::ExitCode {

@@ -125,7 +125,7 @@ pub fn landmarks(args: &LandmarksArgs) -> Result<()> {
     if let Some(b) = &args.buildings_out {
         write_json(&outputs, b, &map::export::buildings_geojson(&city), false)?;
     }
-    println!(
+    outln!(
         "{} landmarks ({} distinct names), {} buildings -> {} and {}",
         city.landmarks.len(),
         names.len(),
@@ -265,26 +265,26 @@ pub fn plan(args: &PlanArgs) -> Result<()> {
         write_json(&outputs, p, &plan, true)?;
     }
     plan_picture(&planner, &city, &result).save_png(&map_png, &outputs)?;
-    println!("formula: {}", result.formula);
+    outln!("formula: {}", result.formula);
     if result.planned != result.formula {
-        println!("planned as: {} (avoiding all the way)", result.planned);
+        outln!("planned as: {} (avoiding all the way)", result.planned);
     }
     for (atom, hits) in &result.visited {
-        println!("  {atom}: {} landmark(s) reached", hits.len());
+        outln!("  {atom}: {} landmark(s) reached", hits.len());
     }
-    println!("path_length_m: {:.1}", result.length_m);
-    println!("waypoints: {}", plan.steps.len());
+    outln!("path_length_m: {:.1}", result.length_m);
+    outln!("waypoints: {}", plan.steps.len());
     if let Some(w) = result.loop_waypoint {
-        println!("patrol: the last waypoint is waypoint {w} again; repeat from there");
+        outln!("patrol: the last waypoint is waypoint {w} again; repeat from there");
     }
-    println!(
+    outln!(
         "cells: {} ({name}), automaton states: {}, product states settled: {}",
         planner.graph.cells.len(),
         result.automaton_states,
         result.settled
     );
-    println!("load_ms: {load_ms:.1}  partition_ms: {build_ms:.1}  planning_ms: {plan_ms:.3}");
-    println!("wrote {} and {}", args.out.display(), map_png.display());
+    outln!("load_ms: {load_ms:.1}  partition_ms: {build_ms:.1}  planning_ms: {plan_ms:.3}");
+    outln!("wrote {} and {}", args.out.display(), map_png.display());
     Ok(())
 }
 

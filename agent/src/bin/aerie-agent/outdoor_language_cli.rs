@@ -196,20 +196,20 @@ pub fn ground(command: &str, map: &Path, args: &OutdoorGroundArgs) -> Result<()>
             command,
             std::slice::from_ref(&JOINT),
         )?;
-        println!("readings (log P, lifted, best landmarks):");
-        for line in prepared.explain(&index) {
-            println!("  {line}");
+        outln!("readings (log P, lifted, best landmarks):");
+        for line in prepared.explain() {
+            outln!("  {line}");
         }
     }
     let g = ground_command(&translator, resolver, &index, encoder.as_ref(), command)?;
-    println!("lifted:   {}", g.lifted_text());
+    outln!("lifted:   {}", g.lifted_text());
     for e in &g.expressions {
-        println!("  {:?}", e.expression);
+        outln!("  {:?}", e.expression);
         for c in &e.candidates {
-            println!("    {:.3}  {}", c.score, c.name);
+            outln!("    {:.3}  {}", c.score, c.name);
         }
     }
-    println!("grounded: {}", g.grounded);
+    outln!("grounded: {}", g.grounded);
     Ok(())
 }
 
@@ -230,13 +230,13 @@ fn parse_resolvers(names: &[String]) -> Result<Vec<ResolverKind>> {
 
 pub fn eval(args: &EvalLandmarksArgs) -> Result<()> {
     let data = read_eval_csv(&args.data)?;
-    println!(
+    outln!(
         "rows: {} read, {} unreadable",
         data.rows.len(),
         data.unreadable.len()
     );
     for (line, why) in &data.unreadable {
-        println!("  unreadable line {line}: {why}");
+        outln!("  unreadable line {line}: {why}");
     }
     let resolvers = parse_resolvers(&args.resolvers)?;
     let encoder = load_encoder(resolvers.iter().any(|r| r.needs_encoder()))?;
@@ -272,9 +272,9 @@ pub fn eval(args: &EvalLandmarksArgs) -> Result<()> {
     }
     if let Some(report) = last {
         for (line, why) in &report.unreadable {
-            println!("FAIL line {line} [unreadable] {why}");
+            outln!("FAIL line {line} [unreadable] {why}");
         }
-        println!("{}", report.accuracy_line());
+        outln!("{}", report.accuracy_line());
     }
     Ok(())
 }
@@ -301,7 +301,7 @@ fn print_calibration(
             }
         }
     }
-    println!(
+    outln!(
         "== calibration: model {} / resolver {} ==",
         kind.label(),
         resolver.label()
@@ -310,7 +310,7 @@ fn print_calibration(
         .iter()
         .zip(calibrate(data, translator, resolver, maps, &grid))
     {
-        println!(
+        outln!(
             "  weight {:.1} baseline {:.2} threshold {:.2}: correct {}/{} = {:.4}, refused {}",
             s.joint_weight,
             s.span_baseline,
@@ -353,7 +353,7 @@ fn evaluate_and_print(
                 Ok(f) => f.to_string(),
                 Err(e) => format!("error: {e}"),
             };
-            println!(
+            outln!(
                 "  FAIL line {} [{}] {:?}\n       want {}\n       got  {got}",
                 row.line,
                 outcome.label(),
@@ -362,7 +362,7 @@ fn evaluate_and_print(
             );
         }
     });
-    println!("== {title} ==");
+    outln!("== {title} ==");
     for (shape, (correct, n)) in &report.per_shape {
         let failures: Vec<String> = breakdown
             .get(shape)
@@ -371,17 +371,17 @@ fn evaluate_and_print(
             .filter(|(o, _)| **o != Outcome::Correct)
             .map(|(o, c)| format!("{}: {c}", o.label()))
             .collect();
-        println!(
+        outln!(
             "  shape {shape:<28} {:.4} ({correct}/{n})  {}",
             *correct as f64 / *n as f64,
             failures.join(", ")
         );
     }
     for (outcome, count) in &report.outcomes {
-        println!("  {:<36} {count}", outcome.label());
+        outln!("  {:<36} {count}", outcome.label());
     }
     for (key, e) in &report.map_errors {
-        println!("  map {key}: {e}");
+        outln!("  map {key}: {e}");
     }
     let mut kinds: BTreeMap<&str, usize> = BTreeMap::new();
     let mut right = 0;
@@ -401,16 +401,16 @@ fn evaluate_and_print(
         }
     }
     let kinds: Vec<String> = kinds.iter().map(|(k, c)| format!("{k} {c}")).collect();
-    println!(
+    outln!(
         "  refused {} of {} ({}); right to refuse (a reference place not on the map): {right}",
         refused.len(),
         report.n,
         kinds.join(", ")
     );
     for (category, count) in report.categories() {
-        println!("  = {:<34} {count}", category.label());
+        outln!("  = {:<34} {count}", category.label());
     }
-    println!("  {}", report.accuracy_line());
+    outln!("  {}", report.accuracy_line());
     report
 }
 
@@ -461,10 +461,10 @@ pub fn cross_city(args: &EvalCrossCityArgs) -> Result<()> {
         ..Default::default()
     };
     let (heads, varmap, _) =
-        minilm_train::train_heads(&config, &settings, &encoder, |line| println!("{line}"))?;
+        minilm_train::train_heads(&config, &settings, &encoder, |line| outln!("{line}"))?;
     let model_dir = args.out.join("ltl-minilm");
     minilm::save(&heads, &varmap, &model_dir)?;
-    println!("trained in {:.0} s", started.elapsed().as_secs_f64());
+    outln!("trained in {:.0} s", started.elapsed().as_secs_f64());
     let key = args
         .test_map
         .file_stem()
@@ -487,7 +487,7 @@ pub fn cross_city(args: &EvalCrossCityArgs) -> Result<()> {
     let commands = args.out.join("commands.csv");
     Outputs::new(args.train_maps.iter().chain([&args.test_map]))
         .write(&commands, csv.as_bytes())?;
-    println!(
+    outln!(
         "{} commands about {key} in {}",
         3 * args.per_shape,
         commands.display()
@@ -504,7 +504,7 @@ pub fn cross_city(args: &EvalCrossCityArgs) -> Result<()> {
         &format!("cross-city: minilm trained without {key} / resolver hybrid"),
         args.show_failures,
     );
-    println!("{}", report.accuracy_line());
+    outln!("{}", report.accuracy_line());
     Ok(())
 }
 
@@ -530,7 +530,7 @@ pub fn train(args: &TrainLtlArgs) -> Result<()> {
     config.cleanup_copies = args.cleanup_copies;
     config.lifted_copies = args.lifted_copies;
     let data = dataset::build(&config)?;
-    println!(
+    outln!(
         "examples: {} train, {} validation",
         data.train.len(),
         data.validation.len()
@@ -540,7 +540,7 @@ pub fn train(args: &TrainLtlArgs) -> Result<()> {
         return Ok(());
     }
     let out = checked_out(args, &corpora, &maps)?;
-    let report = |step: usize, loss: f32| println!("step {step:>5}  loss {loss:.4}");
+    let report = |step: usize, loss: f32| outln!("step {step:>5}  loss {loss:.4}");
     match kind {
         TranslatorKind::Tagger => {
             let mut settings = tagger::TaggerTraining {
@@ -568,7 +568,7 @@ pub fn train(args: &TrainLtlArgs) -> Result<()> {
         }
         TranslatorKind::Minilm => unreachable!("trained above"),
     }
-    println!("saved to {}", out.display());
+    outln!("saved to {}", out.display());
     Ok(())
 }
 
@@ -624,7 +624,7 @@ fn train_minilm(args: &TrainLtlArgs, corpora: &Path, maps: Vec<PathBuf>) -> Resu
                 settings.epochs = e;
             }
             let (heads, varmap, _) =
-                minilm_train::train_heads(&config, &settings, &encoder, |l| println!("{l}"))?;
+                minilm_train::train_heads(&config, &settings, &encoder, |l| outln!("{l}"))?;
             minilm::save(&heads, &varmap, &out)?;
             let wall = started.elapsed().as_secs_f64();
             let command: Vec<String> = std::env::args().skip(1).collect();
@@ -644,7 +644,7 @@ fn train_minilm(args: &TrainLtlArgs, corpora: &Path, maps: Vec<PathBuf>) -> Resu
             );
             Outputs::new(maps.iter().map(PathBuf::as_path).chain([corpora]))
                 .write(&out.join("TRAINING.txt"), record.as_bytes())?;
-            println!("saved to {} in {wall:.0} s", out.display());
+            outln!("saved to {} in {wall:.0} s", out.display());
             out
         }
     };
@@ -675,7 +675,7 @@ fn train_minilm(args: &TrainLtlArgs, corpora: &Path, maps: Vec<PathBuf>) -> Resu
         &grid,
         Some(&embedding_cache()),
     )?;
-    println!(
+    outln!(
         "validation grounding ({} commands, training maps only):",
         data.validation.len()
     );
@@ -686,7 +686,7 @@ fn train_minilm(args: &TrainLtlArgs, corpora: &Path, maps: Vec<PathBuf>) -> Resu
             .iter()
             .map(|(k, v)| format!("{k} {:.3}", v[0] as f64 / v[4].max(1) as f64))
             .collect();
-        println!(
+        outln!(
             "  weight {:.1} tie {:.3} threshold {:.2}: correct {:.4}, refused {refused}, \
              ambiguous {ambiguous}, wrong {wrong} of {n}  [{}]",
             s.joint_weight,
@@ -726,7 +726,7 @@ fn report_validation(translator: &Translator, examples: &[AugmentedExample]) {
         }
     }
     for (key, (right, n)) in tally {
-        println!(
+        outln!(
             "validation lifted accuracy ({key}): {:.4} ({right}/{n})",
             right as f64 / n as f64
         );
@@ -762,7 +762,7 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
     let n_landmarks = landmarks.len();
     let started = std::time::Instant::now();
     let index = LandmarkIndex::build(landmarks, encoder.as_ref(), Some(&embedding_cache()))?;
-    println!(
+    outln!(
         "index of {n_landmarks} landmarks (cache read or built): {:.1} ms",
         started.elapsed().as_secs_f64() * 1e3
     );
@@ -794,13 +794,13 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
         let mean = times.iter().sum::<f64>() / times.len() as f64;
         if let Some(cpu) = cpu {
             // Wall time suffers when other processes share the cores; CPU time much less so.
-            println!(
+            outln!(
                 "{}: cpu time per command: {:.2} ms (all threads)",
                 kind.label(),
                 cpu * 1e3 / times.len() as f64
             );
         }
-        println!(
+        outln!(
             "grounding ({} / {}): {} runs, mean {mean:.2} ms, median {:.2} ms, p95 {:.2} ms",
             kind.label(),
             resolver.label(),
@@ -810,7 +810,7 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
         );
         let failed: usize = errors.values().sum();
         let kinds: Vec<String> = errors.iter().map(|(k, c)| format!("{k} {c}")).collect();
-        println!(
+        outln!(
             "  grounding errors: {failed} of {} ({})",
             times.len(),
             if kinds.is_empty() {
@@ -822,7 +822,7 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
         means.push((kind, mean));
     }
     if let [(new, a), (old, b)] = means[..] {
-        println!(
+        outln!(
             "mean latency ratio {} / {}: {:.2}",
             new.label(),
             old.label(),
@@ -844,7 +844,7 @@ fn sweep(maps: &[PathBuf]) -> Result<()> {
             Some(&embedding_cache()),
         )?;
         let probes = tune::probes(&index, 400, 5);
-        println!("== {} ({} probes, {} junk words; w = weight on the embedding, floor = near-exact trigram floor)", path.display(), probes.len(), junk.len());
+        outln!("== {} ({} probes, {} junk words; w = weight on the embedding, floor = near-exact trigram floor)", path.display(), probes.len(), junk.len());
         for row in tune::sweep(&index, &encoder, &probes, &junk, &settings)? {
             let (right, n) = row
                 .tally
@@ -855,7 +855,7 @@ fn sweep(maps: &[PathBuf]) -> Result<()> {
                 .iter()
                 .map(|(k, (r, n))| format!("{k:?} {:.2}", *r as f64 / *n as f64))
                 .collect();
-            println!(
+            outln!(
                 "  w={:.1} floor={:.2}  all {:.3}  {}  | right p05 {:.3}  junk p95 {:.3} max {:.3}",
                 row.weight,
                 row.near_exact,

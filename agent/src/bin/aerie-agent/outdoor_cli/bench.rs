@@ -146,11 +146,11 @@ fn three_shapes(
 /// Prints one shape's figures (over the tasks that have a plan); returns the slowest.
 fn report(label: &str, s: &ShapeStats) -> f64 {
     if s.times_ms.is_empty() {
-        println!("{label}: no task has a plan ({} without plan)", s.no_plan);
+        outln!("{label}: no task has a plan ({} without plan)", s.no_plan);
         return 0.0;
     }
     let max = s.times_ms.iter().copied().fold(0.0, f64::max);
-    println!(
+    outln!(
         "{label}: median_ms {:.3}  max_ms {max:.3}  (over {} planned tasks; {} without plan, not timed)",
         median_ms(s.times_ms.clone()),
         s.times_ms.len(),
@@ -194,7 +194,7 @@ fn ingest(path: &Path, file: &str, runs: usize) -> Result<OsmData> {
         let (t, s) = (median_ms(theirs.clone()), median_ms(start));
         // osmium runs as a process; ours is timed in-process. `osmium --version` measures
         // what starting the process costs, so the last ratio compares reading work alone.
-        println!(
+        outln!(
             "[{file}] ingest_ms: {o:.1} (map tags only: {l:.1})  osmium_fileinfo_e_ms: {t:.1} \
              (start-up {s:.1})  osmium/ours: {:.2} (map tags only: {:.2}; best runs {:.2}; \
              start-up taken off {:.2})",
@@ -204,7 +204,7 @@ fn ingest(path: &Path, file: &str, runs: usize) -> Result<OsmData> {
             (t - s) / o
         );
     } else {
-        println!("[{file}] ingest_ms: {o:.1} (map tags only: {l:.1})  (osmium not installed)");
+        outln!("[{file}] ingest_ms: {o:.1} (map tags only: {l:.1})  (osmium not installed)");
     }
     Ok(osm.expect("runs >= 1"))
 }
@@ -248,19 +248,19 @@ mod osmpbf_baseline {
     pub fn report(file: &str, times: &[f64], ours_ms: f64, runs: usize) {
         if times.len() == runs {
             let t = median_ms(times.to_vec());
-            println!(
+            outln!(
                 "[{file}] osmpbf_decode_ms: {t:.1}  ours/osmpbf: {:.2} (ours also builds the OsmData)",
                 ours_ms / t
             );
         } else if !cfg!(feature = "osmpbf-baseline") && file.ends_with(".pbf") {
-            println!("[{file}] osmpbf baseline: build with `--features osmpbf-baseline`");
+            outln!("[{file}] osmpbf baseline: build with `--features osmpbf-baseline`");
         }
     }
 }
 
 /// `bench ingest`: only the ingest figures, for every extract.
 pub fn run_ingest(osm_dir: &Path, runs: usize) -> Result<()> {
-    println!(
+    outln!(
         "# bench ingest (osm dir {}), medians of {runs} runs",
         osm_dir.display()
     );
@@ -269,14 +269,14 @@ pub fn run_ingest(osm_dir: &Path, runs: usize) -> Result<()> {
         if path.exists() {
             ingest(&path, file, runs)?;
         } else {
-            println!("[{file}] skipped: not found");
+            outln!("[{file}] skipped: not found");
         }
     }
     Ok(())
 }
 
 pub fn run(osm_dir: &Path, runs: usize) -> Result<()> {
-    println!(
+    outln!(
         "# bench plan (osm dir {}), medians of {runs} runs",
         osm_dir.display()
     );
@@ -288,7 +288,7 @@ pub fn run(osm_dir: &Path, runs: usize) -> Result<()> {
     for (file, centre) in EXTRACTS {
         let path: PathBuf = osm_dir.join(file);
         if !path.exists() {
-            println!("[{file}] skipped: not found");
+            outln!("[{file}] skipped: not found");
             continue;
         }
         let osm = ingest(&path, file, runs)?;
@@ -308,7 +308,7 @@ pub fn run(osm_dir: &Path, runs: usize) -> Result<()> {
             };
             let (planner, build_ms) = time_ms(|| Planner::new(scene.clone(), &config(kind)));
             let planner = planner?;
-            println!(
+            outln!(
                 "[{file}] {name} 300m ({}): {} cells, partition_ms: {build_ms:.1}",
                 region(&city),
                 planner.graph.cells.len()
@@ -330,7 +330,7 @@ pub fn run(osm_dir: &Path, runs: usize) -> Result<()> {
             });
             match found {
                 Some((i, j, (ms, len))) => {
-                    println!(
+                    outln!(
                         "[{file}] {name}_48m_ms: {ms:.3}  ({} -> {}, {:.0} m apart, path {len:.0} m)",
                         lms[i].0,
                         lms[j].0,
@@ -345,7 +345,7 @@ pub fn run(osm_dir: &Path, runs: usize) -> Result<()> {
                         ms,
                     );
                 }
-                None => println!("[{file}] {name}_48m: no landmark pair with a plan"),
+                None => outln!("[{file}] {name}_48m: no landmark pair with a plan"),
             }
             for (shape, s) in three_shapes(&planner, 7, 20, runs) {
                 bump(
@@ -359,7 +359,7 @@ pub fn run(osm_dir: &Path, runs: usize) -> Result<()> {
         let (planner, build_ms) =
             time_ms(|| Planner::new(Scene::from_city(&city), &config(PartitionKind::Voronoi)));
         let planner = planner?;
-        println!(
+        outln!(
             "[{file}] voronoi 2km ({}): {} cells, {} landmarks, partition_ms: {build_ms:.1}",
             region(&city),
             planner.graph.cells.len(),
@@ -373,9 +373,9 @@ pub fn run(osm_dir: &Path, runs: usize) -> Result<()> {
             );
         }
     }
-    println!("# worst over the extracts");
+    outln!("# worst over the extracts");
     for (k, v) in worst {
-        println!("{k}: {v:.3}");
+        outln!("{k}: {v:.3}");
     }
     Ok(())
 }
