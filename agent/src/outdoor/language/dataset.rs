@@ -115,6 +115,9 @@ pub struct MinilmDatasetConfig {
     /// them; the cross-city evaluation trains on `Training` and tests on `All`, so it meets
     /// wordings its heads never saw.
     pub phrasing: super::generate::Phrasing,
+    /// Share of the generated commands that name invented landmarks (`synthetic`) instead
+    /// of the maps' own, so the heads learn names by their shape, not their words.
+    pub invented_share: f64,
 }
 
 impl MinilmDatasetConfig {
@@ -127,6 +130,7 @@ impl MinilmDatasetConfig {
             corpus_copies: 2,
             validation_per_shape: 150,
             phrasing: super::generate::Phrasing::All,
+            invented_share: 0.35,
         }
     }
 }
@@ -152,12 +156,24 @@ pub fn build_minilm(config: &MinilmDatasetConfig) -> Result<MinilmDataset, Datas
     use super::generate::{generate, plannable, Pool};
     use super::minilm::TrainingExample;
     use super::structure::roles_of;
+    use rand::Rng;
     let categories = landmark_pool(&config.maps)?;
     let pool = Pool::new(plannable(categories.clone()));
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+    // As many invented landmarks as the maps hold real ones, drawn from a seed of their own.
+    let invented = Pool::new(super::synthetic::landmarks(
+        &mut ChaCha8Rng::seed_from_u64(config.seed ^ 0x1a_e47e),
+        &categories,
+        pool.landmarks.len(),
+    ));
     let mut train = Vec::new();
     for i in 0..3 * config.generated_per_shape {
-        let g = generate(&mut rng, &pool, config.phrasing, i % 3, false);
+        let from = if rng.random_bool(config.invented_share) {
+            &invented
+        } else {
+            &pool
+        };
+        let g = generate(&mut rng, from, config.phrasing, i % 3, false);
         train.push(TrainingExample {
             tokens: g.tokens,
             spans: g.spans,

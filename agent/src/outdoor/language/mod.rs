@@ -11,7 +11,7 @@
 //!   streets), `everyday` (everyday words for OSM kinds: "sweet shop" = `shop=confectionery`),
 //!   `resolve` (the resolvers), `tune` (choosing their constants on the augmentation maps);
 //! - language side: `corpus` (training corpora as lifted sentences), `augment` and `dataset`
-//!   (landmark substitution, splits), `generate` and `noise` (the training generator),
+//!   (landmark substitution, splits), `generate`, `noise` and `synthetic` (the training generator; invented landmarks),
 //!   `minilm` and `structure` (the default translator: frozen MiniLM word vectors under a span
 //!   head and a role head), `encoder` (BiGRU), `tagger` (expression tagger + lifted-formula
 //!   classifier), `copynet` (the landmark-resolution study's copy-attention seq2seq),
@@ -38,6 +38,7 @@ pub mod model_io;
 pub mod noise;
 pub mod resolve;
 pub mod structure;
+pub mod synthetic;
 pub mod tagger;
 pub mod translate;
 pub mod tune;
