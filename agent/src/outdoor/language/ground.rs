@@ -157,6 +157,8 @@ pub struct Prepared {
     readings: Vec<Reading>,
     /// Per reading, whether one of its expressions names a street (`names_a_street`).
     streets: Vec<bool>,
+    /// Per reading, whether two of its expressions are pieces of one name (`splits_a_name`).
+    splits: Vec<bool>,
     texts: Vec<String>,
     tops: Vec<Vec<Candidate>>,
 }
@@ -217,6 +219,9 @@ pub fn prepare(
         names.sort_unstable();
         let acceptable = !best.is_empty()
             && !street_test.reading(first)
+            && !splits_a_name(&tokens, first, |e| {
+                &tops[texts.iter().position(|t| t == e).expect("resolved")]
+            })
             && names.windows(2).all(|w| w[0] != w[1])
             && best.iter().all(|c| c.is_some_and(|c| c.score >= strictest));
         let mut keep: Vec<bool> = vec![true; rest.len()];
@@ -240,12 +245,54 @@ pub fn prepare(
         }
     }
     let streets = readings.iter().map(|r| street_test.reading(r)).collect();
+    let splits = readings
+        .iter()
+        .map(|r| {
+            splits_a_name(&tokens, r, |e| {
+                &tops[texts.iter().position(|t| t == e).expect("resolved")]
+            })
+        })
+        .collect();
     Ok(Prepared {
         resolver,
         readings,
         streets,
+        splits,
         texts,
         tops,
+    })
+}
+
+/// How closely two neighbouring expressions joined over the words between them must spell a
+/// landmark's name (trigram cosine) to be taken for that one name cut in two.
+const JOINED_SPELLING: f32 = 0.8;
+
+/// Whether two neighbouring expressions of the reading, at most one word apart, are pieces of
+/// one name: joined with the word between them they spell a landmark that one of them
+/// resolves to, closer than either spells it alone ("galilé da sé" + "porto" in "galilé da
+/// sé do porto", where a landmark is called "Porto."; "all in" + "porto"). A head that has
+/// not met a city's names cuts them at words it knows ("do", "in"), and the piece that is
+/// another place's whole name then pays for its reading; the joined variant says it better.
+fn splits_a_name<'a>(
+    tokens: &[String],
+    reading: &Reading,
+    top_of: impl Fn(&String) -> &'a Vec<Candidate>,
+) -> bool {
+    let mut order: Vec<usize> = (0..reading.spans.len()).collect();
+    order.sort_by_key(|&k| reading.spans[k].0);
+    order.windows(2).any(|w| {
+        let ((s, e), (s2, e2)) = (reading.spans[w[0]], reading.spans[w[1]]);
+        if s2 < e || s2 - e > 1 {
+            return false;
+        }
+        let [first, second] = [w[0], w[1]].map(|k| &reading.lifted.expressions[k]);
+        let joined = Trigrams::of(&trim_expression(&tokens[s..e2].join(" ")));
+        let parts = [first, second].map(|x| Trigrams::of(&trim_expression(x)));
+        top_of(first).iter().chain(top_of(second)).any(|c| {
+            let name = Trigrams::of(&c.name);
+            let together = joined.cosine(&name);
+            together >= JOINED_SPELLING && parts.iter().all(|p| p.cosine(&name) < together)
+        })
     })
 }
 
@@ -310,10 +357,10 @@ impl Prepared {
                         }
                     })
                     .collect();
-                let street = if self.streets[i] {
-                    "  [names a street]"
-                } else {
-                    ""
+                let street = match (self.streets[i], self.splits[i]) {
+                    (true, _) => "  [names a street]",
+                    (false, true) => "  [splits a name]",
+                    _ => "",
                 };
                 format!(
                     "{:8.3}  {}  {}{street}",
@@ -343,11 +390,12 @@ impl Prepared {
         let threshold = settings.threshold.unwrap_or(resolver.threshold());
         let mut best: Option<(f32, &Reading)> = None;
         // A reading that makes a street a place ("fly down waterman street to norwood
-        // house") loses to one that does not; only when every reading does is it taken.
+        // house") or cuts one name in two loses to one that does not; only when every
+        // reading does is it taken.
         for allow_streets in [false, true] {
-            for (r, &street) in readings.iter().zip(&self.streets) {
+            for ((r, &street), &split) in readings.iter().zip(&self.streets).zip(&self.splits) {
                 let mut total = r.log_prob;
-                let mut good = allow_streets || !street;
+                let mut good = allow_streets || !(street || split);
                 let mut places: Vec<&str> = Vec::new();
                 for e in &r.lifted.expressions {
                     let best = top_of(e).first();
