@@ -130,7 +130,7 @@ impl MinilmDatasetConfig {
             corpus_copies: 2,
             validation_per_shape: 150,
             phrasing: super::generate::Phrasing::All,
-            invented_share: 0.35,
+            invented_share: 0.4,
         }
     }
 }

@@ -14,10 +14,15 @@ use super::describe::Categories;
 use rand::seq::IndexedRandom;
 use rand::Rng;
 
-/// Words that join the parts of a name.
-const PARTICLES: [&str; 27] = [
+/// Words that join the parts of a name. Those that are also English words ("do", "a",
+/// "no", "an") are the ones a head trained on English names cuts a name at, so they come as
+/// often as the rest. English's own connectives and prepositions of place ("and", "at",
+/// "on", "in") are left out: between two places they mostly join two expressions, and names
+/// that hold them are the maps' own to teach.
+const PARTICLES: [&str; 34] = [
     "de", "da", "do", "dos", "das", "del", "della", "di", "du", "des", "la", "le", "von", "van",
-    "der", "den", "zum", "al", "el", "of", "the", "and", "e", "y", "&", "on", "at",
+    "der", "den", "zum", "al", "el", "of", "the", "e", "y", "am", "an", "au", "en", "sur", "op",
+    "aan", "no", "na", "a", "o",
 ];
 
 /// Articles a name may begin with ("O Galo", "La Bohème", "The Mill").
