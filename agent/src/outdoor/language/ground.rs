@@ -164,10 +164,11 @@ pub struct Prepared {
 }
 
 /// Resolves the readings `choose` may pick under any of `settings`. The most likely reading
-/// is resolved first; when it is acceptable, a reading that could not beat it even if every
-/// one of its expressions scored 1 (no score is higher) is dropped unresolved. The result is
-/// the same as resolving every reading; it saves the MiniLM work of embedding span variants
-/// that cannot win.
+/// is resolved first; when it is acceptable (and none of its expressions ties, so no wider
+/// reading may stand in for it), a reading that could not beat it even if every one of its
+/// expressions scored 1 (no score is higher) is dropped unresolved. It saves the MiniLM work
+/// of embedding span variants that cannot win; the result is the same as resolving every
+/// reading unless a less likely reading wins with a tie that a dropped wider one resolves.
 pub fn prepare(
     translator: &Translator,
     resolver: ResolverKind,
@@ -215,6 +216,10 @@ pub fn prepare(
             .iter()
             .map(|s| s.threshold.unwrap_or(resolver.threshold()))
             .fold(f32::MIN, f32::max);
+        let widest_tie = settings
+            .iter()
+            .map(|s| s.tie_margin)
+            .fold(f32::MIN, f32::max);
         let mut names: Vec<&str> = best.iter().flatten().map(|c| c.name.as_str()).collect();
         names.sort_unstable();
         let acceptable = !best.is_empty()
@@ -223,7 +228,11 @@ pub fn prepare(
                 &tops[texts.iter().position(|t| t == e).expect("resolved")]
             })
             && names.windows(2).all(|w| w[0] != w[1])
-            && best.iter().all(|c| c.is_some_and(|c| c.score >= strictest));
+            && best.iter().all(|c| c.is_some_and(|c| c.score >= strictest))
+            && !first.lifted.expressions.iter().any(|e| {
+                let top = &tops[texts.iter().position(|t| t == e).expect("resolved")];
+                ties(index, e, top, widest_tie).len() > 1
+            });
         let mut keep: Vec<bool> = vec![true; rest.len()];
         if acceptable {
             let first_sum: f32 = best.iter().flatten().map(|c| c.score).sum();
@@ -389,6 +398,8 @@ impl Prepared {
         let top_of = |e: &String| &tops[texts.iter().position(|t| t == e).expect("resolved")];
         let threshold = settings.threshold.unwrap_or(resolver.threshold());
         let mut best: Option<(f32, &Reading)> = None;
+        // Every reading good in the pass that found one, with its total.
+        let mut goods: Vec<(f32, &Reading)> = Vec::new();
         // A reading that makes a street a place ("fly down waterman street to norwood
         // house") or cuts one name in two loses to one that does not; only when every
         // reading does is it taken.
@@ -409,12 +420,41 @@ impl Prepared {
                         places.push(&c.name);
                     }
                 }
+                if good {
+                    goods.push((total, r));
+                }
                 if good && best.as_ref().is_none_or(|b| total > b.0) {
                     best = Some((total, r));
                 }
             }
             if best.is_some() {
                 break;
+            }
+        }
+        // An expression that ties ("escola" with two schools on the map) may be a name the
+        // span head cut short ("escola primária de são miguel"): a reading that only widens
+        // such spans, and whose expressions then tie no more, says what the user said.
+        let is_tied = |e: &String| ties(index, e, top_of(e), tie_margin).len() > 1;
+        if let Some((_, chosen)) = best {
+            if chosen.lifted.expressions.iter().any(is_tied) {
+                let widens = |r: &Reading| {
+                    r.spans.len() == chosen.spans.len()
+                        && r.spans != chosen.spans
+                        && r.spans
+                            .iter()
+                            .zip(&chosen.spans)
+                            .zip(&chosen.lifted.expressions)
+                            .all(|((&(s, e), &(cs, ce)), expression)| {
+                                (s, e) == (cs, ce) || (s <= cs && e >= ce && is_tied(expression))
+                            })
+                };
+                if let Some(wider) = goods
+                    .iter()
+                    .filter(|(_, r)| widens(r) && !r.lifted.expressions.iter().any(is_tied))
+                    .max_by(|a, b| a.0.total_cmp(&b.0))
+                {
+                    best = Some(*wider);
+                }
             }
         }
         let Some((_, reading)) = best else {
