@@ -159,6 +159,9 @@ pub struct Prepared {
     streets: Vec<bool>,
     /// Per reading, whether two of its expressions are pieces of one name (`splits_a_name`).
     splits: Vec<bool>,
+    /// Per reading, whether an expression only says where the one before it is
+    /// (`locates_by_another`).
+    locators: Vec<bool>,
     texts: Vec<String>,
     tops: Vec<Vec<Candidate>>,
 }
@@ -224,6 +227,7 @@ pub fn prepare(
         names.sort_unstable();
         let acceptable = !best.is_empty()
             && !street_test.reading(first)
+            && !locates_by_another(&tokens, first)
             && !splits_a_name(&tokens, first, |e| {
                 &tops[texts.iter().position(|t| t == e).expect("resolved")]
             })
@@ -262,13 +266,89 @@ pub fn prepare(
             })
         })
         .collect();
+    let locators = readings
+        .iter()
+        .map(|r| locates_by_another(&tokens, r))
+        .collect();
     Ok(Prepared {
         resolver,
         readings,
         streets,
         splits,
+        locators,
         texts,
         tops,
+    })
+}
+
+/// English phrases that place one landmark by another ("x next to y", "x, the one near y",
+/// "x down on 27 rua y"): said right after an expression, the expression they lead to only
+/// says which place the first one is, and is no part of the task.
+const LOCATORS: [&[&str]; 20] = [
+    &["next", "to"],
+    &["across", "from"],
+    &["across", "the", "street", "from"],
+    &["opposite"],
+    &["behind"],
+    &["beside"],
+    &["inside"],
+    &["near"],
+    &["close", "to"],
+    &["in", "front", "of"],
+    &["around", "the", "corner", "from"],
+    &["round", "the", "corner", "from"],
+    &["up", "the", "road", "from"],
+    &["down", "the", "road", "from"],
+    &["down", "the", "street", "from"],
+    &["on"],
+    &["down", "on"],
+    &["up", "on"],
+    &["over", "on"],
+    &["just", "off"],
+];
+
+/// Words that may stand between an expression and a locator after it ("its the one on",
+/// "which is next to", "the one located near").
+const LOCATOR_FILLERS: [&str; 9] = [
+    "the", "one", "its", "it", "is", "that", "which", "located", "thats",
+];
+
+/// Words after a locator that may still be the landmark it names, cut off by the span head
+/// ("next to david rosas" read as "rosas"): at most this many, none of `CLAUSE_WORDS`.
+const LOCATED_REST: usize = 2;
+
+/// Words that begin a clause of the task: after them an expression is a place again.
+const CLAUSE_WORDS: [&str; 6] = ["and", "then", "but", "or", "so", "while"];
+
+/// Whether one of the reading's expressions follows the one before it over nothing but a
+/// locator (`LOCATORS`, with `LOCATOR_FILLERS` before it, an article and at most
+/// `LOCATED_REST` words of the located landmark's name after it).
+fn locates_by_another(tokens: &[String], reading: &Reading) -> bool {
+    let mut spans = reading.spans.clone();
+    spans.sort_unstable();
+    spans.windows(2).any(|w| {
+        let (end, next) = (w[0].1, w[1].0);
+        if next <= end {
+            return false;
+        }
+        let gap: Vec<&str> = tokens[end..next].iter().map(String::as_str).collect();
+        let fillers = gap
+            .iter()
+            .take_while(|t| LOCATOR_FILLERS.contains(t))
+            .count();
+        // "the one on" keeps its "the" among the fillers, so every split is tried.
+        (0..=fillers).any(|f| {
+            LOCATORS.iter().any(|l| {
+                let Some(rest) = gap[f..].strip_prefix(*l) else {
+                    return false;
+                };
+                let rest = match rest.split_first() {
+                    Some((first, more)) if ["the", "a", "an"].contains(first) => more,
+                    _ => rest,
+                };
+                rest.len() <= LOCATED_REST && !rest.iter().any(|t| CLAUSE_WORDS.contains(t))
+            })
+        })
     })
 }
 
@@ -366,9 +446,10 @@ impl Prepared {
                         }
                     })
                     .collect();
-                let street = match (self.streets[i], self.splits[i]) {
-                    (true, _) => "  [names a street]",
-                    (false, true) => "  [splits a name]",
+                let street = match (self.streets[i], self.splits[i], self.locators[i]) {
+                    (true, _, _) => "  [names a street]",
+                    (false, true, _) => "  [splits a name]",
+                    (false, false, true) => "  [locates by another]",
                     _ => "",
                 };
                 format!(
@@ -401,12 +482,14 @@ impl Prepared {
         // Every reading good in the pass that found one, with its total.
         let mut goods: Vec<(f32, &Reading)> = Vec::new();
         // A reading that makes a street a place ("fly down waterman street to norwood
-        // house") or cuts one name in two loses to one that does not; only when every
+        // house"), cuts one name in two, or makes a place of a landmark named only to say
+        // where another is ("x next to y") loses to one that does not; only when every
         // reading does is it taken.
         for allow_streets in [false, true] {
-            for ((r, &street), &split) in readings.iter().zip(&self.streets).zip(&self.splits) {
+            for (i, r) in readings.iter().enumerate() {
                 let mut total = r.log_prob;
-                let mut good = allow_streets || !(street || split);
+                let suspect = self.streets[i] || self.splits[i] || self.locators[i];
+                let mut good = allow_streets || !suspect;
                 let mut places: Vec<&str> = Vec::new();
                 for e in &r.lifted.expressions {
                     let best = top_of(e).first();
