@@ -667,3 +667,79 @@ fn ties(
     }
     tied
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A reading of `command` with these word spans (the formula does not matter here).
+    fn reading(command: &str, spans: &[(usize, usize)]) -> (Vec<String>, Reading) {
+        let tokens = tokenize(command);
+        let expressions = spans.iter().map(|&(s, e)| tokens[s..e].join(" ")).collect();
+        let r = Reading {
+            lifted: LiftedTranslation {
+                expressions,
+                formula: Formula::atom("a"),
+            },
+            spans: spans.to_vec(),
+            log_prob: 0.0,
+        };
+        (tokens, r)
+    }
+
+    #[test]
+    fn a_landmark_said_after_a_locator_only_locates() {
+        for (command, spans) in [
+            (
+                "navigate to os meninos next to david rosas",
+                [(2, 4), (6, 8)],
+            ),
+            (
+                "navigate to os meninos next to david rosas",
+                [(2, 4), (7, 8)],
+            ),
+            (
+                "go to miss pavlova across the street from dom gomes",
+                [(2, 4), (8, 10)],
+            ),
+            (
+                "go to the fashion clinic, the one on thayer street",
+                [(3, 5), (8, 10)],
+            ),
+        ] {
+            let (tokens, r) = reading(command, &spans);
+            assert!(locates_by_another(&tokens, &r), "{command} {spans:?}");
+        }
+        for (command, spans) in [
+            ("go to os meninos and then david rosas", [(2, 4), (6, 8)]),
+            (
+                "stop at the cafe but dont fly anywhere near the bank",
+                [(3, 4), (10, 11)],
+            ),
+            ("go to the cafe , not near the bank", [(3, 4), (7, 8)]),
+        ] {
+            let (tokens, r) = reading(command, &spans);
+            assert!(!locates_by_another(&tokens, &r), "{command} {spans:?}");
+        }
+    }
+
+    #[test]
+    fn two_pieces_that_spell_one_resolved_name_split_it() {
+        let candidate = |name: &str| Candidate {
+            name: name.into(),
+            score: 0.7,
+        };
+        let (tokens, r) = reading("swing by galilé da sé do porto please", &[(2, 5), (6, 7)]);
+        let tops = [
+            vec![candidate("Galilé da Sé do Porto")],
+            vec![candidate("Porto.")],
+        ];
+        let top_of = |e: &String| &tops[r.lifted.expressions.iter().position(|x| x == e).unwrap()];
+        assert!(splits_a_name(&tokens, &r, top_of));
+        // Two places said one after the other spell no one name together.
+        let (tokens, r) = reading("go to porto then the sé", &[(2, 3), (5, 6)]);
+        let tops = [vec![candidate("Porto.")], vec![candidate("Sé")]];
+        let top_of = |e: &String| &tops[r.lifted.expressions.iter().position(|x| x == e).unwrap()];
+        assert!(!splits_a_name(&tokens, &r, top_of));
+    }
+}
