@@ -314,11 +314,14 @@ const LOCATOR_FILLERS: [&str; 9] = [
 ];
 
 /// Words after a locator that may still be the landmark it names, cut off by the span head
-/// ("next to david rosas" read as "rosas"): at most this many, none of `CLAUSE_WORDS`.
+/// ("next to david rosas" read as "rosas"): at most this many, none of `CLAUSE_WORDS`, and
+/// only after a locator that says nothing else (not the bare "on" or "near" of "on the way
+/// to", "near the end").
 const LOCATED_REST: usize = 2;
 
-/// Words that begin a clause of the task: after them an expression is a place again.
-const CLAUSE_WORDS: [&str; 6] = ["and", "then", "but", "or", "so", "while"];
+/// Words that begin a clause of the task or a route: after them an expression is a place
+/// again.
+const CLAUSE_WORDS: [&str; 8] = ["and", "then", "but", "or", "so", "while", "to", "way"];
 
 /// Whether one of the reading's expressions follows the one before it over nothing but a
 /// locator (`LOCATORS`, with `LOCATOR_FILLERS` before it, an article and at most
@@ -346,7 +349,11 @@ fn locates_by_another(tokens: &[String], reading: &Reading) -> bool {
                     Some((first, more)) if ["the", "a", "an"].contains(first) => more,
                     _ => rest,
                 };
-                rest.len() <= LOCATED_REST && !rest.iter().any(|t| CLAUSE_WORDS.contains(t))
+                let specific = l.len() > 1 || !["on", "near"].contains(&l[0]);
+                rest.is_empty()
+                    || (specific
+                        && rest.len() <= LOCATED_REST
+                        && !rest.iter().any(|t| CLAUSE_WORDS.contains(t)))
             })
         })
     })
@@ -716,6 +723,8 @@ mod tests {
                 "stop at the cafe but dont fly anywhere near the bank",
                 [(3, 4), (10, 11)],
             ),
+            // Regression: "on the way to" was read as the locator "on" and two words of a name.
+            ("avoid starbucks on the way to andreas", [(1, 2), (6, 7)]),
             ("go to the cafe , not near the bank", [(3, 4), (7, 8)]),
         ] {
             let (tokens, r) = reading(command, &spans);
