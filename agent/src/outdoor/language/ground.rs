@@ -154,17 +154,24 @@ pub fn ground_with(
 /// not depend on the joint settings, so calibration computes it once per command.
 pub struct Prepared {
     resolver: ResolverKind,
-    tokens: Vec<String>,
     readings: Vec<Reading>,
+    /// Per reading, whether one of its expressions names a street (`names_a_street`).
+    streets: Vec<bool>,
+    /// Per reading, whether two of its expressions are pieces of one name (`splits_a_name`).
+    splits: Vec<bool>,
+    /// Per reading, whether an expression only says where the one before it is
+    /// (`locates_by_another`).
+    locators: Vec<bool>,
     texts: Vec<String>,
     tops: Vec<Vec<Candidate>>,
 }
 
 /// Resolves the readings `choose` may pick under any of `settings`. The most likely reading
-/// is resolved first; when it is acceptable, a reading that could not beat it even if every
-/// one of its expressions scored 1 (no score is higher) is dropped unresolved. The result is
-/// the same as resolving every reading; it saves the MiniLM work of embedding span variants
-/// that cannot win.
+/// is resolved first; when it is acceptable (and none of its expressions ties, so no wider
+/// reading may stand in for it), a reading that could not beat it even if every one of its
+/// expressions scored 1 (no score is higher) is dropped unresolved. It saves the MiniLM work
+/// of embedding span variants that cannot win; the result is the same as resolving every
+/// reading unless a less likely reading wins with a tie that a dropped wider one resolves.
 pub fn prepare(
     translator: &Translator,
     resolver: ResolverKind,
@@ -178,6 +185,7 @@ pub fn prepare(
         return Err(OutdoorGroundingError::EmptyCommand);
     }
     let mut readings = translator.readings(&tokens)?;
+    let mut street_test = StreetTest::new(index, &tokens);
     // Stable: readings of equal probability keep the translator's order.
     readings.sort_by(|a, b| b.log_prob.total_cmp(&a.log_prob));
     let mut texts: Vec<String> = Vec::new();
@@ -211,12 +219,24 @@ pub fn prepare(
             .iter()
             .map(|s| s.threshold.unwrap_or(resolver.threshold()))
             .fold(f32::MIN, f32::max);
+        let widest_tie = settings
+            .iter()
+            .map(|s| s.tie_margin)
+            .fold(f32::MIN, f32::max);
         let mut names: Vec<&str> = best.iter().flatten().map(|c| c.name.as_str()).collect();
         names.sort_unstable();
         let acceptable = !best.is_empty()
-            && !names_a_street(index, &tokens, first)
+            && !street_test.reading(first)
+            && !locates_by_another(&tokens, first)
+            && !splits_a_name(&tokens, first, |e| {
+                &tops[texts.iter().position(|t| t == e).expect("resolved")]
+            })
             && names.windows(2).all(|w| w[0] != w[1])
-            && best.iter().all(|c| c.is_some_and(|c| c.score >= strictest));
+            && best.iter().all(|c| c.is_some_and(|c| c.score >= strictest))
+            && !first.lifted.expressions.iter().any(|e| {
+                let top = &tops[texts.iter().position(|t| t == e).expect("resolved")];
+                ties(index, e, top, widest_tie).len() > 1
+            });
         let mut keep: Vec<bool> = vec![true; rest.len()];
         if acceptable {
             let first_sum: f32 = best.iter().flatten().map(|c| c.score).sum();
@@ -237,39 +257,186 @@ pub fn prepare(
             resolve(&readings[1..], &mut texts, &mut tops)?;
         }
     }
+    let streets = readings.iter().map(|r| street_test.reading(r)).collect();
+    let splits = readings
+        .iter()
+        .map(|r| {
+            splits_a_name(&tokens, r, |e| {
+                &tops[texts.iter().position(|t| t == e).expect("resolved")]
+            })
+        })
+        .collect();
+    let locators = readings
+        .iter()
+        .map(|r| locates_by_another(&tokens, r))
+        .collect();
     Ok(Prepared {
         resolver,
-        tokens,
         readings,
+        streets,
+        splits,
+        locators,
         texts,
         tops,
     })
 }
 
-/// Whether one of the reading's expressions names a street rather than a place.
-fn names_a_street(index: &LandmarkIndex, tokens: &[String], reading: &Reading) -> bool {
-    reading.lifted.expressions.iter().enumerate().any(|(k, e)| {
-        let before = reading
-            .spans
-            .get(k)
-            .and_then(|&(start, _)| start.checked_sub(1))
-            .and_then(|i| tokens.get(i))
-            .map(String::as_str);
-        index.names_a_street(e, before)
+/// English phrases that place one landmark by another ("x next to y", "x, the one near y",
+/// "x down on 27 rua y"): said right after an expression, the expression they lead to only
+/// says which place the first one is, and is no part of the task.
+const LOCATORS: [&[&str]; 20] = [
+    &["next", "to"],
+    &["across", "from"],
+    &["across", "the", "street", "from"],
+    &["opposite"],
+    &["behind"],
+    &["beside"],
+    &["inside"],
+    &["near"],
+    &["close", "to"],
+    &["in", "front", "of"],
+    &["around", "the", "corner", "from"],
+    &["round", "the", "corner", "from"],
+    &["up", "the", "road", "from"],
+    &["down", "the", "road", "from"],
+    &["down", "the", "street", "from"],
+    &["on"],
+    &["down", "on"],
+    &["up", "on"],
+    &["over", "on"],
+    &["just", "off"],
+];
+
+/// Words that may stand between an expression and a locator after it ("its the one on",
+/// "which is next to", "the one located near").
+const LOCATOR_FILLERS: [&str; 9] = [
+    "the", "one", "its", "it", "is", "that", "which", "located", "thats",
+];
+
+/// Words after a locator that may still be the landmark it names, cut off by the span head
+/// ("next to david rosas" read as "rosas"): at most this many, none of `CLAUSE_WORDS`, and
+/// only after a locator that says nothing else (not the bare "on" or "near" of "on the way
+/// to", "near the end").
+const LOCATED_REST: usize = 2;
+
+/// Words that begin a clause of the task or a route: after them an expression is a place
+/// again.
+const CLAUSE_WORDS: [&str; 8] = ["and", "then", "but", "or", "so", "while", "to", "way"];
+
+/// Whether one of the reading's expressions follows the one before it over nothing but a
+/// locator (`LOCATORS`, with `LOCATOR_FILLERS` before it, an article and at most
+/// `LOCATED_REST` words of the located landmark's name after it).
+fn locates_by_another(tokens: &[String], reading: &Reading) -> bool {
+    let mut spans = reading.spans.clone();
+    spans.sort_unstable();
+    spans.windows(2).any(|w| {
+        let (end, next) = (w[0].1, w[1].0);
+        if next <= end {
+            return false;
+        }
+        let gap: Vec<&str> = tokens[end..next].iter().map(String::as_str).collect();
+        let fillers = gap
+            .iter()
+            .take_while(|t| LOCATOR_FILLERS.contains(t))
+            .count();
+        // "the one on" keeps its "the" among the fillers, so every split is tried.
+        (0..=fillers).any(|f| {
+            LOCATORS.iter().any(|l| {
+                let Some(rest) = gap[f..].strip_prefix(*l) else {
+                    return false;
+                };
+                let rest = match rest.split_first() {
+                    Some((first, more)) if ["the", "a", "an"].contains(first) => more,
+                    _ => rest,
+                };
+                let specific = l.len() > 1 || !["on", "near"].contains(&l[0]);
+                rest.is_empty()
+                    || (specific
+                        && rest.len() <= LOCATED_REST
+                        && !rest.iter().any(|t| CLAUSE_WORDS.contains(t)))
+            })
+        })
     })
 }
 
-impl Prepared {
-    fn names_a_street(&self, index: &LandmarkIndex, reading: &Reading) -> bool {
-        names_a_street(index, &self.tokens, reading)
+/// How closely two neighbouring expressions joined over the words between them must spell a
+/// landmark's name (trigram cosine) to be taken for that one name cut in two.
+const JOINED_SPELLING: f32 = 0.8;
+
+/// Whether two neighbouring expressions of the reading, at most one word apart, are pieces of
+/// one name: joined with the word between them they spell a landmark that one of them
+/// resolves to, closer than either spells it alone ("galilé da sé" + "porto" in "galilé da
+/// sé do porto", where a landmark is called "Porto."; "all in" + "porto"). A head that has
+/// not met a city's names cuts them at words it knows ("do", "in"), and the piece that is
+/// another place's whole name then pays for its reading; the joined variant says it better.
+fn splits_a_name<'a>(
+    tokens: &[String],
+    reading: &Reading,
+    top_of: impl Fn(&String) -> &'a Vec<Candidate>,
+) -> bool {
+    let mut order: Vec<usize> = (0..reading.spans.len()).collect();
+    order.sort_by_key(|&k| reading.spans[k].0);
+    order.windows(2).any(|w| {
+        let ((s, e), (s2, e2)) = (reading.spans[w[0]], reading.spans[w[1]]);
+        if s2 < e || s2 - e > 1 {
+            return false;
+        }
+        let [first, second] = [w[0], w[1]].map(|k| &reading.lifted.expressions[k]);
+        let joined = Trigrams::of(&trim_expression(&tokens[s..e2].join(" ")));
+        let parts = [first, second].map(|x| Trigrams::of(&trim_expression(x)));
+        top_of(first).iter().chain(top_of(second)).any(|c| {
+            let name = Trigrams::of(&c.name);
+            let together = joined.cosine(&name);
+            together >= JOINED_SPELLING && parts.iter().all(|p| p.cosine(&name) < together)
+        })
+    })
+}
+
+/// Whether a reading's expressions name streets rather than places, each (expression, word
+/// before it) tested once: the readings of one command share most of their spans, and the
+/// test compares trigrams with every street and landmark name of the map.
+struct StreetTest<'a> {
+    index: &'a LandmarkIndex,
+    tokens: &'a [String],
+    known: std::collections::BTreeMap<(String, Option<&'a str>), bool>,
+}
+
+impl<'a> StreetTest<'a> {
+    fn new(index: &'a LandmarkIndex, tokens: &'a [String]) -> Self {
+        Self {
+            index,
+            tokens,
+            known: Default::default(),
+        }
     }
 
+    /// Whether one of the reading's expressions names a street rather than a place.
+    fn reading(&mut self, reading: &Reading) -> bool {
+        let tokens = self.tokens;
+        reading.lifted.expressions.iter().enumerate().any(|(k, e)| {
+            let before = reading
+                .spans
+                .get(k)
+                .and_then(|&(start, _)| start.checked_sub(1))
+                .and_then(|i| tokens.get(i))
+                .map(String::as_str);
+            let index = self.index;
+            *self
+                .known
+                .entry((e.clone(), before))
+                .or_insert_with(|| index.names_a_street(e, before))
+        })
+    }
+}
+
+impl Prepared {
     /// Every reading considered, likeliest first, with each expression's best landmark: what
     /// `ground --explain` prints.
-    pub fn explain(&self, index: &LandmarkIndex) -> Vec<String> {
+    pub fn explain(&self) -> Vec<String> {
         self.readings
             .iter()
-            .map(|r| {
+            .enumerate()
+            .map(|(i, r)| {
                 let places: Vec<String> = r
                     .lifted
                     .expressions
@@ -286,10 +453,11 @@ impl Prepared {
                         }
                     })
                     .collect();
-                let street = if self.names_a_street(index, r) {
-                    "  [names a street]"
-                } else {
-                    ""
+                let street = match (self.streets[i], self.splits[i], self.locators[i]) {
+                    (true, _, _) => "  [names a street]",
+                    (false, true, _) => "  [splits a name]",
+                    (false, false, true) => "  [locates by another]",
+                    _ => "",
                 };
                 format!(
                     "{:8.3}  {}  {}{street}",
@@ -318,12 +486,17 @@ impl Prepared {
         let top_of = |e: &String| &tops[texts.iter().position(|t| t == e).expect("resolved")];
         let threshold = settings.threshold.unwrap_or(resolver.threshold());
         let mut best: Option<(f32, &Reading)> = None;
+        // Every reading good in the pass that found one, with its total.
+        let mut goods: Vec<(f32, &Reading)> = Vec::new();
         // A reading that makes a street a place ("fly down waterman street to norwood
-        // house") loses to one that does not; only when every reading does is it taken.
+        // house"), cuts one name in two, or makes a place of a landmark named only to say
+        // where another is ("x next to y") loses to one that does not; only when every
+        // reading does is it taken.
         for allow_streets in [false, true] {
-            for r in readings {
+            for (i, r) in readings.iter().enumerate() {
                 let mut total = r.log_prob;
-                let mut good = allow_streets || !self.names_a_street(index, r);
+                let suspect = self.streets[i] || self.splits[i] || self.locators[i];
+                let mut good = allow_streets || !suspect;
                 let mut places: Vec<&str> = Vec::new();
                 for e in &r.lifted.expressions {
                     let best = top_of(e).first();
@@ -337,12 +510,41 @@ impl Prepared {
                         places.push(&c.name);
                     }
                 }
+                if good {
+                    goods.push((total, r));
+                }
                 if good && best.as_ref().is_none_or(|b| total > b.0) {
                     best = Some((total, r));
                 }
             }
             if best.is_some() {
                 break;
+            }
+        }
+        // An expression that ties ("escola" with two schools on the map) may be a name the
+        // span head cut short ("escola primária de são miguel"): a reading that only widens
+        // such spans, and whose expressions then tie no more, says what the user said.
+        let is_tied = |e: &String| ties(index, e, top_of(e), tie_margin).len() > 1;
+        if let Some((_, chosen)) = best {
+            if chosen.lifted.expressions.iter().any(is_tied) {
+                let widens = |r: &Reading| {
+                    r.spans.len() == chosen.spans.len()
+                        && r.spans != chosen.spans
+                        && r.spans
+                            .iter()
+                            .zip(&chosen.spans)
+                            .zip(&chosen.lifted.expressions)
+                            .all(|((&(s, e), &(cs, ce)), expression)| {
+                                (s, e) == (cs, ce) || (s <= cs && e >= ce && is_tied(expression))
+                            })
+                };
+                if let Some(wider) = goods
+                    .iter()
+                    .filter(|(_, r)| widens(r) && !r.lifted.expressions.iter().any(is_tied))
+                    .max_by(|a, b| a.0.total_cmp(&b.0))
+                {
+                    best = Some(*wider);
+                }
             }
         }
         let Some((_, reading)) = best else {
@@ -471,4 +673,82 @@ fn ties(
         }
     }
     tied
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A reading of `command` with these word spans (the formula does not matter here).
+    fn reading(command: &str, spans: &[(usize, usize)]) -> (Vec<String>, Reading) {
+        let tokens = tokenize(command);
+        let expressions = spans.iter().map(|&(s, e)| tokens[s..e].join(" ")).collect();
+        let r = Reading {
+            lifted: LiftedTranslation {
+                expressions,
+                formula: Formula::atom("a"),
+            },
+            spans: spans.to_vec(),
+            log_prob: 0.0,
+        };
+        (tokens, r)
+    }
+
+    #[test]
+    fn a_landmark_said_after_a_locator_only_locates() {
+        for (command, spans) in [
+            (
+                "navigate to os meninos next to david rosas",
+                [(2, 4), (6, 8)],
+            ),
+            (
+                "navigate to os meninos next to david rosas",
+                [(2, 4), (7, 8)],
+            ),
+            (
+                "go to miss pavlova across the street from dom gomes",
+                [(2, 4), (8, 10)],
+            ),
+            (
+                "go to the fashion clinic, the one on thayer street",
+                [(3, 5), (8, 10)],
+            ),
+        ] {
+            let (tokens, r) = reading(command, &spans);
+            assert!(locates_by_another(&tokens, &r), "{command} {spans:?}");
+        }
+        for (command, spans) in [
+            ("go to os meninos and then david rosas", [(2, 4), (6, 8)]),
+            (
+                "stop at the cafe but dont fly anywhere near the bank",
+                [(3, 4), (10, 11)],
+            ),
+            // Regression: "on the way to" was read as the locator "on" and two words of a name.
+            ("avoid starbucks on the way to andreas", [(1, 2), (6, 7)]),
+            ("go to the cafe , not near the bank", [(3, 4), (7, 8)]),
+        ] {
+            let (tokens, r) = reading(command, &spans);
+            assert!(!locates_by_another(&tokens, &r), "{command} {spans:?}");
+        }
+    }
+
+    #[test]
+    fn two_pieces_that_spell_one_resolved_name_split_it() {
+        let candidate = |name: &str| Candidate {
+            name: name.into(),
+            score: 0.7,
+        };
+        let (tokens, r) = reading("swing by galilé da sé do porto please", &[(2, 5), (6, 7)]);
+        let tops = [
+            vec![candidate("Galilé da Sé do Porto")],
+            vec![candidate("Porto.")],
+        ];
+        let top_of = |e: &String| &tops[r.lifted.expressions.iter().position(|x| x == e).unwrap()];
+        assert!(splits_a_name(&tokens, &r, top_of));
+        // Two places said one after the other spell no one name together.
+        let (tokens, r) = reading("go to porto then the sé", &[(2, 3), (5, 6)]);
+        let tops = [vec![candidate("Porto.")], vec![candidate("Sé")]];
+        let top_of = |e: &String| &tops[r.lifted.expressions.iter().position(|x| x == e).unwrap()];
+        assert!(!splits_a_name(&tokens, &r, top_of));
+    }
 }
