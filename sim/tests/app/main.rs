@@ -92,10 +92,6 @@ fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
 }
 
 impl App {
-    fn start(display: &Display) -> App {
-        Self::start_with(display, &[])
-    }
-
     fn start_with(display: &Display, args: &[&str]) -> App {
         let mut child = Command::new(env!("CARGO_BIN_EXE_aerie"))
             .args(["app", "--trace"])
@@ -222,13 +218,10 @@ fn cell_pixel(app: &App, cell: &str) -> (String, String) {
     (x.to_string(), y.to_string())
 }
 
-#[test]
-fn the_desktop_app_launches_flies_a_typed_command_keys_and_a_clicked_marker() {
-    let _one = one_at_a_time();
-    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("app-test");
-    std::fs::create_dir_all(&out).unwrap();
-    let display = Display::start();
-    let mut app = App::start(&display);
+/// Starts the app, waits until it has drawn, gives its window the X focus, and waits for the
+/// first state line (the cell positions come before it); returns the app and its window id.
+fn launch(display: &Display, args: &[&str]) -> (App, String) {
+    let mut app = App::start_with(display, args);
     app.wait_for("ready", Duration::from_secs(120));
     let window = display
         .xdotool(&["search", "--sync", "--name", "aerie"])
@@ -237,8 +230,17 @@ fn the_desktop_app_launches_flies_a_typed_command_keys_and_a_clicked_marker() {
         .expect("the app's window")
         .to_string();
     display.xdotool(&["windowfocus", "--sync", &window]);
-    // Wait for the cell positions (printed right after "ready").
     app.wait_for("state:", Duration::from_secs(10));
+    (app, window)
+}
+
+#[test]
+fn the_desktop_app_launches_flies_a_typed_command_keys_and_a_clicked_marker() {
+    let _one = one_at_a_time();
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("app-test");
+    std::fs::create_dir_all(&out).unwrap();
+    let display = Display::start();
+    let (mut app, window) = launch(&display, &[]);
 
     // Launch: the room (its three tinted rooms) and the command box (egui's dark text field
     // inside the lighter left panel).
@@ -377,16 +379,7 @@ fn the_desktop_app_flies_a_typed_command_on_a_mavlink_autopilot_judged_by_its_te
     let at = first.trim().rsplit(' ').next().unwrap().to_string();
     let display = Display::start();
     let vehicle = format!("mavlink:udpout:{at}");
-    let mut app = App::start_with(&display, &["--vehicle", &vehicle]);
-    app.wait_for("ready", Duration::from_secs(120));
-    let window = display
-        .xdotool(&["search", "--sync", "--name", "aerie"])
-        .lines()
-        .next()
-        .expect("the app's window")
-        .to_string();
-    display.xdotool(&["windowfocus", "--sync", &window]);
-    app.wait_for("state:", Duration::from_secs(10));
+    let (mut app, _window) = launch(&display, &["--vehicle", &vehicle]);
     // The command box must have the keyboard before typing (see the first test).
     let until = Instant::now() + Duration::from_secs(30);
     let shot = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("app-mavlink.png");
