@@ -109,8 +109,7 @@ pub fn run(opts: AppOptions) -> Result<(), String> {
         ));
     }
     let altitude = world.cell_centre_m(opts.start)[2];
-    let g = world.geometry;
-    let ceiling = g.first_layer_altitude_m + (world.size.z as f64 - 0.5) * g.layer_height_m;
+    let ceiling = crate::scene::layout::ceiling_height_m(&world);
     let (w, start, seed) = (world.clone(), opts.start, opts.seed);
     let build: BuildVehicle = match opts.vehicle.clone() {
         VehicleChoice::Mavlink(address) => Box::new(move || {
@@ -162,13 +161,13 @@ pub fn run(opts: AppOptions) -> Result<(), String> {
     scene::build(app.world_mut(), &world);
     app.insert_resource(Twin(Mutex::new(twin)))
         .insert_resource(Reader(Mutex::new(CommandReader::new(grounder))))
+        .insert_resource(view::Orbit::over(&world))
         .insert_resource(Room(world))
         .insert_resource(ClearColor(Color::srgb(0.16, 0.17, 0.2)))
         .init_resource::<PilotInput>()
         .init_resource::<panel::Ui>()
         .init_resource::<markers::Markers>()
         .init_resource::<sync::Route>()
-        .init_resource::<view::Orbit>()
         .init_resource::<view::ViewRect>()
         .insert_resource(sync::Trace::new(opts.trace));
     if let Some(bench) = opts.bench {

@@ -3,7 +3,6 @@
 //! the panel's switch). Our own ~80 lines rather than bevy_panorbit_camera: the camera lives in
 //! the room frame under the scene's root, and the mouse must leave the egui panels alone.
 
-use super::Room;
 use crate::live::input::PilotInput;
 use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll, MouseScrollUnit};
 use bevy::prelude::*;
@@ -22,23 +21,22 @@ pub struct Orbit {
     pub distance: f32,
     /// The chase view instead of the orbit.
     pub chase: bool,
-    ready: bool,
-}
-
-impl Default for Orbit {
-    fn default() -> Self {
-        Self {
-            target: Vec3::ZERO,
-            yaw: -std::f32::consts::FRAC_PI_2,
-            pitch: 1.2,
-            distance: 6.0,
-            chase: false,
-            ready: false,
-        }
-    }
 }
 
 impl Orbit {
+    /// Over the middle of the room, from its near side, far enough back to see all of it.
+    pub fn over(world: &aerie_agent::indoor::world::World) -> Self {
+        let s = world.geometry.cell_side_m as f32;
+        let (x, y) = (world.size.x as f32 * s, world.size.y as f32 * s);
+        Self {
+            target: Vec3::new(x / 2.0, y / 2.0, 0.3),
+            yaw: -std::f32::consts::FRAC_PI_2,
+            pitch: 1.2,
+            distance: 1.3 * x.max(y) + 1.0,
+            chase: false,
+        }
+    }
+
     /// The camera's pose in the room frame.
     pub fn transform(&self) -> Transform {
         let (sp, cp) = self.pitch.sin_cos();
@@ -99,18 +97,9 @@ pub fn orbit_controls(
     pilot: Res<PilotInput>,
     window: Single<&Window, With<PrimaryWindow>>,
     rect: Res<ViewRect>,
-    room: Res<Room>,
     egui_wants: Option<Res<EguiWantsInput>>,
     mut orbit: ResMut<Orbit>,
 ) {
-    if !orbit.ready {
-        let w = &room.0;
-        let s = w.geometry.cell_side_m as f32;
-        let (x, y) = (w.size.x as f32 * s, w.size.y as f32 * s);
-        orbit.target = Vec3::new(x / 2.0, y / 2.0, 0.3);
-        orbit.distance = 1.3 * x.max(y) + 1.0;
-        orbit.ready = true;
-    }
     if !pilot.keyboard_captured && keys.just_pressed(KeyCode::KeyC) {
         orbit.chase = !orbit.chase;
     }

@@ -293,11 +293,6 @@ impl LiveTwin {
     pub fn next_event(&self, timeout: Duration) -> Option<Event> {
         self.events.recv_timeout(timeout).ok()
     }
-
-    /// Whether the twin's thread is still running.
-    pub fn is_running(&self) -> bool {
-        self.thread.as_ref().is_some_and(|t| !t.is_finished())
-    }
 }
 
 impl Drop for LiveTwin {
@@ -563,9 +558,8 @@ impl Vehicle for Flying<'_> {
         if self.track.last().is_none_or(|l| l.time_s != truth.time_s) {
             self.track.push(truth);
         }
-        let what = self.what.clone();
         self.control
-            .publish(&state, truth, Mode::Mission, Some(what.as_str()));
+            .publish(&state, truth, Mode::Mission, Some(&self.what));
         Ok(state)
     }
 
