@@ -161,4 +161,19 @@ fn app_without_a_display_or_with_bad_arguments_says_why_and_opens_nothing() {
     assert!(app(&["--size", "big"]).contains("WIDTHxHEIGHT"));
     assert!(app(&["--vehicle", "kite"]).contains("expected `twin` or `mavlink:ADDR`"));
     assert!(app(&["--world", "/no/such/world.ron"]).contains("world.ron"));
+    let monaco = "../assets/maps/monaco.osm.pbf";
+    assert!(app(&["--osm", monaco]).contains("--osm needs --from"));
+    assert!(app(&["--osm", monaco, "--osm", monaco]).contains("one extract at a time"));
+    assert!(app(&["--from", "43.7347,7.4222"]).contains("give it with --osm"));
+    let far = app(&[
+        "--osm",
+        monaco,
+        "--from",
+        "43.7347,7.4222",
+        "--half-size",
+        "9000",
+    ]);
+    assert!(far.contains("--half-size 9000"), "{far}");
+    let fast = app(&["--speed", "0"]);
+    assert!(fast.contains("--speed 0"), "{fast}");
 }

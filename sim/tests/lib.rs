@@ -1,5 +1,6 @@
 //! The twin's flight tests, fly's judge, the `aerie` CLI's refusals, `aerie sitl`, and `aerie
-//! fly` over MAVLink: one binary, one module per concern. Only `swap` renders (its photo).
+//! fly` over MAVLink, the live twin indoors and over a city: one binary, one module per
+//! concern. Only `swap` renders (its photo).
 
 mod city;
 mod cli;
@@ -7,6 +8,7 @@ mod flight;
 mod fly_mavlink;
 mod judge;
 mod live;
+mod live_city;
 mod pilot_input;
 mod sitl;
 mod swap;

@@ -5,22 +5,31 @@
 //! - language: a command box (focused at start; Enter grounds and flies, Escape hands the
 //!   keys back to the drone), the reading in words, questions and refusals as choices;
 //! - markers placed by hand (click the floor, drag, delete, order), flown by the same planner
-//!   and executive (`agent::indoor::markers`);
+//!   and executive (`agent::indoor::markers`); over a city, waypoint pins on the ground,
+//!   flown by the street planner as virtual landmarks (`crate::live::city`);
 //! - direct control: keys and gamepads (`crate::live::input`), and buttons.
 //!
-//! Modules: [`scene`] builds the room and the onboard panel's camera, [`view`] is the orbit
-//! and chase camera, [`markers`] the clicks on the floor, [`panel`] the egui panels, and
-//! [`sync`] the traffic with the twin (state, plans, photos, results on stdout).
+//! Both worlds: the indoor room, or one region of an OSM city (`--osm`), whose commands are
+//! grounded by the outdoor language side with each expression's candidates shown.
+//!
+//! Modules: [`scene`] builds the room or the city and the onboard panel's camera, [`view`] is
+//! the orbit and chase camera, [`markers`] the clicks on the room's floor, [`pins`] those on
+//! the city's ground, [`panel`] the egui panels ([`outdoor`] its city parts), and [`sync`] the
+//! traffic with the twin (state, plans, photos, results on stdout).
 
 mod markers;
+mod outdoor;
 mod panel;
+mod pins;
 mod scene;
 mod sync;
 mod view;
 
+use crate::flight::airframe::Airframe;
+use crate::live::city::CityPlace;
 use crate::live::input::{read_pilot_input, PilotInput};
 use crate::live::twin::{BuildVehicle, Telemetered};
-use crate::live::{LiveConfig, LiveTwin, LiveVehicle, WallClock};
+use crate::live::{Clock, LiveConfig, LiveTwin, LiveVehicle, ScaledClock, WallClock};
 use crate::render::{LazyCamera, RenderConfig};
 use crate::vehicle::OnboardCamera;
 use crate::verbs::fly_mavlink::MavlinkFlyRequest;
@@ -31,7 +40,7 @@ use aerie_agent::indoor::world::{Cell, World};
 use bevy::prelude::*;
 use bevy::window::{PresentMode, WindowResolution};
 use bevy_egui::{EguiGlobalSettings, EguiPlugin, EguiPrimaryContextPass};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 /// What flies.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -44,12 +53,21 @@ pub enum VehicleChoice {
     Mavlink(String),
 }
 
+/// Where the app flies.
+pub enum PlaceChoice {
+    /// An indoor room, from a start cell.
+    Room { world: Box<World>, start: Cell },
+    /// One region of an OSM city, built (`CityPlace::load`), from its take-off point.
+    City(Arc<CityPlace>),
+}
+
 /// What `aerie app` opens.
 pub struct AppOptions {
-    pub world: World,
+    pub place: PlaceChoice,
     pub vehicle: VehicleChoice,
-    pub start: Cell,
     pub seed: u64,
+    /// Twin seconds per wall second (1: real time), for demonstrations and tests.
+    pub speed: f64,
     pub width: u32,
     pub height: u32,
     /// Run for a while, print frame figures and close (`aerie bench app`).
@@ -91,58 +109,67 @@ pub(crate) struct Twin(pub Mutex<LiveTwin>);
 #[derive(Resource)]
 pub(crate) struct Reader(pub Mutex<CommandReader>);
 
-/// The world the app shows and flies.
+/// The room the app shows and flies (indoors only).
 #[derive(Resource, Clone)]
 pub(crate) struct Room(pub World);
+
+/// The city region the app shows and flies (outdoors only), with its language side: the
+/// models and the region's landmark index, built once.
+#[derive(Resource)]
+pub(crate) struct City {
+    pub place: Arc<CityPlace>,
+    pub reader: Mutex<outdoor::CityReader>,
+    /// Each landmark's name and where to label it (ENU metres).
+    pub labels: Vec<(String, [f64; 2])>,
+}
 
 /// Opens the window and runs until it is closed (or the bench ends).
 pub fn run(opts: AppOptions) -> Result<(), String> {
     if let Some(problem) = display_problem() {
         return Err(problem);
     }
-    let grounder = Grounder::builtin().map_err(|e| format!("cannot load the grounder: {e}"))?;
-    let world = opts.world.clone();
-    if !world.is_free(opts.start) {
-        return Err(format!(
-            "the start cell {} is not free in {}",
-            opts.start, world.name
-        ));
-    }
-    let altitude = world.cell_centre_m(opts.start)[2];
-    let ceiling = crate::scene::layout::ceiling_height_m(&world);
-    let (w, start, seed) = (world.clone(), opts.start, opts.seed);
-    let build: BuildVehicle = match opts.vehicle.clone() {
-        VehicleChoice::Mavlink(address) => Box::new(move || {
-            let req =
-                MavlinkFlyRequest::new(w.clone(), start, String::new(), seed, address.clone());
-            let v = Telemetered::connect(&address, req.config)?;
-            Ok(Box::new(v) as Box<dyn LiveVehicle>)
-        }),
-        VehicleChoice::Twin => Box::new(move || {
-            // The photo camera renders offscreen on the twin's thread, as `aerie fly` does.
-            let mut camera = LazyCamera::new(w.clone(), RenderConfig::default());
-            // Its renderer starts on the first photo; started here, before the twin keeps
-            // time, so that the first photo of a flight does not stall it.
-            let v = SimVehicle::new(&w, start, seed);
-            camera
-                .capture(&v.body_state())
-                .map_err(|e| format!("the photo camera: {e}"))?;
-            let v = v.with_camera(Box::new(camera));
-            Ok(Box::new(v) as Box<dyn LiveVehicle>)
-        }),
+    let clock: Box<dyn Clock> = if opts.speed == 1.0 {
+        Box::new(WallClock::new())
+    } else {
+        Box::new(ScaledClock::new(opts.speed))
     };
-    let twin = LiveTwin::start(
-        build,
-        Box::new(WallClock::new()),
-        LiveConfig::indoor(altitude, ceiling),
-    )?;
+    let seed = opts.seed;
+    let (build, config, title): (BuildVehicle, LiveConfig, String) = match &opts.place {
+        PlaceChoice::Room { world, start } => {
+            if !world.is_free(*start) {
+                return Err(format!(
+                    "the start cell {start} is not free in {}",
+                    world.name
+                ));
+            }
+            let altitude = world.cell_centre_m(*start)[2];
+            let ceiling = crate::scene::layout::ceiling_height_m(world);
+            (
+                room_vehicle((**world).clone(), *start, seed, &opts.vehicle),
+                LiveConfig::indoor(altitude, ceiling),
+                world.name.clone(),
+            )
+        }
+        PlaceChoice::City(place) => (
+            city_vehicle(place.clone(), seed, &opts.vehicle),
+            LiveConfig::outdoor(place.street.cruise_alt_m),
+            format!(
+                "{} (\u{a9} OpenStreetMap contributors)",
+                place
+                    .osm
+                    .file_name()
+                    .map_or("city".into(), |f| f.to_string_lossy())
+            ),
+        ),
+    };
+    let twin = LiveTwin::start(build, clock, config)?;
 
     let mut app = App::new();
     app.add_plugins(DefaultPlugins.set(WindowPlugin {
         primary_window: Some(Window {
             title: match &opts.vehicle {
-                VehicleChoice::Twin => format!("aerie — {} (twin)", world.name),
-                VehicleChoice::Mavlink(a) => format!("aerie — {} (mavlink:{a})", world.name),
+                VehicleChoice::Twin => format!("aerie — {title} (twin)"),
+                VehicleChoice::Mavlink(a) => format!("aerie — {title} (mavlink:{a})"),
             },
             resolution: WindowResolution::new(opts.width, opts.height),
             // Frames as fast as they come: the bench measures them, and the twin is paced
@@ -158,15 +185,32 @@ pub fn run(opts: AppOptions) -> Result<(), String> {
     app.world_mut()
         .resource_mut::<EguiGlobalSettings>()
         .auto_create_primary_context = false;
-    scene::build(app.world_mut(), &world);
+    match opts.place {
+        PlaceChoice::Room { world, .. } => {
+            let grounder =
+                Grounder::builtin().map_err(|e| format!("cannot load the grounder: {e}"))?;
+            scene::build_room(app.world_mut(), &world);
+            app.insert_resource(Reader(Mutex::new(CommandReader::new(grounder))))
+                .insert_resource(view::Orbit::over(&world))
+                .insert_resource(Room(*world));
+        }
+        PlaceChoice::City(place) => {
+            let reader = outdoor::CityReader::load(&place)?;
+            scene::build_city(app.world_mut(), &place);
+            app.insert_resource(view::Orbit::over_city(&place))
+                .insert_resource(City {
+                    labels: outdoor::label_points(&place),
+                    place,
+                    reader: Mutex::new(reader),
+                });
+        }
+    }
     app.insert_resource(Twin(Mutex::new(twin)))
-        .insert_resource(Reader(Mutex::new(CommandReader::new(grounder))))
-        .insert_resource(view::Orbit::over(&world))
-        .insert_resource(Room(world))
         .insert_resource(ClearColor(Color::srgb(0.16, 0.17, 0.2)))
         .init_resource::<PilotInput>()
         .init_resource::<panel::Ui>()
         .init_resource::<markers::Markers>()
+        .init_resource::<pins::Pins>()
         .init_resource::<sync::Route>()
         .init_resource::<view::ViewRect>()
         .insert_resource(sync::Trace::new(opts.trace));
@@ -174,6 +218,8 @@ pub fn run(opts: AppOptions) -> Result<(), String> {
         app.insert_resource(sync::Bench::new(bench));
     }
     let ui_on = |b: Option<Res<sync::Bench>>| b.is_none_or(|b| b.run.ui);
+    let indoors = resource_exists::<Room>;
+    let outdoors = resource_exists::<City>;
     app.add_systems(
         Update,
         (
@@ -182,19 +228,90 @@ pub fn run(opts: AppOptions) -> Result<(), String> {
             view::orbit_controls,
             view::place_cameras.after(sync::pull_twin),
             view::fit_viewport,
-            markers::mouse,
-            markers::draw,
-            markers::fly_key,
+            (markers::mouse, markers::draw, markers::fly_key).run_if(indoors),
+            (pins::mouse, pins::draw, pins::fly_key).run_if(outdoors),
             sync::bench_frames,
             sync::trace.after(view::place_cameras),
         ),
     )
     .add_systems(
         EguiPrimaryContextPass,
-        (panel::panels.run_if(ui_on), panel::labels.run_if(ui_on)),
+        (
+            panel::panels.run_if(ui_on),
+            panel::labels.run_if(ui_on).run_if(indoors),
+            outdoor::labels.run_if(ui_on).run_if(outdoors),
+        ),
     );
     match app.run() {
         AppExit::Success => Ok(()),
         AppExit::Error(code) => Err(format!("the app stopped with code {code}")),
+    }
+}
+
+/// The vehicle that flies the room: the twin with its photo camera, or a MAVLink autopilot.
+fn room_vehicle(world: World, start: Cell, seed: u64, choice: &VehicleChoice) -> BuildVehicle {
+    match choice.clone() {
+        VehicleChoice::Mavlink(address) => Box::new(move || {
+            let req =
+                MavlinkFlyRequest::new(world.clone(), start, String::new(), seed, address.clone());
+            let v = Telemetered::connect(&address, req.config)?;
+            Ok(Box::new(v) as Box<dyn LiveVehicle>)
+        }),
+        VehicleChoice::Twin => Box::new(move || {
+            // The photo camera renders offscreen on the twin's thread, as `aerie fly` does.
+            let mut camera = LazyCamera::new(world.clone(), RenderConfig::default());
+            // Its renderer starts on the first photo; started here, before the twin keeps
+            // time, so that the first photo of a flight does not stall it.
+            let v = SimVehicle::new(&world, start, seed);
+            camera
+                .capture(&v.body_state())
+                .map_err(|e| format!("the photo camera: {e}"))?;
+            let v = v.with_camera(Box::new(camera));
+            Ok(Box::new(v) as Box<dyn LiveVehicle>)
+        }),
+    }
+}
+
+/// The vehicle that flies the city: the camera drone among the buildings (every one a
+/// collider) with its forward camera, or a MAVLink autopilot whose local origin is the
+/// take-off point and whose geofence is the region up to the city ceiling, as for
+/// `aerie fly --osm --vehicle mavlink:ADDR`.
+fn city_vehicle(place: Arc<CityPlace>, seed: u64, choice: &VehicleChoice) -> BuildVehicle {
+    match choice.clone() {
+        VehicleChoice::Mavlink(address) => Box::new(move || {
+            use aerie_agent::mavlink::{Geofence, MavlinkConfig, PlanFrame};
+            let [lo, hi] = place.city.bounds_en;
+            let config = MavlinkConfig {
+                frame: PlanFrame {
+                    local_origin_in_plan_m: [place.start_en[0], place.start_en[1], 0.0],
+                },
+                geofence: Some(Geofence {
+                    min_m: [lo[0], lo[1], 0.0],
+                    max_m: hi,
+                    ceiling_m: crate::sitl::px4::CITY_CEILING_M,
+                }),
+                waypoint_pass_m: Airframe::camera_drone().waypoint_pass_m,
+                ..MavlinkConfig::default()
+            };
+            let v = Telemetered::connect(&address, config)?;
+            Ok(Box::new(v) as Box<dyn LiveVehicle>)
+        }),
+        VehicleChoice::Twin => Box::new(move || {
+            let mut camera = crate::render::CityCamera::new(
+                place.scene.clone(),
+                place.plain_pins(),
+                RenderConfig::default(),
+            );
+            let v = SimVehicle::in_city(
+                &place.scene,
+                place.start_en,
+                &Airframe::camera_drone(),
+                seed,
+            );
+            camera
+                .capture(&v.body_state())
+                .map_err(|e| format!("the photo camera: {e}"))?;
+            Ok(Box::new(v.with_camera(Box::new(camera))) as Box<dyn LiveVehicle>)
+        }),
     }
 }

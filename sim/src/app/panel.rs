@@ -1,12 +1,14 @@
 //! The egui panels: the command box and its reading (left), markers and the pilot's buttons
 //! (left, below), the onboard camera and the log (right), the photos as they are taken
-//! (bottom), a choice when a command asks or is refused, and labels over the 3D view.
+//! (bottom), a choice when a command asks or is refused, and labels over the 3D view (the
+//! room's here; the city's parts are in `outdoor`).
 
 use super::markers::Markers;
+use super::pins::Pins;
 use super::scene::{to_bevy, Handles};
 use super::sync::say;
 use super::view::{Orbit, ViewRect};
-use super::{Reader, Room, Twin};
+use super::{City, Reader, Room, Twin};
 use crate::live::input::PilotInput;
 use crate::live::missions::command_mission;
 use crate::live::{Live, Mode, Order};
@@ -28,10 +30,8 @@ use std::time::Instant;
 pub enum Choice {
     Ask {
         question: String,
-        about: Asked,
-        options: Vec<String>,
-        clause: String,
-        command: String,
+        /// Each answer's button, and the command it sends.
+        answers: Vec<(String, String)>,
     },
     Refused {
         reason: String,
@@ -99,19 +99,22 @@ fn suggestions(world: &World) -> Vec<String> {
     rooms.chain(boxes).collect()
 }
 
+/// `command` with `phrase` (matched without regard to case) replaced by `with`; `None` when
+/// the phrase is not in it.
+pub fn replace_phrase(command: &str, phrase: &str, with: &str) -> Option<String> {
+    let i = command.to_lowercase().find(&phrase.to_lowercase())?;
+    // Lower-casing keeps byte offsets only in ASCII.
+    (!phrase.is_empty() && command.is_ascii())
+        .then(|| format!("{}{with}{}", &command[..i], &command[i + phrase.len()..]))
+}
+
 /// The command with the clause that left it open said again with the choice in it.
 fn answered(command: &str, clause: &str, about: Asked, choice: &str) -> String {
     let said = match about {
         Asked::Room => format!("go to the {choice} room"),
         Asked::Box => format!("take a photo of the {choice} box"),
     };
-    let lower = command.to_lowercase();
-    match lower.find(&clause.to_lowercase()) {
-        Some(i) if !clause.is_empty() && command.is_ascii() => {
-            format!("{}{said}{}", &command[..i], &command[i + clause.len()..])
-        }
-        _ => said,
-    }
+    replace_phrase(command, clause, &said).unwrap_or(said)
 }
 
 /// The reading in words: each clause, the model's unit and argument, the step, its reward.
@@ -138,8 +141,40 @@ fn describe(steps: &[ReadStep], notes: &[String], world: &World) -> Vec<String> 
     lines
 }
 
+/// Where the command is read: the room with its reader, or the city.
+#[derive(Clone, Copy)]
+pub enum PlaceRef<'a> {
+    Room(&'a Room, &'a Reader),
+    City(&'a City),
+}
+
+impl<'a> PlaceRef<'a> {
+    /// The one the app holds (a room comes with its reader).
+    pub fn of(
+        room: &'a Option<Res<Room>>,
+        reader: &'a Option<Res<Reader>>,
+        city: &'a Option<Res<City>>,
+    ) -> Self {
+        match (room, reader, city) {
+            (Some(room), Some(reader), _) => PlaceRef::Room(room, reader),
+            (_, _, Some(city)) => PlaceRef::City(city),
+            _ => unreachable!("the app holds a room and its reader, or a city"),
+        }
+    }
+}
+
 /// Reads a command; flies it, or opens a choice. Nothing moves unless it was read.
-pub fn submit(command: &str, room: &Room, reader: &Reader, twin: &Twin, ui: &mut Ui) {
+pub fn submit(command: &str, place: PlaceRef<'_>, twin: &Twin, ui: &mut Ui) {
+    match place {
+        PlaceRef::Room(room, reader) => submit_indoor(command, room, reader, twin, ui),
+        PlaceRef::City(city) => {
+            let live = ui.live.clone();
+            super::outdoor::submit(command, city, live.as_ref(), twin, ui)
+        }
+    }
+}
+
+fn submit_indoor(command: &str, room: &Room, reader: &Reader, twin: &Twin, ui: &mut Ui) {
     let command = command.trim();
     let world = &room.0;
     let reading = reader.0.lock().expect("the reader").read(command, world);
@@ -161,10 +196,11 @@ pub fn submit(command: &str, room: &Room, reader: &Reader, twin: &Twin, ui: &mut
                 ui.reading = vec![format!("{command:?} leaves it open: {q}")];
                 ui.choice = Some(Choice::Ask {
                     question: q.to_string(),
-                    about: q.about,
-                    options: q.choices.clone(),
-                    clause: q.clause.clone(),
-                    command: command.to_string(),
+                    answers: q
+                        .choices
+                        .iter()
+                        .map(|o| (o.clone(), answered(command, &q.clause, q.about, o)))
+                        .collect(),
                 });
             }
             Outcome::Steps(steps) => {
@@ -178,6 +214,86 @@ pub fn submit(command: &str, room: &Room, reader: &Reader, twin: &Twin, ui: &mut
             }
         },
     }
+}
+
+/// The room's markers: what a click places, the list in its order, fly and clear.
+fn markers_section(p: &mut egui::Ui, markers: &mut Markers, twin: &Twin, room: &Room) {
+    p.heading("Markers");
+    p.horizontal(|h| {
+        h.label("a click places:");
+        h.radio_value(&mut markers.kind, MarkerKind::Goal, "goal");
+        h.radio_value(&mut markers.kind, MarkerKind::Photo, "photo here");
+    });
+    let rows: Vec<String> = markers
+        .list
+        .iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let kind = match m.kind {
+                MarkerKind::Goal => "goal",
+                MarkerKind::Photo => "photo",
+            };
+            format!("{}. {kind} at {}", i + 1, m.cell)
+        })
+        .collect();
+    let edit = ordered_list(p, &rows, markers.selected);
+    if let Some((a, b)) = edit.swap {
+        markers.list.swap(a, b);
+        markers.selected = Some(b);
+    }
+    if let Some(i) = edit.select {
+        markers.selected = Some(i);
+    }
+    if let Some(i) = edit.delete {
+        markers.remove(i);
+    }
+    if let Some(why) = &markers.refusal {
+        p.label(RichText::new(why).color(Color32::from_rgb(230, 90, 80)));
+    }
+    p.horizontal(|h| {
+        if h.add_enabled(!markers.list.is_empty(), egui::Button::new("Fly markers"))
+            .clicked()
+        {
+            super::markers::fly(markers, twin, room);
+        }
+        if h.button("Clear").clicked() {
+            markers.list.clear();
+            markers.selected = None;
+        }
+    });
+}
+
+/// What the user did to an ordered list (markers, pins).
+#[derive(Default)]
+pub struct ListEdit {
+    pub swap: Option<(usize, usize)>,
+    pub delete: Option<usize>,
+    pub select: Option<usize>,
+}
+
+/// One row per item, each with up, down and delete buttons.
+pub fn ordered_list(p: &mut egui::Ui, rows: &[String], selected: Option<usize>) -> ListEdit {
+    let mut edit = ListEdit::default();
+    let n = rows.len();
+    for (i, text) in rows.iter().enumerate() {
+        p.horizontal(|h| {
+            if h.selectable_label(selected == Some(i), text).clicked() {
+                edit.select = Some(i);
+            }
+            if h.add_enabled(i > 0, egui::Button::new("up")).clicked() {
+                edit.swap = Some((i, i - 1));
+            }
+            if h.add_enabled(i + 1 < n, egui::Button::new("down"))
+                .clicked()
+            {
+                edit.swap = Some((i, i + 1));
+            }
+            if h.button("delete").clicked() {
+                edit.delete = Some(i);
+            }
+        });
+    }
+    edit
 }
 
 fn mode_text(live: &Live) -> String {
@@ -196,13 +312,16 @@ pub fn panels(
     mut markers: ResMut<Markers>,
     mut orbit: ResMut<Orbit>,
     mut rect: ResMut<ViewRect>,
+    mut pins: ResMut<Pins>,
     pilot: Res<PilotInput>,
     twin: Res<Twin>,
-    room: Res<Room>,
-    reader: Res<Reader>,
+    room: Option<Res<Room>>,
+    reader: Option<Res<Reader>>,
+    city: Option<Res<City>>,
     handles: Res<Handles>,
     time: Res<Time>,
 ) -> Result {
+    let place = PlaceRef::of(&room, &reader, &city);
     let onboard = contexts.add_image(EguiTextureHandle::Strong(handles.onboard.clone()));
     let photos: Vec<_> = ui
         .photos
@@ -235,8 +354,14 @@ pub fn panels(
         .exact_size(340.0)
         .show(&mut root, |p| {
             p.heading("Say what to do");
+            let hint = match place {
+                PlaceRef::Room(..) => {
+                    "e.g. take a photo of the blue box, then go to the green room"
+                }
+                PlaceRef::City(_) => "e.g. go to the casino but avoid the cafe de paris",
+            };
             let edit = egui::TextEdit::singleline(&mut ui.command)
-                .hint_text("e.g. take a photo of the blue box, then go to the green room")
+                .hint_text(hint)
                 .desired_width(f32::INFINITY)
                 .id(egui::Id::new("command box"));
             let response = p.add(edit);
@@ -269,64 +394,10 @@ pub fn panels(
                 p.label(RichText::new(r).color(colour));
             }
             p.separator();
-            p.heading("Markers");
-            p.horizontal(|h| {
-                h.label("a click places:");
-                h.radio_value(&mut markers.kind, MarkerKind::Goal, "goal");
-                h.radio_value(&mut markers.kind, MarkerKind::Photo, "photo here");
-            });
-            let mut swap: Option<(usize, usize)> = None;
-            let mut delete: Option<usize> = None;
-            let mut select: Option<usize> = None;
-            let n = markers.list.len();
-            for (i, m) in markers.list.iter().enumerate() {
-                p.horizontal(|h| {
-                    let kind = match m.kind {
-                        MarkerKind::Goal => "goal",
-                        MarkerKind::Photo => "photo",
-                    };
-                    let text = format!("{}. {kind} at {}", i + 1, m.cell);
-                    let selected = markers.selected == Some(i);
-                    if h.selectable_label(selected, text).clicked() {
-                        select = Some(i);
-                    }
-                    if h.add_enabled(i > 0, egui::Button::new("up")).clicked() {
-                        swap = Some((i, i - 1));
-                    }
-                    if h.add_enabled(i + 1 < n, egui::Button::new("down"))
-                        .clicked()
-                    {
-                        swap = Some((i, i + 1));
-                    }
-                    if h.button("delete").clicked() {
-                        delete = Some(i);
-                    }
-                });
+            match place {
+                PlaceRef::Room(room, _) => markers_section(p, &mut markers, &twin, room),
+                PlaceRef::City(city) => super::pins::section(p, &mut pins, &twin, city),
             }
-            if let Some((a, b)) = swap {
-                markers.list.swap(a, b);
-                markers.selected = Some(b);
-            }
-            if let Some(i) = select {
-                markers.selected = Some(i);
-            }
-            if let Some(i) = delete {
-                markers.remove(i);
-            }
-            if let Some(why) = &markers.refusal {
-                p.label(RichText::new(why).color(Color32::from_rgb(230, 90, 80)));
-            }
-            p.horizontal(|h| {
-                if h.add_enabled(!markers.list.is_empty(), egui::Button::new("Fly markers"))
-                    .clicked()
-                {
-                    super::markers::fly(&markers, &twin, &room);
-                }
-                if h.button("Clear").clicked() {
-                    markers.list.clear();
-                    markers.selected = None;
-                }
-            });
             p.separator();
             p.heading("Pilot");
             p.horizontal_wrapped(|h| {
@@ -370,9 +441,9 @@ pub fn panels(
             p.label(format!("gamepads: {}", pilot.gamepads));
             p.label(
                 RichText::new(
-                    "keys: arrows/WASD move, R/F up/down, Q/E turn, T take off, L land, C view; \
-                     mouse: left places or drags a marker, Delete removes it, right-drag turns \
-                     the view, middle-drag pans, wheel zooms",
+                    "keys: arrows/WASD move, R/F up/down, Q/E turn, T take off, L land, C view, \
+                     M flies the markers; mouse: left places or drags a marker, Delete removes \
+                     it, right-drag turns the view, middle-drag pans, wheel zooms",
                 )
                 .small()
                 .weak(),
@@ -424,18 +495,12 @@ pub fn panels(
             .resizable(false)
             .anchor(egui::Align2::CENTER_CENTER, [0.0, 0.0])
             .show(&ctx, |w| match &choice {
-                Choice::Ask {
-                    question,
-                    about,
-                    options,
-                    clause,
-                    command,
-                } => {
+                Choice::Ask { question, answers } => {
                     w.label(question);
                     w.horizontal_wrapped(|h| {
-                        for o in options {
-                            if h.button(o).clicked() {
-                                to_submit = Some(answered(command, clause, *about, o));
+                        for (label, command) in answers {
+                            if h.button(label).clicked() {
+                                to_submit = Some(command.clone());
                             }
                         }
                     });
@@ -467,7 +532,7 @@ pub fn panels(
     if let Some(command) = to_submit {
         if !command.trim().is_empty() {
             ui.command = command.clone();
-            submit(&command, &room, &reader, &twin, &mut ui);
+            submit(&command, place, &twin, &mut ui);
         }
     }
     Ok(())

@@ -1,8 +1,10 @@
-//! The room in the window: the same scene builder as the offscreen renderer and the replay,
-//! matte-shaded (lavapipe draws it several times faster than PBR with shadows), the main view
-//! through the chase camera (moved by `view`), and the forward camera drawing into an image
-//! for the onboard panel.
+//! The room or the city in the window: the same scene builders as the offscreen renderer and
+//! the replay, matte-shaded (lavapipe draws it several times faster than PBR with shadows),
+//! the main view through the chase camera (moved by `view`), and the forward camera drawing
+//! into an image for the onboard panel.
 
+use crate::flight::controller::BodyState;
+use crate::live::city::CityPlace;
 use crate::scene::indoor::{self, SceneEntities, SceneOptions, Shading};
 use aerie_agent::indoor::world::World;
 use bevy::camera::{ImageRenderTarget, RenderTarget};
@@ -23,20 +25,50 @@ pub struct Handles {
     pub goal: Handle<StandardMaterial>,
     pub photo: Handle<StandardMaterial>,
     pub selected: Handle<StandardMaterial>,
+    /// Metres a marker, a route's line or a label's lift is drawn at, per metre indoors: a
+    /// city is seen from hundreds of metres away.
+    pub scale: f32,
+    /// Moves the drone model and its cameras to a pose (the room's or the city's way).
+    pub place: fn(&mut bevy::prelude::World, &SceneEntities, &BodyState),
 }
 
-pub fn build(app_world: &mut bevy::prelude::World, world: &World) {
-    let opts = SceneOptions {
-        shadows: false,
-        msaa: false,
-        shading: Shading::Matte,
-    };
+const OPTIONS: SceneOptions = SceneOptions {
+    shadows: false,
+    msaa: false,
+    shading: Shading::Matte,
+};
+
+pub fn build_room(app_world: &mut bevy::prelude::World, world: &World) {
     let entities = indoor::build(
         app_world,
         world,
         RenderTarget::Window(WindowRef::Primary),
-        &opts,
+        &OPTIONS,
     );
+    finish(app_world, entities, 1.0, indoor::place);
+}
+
+/// The city: every landmark of the region pinned plainly (the task's tints are the photo
+/// judge's, and the app does not judge photos).
+pub fn build_city(app_world: &mut bevy::prelude::World, place: &CityPlace) {
+    let [w, h] = ONBOARD_SIZE;
+    let entities = crate::scene::city::draw::build(
+        app_world,
+        &place.scene,
+        &place.plain_pins(),
+        RenderTarget::Window(WindowRef::Primary),
+        &OPTIONS,
+        w as f32 / h as f32,
+    );
+    finish(app_world, entities, 30.0, crate::scene::city::draw::place);
+}
+
+fn finish(
+    app_world: &mut bevy::prelude::World,
+    entities: SceneEntities,
+    scale: f32,
+    place: fn(&mut bevy::prelude::World, &SceneEntities, &BodyState),
+) {
     let main = entities.chase_camera;
     app_world
         .get_mut::<Camera>(main)
@@ -90,6 +122,8 @@ pub fn build(app_world: &mut bevy::prelude::World, world: &World) {
         goal: flat(Color::srgb(0.1, 0.8, 0.9)),
         photo: flat(Color::srgb(0.9, 0.2, 0.8)),
         selected: flat(Color::WHITE),
+        scale,
+        place,
     };
     app_world.insert_resource(handles);
 }

@@ -9,7 +9,6 @@ use super::{BenchRun, Twin};
 use crate::flight::controller::BodyState;
 use crate::live::input::{PilotButton, PilotInput};
 use crate::live::{Event, Mode, Order};
-use crate::scene::indoor;
 use bevy::prelude::*;
 use rapier3d::glamx::{DQuat, DVec3, EulerRot as DEulerRot};
 use std::io::Write;
@@ -43,7 +42,7 @@ pub fn pull_twin(world: &mut World) {
         attitude: DQuat::from_euler(DEulerRot::ZYX, yaw, pitch, roll),
         angular_velocity_rad_s: DVec3::ZERO,
     };
-    indoor::place(world, &handles.entities, &body);
+    (handles.place)(world, &handles.entities, &body);
     for event in events {
         match event {
             Event::Planned { route_m, .. } => draw_route(world, &handles, route_m),
@@ -92,6 +91,7 @@ fn draw_route(world: &mut World, handles: &Handles, route_m: Vec<[f64; 3]>) {
     }
     let mut entities = Vec::new();
     let v = |p: [f64; 3]| Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32);
+    let (line, corner) = (0.015 * handles.scale, 0.04 * handles.scale);
     for pair in route_m.windows(2) {
         let (a, b) = (v(pair[0]), v(pair[1]));
         let len = a.distance(b);
@@ -106,7 +106,7 @@ fn draw_route(world: &mut World, handles: &Handles, route_m: Vec<[f64; 3]>) {
                     MeshMaterial3d(handles.route.clone()),
                     Transform::from_translation((a + b) / 2.0)
                         .with_rotation(rotation)
-                        .with_scale(Vec3::new(len, 0.015, 0.015)),
+                        .with_scale(Vec3::new(len, line, line)),
                     ChildOf(handles.entities.root),
                 ))
                 .id(),
@@ -118,7 +118,7 @@ fn draw_route(world: &mut World, handles: &Handles, route_m: Vec<[f64; 3]>) {
                 .spawn((
                     Mesh3d(handles.cube.clone()),
                     MeshMaterial3d(handles.route.clone()),
-                    Transform::from_translation(v(*p)).with_scale(Vec3::splat(0.04)),
+                    Transform::from_translation(v(*p)).with_scale(Vec3::splat(corner)),
                     ChildOf(handles.entities.root),
                 ))
                 .id(),
@@ -162,11 +162,13 @@ impl Bench {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 pub fn bench_frames(
     bench: Option<ResMut<Bench>>,
     twin: Res<Twin>,
-    room: Res<super::Room>,
-    reader: Res<super::Reader>,
+    room: Option<Res<super::Room>>,
+    reader: Option<Res<super::Reader>>,
+    city: Option<Res<super::City>>,
     mut ui: ResMut<Ui>,
     window: Single<&Window>,
     mut exit: MessageWriter<AppExit>,
@@ -177,7 +179,8 @@ pub fn bench_frames(
     let started = *bench.started.get_or_insert(now);
     if bench.frames == 1 {
         if let Some(command) = bench.run.command.clone() {
-            super::panel::submit(&command, &room, &reader, &twin, &mut ui);
+            let place = super::panel::PlaceRef::of(&room, &reader, &city);
+            super::panel::submit(&command, place, &twin, &mut ui);
         }
     }
     let elapsed = now.duration_since(started).as_secs_f64();
@@ -207,8 +210,9 @@ pub fn bench_frames(
 }
 
 /// `--trace`: "ready" once the window has drawn, where each floor cell of the first layer is
-/// on screen, and the drone's true state four times a second, on stdout (for tests and
-/// scripts that drive the window from outside).
+/// on screen (over a city: points of a grid on the ground, each open or not for a pin), and
+/// the drone's true state four times a second, on stdout (for tests and scripts that drive
+/// the window from outside).
 #[derive(Resource, Default)]
 pub struct Trace {
     on: bool,
@@ -225,27 +229,32 @@ impl Trace {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 pub fn trace(
     mut trace: ResMut<Trace>,
     ui: Res<Ui>,
     time: Res<Time>,
-    room: Res<super::Room>,
+    room: Option<Res<super::Room>>,
+    city: Option<Res<super::City>>,
     handles: Res<Handles>,
+    view: Res<super::view::ViewRect>,
     cameras: Query<(&Camera, &GlobalTransform)>,
 ) {
     trace.frames += 1;
     if trace.frames == 30 {
         say("ready");
-        if trace.on {
-            if let Ok((camera, at)) = cameras.get(handles.entities.chase_camera) {
-                let w = &room.0;
-                let cells = (-1..=w.size.y).flat_map(|y| (-1..=w.size.x).map(move |x| (x, y)));
-                for (x, y) in cells {
-                    let cell = aerie_agent::indoor::world::Cell::new(x, y, 0);
-                    let p = w.cell_centre_m(cell);
-                    if let Ok(v) = camera.world_to_viewport(at, super::scene::to_bevy(p)) {
-                        say(&format!("cell {cell} at pixel ({:.0}, {:.0})", v.x, v.y));
-                    }
+        let camera = cameras.get(handles.entities.chase_camera).ok();
+        if let (true, Some((camera, at)), Some(city)) = (trace.on, camera, &city) {
+            super::outdoor::trace_ground(&city.place, camera, at, &view);
+        }
+        if let (true, Some((camera, at)), Some(room)) = (trace.on, camera, &room) {
+            let w = &room.0;
+            let cells = (-1..=w.size.y).flat_map(|y| (-1..=w.size.x).map(move |x| (x, y)));
+            for (x, y) in cells {
+                let cell = aerie_agent::indoor::world::Cell::new(x, y, 0);
+                let p = w.cell_centre_m(cell);
+                if let Ok(v) = camera.world_to_viewport(at, super::scene::to_bevy(p)) {
+                    say(&format!("cell {cell} at pixel ({:.0}, {:.0})", v.x, v.y));
                 }
             }
         }

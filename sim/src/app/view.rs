@@ -1,4 +1,4 @@
-//! The main view: an orbit camera around a point of the room (right-drag turns, middle-drag
+//! The main view: an orbit camera around a point of the room or the city (right-drag turns, middle-drag
 //! or shift + right-drag pans, the wheel zooms), or the chase view behind the drone (C, or
 //! the panel's switch). Our own ~80 lines rather than bevy_panorbit_camera: the camera lives in
 //! the room frame under the scene's root, and the mouse must leave the egui panels alone.
@@ -21,6 +21,8 @@ pub struct Orbit {
     pub distance: f32,
     /// The chase view instead of the orbit.
     pub chase: bool,
+    /// How near and far the wheel may take it.
+    pub zoom_m: [f32; 2],
 }
 
 impl Orbit {
@@ -34,6 +36,22 @@ impl Orbit {
             pitch: 1.2,
             distance: 1.3 * x.max(y) + 1.0,
             chase: false,
+            zoom_m: [0.5, 500.0],
+        }
+    }
+
+    /// Over the take-off point of a city region, from the south, high enough to see the
+    /// blocks around it; the wheel reaches out to the whole region.
+    pub fn over_city(place: &crate::live::city::CityPlace) -> Self {
+        let [e, n] = place.start_en;
+        let side = 2.0 * place.region.half_size_m as f32;
+        Self {
+            target: Vec3::new(e as f32, n as f32, 0.0),
+            yaw: -std::f32::consts::FRAC_PI_2,
+            pitch: 0.9,
+            distance: (0.35 * side).clamp(80.0, 400.0),
+            chase: false,
+            zoom_m: [10.0, 2.0 * side],
         }
     }
 
@@ -127,7 +145,8 @@ pub fn orbit_controls(
         MouseScrollUnit::Pixel => scroll.delta.y / 40.0,
     };
     if lines != 0.0 {
-        orbit.distance = (orbit.distance * (1.0 - 0.1 * lines)).clamp(0.5, 500.0);
+        let [near, far] = orbit.zoom_m;
+        orbit.distance = (orbit.distance * (1.0 - 0.1 * lines)).clamp(near, far);
     }
 }
 

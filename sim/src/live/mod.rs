@@ -7,8 +7,11 @@
 //! - [`twin`]: the thread, its orders and events, and the hand-over between the pilot and
 //!   the executive;
 //! - [`missions`]: a spoken command and hand-placed markers as missions, judged from ground
-//!   truth.
+//!   truth;
+//! - [`city`]: one region of an OSM city, and the same two kinds of mission over it (a
+//!   grounded formula, waypoint pins).
 
+pub mod city;
 pub mod direct;
 pub mod input;
 pub mod missions;

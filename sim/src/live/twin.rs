@@ -13,6 +13,7 @@
 use super::direct::{DirectConfig, DirectPilot, Stick};
 use super::pace::{Clock, Pacer};
 use crate::verbs::fly::Truth;
+use crate::verbs::fly_city::CityCollision;
 use crate::SimVehicle;
 use aerie_agent::mavlink::{MavlinkConfig, MavlinkVehicle};
 use aerie_agent::plan::{Plan, PlanStep};
@@ -32,6 +33,11 @@ pub trait LiveVehicle: Vehicle {
     fn truth_state(&self) -> VehicleState;
     /// What that account is, and what flies (`twin`, `mavlink:ADDR`).
     fn truth(&self) -> (String, Truth);
+    /// Every touch of a hazard (a building) from `time_s` on, by ground truth; none where
+    /// there is no ground truth to see one (a real drone's telemetry).
+    fn collisions_since(&self, _time_s: f64) -> Vec<CityCollision> {
+        Vec::new()
+    }
 }
 
 impl LiveVehicle for SimVehicle {
@@ -40,6 +46,9 @@ impl LiveVehicle for SimVehicle {
     }
     fn truth(&self) -> (String, Truth) {
         ("twin".into(), Truth::Twin)
+    }
+    fn collisions_since(&self, time_s: f64) -> Vec<CityCollision> {
+        crate::verbs::fly_city::collisions_of(self, time_s)
     }
 }
 
@@ -199,6 +208,14 @@ impl LiveConfig {
             takeoff_altitude_m,
             direct: DirectConfig::indoor(ceiling_m),
             stick_timeout: Duration::from_millis(500),
+        }
+    }
+
+    /// Over a city: take off to the cruise altitude the street planner flies at.
+    pub fn outdoor(takeoff_altitude_m: f64) -> Self {
+        Self {
+            direct: DirectConfig::outdoor(),
+            ..Self::indoor(takeoff_altitude_m, DirectConfig::outdoor().ceiling_m)
         }
     }
 }
@@ -498,6 +515,12 @@ impl Flying<'_> {
 
     pub fn truth_state(&self) -> VehicleState {
         self.vehicle.truth_state()
+    }
+
+    /// Touches of a hazard from `time_s` on, by ground truth (see
+    /// [`LiveVehicle::collisions_since`]).
+    pub fn collisions_since(&self, time_s: f64) -> Vec<CityCollision> {
+        self.vehicle.collisions_since(time_s)
     }
 
     /// Tells the driver the route a plan flies from here (`plan` in the vehicle's metres).

@@ -143,6 +143,21 @@ pub struct CityCollision {
     pub what: String,
 }
 
+/// The twin's touches of a building from `since_s` on, from ground truth.
+pub(crate) fn collisions_of(vehicle: &SimVehicle, since_s: f64) -> Vec<CityCollision> {
+    vehicle
+        .collisions()
+        .iter()
+        .filter(|c| c.time_s >= since_s)
+        .map(|c| CityCollision {
+            t: c.time_s,
+            position_m: c.position_m,
+            speed_m_s: c.speed_m_s,
+            what: vehicle.hazard_name(c.hazard).to_string(),
+        })
+        .collect()
+}
+
 #[derive(Debug, Clone, Serialize)]
 pub struct Visit {
     pub atom: String,
@@ -279,13 +294,13 @@ fn shape_points(shape: &Shape) -> Vec<P2> {
 
 /// What a city mission is before anything flies: the grounded formula, the region, its map
 /// and the street plan.
-struct CityMission {
+pub(crate) struct CityMission {
     command: Option<String>,
     formula: Formula,
     region: Region,
-    city: CityMap,
-    planner: StreetPlanner,
-    plan: StreetPlan,
+    pub(crate) city: CityMap,
+    pub(crate) planner: StreetPlanner,
+    pub(crate) plan: StreetPlan,
     avoided: BTreeSet<String>,
     named: AtomShapes,
     marked: Vec<Marked>,
@@ -318,6 +333,19 @@ fn prepare(
     };
     let region = choose_region(req, &whole, &atom_shapes(&whole, &formula)?)?;
     let city = source.city_map(Some(region))?;
+    plan_mission(req, city, formula, command, region)
+}
+
+/// Plans a grounded formula over the map of a region already built, from `req.from`: the
+/// second half of [`prepare`], and all of it for the desktop app, which builds its region
+/// once and plans each mission in it from wherever the drone is.
+pub(crate) fn plan_mission(
+    req: &CityFlyRequest,
+    city: CityMap,
+    formula: Formula,
+    command: Option<String>,
+    region: Region,
+) -> Result<CityMission, CityFlyError> {
     let start_en = city.frame.to_en(req.from);
     let mut planner = StreetPlanner::new(Scene::from_city(&city), &footprints(&city), req.street)?;
     let plan = planner.plan(&formula, start_en).map_err(|e| match e {
@@ -368,19 +396,19 @@ fn prepare(
 }
 
 /// What flew and what it recorded, for [`conclude`].
-struct Flown {
+pub(crate) struct Flown {
     /// `"twin"` (ground truth) or `"telemetry"` (a MAVLink vehicle's own reports).
-    truth: &'static str,
-    vehicle: String,
-    states: Vec<VehicleState>,
-    collisions: Vec<CityCollision>,
-    outcome: Result<Execution, ExecutiveError>,
-    photo_targets: Vec<(String, String)>,
-    photographing: bool,
+    pub(crate) truth: &'static str,
+    pub(crate) vehicle: String,
+    pub(crate) states: Vec<VehicleState>,
+    pub(crate) collisions: Vec<CityCollision>,
+    pub(crate) outcome: Result<Execution, ExecutiveError>,
+    pub(crate) photo_targets: Vec<(String, String)>,
+    pub(crate) photographing: bool,
     /// Whether each photo must show its landmark's pin.
-    judge_pins: bool,
-    buildings: usize,
-    physics_steps: u64,
+    pub(crate) judge_pins: bool,
+    pub(crate) buildings: usize,
+    pub(crate) physics_steps: u64,
 }
 
 /// Grounds, plans and flies `req` in the city twin. Bad input is an error and nothing flies;
@@ -420,16 +448,7 @@ pub fn fly_city(
         &mut vehicle,
         &mut |_| {},
     );
-    let collisions = vehicle
-        .collisions()
-        .iter()
-        .map(|c| CityCollision {
-            t: c.time_s,
-            position_m: c.position_m,
-            speed_m_s: c.speed_m_s,
-            what: vehicle.hazard_name(c.hazard).to_string(),
-        })
-        .collect();
+    let collisions = collisions_of(&vehicle, f64::NEG_INFINITY);
     let flown = Flown {
         truth: "twin",
         vehicle: "twin".into(),
@@ -528,7 +547,7 @@ pub enum MavlinkPhotos {
 }
 
 /// Judges a flight from what it recorded and fills the summary.
-fn conclude(req: &CityFlyRequest, m: CityMission, flown: Flown) -> CityFlight {
+pub(crate) fn conclude(req: &CityFlyRequest, m: CityMission, flown: Flown) -> CityFlight {
     let CityMission {
         command,
         formula,
@@ -696,7 +715,7 @@ fn choose_region(
 /// The plan the vehicle flies: up at the start, then each corner at the cruise altitude;
 /// at each landmark's visit, with a camera, it turns to face the landmark and photographs
 /// it. Returns the plan and, for each photo, the atom and landmark it is of.
-fn vehicle_plan(
+pub(crate) fn vehicle_plan(
     planner: &StreetPlanner,
     plan: &StreetPlan,
     cruise_alt_m: f64,

@@ -32,44 +32,83 @@ pub fn front_end() -> Result<impl Fn(&str, &World) -> Result<Vec<Step>, String>,
     })
 }
 
-/// The agent's outdoor language side with the shipped weights: the MiniLM translator, the
-/// hybrid resolver (the all-MiniLM-L6-v2 encoder set-up caches), and each map's landmark
-/// embeddings cached on disk. A refusal or an ambiguity is reported as why it cannot fly.
+/// The agent's outdoor language side with the shipped weights: the MiniLM translator and the
+/// all-MiniLM-L6-v2 encoder (set-up caches it) under the hybrid resolver.
+pub struct OutdoorModels {
+    translator: aerie_agent::outdoor::language::translate::Translator,
+    encoder: aerie_agent::outdoor::language::embed::SentenceEncoder,
+}
+
+/// A city's landmarks as the resolver reads them, their embeddings cached on disk.
+pub type LandmarkIndex = aerie_agent::outdoor::language::index::LandmarkIndex;
+
+impl OutdoorModels {
+    pub fn load() -> Result<Self, String> {
+        use aerie_agent::outdoor::language::embed::SentenceEncoder;
+        use aerie_agent::outdoor::language::translate::{Translator, TranslatorKind};
+        let assets = aerie_agent::assets::assets_dir().map_err(|e| e.to_string())?;
+        let kind = TranslatorKind::Minilm;
+        let translator = Translator::load(kind, &kind.default_dir(&assets))
+            .map_err(|e| format!("cannot load the {} translator: {e}", kind.label()))?;
+        let encoder = SentenceEncoder::load_default()
+            .map_err(|e| format!("cannot load the sentence encoder: {e}"))?;
+        Ok(Self {
+            translator,
+            encoder,
+        })
+    }
+
+    /// The landmarks of `city` for the resolver (their embeddings from the disk cache when
+    /// this map was seen before).
+    pub fn index(
+        &self,
+        city: &aerie_agent::outdoor::map::CityMap,
+    ) -> Result<LandmarkIndex, String> {
+        use aerie_agent::outdoor::language::index::cache_root;
+        use aerie_agent::outdoor::language::landmark_map::LandmarkMap;
+        let tags = aerie_agent::outdoor::map::export::name_to_tags(city);
+        let json = serde_json::to_string(&tags).map_err(|e| e.to_string())?;
+        let map = LandmarkMap::from_json(&json).map_err(|e| e.to_string())?;
+        LandmarkIndex::build(
+            map,
+            Some(&self.encoder),
+            Some(&cache_root().join("landmark-embeddings")),
+        )
+        .map_err(|e| e.to_string())
+    }
+
+    /// The whole reading: the lifted formula, each expression's candidates, the grounded
+    /// formula; or why not (a refusal, or two landmarks that fit one expression).
+    pub fn ground(
+        &self,
+        index: &LandmarkIndex,
+        command: &str,
+    ) -> Result<
+        aerie_agent::outdoor::language::ground::OutdoorGrounding,
+        aerie_agent::outdoor::language::ground::OutdoorGroundingError,
+    > {
+        use aerie_agent::outdoor::language::resolve::ResolverKind;
+        aerie_agent::outdoor::language::ground::ground(
+            &self.translator,
+            ResolverKind::Hybrid,
+            index,
+            Some(&self.encoder),
+            command,
+        )
+    }
+}
+
+/// [`OutdoorModels`] as a plain function over any map (the index built for each call): a
+/// refusal or an ambiguity is reported as why it cannot fly.
 pub fn outdoor() -> Result<
     impl Fn(&str, &aerie_agent::outdoor::map::CityMap) -> Result<aerie_agent::ltl::Formula, String>,
     String,
 > {
-    use aerie_agent::outdoor::language::embed::SentenceEncoder;
-    use aerie_agent::outdoor::language::ground::ground;
-    use aerie_agent::outdoor::language::index::{cache_root, LandmarkIndex};
-    use aerie_agent::outdoor::language::landmark_map::LandmarkMap;
-    use aerie_agent::outdoor::language::resolve::ResolverKind;
-    use aerie_agent::outdoor::language::translate::{Translator, TranslatorKind};
-    let assets = aerie_agent::assets::assets_dir().map_err(|e| e.to_string())?;
-    let kind = TranslatorKind::Minilm;
-    let translator = Translator::load(kind, &kind.default_dir(&assets))
-        .map_err(|e| format!("cannot load the {} translator: {e}", kind.label()))?;
-    let encoder = SentenceEncoder::load_default()
-        .map_err(|e| format!("cannot load the sentence encoder: {e}"))?;
+    let models = OutdoorModels::load()?;
     Ok(
         move |command: &str, city: &aerie_agent::outdoor::map::CityMap| {
-            let tags = aerie_agent::outdoor::map::export::name_to_tags(city);
-            let json = serde_json::to_string(&tags).map_err(|e| e.to_string())?;
-            let map = LandmarkMap::from_json(&json).map_err(|e| e.to_string())?;
-            let index = LandmarkIndex::build(
-                map,
-                Some(&encoder),
-                Some(&cache_root().join("landmark-embeddings")),
-            )
-            .map_err(|e| e.to_string())?;
-            let g = ground(
-                &translator,
-                ResolverKind::Hybrid,
-                &index,
-                Some(&encoder),
-                command,
-            )
-            .map_err(|e| e.to_string())?;
+            let index = models.index(city)?;
+            let g = models.ground(&index, command).map_err(|e| e.to_string())?;
             Ok(g.grounded)
         },
     )

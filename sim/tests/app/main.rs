@@ -3,8 +3,10 @@
 //! screenshot of the screen (ImageMagick's `import`). One session, in order: the launch
 //! screenshot (the room and the command box, by pixels), a typed command flown to its room,
 //! keys that move the drone the way they say, a marker placed by a click and flown to, and a
-//! click outside the room refused. Built only with `--features window`; needs `Xvfb`,
-//! `xdotool` and `import` (scripts/setup.sh installs them).
+//! click outside the room refused; then the same over a MAVLink autopilot, and over the
+//! Monaco city (its buildings drawn, a typed command flown, pins clicked on open ground and
+//! inside a building). Built only with `--features window`; needs `Xvfb`, `xdotool` and
+//! `import` (scripts/setup.sh installs them).
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -218,6 +220,22 @@ fn cell_pixel(app: &App, cell: &str) -> (String, String) {
     (x.to_string(), y.to_string())
 }
 
+/// Waits until egui rings the command box (it has the keyboard), and returns that screenshot.
+fn box_has_the_keyboard(display: &Display, path: &Path) -> image::RgbaImage {
+    let until = Instant::now() + Duration::from_secs(30);
+    loop {
+        let shot = screenshot(display, path);
+        if share_near(&shot, [12, 26, 325, 27], [192, 222, 255], 12) >= 0.8 {
+            return shot;
+        }
+        assert!(
+            Instant::now() < until,
+            "the command box never had the keyboard"
+        );
+        std::thread::sleep(Duration::from_millis(500));
+    }
+}
+
 /// Starts the app, waits until it has drawn, gives its window the X focus, and waits for the
 /// first state line (the cell positions come before it); returns the app and its window id.
 fn launch(display: &Display, args: &[&str]) -> (App, String) {
@@ -381,21 +399,8 @@ fn the_desktop_app_flies_a_typed_command_on_a_mavlink_autopilot_judged_by_its_te
     let vehicle = format!("mavlink:udpout:{at}");
     let (mut app, _window) = launch(&display, &["--vehicle", &vehicle]);
     // The command box must have the keyboard before typing (see the first test).
-    let until = Instant::now() + Duration::from_secs(30);
     let shot = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("app-mavlink.png");
-    while share_near(
-        &screenshot(&display, &shot),
-        [12, 26, 325, 27],
-        [192, 222, 255],
-        12,
-    ) < 0.8
-    {
-        assert!(
-            Instant::now() < until,
-            "the command box never had the keyboard"
-        );
-        std::thread::sleep(Duration::from_millis(500));
-    }
+    box_has_the_keyboard(&display, &shot);
     display.xdotool(&["type", "--delay", "30", "go to the blue room"]);
     display.xdotool(&["key", "Return"]);
     assert_eq!(
@@ -405,6 +410,112 @@ fn the_desktop_app_flies_a_typed_command_on_a_mavlink_autopilot_judged_by_its_te
     assert_eq!(
         app.wait_for("flight:", Duration::from_secs(120)),
         "flight: go to the blue room"
+    );
+    assert_eq!(
+        app.wait_for("result:", Duration::from_secs(5)),
+        "result: success"
+    );
+}
+
+/// The ground point of the trace's grid nearest `want` metres from the start whose status
+/// starts with `status`: its pixel.
+fn ground_pixel(app: &App, status: &str, want_m: f64) -> (String, String, String) {
+    let mut best: Option<(f64, &String)> = None;
+    for line in app.seen.iter().filter(|l| l.starts_with("ground (")) {
+        let (at, rest) = line["ground (".len()..].split_once(')').unwrap();
+        let (e, n) = at.split_once(", ").unwrap();
+        let (e, n): (f64, f64) = (e.parse().unwrap(), n.parse().unwrap());
+        let what = rest.split_once("): ").unwrap().1;
+        if !what.starts_with(status) {
+            continue;
+        }
+        let d = ((e * e + n * n).sqrt() - want_m).abs();
+        if best.is_none_or(|(b, _)| d < b) {
+            best = Some((d, line));
+        }
+    }
+    let line = best
+        .unwrap_or_else(|| panic!("no ground point is {status:?}"))
+        .1;
+    let pixel = line
+        .split("pixel (")
+        .nth(1)
+        .unwrap()
+        .split(')')
+        .next()
+        .unwrap();
+    let (x, y) = pixel.split_once(", ").unwrap();
+    (x.to_string(), y.to_string(), line.clone())
+}
+
+#[test]
+fn the_desktop_app_flies_over_a_city_a_typed_command_and_clicked_pins() {
+    let _one = one_at_a_time();
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("app-city");
+    std::fs::create_dir_all(&out).unwrap();
+    let display = Display::start();
+    let osm = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/maps/monaco.osm.pbf");
+    // The casino square of Monte Carlo; four times real time, so the flights are short.
+    let args = [
+        "--osm",
+        osm,
+        "--from",
+        "43.7393,7.4279",
+        "--half-size",
+        "250",
+    ];
+    let (mut app, window) = launch(&display, &[&args[..], &["--speed", "4"]].concat());
+
+    // Launch: the city fills the view (no clear colour left, buildings of many shades) and
+    // the command box has the keyboard.
+    let shot = box_has_the_keyboard(&display, &out.join("launch.png"));
+    let view = [345, 5, 940, 565];
+    let clear = share_near(&shot, view, [41, 43, 51], 3);
+    assert!(clear < 0.02, "the clear colour covers {clear} of the view");
+    let mut shades = std::collections::BTreeSet::new();
+    for y in (view[1]..view[3]).step_by(4) {
+        for x in (view[0]..view[2]).step_by(4) {
+            let p = shot.get_pixel(x, y);
+            shades.insert([p[0] / 16, p[1] / 16, p[2] / 16]);
+        }
+    }
+    assert!(
+        shades.len() > 40,
+        "{} shades: the city is not drawn",
+        shades.len()
+    );
+
+    // Language: a landmark by name, grounded over the region and flown.
+    display.xdotool(&["type", "--delay", "30", "go to the cafe de paris"]);
+    display.xdotool(&["key", "Return"]);
+    let grounded = app.wait_for("grounded:", Duration::from_secs(30));
+    assert!(
+        grounded.to_lowercase().contains("café_de_paris"),
+        "{grounded}"
+    );
+    assert_eq!(
+        app.wait_for("flight:", Duration::from_secs(180)),
+        "flight: go to the cafe de paris"
+    );
+    assert_eq!(
+        app.wait_for("result:", Duration::from_secs(5)),
+        "result: success"
+    );
+
+    // Pins: one inside a building is refused; one on open ground is placed and M flies it.
+    display.xdotool(&["key", "Escape"]);
+    let (x, y, line) = ground_pixel(&app, "refused", 60.0);
+    display.xdotool(&["mousemove", "--window", &window, &x, &y, "click", "1"]);
+    let refused = app.wait_for("pin refused:", Duration::from_secs(10));
+    assert!(refused.contains("footprint"), "{refused} ({line})");
+    let (x, y, line) = ground_pixel(&app, "open", 60.0);
+    display.xdotool(&["mousemove", "--window", &window, &x, &y, "click", "1"]);
+    let placed = app.wait_for("pin 1:", Duration::from_secs(10));
+    eprintln!("{placed} ({line})");
+    display.xdotool(&["key", "m"]);
+    assert_eq!(
+        app.wait_for("flight:", Duration::from_secs(180)),
+        "flight: 1 pin"
     );
     assert_eq!(
         app.wait_for("result:", Duration::from_secs(5)),

@@ -2,6 +2,7 @@
 //! app`: its frames per second at a window size with the twin flying, beside the same window
 //! without the panels (each run is a child process: winit opens one event loop per process).
 
+use crate::fly_city_cli::parse_lat_lon;
 use aerie_agent::indoor::world::{Cell, World};
 use anyhow::{bail, Context};
 use clap::Args;
@@ -12,9 +13,22 @@ pub struct AppArgs {
     /// A built-in world name ("indoor", "indoor-7x7x4") or a world file.
     #[arg(long, default_value = "indoor")]
     world: String,
-    /// An OSM extract to fly over instead of the room.
+    /// An OSM extract (`.osm.pbf` or `.osm`) to fly over instead of the room: a region of it
+    /// is built into a 3D city (cached), its landmarks labelled.
     #[arg(long)]
     osm: Vec<PathBuf>,
+    /// With --osm: the take-off point, `LAT,LON`, on open ground.
+    #[arg(long, value_parser = parse_lat_lon, allow_hyphen_values = true)]
+    from: Option<[f64; 2]>,
+    /// With --osm: the centre of the region built, `LAT,LON` (default: the take-off point).
+    #[arg(long, value_parser = parse_lat_lon, allow_hyphen_values = true)]
+    center: Option<[f64; 2]>,
+    /// With --osm: half the side of the region's square, metres.
+    #[arg(long, default_value_t = aerie_sim::live::city::DEFAULT_HALF_SIZE_M)]
+    half_size: f64,
+    /// Twin seconds per wall second (1: real time): faster for demonstrations and tests.
+    #[arg(long, default_value_t = 1.0)]
+    speed: f64,
     /// What flies: `twin` (the digital twin, live), or `mavlink:ADDR` (a MAVLink autopilot:
     /// a real drone, or `aerie sitl`; ADDR as for `aerie fly --vehicle`, e.g.
     /// `udpout:127.0.0.1:14540`), judged from its telemetry.
@@ -68,35 +82,109 @@ fn parse_vehicle(v: &str) -> anyhow::Result<VehicleArg> {
     }
 }
 
+/// Where the app flies, as its options say it.
+pub enum PlaceArg {
+    Room { world: Box<World>, start: Cell },
+    City(std::sync::Arc<aerie_sim::live::city::CityPlace>),
+}
+
 pub fn run(a: AppArgs) -> anyhow::Result<()> {
-    if let Some(f) = a.osm.first() {
-        bail!(
-            "--osm {}: the city is not in the desktop app yet; fly a city headless with \
-             `aerie fly --osm FILE --from LAT,LON --ltl ... --headless`",
-            f.display()
-        );
-    }
     let vehicle = parse_vehicle(&a.vehicle)?;
     let (width, height) = parse_size(&a.size)?;
-    let world = World::load(&a.world)?;
-    let start = a.start.unwrap_or(world.start);
     if let Some(s) = a.bench_seconds {
         if !(s.is_finite() && s > 0.0 && s <= 3600.0) {
             bail!("--bench-seconds {s}: expected 0 to 3600 seconds");
         }
     }
-    open(world, vehicle, start, (width, height), &a)
+    if !(a.speed.is_finite() && a.speed > 0.0 && a.speed <= 50.0) {
+        bail!("--speed {}: expected more than 0 and at most 50", a.speed);
+    }
+    let place = match a.osm.as_slice() {
+        [] => {
+            for (flag, given) in [
+                ("--from", a.from.is_some()),
+                ("--center", a.center.is_some()),
+            ] {
+                if given {
+                    bail!("{flag} is for a city: give it with --osm FILE");
+                }
+            }
+            let world = World::load(&a.world)?;
+            let start = a.start.unwrap_or(world.start);
+            check_display()?;
+            PlaceArg::Room {
+                world: Box::new(world),
+                start,
+            }
+        }
+        [osm] => {
+            let from = city_arguments(&a)?;
+            // Before the city is built: a build of minutes should not end in "no display".
+            check_display()?;
+            PlaceArg::City(std::sync::Arc::new(city(osm, from, &a)?))
+        }
+        [_, second, ..] => bail!(
+            "--osm {}: the app flies one extract at a time",
+            second.display()
+        ),
+    };
+    open(place, vehicle, (width, height), &a)
 }
 
 #[cfg(feature = "window")]
-fn open(
-    world: World,
-    vehicle: VehicleArg,
-    start: Cell,
-    size: (u32, u32),
+fn check_display() -> anyhow::Result<()> {
+    match aerie_sim::app::display_problem() {
+        Some(problem) => bail!(problem),
+        None => Ok(()),
+    }
+}
+
+#[cfg(not(feature = "window"))]
+fn check_display() -> anyhow::Result<()> {
+    Ok(())
+}
+
+/// The take-off point, once the city's options are checked.
+fn city_arguments(a: &AppArgs) -> anyhow::Result<[f64; 2]> {
+    if a.start.is_some() {
+        bail!("--start is a cell of a room; over a city the drone starts at --from LAT,LON");
+    }
+    if !(a.half_size.is_finite() && a.half_size >= 50.0 && a.half_size <= 3000.0) {
+        bail!("--half-size {}: expected 50 to 3000 metres", a.half_size);
+    }
+    a.from
+        .context("--osm needs --from LAT,LON (the take-off point, on open ground)")
+}
+
+/// Builds the region of the city the app flies (from the cache when it was built before).
+fn city(
+    osm: &std::path::Path,
+    from: [f64; 2],
     a: &AppArgs,
-) -> anyhow::Result<()> {
-    use aerie_sim::app::{AppOptions, BenchRun, VehicleChoice};
+) -> anyhow::Result<aerie_sim::live::city::CityPlace> {
+    use aerie_agent::outdoor::map::Region;
+    use aerie_agent::outdoor::planner::streets::StreetConfig;
+    use aerie_sim::scene::city::{cache::default_cache_dir, CachePolicy};
+    let region = Region::square(a.center.unwrap_or(from), a.half_size);
+    let bar = indicatif::ProgressBar::new(0).with_style(
+        indicatif::ProgressStyle::with_template("building the city {bar:40} {pos}/{len} buildings")
+            .expect("a valid template"),
+    );
+    let place = aerie_sim::live::city::CityPlace::load(
+        osm,
+        from,
+        Some(region),
+        StreetConfig::default(),
+        &CachePolicy::Use(default_cache_dir()),
+        &bar,
+    )?;
+    bar.finish_and_clear();
+    Ok(place)
+}
+
+#[cfg(feature = "window")]
+fn open(place: PlaceArg, vehicle: VehicleArg, size: (u32, u32), a: &AppArgs) -> anyhow::Result<()> {
+    use aerie_sim::app::{AppOptions, BenchRun, PlaceChoice, VehicleChoice};
     let bench = a.bench_seconds.map(|seconds| BenchRun {
         seconds,
         warmup_seconds: 3.0,
@@ -104,13 +192,16 @@ fn open(
         command: a.bench_command.clone(),
     });
     aerie_sim::app::run(AppOptions {
-        world,
+        place: match place {
+            PlaceArg::Room { world, start } => PlaceChoice::Room { world, start },
+            PlaceArg::City(city) => PlaceChoice::City(city),
+        },
         vehicle: match vehicle {
             VehicleArg::Twin => VehicleChoice::Twin,
             VehicleArg::Mavlink(address) => VehicleChoice::Mavlink(address),
         },
-        start,
         seed: a.seed,
+        speed: a.speed,
         width: size.0,
         height: size.1,
         bench,
@@ -120,7 +211,7 @@ fn open(
 }
 
 #[cfg(not(feature = "window"))]
-fn open(_: World, _: VehicleArg, _: Cell, _: (u32, u32), _: &AppArgs) -> anyhow::Result<()> {
+fn open(_: PlaceArg, _: VehicleArg, _: (u32, u32), _: &AppArgs) -> anyhow::Result<()> {
     bail!(
         "this aerie was built without its window; build the desktop app with \
          `cargo build --release -p aerie-sim --features window`"
@@ -134,12 +225,15 @@ pub struct BenchAppArgs {
     seconds: f64,
     #[arg(long, default_value = "1280x720")]
     size: String,
-    /// The command flown while measuring.
-    #[arg(
-        long,
-        default_value = "take a photo of the blue box, then go to the green room"
-    )]
-    command: String,
+    /// The command flown while measuring (default: the indoor demo's, or over a city the
+    /// landmark nearest the take-off point).
+    #[arg(long)]
+    command: Option<String>,
+    /// Measure the app over this OSM extract's city instead of the room (with --from).
+    #[arg(long)]
+    osm: Option<PathBuf>,
+    #[arg(long, value_parser = parse_lat_lon, allow_hyphen_values = true)]
+    from: Option<[f64; 2]>,
 }
 
 /// Two runs of the app in child processes, panels on and off, and their frames per second.
@@ -147,6 +241,20 @@ pub fn bench(a: BenchAppArgs) -> anyhow::Result<()> {
     parse_size(&a.size)?;
     let exe = std::env::current_exe().context("cannot find the aerie binary")?;
     let mut fps = Vec::new();
+    let command = match (&a.command, &a.osm) {
+        (Some(c), _) => c.clone(),
+        (None, None) => "take a photo of the blue box, then go to the green room".into(),
+        (None, Some(_)) => bail!("over a city, give the command flown with --command"),
+    };
+    let city: Vec<String> = match (&a.osm, a.from) {
+        (Some(osm), Some([lat, lon])) => vec![
+            "--osm".into(),
+            osm.display().to_string(),
+            format!("--from={lat},{lon}"),
+        ],
+        (Some(_), None) => bail!("--osm needs --from LAT,LON"),
+        (None, _) => Vec::new(),
+    };
     for ui in [true, false] {
         let mut cmd = std::process::Command::new(&exe);
         cmd.args([
@@ -156,7 +264,8 @@ pub fn bench(a: BenchAppArgs) -> anyhow::Result<()> {
             "--bench-seconds",
             &a.seconds.to_string(),
         ])
-        .args(["--bench-command", &a.command]);
+        .args(&city)
+        .args(["--bench-command", &command]);
         if !ui {
             cmd.arg("--bench-no-ui");
         }

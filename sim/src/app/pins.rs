@@ -1,0 +1,239 @@
+//! Waypoint pins on a city's ground (the thesis's mixed-reality interface, outdoors): a left
+//! click on open ground places one, a click on a pin selects it and dragging moves it, Delete
+//! removes the selected one; the panel orders them and flies them (or M), planned by the
+//! street planner with each pin a virtual landmark (`crate::live::city::pin_mission`). A
+//! click inside a building's footprint or outside the region is refused there and then, with
+//! the reason, and nothing is placed.
+
+use super::scene::{to_room, Handles};
+use super::view::ViewRect;
+use super::{City, Twin};
+use crate::live::input::PilotInput;
+use crate::live::Order;
+use bevy::prelude::*;
+use bevy::window::PrimaryWindow;
+use bevy_egui::egui::{self, Color32, RichText};
+use bevy_egui::input::EguiWantsInput;
+
+/// A click within this of a pin picks it up rather than placing another.
+const PICK_M: f64 = 6.0;
+
+#[derive(Resource, Debug, Default)]
+pub struct Pins {
+    /// ENU metres on the ground, in the order flown.
+    pub list: Vec<[f64; 2]>,
+    pub selected: Option<usize>,
+    dragging: Option<usize>,
+    /// Why the last click placed nothing.
+    pub refusal: Option<String>,
+    entities: Vec<Entity>,
+    drawn: Option<(Vec<[f64; 2]>, Option<usize>)>,
+}
+
+impl Pins {
+    pub fn remove(&mut self, i: usize) {
+        if i < self.list.len() {
+            self.list.remove(i);
+            self.selected = None;
+            self.dragging = None;
+        }
+    }
+}
+
+/// The ground point under the cursor (the plane z = 0 of the scene), ENU metres.
+fn ground_under(camera: &Camera, at: &GlobalTransform, cursor: Vec2) -> Option<[f64; 2]> {
+    let ray = camera.viewport_to_world(at, cursor).ok()?;
+    let origin = to_room(ray.origin);
+    let dir = to_room(*ray.direction);
+    if dir.z > -1e-6 {
+        return None;
+    }
+    let t = -origin.z / dir.z;
+    let p = origin + t * dir;
+    Some([p.x as f64, p.y as f64])
+}
+
+#[allow(clippy::too_many_arguments)]
+pub fn mouse(
+    buttons: Res<ButtonInput<MouseButton>>,
+    keys: Res<ButtonInput<KeyCode>>,
+    pilot: Res<PilotInput>,
+    window: Single<&Window, With<PrimaryWindow>>,
+    rect: Res<ViewRect>,
+    cameras: Query<(&Camera, &GlobalTransform)>,
+    handles: Res<Handles>,
+    city: Res<City>,
+    egui_wants: Option<Res<EguiWantsInput>>,
+    mut pins: ResMut<Pins>,
+) {
+    if buttons.just_released(MouseButton::Left) {
+        pins.dragging = None;
+    }
+    if !pilot.keyboard_captured && keys.any_just_pressed([KeyCode::Delete, KeyCode::Backspace]) {
+        if let Some(i) = pins.selected {
+            pins.remove(i);
+        }
+    }
+    let Some(cursor) = window.cursor_position().filter(|c| rect.contains(*c)) else {
+        return;
+    };
+    if egui_wants
+        .as_ref()
+        .is_some_and(|w| w.is_pointer_over_area())
+    {
+        return;
+    }
+    let Ok((camera, at)) = cameras.get(handles.entities.chase_camera) else {
+        return;
+    };
+    let Some(p) = ground_under(camera, at, cursor) else {
+        return;
+    };
+    let place = &city.place;
+    if buttons.just_pressed(MouseButton::Left) {
+        let near = pins
+            .list
+            .iter()
+            .position(|q| aerie_agent::geom::dist(*q, p) <= PICK_M);
+        if let Some(i) = near {
+            pins.selected = Some(i);
+            pins.dragging = Some(i);
+            pins.refusal = None;
+            return;
+        }
+        match place.check_open(p) {
+            Ok(()) => {
+                pins.list.push(p);
+                let i = pins.list.len() - 1;
+                let [lat, lon] = place.lat_lon(p);
+                super::sync::say(&format!(
+                    "pin {}: at ({:.1}, {:.1}) m, {lat:.6},{lon:.6}",
+                    i + 1,
+                    p[0],
+                    p[1]
+                ));
+                pins.selected = Some(i);
+                pins.dragging = Some(i);
+                pins.refusal = None;
+            }
+            Err(why) => {
+                super::sync::say(&format!("pin refused: {why}"));
+                pins.refusal = Some(format!("not placed: {why}"));
+            }
+        }
+        return;
+    }
+    if let Some(i) = pins.dragging.filter(|_| buttons.pressed(MouseButton::Left)) {
+        if pins.list.get(i).is_some_and(|q| *q != p) {
+            match place.check_open(p) {
+                Ok(()) => {
+                    pins.list[i] = p;
+                    pins.refusal = None;
+                }
+                Err(why) => pins.refusal = Some(format!("cannot move it there: {why}")),
+            }
+        }
+    }
+}
+
+/// Redraws the pins when they change: a post over each, the selected one in white.
+pub fn draw(mut commands: Commands, mut pins: ResMut<Pins>, handles: Res<Handles>) {
+    let now = (pins.list.clone(), pins.selected);
+    if pins.drawn.as_ref() == Some(&now) {
+        return;
+    }
+    for e in std::mem::take(&mut pins.entities) {
+        commands.entity(e).despawn();
+    }
+    let pins = &mut *pins;
+    for (i, p) in pins.list.iter().enumerate() {
+        let material = if Some(i) == pins.selected {
+            handles.selected.clone()
+        } else {
+            handles.goal.clone()
+        };
+        let e = commands
+            .spawn((
+                Mesh3d(handles.cube.clone()),
+                MeshMaterial3d(material),
+                Transform::from_xyz(p[0] as f32, p[1] as f32, 5.0)
+                    .with_scale(Vec3::new(2.0, 2.0, 10.0)),
+                ChildOf(handles.entities.root),
+            ))
+            .id();
+        pins.entities.push(e);
+    }
+    pins.drawn = Some(now);
+}
+
+/// M flies the pins, as the panel's button does.
+pub fn fly_key(
+    keys: Res<ButtonInput<KeyCode>>,
+    pilot: Res<PilotInput>,
+    mut pins: ResMut<Pins>,
+    twin: Res<Twin>,
+    city: Res<City>,
+) {
+    if pilot.keyboard_captured || !keys.just_pressed(KeyCode::KeyM) || pins.list.is_empty() {
+        return;
+    }
+    fly(&mut pins, &twin, &city);
+}
+
+/// Sends the pins, in their order, as a mission (or says why not).
+pub fn fly(pins: &mut Pins, twin: &Twin, city: &City) {
+    match crate::live::city::pin_mission(city.place.clone(), pins.list.clone()) {
+        Ok(mission) => {
+            super::sync::say(&format!("pins: flying {}", pins.list.len()));
+            twin.0.lock().expect("the twin").send(Order::Fly(mission));
+        }
+        Err(why) => {
+            super::sync::say(&format!("pins refused: {why}"));
+            pins.refusal = Some(why);
+        }
+    }
+}
+
+/// The panel's part: the pins in their order, fly and clear.
+pub fn section(p: &mut egui::Ui, pins: &mut Pins, twin: &Twin, city: &City) {
+    p.heading("Waypoint pins");
+    p.label(
+        RichText::new("a click on open ground places one")
+            .small()
+            .weak(),
+    );
+    let rows: Vec<String> = pins
+        .list
+        .iter()
+        .enumerate()
+        .map(|(i, q)| {
+            let [lat, lon] = city.place.lat_lon(*q);
+            format!("{}. {lat:.5}, {lon:.5}", i + 1)
+        })
+        .collect();
+    let edit = super::panel::ordered_list(p, &rows, pins.selected);
+    if let Some((a, b)) = edit.swap {
+        pins.list.swap(a, b);
+        pins.selected = Some(b);
+    }
+    if let Some(i) = edit.select {
+        pins.selected = Some(i);
+    }
+    if let Some(i) = edit.delete {
+        pins.remove(i);
+    }
+    if let Some(why) = &pins.refusal {
+        p.label(RichText::new(why).color(Color32::from_rgb(230, 90, 80)));
+    }
+    p.horizontal(|h| {
+        if h.add_enabled(!pins.list.is_empty(), egui::Button::new("Fly pins"))
+            .clicked()
+        {
+            fly(pins, twin, city);
+        }
+        if h.button("Clear").clicked() {
+            pins.list.clear();
+            pins.selected = None;
+        }
+    });
+}
