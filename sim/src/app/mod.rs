@@ -228,6 +228,7 @@ pub fn run(opts: AppOptions) -> Result<(), String> {
             view::orbit_controls,
             view::place_cameras.after(sync::pull_twin),
             view::fit_viewport,
+            scene::pace_onboard,
             (markers::mouse, markers::draw, markers::fly_key).run_if(indoors),
             (pins::mouse, pins::draw, pins::fly_key).run_if(outdoors),
             sync::bench_frames,

@@ -14,6 +14,9 @@ use bevy_egui::PrimaryEguiContext;
 
 /// The onboard panel's size, in pixels.
 pub const ONBOARD_SIZE: [u32; 2] = [320, 240];
+/// The onboard panel is redrawn this often: a second render of the scene each frame would
+/// halve the window's frame rate on a CPU renderer, for a preview the eye reads at 10 Hz.
+pub const ONBOARD_HZ: f64 = 10.0;
 
 /// What the other systems draw with.
 #[derive(Resource, Clone)]
@@ -77,6 +80,9 @@ fn finish(
     // The panels draw through a camera of their own over the whole window, so that the room's
     // camera can draw only the part the panels leave (`panel::panels` sets its viewport): on a
     // CPU renderer the pixels under the panels would cost as much as the ones seen.
+    // Without multisampling: a camera's default, 4 samples, would copy the 3D view into a
+    // multisampled window-sized texture, draw the panels there and resolve it back, every
+    // frame; on a CPU renderer that cost as much as the room.
     app_world.spawn((
         Camera2d,
         Camera {
@@ -84,6 +90,7 @@ fn finish(
             clear_color: ClearColorConfig::None,
             ..default()
         },
+        Msaa::Off,
         RenderTarget::Window(WindowRef::Primary),
         PrimaryEguiContext,
     ));
@@ -126,6 +133,26 @@ fn finish(
         place,
     };
     app_world.insert_resource(handles);
+}
+
+/// Turns the onboard panel's camera on for one frame every 1 / [`ONBOARD_HZ`] s (the image
+/// keeps its last picture in between).
+pub fn pace_onboard(
+    time: Res<Time<Real>>,
+    handles: Res<Handles>,
+    mut last: Local<Option<f64>>,
+    mut cameras: Query<&mut Camera>,
+) {
+    let now = time.elapsed_secs_f64();
+    let due = last.is_none_or(|t| now - t >= 1.0 / ONBOARD_HZ);
+    if due {
+        *last = Some(now);
+    }
+    if let Ok(mut camera) = cameras.get_mut(handles.entities.forward_camera) {
+        if camera.is_active != due {
+            camera.is_active = due;
+        }
+    }
 }
 
 /// A room-frame point in bevy's world (the scene's root turns z-up into y-up).

@@ -67,8 +67,9 @@ pub fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
     Ok((w, h))
 }
 
-/// What flies, as the app's options say it.
+/// What flies, as the app's options say it (read only by a build with the window).
 #[derive(Debug, Clone)]
+#[cfg_attr(not(feature = "window"), allow(dead_code))]
 pub enum VehicleArg {
     Twin,
     Mavlink(String),
@@ -82,7 +83,8 @@ fn parse_vehicle(v: &str) -> anyhow::Result<VehicleArg> {
     }
 }
 
-/// Where the app flies, as its options say it.
+/// Where the app flies, as its options say it (read only by a build with the window).
+#[cfg_attr(not(feature = "window"), allow(dead_code))]
 pub enum PlaceArg {
     Room { world: Box<World>, start: Cell },
     City(std::sync::Arc<aerie_sim::live::city::CityPlace>),
