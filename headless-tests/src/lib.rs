@@ -1,54 +1,18 @@
 //! The scenario suite: a scenario file names a world, a start cell, a command, a seed and the
 //! outcome expected; `run` flies it in the twin (offscreen) and `check` compares what the
-//! twin's ground truth and rendered photos say with what was expected.
+//! twin's ground truth and rendered photos say with what was expected. The file format is
+//! `aerie_sim::scenario`'s, which the desktop app reads too.
 
 pub mod outdoor;
 
-use aerie_agent::indoor::world::{Cell, World};
+use aerie_agent::indoor::world::World;
 use aerie_sim::render::photo;
 use aerie_sim::render::RenderConfig;
 use aerie_sim::verbs::fly::{fly, Flight, FlyRequest, GroundFn, Localisation};
 use aerie_sim::verbs::localisation::LocaliserChoice;
-use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Scenario {
-    /// A built-in world name or a path relative to the scenario file.
-    pub world: String,
-    pub start: Cell,
-    pub command: String,
-    #[serde(default)]
-    pub seed: u64,
-    /// How the drone knows where it is (default: ground truth), and any kidnapping.
-    #[serde(default)]
-    pub localisation: Localisation,
-    pub expect: Expect,
-}
-
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Expect {
-    pub outcome: Outcome,
-    /// The room the drone ends in.
-    #[serde(default)]
-    pub final_room: Option<String>,
-    /// The cell the drone ends in.
-    #[serde(default)]
-    pub final_cell: Option<Cell>,
-    /// The box a photo must show (checked on the photo's pixels).
-    #[serde(default)]
-    pub photographed: Option<String>,
-    /// Simulated seconds the whole flight (take-off to touchdown) may take.
-    pub max_flight_time_s: f64,
-    /// The localiser's horizontal RMSE against ground truth may be at most this.
-    #[serde(default)]
-    pub max_localisation_rmse_m: Option<f64>,
-    /// After the kidnapping, the estimate is back within 5 cm of the truth within this long.
-    #[serde(default)]
-    pub recovers_within_s: Option<f64>,
-}
+pub use aerie_sim::scenario::{Expect, Outcome, Scenario, ScenarioError};
 
 /// The estimate counts as recovered within this distance of the truth.
 pub const RECOVERED_WITHIN_M: f64 = 0.05;
@@ -69,61 +33,6 @@ pub fn recovery_time_s(flight: &Flight, since_s: f64) -> Option<f64> {
                 .is_some_and(|r| (e.x - r.x).hypot(e.y - r.y) < RECOVERED_WITHIN_M)
         })
         .map(|e| e.t - since_s)
-}
-
-#[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
-pub enum Outcome {
-    Success,
-    /// Failure whose message contains this text.
-    Failure(String),
-}
-
-#[derive(Debug, thiserror::Error)]
-pub enum ScenarioError {
-    #[error("{path}: {source}")]
-    Read {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-    #[error("{path}: {source}")]
-    Parse {
-        path: PathBuf,
-        // Boxed: the error is large, and every `Result` of this type would carry its size.
-        source: Box<ron::error::SpannedError>,
-    },
-    #[error("{path}: world {world:?}: {why}")]
-    World {
-        path: PathBuf,
-        world: String,
-        why: String,
-    },
-}
-
-impl Scenario {
-    pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
-            path: path.into(),
-            source,
-        })?;
-        ron::from_str(&text).map_err(|source| ScenarioError::Parse {
-            path: path.into(),
-            source: Box::new(source),
-        })
-    }
-
-    pub fn load_world(&self, path: &Path) -> Result<World, ScenarioError> {
-        let relative = path.parent().unwrap_or(Path::new(".")).join(&self.world);
-        let name = if relative.is_file() {
-            relative.to_string_lossy().into_owned()
-        } else {
-            self.world.clone()
-        };
-        World::load(&name).map_err(|e| ScenarioError::World {
-            path: path.into(),
-            world: self.world.clone(),
-            why: e.to_string(),
-        })
-    }
 }
 
 /// The repository's `scenarios/` directory.

@@ -16,6 +16,7 @@ pub mod app;
 pub mod flight;
 pub mod live;
 pub mod render;
+pub mod scenario;
 pub mod scene;
 pub mod sitl;
 pub mod vehicle;

@@ -174,6 +174,15 @@ fn app_without_a_display_or_with_bad_arguments_says_why_and_opens_nothing() {
         "9000",
     ]);
     assert!(far.contains("--half-size 9000"), "{far}");
+    let bad = app(&["--scenario", "../scenarios/invalid/unknown-field.ron"]);
+    assert!(bad.contains("unknown-field.ron"), "{bad}");
+    let both = app(&[
+        "--scenario",
+        "../scenarios/indoor/room-green.ron",
+        "--osm",
+        monaco,
+    ]);
+    assert!(both.contains("cannot be used with"), "{both}");
     let fast = app(&["--speed", "0"]);
     assert!(fast.contains("--speed 0"), "{fast}");
 }

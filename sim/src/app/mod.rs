@@ -66,6 +66,8 @@ pub struct AppOptions {
     pub place: PlaceChoice,
     pub vehicle: VehicleChoice,
     pub seed: u64,
+    /// A command waiting in the command box at the start (a scenario's).
+    pub command: Option<String>,
     /// Twin seconds per wall second (1: real time), for demonstrations and tests.
     pub speed: f64,
     pub width: u32,
@@ -208,7 +210,7 @@ pub fn run(opts: AppOptions) -> Result<(), String> {
     app.insert_resource(Twin(Mutex::new(twin)))
         .insert_resource(ClearColor(Color::srgb(0.16, 0.17, 0.2)))
         .init_resource::<PilotInput>()
-        .init_resource::<panel::Ui>()
+        .insert_resource(panel::Ui::with_command(opts.command.unwrap_or_default()))
         .init_resource::<markers::Markers>()
         .init_resource::<pins::Pins>()
         .init_resource::<sync::Route>()

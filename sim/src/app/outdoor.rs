@@ -11,8 +11,9 @@ use super::{City, Twin};
 use crate::live::city::{formula_mission, CityPlace};
 use crate::live::{Live, Order};
 use crate::verbs::grounding::{LandmarkIndex, OutdoorModels};
+use aerie_agent::ltl::{self, Formula};
 use aerie_agent::outdoor::language::ground::{OutdoorGrounding, OutdoorGroundingError};
-use aerie_agent::outdoor::planner::Scene;
+use aerie_agent::outdoor::planner::{NameIndex, Scene};
 use bevy::prelude::*;
 use bevy_egui::egui::{self, Color32, LayerId};
 use bevy_egui::EguiContexts;
@@ -20,8 +21,9 @@ use std::time::Instant;
 
 /// Candidates shown per expression.
 const TOP: usize = 3;
-/// Landmarks labelled over the view besides the task's: the nearest to what the view looks at.
-const LABELLED: usize = 25;
+/// Landmarks tried for a label: the nearest to what the view looks at (those that would
+/// overlap one already drawn are left out).
+const LABELLED: usize = 40;
 /// Landmarks offered when a command is refused: the nearest to the drone.
 const OFFERED: usize = 4;
 
@@ -108,19 +110,19 @@ fn nearby(city: &City, live: Option<&Live>) -> Vec<String> {
 pub fn submit(command: &str, city: &City, live: Option<&Live>, twin: &Twin, ui: &mut Ui) {
     let command = command.trim();
     ui.choice = None;
+    if let Some(formula) = given_formula(command, &city.place) {
+        ui.reading = vec![format!("formula as given: {formula}")];
+        say(&format!("grounded: {formula}"));
+        fly(command, formula, city, twin, ui);
+        return;
+    }
     let reading = city.reader.lock().expect("the reader").read(command);
     match reading {
         Ok(g) => {
             ui.reading = describe(&g);
             say(&format!("lifted: {}", g.lifted_text()));
             say(&format!("grounded: {}", g.grounded));
-            ui.log(format!("flying: {command}"));
-            ui.submitted_at = Some(Instant::now());
-            // Both vehicles photograph: the twin with its forward camera, a MAVLink one with
-            // the camera protocol (as `aerie fly --osm --vehicle mavlink:` does).
-            let mission =
-                formula_mission(city.place.clone(), command.to_string(), g.grounded, true);
-            twin.0.lock().expect("the twin").send(Order::Fly(mission));
+            fly(command, g.grounded, city, twin, ui);
         }
         Err(OutdoorGroundingError::Ambiguous {
             expression,
@@ -157,8 +159,33 @@ pub fn submit(command: &str, city: &City, live: Option<&Live>, twin: &Twin, ui: 
     }
 }
 
-/// Names over the view: the landmarks the current plan is about and the ones nearest what
-/// the view looks at, the pins' order, the drone; with the map's attribution.
+/// A formula typed as it is (a scenario's `ltl`, or a user who writes LTL): one with a
+/// temporal operator whose every atom names a landmark of the region. Anything else is read
+/// as language.
+fn given_formula(text: &str, place: &CityPlace) -> Option<Formula> {
+    let temporal = text
+        .split_whitespace()
+        .any(|t| matches!(t, "F" | "G" | "U"));
+    let formula = ltl::parse(text).ok().filter(|_| temporal)?;
+    let names = NameIndex::new(&Scene::from_city(&place.city));
+    formula
+        .atoms()
+        .iter()
+        .all(|a| names.resolve(a).is_ok())
+        .then_some(formula)
+}
+
+fn fly(command: &str, formula: Formula, city: &City, twin: &Twin, ui: &mut Ui) {
+    ui.log(format!("flying: {command}"));
+    ui.submitted_at = Some(Instant::now());
+    // Both vehicles photograph: the twin with its forward camera, a MAVLink one with the
+    // camera protocol (as `aerie fly --osm --vehicle mavlink:` does).
+    let mission = formula_mission(city.place.clone(), command.to_string(), formula, true);
+    twin.0.lock().expect("the twin").send(Order::Fly(mission));
+}
+
+/// Names over the view: the drone, the pins' order, and the landmarks nearest what the view
+/// looks at, as many as fit without overlapping; with the map's attribution.
 #[allow(clippy::too_many_arguments)]
 pub fn labels(
     mut contexts: EguiContexts,
@@ -178,17 +205,34 @@ pub fn labels(
     let painter = ctx
         .layer_painter(LayerId::new(egui::Order::Middle, egui::Id::new("labels")))
         .with_clip_rect(clip);
-    let label = |p: [f64; 3], text: &str, colour: Color32| {
-        if let Ok(v) = camera.world_to_viewport(at, to_bevy(p)) {
-            painter.text(
-                egui::pos2(v.x, v.y),
-                egui::Align2::CENTER_CENTER,
-                text,
-                egui::FontId::proportional(13.0),
-                colour,
-            );
+    // Drawn in order of importance, each only where it overlaps none drawn before: a city
+    // centre has more names than the view has room for.
+    let mut taken: Vec<egui::Rect> = Vec::new();
+    let mut label = |p: [f64; 3], text: &str, colour: Color32| {
+        let Ok(v) = camera.world_to_viewport(at, to_bevy(p)) else {
+            return;
+        };
+        let galley =
+            painter.layout_no_wrap(text.to_string(), egui::FontId::proportional(13.0), colour);
+        let rect = egui::Rect::from_center_size(egui::pos2(v.x, v.y), galley.size());
+        if !clip.intersects(rect) || taken.iter().any(|t| t.intersects(rect)) {
+            return;
         }
+        taken.push(rect);
+        painter.galley(rect.min, galley, colour);
     };
+    if let Some(live) = &ui.live {
+        let mut p = live.truth.position_m;
+        p[2] += 4.0;
+        label(p, "drone", Color32::from_rgb(255, 200, 120));
+    }
+    for (i, p) in pins.list.iter().enumerate() {
+        label(
+            [p[0], p[1], 12.0],
+            &format!("{}", i + 1),
+            Color32::from_rgb(120, 240, 255),
+        );
+    }
     let looked_at = [orbit.target.x as f64, orbit.target.y as f64];
     let mut near: Vec<(f64, &(String, [f64; 2]))> = city
         .labels
@@ -198,18 +242,6 @@ pub fn labels(
     near.sort_by(|a, b| a.0.total_cmp(&b.0));
     for (_, (name, [e, n])) in near.into_iter().take(LABELLED) {
         label([*e, *n, 8.0], name, Color32::WHITE);
-    }
-    for (i, p) in pins.list.iter().enumerate() {
-        label(
-            [p[0], p[1], 12.0],
-            &format!("{}", i + 1),
-            Color32::from_rgb(120, 240, 255),
-        );
-    }
-    if let Some(live) = &ui.live {
-        let mut p = live.truth.position_m;
-        p[2] += 4.0;
-        label(p, "drone", Color32::from_rgb(255, 200, 120));
     }
     painter.text(
         clip.right_bottom() - egui::vec2(6.0, 4.0),

@@ -58,6 +58,14 @@ pub struct Ui {
 }
 
 impl Ui {
+    /// With `command` in the command box.
+    pub fn with_command(command: String) -> Self {
+        Self {
+            command,
+            ..Self::default()
+        }
+    }
+
     pub fn log(&mut self, line: String) {
         if self.log.len() == 200 {
             self.log.pop_front();

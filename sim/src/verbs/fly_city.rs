@@ -314,6 +314,17 @@ fn prepare(
     source: &CitySource,
     ground: GroundOutdoorFn<'_>,
 ) -> Result<CityMission, CityFlyError> {
+    let (formula, command, region) = prepare_region(req, source, ground)?;
+    let city = source.city_map(Some(region))?;
+    plan_mission(req, city, formula, command, region)
+}
+
+/// The task's formula (grounded over the whole file), its command, and the region.
+fn prepare_region(
+    req: &CityFlyRequest,
+    source: &CitySource,
+    ground: GroundOutdoorFn<'_>,
+) -> Result<(Formula, Option<String>, Region), CityFlyError> {
     let whole = source.city_map(None)?;
     let (formula, command) = match &req.task {
         CityTask::Command(c) => (
@@ -332,8 +343,7 @@ fn prepare(
         ),
     };
     let region = choose_region(req, &whole, &atom_shapes(&whole, &formula)?)?;
-    let city = source.city_map(Some(region))?;
-    plan_mission(req, city, formula, command, region)
+    Ok((formula, command, region))
 }
 
 /// Plans a grounded formula over the map of a region already built, from `req.from`: the
@@ -393,6 +403,16 @@ pub(crate) fn plan_mission(
         marked,
         start_en,
     })
+}
+
+/// The region `req` would fly in: its own, or (with none given) the square around the start
+/// and the landmarks its task names plus [`REGION_MARGIN_M`], grounding a command over the
+/// whole extract first. For the desktop app, which builds one region before anything flies.
+pub fn region_for(
+    req: &CityFlyRequest,
+    ground: GroundOutdoorFn<'_>,
+) -> Result<Region, CityFlyError> {
+    Ok(prepare_region(req, &CitySource::read(&req.osm)?, ground)?.2)
 }
 
 /// What flew and what it recorded, for [`conclude`].

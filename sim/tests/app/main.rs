@@ -522,3 +522,37 @@ fn the_desktop_app_flies_over_a_city_a_typed_command_and_clicked_pins() {
         "result: success"
     );
 }
+
+#[test]
+fn the_desktop_app_opens_at_a_scenario_file_with_its_command_waiting() {
+    let _one = one_at_a_time();
+    let scenario = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../scenarios/indoor/room-red-from-blue.ron"
+    );
+    let display = Display::start();
+    let (mut app, _window) = launch(&display, &["--scenario", scenario]);
+    // The scenario's start cell, (3, 3, 0) in the blue room, not the world's.
+    let (_, at, ..) = app.state();
+    assert_eq!(
+        ((at[0] / 0.5).floor(), (at[1] / 0.5).floor()),
+        (3.0, 3.0),
+        "{at:?}"
+    );
+    // Its command waits in the box, which has the keyboard: Enter flies it.
+    let shot = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("app-scenario.png");
+    box_has_the_keyboard(&display, &shot);
+    display.xdotool(&["key", "Return"]);
+    assert_eq!(
+        app.wait_for("grounded:", Duration::from_secs(20)),
+        "grounded: room red"
+    );
+    assert_eq!(
+        app.wait_for("flight:", Duration::from_secs(120)),
+        "flight: go to the red room"
+    );
+    assert_eq!(
+        app.wait_for("result:", Duration::from_secs(5)),
+        "result: success"
+    );
+}

@@ -13,6 +13,10 @@ pub struct AppArgs {
     /// A built-in world name ("indoor", "indoor-7x7x4") or a world file.
     #[arg(long, default_value = "indoor")]
     world: String,
+    /// Open at a scenario file of the headless suite (`scenarios/`): its world and start, or
+    /// its city, region and take-off point, with its command in the command box.
+    #[arg(long, conflicts_with_all = ["osm", "start", "from", "center"])]
+    scenario: Option<PathBuf>,
     /// An OSM extract (`.osm.pbf` or `.osm`) to fly over instead of the room: a region of it
     /// is built into a 3D city (cached), its landmarks labelled.
     #[arg(long)]
@@ -101,6 +105,10 @@ pub fn run(a: AppArgs) -> anyhow::Result<()> {
     if !(a.speed.is_finite() && a.speed > 0.0 && a.speed <= 50.0) {
         bail!("--speed {}: expected more than 0 and at most 50", a.speed);
     }
+    if let Some(path) = &a.scenario {
+        let (place, command, seed) = from_scenario(path, &a)?;
+        return open(place, vehicle, (width, height), command, seed, &a);
+    }
     let place = match a.osm.as_slice() {
         [] => {
             for (flag, given) in [
@@ -130,7 +138,47 @@ pub fn run(a: AppArgs) -> anyhow::Result<()> {
             second.display()
         ),
     };
-    open(place, vehicle, (width, height), &a)
+    open(place, vehicle, (width, height), None, a.seed, &a)
+}
+
+/// The place, command and seed of a scenario file (its world or extract found beside it).
+fn from_scenario(
+    path: &std::path::Path,
+    _a: &AppArgs,
+) -> anyhow::Result<(PlaceArg, Option<String>, u64)> {
+    use aerie_sim::scenario::AnyScenario;
+    use aerie_sim::scene::city::CachePolicy;
+    Ok(match AnyScenario::from_file(path)? {
+        AnyScenario::Indoor(s) => {
+            let world = s.load_world(path)?;
+            check_display()?;
+            let place = PlaceArg::Room {
+                world: Box::new(world),
+                start: s.start,
+            };
+            (place, Some(s.command.clone()), s.seed)
+        }
+        AnyScenario::Outdoor(s) => {
+            let req = s
+                .request(path, CachePolicy::Off)
+                .map_err(|why| anyhow::anyhow!("{}: {why}", path.display()))?;
+            check_display()?;
+            // The region the headless suite would fly it in, so its landmarks are in the one
+            // the app builds.
+            let region = match req.region {
+                Some(r) => r,
+                None => {
+                    let ground =
+                        aerie_sim::verbs::grounding::outdoor().map_err(anyhow::Error::msg)?;
+                    aerie_sim::verbs::fly_city::region_for(&req, &ground)?
+                }
+            };
+            let place = build_city(&req.osm, req.from, region, req.street)?;
+            // A formula goes in the box as it is: the app flies a formula typed there.
+            let command = s.command.clone().or_else(|| s.ltl.clone());
+            (PlaceArg::City(std::sync::Arc::new(place)), command, s.seed)
+        }
+    })
 }
 
 #[cfg(feature = "window")]
@@ -166,8 +214,17 @@ fn city(
 ) -> anyhow::Result<aerie_sim::live::city::CityPlace> {
     use aerie_agent::outdoor::map::Region;
     use aerie_agent::outdoor::planner::streets::StreetConfig;
-    use aerie_sim::scene::city::{cache::default_cache_dir, CachePolicy};
     let region = Region::square(a.center.unwrap_or(from), a.half_size);
+    build_city(osm, from, region, StreetConfig::default())
+}
+
+fn build_city(
+    osm: &std::path::Path,
+    from: [f64; 2],
+    region: aerie_agent::outdoor::map::Region,
+    street: aerie_agent::outdoor::planner::streets::StreetConfig,
+) -> anyhow::Result<aerie_sim::live::city::CityPlace> {
+    use aerie_sim::scene::city::{cache::default_cache_dir, CachePolicy};
     let bar = indicatif::ProgressBar::new(0).with_style(
         indicatif::ProgressStyle::with_template("building the city {bar:40} {pos}/{len} buildings")
             .expect("a valid template"),
@@ -176,7 +233,7 @@ fn city(
         osm,
         from,
         Some(region),
-        StreetConfig::default(),
+        street,
         &CachePolicy::Use(default_cache_dir()),
         &bar,
     )?;
@@ -185,7 +242,14 @@ fn city(
 }
 
 #[cfg(feature = "window")]
-fn open(place: PlaceArg, vehicle: VehicleArg, size: (u32, u32), a: &AppArgs) -> anyhow::Result<()> {
+fn open(
+    place: PlaceArg,
+    vehicle: VehicleArg,
+    size: (u32, u32),
+    command: Option<String>,
+    seed: u64,
+    a: &AppArgs,
+) -> anyhow::Result<()> {
     use aerie_sim::app::{AppOptions, BenchRun, PlaceChoice, VehicleChoice};
     let bench = a.bench_seconds.map(|seconds| BenchRun {
         seconds,
@@ -202,7 +266,8 @@ fn open(place: PlaceArg, vehicle: VehicleArg, size: (u32, u32), a: &AppArgs) -> 
             VehicleArg::Twin => VehicleChoice::Twin,
             VehicleArg::Mavlink(address) => VehicleChoice::Mavlink(address),
         },
-        seed: a.seed,
+        seed,
+        command,
         speed: a.speed,
         width: size.0,
         height: size.1,
@@ -213,7 +278,14 @@ fn open(place: PlaceArg, vehicle: VehicleArg, size: (u32, u32), a: &AppArgs) -> 
 }
 
 #[cfg(not(feature = "window"))]
-fn open(_: PlaceArg, _: VehicleArg, _: (u32, u32), _: &AppArgs) -> anyhow::Result<()> {
+fn open(
+    _: PlaceArg,
+    _: VehicleArg,
+    _: (u32, u32),
+    _: Option<String>,
+    _: u64,
+    _: &AppArgs,
+) -> anyhow::Result<()> {
     bail!(
         "this aerie was built without its window; build the desktop app with \
          `cargo build --release -p aerie-sim --features window`"
