@@ -1,13 +1,16 @@
-//! aerie's digital twin, in four rooms:
+//! aerie's digital twin:
 //! - [`flight`]: the physics (`physics`, `quad`, `controller`, `autopilot`, `wind`), rapier3d
 //!   driven directly at a fixed 500 Hz with no bevy App in the loop, so it is fast and
 //!   bit-deterministic;
 //! - [`scene`]: what the world looks like (`layout` from the world file, the `indoor` bevy
-//!   scene);
+//!   scene, the OSM `city`);
 //! - [`render`]: a bevy App pumped by hand that draws the scene offscreen and copies the
 //!   onboard camera's image back to the CPU (`renderer`), its matte shading (`lambert`), and
 //!   what a photo shows (`photo`);
-//! - [`verbs`]: the library side of the `aerie` binary's verbs (`fly`, `bench`).
+//! - [`verbs`]: the library side of the `aerie` binary's verbs (`fly`, `fly_city`, `bench`);
+//! - [`live`]: the twin on its own thread in real time, for the desktop app ([`app`], feature
+//!   `window`); [`sitl`]: the twin behind a PX4-like MAVLink face; [`scenario`]: the scenario
+//!   file format.
 //!
 //! `SimVehicle` puts one drone behind the agent's `Vehicle` trait.
 
