@@ -6,7 +6,8 @@
 use crate::outdoor::map::EnuFrame;
 use crate::plan::{Frame, Plan, PlanStep};
 use crate::vehicle::{
-    norm, sub, Failsafe, FlightMode, Image, Vehicle, VehicleCommand, VehicleError, VehicleState,
+    dot, norm, sub, Failsafe, FlightMode, Image, Vehicle, VehicleCommand, VehicleError,
+    VehicleState,
 };
 use serde::{Deserialize, Serialize};
 
@@ -363,20 +364,25 @@ impl Run<'_> {
         } else {
             self.vehicle.follow_waypoints(route.to_vec())?;
         }
+        let mut came_from = self.vehicle.state()?.position_m;
         for (i, &wp) in before.iter().enumerate() {
             let after = route[i + 1];
             let tol = self.cfg.pass_tolerance_m;
             let leg = norm(sub(after, wp));
             let start = self.vehicle.state()?.time_s;
             // Passed: near it, or already nearer the next waypoint than it is (a vehicle that
-            // cuts the corner has passed it too).
+            // cuts the corner has passed it too). Not at a turn of 90 degrees or more: there
+            // the next waypoint lies back the way the vehicle came (into a room and out again
+            // through its door), and it is nearer it long before it gets to this one.
+            let cuttable = dot(sub(wp, came_from), sub(after, wp)) > 0.0;
+            came_from = wp;
             // After a corrected estimate the vehicle's own route may still hold waypoints
             // behind this one; it is sent the rest of the route from here.
             let rest = VehicleCommand::FollowWaypoints {
                 waypoints_m: route[i..].to_vec(),
             };
             let report = self.wait(
-                |s| s.distance_to(wp) < tol || s.distance_to(after) + tol < leg,
+                |s| s.distance_to(wp) < tol || (cuttable && s.distance_to(after) + tol < leg),
                 format!("pass {wp:.2?}"),
                 start,
                 Some(wp),
@@ -812,6 +818,25 @@ mod tests {
             "{what:?}"
         );
         assert!(e.photos[0].state.distance_to(cells[2]) < 0.06);
+    }
+
+    #[test]
+    fn a_waypoint_the_route_turns_back_at_is_passed_only_when_reached() {
+        // Into a room and out again the way it came: the last waypoint is nearer than the
+        // turning one from the start, so the corner rule alone would count the turn as passed
+        // before the vehicle got there.
+        let mut v = PointVehicle::new(0.5, f64::INFINITY);
+        let route = [[0.75, 0.25, 0.5], [1.25, 0.25, 0.5], [0.75, 0.25, 0.5]];
+        let steps = route.map(|position| PlanStep::GoTo { position }).to_vec();
+        let (e, _) = run(&mut v, &plan(steps));
+        assert!(e.succeeded(), "{:?}", e.failure);
+        let turn = e
+            .steps
+            .iter()
+            .find(|s| s.what == "pass [1.25, 0.25, 0.50]")
+            .expect("the turn is a step");
+        let d = crate::vehicle::norm(crate::vehicle::sub(turn.position_m, route[1]));
+        assert!(d < ExecutiveConfig::default().pass_tolerance_m, "{turn:?}");
     }
 
     #[test]

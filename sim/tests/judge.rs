@@ -1,6 +1,7 @@
 //! `fly`'s judge decides from ground truth: where the drone ended against the room or cell the
 //! task asked for, photos by their pixels, and whether it touched down. Each test here passed
-//! under a judge that only asked whether the executive reached every step.
+//! under a judge that only asked whether the executive reached every step (the last, a chain
+//! whose room on the way was never entered, passed under one that read only where it ended).
 
 use aerie_agent::executive::{Execution, StepReport, StepStatus};
 use aerie_agent::indoor::language::IndoorGrounding;
@@ -182,4 +183,23 @@ fn a_photo_task_without_the_photo_is_a_failure() {
     };
     let why = judge(&world, &expected, &e, &s).unwrap_err();
     assert_eq!(why, "no photo shows the blue box");
+}
+
+#[test]
+fn a_chain_that_never_enters_a_room_it_names_on_the_way_is_a_failure() {
+    // "Go to the green room, then to the red room", from the red room: the executive reached
+    // every step and the drone ends in red, but ground truth never had it in green.
+    use aerie_agent::indoor::command::Step;
+    use aerie_sim::verbs::fly::judge_steps;
+    let world = World::demo_room();
+    let steps = [Step::Room("green".into()), Step::Room("red".into())];
+    let planned =
+        aerie_agent::indoor::sequence::plan_sequence(&world, &steps, world.start).unwrap();
+    let end = planned.end().unwrap();
+    let (e, mut s) = execution(&world, end, true);
+    s.rooms_visited = vec!["red".into()];
+    let why = judge_steps(&world, &planned, &e, &s).unwrap_err();
+    assert!(why.starts_with("never entered the green room"), "{why}");
+    s.rooms_visited = vec!["red".into(), "green".into(), "red".into()];
+    assert_eq!(judge_steps(&world, &planned, &e, &s), Ok(()));
 }

@@ -4,6 +4,7 @@
 //! panel orders them and flies them (or M). A click on a blocked cell or outside the room is
 //! refused there and then, with the reason, and nothing is placed.
 
+use super::pointing::{press_or_drag, release_and_delete, Edit, Editing, Placed};
 use super::scene::{to_room, Handles};
 use super::view::ViewRect;
 use super::Room;
@@ -19,10 +20,7 @@ pub struct Markers {
     pub list: Vec<Marker>,
     /// What a new marker is.
     pub kind: MarkerKind,
-    pub selected: Option<usize>,
-    dragging: Option<usize>,
-    /// Why the last click placed nothing.
-    pub refusal: Option<String>,
+    pub editing: Editing,
     entities: Vec<Entity>,
     drawn: Option<(Vec<Marker>, Option<usize>)>,
 }
@@ -32,9 +30,7 @@ impl Default for Markers {
         Self {
             list: Vec::new(),
             kind: MarkerKind::Goal,
-            selected: None,
-            dragging: None,
-            refusal: None,
+            editing: Editing::default(),
             entities: Vec::new(),
             drawn: None,
         }
@@ -45,9 +41,17 @@ impl Markers {
     pub fn remove(&mut self, i: usize) {
         if i < self.list.len() {
             self.list.remove(i);
-            self.selected = None;
-            self.dragging = None;
+            self.editing = Editing::default();
         }
+    }
+}
+
+impl Placed<Cell> for Marker {
+    fn place(&self) -> Cell {
+        self.cell
+    }
+    fn set_place(&mut self, at: Cell) {
+        self.cell = at;
     }
 }
 
@@ -87,14 +91,14 @@ pub fn mouse(
     egui_wants: Option<Res<EguiWantsInput>>,
     mut markers: ResMut<Markers>,
 ) {
-    if buttons.just_released(MouseButton::Left) {
-        markers.dragging = None;
-    }
-    if !pilot.keyboard_captured && keys.any_just_pressed([KeyCode::Delete, KeyCode::Backspace]) {
-        if let Some(i) = markers.selected {
-            markers.remove(i);
-        }
-    }
+    let markers = &mut *markers;
+    release_and_delete(
+        &buttons,
+        &keys,
+        pilot.keyboard_captured,
+        &mut markers.list,
+        &mut markers.editing,
+    );
     let Some(cursor) = window.cursor_position().filter(|c| rect.contains(*c)) else {
         return;
     };
@@ -112,44 +116,20 @@ pub fn mouse(
     let Some(cell) = cell_under(camera, at, cursor, world) else {
         return;
     };
-    if buttons.just_pressed(MouseButton::Left) {
-        if let Some(i) = markers.list.iter().position(|m| m.cell == cell) {
-            markers.selected = Some(i);
-            markers.dragging = Some(i);
-            markers.refusal = None;
-            return;
-        }
-        match check_cell(world, cell) {
-            Ok(()) => {
-                let kind = markers.kind;
-                markers.list.push(Marker { cell, kind });
-                let i = markers.list.len() - 1;
-                super::sync::say(&format!("marker {}: {kind:?} at {cell}", i + 1));
-                markers.selected = Some(i);
-                markers.dragging = Some(i);
-                markers.refusal = None;
-            }
-            Err(e) => {
-                let why = format!("not placed: {e}");
-                super::sync::say(&format!("marker refused: {e}"));
-                markers.refusal = Some(why);
-            }
-        }
-        return;
-    }
-    if let Some(i) = markers
-        .dragging
-        .filter(|_| buttons.pressed(MouseButton::Left))
-    {
-        if markers.list.get(i).is_some_and(|m| m.cell != cell) {
-            match check_cell(world, cell) {
-                Ok(()) => {
-                    markers.list[i].cell = cell;
-                    markers.refusal = None;
-                }
-                Err(e) => markers.refusal = Some(format!("cannot move it there: {e}")),
-            }
-        }
+    let kind = markers.kind;
+    let edit = press_or_drag(
+        &buttons,
+        &mut markers.list,
+        &mut markers.editing,
+        cell,
+        |m| m.cell == cell,
+        |c| check_cell(world, c).map_err(|e| e.to_string()),
+        |cell| Marker { cell, kind },
+    );
+    match edit {
+        Edit::Placed(i) => super::sync::say(&format!("marker {}: {kind:?} at {cell}", i + 1)),
+        Edit::Refused(why) => super::sync::say(&format!("marker refused: {why}")),
+        Edit::Nothing => {}
     }
 }
 
@@ -160,7 +140,7 @@ pub fn draw(
     handles: Res<Handles>,
     room: Res<Room>,
 ) {
-    let now = (markers.list.clone(), markers.selected);
+    let now = (markers.list.clone(), markers.editing.selected);
     if markers.drawn.as_ref() == Some(&now) {
         return;
     }
@@ -171,7 +151,7 @@ pub fn draw(
     let markers = &mut *markers;
     for (i, m) in markers.list.iter().enumerate() {
         let [x, y, z] = world.cell_centre_m(m.cell).map(|v| v as f32);
-        let material = if Some(i) == markers.selected {
+        let material = if Some(i) == markers.editing.selected {
             handles.selected.clone()
         } else if m.kind == MarkerKind::Photo {
             handles.photo.clone()

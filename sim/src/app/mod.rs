@@ -21,6 +21,7 @@ mod markers;
 mod outdoor;
 mod panel;
 mod pins;
+mod pointing;
 mod scene;
 mod sync;
 mod view;
@@ -282,20 +283,7 @@ fn room_vehicle(world: World, start: Cell, seed: u64, choice: &VehicleChoice) ->
 fn city_vehicle(place: Arc<CityPlace>, seed: u64, choice: &VehicleChoice) -> BuildVehicle {
     match choice.clone() {
         VehicleChoice::Mavlink(address) => Box::new(move || {
-            use aerie_agent::mavlink::{Geofence, MavlinkConfig, PlanFrame};
-            let [lo, hi] = place.city.bounds_en;
-            let config = MavlinkConfig {
-                frame: PlanFrame {
-                    local_origin_in_plan_m: [place.start_en[0], place.start_en[1], 0.0],
-                },
-                geofence: Some(Geofence {
-                    min_m: [lo[0], lo[1], 0.0],
-                    max_m: hi,
-                    ceiling_m: crate::sitl::px4::CITY_CEILING_M,
-                }),
-                waypoint_pass_m: Airframe::camera_drone().waypoint_pass_m,
-                ..MavlinkConfig::default()
-            };
+            let config = crate::verbs::fly_city::city_mavlink_config(&place.city, place.start_en);
             let v = Telemetered::connect(&address, config)?;
             Ok(Box::new(v) as Box<dyn LiveVehicle>)
         }),

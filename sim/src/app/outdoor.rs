@@ -228,7 +228,7 @@ pub fn labels(
     }
     for (i, p) in pins.list.iter().enumerate() {
         label(
-            [p[0], p[1], 12.0],
+            [p.0[0], p.0[1], 12.0],
             &format!("{}", i + 1),
             Color32::from_rgb(120, 240, 255),
         );

@@ -244,18 +244,18 @@ fn markers_section(p: &mut egui::Ui, markers: &mut Markers, twin: &Twin, room: &
             format!("{}. {kind} at {}", i + 1, m.cell)
         })
         .collect();
-    let edit = ordered_list(p, &rows, markers.selected);
+    let edit = ordered_list(p, &rows, markers.editing.selected);
     if let Some((a, b)) = edit.swap {
         markers.list.swap(a, b);
-        markers.selected = Some(b);
+        markers.editing.selected = Some(b);
     }
     if let Some(i) = edit.select {
-        markers.selected = Some(i);
+        markers.editing.selected = Some(i);
     }
     if let Some(i) = edit.delete {
         markers.remove(i);
     }
-    if let Some(why) = &markers.refusal {
+    if let Some(why) = &markers.editing.refusal {
         p.label(RichText::new(why).color(Color32::from_rgb(230, 90, 80)));
     }
     p.horizontal(|h| {
@@ -266,7 +266,7 @@ fn markers_section(p: &mut egui::Ui, markers: &mut Markers, twin: &Twin, room: &
         }
         if h.button("Clear").clicked() {
             markers.list.clear();
-            markers.selected = None;
+            markers.editing = super::pointing::Editing::default();
         }
     });
 }

@@ -5,6 +5,7 @@
 //! click inside a building's footprint or outside the region is refused there and then, with
 //! the reason, and nothing is placed.
 
+use super::pointing::{press_or_drag, release_and_delete, Edit, Editing, Placed};
 use super::scene::{to_room, Handles};
 use super::view::ViewRect;
 use super::{City, Twin};
@@ -21,21 +22,30 @@ const PICK_M: f64 = 6.0;
 #[derive(Resource, Debug, Default)]
 pub struct Pins {
     /// ENU metres on the ground, in the order flown.
-    pub list: Vec<[f64; 2]>,
-    pub selected: Option<usize>,
-    dragging: Option<usize>,
-    /// Why the last click placed nothing.
-    pub refusal: Option<String>,
+    pub list: Vec<Pin>,
+    pub editing: Editing,
     entities: Vec<Entity>,
-    drawn: Option<(Vec<[f64; 2]>, Option<usize>)>,
+    drawn: Option<(Vec<Pin>, Option<usize>)>,
+}
+
+/// A waypoint pin: where it stands on the ground, ENU metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pin(pub [f64; 2]);
+
+impl Placed<[f64; 2]> for Pin {
+    fn place(&self) -> [f64; 2] {
+        self.0
+    }
+    fn set_place(&mut self, at: [f64; 2]) {
+        self.0 = at;
+    }
 }
 
 impl Pins {
     pub fn remove(&mut self, i: usize) {
         if i < self.list.len() {
             self.list.remove(i);
-            self.selected = None;
-            self.dragging = None;
+            self.editing = Editing::default();
         }
     }
 }
@@ -66,14 +76,14 @@ pub fn mouse(
     egui_wants: Option<Res<EguiWantsInput>>,
     mut pins: ResMut<Pins>,
 ) {
-    if buttons.just_released(MouseButton::Left) {
-        pins.dragging = None;
-    }
-    if !pilot.keyboard_captured && keys.any_just_pressed([KeyCode::Delete, KeyCode::Backspace]) {
-        if let Some(i) = pins.selected {
-            pins.remove(i);
-        }
-    }
+    let pins = &mut *pins;
+    release_and_delete(
+        &buttons,
+        &keys,
+        pilot.keyboard_captured,
+        &mut pins.list,
+        &mut pins.editing,
+    );
     let Some(cursor) = window.cursor_position().filter(|c| rect.contains(*c)) else {
         return;
     };
@@ -90,55 +100,33 @@ pub fn mouse(
         return;
     };
     let place = &city.place;
-    if buttons.just_pressed(MouseButton::Left) {
-        let near = pins
-            .list
-            .iter()
-            .position(|q| aerie_agent::geom::dist(*q, p) <= PICK_M);
-        if let Some(i) = near {
-            pins.selected = Some(i);
-            pins.dragging = Some(i);
-            pins.refusal = None;
-            return;
+    let edit = press_or_drag(
+        &buttons,
+        &mut pins.list,
+        &mut pins.editing,
+        p,
+        |q| aerie_agent::geom::dist(q.0, p) <= PICK_M,
+        |q| place.check_open(q),
+        Pin,
+    );
+    match edit {
+        Edit::Placed(i) => {
+            let [lat, lon] = place.lat_lon(p);
+            super::sync::say(&format!(
+                "pin {}: at ({:.1}, {:.1}) m, {lat:.6},{lon:.6}",
+                i + 1,
+                p[0],
+                p[1]
+            ));
         }
-        match place.check_open(p) {
-            Ok(()) => {
-                pins.list.push(p);
-                let i = pins.list.len() - 1;
-                let [lat, lon] = place.lat_lon(p);
-                super::sync::say(&format!(
-                    "pin {}: at ({:.1}, {:.1}) m, {lat:.6},{lon:.6}",
-                    i + 1,
-                    p[0],
-                    p[1]
-                ));
-                pins.selected = Some(i);
-                pins.dragging = Some(i);
-                pins.refusal = None;
-            }
-            Err(why) => {
-                super::sync::say(&format!("pin refused: {why}"));
-                pins.refusal = Some(format!("not placed: {why}"));
-            }
-        }
-        return;
-    }
-    if let Some(i) = pins.dragging.filter(|_| buttons.pressed(MouseButton::Left)) {
-        if pins.list.get(i).is_some_and(|q| *q != p) {
-            match place.check_open(p) {
-                Ok(()) => {
-                    pins.list[i] = p;
-                    pins.refusal = None;
-                }
-                Err(why) => pins.refusal = Some(format!("cannot move it there: {why}")),
-            }
-        }
+        Edit::Refused(why) => super::sync::say(&format!("pin refused: {why}")),
+        Edit::Nothing => {}
     }
 }
 
 /// Redraws the pins when they change: a post over each, the selected one in white.
 pub fn draw(mut commands: Commands, mut pins: ResMut<Pins>, handles: Res<Handles>) {
-    let now = (pins.list.clone(), pins.selected);
+    let now = (pins.list.clone(), pins.editing.selected);
     if pins.drawn.as_ref() == Some(&now) {
         return;
     }
@@ -147,7 +135,7 @@ pub fn draw(mut commands: Commands, mut pins: ResMut<Pins>, handles: Res<Handles
     }
     let pins = &mut *pins;
     for (i, p) in pins.list.iter().enumerate() {
-        let material = if Some(i) == pins.selected {
+        let material = if Some(i) == pins.editing.selected {
             handles.selected.clone()
         } else {
             handles.goal.clone()
@@ -156,7 +144,7 @@ pub fn draw(mut commands: Commands, mut pins: ResMut<Pins>, handles: Res<Handles
             .spawn((
                 Mesh3d(handles.cube.clone()),
                 MeshMaterial3d(material),
-                Transform::from_xyz(p[0] as f32, p[1] as f32, 5.0)
+                Transform::from_xyz(p.0[0] as f32, p.0[1] as f32, 5.0)
                     .with_scale(Vec3::new(2.0, 2.0, 10.0)),
                 ChildOf(handles.entities.root),
             ))
@@ -182,14 +170,15 @@ pub fn fly_key(
 
 /// Sends the pins, in their order, as a mission (or says why not).
 pub fn fly(pins: &mut Pins, twin: &Twin, city: &City) {
-    match crate::live::city::pin_mission(city.place.clone(), pins.list.clone()) {
+    let places = pins.list.iter().map(|p| p.0).collect();
+    match crate::live::city::pin_mission(city.place.clone(), places) {
         Ok(mission) => {
             super::sync::say(&format!("pins: flying {}", pins.list.len()));
             twin.0.lock().expect("the twin").send(Order::Fly(mission));
         }
         Err(why) => {
             super::sync::say(&format!("pins refused: {why}"));
-            pins.refusal = Some(why);
+            pins.editing.refusal = Some(why);
         }
     }
 }
@@ -207,22 +196,22 @@ pub fn section(p: &mut egui::Ui, pins: &mut Pins, twin: &Twin, city: &City) {
         .iter()
         .enumerate()
         .map(|(i, q)| {
-            let [lat, lon] = city.place.lat_lon(*q);
+            let [lat, lon] = city.place.lat_lon(q.0);
             format!("{}. {lat:.5}, {lon:.5}", i + 1)
         })
         .collect();
-    let edit = super::panel::ordered_list(p, &rows, pins.selected);
+    let edit = super::panel::ordered_list(p, &rows, pins.editing.selected);
     if let Some((a, b)) = edit.swap {
         pins.list.swap(a, b);
-        pins.selected = Some(b);
+        pins.editing.selected = Some(b);
     }
     if let Some(i) = edit.select {
-        pins.selected = Some(i);
+        pins.editing.selected = Some(i);
     }
     if let Some(i) = edit.delete {
         pins.remove(i);
     }
-    if let Some(why) = &pins.refusal {
+    if let Some(why) = &pins.editing.refusal {
         p.label(RichText::new(why).color(Color32::from_rgb(230, 90, 80)));
     }
     p.horizontal(|h| {
@@ -233,7 +222,7 @@ pub fn section(p: &mut egui::Ui, pins: &mut Pins, twin: &Twin, city: &City) {
         }
         if h.button("Clear").clicked() {
             pins.list.clear();
-            pins.selected = None;
+            pins.editing = Editing::default();
         }
     });
 }

@@ -122,6 +122,9 @@ pub struct Summary {
     pub final_position_m: [f64; 3],
     pub final_cell: Option<Cell>,
     pub final_room: Option<String>,
+    /// The rooms the drone was truly in, in order (each once per visit), from ground truth:
+    /// a chain's rooms on the way are judged by it.
+    pub rooms_visited: Vec<String>,
     pub flight_time_s: f64,
     /// The twin's physics steps (0 over MAVLink: the physics, if any, is on the other end).
     pub physics_steps: u64,
@@ -174,6 +177,7 @@ impl Summary {
             final_position_m: first.position_m,
             final_cell: world.cell_at_m(first.position_m),
             final_room: room_at(world, first.position_m),
+            rooms_visited: Vec::new(),
             flight_time_s: 0.0,
             physics_steps: 0,
             max_altitude_m: first.position_m[2],
@@ -522,6 +526,20 @@ pub fn judge_steps(
             }
         }
     }
+    // Every room the chain names, in its order, truly entered on the way (the executive's
+    // word that a leg was reached is not enough).
+    let mut visited = summary.rooms_visited.iter();
+    for leg in &planned.legs {
+        if let Step::Room(colour) = &leg.step {
+            if !visited.any(|r| r == colour) {
+                return Err(format!(
+                    "never entered the {colour} room where the command asks for it (rooms \
+                     entered: {})",
+                    summary.rooms_visited.join(", ")
+                ));
+            }
+        }
+    }
     // Where the mission must end: the last leg that moves the drone says.
     let last_moving = planned
         .legs
@@ -575,6 +593,7 @@ pub(crate) fn fill_ground_truth(
     summary.final_position_m = end;
     summary.final_cell = world.cell_at_m(end);
     summary.final_room = room_at(world, end);
+    summary.rooms_visited = rooms_visited(world, truth);
     summary.photos = execution
         .photos
         .iter()
@@ -727,6 +746,17 @@ pub fn localisation_picture(flight: &Flight) -> Canvas {
 
 /// A photo shows a box when the box's colour covers at least this share of it.
 pub const PHOTO_MIN_SHARE: f64 = 0.05;
+
+/// The rooms a track was in, in order, a room again only after another one.
+fn rooms_visited(world: &World, truth: &[VehicleState]) -> Vec<String> {
+    let mut rooms: Vec<String> = Vec::new();
+    for room in truth.iter().filter_map(|s| room_at(world, s.position_m)) {
+        if rooms.last() != Some(&room) {
+            rooms.push(room);
+        }
+    }
+    rooms
+}
 
 pub(crate) fn room_at(world: &World, p: [f64; 3]) -> Option<String> {
     let s = world.geometry.cell_side_m;

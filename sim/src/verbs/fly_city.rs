@@ -499,25 +499,13 @@ pub fn fly_city_mavlink(
     address: &str,
     photos: MavlinkPhotos,
 ) -> Result<CityFlight, CityFlyError> {
-    use aerie_agent::mavlink::{Geofence, MavlinkConfig, MavlinkVehicle, PlanFrame};
+    use aerie_agent::mavlink::MavlinkVehicle;
     let source = CitySource::read(&req.osm)?;
     let m = prepare(req, &source, ground)?;
     let photographing = photos != MavlinkPhotos::None;
     let (vehicle_plan, photo_targets) =
         vehicle_plan(&m.planner, &m.plan, req.street.cruise_alt_m, photographing);
-    let [lo, hi] = m.city.bounds_en;
-    let config = MavlinkConfig {
-        frame: PlanFrame {
-            local_origin_in_plan_m: [m.start_en[0], m.start_en[1], 0.0],
-        },
-        geofence: Some(Geofence {
-            min_m: [lo[0], lo[1], 0.0],
-            max_m: hi,
-            ceiling_m: crate::sitl::px4::CITY_CEILING_M,
-        }),
-        waypoint_pass_m: Airframe::camera_drone().waypoint_pass_m,
-        ..MavlinkConfig::default()
-    };
+    let config = city_mavlink_config(&m.city, m.start_en);
     let mut states: Vec<VehicleState> = Vec::new();
     let outcome = (|| -> Result<Execution, ExecutiveError> {
         let mut vehicle = MavlinkVehicle::connect(address, config)
@@ -553,6 +541,26 @@ pub fn fly_city_mavlink(
         physics_steps: 0,
     };
     Ok(conclude(req, m, flown))
+}
+
+/// A MAVLink autopilot over a city: its local origin is the take-off point `start_en`, its
+/// geofence the region up to [`crate::sitl::px4::CITY_CEILING_M`], and waypoints are passed as
+/// the camera drone passes them.
+pub fn city_mavlink_config(city: &CityMap, start_en: P2) -> aerie_agent::mavlink::MavlinkConfig {
+    use aerie_agent::mavlink::{Geofence, MavlinkConfig, PlanFrame};
+    let [lo, hi] = city.bounds_en;
+    MavlinkConfig {
+        frame: PlanFrame {
+            local_origin_in_plan_m: [start_en[0], start_en[1], 0.0],
+        },
+        geofence: Some(Geofence {
+            min_m: [lo[0], lo[1], 0.0],
+            max_m: hi,
+            ceiling_m: crate::sitl::px4::CITY_CEILING_M,
+        }),
+        waypoint_pass_m: Airframe::camera_drone().waypoint_pass_m,
+        ..MavlinkConfig::default()
+    }
 }
 
 /// What a city flight over MAVLink does about photos.
