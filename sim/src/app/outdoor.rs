@@ -17,7 +17,6 @@ use aerie_agent::outdoor::planner::{NameIndex, Scene};
 use bevy::prelude::*;
 use bevy_egui::egui::{self, Color32, LayerId};
 use bevy_egui::EguiContexts;
-use std::time::Instant;
 
 /// Candidates shown per expression.
 const TOP: usize = 3;
@@ -106,15 +105,15 @@ fn nearby(city: &City, live: Option<&Live>) -> Vec<String> {
 }
 
 /// Grounds a command over the region; flies it, or opens a choice. Nothing moves unless the
-/// whole command was grounded.
-pub fn submit(command: &str, city: &City, live: Option<&Live>, twin: &Twin, ui: &mut Ui) {
+/// whole command was grounded. Whether a mission was sent.
+pub fn submit(command: &str, city: &City, live: Option<&Live>, twin: &Twin, ui: &mut Ui) -> bool {
     let command = command.trim();
     ui.choice = None;
     if let Some(formula) = given_formula(command, &city.place) {
         ui.reading = vec![format!("formula as given: {formula}")];
         say(&format!("grounded: {formula}"));
         fly(command, formula, city, twin, ui);
-        return;
+        return true;
     }
     let reading = city.reader.lock().expect("the reader").read(command);
     match reading {
@@ -123,6 +122,7 @@ pub fn submit(command: &str, city: &City, live: Option<&Live>, twin: &Twin, ui: 
             say(&format!("lifted: {}", g.lifted_text()));
             say(&format!("grounded: {}", g.grounded));
             fly(command, g.grounded, city, twin, ui);
+            true
         }
         Err(OutdoorGroundingError::Ambiguous {
             expression,
@@ -145,6 +145,7 @@ pub fn submit(command: &str, city: &City, live: Option<&Live>, twin: &Twin, ui: 
                     .map(|n| (n.to_string(), with_name(command, &expression, n)))
                     .collect(),
             });
+            false
         }
         Err(e) => {
             let reason = format!("cannot ground {command:?}: {e}");
@@ -155,6 +156,7 @@ pub fn submit(command: &str, city: &City, live: Option<&Live>, twin: &Twin, ui: 
                 reason,
                 suggestions: nearby(city, live),
             });
+            false
         }
     }
 }
@@ -177,7 +179,6 @@ fn given_formula(text: &str, place: &CityPlace) -> Option<Formula> {
 
 fn fly(command: &str, formula: Formula, city: &City, twin: &Twin, ui: &mut Ui) {
     ui.log(format!("flying: {command}"));
-    ui.submitted_at = Some(Instant::now());
     // Both vehicles photograph: the twin with its forward camera, a MAVLink one with the
     // camera protocol (as `aerie fly --osm --vehicle mavlink:` does).
     let mission = formula_mission(city.place.clone(), command.to_string(), formula, true);

@@ -171,18 +171,24 @@ impl<'a> PlaceRef<'a> {
     }
 }
 
-/// Reads a command; flies it, or opens a choice. Nothing moves unless it was read.
+/// Reads a command; flies it, or opens a choice. Nothing moves unless it was read. The time
+/// from here (Enter) to the drone moving, grounding included, is printed as `moving:`.
 pub fn submit(command: &str, place: PlaceRef<'_>, twin: &Twin, ui: &mut Ui) {
-    match place {
+    let entered = Instant::now();
+    let sent = match place {
         PlaceRef::Room(room, reader) => submit_indoor(command, room, reader, twin, ui),
         PlaceRef::City(city) => {
             let live = ui.live.clone();
             super::outdoor::submit(command, city, live.as_ref(), twin, ui)
         }
+    };
+    if sent {
+        ui.submitted_at = Some(entered);
     }
 }
 
-fn submit_indoor(command: &str, room: &Room, reader: &Reader, twin: &Twin, ui: &mut Ui) {
+/// Whether a mission was sent.
+fn submit_indoor(command: &str, room: &Room, reader: &Reader, twin: &Twin, ui: &mut Ui) -> bool {
     let command = command.trim();
     let world = &room.0;
     let reading = reader.0.lock().expect("the reader").read(command, world);
@@ -197,6 +203,7 @@ fn submit_indoor(command: &str, room: &Room, reader: &Reader, twin: &Twin, ui: &
                 reason,
                 suggestions: suggestions(world),
             });
+            false
         }
         Ok(r) => match r.outcome {
             Outcome::Ask(q) => {
@@ -210,15 +217,16 @@ fn submit_indoor(command: &str, room: &Room, reader: &Reader, twin: &Twin, ui: &
                         .map(|o| (o.clone(), answered(command, &q.clause, q.about, o)))
                         .collect(),
                 });
+                false
             }
             Outcome::Steps(steps) => {
                 ui.reading = describe(&steps, &r.notes, world);
                 let plain: Vec<_> = steps.iter().map(|s| s.step.clone()).collect();
                 say(&format!("grounded: {}", steps_text(&plain)));
                 ui.log(format!("flying: {command}"));
-                ui.submitted_at = Some(Instant::now());
                 let mission = command_mission(world.clone(), command.to_string(), plain);
                 twin.0.lock().expect("the twin").send(Order::Fly(mission));
+                true
             }
         },
     }

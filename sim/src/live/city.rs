@@ -18,7 +18,8 @@ use aerie_agent::executive::{Executive, ExecutiveConfig};
 use aerie_agent::geom::{self, P2};
 use aerie_agent::ltl::{self, Formula};
 use aerie_agent::outdoor::map::{CityMap, Geometry, Landmark, OsmKind, Region};
-use aerie_agent::outdoor::planner::streets::{footprints, Footprint, StreetConfig};
+use aerie_agent::outdoor::planner::streets::{footprints, Footprint, StreetConfig, StreetPlanner};
+use aerie_agent::outdoor::planner::Scene;
 use aerie_agent::text::atom_name;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -39,6 +40,9 @@ pub struct CityPlace {
     pub scene: Arc<CityScene>,
     pub footprints: Vec<Footprint>,
     pub street: StreetConfig,
+    /// The street grid over the region's landmarks, built once: each mission over them
+    /// plans on a copy (one with waypoint pins builds its own).
+    planner: StreetPlanner,
     /// Where the drone stands at the start, ENU metres.
     pub start_en: P2,
 }
@@ -64,10 +68,13 @@ impl CityPlace {
                 why: "the scene and the map disagree on the region's origin",
             }));
         }
+        let footprints = footprints(&city_map);
+        let planner = StreetPlanner::new(Scene::from_city(&city_map), &footprints, street)?;
         let place = Self {
             osm: osm.to_path_buf(),
             region,
-            footprints: footprints(&city_map),
+            planner,
+            footprints,
             start_en: city_map.frame.to_en(from),
             city: city_map,
             scene: Arc::new(scene),
@@ -217,6 +224,7 @@ fn fly(
     vehicle: &mut Flying<'_>,
 ) -> Result<(), String> {
     let now = vehicle.truth_state();
+    let planner = waypoints.is_empty().then(|| place.planner.clone());
     let mut city = place.city.clone();
     city.landmarks.extend(waypoints);
     let req = CityFlyRequest {
@@ -229,8 +237,15 @@ fn fly(
         cache: CachePolicy::Off,
         progress: false,
     };
-    let mission = plan_mission(&req, city, formula, Some(what.to_string()), place.region)
-        .map_err(|e| e.to_string())?;
+    let mission = plan_mission(
+        &req,
+        city,
+        formula,
+        Some(what.to_string()),
+        place.region,
+        planner,
+    )
+    .map_err(|e| e.to_string())?;
     let (plan, photo_targets) = vehicle_plan(
         &mission.planner,
         &mission.plan,

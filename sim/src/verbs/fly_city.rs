@@ -316,7 +316,7 @@ fn prepare(
 ) -> Result<CityMission, CityFlyError> {
     let (formula, command, region) = prepare_region(req, source, ground)?;
     let city = source.city_map(Some(region))?;
-    plan_mission(req, city, formula, command, region)
+    plan_mission(req, city, formula, command, region, None)
 }
 
 /// The task's formula (grounded over the whole file), its command, and the region.
@@ -348,16 +348,21 @@ fn prepare_region(
 
 /// Plans a grounded formula over the map of a region already built, from `req.from`: the
 /// second half of [`prepare`], and all of it for the desktop app, which builds its region
-/// once and plans each mission in it from wherever the drone is.
+/// once and plans each mission in it from wherever the drone is (with the street grid of
+/// `city` built once too, as `planner`, when it has one).
 pub(crate) fn plan_mission(
     req: &CityFlyRequest,
     city: CityMap,
     formula: Formula,
     command: Option<String>,
     region: Region,
+    planner: Option<StreetPlanner>,
 ) -> Result<CityMission, CityFlyError> {
     let start_en = city.frame.to_en(req.from);
-    let mut planner = StreetPlanner::new(Scene::from_city(&city), &footprints(&city), req.street)?;
+    let mut planner = match planner {
+        Some(p) => p,
+        None => StreetPlanner::new(Scene::from_city(&city), &footprints(&city), req.street)?,
+    };
     let plan = planner.plan(&formula, start_en).map_err(|e| match e {
         StreetError::StartBlocked {
             nearest,
