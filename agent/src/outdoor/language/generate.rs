@@ -55,7 +55,7 @@ const OPENERS: [&str; 18] = [
     "so",
 ];
 /// Clauses that say why, naming no place ("i want pizza, go to nice slice").
-const ASIDES: [&str; 12] = [
+const ASIDES: &[&str] = &[
     "i want pizza",
     "im hungry",
     "i need coffee",
@@ -66,6 +66,14 @@ const ASIDES: [&str; 12] = [
     "it is raining",
     "i want to buy a book",
     "my friend is waiting",
+    "i need groceries",
+    "im starving",
+    "the delivery is late",
+    "lunch time",
+    "i forgot my keys",
+    "i need to buy bread",
+    "the weather is nice",
+    "we are out of milk",
     "i need medicine",
     "time to shop",
 ];
@@ -85,7 +93,7 @@ const CLOSERS: [&str; 14] = [
     "right away",
     "and take a picture",
 ];
-const VISIT: [&str; 45] = [
+const VISIT: &[&str] = &[
     "go to",
     "fly to",
     "head to",
@@ -122,6 +130,18 @@ const VISIT: [&str; 45] = [
     "fly me to",
     "check out",
     "go",
+    "drive to",
+    "head on over to",
+    "pop over to",
+    "get yourself to",
+    "set course for",
+    "go check out",
+    "fly on to",
+    "take us to",
+    "zip over to",
+    "go on over to",
+    "i need to get to",
+    "fly out to",
     "hover at",
     "fly over",
     "go down to",
@@ -133,7 +153,7 @@ const VISIT: [&str; 45] = [
     "aim for",
 ];
 /// "first A ... B": connectives that keep the order of the words.
-const THEN: [&str; 22] = [
+const THEN: &[&str] = &[
     "then",
     "and then",
     "after that",
@@ -152,6 +172,14 @@ const THEN: [&str; 22] = [
     "subsequently",
     "after you get there",
     "and after",
+    "and afterwards",
+    "after this",
+    "once finished there",
+    "and from there",
+    "next up",
+    "and lastly",
+    "and straight after that",
+    "and when that is done",
     "later",
     "then on to",
     "thereafter",
@@ -169,7 +197,7 @@ const SENTENCE_THEN: [&str; 8] = [
     "and then",
 ];
 /// Sequences written with the second place first: `{A}` is still visited first.
-const REVERSED: [&str; 28] = [
+const REVERSED: &[&str] = &[
     "{B} is the last stop . before that {v} {A}",
     "{V} {B} . but first {v} {A}",
     "{V} {B} . before that stop at {A}",
@@ -193,6 +221,20 @@ const REVERSED: [&str; 28] = [
     "{V} {B} once you have been to {A}",
     "{V} {B} after you {v} {A}",
     "before you {v} {B} {v} {A}",
+    "{V} {B} , but {v} {A} along the way",
+    "{V} {B} , making a stop at {A} first",
+    "{B} is the goal but {v} {A} on the way there",
+    "{V} {B} , just {v} {A} first",
+    "{V} {B} but before you get there {v} {A}",
+    "{V} {B} , first though {v} {A}",
+    "{V} {B} after a quick stop at {A}",
+    "{V} {B} but hit {A} first",
+    "{V} {B} . {A} comes first",
+    "{V} {B} , with a stop at {A} along the way",
+    "{V} {B} once you are done at {A}",
+    "{V} {B} but not until you {v} {A}",
+    "we end at {B} , start by going to {A}",
+    "{V} {B} last and {A} first",
     "{V} {B} but go to {A} before that",
     "{V} {B} after stopping by {A}",
     "prior to going to {B} {v} {A}",
@@ -200,7 +242,7 @@ const REVERSED: [&str; 28] = [
     "{V} {B} and visit {A} beforehand",
 ];
 /// Sequences in the words' order, beyond "{V} A {then} {v} B".
-const FORWARD: [&str; 25] = [
+const FORWARD: &[&str] = &[
     "after you {v} {A} , {v} {B}",
     "so first {v} {A} , and then {v} {B}",
     "first stop is {A} and second stop is {B}",
@@ -221,6 +263,18 @@ const FORWARD: [&str; 25] = [
     "{V} {A} first and {B} second",
     "start at {A} and end at {B}",
     "{V} {A} and continue to {B}",
+    "{V} {A} , then once there {v} {B}",
+    "{V} {A} and afterwards {B}",
+    "begin at {A} then {v} {B}",
+    "{V} {A} and after you are done {v} {B}",
+    "{V} {A} and then move on to {B}",
+    "{V} {A} , after that {B}",
+    "first {A} , then {B}",
+    "{V} {A} then carry on to {B}",
+    "{V} {A} and then head over to {B}",
+    "{V} {A} , and once you are there {v} {B}",
+    "{A} is the first stop , then {v} {B}",
+    "{V} {A} and go on to {B} from there",
     "{V} {A} then make your way to {B}",
     "{V} {A} and from there {v} {B}",
     "{V} {A} and then keep going to {B}",
@@ -228,7 +282,7 @@ const FORWARD: [&str; 25] = [
     "{V} {A} before you {v} {B}",
 ];
 /// Avoidances: `{A}` is the goal, `{B}` is avoided.
-const AVOID: [&str; 50] = [
+const AVOID: &[&str] = &[
     "{V} {A} but make sure you go around {B} on the way there",
     "{V} {A} . {B} is off limits",
     "{V} {A} and give {B} a wide berth",
@@ -269,6 +323,26 @@ const AVOID: [&str; 50] = [
     "{V} {A} and do not go past {B}",
     "go past {B} without stopping and {v} {A}",
     "{V} {A} but make sure you avoid {B}",
+    "{V} {A} but stay well away from {B}",
+    "{V} {A} and keep well clear of {B}",
+    "{V} {A} , {B} is a no fly zone",
+    "{V} {A} but dont go anywhere close to {B}",
+    "{V} {A} , do not get close to {B}",
+    "{V} {A} but route around {B}",
+    "{V} {A} and keep {B} at a distance",
+    "{V} {A} but do not cross {B}",
+    "{V} {A} , whatever you do dont go over {B}",
+    "{V} {A} but {B} is dangerous so avoid it",
+    "{V} {A} and stay far from {B}",
+    "{V} {A} , never fly over {B}",
+    "{B} is restricted so {v} {A} without passing it",
+    "do not fly near {B} , {v} {A}",
+    "{V} {A} but stay off {B}",
+    "{V} {A} and make sure not to go through {B}",
+    "{V} {A} , {B} must be avoided",
+    "{V} {A} but {B} is under construction so stay away",
+    "{V} {A} , keeping well away from {B}",
+    "{V} {A} but fly around {B} not over it",
     "{V} {A} but keep away from {B}",
     "{V} {A} and never enter {B}",
     "{V} {A} but stay out of {B}",
@@ -281,7 +355,7 @@ const AVOID: [&str; 50] = [
     "{V} {A} and keep out of {B}",
 ];
 /// Second sentences that add an avoidance to a visit.
-const AVOID_SENTENCE: [&str; 12] = [
+const AVOID_SENTENCE: &[&str] = &[
     "give {B} a wide berth",
     "keep your distance from {B}",
     "{B} is off limits",
@@ -292,6 +366,11 @@ const AVOID_SENTENCE: [&str; 12] = [
     "dont fly over {B}",
     "make sure to avoid {B}",
     "keep clear of {B}",
+    "do not fly near {B}",
+    "keep well away from {B}",
+    "{B} is a no fly zone",
+    "stay well clear of {B}",
+    "no flying over {B}",
     "never pass {B}",
     "steer clear of {B}",
 ];
@@ -353,7 +432,7 @@ const LOCATORS: [&str; 14] = [
     "up the road from {C}",
 ];
 /// Sequences said with as few words as possible ("chanel then dior").
-const TERSE_SEQUENCE: [&str; 10] = [
+const TERSE_SEQUENCE: &[&str] = &[
     "{A} then {B}",
     "{A} , then {B}",
     "{A} and then {B}",
@@ -362,11 +441,15 @@ const TERSE_SEQUENCE: [&str; 10] = [
     "{A} first then {B}",
     "{A} and {B} after",
     "{A} . then {B}",
+    "{A} and after that {B}",
+    "first {A} then {B}",
+    "{A} , next {B}",
+    "{A} first , {B} second",
     "{A} , {B} after that",
     "{A} then on to {B}",
 ];
 /// Avoidances said with as few words as possible ("cipriani no neuehouse").
-const TERSE_AVOID: [&str; 10] = [
+const TERSE_AVOID: &[&str] = &[
     "{A} avoid {B}",
     "{A} but not {B}",
     "{A} no {B}",
@@ -375,6 +458,10 @@ const TERSE_AVOID: [&str; 10] = [
     "{A} without {B}",
     "{A} , stay out of the way of {B}",
     "{A} but skip {B}",
+    "{A} , avoiding {B}",
+    "{A} but stay off {B}",
+    "{A} , away from {B}",
+    "{A} , {B} is off limits",
     "{A} , keep off {B}",
     "{A} , not near {B}",
 ];
