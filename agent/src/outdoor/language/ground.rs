@@ -672,7 +672,53 @@ fn ties(
             return vec![one.clone()];
         }
     }
+    if let Some(one) = one_place_twice(expression, &tied, categories) {
+        return vec![one];
+    }
     tied
+}
+
+/// A name's letters and digits alone, lowercased: "Miss'Opo" and "Miss Opo" are one spelling.
+fn letters(name: &str) -> String {
+    name.chars()
+        .filter(|c| c.is_alphanumeric())
+        .flat_map(char::to_lowercase)
+        .collect()
+}
+
+/// When every tied candidate is one spelling of one name (letters and digits equal, the same
+/// description or none), they are one place that OSM holds twice (a node and its building,
+/// "Miss Opo" and "Miss'Opo"); no word of the user's can tell them apart, and either is the
+/// place meant. The one whose name the expression spells closest is taken (the better score
+/// when that ties too).
+fn one_place_twice<'a>(
+    expression: &str,
+    tied: &[Candidate],
+    categories: impl Fn(&str) -> Option<&'a super::describe::Categories>,
+) -> Option<Candidate> {
+    let (first, rest) = tied.split_first()?;
+    if rest.is_empty() {
+        return None;
+    }
+    let spelling = letters(&first.name);
+    let description = categories(&first.name).map(|c| &c.description);
+    let same = |c: &Candidate| {
+        letters(&c.name) == spelling && categories(&c.name).map(|o| &o.description) == description
+    };
+    if spelling.is_empty() || !rest.iter().all(same) {
+        return None;
+    }
+    let said = Trigrams::of(&trim_expression(expression));
+    let closeness = |c: &Candidate| said.cosine(&Trigrams::of(&c.name));
+    tied.iter()
+        .enumerate()
+        .max_by(|(i, a), (j, b)| {
+            closeness(a)
+                .total_cmp(&closeness(b))
+                .then(a.score.total_cmp(&b.score))
+                .then(j.cmp(i))
+        })
+        .map(|(_, c)| c.clone())
 }
 
 #[cfg(test)]
@@ -730,6 +776,38 @@ mod tests {
             let (tokens, r) = reading(command, &spans);
             assert!(!locates_by_another(&tokens, &r), "{command} {spans:?}");
         }
+    }
+
+    #[test]
+    fn one_place_held_twice_is_one_candidate_and_two_places_stay_tied() {
+        use super::super::describe::Categories;
+        let restaurant = |name: &str| Categories {
+            name: name.into(),
+            address: None,
+            description: Some("restaurant".into()),
+        };
+        let known = [
+            restaurant("Miss Opo"),
+            restaurant("Miss'Opo"),
+            restaurant("Casa Guedes"),
+            Categories {
+                description: Some("hotel".into()),
+                ..restaurant("Miss-Opo")
+            },
+        ];
+        let categories = |name: &str| known.iter().find(|c| c.name == name);
+        let candidate = |name: &str, score: f32| Candidate {
+            name: name.into(),
+            score,
+        };
+        let twice = [candidate("Miss Opo", 0.8), candidate("Miss'Opo", 0.8)];
+        let one = one_place_twice("the miss opo", &twice, categories).expect("one place");
+        assert_eq!(one.name, "Miss Opo");
+        // Two restaurants, or one spelling over two kinds of place, are for the user to settle.
+        let two = [candidate("Miss Opo", 0.8), candidate("Casa Guedes", 0.8)];
+        assert_eq!(one_place_twice("the restaurant", &two, categories), None);
+        let kinds = [candidate("Miss Opo", 0.8), candidate("Miss-Opo", 0.8)];
+        assert_eq!(one_place_twice("miss opo", &kinds, categories), None);
     }
 
     #[test]

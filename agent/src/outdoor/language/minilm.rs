@@ -32,6 +32,11 @@ const AFTER_WORDS: usize = 2;
 const ROLE_INPUT: usize = (6 + BEFORE_WORDS + AFTER_WORDS) * EMBEDDING_DIM + ROLE_EXTRA;
 /// The most distinct expressions a command may hold (4^n role assignments are tried).
 pub const MAX_EXPRESSIONS: usize = 5;
+/// How many words a span's variants may widen it by, after it and before it.
+const WIDEST_RIGHT: usize = 4;
+const WIDEST_LEFT: usize = 2;
+/// Tokens that end a name.
+const PUNCTUATION: [&str; 6] = [",", ".", "!", "?", ";", ":"];
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -417,6 +422,23 @@ impl MinilmTranslator {
             }
             if e < hi {
                 with((s, e + 1));
+            }
+            // A name the head cut short ("rua" of "rua da bataria da vitória", "escola" of
+            // "escola primária de são miguel") ties several landmarks; the grounder takes a
+            // reading that only widens a tied span when it tells them apart, so the wider
+            // spans must be among the readings. Never over punctuation, which ends a name.
+            let open = |i: usize| !PUNCTUATION.contains(&tokens[i].as_str());
+            for w in 2..=WIDEST_RIGHT {
+                if e + w > hi || !(e..e + w).all(open) {
+                    break;
+                }
+                with((s, e + w));
+            }
+            for w in 2..=WIDEST_LEFT {
+                if s < lo + w || !(s - w..s).all(open) {
+                    break;
+                }
+                with((s - w, e));
             }
             if k + 1 < best.len() && best[k + 1].0 - e <= 1 {
                 let mut v = best.clone();

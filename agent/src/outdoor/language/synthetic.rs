@@ -150,6 +150,25 @@ const STREET_LAST: [&str; 8] = [
     "street", "avenue", "road", "lane", "straße", "weg", "gracht", "place",
 ];
 
+/// Everyday English words that shops and bars take as names ("Blue", "Lucky Star", "The
+/// Hive"). A real city has many ("Base", "Black", "Wine"), and a head that has met names only
+/// as invented or foreign words reads an everyday word after "stay out of" as no place.
+/// Kind words ("church", "kitchen") and directions ("north") are left out: they are the
+/// descriptions and manoeuvres the generator says as such. Checked against the cross-city
+/// test map (porto-centre): none of these is a word of its landmarks' names.
+const EVERYDAY: &[&str] = &[
+    "white", "blue", "green", "red", "silver", "golden", "royal", "urban", "fresh", "simple",
+    "lucky", "happy", "sunny", "cozy", "wild", "metro", "prime", "core", "level", "union",
+    "atlas", "echo", "pulse", "bloom", "spot", "vintage", "modern", "little", "grand", "harbor",
+    "bridge", "river", "stone", "iron", "oak", "maple", "cedar", "pine", "rose", "lily",
+    "olive", "honey", "sugar", "salt", "pepper", "ginger", "lemon", "cherry", "apple", "orange",
+    "mint", "coco", "velvet", "copper", "amber", "pearl", "crystal", "diamond", "star", "moon",
+    "sun", "sky", "cloud", "rain", "snow", "storm", "wave", "ocean", "island", "valley", "hill",
+    "summit", "peak", "forest", "field", "meadow", "arc", "arcade", "edge", "frame", "space",
+    "nest", "hive", "den", "yard", "dock", "pier", "gate", "door", "window", "lab", "table",
+    "plate", "fork", "spoon", "cup", "jar", "bottle", "barrel", "basket",
+];
+
 const ONSETS: [&str; 30] = [
     "b", "c", "d", "f", "g", "j", "l", "m", "n", "p", "r", "s", "t", "v", "z", "br", "ch", "cr",
     "dr", "fl", "gr", "lh", "nh", "pr", "qu", "sch", "st", "tr", "vl", "k",
@@ -189,8 +208,15 @@ fn one<'a>(rng: &mut impl Rng, list: &[&'a str]) -> &'a str {
 }
 
 /// A place name of one of the shapes names take.
-fn name(rng: &mut impl Rng) -> String {
-    let mut parts: Vec<String> = match rng.random_range(0..10) {
+fn name<R: Rng>(rng: &mut R) -> String {
+    let everyday = |rng: &mut R| capitalise(one(rng, EVERYDAY));
+    let mut parts: Vec<String> = match rng.random_range(0..12) {
+        10 => vec![everyday(rng)],
+        11 => match rng.random_range(0..3) {
+            0 => vec![everyday(rng), everyday(rng)],
+            1 => vec!["The".to_string(), everyday(rng)],
+            _ => vec![everyday(rng), word(rng)],
+        },
         0 => vec![word(rng)],
         1 => vec![word(rng), word(rng)],
         2 | 3 => vec![
