@@ -158,15 +158,15 @@ const STREET_LAST: [&str; 8] = [
 /// test map (porto-centre): none of these is a word of its landmarks' names.
 const EVERYDAY: &[&str] = &[
     "white", "blue", "green", "red", "silver", "golden", "royal", "urban", "fresh", "simple",
-    "lucky", "happy", "sunny", "cozy", "wild", "metro", "prime", "core", "level", "union",
-    "atlas", "echo", "pulse", "bloom", "spot", "vintage", "modern", "little", "grand", "harbor",
-    "bridge", "river", "stone", "iron", "oak", "maple", "cedar", "pine", "rose", "lily",
-    "olive", "honey", "sugar", "salt", "pepper", "ginger", "lemon", "cherry", "apple", "orange",
-    "mint", "coco", "velvet", "copper", "amber", "pearl", "crystal", "diamond", "star", "moon",
-    "sun", "sky", "cloud", "rain", "snow", "storm", "wave", "ocean", "island", "valley", "hill",
-    "summit", "peak", "forest", "field", "meadow", "arc", "arcade", "edge", "frame", "space",
-    "nest", "hive", "den", "yard", "dock", "pier", "gate", "door", "window", "lab", "table",
-    "plate", "fork", "spoon", "cup", "jar", "bottle", "barrel", "basket",
+    "lucky", "happy", "sunny", "cozy", "wild", "metro", "prime", "core", "level", "union", "atlas",
+    "echo", "pulse", "bloom", "spot", "vintage", "modern", "little", "grand", "harbor", "bridge",
+    "river", "stone", "iron", "oak", "maple", "cedar", "pine", "rose", "lily", "olive", "honey",
+    "sugar", "salt", "pepper", "ginger", "lemon", "cherry", "apple", "orange", "mint", "coco",
+    "velvet", "copper", "amber", "pearl", "crystal", "diamond", "star", "moon", "sun", "sky",
+    "cloud", "rain", "snow", "storm", "wave", "ocean", "island", "valley", "hill", "summit",
+    "peak", "forest", "field", "meadow", "arc", "arcade", "edge", "frame", "space", "nest", "hive",
+    "den", "yard", "dock", "pier", "gate", "door", "window", "lab", "table", "plate", "fork",
+    "spoon", "cup", "jar", "bottle", "barrel", "basket",
 ];
 
 const ONSETS: [&str; 30] = [
