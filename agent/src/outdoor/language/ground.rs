@@ -577,6 +577,9 @@ impl Prepared {
             let e = expressions.first().ok_or(LtlModelError::NoExpression)?;
             return Err(no_good_match(e, threshold, top_of(e)).into());
         };
+        let best_of = |e: &String| top_of(e).first().map(|c| (c.name.clone(), c.score));
+        let widened = widen_tied(reading, readings, is_tied, best_of, threshold);
+        let reading = widened.as_ref().unwrap_or(reading);
         let mut expressions = Vec::new();
         for e in &reading.lifted.expressions {
             let mut candidates = top_of(e).clone();
@@ -611,6 +614,72 @@ impl Prepared {
             grounded,
         })
     }
+}
+
+/// `chosen` with each tied expression replaced by the wider span over the same words, held by
+/// any reading weighed, that resolves best, better than the tied one and to one landmark
+/// alone ("banco" of "the banco de portugal" when the reading that holds the whole name
+/// also cut another name in two). A tie is often a name the head cut short, and the
+/// readings' single variants widen only the likeliest spans; the wider span keeps the
+/// expression's role. `None` when no tied expression has such a span, or when the result
+/// would name one landmark twice.
+fn widen_tied(
+    chosen: &Reading,
+    readings: &[Reading],
+    is_tied: impl Fn(&String) -> bool,
+    best_of: impl Fn(&String) -> Option<(String, f32)>,
+    threshold: f32,
+) -> Option<Reading> {
+    let mut out = chosen.clone();
+    let mut changed = false;
+    for (i, expression) in chosen.lifted.expressions.iter().enumerate() {
+        if !is_tied(expression) {
+            continue;
+        }
+        let (cs, ce) = chosen.spans[i];
+        let narrow = best_of(expression).map_or(f32::MIN, |b| b.1);
+        let overlaps_another = |(s, e): (usize, usize)| {
+            chosen
+                .spans
+                .iter()
+                .enumerate()
+                .any(|(k, &(os, oe))| k != i && os < e && s < oe)
+        };
+        let mut wider: Option<((usize, usize), &String, f32)> = None;
+        for r in readings {
+            for (&span, text) in r.spans.iter().zip(&r.lifted.expressions) {
+                let covers = span.0 <= cs && span.1 >= ce && span != (cs, ce);
+                if !covers || overlaps_another(span) || is_tied(text) {
+                    continue;
+                }
+                let Some((_, score)) = best_of(text) else {
+                    continue;
+                };
+                let better = wider.is_none_or(|(w, _, ws)| {
+                    score > ws || (score == ws && span.1 - span.0 < w.1 - w.0)
+                });
+                if score >= threshold && score > narrow && better {
+                    wider = Some((span, text, score));
+                }
+            }
+        }
+        if let Some((span, text, _)) = wider {
+            out.spans[i] = span;
+            out.lifted.expressions[i] = text.clone();
+            changed = true;
+        }
+    }
+    let mut names: Vec<String> = out
+        .lifted
+        .expressions
+        .iter()
+        .filter_map(|e| best_of(e).map(|b| b.0))
+        .collect();
+    names.sort_unstable();
+    let distinct = names.windows(2).all(|w| w[0] != w[1]);
+    let mut texts = out.lifted.expressions.clone();
+    texts.sort_unstable();
+    (changed && distinct && texts.windows(2).all(|w| w[0] != w[1])).then_some(out)
 }
 
 /// A description shared by landmarks ("bakery") ties them within this margin when the
@@ -808,6 +877,30 @@ mod tests {
         assert_eq!(one_place_twice("the restaurant", &two, categories), None);
         let kinds = [candidate("Miss Opo", 0.8), candidate("Miss-Opo", 0.8)];
         assert_eq!(one_place_twice("miss opo", &kinds, categories), None);
+    }
+
+    #[test]
+    fn a_tied_expression_takes_the_wider_span_another_reading_resolved() {
+        let command = "go to the sindicato and do not go past the banco de portugal";
+        let (_, chosen) = reading(command, &[(3, 4), (10, 11)]);
+        // The whole name is held only by a reading that differs elsewhere too.
+        let (_, other) = reading(command, &[(2, 4), (10, 13)]);
+        let (_, overlapping) = reading(command, &[(3, 4), (4, 11)]);
+        let best_of = |e: &String| match e.as_str() {
+            "sindicato" | "the sindicato" => Some(("Sindicato".to_string(), 0.9)),
+            "banco" => Some(("Banco Popular".to_string(), 0.82)),
+            "banco de portugal" => Some(("Banco de Portugal".to_string(), 1.0)),
+            _ => Some(("Sindicato".to_string(), 0.95)),
+        };
+        let is_tied = |e: &String| e == "banco";
+        let readings = [chosen.clone(), other, overlapping];
+        let widened = widen_tied(&chosen, &readings, is_tied, best_of, 0.35).expect("widened");
+        assert_eq!(widened.lifted.expressions, ["sindicato", "banco de portugal"]);
+        assert_eq!(widened.spans, [(3, 4), (10, 13)]);
+        // Nothing tied, nothing to widen; and a wider span over another expression is no help.
+        assert_eq!(widen_tied(&chosen, &readings, |_: &String| false, best_of, 0.35), None);
+        let readings = [chosen.clone(), reading(command, &[(3, 11)]).1];
+        assert_eq!(widen_tied(&chosen, &readings, is_tied, best_of, 0.35), None);
     }
 
     #[test]

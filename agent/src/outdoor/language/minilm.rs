@@ -393,75 +393,11 @@ impl MinilmTranslator {
         })
     }
 
-    /// The best reading, then variants of its spans (each trimmed or widened by a word, two
-    /// neighbours joined over the word between them, any of them left out), best first.
+    /// The best reading, then readings of its spans' variants (`span_variants`), best first.
     pub fn readings(&self, tokens: &[String]) -> Result<Vec<Reading>, LtlModelError> {
         let a = self.analyse(tokens)?;
         let (best, _) = viterbi(&a.tag_log_probs);
-        let mut variants = vec![best.clone()];
-        let n = tokens.len();
-        for k in 0..best.len() {
-            let (s, e) = best[k];
-            let lo = if k == 0 { 0 } else { best[k - 1].1 };
-            let hi = if k + 1 == best.len() {
-                n
-            } else {
-                best[k + 1].0
-            };
-            let mut with = |span: (usize, usize)| {
-                let mut v = best.clone();
-                v[k] = span;
-                variants.push(v);
-            };
-            if e - s >= 2 {
-                with((s + 1, e));
-                with((s, e - 1));
-            }
-            if s > lo {
-                with((s - 1, e));
-            }
-            if e < hi {
-                with((s, e + 1));
-            }
-            // A name the head cut short ("rua" of "rua da bataria da vitória", "escola" of
-            // "escola primária de são miguel") ties several landmarks; the grounder takes a
-            // reading that only widens a tied span when it tells them apart, so the wider
-            // spans must be among the readings. Never over punctuation, which ends a name.
-            let open = |i: usize| !PUNCTUATION.contains(&tokens[i].as_str());
-            for w in 2..=WIDEST_RIGHT {
-                if e + w > hi || !(e..e + w).all(open) {
-                    break;
-                }
-                with((s, e + w));
-            }
-            for w in 2..=WIDEST_LEFT {
-                if s < lo + w || !(s - w..s).all(open) {
-                    break;
-                }
-                with((s - w, e));
-            }
-            if k + 1 < best.len() && best[k + 1].0 - e <= 1 {
-                let mut v = best.clone();
-                v[k] = (s, best[k + 1].1);
-                v.remove(k + 1);
-                variants.push(v);
-            }
-        }
-        // Every non-empty subset of the spans (one left out, two, ...): a command may hold
-        // several words that are no place ("pick up new cleats at city sports, then pembroke
-        // field for a pickup game"), and only the resolver can tell which. Subsets reuse the
-        // spans' texts, so they cost role-head passes, no new embeddings.
-        if (2..=MAX_EXPRESSIONS).contains(&best.len()) {
-            for mask in 1..(1u32 << best.len()) - 1 {
-                let v: Vec<(usize, usize)> = best
-                    .iter()
-                    .enumerate()
-                    .filter(|(i, _)| mask & (1 << i) != 0)
-                    .map(|(_, s)| *s)
-                    .collect();
-                variants.push(v);
-            }
-        }
+        let variants = span_variants(tokens, &best);
         let mut out = Vec::new();
         for v in variants {
             match self.read(&a, &v) {
@@ -485,6 +421,78 @@ impl MinilmTranslator {
     pub fn encoder(&self) -> &SentenceEncoder {
         &self.encoder
     }
+}
+
+/// The best spans, then their variants: each span trimmed by a word, widened by one to
+/// `WIDEST_RIGHT` words after it and one to `WIDEST_LEFT` before it (never over another span
+/// or punctuation), two neighbours joined over the word between them, and any of them left
+/// out.
+pub fn span_variants(tokens: &[String], best: &[(usize, usize)]) -> Vec<Vec<(usize, usize)>> {
+    let mut variants = vec![best.to_vec()];
+    let n = tokens.len();
+    for k in 0..best.len() {
+        let (s, e) = best[k];
+        let lo = if k == 0 { 0 } else { best[k - 1].1 };
+        let hi = if k + 1 == best.len() {
+            n
+        } else {
+            best[k + 1].0
+        };
+        let mut with = |span: (usize, usize)| {
+            let mut v = best.to_vec();
+            v[k] = span;
+            variants.push(v);
+        };
+        if e - s >= 2 {
+            with((s + 1, e));
+            with((s, e - 1));
+        }
+        if s > lo {
+            with((s - 1, e));
+        }
+        if e < hi {
+            with((s, e + 1));
+        }
+        // A name the head cut short ("rua" of "rua da bataria da vitória", "escola" of
+        // "escola primária de são miguel") ties several landmarks; the grounder takes a
+        // reading that only widens a tied span when it tells them apart, so the wider
+        // spans must be among the readings. Never over punctuation, which ends a name.
+        let open = |i: usize| !PUNCTUATION.contains(&tokens[i].as_str());
+        for w in 2..=WIDEST_RIGHT {
+            if e + w > hi || !(e..e + w).all(open) {
+                break;
+            }
+            with((s, e + w));
+        }
+        for w in 2..=WIDEST_LEFT {
+            if s < lo + w || !(s - w..s).all(open) {
+                break;
+            }
+            with((s - w, e));
+        }
+        if k + 1 < best.len() && best[k + 1].0 - e <= 1 {
+            let mut v = best.to_vec();
+            v[k] = (s, best[k + 1].1);
+            v.remove(k + 1);
+            variants.push(v);
+        }
+    }
+    // Every non-empty subset of the spans (one left out, two, ...): a command may hold
+    // several words that are no place ("pick up new cleats at city sports, then pembroke
+    // field for a pickup game"), and only the resolver can tell which. Subsets reuse the
+    // spans' texts, so they cost role-head passes, no new embeddings.
+    if (2..=MAX_EXPRESSIONS).contains(&best.len()) {
+        for mask in 1..(1u32 << best.len()) - 1 {
+            let v: Vec<(usize, usize)> = best
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| mask & (1 << i) != 0)
+                .map(|(_, s)| *s)
+                .collect();
+            variants.push(v);
+        }
+    }
+    variants
 }
 
 fn encoder_error(e: EmbedError) -> LtlModelError {
@@ -647,6 +655,25 @@ mod tests {
             [0.2, 0.1, 0.7],
         ]));
         assert_eq!(spans, vec![(1, 4)]);
+    }
+
+    #[test]
+    fn a_span_cut_short_has_wider_variants_that_stop_at_punctuation_and_spans() {
+        let tokens = crate::text::tokenize("go to rua da bataria da vitória . avoid the arcos");
+        assert_eq!(tokens[7], ".");
+        let best = [(2, 3), (10, 11)];
+        let variants = span_variants(&tokens, &best);
+        // The whole name, four words past the cut.
+        assert!(variants.contains(&vec![(2, 7), (10, 11)]));
+        // Never over the full stop, nor into the next span.
+        assert!(variants.iter().all(|v| v.iter().all(|&(s, e)| !(s..e).contains(&7))));
+        // Two words before a span, and its neighbour left as it was.
+        assert!(variants.contains(&vec![(2, 3), (8, 11)]));
+        for v in &variants {
+            for w in v.windows(2) {
+                assert!(w[0].1 <= w[1].0, "{v:?} overlaps");
+            }
+        }
     }
 
     #[test]

@@ -317,5 +317,9 @@ mod tests {
         assert!(a
             .iter()
             .any(|c| c.name.split(' ').any(|w| PARTICLES.contains(&w))));
+        // So are everyday words taken as names ("Lucky", "The Hive").
+        assert!(a
+            .iter()
+            .any(|c| EVERYDAY.contains(&c.name.to_lowercase().as_str())));
     }
 }
