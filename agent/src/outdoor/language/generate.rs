@@ -175,7 +175,6 @@ const THEN: &[&str] = &[
     "and afterwards",
     "after this",
     "once finished there",
-    "and from there",
     "next up",
     "and lastly",
     "and straight after that",
@@ -227,7 +226,6 @@ const REVERSED: &[&str] = &[
     "{V} {B} , just {v} {A} first",
     "{V} {B} but before you get there {v} {A}",
     "{V} {B} , first though {v} {A}",
-    "{V} {B} after a quick stop at {A}",
     "{V} {B} but hit {A} first",
     "{V} {B} . {A} comes first",
     "{V} {B} , with a stop at {A} along the way",
@@ -267,14 +265,11 @@ const FORWARD: &[&str] = &[
     "{V} {A} and afterwards {B}",
     "begin at {A} then {v} {B}",
     "{V} {A} and after you are done {v} {B}",
-    "{V} {A} and then move on to {B}",
     "{V} {A} , after that {B}",
     "first {A} , then {B}",
-    "{V} {A} then carry on to {B}",
     "{V} {A} and then head over to {B}",
     "{V} {A} , and once you are there {v} {B}",
     "{A} is the first stop , then {v} {B}",
-    "{V} {A} and go on to {B} from there",
     "{V} {A} then make your way to {B}",
     "{V} {A} and from there {v} {B}",
     "{V} {A} and then keep going to {B}",
@@ -787,7 +782,7 @@ impl Builder {
             match word {
                 "{A}" => self.pieces.push((String::new(), Some(slots[0]))),
                 "{B}" => self.pieces.push((String::new(), Some(slots[1]))),
-                "{V}" | "{v}" => self.text(pick(rng, &VISIT, phrasing)),
+                "{V}" | "{v}" => self.text(pick(rng, VISIT, phrasing)),
                 w => self.text(w),
             }
         }
@@ -803,7 +798,7 @@ fn compose(
 ) -> (Builder, Vec<Role>) {
     let mut b = Builder { pieces: Vec::new() };
     if rng.random_bool(0.08) {
-        b.text(pick(rng, &ASIDES, phrasing));
+        b.text(pick(rng, ASIDES, phrasing));
         b.text(if rng.random_bool(0.5) { "," } else { "so" });
     }
     if rng.random_bool(0.25) {
@@ -818,7 +813,7 @@ fn compose(
         0 => {
             // "nice slice pls": a name alone is a command too.
             if !rng.random_bool(0.08) {
-                b.text(pick(rng, &VISIT, phrasing));
+                b.text(pick(rng, VISIT, phrasing));
             }
             b.pieces.push((String::new(), Some(0)));
             vec![Role::First]
@@ -827,29 +822,29 @@ fn compose(
             // slot 0 is visited first whatever the wording's order.
             match rng.random_range(0..100) {
                 0..=9 => {
-                    let t = pick(rng, &TERSE_SEQUENCE, phrasing);
+                    let t = pick(rng, TERSE_SEQUENCE, phrasing);
                     b.template(rng, t, phrasing, [0, 1]);
                 }
                 10..=44 => {
-                    b.text(pick(rng, &VISIT, phrasing));
+                    b.text(pick(rng, VISIT, phrasing));
                     b.pieces.push((String::new(), Some(0)));
                     if rng.random_bool(0.2) {
                         b.text(".");
                         b.text(pick(rng, &SENTENCE_THEN, phrasing));
                     } else {
-                        b.text(pick(rng, &THEN, phrasing));
+                        b.text(pick(rng, THEN, phrasing));
                     }
                     if rng.random_bool(0.6) {
-                        b.text(pick(rng, &VISIT, phrasing));
+                        b.text(pick(rng, VISIT, phrasing));
                     }
                     b.pieces.push((String::new(), Some(1)));
                 }
                 45..=69 => {
-                    let t = pick(rng, &FORWARD, phrasing);
+                    let t = pick(rng, FORWARD, phrasing);
                     b.template(rng, t, phrasing, [0, 1]);
                 }
                 _ => {
-                    let t = pick(rng, &REVERSED, phrasing);
+                    let t = pick(rng, REVERSED, phrasing);
                     b.template(rng, t, phrasing, [0, 1]);
                 }
             }
@@ -858,23 +853,23 @@ fn compose(
         _ => {
             if rng.random_bool(0.15) {
                 // Two sentences: the visit, then the avoidance (or the reverse).
-                let avoid = pick(rng, &AVOID_SENTENCE, phrasing);
+                let avoid = pick(rng, AVOID_SENTENCE, phrasing);
                 let first_avoid = rng.random_bool(0.3);
                 if first_avoid {
                     b.template(rng, avoid, phrasing, [0, 1]);
                     b.text(".");
                 }
-                b.text(pick(rng, &VISIT, phrasing));
+                b.text(pick(rng, VISIT, phrasing));
                 b.pieces.push((String::new(), Some(0)));
                 if !first_avoid {
                     b.text(".");
                     b.template(rng, avoid, phrasing, [0, 1]);
                 }
             } else if rng.random_bool(0.12) {
-                let t = pick(rng, &TERSE_AVOID, phrasing);
+                let t = pick(rng, TERSE_AVOID, phrasing);
                 b.template(rng, t, phrasing, [0, 1]);
             } else {
-                let t = pick(rng, &AVOID, phrasing);
+                let t = pick(rng, AVOID, phrasing);
                 b.template(rng, t, phrasing, [0, 1]);
             }
             vec![Role::First, Role::Avoid]
@@ -1060,9 +1055,22 @@ mod tests {
     #[test]
     fn training_phrasing_never_uses_the_held_out_fifth() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-        let held_out = &AVOID[AVOID.len() - AVOID.len() / 5..];
-        for _ in 0..500 {
-            assert!(!held_out.contains(&pick(&mut rng, &AVOID, Phrasing::Training)));
+        for list in [
+            VISIT,
+            THEN,
+            REVERSED,
+            FORWARD,
+            AVOID,
+            AVOID_SENTENCE,
+            TERSE_SEQUENCE,
+            TERSE_AVOID,
+            ASIDES,
+        ] {
+            let held_out = &list[list.len() - list.len() / 5..];
+            assert!(!held_out.is_empty());
+            for _ in 0..500 {
+                assert!(!held_out.contains(&pick(&mut rng, list, Phrasing::Training)));
+            }
         }
     }
 }

@@ -895,10 +895,16 @@ mod tests {
         let is_tied = |e: &String| e == "banco";
         let readings = [chosen.clone(), other, overlapping];
         let widened = widen_tied(&chosen, &readings, is_tied, best_of, 0.35).expect("widened");
-        assert_eq!(widened.lifted.expressions, ["sindicato", "banco de portugal"]);
+        assert_eq!(
+            widened.lifted.expressions,
+            ["sindicato", "banco de portugal"]
+        );
         assert_eq!(widened.spans, [(3, 4), (10, 13)]);
         // Nothing tied, nothing to widen; and a wider span over another expression is no help.
-        assert_eq!(widen_tied(&chosen, &readings, |_: &String| false, best_of, 0.35), None);
+        assert_eq!(
+            widen_tied(&chosen, &readings, |_: &String| false, best_of, 0.35),
+            None
+        );
         let readings = [chosen.clone(), reading(command, &[(3, 11)]).1];
         assert_eq!(widen_tied(&chosen, &readings, is_tied, best_of, 0.35), None);
     }

@@ -666,7 +666,9 @@ mod tests {
         // The whole name, four words past the cut.
         assert!(variants.contains(&vec![(2, 7), (10, 11)]));
         // Never over the full stop, nor into the next span.
-        assert!(variants.iter().all(|v| v.iter().all(|&(s, e)| !(s..e).contains(&7))));
+        assert!(variants
+            .iter()
+            .all(|v| v.iter().all(|&(s, e)| !(s..e).contains(&7))));
         // Two words before a span, and its neighbour left as it was.
         assert!(variants.contains(&vec![(2, 3), (8, 11)]));
         for v in &variants {
