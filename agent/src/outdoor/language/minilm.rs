@@ -35,8 +35,6 @@ pub const MAX_EXPRESSIONS: usize = 5;
 /// How many words a span's variants may widen it by, after it and before it.
 const WIDEST_RIGHT: usize = 4;
 const WIDEST_LEFT: usize = 2;
-/// Tokens that end a name.
-const PUNCTUATION: [&str; 6] = [",", ".", "!", "?", ";", ":"];
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -424,9 +422,8 @@ impl MinilmTranslator {
 }
 
 /// The best spans, then their variants: each span trimmed by a word, widened by one to
-/// `WIDEST_RIGHT` words after it and one to `WIDEST_LEFT` before it (never over another span
-/// or punctuation), two neighbours joined over the word between them, and any of them left
-/// out.
+/// `WIDEST_RIGHT` words after it and one to `WIDEST_LEFT` before it (never over another
+/// span), two neighbours joined over the word between them, and any of them left out.
 pub fn span_variants(tokens: &[String], best: &[(usize, usize)]) -> Vec<Vec<(usize, usize)>> {
     let mut variants = vec![best.to_vec()];
     let n = tokens.len();
@@ -456,18 +453,11 @@ pub fn span_variants(tokens: &[String], best: &[(usize, usize)]) -> Vec<Vec<(usi
         // A name the head cut short ("rua" of "rua da bataria da vitória", "escola" of
         // "escola primária de são miguel") ties several landmarks; the grounder takes a
         // reading that only widens a tied span when it tells them apart, so the wider
-        // spans must be among the readings. Never over punctuation, which ends a name.
-        let open = |i: usize| !PUNCTUATION.contains(&tokens[i].as_str());
-        for w in 2..=WIDEST_RIGHT {
-            if e + w > hi || !(e..e + w).all(open) {
-                break;
-            }
+        // spans must be among the readings.
+        for w in 2..=WIDEST_RIGHT.min(hi - e) {
             with((s, e + w));
         }
-        for w in 2..=WIDEST_LEFT {
-            if s < lo + w || !(s - w..s).all(open) {
-                break;
-            }
+        for w in 2..=WIDEST_LEFT.min(s - lo) {
             with((s - w, e));
         }
         if k + 1 < best.len() && best[k + 1].0 - e <= 1 {
@@ -658,17 +648,14 @@ mod tests {
     }
 
     #[test]
-    fn a_span_cut_short_has_wider_variants_that_stop_at_punctuation_and_spans() {
-        let tokens = crate::text::tokenize("go to rua da bataria da vitória . avoid the arcos");
-        assert_eq!(tokens[7], ".");
+    fn a_span_cut_short_has_wider_variants_that_stop_short_of_other_spans() {
+        let tokens = crate::text::tokenize("go to rua da bataria da vitória and avoid the arcos");
+        assert_eq!(tokens[10], "arcos");
         let best = [(2, 3), (10, 11)];
         let variants = span_variants(&tokens, &best);
-        // The whole name, four words past the cut.
+        // The whole name, four words past the cut, and no further.
         assert!(variants.contains(&vec![(2, 7), (10, 11)]));
-        // Never over the full stop, nor into the next span.
-        assert!(variants
-            .iter()
-            .all(|v| v.iter().all(|&(s, e)| !(s..e).contains(&7))));
+        assert!(variants.iter().all(|v| v[0] != (2, 8)));
         // Two words before a span, and its neighbour left as it was.
         assert!(variants.contains(&vec![(2, 3), (8, 11)]));
         for v in &variants {
