@@ -330,31 +330,48 @@ fn locates_by_another(tokens: &[String], reading: &Reading) -> bool {
     let mut spans = reading.spans.clone();
     spans.sort_unstable();
     spans.windows(2).any(|w| {
-        let (end, next) = (w[0].1, w[1].0);
+        let ((start, end), (next, next_end)) = (w[0], w[1]);
         if next <= end {
             return false;
         }
-        let gap: Vec<&str> = tokens[end..next].iter().map(String::as_str).collect();
-        let fillers = gap
-            .iter()
-            .take_while(|t| LOCATOR_FILLERS.contains(t))
-            .count();
-        // "the one on" keeps its "the" among the fillers, so every split is tried.
-        (0..=fillers).any(|f| {
-            LOCATORS.iter().any(|l| {
-                let Some(rest) = gap[f..].strip_prefix(*l) else {
-                    return false;
-                };
-                let rest = match rest.split_first() {
-                    Some((first, more)) if ["the", "a", "an"].contains(first) => more,
-                    _ => rest,
-                };
-                let specific = l.len() > 1 || !["on", "near"].contains(&l[0]);
-                rest.is_empty()
-                    || (specific
-                        && rest.len() <= LOCATED_REST
-                        && !rest.iter().any(|t| CLAUSE_WORDS.contains(t)))
-            })
+        // The locator may straddle the spans' edges: the first span may have taken its first
+        // words ("os meninos next" + "david rosas"), the second its last ("to david rosas").
+        // Such a reading still only places one landmark by another. (A word left between a
+        // name and its locator is not skipped: it may be a negation, "the cafe, not near the
+        // bank".)
+        let swallowed = (end - start - 1).min(SWALLOWED);
+        let taken = usize::from(next_end - next > 1);
+        (end - swallowed..=end)
+            .any(|from| (next..=next + taken).any(|to| locator_between(&tokens[from..to])))
+    })
+}
+
+/// Words of a locator that the span before it may have taken, at most.
+const SWALLOWED: usize = 2;
+
+/// Whether `gap` is a locator (`LOCATORS`, with `LOCATOR_FILLERS` before it, an article and at
+/// most `LOCATED_REST` words of the located landmark's name after it).
+fn locator_between(gap: &[String]) -> bool {
+    let gap: Vec<&str> = gap.iter().map(String::as_str).collect();
+    let fillers = gap
+        .iter()
+        .take_while(|t| LOCATOR_FILLERS.contains(t))
+        .count();
+    // "the one on" keeps its "the" among the fillers, so every split is tried.
+    (0..=fillers).any(|f| {
+        LOCATORS.iter().any(|l| {
+            let Some(rest) = gap[f..].strip_prefix(*l) else {
+                return false;
+            };
+            let rest = match rest.split_first() {
+                Some((first, more)) if ["the", "a", "an"].contains(first) => more,
+                _ => rest,
+            };
+            let specific = l.len() > 1 || !["on", "near"].contains(&l[0]);
+            rest.is_empty()
+                || (specific
+                    && rest.len() <= LOCATED_REST
+                    && !rest.iter().any(|t| CLAUSE_WORDS.contains(t)))
         })
     })
 }
@@ -827,6 +844,15 @@ mod tests {
             (
                 "go to the fashion clinic, the one on thayer street",
                 [(3, 5), (8, 10)],
+            ),
+            // The locator's first word taken by the first span, its last by the second.
+            (
+                "navigate to os meninos next to david rosas",
+                [(2, 5), (6, 8)],
+            ),
+            (
+                "navigate to os meninos next to david rosas",
+                [(2, 4), (5, 8)],
             ),
         ] {
             let (tokens, r) = reading(command, &spans);
