@@ -653,7 +653,10 @@ fn widen_tied(
         if !is_tied(expression) {
             continue;
         }
-        let (cs, ce) = chosen.spans[i];
+        // Readings of the tagger and CopyNet carry no spans: nothing to widen.
+        let Some(&(cs, ce)) = chosen.spans.get(i) else {
+            continue;
+        };
         let narrow = best_of(expression).map_or(f32::MIN, |b| b.1);
         let overlaps_another = |(s, e): (usize, usize)| {
             chosen
@@ -933,6 +936,15 @@ mod tests {
         );
         let readings = [chosen.clone(), reading(command, &[(3, 11)]).1];
         assert_eq!(widen_tied(&chosen, &readings, is_tied, best_of, 0.35), None);
+        // A reading without spans (the tagger's, CopyNet's) is left as it is.
+        let spanless = Reading {
+            spans: Vec::new(),
+            ..chosen.clone()
+        };
+        assert_eq!(
+            widen_tied(&spanless, &readings, is_tied, best_of, 0.35),
+            None
+        );
     }
 
     #[test]
