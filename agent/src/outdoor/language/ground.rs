@@ -8,7 +8,8 @@
 //! costs that reading, not the command. Only when no reading resolves fully is the command
 //! refused, naming the expression of the likeliest reading that failed and its closest
 //! landmarks. Two landmarks that fit one expression equally well are never chosen between
-//! silently: the grounding is refused as ambiguous, listing both.
+//! silently: the grounding is refused as ambiguous, listing both, unless a wider span over
+//! the same words tells them apart or they are one place that OSM holds twice.
 
 use super::embed::SentenceEncoder;
 use super::index::LandmarkIndex;
