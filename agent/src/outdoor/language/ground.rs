@@ -8,7 +8,8 @@
 //! costs that reading, not the command. Only when no reading resolves fully is the command
 //! refused, naming the expression of the likeliest reading that failed and its closest
 //! landmarks. Two landmarks that fit one expression equally well are never chosen between
-//! silently: the grounding is refused as ambiguous, listing both.
+//! silently: the grounding is refused as ambiguous, listing both, unless a wider span over
+//! the same words tells them apart or they are one place that OSM holds twice.
 
 use super::embed::SentenceEncoder;
 use super::index::LandmarkIndex;
@@ -330,31 +331,48 @@ fn locates_by_another(tokens: &[String], reading: &Reading) -> bool {
     let mut spans = reading.spans.clone();
     spans.sort_unstable();
     spans.windows(2).any(|w| {
-        let (end, next) = (w[0].1, w[1].0);
+        let ((start, end), (next, next_end)) = (w[0], w[1]);
         if next <= end {
             return false;
         }
-        let gap: Vec<&str> = tokens[end..next].iter().map(String::as_str).collect();
-        let fillers = gap
-            .iter()
-            .take_while(|t| LOCATOR_FILLERS.contains(t))
-            .count();
-        // "the one on" keeps its "the" among the fillers, so every split is tried.
-        (0..=fillers).any(|f| {
-            LOCATORS.iter().any(|l| {
-                let Some(rest) = gap[f..].strip_prefix(*l) else {
-                    return false;
-                };
-                let rest = match rest.split_first() {
-                    Some((first, more)) if ["the", "a", "an"].contains(first) => more,
-                    _ => rest,
-                };
-                let specific = l.len() > 1 || !["on", "near"].contains(&l[0]);
-                rest.is_empty()
-                    || (specific
-                        && rest.len() <= LOCATED_REST
-                        && !rest.iter().any(|t| CLAUSE_WORDS.contains(t)))
-            })
+        // The locator may straddle the spans' edges: the first span may have taken its first
+        // words ("os meninos next" + "david rosas"), the second its last ("to david rosas").
+        // Such a reading still only places one landmark by another. (A word left between a
+        // name and its locator is not skipped: it may be a negation, "the cafe, not near the
+        // bank".)
+        let swallowed = (end - start - 1).min(SWALLOWED);
+        let taken = usize::from(next_end - next > 1);
+        (end - swallowed..=end)
+            .any(|from| (next..=next + taken).any(|to| locator_between(&tokens[from..to])))
+    })
+}
+
+/// Words of a locator that the span before it may have taken, at most.
+const SWALLOWED: usize = 2;
+
+/// Whether `gap` is a locator (`LOCATORS`, with `LOCATOR_FILLERS` before it, an article and at
+/// most `LOCATED_REST` words of the located landmark's name after it).
+fn locator_between(gap: &[String]) -> bool {
+    let gap: Vec<&str> = gap.iter().map(String::as_str).collect();
+    let fillers = gap
+        .iter()
+        .take_while(|t| LOCATOR_FILLERS.contains(t))
+        .count();
+    // "the one on" keeps its "the" among the fillers, so every split is tried.
+    (0..=fillers).any(|f| {
+        LOCATORS.iter().any(|l| {
+            let Some(rest) = gap[f..].strip_prefix(*l) else {
+                return false;
+            };
+            let rest = match rest.split_first() {
+                Some((first, more)) if ["the", "a", "an"].contains(first) => more,
+                _ => rest,
+            };
+            let specific = l.len() > 1 || !["on", "near"].contains(&l[0]);
+            rest.is_empty()
+                || (specific
+                    && rest.len() <= LOCATED_REST
+                    && !rest.iter().any(|t| CLAUSE_WORDS.contains(t)))
         })
     })
 }
@@ -577,6 +595,9 @@ impl Prepared {
             let e = expressions.first().ok_or(LtlModelError::NoExpression)?;
             return Err(no_good_match(e, threshold, top_of(e)).into());
         };
+        let best_of = |e: &String| top_of(e).first().map(|c| (c.name.clone(), c.score));
+        let widened = widen_tied(reading, readings, is_tied, best_of, threshold);
+        let reading = widened.as_ref().unwrap_or(reading);
         let mut expressions = Vec::new();
         for e in &reading.lifted.expressions {
             let mut candidates = top_of(e).clone();
@@ -611,6 +632,75 @@ impl Prepared {
             grounded,
         })
     }
+}
+
+/// `chosen` with each tied expression replaced by the wider span over the same words, held by
+/// any reading weighed, that resolves best, better than the tied one and to one landmark
+/// alone ("banco" of "the banco de portugal" when the reading that holds the whole name
+/// also cut another name in two). A tie is often a name the head cut short, and the
+/// readings' single variants widen only the likeliest spans; the wider span keeps the
+/// expression's role. `None` when no tied expression has such a span, or when the result
+/// would name one landmark twice.
+fn widen_tied(
+    chosen: &Reading,
+    readings: &[Reading],
+    is_tied: impl Fn(&String) -> bool,
+    best_of: impl Fn(&String) -> Option<(String, f32)>,
+    threshold: f32,
+) -> Option<Reading> {
+    let mut out = chosen.clone();
+    let mut changed = false;
+    for (i, expression) in chosen.lifted.expressions.iter().enumerate() {
+        if !is_tied(expression) {
+            continue;
+        }
+        // Readings of the tagger and CopyNet carry no spans: nothing to widen.
+        let Some(&(cs, ce)) = chosen.spans.get(i) else {
+            continue;
+        };
+        let narrow = best_of(expression).map_or(f32::MIN, |b| b.1);
+        let overlaps_another = |(s, e): (usize, usize)| {
+            chosen
+                .spans
+                .iter()
+                .enumerate()
+                .any(|(k, &(os, oe))| k != i && os < e && s < oe)
+        };
+        let mut wider: Option<((usize, usize), &String, f32)> = None;
+        for r in readings {
+            for (&span, text) in r.spans.iter().zip(&r.lifted.expressions) {
+                let covers = span.0 <= cs && span.1 >= ce && span != (cs, ce);
+                if !covers || overlaps_another(span) || is_tied(text) {
+                    continue;
+                }
+                let Some((_, score)) = best_of(text) else {
+                    continue;
+                };
+                let better = wider.is_none_or(|(w, _, ws)| {
+                    score > ws || (score == ws && span.1 - span.0 < w.1 - w.0)
+                });
+                if score >= threshold && score > narrow && better {
+                    wider = Some((span, text, score));
+                }
+            }
+        }
+        if let Some((span, text, _)) = wider {
+            out.spans[i] = span;
+            out.lifted.expressions[i] = text.clone();
+            changed = true;
+        }
+    }
+    let mut names: Vec<String> = out
+        .lifted
+        .expressions
+        .iter()
+        .filter_map(|e| best_of(e).map(|b| b.0))
+        .collect();
+    names.sort_unstable();
+    let distinct = names.windows(2).all(|w| w[0] != w[1]);
+    let mut texts = out.lifted.expressions.clone();
+    texts.sort_unstable();
+    (changed && distinct && texts.windows(2).all(|w| w[0] != w[1])).then_some(out)
 }
 
 /// A description shared by landmarks ("bakery") ties them within this margin when the
@@ -672,7 +762,53 @@ fn ties(
             return vec![one.clone()];
         }
     }
+    if let Some(one) = one_place_twice(expression, &tied, categories) {
+        return vec![one];
+    }
     tied
+}
+
+/// A name's letters and digits alone, lowercased: "Miss'Opo" and "Miss Opo" are one spelling.
+fn letters(name: &str) -> String {
+    name.chars()
+        .filter(|c| c.is_alphanumeric())
+        .flat_map(char::to_lowercase)
+        .collect()
+}
+
+/// When every tied candidate is one spelling of one name (letters and digits equal, the same
+/// description or none), they are one place that OSM holds twice (a node and its building,
+/// "Miss Opo" and "Miss'Opo"); no word of the user's can tell them apart, and either is the
+/// place meant. The one whose name the expression spells closest is taken (the better score
+/// when that ties too).
+fn one_place_twice<'a>(
+    expression: &str,
+    tied: &[Candidate],
+    categories: impl Fn(&str) -> Option<&'a super::describe::Categories>,
+) -> Option<Candidate> {
+    let (first, rest) = tied.split_first()?;
+    if rest.is_empty() {
+        return None;
+    }
+    let spelling = letters(&first.name);
+    let description = categories(&first.name).map(|c| &c.description);
+    let same = |c: &Candidate| {
+        letters(&c.name) == spelling && categories(&c.name).map(|o| &o.description) == description
+    };
+    if spelling.is_empty() || !rest.iter().all(same) {
+        return None;
+    }
+    let said = Trigrams::of(&trim_expression(expression));
+    let closeness = |c: &Candidate| said.cosine(&Trigrams::of(&c.name));
+    tied.iter()
+        .enumerate()
+        .max_by(|(i, a), (j, b)| {
+            closeness(a)
+                .total_cmp(&closeness(b))
+                .then(a.score.total_cmp(&b.score))
+                .then(j.cmp(i))
+        })
+        .map(|(_, c)| c.clone())
 }
 
 #[cfg(test)]
@@ -713,6 +849,15 @@ mod tests {
                 "go to the fashion clinic, the one on thayer street",
                 [(3, 5), (8, 10)],
             ),
+            // The locator's first word taken by the first span, its last by the second.
+            (
+                "navigate to os meninos next to david rosas",
+                [(2, 5), (6, 8)],
+            ),
+            (
+                "navigate to os meninos next to david rosas",
+                [(2, 4), (5, 8)],
+            ),
         ] {
             let (tokens, r) = reading(command, &spans);
             assert!(locates_by_another(&tokens, &r), "{command} {spans:?}");
@@ -730,6 +875,77 @@ mod tests {
             let (tokens, r) = reading(command, &spans);
             assert!(!locates_by_another(&tokens, &r), "{command} {spans:?}");
         }
+    }
+
+    #[test]
+    fn one_place_held_twice_is_one_candidate_and_two_places_stay_tied() {
+        use super::super::describe::Categories;
+        let restaurant = |name: &str| Categories {
+            name: name.into(),
+            address: None,
+            description: Some("restaurant".into()),
+        };
+        let known = [
+            restaurant("Miss Opo"),
+            restaurant("Miss'Opo"),
+            restaurant("Casa Guedes"),
+            Categories {
+                description: Some("hotel".into()),
+                ..restaurant("Miss-Opo")
+            },
+        ];
+        let categories = |name: &str| known.iter().find(|c| c.name == name);
+        let candidate = |name: &str, score: f32| Candidate {
+            name: name.into(),
+            score,
+        };
+        let twice = [candidate("Miss Opo", 0.8), candidate("Miss'Opo", 0.8)];
+        let one = one_place_twice("the miss opo", &twice, categories).expect("one place");
+        assert_eq!(one.name, "Miss Opo");
+        // Two restaurants, or one spelling over two kinds of place, are for the user to settle.
+        let two = [candidate("Miss Opo", 0.8), candidate("Casa Guedes", 0.8)];
+        assert_eq!(one_place_twice("the restaurant", &two, categories), None);
+        let kinds = [candidate("Miss Opo", 0.8), candidate("Miss-Opo", 0.8)];
+        assert_eq!(one_place_twice("miss opo", &kinds, categories), None);
+    }
+
+    #[test]
+    fn a_tied_expression_takes_the_wider_span_another_reading_resolved() {
+        let command = "go to the sindicato and do not go past the banco de portugal";
+        let (_, chosen) = reading(command, &[(3, 4), (10, 11)]);
+        // The whole name is held only by a reading that differs elsewhere too.
+        let (_, other) = reading(command, &[(2, 4), (10, 13)]);
+        let (_, overlapping) = reading(command, &[(3, 4), (4, 11)]);
+        let best_of = |e: &String| match e.as_str() {
+            "sindicato" | "the sindicato" => Some(("Sindicato".to_string(), 0.9)),
+            "banco" => Some(("Banco Popular".to_string(), 0.82)),
+            "banco de portugal" => Some(("Banco de Portugal".to_string(), 1.0)),
+            _ => Some(("Sindicato".to_string(), 0.95)),
+        };
+        let is_tied = |e: &String| e == "banco";
+        let readings = [chosen.clone(), other, overlapping];
+        let widened = widen_tied(&chosen, &readings, is_tied, best_of, 0.35).expect("widened");
+        assert_eq!(
+            widened.lifted.expressions,
+            ["sindicato", "banco de portugal"]
+        );
+        assert_eq!(widened.spans, [(3, 4), (10, 13)]);
+        // Nothing tied, nothing to widen; and a wider span over another expression is no help.
+        assert_eq!(
+            widen_tied(&chosen, &readings, |_: &String| false, best_of, 0.35),
+            None
+        );
+        let readings = [chosen.clone(), reading(command, &[(3, 11)]).1];
+        assert_eq!(widen_tied(&chosen, &readings, is_tied, best_of, 0.35), None);
+        // A reading without spans (the tagger's, CopyNet's) is left as it is.
+        let spanless = Reading {
+            spans: Vec::new(),
+            ..chosen.clone()
+        };
+        assert_eq!(
+            widen_tied(&spanless, &readings, is_tied, best_of, 0.35),
+            None
+        );
     }
 
     #[test]
