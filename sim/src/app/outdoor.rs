@@ -278,3 +278,29 @@ pub fn trace_ground(place: &CityPlace, camera: &Camera, at: &GlobalTransform, vi
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::with_name;
+
+    #[test]
+    fn an_answer_puts_the_landmark_in_place_of_the_expression() {
+        assert_eq!(
+            with_name(
+                "fly to The Bakery and then home",
+                "the bakery",
+                "Bakery Two"
+            ),
+            "fly to Bakery Two and then home"
+        );
+        // Not found (or not ASCII, where case-folding moves byte offsets): the landmark alone.
+        assert_eq!(
+            with_name("go to the bakery", "cafe", "Café Un"),
+            "go to Café Un"
+        );
+        assert_eq!(
+            with_name("vá à padaria", "padaria", "Padaria Ribeiro"),
+            "go to Padaria Ribeiro"
+        );
+    }
+}
