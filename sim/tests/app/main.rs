@@ -5,7 +5,8 @@
 //! keys that move the drone the way they say, a marker placed by a click and flown to, and a
 //! click outside the room refused; then the same over a MAVLink autopilot, and over the
 //! Monaco city (its buildings drawn, a typed command flown, pins clicked on open ground and
-//! inside a building). Built only with `--features window`; needs `Xvfb`, `xdotool` and
+//! inside a building; a command flown by `aerie sitl --osm` over MAVLink); and a scenario file
+//! opened with its command waiting. Built only with `--features window`; needs `Xvfb`, `xdotool` and
 //! `import` (scripts/setup.sh installs them).
 
 use std::io::{BufRead, BufReader};
@@ -372,18 +373,12 @@ impl Drop for Sitl {
     }
 }
 
-#[test]
-fn the_desktop_app_flies_a_typed_command_on_a_mavlink_autopilot_judged_by_its_telemetry() {
-    let _one = one_at_a_time();
+/// `aerie sitl` with `args` on a free loopback port, and the address it listens on.
+fn sitl(args: &[&str]) -> (Sitl, String) {
     let mut sitl = Command::new(env!("CARGO_BIN_EXE_aerie"))
-        .args([
-            "sitl",
-            "--world",
-            "indoor",
-            "--mavlink",
-            "udpin:127.0.0.1:0",
-        ])
-        .args(["--duration", "150"])
+        .arg("sitl")
+        .args(args)
+        .args(["--mavlink", "udpin:127.0.0.1:0", "--duration", "150"])
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn()
@@ -392,9 +387,15 @@ fn the_desktop_app_flies_a_typed_command_on_a_mavlink_autopilot_judged_by_its_te
     BufReader::new(sitl.stdout.take().unwrap())
         .read_line(&mut first)
         .unwrap();
-    let _sitl = Sitl(sitl);
     assert!(first.contains("on udp 127.0.0.1:"), "{first}");
     let at = first.trim().rsplit(' ').next().unwrap().to_string();
+    (Sitl(sitl), at)
+}
+
+#[test]
+fn the_desktop_app_flies_a_typed_command_on_a_mavlink_autopilot_judged_by_its_telemetry() {
+    let _one = one_at_a_time();
+    let (_sitl, at) = sitl(&["--world", "indoor"]);
     let display = Display::start();
     let vehicle = format!("mavlink:udpout:{at}");
     let (mut app, _window) = launch(&display, &["--vehicle", &vehicle]);
@@ -550,6 +551,41 @@ fn the_desktop_app_opens_at_a_scenario_file_with_its_command_waiting() {
     assert_eq!(
         app.wait_for("flight:", Duration::from_secs(120)),
         "flight: go to the red room"
+    );
+    assert_eq!(
+        app.wait_for("result:", Duration::from_secs(5)),
+        "result: success"
+    );
+}
+
+#[test]
+fn the_desktop_app_flies_a_city_command_on_a_mavlink_autopilot_judged_by_its_telemetry() {
+    let _one = one_at_a_time();
+    let osm = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/maps/monaco.osm.pbf");
+    let city = [
+        "--osm",
+        osm,
+        "--from",
+        "43.7393,7.4279",
+        "--half-size",
+        "250",
+    ];
+    let (_sitl, at) = sitl(&[&city[..], &["--speed", "2"]].concat());
+    let display = Display::start();
+    let vehicle = format!("mavlink:udpout:{at}");
+    let (mut app, _window) = launch(&display, &[&city[..], &["--vehicle", &vehicle]].concat());
+    let shot = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("app-city-mavlink.png");
+    box_has_the_keyboard(&display, &shot);
+    display.xdotool(&["type", "--delay", "30", "go to the cafe de paris"]);
+    display.xdotool(&["key", "Return"]);
+    let grounded = app.wait_for("grounded:", Duration::from_secs(30));
+    assert!(
+        grounded.to_lowercase().contains("café_de_paris"),
+        "{grounded}"
+    );
+    assert_eq!(
+        app.wait_for("flight:", Duration::from_secs(180)),
+        "flight: go to the cafe de paris"
     );
     assert_eq!(
         app.wait_for("result:", Duration::from_secs(5)),
