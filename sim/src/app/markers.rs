@@ -4,16 +4,13 @@
 //! panel orders them and flies them (or M). A click on a blocked cell or outside the room is
 //! refused there and then, with the reason, and nothing is placed.
 
-use super::pointing::{press_or_drag, release_and_delete, Edit, Editing, Placed};
+use super::pointing::{press_or_drag, Edit, Editing, Placed, Pointer};
 use super::scene::{to_room, Handles};
-use super::view::ViewRect;
 use super::Room;
 use crate::live::input::PilotInput;
 use aerie_agent::indoor::markers::{check_cell, Marker, MarkerKind};
 use aerie_agent::indoor::world::{Cell, World};
 use bevy::prelude::*;
-use bevy::window::PrimaryWindow;
-use bevy_egui::input::EguiWantsInput;
 
 #[derive(Resource, Debug)]
 pub struct Markers {
@@ -78,38 +75,10 @@ fn cell_under(camera: &Camera, at: &GlobalTransform, cursor: Vec2, world: &World
     ))
 }
 
-#[allow(clippy::too_many_arguments)]
-pub fn mouse(
-    buttons: Res<ButtonInput<MouseButton>>,
-    keys: Res<ButtonInput<KeyCode>>,
-    pilot: Res<PilotInput>,
-    window: Single<&Window, With<PrimaryWindow>>,
-    rect: Res<ViewRect>,
-    cameras: Query<(&Camera, &GlobalTransform)>,
-    handles: Res<Handles>,
-    room: Res<Room>,
-    egui_wants: Option<Res<EguiWantsInput>>,
-    mut markers: ResMut<Markers>,
-) {
+pub fn mouse(pointer: Pointer, room: Res<Room>, mut markers: ResMut<Markers>) {
     let markers = &mut *markers;
-    release_and_delete(
-        &buttons,
-        &keys,
-        pilot.keyboard_captured,
-        &mut markers.list,
-        &mut markers.editing,
-    );
-    let Some(cursor) = window.cursor_position().filter(|c| rect.contains(*c)) else {
-        return;
-    };
-    // A click on a dialog over the view is the dialog's.
-    if egui_wants
-        .as_ref()
-        .is_some_and(|w| w.is_pointer_over_area())
-    {
-        return;
-    }
-    let Ok((camera, at)) = cameras.get(handles.entities.chase_camera) else {
+    pointer.release_and_delete(&mut markers.list, &mut markers.editing);
+    let Some((cursor, camera, at)) = pointer.over_view() else {
         return;
     };
     let world = &room.0;
@@ -118,7 +87,7 @@ pub fn mouse(
     };
     let kind = markers.kind;
     let edit = press_or_drag(
-        &buttons,
+        &pointer.buttons,
         &mut markers.list,
         &mut markers.editing,
         cell,

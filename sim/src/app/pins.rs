@@ -5,16 +5,13 @@
 //! click inside a building's footprint or outside the region is refused there and then, with
 //! the reason, and nothing is placed.
 
-use super::pointing::{press_or_drag, release_and_delete, Edit, Editing, Placed};
+use super::pointing::{press_or_drag, Edit, Editing, Placed, Pointer};
 use super::scene::{to_room, Handles};
-use super::view::ViewRect;
 use super::{City, Twin};
 use crate::live::input::PilotInput;
 use crate::live::Order;
 use bevy::prelude::*;
-use bevy::window::PrimaryWindow;
 use bevy_egui::egui::{self, Color32, RichText};
-use bevy_egui::input::EguiWantsInput;
 
 /// A click within this of a pin picks it up rather than placing another.
 const PICK_M: f64 = 6.0;
@@ -63,37 +60,10 @@ fn ground_under(camera: &Camera, at: &GlobalTransform, cursor: Vec2) -> Option<[
     Some([p.x as f64, p.y as f64])
 }
 
-#[allow(clippy::too_many_arguments)]
-pub fn mouse(
-    buttons: Res<ButtonInput<MouseButton>>,
-    keys: Res<ButtonInput<KeyCode>>,
-    pilot: Res<PilotInput>,
-    window: Single<&Window, With<PrimaryWindow>>,
-    rect: Res<ViewRect>,
-    cameras: Query<(&Camera, &GlobalTransform)>,
-    handles: Res<Handles>,
-    city: Res<City>,
-    egui_wants: Option<Res<EguiWantsInput>>,
-    mut pins: ResMut<Pins>,
-) {
+pub fn mouse(pointer: Pointer, city: Res<City>, mut pins: ResMut<Pins>) {
     let pins = &mut *pins;
-    release_and_delete(
-        &buttons,
-        &keys,
-        pilot.keyboard_captured,
-        &mut pins.list,
-        &mut pins.editing,
-    );
-    let Some(cursor) = window.cursor_position().filter(|c| rect.contains(*c)) else {
-        return;
-    };
-    if egui_wants
-        .as_ref()
-        .is_some_and(|w| w.is_pointer_over_area())
-    {
-        return;
-    }
-    let Ok((camera, at)) = cameras.get(handles.entities.chase_camera) else {
+    pointer.release_and_delete(&mut pins.list, &mut pins.editing);
+    let Some((cursor, camera, at)) = pointer.over_view() else {
         return;
     };
     let Some(p) = ground_under(camera, at, cursor) else {
@@ -101,7 +71,7 @@ pub fn mouse(
     };
     let place = &city.place;
     let edit = press_or_drag(
-        &buttons,
+        &pointer.buttons,
         &mut pins.list,
         &mut pins.editing,
         p,

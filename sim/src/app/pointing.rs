@@ -3,7 +3,57 @@
 //! places a new one where the place allows it (or says why not), a drag moves the selected
 //! one where allowed, and Delete removes the selected one.
 
+use super::scene::Handles;
+use super::view::ViewRect;
+use crate::live::input::PilotInput;
+use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
+use bevy::window::PrimaryWindow;
+use bevy_egui::input::EguiWantsInput;
+
+/// What the mouse systems read: the buttons and keys, where the cursor is, the main camera.
+#[derive(SystemParam)]
+pub struct Pointer<'w, 's> {
+    pub buttons: Res<'w, ButtonInput<MouseButton>>,
+    keys: Res<'w, ButtonInput<KeyCode>>,
+    pilot: Res<'w, PilotInput>,
+    window: Single<'w, 's, &'static Window, With<PrimaryWindow>>,
+    rect: Res<'w, ViewRect>,
+    cameras: Query<'w, 's, (&'static Camera, &'static GlobalTransform)>,
+    handles: Res<'w, Handles>,
+    egui_wants: Option<Res<'w, EguiWantsInput>>,
+}
+
+impl Pointer<'_, '_> {
+    /// Ends a drag on release, and deletes the selected item on Delete.
+    pub fn release_and_delete<T>(&self, list: &mut Vec<T>, editing: &mut Editing) {
+        release_and_delete(
+            &self.buttons,
+            &self.keys,
+            self.pilot.keyboard_captured,
+            list,
+            editing,
+        );
+    }
+
+    /// The cursor and the main camera, when the cursor is over the 3D view and not over a
+    /// dialog (a click there is the dialog's).
+    pub fn over_view(&self) -> Option<(Vec2, &Camera, &GlobalTransform)> {
+        let cursor = self
+            .window
+            .cursor_position()
+            .filter(|c| self.rect.contains(*c))?;
+        if self
+            .egui_wants
+            .as_ref()
+            .is_some_and(|w| w.is_pointer_over_area())
+        {
+            return None;
+        }
+        let (camera, at) = self.cameras.get(self.handles.entities.chase_camera).ok()?;
+        Some((cursor, camera, at))
+    }
+}
 
 /// Which item is selected or dragged, and why the last press placed nothing.
 #[derive(Debug, Default)]
@@ -28,7 +78,7 @@ pub trait Placed<P> {
 
 /// Delete removes the selected item (unless a text box has the keys); a released button ends
 /// a drag.
-pub fn release_and_delete<T>(
+fn release_and_delete<T>(
     buttons: &ButtonInput<MouseButton>,
     keys: &ButtonInput<KeyCode>,
     keyboard_captured: bool,
