@@ -100,11 +100,18 @@ impl Scenario {
 
 /// Reads a scenario file of type `T`.
 fn read<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, ScenarioError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+    parse(path, &read_text(path)?)
+}
+
+fn read_text(path: &Path) -> Result<String, ScenarioError> {
+    std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
         path: path.into(),
         source,
-    })?;
-    ron::from_str(&text).map_err(|source| ScenarioError::Parse {
+    })
+}
+
+fn parse<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T, ScenarioError> {
+    ron::from_str(text).map_err(|source| ScenarioError::Parse {
         path: path.into(),
         source: Box::new(source),
     })
@@ -207,16 +214,15 @@ impl AnyScenario {
     /// Reads `path` as an indoor scenario, else as an outdoor one; when it is neither, the
     /// error is that of the kind its fields point to (an `osm` field: outdoor).
     pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
-        let indoor = match Scenario::from_file(path) {
+        let text = read_text(path)?;
+        let indoor = match parse(path, &text) {
             Ok(s) => return Ok(AnyScenario::Indoor(s)),
-            Err(e @ ScenarioError::Read { .. }) => return Err(e),
             Err(e) => e,
         };
-        let outdoor = match OutdoorScenario::from_file(path) {
+        let outdoor = match parse(path, &text) {
             Ok(s) => return Ok(AnyScenario::Outdoor(s)),
             Err(e) => e,
         };
-        let text = std::fs::read_to_string(path).unwrap_or_default();
         Err(if text.contains("osm:") {
             outdoor
         } else {

@@ -124,6 +124,8 @@ pub(crate) struct City {
     pub reader: Mutex<outdoor::CityReader>,
     /// Each landmark's name and where to label it (ENU metres).
     pub labels: Vec<(String, [f64; 2])>,
+    /// The landmarks by name, for formulas typed as they are.
+    pub names: aerie_agent::outdoor::planner::NameIndex,
 }
 
 /// Opens the window and runs until it is closed (or the bench ends).
@@ -200,9 +202,11 @@ pub fn run(opts: AppOptions) -> Result<(), String> {
         PlaceChoice::City(place) => {
             let reader = outdoor::CityReader::load(&place)?;
             scene::build_city(app.world_mut(), &place);
+            let (labels, names) = outdoor::landmarks(&place);
             app.insert_resource(view::Orbit::over_city(&place))
                 .insert_resource(City {
-                    labels: outdoor::label_points(&place),
+                    labels,
+                    names,
                     place,
                     reader: Mutex::new(reader),
                 });

@@ -44,26 +44,18 @@ impl CityReader {
     }
 }
 
-/// Each landmark's name and a point to label it at (a point itself; an area's or a line's
-/// vertex mean), ENU metres.
-pub fn label_points(place: &CityPlace) -> Vec<(String, [f64; 2])> {
-    Scene::from_city(&place.city)
+/// The region's landmarks for the panels, from one projection of the map: each name with
+/// the point it is labelled and aimed at (`fly_city::aim_point`), and the index a formula
+/// typed as it is resolves its atoms by.
+pub fn landmarks(place: &CityPlace) -> (Vec<(String, [f64; 2])>, NameIndex) {
+    let scene = Scene::from_city(&place.city);
+    let names = NameIndex::new(&scene);
+    let labels = scene
         .landmarks
         .into_iter()
-        .map(|l| {
-            let pts: Vec<[f64; 2]> = match &l.shape {
-                aerie_agent::outdoor::planner::Shape::Point(p) => vec![*p],
-                aerie_agent::outdoor::planner::Shape::Line(pts) => pts.clone(),
-                aerie_agent::outdoor::planner::Shape::Area(rings) => {
-                    rings.iter().flatten().copied().collect()
-                }
-            };
-            let n = pts.len().max(1) as f64;
-            let e = pts.iter().map(|p| p[0]).sum::<f64>() / n;
-            let north = pts.iter().map(|p| p[1]).sum::<f64>() / n;
-            (l.name, [e, north])
-        })
-        .collect()
+        .map(|l| (l.name, crate::verbs::fly_city::aim_point(&l.shape)))
+        .collect();
+    (labels, names)
 }
 
 /// The reading in words: the lifted formula, each expression's candidates, the grounded one.
@@ -109,7 +101,7 @@ fn nearby(city: &City, live: Option<&Live>) -> Vec<String> {
 pub fn submit(command: &str, city: &City, live: Option<&Live>, twin: &Twin, ui: &mut Ui) -> bool {
     let command = command.trim();
     ui.choice = None;
-    if let Some(formula) = given_formula(command, &city.place) {
+    if let Some(formula) = given_formula(command, &city.names) {
         ui.reading = vec![format!("formula as given: {formula}")];
         say(&format!("grounded: {formula}"));
         fly(command, formula, city, twin, ui);
@@ -164,12 +156,11 @@ pub fn submit(command: &str, city: &City, live: Option<&Live>, twin: &Twin, ui: 
 /// A formula typed as it is (a scenario's `ltl`, or a user who writes LTL): one with a
 /// temporal operator whose every atom names a landmark of the region. Anything else is read
 /// as language.
-fn given_formula(text: &str, place: &CityPlace) -> Option<Formula> {
+fn given_formula(text: &str, names: &NameIndex) -> Option<Formula> {
     let temporal = text
         .split_whitespace()
         .any(|t| matches!(t, "F" | "G" | "U"));
     let formula = ltl::parse(text).ok().filter(|_| temporal)?;
-    let names = NameIndex::new(&Scene::from_city(&place.city));
     formula
         .atoms()
         .iter()

@@ -787,7 +787,7 @@ pub(crate) fn vehicle_plan(
 /// vertices). Not the nearest part: the forward camera looks 10 to 38 degrees down at most,
 /// so from the cruise altitude the ground of a footprint within about 40 m is under its view,
 /// and what stands at the nearest edge is often another building.
-fn aim_point(shape: &Shape) -> P2 {
+pub(crate) fn aim_point(shape: &Shape) -> P2 {
     let pts = shape_points(shape);
     let n = pts.len().max(1) as f64;
     [
