@@ -7,32 +7,100 @@ use std::collections::{BTreeMap, HashMap};
 /// ("3cells" -> "3", "cells") and punctuation is dropped, so the spelling of a number or a
 /// trailing comma does not create a new word.
 pub fn tokenize(text: &str) -> Vec<String> {
-    let mut tokens = Vec::new();
-    let mut current = String::new();
-    let mut current_is_digit = false;
-    for ch in text.chars().flat_map(char::to_lowercase) {
-        let is_word = ch.is_alphanumeric() || ch == '\'';
-        if !is_word {
-            flush(&mut current, &mut tokens);
-            continue;
-        }
-        let is_digit = ch.is_ascii_digit();
-        if !current.is_empty() && is_digit != current_is_digit {
-            flush(&mut current, &mut tokens);
-        }
-        current_is_digit = is_digit;
-        if ch != '\'' {
-            current.push(ch);
-        }
-    }
-    flush(&mut current, &mut tokens);
-    tokens
+    tokenize_with_breaks(text).0
 }
 
-fn flush(current: &mut String, tokens: &mut Vec<String>) {
-    if !current.is_empty() {
-        tokens.push(std::mem::take(current));
+/// The punctuation that stood between a token and the word before it: where a person cut
+/// the command ("ozra, fresh farms is off limits", "ruth's chris -> aquarium"). Dropping it
+/// joined two places into one expression.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
+pub enum Break {
+    #[default]
+    None,
+    /// `,` `:`, or a dash or arrow standing between words (`-` `->` `=>` `→`).
+    Comma,
+    /// `.` `!` `?` `;`, a period after a short abbreviation ("st.", "dr.") excepted.
+    Stop,
+}
+
+/// Periods that end an abbreviation inside a name, not a sentence.
+const ABBREVIATIONS: [&str; 12] = [
+    "st", "mt", "dr", "ave", "jr", "sr", "ft", "no", "blvd", "rd", "mr", "mrs",
+];
+
+/// `tokenize`, with each token's `Break` from the word before it (the first token's is
+/// always `Break::None`: punctuation before the first word cuts nothing).
+pub fn tokenize_with_breaks(text: &str) -> (Vec<String>, Vec<Break>) {
+    let mut tokens = Vec::new();
+    let mut breaks = Vec::new();
+    let mut pending = Break::None;
+    let mut current = String::new();
+    let mut current_is_digit = false;
+    let chars: Vec<char> = text.chars().collect();
+    for (at, &raw) in chars.iter().enumerate() {
+        for ch in raw.to_lowercase() {
+            let is_word = ch.is_alphanumeric() || ch == '\'';
+            if !is_word {
+                if flush(&mut current, &mut tokens) {
+                    breaks.push(std::mem::take(&mut pending));
+                }
+                let word_left = at > 0 && chars[at - 1].is_alphanumeric();
+                let word_right = chars.get(at + 1).is_some_and(|c| c.is_alphanumeric());
+                let previous = tokens.last().map(String::as_str).unwrap_or_default();
+                let cut = match ch {
+                    '.' if word_left
+                        && (ABBREVIATIONS.contains(&previous) || is_initial(previous)) =>
+                    {
+                        Break::None
+                    }
+                    // "3.5" and "www.x.com" end no sentence.
+                    '.' if word_left && word_right => Break::None,
+                    '.' | '!' | '?' | ';' => Break::Stop,
+                    // Parentheses are left out: names hold them ("Igreja do Carmo (27A)").
+                    ',' | ':' | '>' | '→' => Break::Comma,
+                    '-' | '–' | '—' | '=' if !(word_left && word_right) => Break::Comma,
+                    _ => Break::None,
+                };
+                if !tokens.is_empty() {
+                    pending = pending.max(cut);
+                }
+                continue;
+            }
+            let is_digit = ch.is_ascii_digit();
+            if !current.is_empty()
+                && is_digit != current_is_digit
+                && flush(&mut current, &mut tokens)
+            {
+                breaks.push(std::mem::take(&mut pending));
+            }
+            current_is_digit = is_digit;
+            if ch != '\'' {
+                current.push(ch);
+            }
+        }
     }
+    if flush(&mut current, &mut tokens) {
+        breaks.push(pending);
+    }
+    if let Some(first) = breaks.first_mut() {
+        *first = Break::None;
+    }
+    (tokens, breaks)
+}
+
+/// One letter, as in "b.b. king's" or "j. smith".
+fn is_initial(word: &str) -> bool {
+    let mut chars = word.chars();
+    chars.next().is_some_and(char::is_alphabetic) && chars.next().is_none()
+}
+
+/// Pushes the word being read, if any; says whether it did.
+fn flush(current: &mut String, tokens: &mut Vec<String>) -> bool {
+    if current.is_empty() {
+        return false;
+    }
+    tokens.push(std::mem::take(current));
+    true
 }
 
 pub const PAD: &str = "<pad>";
@@ -134,6 +202,32 @@ mod tests {
         );
         assert_eq!(tokenize("don't"), ["dont"]);
         assert!(tokenize("  ,,, ").is_empty());
+    }
+
+    #[test]
+    fn breaks_mark_where_punctuation_cut_the_command() {
+        use Break::{Comma, None as No, Stop};
+        let cases: [(&str, &[Break]); 7] = [
+            (
+                "ozra, fresh farms is off limits",
+                &[No, Comma, No, No, No, No],
+            ),
+            ("ruth's chris -> aquarium", &[No, No, Comma]),
+            ("pier 5. the pier itself", &[No, No, Stop, No, No]),
+            // Abbreviations, initials, hyphens and numbers inside a name cut nothing.
+            (
+                "st. paul st. and b.b. king's",
+                &[No, No, No, No, No, No, No],
+            ),
+            ("college-harbor campus 3.5", &[No, No, No, No, No]),
+            ("walter hall - avoid", &[No, No, Comma]),
+            ("the igreja do carmo (27a).", &[No, No, No, No, No, No]),
+        ];
+        for (text, want) in cases {
+            let (tokens, breaks) = tokenize_with_breaks(text);
+            assert_eq!(tokens, tokenize(text), "{text}");
+            assert_eq!(breaks, want, "{text}");
+        }
     }
 
     #[test]

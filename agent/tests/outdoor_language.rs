@@ -409,16 +409,24 @@ fn minilm_refuses_empty_and_placeless_commands() {
 #[test]
 fn word_states_give_one_contextual_vector_per_word() {
     let e = encoder();
-    let words = |s: &str| aerie_agent::text::tokenize(s);
+    let words = |s: &str| aerie_agent::outdoor::language::embed::Words::of(s, None);
     let states = e
-        .word_states(&[words("go to tealuxe"), words("tealuxe is closed today")])
+        .word_states(&[
+            words("go to tealuxe"),
+            words("tealuxe is closed today"),
+            words("ozra, fresh farms is off limits"),
+            words("ozra fresh farms is off limits"),
+        ])
         .unwrap();
     assert_eq!(states[0].words, 3);
     assert_eq!(states[1].words, 4);
+    let diff = |a: &[f32], b: &[f32]| -> f32 { a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum() };
     // "tealuxe" is several word pieces; its vector depends on the sentence around it.
-    let (a, b) = (states[0].word(2), states[1].word(0));
-    let diff: f32 = a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum();
-    assert!(diff > 1.0, "{diff}");
+    assert!(diff(states[0].word(2), states[1].word(0)) > 1.0);
+    // The comma is read, not dropped: the same words, one vector per word, read apart.
+    assert_eq!((states[2].words, states[3].words), (6, 6));
+    assert_eq!(states[2].cut(1), aerie_agent::text::Break::Comma);
+    assert!(diff(states[2].word(1), states[3].word(1)) > 0.5);
 }
 
 fn cli(args: &[&str]) -> std::process::Output {

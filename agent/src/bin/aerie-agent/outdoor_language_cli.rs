@@ -142,6 +142,10 @@ pub struct TrainLtlArgs {
     /// minilm: passes over the training words.
     #[arg(long)]
     epochs: Option<usize>,
+    /// minilm: pairs of heads, each trained from its own seed, whose probabilities are
+    /// averaged (default 3).
+    #[arg(long)]
+    members: Option<usize>,
 }
 
 #[derive(clap::Args)]
@@ -623,6 +627,9 @@ fn train_minilm(args: &TrainLtlArgs, corpora: &Path, maps: Vec<PathBuf>) -> Resu
             if let Some(e) = args.epochs {
                 settings.epochs = e;
             }
+            if let Some(m) = args.members {
+                settings.members = m;
+            }
             let (heads, varmap, _) =
                 minilm_train::train_heads(&config, &settings, &encoder, |l| outln!("{l}"))?;
             minilm::save(&heads, &varmap, &out)?;
@@ -630,13 +637,14 @@ fn train_minilm(args: &TrainLtlArgs, corpora: &Path, maps: Vec<PathBuf>) -> Resu
             let command: Vec<String> = std::env::args().skip(1).collect();
             let record = format!(
                 "aerie-agent {}\n(seed {}; {} generated commands per shape over {}, {} copies of each \
-                 family sentence of assets/corpora; {} epochs, batch {}, lr {}, hidden {}; \
-                 frozen all-MiniLM-L6-v2; {wall:.0} s wall on this machine)\n",
+                 family sentence of assets/corpora; {} members of {} epochs, batch {}, lr {}, \
+                 hidden {}; frozen all-MiniLM-L6-v2; {wall:.0} s wall on this machine)\n",
                 command.join(" "),
                 args.seed,
                 config.generated_per_shape,
                 heads.meta.trained_on,
                 config.corpus_copies,
+                settings.members,
                 settings.epochs,
                 settings.batch,
                 settings.learning_rate,

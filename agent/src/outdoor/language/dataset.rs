@@ -152,7 +152,13 @@ pub fn landmark_pool(maps: &[PathBuf]) -> Result<Vec<Categories>, DatasetError> 
     Ok(pool)
 }
 
+/// The share of generated training commands read with their punctuation left out.
+const PUNCTUATION_DROPPED: f64 = 0.2;
+/// The share read with no names of the map marked.
+const NAMES_DROPPED: f64 = 0.15;
+
 pub fn build_minilm(config: &MinilmDatasetConfig) -> Result<MinilmDataset, DatasetError> {
+    use super::gazetteer::Gazetteer;
     use super::generate::{generate, plannable, Pool};
     use super::minilm::TrainingExample;
     use super::structure::roles_of;
@@ -166,6 +172,9 @@ pub fn build_minilm(config: &MinilmDatasetConfig) -> Result<MinilmDataset, Datas
         &categories,
         pool.landmarks.len(),
     ));
+    let names_of = |p: &Pool| Gazetteer::of_names(p.landmarks.iter().map(|c| c.name.as_str()));
+    let (pool_names, invented_names) = (names_of(&pool), names_of(&invented));
+    let corpus_names = Gazetteer::of_names(categories.iter().map(|c| c.name.as_str()));
     let mut train = Vec::new();
     for i in 0..3 * config.generated_per_shape {
         let from = if rng.random_bool(config.invented_share) {
@@ -173,9 +182,27 @@ pub fn build_minilm(config: &MinilmDatasetConfig) -> Result<MinilmDataset, Datas
         } else {
             &pool
         };
+        let invented_pool = std::ptr::eq(from, &invented);
         let g = generate(&mut rng, from, config.phrasing, i % 3, false);
+        // People leave punctuation out as often as not: some commands are read without it.
+        let breaks = if rng.random_bool(PUNCTUATION_DROPPED) {
+            Vec::new()
+        } else {
+            g.breaks
+        };
+        // Read against the names of the pool it was drawn from, as a command is read against
+        // its map; now and then with no names known, so the head never leans on them alone.
+        let names = if rng.random_bool(NAMES_DROPPED) {
+            Vec::new()
+        } else if invented_pool {
+            invented_names.marks(&g.tokens, &breaks)
+        } else {
+            pool_names.marks(&g.tokens, &breaks)
+        };
         train.push(TrainingExample {
             tokens: g.tokens,
+            breaks,
+            names,
             spans: g.spans,
         });
     }
@@ -202,8 +229,11 @@ pub fn build_minilm(config: &MinilmDatasetConfig) -> Result<MinilmDataset, Datas
                 .map(|s| role_of(s.slot).map(|r| (s.start, s.end, r)))
                 .collect();
             if let Some(spans) = spans {
+                let names = corpus_names.marks(&ex.tokens, &[]);
                 train.push(TrainingExample {
                     tokens: ex.tokens,
+                    breaks: Vec::new(),
+                    names,
                     spans,
                 });
             }

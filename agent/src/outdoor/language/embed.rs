@@ -5,6 +5,8 @@
 //! The weights are not in git (90 MB): `scripts/fetch-minilm.sh` caches them in
 //! `$AERIE_MINILM_DIR` or `~/.cache/aerie/all-minilm-l6-v2/`.
 
+use super::gazetteer::{Gazetteer, NameMark};
+use crate::text::Break;
 use candle_core::{DType, Device, Tensor};
 use candle_nn::VarBuilder;
 use candle_transformers::models::bert::{BertModel, Config};
@@ -163,37 +165,111 @@ pub struct WordStates {
     /// `words x EMBEDDING_DIM`, row-major.
     pub vectors: Vec<f32>,
     pub words: usize,
-    /// The mean over every piece of the sentence.
+    /// The mean over every piece of the sentence's words.
     pub sentence: Vec<f32>,
+    /// Each word's punctuation cut from the word before it (`text::tokenize_with_breaks`),
+    /// one per word.
+    pub breaks: Vec<Break>,
+    /// Which words spell a name of the map (`gazetteer`), one per word.
+    pub names: Vec<NameMark>,
 }
 
 impl WordStates {
     pub fn word(&self, i: usize) -> &[f32] {
         &self.vectors[i * EMBEDDING_DIM..(i + 1) * EMBEDDING_DIM]
     }
+
+    /// The cut before word `i` (none past either end).
+    pub fn cut(&self, i: usize) -> Break {
+        self.breaks.get(i).copied().unwrap_or_default()
+    }
+
+    /// Where word `i` stands in a name of the map (outside past either end).
+    pub fn name_mark(&self, i: usize) -> NameMark {
+        self.names.get(i).copied().unwrap_or_default()
+    }
+}
+
+/// A sentence as the translator reads it: words, the punctuation between them, and which
+/// words spell a name of the map. `breaks` and `names` may be empty (none known).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Words {
+    pub tokens: Vec<String>,
+    pub breaks: Vec<Break>,
+    pub names: Vec<NameMark>,
+}
+
+impl Words {
+    /// The words of a command, with its punctuation, and its names marked by `gazetteer`.
+    pub fn of(text: &str, gazetteer: Option<&Gazetteer>) -> Self {
+        let (tokens, breaks) = crate::text::tokenize_with_breaks(text);
+        let names = gazetteer.map_or_else(Vec::new, |g| g.marks(&tokens, &breaks));
+        Self {
+            tokens,
+            breaks,
+            names,
+        }
+    }
+
+    /// Only the words (no punctuation or names known).
+    pub fn bare(tokens: &[String]) -> Self {
+        Self {
+            tokens: tokens.to_vec(),
+            ..Self::default()
+        }
+    }
+
+    /// The words with a `,` or `.` put back where a cut was, and for each of those the
+    /// word it is (`None` for a mark): what the encoder reads.
+    fn marked(&self) -> (Vec<String>, Vec<Option<usize>>) {
+        let mut out = Vec::with_capacity(self.tokens.len() + 4);
+        let mut of = Vec::with_capacity(self.tokens.len() + 4);
+        for (i, t) in self.tokens.iter().enumerate() {
+            let mark = match self.breaks.get(i) {
+                Some(Break::Comma) => Some(","),
+                Some(Break::Stop) => Some("."),
+                _ => None,
+            };
+            if let Some(m) = mark {
+                out.push(m.to_string());
+                of.push(None);
+            }
+            out.push(t.clone());
+            of.push(Some(i));
+        }
+        (out, of)
+    }
 }
 
 impl SentenceEncoder {
-    /// Per-word contextual vectors of sentences given as words (`text::tokenize`'s output).
+    /// Per-word contextual vectors of sentences given as words (`text::tokenize`'s output),
+    /// read with their punctuation put back, so "ozra , fresh farms" reads as two names.
     /// A word the truncation cut off gets the sentence vector.
-    pub fn word_states(&self, sentences: &[Vec<String>]) -> Result<Vec<WordStates>, EmbedError> {
+    pub fn word_states(&self, sentences: &[Words]) -> Result<Vec<WordStates>, EmbedError> {
         if sentences.is_empty() {
             return Ok(Vec::new());
         }
+        let (marked, word_of): (Vec<Vec<String>>, Vec<Vec<Option<usize>>>) =
+            sentences.iter().map(Words::marked).unzip();
         let encodings = self
             .tokenizer
-            .encode_batch(sentences.to_vec(), true)
+            .encode_batch(marked, true)
             .map_err(|e| EmbedError::Tokenizer(e.to_string()))?;
         let hidden: Vec<Vec<Vec<f32>>> = self.forward(&encodings)?.0.to_vec3()?;
         let mut out = Vec::with_capacity(encodings.len());
-        for ((encoding, states), words) in encodings.iter().zip(hidden).zip(sentences) {
-            let n = words.len();
+        for (((encoding, states), words), word_of) in
+            encodings.iter().zip(hidden).zip(sentences).zip(&word_of)
+        {
+            let n = words.tokens.len();
             let mut sums = vec![0f32; n * EMBEDDING_DIM];
             let mut counts = vec![0usize; n];
             let mut sentence = vec![0f32; EMBEDDING_DIM];
             let mut pieces = 0usize;
             for (piece, word) in encoding.get_word_ids().iter().enumerate() {
-                let Some(w) = word.map(|w| w as usize).filter(|&w| w < n) else {
+                let Some(w) = word
+                    .and_then(|w| word_of.get(w as usize).copied().flatten())
+                    .filter(|&w| w < n)
+                else {
                     continue;
                 };
                 let v = &states[piece];
@@ -216,10 +292,16 @@ impl SentenceEncoder {
                     row.iter_mut().for_each(|s| *s /= c as f32);
                 }
             }
+            let mut breaks = words.breaks.clone();
+            breaks.resize(n, Break::None);
+            let mut names = words.names.clone();
+            names.resize(n, NameMark::Outside);
             out.push(WordStates {
                 vectors: sums,
                 words: n,
                 sentence,
+                breaks,
+                names,
             });
         }
         Ok(out)

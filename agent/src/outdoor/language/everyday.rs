@@ -194,6 +194,88 @@ const KINDS: &[(&[&str], &[Tag])] = &[
     (&["laundromat", "laundry"], &[("shop", "laundry")]),
     (&["car wash"], &[("amenity", "car_wash")]),
     (&["florist", "flower shop"], &[("shop", "florist")]),
+    (
+        &["vape shop", "vape store", "vape", "e cigarette shop"],
+        &[("shop", "e-cigarette")],
+    ),
+    (
+        &[
+            "beauty salon",
+            "beauty shop",
+            "skincare",
+            "skin care",
+            "cosmetics",
+            "nail salon",
+            "makeup store",
+        ],
+        &[("shop", "beauty"), ("shop", "cosmetics")],
+    ),
+    (&["pet shop", "pet store"], &[("shop", "pet")]),
+    (&["toy store", "toy shop"], &[("shop", "toys")]),
+    (
+        &["optician", "eyeglasses", "glasses shop", "eyewear"],
+        &[("shop", "optician")],
+    ),
+    (
+        &["tobacco shop", "tobacconist", "cigar shop", "smoke shop"],
+        &[("shop", "tobacco")],
+    ),
+    (
+        &[
+            "phone store",
+            "phone shop",
+            "cell phone store",
+            "mobile shop",
+        ],
+        &[("shop", "mobile_phone")],
+    ),
+    (
+        &["bike shop", "bicycle shop", "bike store"],
+        &[("shop", "bicycle")],
+    ),
+    (
+        &["travel agency", "travel agent"],
+        &[("shop", "travel_agency")],
+    ),
+    (
+        &["real estate", "estate agent", "realtor"],
+        &[("office", "estate_agent")],
+    ),
+    (
+        &["insurance office", "insurance agency", "insurance"],
+        &[("office", "insurance")],
+    ),
+    (
+        &["law office", "law firm", "lawyer", "attorney"],
+        &[("office", "lawyer")],
+    ),
+    (
+        &["dry cleaner", "dry cleaners"],
+        &[("shop", "dry_cleaning")],
+    ),
+    (&["bus stop"], &[("highway", "bus_stop")]),
+    (&["marina"], &[("leisure", "marina")]),
+    (&["fountain"], &[("amenity", "fountain")]),
+    (
+        &["memorial", "monument", "statue"],
+        &[
+            ("historic", "memorial"),
+            ("historic", "monument"),
+            ("memorial", "statue"),
+        ],
+    ),
+    (&["art gallery", "gallery"], &[("tourism", "gallery")]),
+    (&["lighthouse"], &[("man_made", "lighthouse")]),
+    (&["stadium", "arena"], &[("leisure", "stadium")]),
+    (&["nightclub", "night club"], &[("amenity", "nightclub")]),
+    (
+        &["fast food", "fast food place"],
+        &[("amenity", "fast_food")],
+    ),
+    (
+        &["tourist office", "tourist information"],
+        &[("tourism", "information")],
+    ),
 ];
 
 /// Whether `phrase`'s words occur in `words`, together and in order.

@@ -14,7 +14,7 @@ use super::lexical::words;
 use super::noise::{draw_casing, recase, slip, slip_words};
 use super::structure::{formula_of, Role};
 use crate::ltl::Formula;
-use crate::text::{atom_name, tokenize};
+use crate::text::{atom_name, tokenize, tokenize_with_breaks, Break};
 use rand::seq::IndexedRandom;
 use rand::Rng;
 use std::collections::BTreeMap;
@@ -257,7 +257,6 @@ const FORWARD: &[&str] = &[
     "first {v} {A} then {v} {B}",
     "{V} {A} before heading to {B}",
     "{V} {A} and {B} in that order",
-    "turn right at {A} and {v} {B}",
     "{V} {A} first and {B} second",
     "start at {A} and end at {B}",
     "{V} {A} and continue to {B}",
@@ -334,6 +333,11 @@ const AVOID: &[&str] = &[
     "do not fly near {B} , {v} {A}",
     "{V} {A} but stay off {B}",
     "{V} {A} and make sure not to go through {B}",
+    "{V} {A} but theres a party at {B} so avoid it",
+    "{V} {A} . there is a film crew at {B} so keep away",
+    "{V} {A} , they are filming at {B} so stay clear",
+    "{V} {A} but {B} asked us not to fly over it",
+    "{V} {A} . kids are playing at {B} , stay away from it",
     "{V} {A} , {B} must be avoided",
     "{V} {A} but {B} is under construction so stay away",
     "{V} {A} , keeping well away from {B}",
@@ -365,9 +369,67 @@ const AVOID_SENTENCE: &[&str] = &[
     "keep well away from {B}",
     "{B} is a no fly zone",
     "stay well clear of {B}",
+    "{B} is closed today so stay away",
+    "dont go by {B}",
+    "{B} is under construction so dont go near it",
+    "{B} is a no go",
+    "do not go over {B}",
+    "{B} : avoid",
+    "{B} is closed to drones today",
+    "and dont go near {B}",
     "no flying over {B}",
     "never pass {B}",
     "steer clear of {B}",
+];
+/// Clauses that say why or what else, naming no place, after the task ("avoid roys , there
+/// is a party on the roof"): the nouns in them are no landmarks.
+const REASONS: &[&str] = &[
+    "there are a lot of people there",
+    "there is a party on the roof",
+    "there is a film crew nearby",
+    "kids are playing outside",
+    "it is under construction",
+    "there are power lines everywhere",
+    "there is an event today",
+    "the owner complained last time",
+    "there are boats in the water",
+    "it is windy near the water",
+    "land on the roof if you can",
+    "the one with the blue sign",
+    "the one with the big terrace",
+    "take a couple of pictures",
+    "i need photos of the front",
+    "my friend works there",
+    "theres a hawk nest on the roof",
+    "the police asked us to keep out",
+    "there is a crowd at the square",
+    "watch out for the trees",
+];
+/// The place just named, said again by its kind (`{K}`): no second place. Always after a
+/// comma or a stop: "and then the greek one" is a second place.
+const APPOSITIVES: &[&str] = &[
+    ", the {K} one",
+    ". the {K} one",
+    ", the {K} place",
+    ", i mean the {K}",
+    ", you know the {K}",
+    ", the big {K}",
+    ", the {K} there",
+    ", that {K}",
+    ". its a {K}",
+];
+/// Turns at a landmark that only says where to turn (`{C}`), no part of the task.
+const TURNS_AT: &[&str] = &[
+    "turn right at {C}",
+    "take a left at {C}",
+    "hang a right at {C}",
+    "turn left when you get to {C}",
+    "make a right at {C}",
+    "go left at {C}",
+    "at {C} turn right",
+    "bear right at {C}",
+    "turn around at {C}",
+    "take the second right after {C}",
 ];
 /// Manoeuvres that name no place, mixed in as their own clause.
 const MANOEUVRES: [&str; 18] = [
@@ -440,6 +502,16 @@ const TERSE_SEQUENCE: &[&str] = &[
     "first {A} then {B}",
     "{A} , next {B}",
     "{A} first , {B} second",
+    "{A} -> {B}",
+    "{A} , {B} . in that order",
+    "{A} 1st {B} 2nd",
+    "{A} , {B}",
+    "{A} , then {B} please",
+    "first {A} , second {B}",
+    "{A} and {B} , in that order",
+    "{A} > {B}",
+    "{A} first . {B} after",
+    "{A} . {B} next",
     "{A} , {B} after that",
     "{A} then on to {B}",
 ];
@@ -457,6 +529,16 @@ const TERSE_AVOID: &[&str] = &[
     "{A} but stay off {B}",
     "{A} , away from {B}",
     "{A} , {B} is off limits",
+    "{A} . {B} : avoid",
+    "{A} , {B} - avoid",
+    "{A} . no {B}",
+    "{A} . avoid {B}",
+    "{A} , not {B}",
+    "{A} , {B} is a no go",
+    "{A} . {B} is closed to drones",
+    "{A} , skip {B}",
+    "{A} . keep away from {B}",
+    "{A} , {B} is out",
     "{A} , keep off {B}",
     "{A} , not near {B}",
 ];
@@ -517,6 +599,8 @@ pub enum ExpressionKind {
 pub struct GeneratedCommand {
     pub text: String,
     pub tokens: Vec<String>,
+    /// The punctuation cut before each token (`text::tokenize_with_breaks` of `text`).
+    pub breaks: Vec<Break>,
     pub spans: Vec<(usize, usize, Role)>,
     pub landmarks: Vec<String>,
     pub kinds: Vec<ExpressionKind>,
@@ -624,12 +708,15 @@ fn spoken_street(rng: &mut impl Rng, pool: &Pool) -> Option<String> {
     Some(w.join(" "))
 }
 
-/// A manoeuvre naming no place: half of them along one of the pool's streets.
+/// A manoeuvre naming no place: half of them along one of the pool's streets, some a turn
+/// at a landmark that is no part of the task.
 fn manoeuvre_text(rng: &mut impl Rng, pool: &Pool, phrasing: Phrasing) -> String {
-    let street = rng
-        .random_bool(0.5)
-        .then(|| pick(rng, &STREET_MOVES, phrasing))
-        .and_then(|t| locate(rng, pool, t));
+    let template = match rng.random_range(0..10) {
+        0..=4 => Some(pick(rng, &STREET_MOVES, phrasing)),
+        5..=6 => Some(pick(rng, TURNS_AT, phrasing)),
+        _ => None,
+    };
+    let street = template.and_then(|t| locate(rng, pool, t));
     street.unwrap_or_else(|| pick(rng, &MANOEUVRES, phrasing).to_string())
 }
 
@@ -892,7 +979,10 @@ fn compose(
             }
         }
     }
-    if rng.random_bool(0.2) {
+    if rng.random_bool(0.12) {
+        b.text(if rng.random_bool(0.5) { "," } else { "." });
+        b.text(pick(rng, REASONS, phrasing));
+    } else if rng.random_bool(0.2) {
         b.text(pick(rng, &CLOSERS, phrasing));
     }
     (b, roles)
@@ -923,12 +1013,23 @@ pub fn generate(
     let mut kinds = Vec::new();
     let mut expressions: Vec<Option<(String, ExpressionKind, bool)>> = vec![None; roles.len()];
     let mut order = Vec::new();
+    let mut after_expression = false;
     for (piece, slot) in &builder.pieces {
         let first = text.is_empty();
         let piece_text = match slot {
             None => {
                 let t = slip_words(rng, piece, typo_rate);
-                recase(rng, &t, casing, first)
+                let t = recase(rng, &t, casing, first);
+                // "go to ozra, but avoid the pier": a comma where the task turns.
+                let connective = t
+                    .split(' ')
+                    .next()
+                    .is_some_and(|w| CONNECTIVE_STARTS.contains(&w.to_lowercase().as_str()));
+                if after_expression && connective && rng.random_bool(0.15) {
+                    format!(", {t}")
+                } else {
+                    t
+                }
             }
             Some(s) => {
                 let e = expressions[*s]
@@ -959,23 +1060,45 @@ pub fn generate(
                 landmarks.push(pool.landmarks[chosen[*s]].name.clone());
                 kinds.push(e.1);
                 order.push(*s);
+                after_expression = true;
+                // "buxton house, the dorm one": the same place said again by its kind.
+                let kind = pool.landmarks[chosen[*s]]
+                    .description
+                    .as_deref()
+                    .and_then(|d| words(d).pop());
+                if let Some(kind) = kind.filter(|_| rng.random_bool(0.03)) {
+                    let t = pick(rng, APPOSITIVES, phrasing).replace("{K}", &kind);
+                    let t = recase(rng, &t, casing, false);
+                    push_text(&mut text, &t);
+                    tokens.extend(tokenize(&t));
+                    after_expression = false;
+                }
                 continue;
             }
         };
+        after_expression = false;
         push_text(&mut text, &piece_text);
         tokens.extend(tokenize(&piece_text));
     }
     if rng.random_bool(0.3) {
         text.push_str(if rng.random_bool(0.8) { "." } else { "!" });
     }
+    let breaks = tokenize_with_breaks(&text).1;
     GeneratedCommand {
         text,
         tokens,
+        breaks,
         spans,
         landmarks,
         kinds,
     }
 }
+
+/// Words a clause after a place may start with, where people often put a comma.
+const CONNECTIVE_STARTS: [&str; 16] = [
+    "then", "and", "but", "after", "before", "while", "without", "avoiding", "next", "followed",
+    "once", "so", "keeping", "never", "making", "stopping",
+];
 
 fn push_text(text: &mut String, piece: &str) {
     let glue = piece.starts_with(['.', ',']) || text.is_empty();
@@ -1037,7 +1160,12 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         for i in 0..300 {
             let g = generate(&mut rng, &pool, Phrasing::All, i % 3, true);
-            assert_eq!(g.tokens, tokenize(&g.text), "{}", g.text);
+            assert_eq!(
+                (g.tokens.clone(), g.breaks.clone()),
+                tokenize_with_breaks(&g.text),
+                "{}",
+                g.text
+            );
             assert_eq!(g.spans.len(), [1, 2, 2][i % 3], "{}", g.text);
             for &(s, e, _) in &g.spans {
                 assert!(s < e && e <= g.tokens.len(), "{}", g.text);
@@ -1065,6 +1193,9 @@ mod tests {
             TERSE_SEQUENCE,
             TERSE_AVOID,
             ASIDES,
+            REASONS,
+            TURNS_AT,
+            APPOSITIVES,
         ] {
             let held_out = &list[list.len() - list.len() / 5..];
             assert!(!held_out.is_empty());

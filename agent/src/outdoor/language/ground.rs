@@ -12,6 +12,7 @@
 //! the same words tells them apart or they are one place that OSM holds twice.
 
 use super::embed::SentenceEncoder;
+use super::embed::Words;
 use super::index::LandmarkIndex;
 use super::lexical::Trigrams;
 use super::minilm::Reading;
@@ -24,7 +25,6 @@ use super::tagger::LiftedTranslation;
 use super::translate::Translator;
 use crate::ltl::Formula;
 use crate::text::atom_name;
-use crate::text::tokenize;
 
 #[derive(Debug, thiserror::Error)]
 pub enum OutdoorGroundingError {
@@ -181,12 +181,13 @@ pub fn prepare(
     command: &str,
     settings: &[JointSettings],
 ) -> Result<Prepared, OutdoorGroundingError> {
-    let tokens = tokenize(command);
+    let words = Words::of(command, Some(&index.gazetteer));
+    let tokens = &words.tokens;
     if tokens.is_empty() {
         return Err(OutdoorGroundingError::EmptyCommand);
     }
-    let mut readings = translator.readings(&tokens)?;
-    let mut street_test = StreetTest::new(index, &tokens);
+    let mut readings = translator.readings(&words)?;
+    let mut street_test = StreetTest::new(index, tokens);
     // Stable: readings of equal probability keep the translator's order.
     readings.sort_by(|a, b| b.log_prob.total_cmp(&a.log_prob));
     let mut texts: Vec<String> = Vec::new();
@@ -228,8 +229,8 @@ pub fn prepare(
         names.sort_unstable();
         let acceptable = !best.is_empty()
             && !street_test.reading(first)
-            && !locates_by_another(&tokens, first)
-            && !splits_a_name(&tokens, first, |e| {
+            && !locates_by_another(tokens, first)
+            && !splits_a_name(tokens, first, |e| {
                 &tops[texts.iter().position(|t| t == e).expect("resolved")]
             })
             && names.windows(2).all(|w| w[0] != w[1])
@@ -262,14 +263,14 @@ pub fn prepare(
     let splits = readings
         .iter()
         .map(|r| {
-            splits_a_name(&tokens, r, |e| {
+            splits_a_name(tokens, r, |e| {
                 &tops[texts.iter().position(|t| t == e).expect("resolved")]
             })
         })
         .collect();
     let locators = readings
         .iter()
-        .map(|r| locates_by_another(&tokens, r))
+        .map(|r| locates_by_another(tokens, r))
         .collect();
     Ok(Prepared {
         resolver,
@@ -722,6 +723,38 @@ fn notable(index: &LandmarkIndex, name: &str) -> bool {
 /// expression does not spell the best one's name, those within `DESCRIPTION_TIE` that share
 /// its description (two bakeries for "the bakery"). When a description ties several and just
 /// one of them is notable, that one is meant ("the marina" of Monaco is Port Hercule).
+/// Kind words people say after a name ("the coffee room cafe", "dot club nightclub").
+const KIND_AFTER_NAME: [&str; 10] = [
+    "cafe",
+    "café",
+    "shop",
+    "store",
+    "restaurant",
+    "bar",
+    "hotel",
+    "place",
+    "pub",
+    "nightclub",
+];
+
+/// Whether `expression` spells one of the landmark's names (any name OSM gives it, with or
+/// without its article) as written, a kind word said after it aside.
+fn spells(index: &LandmarkIndex, expression: &str, name: &str) -> bool {
+    let Some(at) = index.map.landmarks.iter().position(|l| l.name == name) else {
+        return false;
+    };
+    let said = trim_expression(expression);
+    let mut forms = vec![Trigrams::of(&said)];
+    if let Some((head, last)) = said.rsplit_once(' ') {
+        if KIND_AFTER_NAME.contains(&last) {
+            forms.push(Trigrams::of(head));
+        }
+    }
+    index.name_trigrams[at]
+        .iter()
+        .any(|(_, g)| forms.iter().any(|f| f.cosine(g) >= NEAR_EXACT))
+}
+
 fn ties(
     index: &LandmarkIndex,
     expression: &str,
@@ -740,8 +773,7 @@ fn ties(
             .map(|i| &index.categories[i])
     };
     let best_categories = categories(&best.name);
-    let spelt =
-        Trigrams::of(&trim_expression(expression)).cosine(&Trigrams::of(&best.name)) >= NEAR_EXACT;
+    let spelt = spells(index, expression, &best.name);
     let tied = candidates
         .iter()
         .filter(|c| {
@@ -814,6 +846,7 @@ fn one_place_twice<'a>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::text::tokenize;
 
     /// A reading of `command` with these word spans (the formula does not matter here).
     fn reading(command: &str, spans: &[(usize, usize)]) -> (Vec<String>, Reading) {
@@ -966,5 +999,40 @@ mod tests {
         let tops = [vec![candidate("Porto.")], vec![candidate("Sé")]];
         let top_of = |e: &String| &tops[r.lifted.expressions.iter().position(|x| x == e).unwrap()];
         assert!(!splits_a_name(&tokens, &r, top_of));
+    }
+
+    #[test]
+    fn a_name_said_with_its_kind_after_it_ties_with_no_other_place_of_that_kind() {
+        let map = super::super::landmark_map::LandmarkMap::from_json(
+            r#"{"The Coffee Room": {"amenity": "cafe"}, "Costa Coffee": {"amenity": "cafe"}}"#,
+        )
+        .unwrap();
+        let index = LandmarkIndex::build(map, None, None).unwrap();
+        let candidates = [
+            Candidate {
+                name: "The Coffee Room".into(),
+                score: 1.0,
+            },
+            Candidate {
+                name: "Costa Coffee".into(),
+                score: 0.95,
+            },
+        ];
+        assert_eq!(
+            ties(&index, "coffee room cafe", &candidates, 0.005).len(),
+            1
+        );
+        // Said only by its kind, the two cafes tie.
+        let kind_only = [
+            Candidate {
+                name: "The Coffee Room".into(),
+                score: 0.6,
+            },
+            Candidate {
+                name: "Costa Coffee".into(),
+                score: 0.59,
+            },
+        ];
+        assert_eq!(ties(&index, "the cafe", &kind_only, 0.005).len(), 2);
     }
 }

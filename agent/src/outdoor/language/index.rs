@@ -5,6 +5,7 @@
 
 use super::describe::Categories;
 use super::embed::{normalise, EmbedError, SentenceEncoder, EMBEDDING_DIM};
+use super::gazetteer::Gazetteer;
 use super::landmark_map::LandmarkMap;
 use super::lexical::{TfIdf, Trigrams};
 use std::collections::{BTreeMap, BTreeSet};
@@ -41,10 +42,16 @@ pub struct LandmarkIndex {
     /// The initials of each landmark's name, where it has three or more telling words
     /// ("uel" for Urban Environmental Lab).
     pub acronyms: Vec<Option<String>>,
+    /// The initials of the name's first three or more telling words where the name has more
+    /// ("jcb" for John Carter Brown Library, "bccc" for Baltimore City Community College-Harbor
+    /// Campus): people drop the kind and the campus.
+    pub short_acronyms: Vec<Vec<String>>,
     /// The streets of the map's addresses: a referring expression that names one of them
     /// ("down waterman street") says where to fly, not where to go.
     pub streets: Vec<Street>,
     pub tfidf: TfIdf,
+    /// The map's names, for marking them in commands.
+    pub gazetteer: Gazetteer,
     vectors: Option<Vectors>,
 }
 
@@ -97,6 +104,11 @@ impl LandmarkIndex {
             })
             .collect();
         let acronyms = map.landmarks.iter().map(|l| acronym(&l.name)).collect();
+        let short_acronyms = map
+            .landmarks
+            .iter()
+            .map(|l| short_acronyms(&l.name))
+            .collect();
         let streets = streets_of(&map);
         let address_trigrams = map
             .landmarks
@@ -115,6 +127,7 @@ impl LandmarkIndex {
             .map(|c| c.combinations().last().cloned().unwrap_or_default())
             .collect();
         let tfidf = TfIdf::fit(&documents);
+        let gazetteer = Gazetteer::of_names(map.landmarks.iter().map(|l| l.name.as_str()));
         let vectors = match encoder {
             Some(encoder) => Some(embed_categories(&categories, encoder, cache_dir)?),
             None => None,
@@ -125,8 +138,10 @@ impl LandmarkIndex {
             name_trigrams,
             address_trigrams,
             acronyms,
+            short_acronyms,
             streets,
             tfidf,
+            gazetteer,
             vectors,
         })
     }
@@ -213,12 +228,25 @@ const ACRONYM_SKIPS: [&str; 12] = [
 
 /// The initials of a name of three or more telling words, lowercased.
 pub fn acronym(name: &str) -> Option<String> {
-    let initials: String = super::lexical::words(name)
+    let initials = initials(name);
+    (initials.chars().count() >= 3 && initials.chars().all(char::is_alphabetic)).then_some(initials)
+}
+
+fn initials(name: &str) -> String {
+    super::lexical::words(name)
         .iter()
         .filter(|w| !ACRONYM_SKIPS.contains(&w.as_str()))
         .filter_map(|w| w.chars().next())
-        .collect();
-    (initials.chars().count() >= 3 && initials.chars().all(char::is_alphabetic)).then_some(initials)
+        .collect()
+}
+
+/// The initials of each prefix of three or more telling words, shorter than the whole name's.
+pub fn short_acronyms(name: &str) -> Vec<String> {
+    let Some(whole) = acronym(name) else {
+        return Vec::new();
+    };
+    let n = whole.chars().count();
+    (3..n).map(|k| whole.chars().take(k).collect()).collect()
 }
 
 /// A street of the map, whole ("waterman street") and as people shorten it ("waterman").

@@ -10,12 +10,14 @@
 //! A pretrained encoder reads words the heads never saw in training ("pharmacy", "tealuxe")
 //! much as it reads seen ones, which a vocabulary trained from scratch cannot.
 
-use super::embed::{minilm_dir, EmbedError, SentenceEncoder, WordStates, EMBEDDING_DIM};
+use super::embed::{minilm_dir, EmbedError, SentenceEncoder, WordStates, Words, EMBEDDING_DIM};
+use super::gazetteer::NameMark;
 use super::model_io::{
     load_meta, load_weights, optimizer, save_model, seeded_init, Batches, LtlModelError,
 };
 use super::structure::{formula_of, Role};
 use super::tagger::LiftedTranslation;
+use crate::text::Break;
 use candle_core::{DType, Device, Module, Tensor, D};
 use candle_nn::{Linear, Optimizer, VarBuilder, VarMap};
 use serde::{Deserialize, Serialize};
@@ -24,8 +26,10 @@ use std::path::Path;
 const O: usize = 0;
 const B: usize = 1;
 const I: usize = 2;
-const TAG_INPUT: usize = 3 * EMBEDDING_DIM;
-const ROLE_EXTRA: usize = 6;
+/// A word's vector and its neighbours', the punctuation cut before and after it, and where
+/// it stands in a name of the map.
+const TAG_INPUT: usize = 3 * EMBEDDING_DIM + 6;
+const ROLE_EXTRA: usize = 14;
 /// Words read one by one on each side of an expression, articles skipped.
 const BEFORE_WORDS: usize = 3;
 const AFTER_WORDS: usize = 2;
@@ -42,6 +46,9 @@ pub struct MinilmMeta {
     pub hidden: usize,
     pub seed: u64,
     pub epochs: usize,
+    /// How many pairs of heads, each trained from its own seed, are averaged.
+    #[serde(default = "one_member")]
+    pub members: usize,
     /// What the heads were trained on, for the record.
     pub trained_on: String,
 }
@@ -69,19 +76,41 @@ impl Mlp {
     }
 }
 
-/// The two heads, without the encoder (what `train` makes and `save` writes).
-pub struct Heads {
-    pub meta: MinilmMeta,
+fn one_member() -> usize {
+    1
+}
+
+/// One span head and one role head.
+struct Member {
     tag: Mlp,
     role: Mlp,
+}
+
+/// The heads, without the encoder (what `train` makes and `save` writes): `meta.members`
+/// pairs whose probabilities are averaged. Heads trained from different seeds err on
+/// different commands; their mean errs less, and one retraining moves the figures less.
+pub struct Heads {
+    pub meta: MinilmMeta,
+    members: Vec<Member>,
     device: Device,
 }
 
 impl Heads {
     fn build(meta: MinilmMeta, vb: VarBuilder, device: Device) -> Result<Self, LtlModelError> {
+        if meta.members == 0 {
+            return Err(LtlModelError::Meta("minilm heads with no members".into()));
+        }
+        let members = (0..meta.members)
+            .map(|m| {
+                let vb = vb.pp(format!("m{m}"));
+                Ok(Member {
+                    tag: Mlp::new(TAG_INPUT, meta.hidden, 3, vb.pp("tag"))?,
+                    role: Mlp::new(ROLE_INPUT, meta.hidden, Role::ALL.len(), vb.pp("role"))?,
+                })
+            })
+            .collect::<Result<Vec<_>, LtlModelError>>()?;
         Ok(Self {
-            tag: Mlp::new(TAG_INPUT, meta.hidden, 3, vb.pp("tag"))?,
-            role: Mlp::new(ROLE_INPUT, meta.hidden, Role::ALL.len(), vb.pp("role"))?,
+            members,
             meta,
             device,
         })
@@ -94,15 +123,25 @@ impl Heads {
         Self::build(meta, vb, device)
     }
 
+    /// log of the members' mean probabilities.
     fn log_probs(
         &self,
-        head: &Mlp,
+        head: fn(&Member) -> &Mlp,
         rows: Vec<f32>,
         width: usize,
     ) -> Result<Vec<Vec<f32>>, LtlModelError> {
         let n = rows.len() / width;
         let x = Tensor::from_vec(rows, (n, width), &self.device)?;
-        Ok(candle_nn::ops::log_softmax(&head.forward(&x)?, D::Minus1)?.to_vec2()?)
+        let mut sum: Option<Tensor> = None;
+        for m in &self.members {
+            let p = candle_nn::ops::softmax(&head(m).forward(&x)?, D::Minus1)?;
+            sum = Some(match sum {
+                Some(s) => (s + p)?,
+                None => p,
+            });
+        }
+        let mean = (sum.expect("at least one member") / self.members.len() as f64)?;
+        Ok(mean.clamp(1e-30, 1.0)?.log()?.to_vec2()?)
     }
 
     /// log P(O), log P(B), log P(I) of every word.
@@ -113,7 +152,7 @@ impl Heads {
         let rows = (0..states.words)
             .flat_map(|i| tag_features(states, i))
             .collect();
-        self.log_probs(&self.tag, rows, TAG_INPUT)
+        self.log_probs(|m| &m.tag, rows, TAG_INPUT)
     }
 
     /// log P(role) of each span (`spans` are the distinct expressions, in order).
@@ -129,7 +168,7 @@ impl Heads {
         let rows = (0..spans.len())
             .flat_map(|k| role_features(tokens, states, spans, k))
             .collect();
-        self.log_probs(&self.role, rows, ROLE_INPUT)
+        self.log_probs(|m| &m.role, rows, ROLE_INPUT)
     }
 }
 
@@ -148,12 +187,28 @@ fn push_mean(out: &mut Vec<f32>, states: &WordStates, from: usize, to: usize) {
     out[start..].iter_mut().for_each(|o| *o /= n);
 }
 
-/// A word's vector beside its neighbours' (zeros past either end).
+/// Two flags for a cut: a comma (or dash, arrow, colon), a sentence's end.
+fn push_cut(out: &mut Vec<f32>, cut: Break) {
+    out.extend_from_slice(&[
+        f32::from(cut == Break::Comma),
+        f32::from(cut == Break::Stop),
+    ]);
+}
+
+/// A word's vector beside its neighbours' (zeros past either end), the punctuation before
+/// and after it, and the gazetteer's mark.
 fn tag_features(states: &WordStates, i: usize) -> Vec<f32> {
     let mut out = Vec::with_capacity(TAG_INPUT);
     push_mean(&mut out, states, i, i + 1);
     push_mean(&mut out, states, i.saturating_sub(1), i);
     push_mean(&mut out, states, i + 1, (i + 2).min(states.words));
+    push_cut(&mut out, states.cut(i));
+    push_cut(&mut out, states.cut(i + 1));
+    let mark = states.name_mark(i);
+    out.extend_from_slice(&[
+        f32::from(mark == NameMark::Begin),
+        f32::from(mark == NameMark::Inside),
+    ]);
     out
 }
 
@@ -164,7 +219,9 @@ const ARTICLES: [&str; 3] = ["the", "a", "an"];
 /// An expression's words, up to three words either side (as means, and the nearest ones one
 /// by one, articles skipped: "around", "go" for "go around the X"), the words between it and
 /// the expressions beside it (the connectives: "but before that", "on your way to"), the
-/// sentence, and where it sits.
+/// sentence, and where it sits: its place among the expressions, the punctuation right
+/// before and after it, whether a sentence ends between it and its neighbours, and whether
+/// it is in the command's first or last sentence ("hope club. wayland is off limits").
 fn role_features(
     tokens: &[String],
     states: &WordStates,
@@ -216,16 +273,38 @@ fn role_features(
         f32::from(spans.len() == 2),
         f32::from(spans.len() >= 3),
     ]);
+    push_cut(&mut out, states.cut(start));
+    push_cut(&mut out, states.cut(end));
+    let stop_in = |from: usize, to: usize| (from + 1..to).any(|i| states.cut(i) == Break::Stop);
+    out.extend_from_slice(&[
+        f32::from(k > 0 && stop_in(spans[k - 1].1.saturating_sub(1), start + 1)),
+        f32::from(k + 1 < spans.len() && stop_in(end - 1, after + 1)),
+        f32::from(!stop_in(0, start + 1)),
+        f32::from(!stop_in(end - 1, states.words)),
+    ]);
     out
 }
 
-/// The best B/I/O path (no I after O or at the start) as spans, and its log-probability.
-pub fn viterbi(log_probs: &[Vec<f32>]) -> (Vec<(usize, usize)>, f32) {
+/// Whether word `at` may continue the span of the word before it: no punctuation cut them
+/// apart. `breaks` may be empty (nothing known of the punctuation).
+fn joined(breaks: &[Break], at: usize) -> bool {
+    breaks.get(at).is_none_or(|b| *b == Break::None)
+}
+
+/// Whether no punctuation cuts the span `s..e`.
+fn uncut(breaks: &[Break], (s, e): (usize, usize)) -> bool {
+    (s + 1..e).all(|at| joined(breaks, at))
+}
+
+/// The best B/I/O path (no I after O, at the start, or after a punctuation cut) as spans,
+/// and its log-probability.
+pub fn viterbi(log_probs: &[Vec<f32>], breaks: &[Break]) -> (Vec<(usize, usize)>, f32) {
     let n = log_probs.len();
     if n == 0 {
         return (Vec::new(), 0.0);
     }
-    let allowed = |from: usize, to: usize| !(to == I && from == O);
+    let allowed =
+        |t: usize, from: usize, to: usize| !(to == I && (from == O || !joined(breaks, t)));
     let mut score = vec![[f32::NEG_INFINITY; 3]; n];
     let mut back = vec![[0usize; 3]; n];
     score[0][O] = log_probs[0][O];
@@ -234,7 +313,7 @@ pub fn viterbi(log_probs: &[Vec<f32>]) -> (Vec<(usize, usize)>, f32) {
         for to in 0..3 {
             for from in 0..3 {
                 let s = score[t - 1][from] + log_probs[t][to];
-                if allowed(from, to) && s > score[t][to] {
+                if allowed(t, from, to) && s > score[t][to] {
                     score[t][to] = s;
                     back[t][to] = from;
                 }
@@ -341,10 +420,11 @@ impl MinilmTranslator {
         Ok(Self { heads, encoder })
     }
 
-    pub fn analyse(&self, tokens: &[String]) -> Result<Analysis, LtlModelError> {
+    pub fn analyse(&self, words: &Words) -> Result<Analysis, LtlModelError> {
+        let tokens = &words.tokens;
         let states = self
             .encoder
-            .word_states(&[tokens.to_vec()])
+            .word_states(std::slice::from_ref(words))
             .map_err(encoder_error)?
             .remove(0);
         let tag_log_probs = self.heads.tag_log_probs(&states)?;
@@ -392,10 +472,13 @@ impl MinilmTranslator {
     }
 
     /// The best reading, then readings of its spans' variants (`span_variants`), best first.
-    pub fn readings(&self, tokens: &[String]) -> Result<Vec<Reading>, LtlModelError> {
-        let a = self.analyse(tokens)?;
-        let (best, _) = viterbi(&a.tag_log_probs);
-        let variants = span_variants(tokens, &best);
+    /// The punctuation (`words.breaks`) keeps every span inside one stretch of words
+    /// between cuts; where none is known, it constrains nothing.
+    pub fn readings(&self, words: &Words) -> Result<Vec<Reading>, LtlModelError> {
+        let (tokens, breaks) = (&words.tokens, &words.breaks);
+        let a = self.analyse(words)?;
+        let (best, _) = viterbi(&a.tag_log_probs, breaks);
+        let variants = span_variants(tokens, breaks, &best);
         let mut out = Vec::new();
         for v in variants {
             match self.read(&a, &v) {
@@ -410,8 +493,8 @@ impl MinilmTranslator {
     }
 
     pub fn translate(&self, tokens: &[String]) -> Result<LiftedTranslation, LtlModelError> {
-        let a = self.analyse(tokens)?;
-        let (best, _) = viterbi(&a.tag_log_probs);
+        let a = self.analyse(&Words::bare(tokens))?;
+        let (best, _) = viterbi(&a.tag_log_probs, &[]);
         Ok(self.read(&a, &best)?.lifted)
     }
 
@@ -423,8 +506,13 @@ impl MinilmTranslator {
 
 /// The best spans, then their variants: each span trimmed by a word, widened by one to
 /// `WIDEST_RIGHT` words after it and one to `WIDEST_LEFT` before it (never over another
-/// span), two neighbours joined over the word between them, and any of them left out.
-pub fn span_variants(tokens: &[String], best: &[(usize, usize)]) -> Vec<Vec<(usize, usize)>> {
+/// span), two neighbours joined over the word between them, and any of them left out; none
+/// reaches over a punctuation cut (`breaks`).
+pub fn span_variants(
+    tokens: &[String],
+    breaks: &[Break],
+    best: &[(usize, usize)],
+) -> Vec<Vec<(usize, usize)>> {
     let mut variants = vec![best.to_vec()];
     let n = tokens.len();
     for k in 0..best.len() {
@@ -482,6 +570,7 @@ pub fn span_variants(tokens: &[String], best: &[(usize, usize)]) -> Vec<Vec<(usi
             variants.push(v);
         }
     }
+    variants.retain(|v| v.iter().all(|&span| uncut(breaks, span)));
     variants
 }
 
@@ -493,6 +582,10 @@ fn encoder_error(e: EmbedError) -> LtlModelError {
 #[derive(Debug, Clone)]
 pub struct TrainingExample {
     pub tokens: Vec<String>,
+    /// The punctuation cuts (`text::tokenize_with_breaks`); empty where none are known.
+    pub breaks: Vec<Break>,
+    /// The gazetteer's marks over the example's own map; empty where none are known.
+    pub names: Vec<NameMark>,
     pub spans: Vec<(usize, usize, Role)>,
 }
 
@@ -531,6 +624,8 @@ pub struct MinilmTraining {
     pub batch: usize,
     pub learning_rate: f64,
     pub seed: u64,
+    /// Pairs of heads trained, each from its own seed, and averaged.
+    pub members: usize,
 }
 
 impl Default for MinilmTraining {
@@ -541,6 +636,7 @@ impl Default for MinilmTraining {
             batch: 128,
             learning_rate: 1e-3,
             seed: 17,
+            members: 3,
         }
     }
 }
@@ -561,11 +657,11 @@ pub fn train(
         hidden: settings.hidden,
         seed: settings.seed,
         epochs: settings.epochs,
+        members: settings.members,
         trained_on,
     };
     let heads = Heads::build(meta, vb, device.clone())?;
     seeded_init(&varmap, settings.seed)?;
-    let mut opt = optimizer(&varmap, settings.learning_rate)?;
     let words: Vec<(usize, usize, usize)> = examples
         .iter()
         .enumerate()
@@ -586,35 +682,41 @@ pub fn train(
         .collect();
     let distinct: Vec<Vec<(usize, usize)>> = examples.iter().map(|e| e.distinct().0).collect();
     let steps = settings.epochs * words.len().div_ceil(settings.batch);
-    let mut word_batches = Batches::new(words.len(), settings.seed);
-    let mut span_batches = Batches::new(spans.len(), settings.seed ^ 1);
     let span_batch = (settings.batch * spans.len() / words.len().max(1)).max(8);
-    for step in 0..steps {
-        let picked = word_batches.next(settings.batch);
-        let rows: Vec<f32> = picked
-            .iter()
-            .flat_map(|&j| tag_features(&states[words[j].0], words[j].1))
-            .collect();
-        let targets: Vec<u32> = picked.iter().map(|&j| words[j].2 as u32).collect();
-        let x = Tensor::from_vec(rows, (picked.len(), TAG_INPUT), &device)?;
-        let y = Tensor::from_vec(targets, picked.len(), &device)?;
-        let tag_loss = candle_nn::loss::cross_entropy(&heads.tag.forward(&x)?, &y)?;
-        let picked = span_batches.next(span_batch);
-        let rows: Vec<f32> = picked
-            .iter()
-            .flat_map(|&j| {
-                let i = spans[j].0;
-                role_features(&examples[i].tokens, &states[i], &distinct[i], spans[j].1)
-            })
-            .collect();
-        let targets: Vec<u32> = picked.iter().map(|&j| spans[j].2.index() as u32).collect();
-        let x = Tensor::from_vec(rows, (picked.len(), ROLE_INPUT), &device)?;
-        let y = Tensor::from_vec(targets, picked.len(), &device)?;
-        let role_loss = candle_nn::loss::cross_entropy(&heads.role.forward(&x)?, &y)?;
-        let loss = (tag_loss + role_loss)?;
-        opt.backward_step(&loss)?;
-        if step % 500 == 0 || step + 1 == steps {
-            report(step, loss.to_scalar::<f32>()?);
+    // Each member in turn, on batches of its own order; the optimiser only moves the
+    // variables the member's loss reaches.
+    for (m, member) in heads.members.iter().enumerate() {
+        let seed = settings.seed.wrapping_add(1000 * m as u64);
+        let mut opt = optimizer(&varmap, settings.learning_rate)?;
+        let mut word_batches = Batches::new(words.len(), seed);
+        let mut span_batches = Batches::new(spans.len(), seed ^ 1);
+        for step in 0..steps {
+            let picked = word_batches.next(settings.batch);
+            let rows: Vec<f32> = picked
+                .iter()
+                .flat_map(|&j| tag_features(&states[words[j].0], words[j].1))
+                .collect();
+            let targets: Vec<u32> = picked.iter().map(|&j| words[j].2 as u32).collect();
+            let x = Tensor::from_vec(rows, (picked.len(), TAG_INPUT), &device)?;
+            let y = Tensor::from_vec(targets, picked.len(), &device)?;
+            let tag_loss = candle_nn::loss::cross_entropy(&member.tag.forward(&x)?, &y)?;
+            let picked = span_batches.next(span_batch);
+            let rows: Vec<f32> = picked
+                .iter()
+                .flat_map(|&j| {
+                    let i = spans[j].0;
+                    role_features(&examples[i].tokens, &states[i], &distinct[i], spans[j].1)
+                })
+                .collect();
+            let targets: Vec<u32> = picked.iter().map(|&j| spans[j].2.index() as u32).collect();
+            let x = Tensor::from_vec(rows, (picked.len(), ROLE_INPUT), &device)?;
+            let y = Tensor::from_vec(targets, picked.len(), &device)?;
+            let role_loss = candle_nn::loss::cross_entropy(&member.role.forward(&x)?, &y)?;
+            let loss = (tag_loss + role_loss)?;
+            opt.backward_step(&loss)?;
+            if step % 500 == 0 || step + 1 == steps {
+                report(m * steps + step, loss.to_scalar::<f32>()?);
+            }
         }
     }
     Ok((heads, varmap))
@@ -638,13 +740,29 @@ mod tests {
     #[test]
     fn viterbi_never_starts_a_span_with_i() {
         // "go tai pan bakery": the tagger likes I for "pan" after an O-ish "tai".
-        let (spans, _) = viterbi(&lp(&[
-            [0.9, 0.05, 0.05],
-            [0.5, 0.1, 0.4],
-            [0.2, 0.1, 0.7],
-            [0.2, 0.1, 0.7],
-        ]));
+        let (spans, _) = viterbi(
+            &lp(&[
+                [0.9, 0.05, 0.05],
+                [0.5, 0.1, 0.4],
+                [0.2, 0.1, 0.7],
+                [0.2, 0.1, 0.7],
+            ]),
+            &[],
+        );
         assert_eq!(spans, vec![(1, 4)]);
+    }
+
+    #[test]
+    fn no_span_reaches_over_punctuation() {
+        // "ruth's chris -> aquarium": the head runs the names together.
+        let (tokens, breaks) = crate::text::tokenize_with_breaks("ruth's chris -> aquarium");
+        let probs = lp(&[[0.1, 0.8, 0.1], [0.1, 0.1, 0.8], [0.1, 0.2, 0.7]]);
+        assert_eq!(viterbi(&probs, &[]).0, vec![(0, 3)]);
+        let (best, _) = viterbi(&probs, &breaks);
+        assert_eq!(best, vec![(0, 2), (2, 3)]);
+        let variants = span_variants(&tokens, &breaks, &best);
+        assert!(variants.iter().flatten().all(|&span| uncut(&breaks, span)));
+        assert!(!variants.contains(&vec![(0, 3)]));
     }
 
     #[test]
@@ -652,7 +770,7 @@ mod tests {
         let tokens = crate::text::tokenize("go to rua da bataria da vitória and avoid the arcos");
         assert_eq!(tokens[10], "arcos");
         let best = [(2, 3), (10, 11)];
-        let variants = span_variants(&tokens, &best);
+        let variants = span_variants(&tokens, &[], &best);
         // The whole name, four words past the cut, and no further.
         assert!(variants.contains(&vec![(2, 7), (10, 11)]));
         assert!(variants.iter().all(|v| v[0] != (2, 8)));

@@ -4,7 +4,7 @@
 //! grounder under a small grid of its constants, to calibrate them and report refusals.
 
 use super::dataset::{build_minilm, DatasetError, MinilmDataset, MinilmDatasetConfig};
-use super::embed::{EmbedError, SentenceEncoder, WordStates};
+use super::embed::{EmbedError, SentenceEncoder, WordStates, Words};
 use super::generate::GeneratedCommand;
 use super::ground::{prepare, JointSettings, OutdoorGroundingError};
 use super::index::{IndexError, LandmarkIndex};
@@ -34,14 +34,14 @@ pub enum MinilmTrainError {
 /// Word states of many sentences, in order, batched by length; `progress` hears the count done.
 pub fn word_states_of(
     encoder: &SentenceEncoder,
-    sentences: &[Vec<String>],
+    sentences: &[Words],
     mut progress: impl FnMut(usize),
 ) -> Result<Vec<WordStates>, EmbedError> {
     let mut order: Vec<usize> = (0..sentences.len()).collect();
-    order.sort_by_key(|&i| sentences[i].len());
+    order.sort_by_key(|&i| sentences[i].tokens.len());
     let mut out: Vec<Option<WordStates>> = vec![None; sentences.len()];
     for (done, chunk) in order.chunks(32).enumerate() {
-        let batch: Vec<Vec<String>> = chunk.iter().map(|&i| sentences[i].clone()).collect();
+        let batch: Vec<Words> = chunk.iter().map(|&i| sentences[i].clone()).collect();
         for (&i, s) in chunk.iter().zip(encoder.word_states(&batch)?) {
             out[i] = Some(s);
         }
@@ -66,7 +66,15 @@ pub fn train_heads(
         data.train.len(),
         data.validation.len()
     ));
-    let sentences: Vec<Vec<String>> = data.train.iter().map(|e| e.tokens.clone()).collect();
+    let sentences: Vec<Words> = data
+        .train
+        .iter()
+        .map(|e| Words {
+            tokens: e.tokens.clone(),
+            breaks: e.breaks.clone(),
+            names: e.names.clone(),
+        })
+        .collect();
     let started = std::time::Instant::now();
     let states = word_states_of(encoder, &sentences, |n| {
         if n % 2048 == 0 {

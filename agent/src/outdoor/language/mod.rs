@@ -9,7 +9,8 @@
 //!   (name / address / description categories), `lexical` (trigrams, tf-idf), `embed`
 //!   (all-MiniLM-L6-v2 in candle), `index` (per-map vectors, cached on disk; acronyms and
 //!   streets), `everyday` (everyday words for OSM kinds: "sweet shop" = `shop=confectionery`),
-//!   `resolve` (the resolvers), `tune` (choosing their constants on the augmentation maps);
+//!   `resolve` (the resolvers), `tune` (choosing their constants on the augmentation maps),
+//!   `gazetteer` (which words of a command spell a name of the map, a hint to the span head);
 //! - language side: `corpus` (training corpora as lifted sentences), `augment` and `dataset`
 //!   (landmark substitution, splits), `generate`, `noise` and `synthetic` (the training generator; invented landmarks),
 //!   `minilm` and `structure` (the default translator: frozen MiniLM word vectors under a span
@@ -26,6 +27,7 @@ pub mod embed;
 pub mod encoder;
 pub mod eval;
 pub mod everyday;
+pub mod gazetteer;
 pub mod generate;
 pub mod ground;
 pub mod index;

@@ -152,6 +152,21 @@ fn initial(text: &str) -> Option<char> {
 /// Reserve" for "bar".
 const ACRONYM_SCORE: f32 = 0.85;
 
+/// What a one-word expression equal to the initials of a name's first words scores ("jcb"):
+/// less than the whole name's initials, since short initials collide more often.
+const SHORT_ACRONYM_SCORE: f32 = 0.75;
+
+/// How much of an address's spelling an expression must share for its house number to lift
+/// the landmark (the street said, more or less: "97 waterman" of "97 Waterman Street").
+const ADDRESS_SAID: f32 = 0.4;
+
+/// The numbers said in a text ("355 brook" -> [355]).
+fn numbers_in(text: &str) -> Vec<u32> {
+    text.split(|c: char| !c.is_ascii_digit())
+        .filter_map(|d| d.parse().ok())
+        .collect()
+}
+
 /// Trigram cosine of the expression against each landmark's names and address, the best one.
 fn lexical_scores(index: &LandmarkIndex, expression: &str) -> Vec<f32> {
     let q = Trigrams::of(expression);
@@ -159,10 +174,7 @@ fn lexical_scores(index: &LandmarkIndex, expression: &str) -> Vec<f32> {
     let one_word = Some(super::lexical::words(expression))
         .filter(|w| w.len() == 1)
         .map(|w| w.concat());
-    let numbers: Vec<u32> = expression
-        .split(|c: char| !c.is_ascii_digit())
-        .filter_map(|d| d.parse().ok())
-        .collect();
+    let numbers = numbers_in(expression);
     index
         .name_trigrams
         .iter()
@@ -172,10 +184,20 @@ fn lexical_scores(index: &LandmarkIndex, expression: &str) -> Vec<f32> {
                 .iter()
                 .map(|(text, g)| {
                     let score = q.cosine(g);
-                    if initial(text) == first {
+                    let score = if initial(text) == first {
                         score
                     } else {
                         score * OTHER_INITIAL
+                    };
+                    // "355 brook" is not "333 Brook": a name's number is part of the name.
+                    let named = numbers_in(text);
+                    if !numbers.is_empty()
+                        && !named.is_empty()
+                        && !named.iter().any(|n| numbers.contains(n))
+                    {
+                        score * OTHER_NUMBER
+                    } else {
+                        score
                     }
                 })
                 .fold(0.0, f32::max);
@@ -190,9 +212,10 @@ fn lexical_scores(index: &LandmarkIndex, expression: &str) -> Vec<f32> {
             });
             name.max(ADDRESS_SHARE * address)
         })
-        .zip(&index.acronyms)
-        .map(|(score, acronym)| match (acronym, &one_word) {
+        .zip(index.acronyms.iter().zip(&index.short_acronyms))
+        .map(|(score, (acronym, short))| match (acronym, &one_word) {
             (Some(a), Some(w)) if a == w => score.max(ACRONYM_SCORE),
+            (_, Some(w)) if short.contains(w) => score.max(SHORT_ACRONYM_SCORE),
             _ => score,
         })
         .collect()
@@ -225,6 +248,22 @@ fn final_scores(
         ResolverKind::Lexical => c.lexical,
         ResolverKind::Hybrid => {
             let mut scores = mix(&c, HYBRID_EMBEDDING_WEIGHT);
+            // "the building at 97 waterman": MiniLM barely tells house numbers apart, so the
+            // landmark whose address holds the number said, on the street said, is lifted
+            // as a kind asked for is.
+            let numbers = numbers_in(expression);
+            if !numbers.is_empty() {
+                let said = Trigrams::of(expression);
+                for (score, address) in scores.iter_mut().zip(&index.address_trigrams) {
+                    let numbered = address.as_ref().is_some_and(|(grams, house)| {
+                        house.is_some_and(|h| numbers.iter().any(|&n| h.contains(n)))
+                            && said.cosine(grams) >= ADDRESS_SAID
+                    });
+                    if numbered {
+                        *score = everyday::lifted(*score);
+                    }
+                }
+            }
             let kinds = everyday::kinds_asked(expression);
             if !kinds.is_empty() {
                 for (score, landmark) in scores.iter_mut().zip(&index.map.landmarks) {
@@ -421,6 +460,63 @@ mod tests {
             let top = resolve(ResolverKind::Lexical, &index, None, said).unwrap();
             assert_eq!(top[0].name, want, "{said}");
             assert!(top[0].score > top[1].score + 0.1, "{said}: {top:?}");
+        }
+    }
+
+    #[test]
+    fn a_number_in_a_name_must_be_the_number_said() {
+        let index = index(
+            r#"{"333 Brook": {"addr:housenumber": "333", "addr:street": "Brook Street"},
+                "Prince Lab": {"addr:housenumber": "355-359", "addr:street": "Brook Street"},
+                "86 Waterman": {"building": "yes"},
+                "Arnold Laboratory": {"addr:housenumber": "97", "addr:street": "Waterman Street"}}"#,
+        );
+        for (said, want) in [
+            ("355 brook", "Prince Lab"),
+            ("333 brook", "333 Brook"),
+            ("97 waterman", "Arnold Laboratory"),
+        ] {
+            let top = resolve(ResolverKind::Lexical, &index, None, said).unwrap();
+            assert_eq!(top[0].name, want, "{said}: {top:?}");
+        }
+    }
+
+    #[test]
+    fn the_house_number_said_lifts_the_landmark_at_it() {
+        let index = index(
+            r#"{"Arnold Laboratory": {"addr:housenumber": "97", "addr:street": "Waterman Street"},
+                "Wilson Hall": {"addr:housenumber": "75-91", "addr:street": "Waterman Street", "building": "university"}}"#,
+        );
+        // Embedding scores that prefer the wrong building, as MiniLM's do.
+        let c = Components {
+            embedding: Some(vec![0.40, 0.60]),
+            lexical: components(
+                ResolverKind::Lexical,
+                &index,
+                None,
+                "building at 97 waterman",
+            )
+            .unwrap()
+            .lexical,
+        };
+        let scores = final_scores(ResolverKind::Hybrid, &index, "building at 97 waterman", c);
+        assert!(scores[0] > scores[1], "{scores:?}");
+    }
+
+    #[test]
+    fn the_initials_of_a_names_first_words_name_it() {
+        let index = index(
+            r#"{"John Carter Brown Library": {"amenity": "library"},
+                "John Hay Library": {"amenity": "library"},
+                "Baltimore City Community College-Harbor Campus": {"amenity": "college"}}"#,
+        );
+        for (said, want) in [
+            ("the jcb", "John Carter Brown Library"),
+            ("bccc", "Baltimore City Community College-Harbor Campus"),
+        ] {
+            let top = resolve(ResolverKind::Lexical, &index, None, said).unwrap();
+            assert_eq!(top[0].name, want, "{said}: {top:?}");
+            assert!(top[0].score >= 0.7, "{said}: {top:?}");
         }
     }
 

@@ -1,6 +1,7 @@
 //! The selectable translation models behind one call.
 
 use super::copynet::CopyNet;
+use super::embed::Words;
 use super::minilm::{MinilmTranslator, Reading};
 use super::model_io::LtlModelError;
 use super::tagger::{LiftedTranslation, Tagger};
@@ -85,12 +86,13 @@ impl Translator {
     }
 
     /// Candidate readings, likeliest first: several for `minilm`, the one translation for
-    /// the others (they have no cheap way to propose alternatives).
-    pub fn readings(&self, tokens: &[String]) -> Result<Vec<Reading>, LtlModelError> {
+    /// the others (they have no cheap way to propose alternatives). Only `minilm` reads the
+    /// punctuation and the gazetteer's marks.
+    pub fn readings(&self, words: &Words) -> Result<Vec<Reading>, LtlModelError> {
         match self {
-            Translator::Minilm(m) => m.readings(tokens),
+            Translator::Minilm(m) => m.readings(words),
             other => Ok(vec![Reading {
-                lifted: other.translate(tokens)?,
+                lifted: other.translate(&words.tokens)?,
                 spans: Vec::new(),
                 log_prob: 0.0,
             }]),
