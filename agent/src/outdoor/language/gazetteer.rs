@@ -25,7 +25,10 @@ const NEVER_ALONE: [&str; 24] = [
     "here", "home", "it", "me", "you", "up", "down", "on", "in", "of", "by",
 ];
 
-/// Kind words a name may be said without ("tai pan" for Tai Pan Bakery).
+/// Kind words a name may be said without ("tai pan" for Tai Pan Bakery). Not the generator's
+/// `GENERIC_LAST`, which says how its commands shorten a name: this list also holds the
+/// buildings' kinds of campus maps ("metcalf" for Metcalf Laboratory), and the shipped heads
+/// were trained on the marks it makes, so the two change only with a retraining.
 const KIND_WORDS: [&str; 20] = [
     "bakery",
     "cafe",
