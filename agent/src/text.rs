@@ -88,6 +88,35 @@ pub fn tokenize_with_breaks(text: &str) -> (Vec<String>, Vec<Break>) {
     (tokens, breaks)
 }
 
+/// Shorthand people type for a connective, and the words it stands for: "pier 5 w/o going
+/// over ruth's chris" would otherwise read "w", "o".
+const SHORTHANDS: [(&str, &str); 4] = [
+    ("w/o", "without"),
+    ("w/out", "without"),
+    ("b4", "before"),
+    ("thru", "through"),
+];
+
+/// `text` with typed shorthand (`SHORTHANDS`, whole words, any case) spelt out.
+pub fn spell_out_shorthand(text: &str) -> String {
+    let mut out = String::with_capacity(text.len() + 8);
+    for (i, word) in text.split(' ').enumerate() {
+        if i > 0 {
+            out.push(' ');
+        }
+        let lower = word.to_lowercase();
+        let core = lower.trim_end_matches([',', '.', '!', '?', ';', ':']);
+        match SHORTHANDS.iter().find(|(short, _)| *short == core) {
+            Some((_, long)) => {
+                out.push_str(long);
+                out.push_str(&lower[core.len()..]);
+            }
+            None => out.push_str(word),
+        }
+    }
+    out
+}
+
 /// One letter, as in "b.b. king's" or "j. smith".
 fn is_initial(word: &str) -> bool {
     let mut chars = word.chars();
@@ -202,6 +231,15 @@ mod tests {
         );
         assert_eq!(tokenize("don't"), ["dont"]);
         assert!(tokenize("  ,,, ").is_empty());
+    }
+
+    #[test]
+    fn shorthand_is_spelt_out_as_whole_words_only() {
+        assert_eq!(
+            spell_out_shorthand("pier 5 W/O going over ruth's chris, b4 noon."),
+            "pier 5 without going over ruth's chris, before noon."
+        );
+        assert_eq!(spell_out_shorthand("the b4x thrush"), "the b4x thrush");
     }
 
     #[test]

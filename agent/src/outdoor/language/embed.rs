@@ -200,9 +200,11 @@ pub struct Words {
 }
 
 impl Words {
-    /// The words of a command, with its punctuation, and its names marked by `gazetteer`.
+    /// The words of a command (typed shorthand spelt out: "w/o" is "without"), with its
+    /// punctuation, and its names marked by `gazetteer`.
     pub fn of(text: &str, gazetteer: Option<&Gazetteer>) -> Self {
-        let (tokens, breaks) = crate::text::tokenize_with_breaks(text);
+        let text = crate::text::spell_out_shorthand(text);
+        let (tokens, breaks) = crate::text::tokenize_with_breaks(&text);
         let names = gazetteer.map_or_else(Vec::new, |g| g.marks(&tokens, &breaks));
         Self {
             tokens,

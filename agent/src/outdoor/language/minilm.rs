@@ -33,7 +33,7 @@ const ROLE_EXTRA: usize = 14;
 /// Words read one by one on each side of an expression, articles skipped.
 const BEFORE_WORDS: usize = 3;
 const AFTER_WORDS: usize = 2;
-const ROLE_INPUT: usize = (6 + BEFORE_WORDS + AFTER_WORDS) * EMBEDDING_DIM + ROLE_EXTRA;
+const ROLE_INPUT: usize = (8 + BEFORE_WORDS + AFTER_WORDS) * EMBEDDING_DIM + ROLE_EXTRA;
 /// The most distinct expressions a command may hold (4^n role assignments are tried).
 pub const MAX_EXPRESSIONS: usize = 5;
 /// How many words a span's variants may widen it by, after it and before it.
@@ -219,9 +219,10 @@ const ARTICLES: [&str; 3] = ["the", "a", "an"];
 /// An expression's words, up to three words either side (as means, and the nearest ones one
 /// by one, articles skipped: "around", "go" for "go around the X"), the words between it and
 /// the expressions beside it (the connectives: "but before that", "on your way to"), the
-/// sentence, and where it sits: its place among the expressions, the punctuation right
-/// before and after it, whether a sentence ends between it and its neighbours, and whether
-/// it is in the command's first or last sentence ("hope club. wayland is off limits").
+/// rest of its sentence either side, the command, and where it sits: its place among the
+/// expressions, the punctuation right before and after it, whether a sentence ends between
+/// it and its neighbours, and whether it is in the command's first or last sentence ("hope
+/// club. wayland is off limits").
 fn role_features(
     tokens: &[String],
     states: &WordStates,
@@ -243,6 +244,18 @@ fn role_features(
     push_mean(&mut out, states, end, (end + 3).min(states.words));
     push_mean(&mut out, states, before, start);
     push_mean(&mut out, states, end, after);
+    // The rest of the expression's sentence either side: "buddha bar. nikki beach has a
+    // private party tonight so stay well away from it" says what nikki beach is for words
+    // after it, past the nearest ones.
+    let sentence_start = (1..=start)
+        .rev()
+        .find(|&i| states.cut(i) == Break::Stop)
+        .unwrap_or(0);
+    let sentence_end = (end..states.words)
+        .find(|&i| states.cut(i) == Break::Stop)
+        .unwrap_or(states.words);
+    push_mean(&mut out, states, sentence_start, start);
+    push_mean(&mut out, states, end, sentence_end);
     let nearest_before: Vec<usize> = (0..start)
         .rev()
         .filter(telling)
@@ -477,7 +490,12 @@ impl MinilmTranslator {
     pub fn readings(&self, words: &Words) -> Result<Vec<Reading>, LtlModelError> {
         let (tokens, breaks) = (&words.tokens, &words.breaks);
         let a = self.analyse(words)?;
-        let (best, _) = viterbi(&a.tag_log_probs, breaks);
+        let (mut best, _) = viterbi(&a.tag_log_probs, breaks);
+        if best.is_empty() {
+            // The head found no place, yet the command spells one of the map's names ("go
+            // to the power plant"): read those names rather than say it names none.
+            best = name_spans(&words.names);
+        }
         let variants = span_variants(tokens, breaks, &best);
         let mut out = Vec::new();
         for v in variants {
@@ -502,6 +520,23 @@ impl MinilmTranslator {
     pub fn encoder(&self) -> &SentenceEncoder {
         &self.encoder
     }
+}
+
+/// The spans the gazetteer marked, in order.
+fn name_spans(marks: &[NameMark]) -> Vec<(usize, usize)> {
+    let mut spans: Vec<(usize, usize)> = Vec::new();
+    for (i, m) in marks.iter().enumerate() {
+        match m {
+            NameMark::Begin => spans.push((i, i + 1)),
+            NameMark::Inside => {
+                if let Some(last) = spans.last_mut() {
+                    last.1 = i + 1;
+                }
+            }
+            NameMark::Outside => {}
+        }
+    }
+    spans
 }
 
 /// The best spans, then their variants: each span trimmed by a word, widened by one to
@@ -750,6 +785,13 @@ mod tests {
             &[],
         );
         assert_eq!(spans, vec![(1, 4)]);
+    }
+
+    #[test]
+    fn the_gazetteers_names_are_read_as_spans() {
+        use NameMark::{Begin as B, Inside as I, Outside as O};
+        assert_eq!(name_spans(&[O, O, B, I, I, O, B]), vec![(2, 5), (6, 7)]);
+        assert!(name_spans(&[O, O]).is_empty());
     }
 
     #[test]

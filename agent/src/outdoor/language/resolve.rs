@@ -171,6 +171,7 @@ fn numbers_in(text: &str) -> Vec<u32> {
 fn lexical_scores(index: &LandmarkIndex, expression: &str) -> Vec<f32> {
     let q = Trigrams::of(expression);
     let first = initial(expression);
+    let said = super::lexical::words(&trim_expression(expression));
     let one_word = Some(super::lexical::words(expression))
         .filter(|w| w.len() == 1)
         .map(|w| w.concat());
@@ -213,10 +214,23 @@ fn lexical_scores(index: &LandmarkIndex, expression: &str) -> Vec<f32> {
             name.max(ADDRESS_SHARE * address)
         })
         .zip(index.acronyms.iter().zip(&index.short_acronyms))
-        .map(|(score, (acronym, short))| match (acronym, &one_word) {
-            (Some(a), Some(w)) if a == w => score.max(ACRONYM_SCORE),
-            (_, Some(w)) if short.contains(w) => score.max(SHORT_ACRONYM_SCORE),
-            _ => score,
+        .zip(&index.map.landmarks)
+        .map(|((score, (acronym, short)), landmark)| {
+            let initials = |w: &String| acronym.as_ref() == Some(w) || short.contains(w);
+            match (acronym, &one_word) {
+                (Some(a), Some(w)) if a == w => score.max(ACRONYM_SCORE),
+                (_, Some(w)) if short.contains(w) => score.max(SHORT_ACRONYM_SCORE),
+                // "the jcb library": the initials, then words of the name itself.
+                _ if said.len() >= 2
+                    && initials(&said[0])
+                    && said[1..]
+                        .iter()
+                        .all(|w| super::lexical::words(&landmark.name).contains(w)) =>
+                {
+                    score.max(SHORT_ACRONYM_SCORE)
+                }
+                _ => score,
+            }
         })
         .collect()
 }
@@ -512,6 +526,7 @@ mod tests {
         );
         for (said, want) in [
             ("the jcb", "John Carter Brown Library"),
+            ("the jcb library", "John Carter Brown Library"),
             ("bccc", "Baltimore City Community College-Harbor Campus"),
         ] {
             let top = resolve(ResolverKind::Lexical, &index, None, said).unwrap();
