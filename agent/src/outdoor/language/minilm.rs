@@ -524,19 +524,15 @@ impl MinilmTranslator {
 
 /// The spans the gazetteer marked, in order.
 fn name_spans(marks: &[NameMark]) -> Vec<(usize, usize)> {
-    let mut spans: Vec<(usize, usize)> = Vec::new();
-    for (i, m) in marks.iter().enumerate() {
-        match m {
-            NameMark::Begin => spans.push((i, i + 1)),
-            NameMark::Inside => {
-                if let Some(last) = spans.last_mut() {
-                    last.1 = i + 1;
-                }
-            }
-            NameMark::Outside => {}
-        }
-    }
-    spans
+    let tags: Vec<usize> = marks
+        .iter()
+        .map(|m| match m {
+            NameMark::Begin => B,
+            NameMark::Inside => I,
+            NameMark::Outside => O,
+        })
+        .collect();
+    spans_of(&tags)
 }
 
 /// The best spans, then their variants: each span trimmed by a word, widened by one to
