@@ -239,6 +239,26 @@ fn box_has_the_keyboard(display: &Display, path: &Path) -> image::RgbaImage {
 
 /// Starts the app, waits until it has drawn, gives its window the X focus, and waits for the
 /// first state line (the cell positions come before it); returns the app and its window id.
+/// Types "go to the cafe de paris" over Monaco: it must be grounded to the café and flown
+/// to success.
+fn flies_the_cafe_de_paris(display: &Display, app: &mut App) {
+    display.xdotool(&["type", "--delay", "30", "go to the cafe de paris"]);
+    display.xdotool(&["key", "Return"]);
+    let grounded = app.wait_for("grounded:", Duration::from_secs(30));
+    assert!(
+        grounded.to_lowercase().contains("café_de_paris"),
+        "{grounded}"
+    );
+    assert_eq!(
+        app.wait_for("flight:", Duration::from_secs(180)),
+        "flight: go to the cafe de paris"
+    );
+    assert_eq!(
+        app.wait_for("result:", Duration::from_secs(5)),
+        "result: success"
+    );
+}
+
 fn launch(display: &Display, args: &[&str]) -> (App, String) {
     let mut app = App::start_with(display, args);
     app.wait_for("ready", Duration::from_secs(120));
@@ -487,21 +507,7 @@ fn the_desktop_app_flies_over_a_city_a_typed_command_and_clicked_pins() {
     );
 
     // Language: a landmark by name, grounded over the region and flown.
-    display.xdotool(&["type", "--delay", "30", "go to the cafe de paris"]);
-    display.xdotool(&["key", "Return"]);
-    let grounded = app.wait_for("grounded:", Duration::from_secs(30));
-    assert!(
-        grounded.to_lowercase().contains("café_de_paris"),
-        "{grounded}"
-    );
-    assert_eq!(
-        app.wait_for("flight:", Duration::from_secs(180)),
-        "flight: go to the cafe de paris"
-    );
-    assert_eq!(
-        app.wait_for("result:", Duration::from_secs(5)),
-        "result: success"
-    );
+    flies_the_cafe_de_paris(&display, &mut app);
 
     // Pins: one inside a building is refused; one on open ground is placed and M flies it.
     display.xdotool(&["key", "Escape"]);
@@ -576,19 +582,5 @@ fn the_desktop_app_flies_a_city_command_on_a_mavlink_autopilot_judged_by_its_tel
     let (mut app, _window) = launch(&display, &[&city[..], &["--vehicle", &vehicle]].concat());
     let shot = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("app-city-mavlink.png");
     box_has_the_keyboard(&display, &shot);
-    display.xdotool(&["type", "--delay", "30", "go to the cafe de paris"]);
-    display.xdotool(&["key", "Return"]);
-    let grounded = app.wait_for("grounded:", Duration::from_secs(30));
-    assert!(
-        grounded.to_lowercase().contains("café_de_paris"),
-        "{grounded}"
-    );
-    assert_eq!(
-        app.wait_for("flight:", Duration::from_secs(180)),
-        "flight: go to the cafe de paris"
-    );
-    assert_eq!(
-        app.wait_for("result:", Duration::from_secs(5)),
-        "result: success"
-    );
+    flies_the_cafe_de_paris(&display, &mut app);
 }

@@ -109,10 +109,6 @@ impl Gazetteer {
         }
         out
     }
-
-    pub fn is_empty(&self) -> bool {
-        self.names.is_empty()
-    }
 }
 
 #[cfg(test)]
