@@ -97,8 +97,22 @@ const SHORTHANDS: [(&str, &str); 4] = [
     ("thru", "through"),
 ];
 
-/// `text` with typed shorthand (`SHORTHANDS`, whole words, any case) spelt out.
+/// Arrows people type between the places of a route ("talara → starbucks", "a > b"): each
+/// reads as ", then". Left as bare punctuation, an arrow is only a cut, and a cut alone
+/// between two places reads as often as an avoidance ("zara, pretty you") as as an order.
+/// Longest first, so "-->" is not read as "-" and "->".
+const ARROWS: [&str; 7] = ["-->", "->", "=>", ">>", "→", "⟶", ">"];
+
+/// `text` with typed shorthand (`SHORTHANDS`, whole words, any case) and arrows (`ARROWS`)
+/// spelt out.
 pub fn spell_out_shorthand(text: &str) -> String {
+    let mut spelt = text.to_string();
+    for arrow in ARROWS {
+        if spelt.contains(arrow) {
+            spelt = spelt.replace(arrow, " , then ");
+        }
+    }
+    let text = spelt.as_str();
     let mut out = String::with_capacity(text.len() + 8);
     for (i, word) in text.split(' ').enumerate() {
         if i > 0 {
@@ -240,6 +254,25 @@ mod tests {
             "pier 5 without going over ruth's chris, before noon."
         );
         assert_eq!(spell_out_shorthand("the b4x thrush"), "the b4x thrush");
+    }
+
+    #[test]
+    fn arrows_read_as_then() {
+        for text in [
+            "talara → starbucks",
+            "talara->starbucks",
+            "talara --> starbucks",
+            "talara > starbucks",
+        ] {
+            assert_eq!(
+                tokenize_with_breaks(&spell_out_shorthand(text)),
+                (
+                    vec!["talara".to_string(), "then".into(), "starbucks".into()],
+                    vec![Break::None, Break::Comma, Break::None]
+                ),
+                "{text}"
+            );
+        }
     }
 
     #[test]

@@ -245,12 +245,25 @@ pub fn prepare(
             let first_n = best.len() as f32;
             // A little slack, so rounding never drops a reading that could tie.
             const SLACK: f32 = 1e-3;
+            // A span that widens one of the first reading's that is no near-exact name may
+            // be the name the head cut short (`widen_cut_short`): it is resolved whatever
+            // its reading's chances.
+            let cut_short = |(s, e): (usize, usize)| {
+                first.spans.iter().zip(&best).any(|(&(fs, fe), b)| {
+                    s <= fs
+                        && e >= fe
+                        && (s, e) != (fs, fe)
+                        && b.is_some_and(|b| b.score < NEAR_NAME)
+                })
+            };
             for (k, r) in keep.iter_mut().zip(rest) {
                 let n = r.lifted.expressions.len() as f32;
-                *k = settings.iter().any(|s| {
-                    r.log_prob + s.joint_weight * n * (1.0 - s.span_baseline) + SLACK
-                        >= first.log_prob + s.joint_weight * (first_sum - first_n * s.span_baseline)
-                });
+                *k = r.spans.iter().any(|&span| cut_short(span))
+                    || settings.iter().any(|s| {
+                        r.log_prob + s.joint_weight * n * (1.0 - s.span_baseline) + SLACK
+                            >= first.log_prob
+                                + s.joint_weight * (first_sum - first_n * s.span_baseline)
+                    });
             }
         }
         let mut flags = std::iter::once(true).chain(keep);
@@ -282,6 +295,10 @@ pub fn prepare(
         tops,
     })
 }
+
+/// A resolution score at or above which an expression is taken to say its landmark's name
+/// in full, so no wider span is sought for it.
+const NEAR_NAME: f32 = 0.9;
 
 /// English phrases that place one landmark by another ("x next to y", "x, the one near y",
 /// "x down on 27 rua y"): said right after an expression, the expression they lead to only
@@ -566,6 +583,59 @@ impl Prepared {
                 }
             }
         }
+        // A tied expression that only restates a place another expression names ("the ice
+        // cream place la vita e stracciatella", "my hotel is the fairfield inn": the tie holds
+        // that place), or that fits nothing well ("to compare watch prices" -> Chopard 0.37,
+        // tied), is no place of the task: the reading without it says the task, when it is
+        // good and ties nowhere.
+        if let Some((_, chosen)) = best {
+            let names: Vec<Option<&str>> = chosen
+                .lifted
+                .expressions
+                .iter()
+                .map(|e| top_of(e).first().map(|c| c.name.as_str()))
+                .collect();
+            let idle: Vec<(usize, usize)> = chosen
+                .lifted
+                .expressions
+                .iter()
+                .zip(&chosen.spans)
+                .enumerate()
+                .filter(|(_, (e, _))| is_tied(e))
+                .filter(|&(i, (e, _))| {
+                    let tied = ties(index, e, top_of(e), tie_margin);
+                    let restates = tied.iter().any(|c| {
+                        names
+                            .iter()
+                            .enumerate()
+                            .any(|(k, n)| k != i && *n == Some(c.name.as_str()))
+                    });
+                    restates || tied[0].score < span_baseline
+                })
+                .map(|(_, (_, &span))| span)
+                .collect();
+            if !idle.is_empty() {
+                let mut rest: Vec<(usize, usize)> = chosen
+                    .spans
+                    .iter()
+                    .copied()
+                    .filter(|span| !idle.contains(span))
+                    .collect();
+                rest.sort_unstable();
+                let without = |r: &Reading| {
+                    let mut spans = r.spans.clone();
+                    spans.sort_unstable();
+                    spans == rest
+                };
+                if let Some(fewer) = goods
+                    .iter()
+                    .filter(|(_, r)| without(r) && !r.lifted.expressions.iter().any(is_tied))
+                    .max_by(|a, b| a.0.total_cmp(&b.0))
+                {
+                    best = Some(*fewer);
+                }
+            }
+        }
         let Some((_, reading)) = best else {
             // Say why the most likely reading failed: an expression that matches nothing
             // well, else two expressions on one landmark.
@@ -599,6 +669,9 @@ impl Prepared {
         let best_of = |e: &String| top_of(e).first().map(|c| (c.name.clone(), c.score));
         let widened = widen_tied(reading, readings, is_tied, best_of, threshold);
         let reading = widened.as_ref().unwrap_or(reading);
+        let spells_best = |e: &String| top_of(e).first().is_some_and(|c| spells(index, e, &c.name));
+        let lengthened = widen_cut_short(reading, readings, is_tied, best_of, spells_best);
+        let reading = lengthened.as_ref().unwrap_or(reading);
         let mut expressions = Vec::new();
         for e in &reading.lifted.expressions {
             let mut candidates = top_of(e).clone();
@@ -649,10 +722,58 @@ fn widen_tied(
     best_of: impl Fn(&String) -> Option<(String, f32)>,
     threshold: f32,
 ) -> Option<Reading> {
+    widen(
+        chosen,
+        readings,
+        &is_tied,
+        |narrow, wider, score| score >= threshold && score > narrow && !is_tied(wider),
+        best_of,
+    )
+}
+
+/// How much better a wider span over a name the head cut short must resolve than the cut
+/// one ("le" -> Le Labor 0.55, "le regina" -> Le Régina 1.0; "college" -> College Green
+/// 0.66, "hope college" -> Hope College 1.0).
+const CUT_SHORT_GAIN: f32 = 0.15;
+
+/// `chosen` with each untied expression replaced by a wider span over the same words that
+/// spells the name of the landmark it resolves to (`spells`) and resolves at least
+/// `CUT_SHORT_GAIN` better: the head cut the name short at a word it did not know, and the
+/// piece it kept ("le", "college") is a worse fit for another place. Keeps each role; `None`
+/// when nothing widens.
+fn widen_cut_short(
+    chosen: &Reading,
+    readings: &[Reading],
+    is_tied: impl Fn(&String) -> bool,
+    best_of: impl Fn(&String) -> Option<(String, f32)>,
+    spells_best: impl Fn(&String) -> bool,
+) -> Option<Reading> {
+    widen(
+        chosen,
+        readings,
+        |e| !is_tied(e),
+        |narrow, wider, score| {
+            score >= narrow + CUT_SHORT_GAIN && !is_tied(wider) && spells_best(wider)
+        },
+        best_of,
+    )
+}
+
+/// `chosen` with each expression that `needs` widening replaced by the best-resolving wider
+/// span over the same words, from any reading weighed, that `accepts` (the narrow score, the
+/// wider text, its score). `None` when none changes, or when the result would name one
+/// landmark twice.
+fn widen(
+    chosen: &Reading,
+    readings: &[Reading],
+    needs: impl Fn(&String) -> bool,
+    accepts: impl Fn(f32, &String, f32) -> bool,
+    best_of: impl Fn(&String) -> Option<(String, f32)>,
+) -> Option<Reading> {
     let mut out = chosen.clone();
     let mut changed = false;
     for (i, expression) in chosen.lifted.expressions.iter().enumerate() {
-        if !is_tied(expression) {
+        if !needs(expression) {
             continue;
         }
         // Readings of the tagger and CopyNet carry no spans: nothing to widen.
@@ -671,7 +792,7 @@ fn widen_tied(
         for r in readings {
             for (&span, text) in r.spans.iter().zip(&r.lifted.expressions) {
                 let covers = span.0 <= cs && span.1 >= ce && span != (cs, ce);
-                if !covers || overlaps_another(span) || is_tied(text) {
+                if !covers || overlaps_another(span) {
                     continue;
                 }
                 let Some((_, score)) = best_of(text) else {
@@ -680,7 +801,7 @@ fn widen_tied(
                 let better = wider.is_none_or(|(w, _, ws)| {
                     score > ws || (score == ws && span.1 - span.0 < w.1 - w.0)
                 });
-                if score >= threshold && score > narrow && better {
+                if better && accepts(narrow, text, score) {
                     wider = Some((span, text, score));
                 }
             }

@@ -490,7 +490,7 @@ impl MinilmTranslator {
     pub fn readings(&self, words: &Words) -> Result<Vec<Reading>, LtlModelError> {
         let (tokens, breaks) = (&words.tokens, &words.breaks);
         let a = self.analyse(words)?;
-        let (mut best, _) = viterbi(&a.tag_log_probs, breaks);
+        let mut best = without_connectives(tokens, &viterbi(&a.tag_log_probs, breaks).0);
         if best.is_empty() {
             // The head found no place, yet the command spells one of the map's names ("go
             // to the power plant"): read those names rather than say it names none.
@@ -520,6 +520,43 @@ impl MinilmTranslator {
     pub fn encoder(&self) -> &SentenceEncoder {
         &self.encoder
     }
+}
+
+/// Connectives that end no name: a span the head let run into one ("180 george then 333
+/// brook", "pretty you pls") reads as the place it names once they are cut off.
+const TRAILING_CONNECTIVES: [&str; 12] = [
+    "then",
+    "and",
+    "but",
+    "or",
+    "pls",
+    "plz",
+    "please",
+    "first",
+    "next",
+    "after",
+    "before",
+    "afterwards",
+];
+
+/// Connectives that begin no name ("and then quiet green").
+const LEADING_CONNECTIVES: [&str; 7] = ["then", "and", "but", "or", "pls", "plz", "please"];
+
+/// `spans` with `LEADING_CONNECTIVES` cut from their starts and `TRAILING_CONNECTIVES` from
+/// their ends; a span that held nothing else is dropped.
+fn without_connectives(tokens: &[String], spans: &[(usize, usize)]) -> Vec<(usize, usize)> {
+    spans
+        .iter()
+        .filter_map(|&(mut s, mut e)| {
+            while s < e && LEADING_CONNECTIVES.contains(&tokens[s].as_str()) {
+                s += 1;
+            }
+            while s < e && TRAILING_CONNECTIVES.contains(&tokens[e - 1].as_str()) {
+                e -= 1;
+            }
+            (s < e).then_some((s, e))
+        })
+        .collect()
 }
 
 /// The spans the gazetteer marked, in order.
@@ -601,7 +638,10 @@ pub fn span_variants(
             variants.push(v);
         }
     }
-    variants.retain(|v| v.iter().all(|&span| uncut(breaks, span)));
+    variants.retain(|v| {
+        v.iter()
+            .all(|&span| uncut(breaks, span) && without_connectives(tokens, &[span]) == [span])
+    });
     variants
 }
 
@@ -788,6 +828,18 @@ mod tests {
         use NameMark::{Begin as B, Inside as I, Outside as O};
         assert_eq!(name_spans(&[O, O, B, I, I, O, B]), vec![(2, 5), (6, 7)]);
         assert!(name_spans(&[O, O]).is_empty());
+    }
+
+    #[test]
+    fn connectives_are_cut_from_the_edges_of_spans() {
+        let tokens: Vec<String> = "180 george then 333 brook and then pls"
+            .split(' ')
+            .map(String::from)
+            .collect();
+        assert_eq!(
+            without_connectives(&tokens, &[(0, 3), (3, 5), (5, 8)]),
+            [(0, 2), (3, 5)]
+        );
     }
 
     #[test]
