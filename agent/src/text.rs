@@ -88,6 +88,34 @@ pub fn tokenize_with_breaks(text: &str) -> (Vec<String>, Vec<Break>) {
     (tokens, breaks)
 }
 
+/// `c` without its accent where it has one in the Latin scripts of the maps ("é" -> "e",
+/// "ç" -> "c"); people type names without them ("marche u" for Marché U).
+pub fn unaccented(c: char) -> char {
+    match c {
+        'à' | 'á' | 'â' | 'ã' | 'ä' | 'å' | 'ā' | 'ă' | 'ą' => 'a',
+        'ç' | 'ć' | 'č' => 'c',
+        'ď' => 'd',
+        'è' | 'é' | 'ê' | 'ë' | 'ē' | 'ė' | 'ę' | 'ě' => 'e',
+        'ğ' => 'g',
+        'ì' | 'í' | 'î' | 'ï' | 'ī' | 'į' | 'ı' => 'i',
+        'ł' | 'ľ' => 'l',
+        'ñ' | 'ń' | 'ň' => 'n',
+        'ò' | 'ó' | 'ô' | 'õ' | 'ö' | 'ø' | 'ō' | 'ő' => 'o',
+        'ř' => 'r',
+        'ś' | 'š' | 'ş' => 's',
+        'ť' | 'ţ' => 't',
+        'ù' | 'ú' | 'û' | 'ü' | 'ū' | 'ů' | 'ű' => 'u',
+        'ý' | 'ÿ' => 'y',
+        'ź' | 'ż' | 'ž' => 'z',
+        _ => c,
+    }
+}
+
+/// `text` with every accent dropped (`unaccented`).
+pub fn fold_accents(text: &str) -> String {
+    text.chars().map(unaccented).collect()
+}
+
 /// Shorthand people type for a connective, and the words it stands for: "pier 5 w/o going
 /// over ruth's chris" would otherwise read "w", "o".
 const SHORTHANDS: [(&str, &str); 4] = [
@@ -254,6 +282,14 @@ mod tests {
             "pier 5 without going over ruth's chris, before noon."
         );
         assert_eq!(spell_out_shorthand("the b4x thrush"), "the b4x thrush");
+    }
+
+    #[test]
+    fn accents_fold_to_their_letters() {
+        assert_eq!(
+            fold_accents("marché u, société nautique, ça"),
+            "marche u, societe nautique, ca"
+        );
     }
 
     #[test]

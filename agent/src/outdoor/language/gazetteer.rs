@@ -66,6 +66,10 @@ impl Gazetteer {
         for name in names {
             let w = words(name);
             let mut forms = vec![w.clone()];
+            // "Barnes & Noble" is said "barnes and noble".
+            if name.contains('&') {
+                forms.push(words(&name.replace('&', " and ")));
+            }
             if w.len() >= 2 && ["the", "a", "an"].contains(&w[0].as_str()) {
                 forms.push(w[1..].to_vec());
             }
@@ -91,6 +95,11 @@ impl Gazetteer {
     /// Marks the words of `tokens` that spell a name, the longest match first from the left;
     /// no match reaches over a punctuation cut (`breaks`, which may be empty).
     pub fn marks(&self, tokens: &[String], breaks: &[Break]) -> Vec<NameMark> {
+        let folded: Vec<String> = tokens
+            .iter()
+            .map(|t| crate::text::fold_accents(t))
+            .collect();
+        let tokens = &folded[..];
         let mut out = vec![NameMark::Outside; tokens.len()];
         let cut = |at: usize| breaks.get(at).is_some_and(|b| *b != Break::None);
         let mut i = 0;
@@ -125,6 +134,8 @@ mod tests {
             "Go",
             "Soban",
             "Meeting Street Cafe",
+            "Marché U",
+            "Barnes & Noble",
         ]);
         use NameMark::{Begin as B, Inside as I, Outside as O};
         for (text, want) in [
@@ -139,6 +150,7 @@ mod tests {
                 vec![B, O, O, B, I, I, O, O],
             ),
             ("pretty, you", vec![O, O]),
+            ("marche u then barnes and noble", vec![B, I, O, B, I, I]),
         ] {
             let (tokens, breaks) = tokenize_with_breaks(text);
             assert_eq!(g.marks(&tokens, &breaks), want, "{text}");

@@ -8,6 +8,7 @@ use super::embed::{normalise, EmbedError, SentenceEncoder, EMBEDDING_DIM};
 use super::gazetteer::Gazetteer;
 use super::landmark_map::LandmarkMap;
 use super::lexical::{TfIdf, Trigrams};
+use crate::text::fold_accents;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
@@ -127,7 +128,16 @@ impl LandmarkIndex {
             .map(|c| c.combinations().last().cloned().unwrap_or_default())
             .collect();
         let tfidf = TfIdf::fit(&documents);
-        let gazetteer = Gazetteer::of_names(map.landmarks.iter().map(|l| l.name.as_str()));
+        // Every name OSM gives a place, so "ysl" (short_name of Saint Laurent) is read too.
+        let gazetteer = Gazetteer::of_names(map.landmarks.iter().flat_map(|l| {
+            std::iter::once(l.name.as_str()).chain(
+                OTHER_NAME_KEYS
+                    .iter()
+                    .filter_map(|k| l.tags.get(*k))
+                    .flat_map(|v| v.split(';'))
+                    .map(str::trim),
+            )
+        }));
         let vectors = match encoder {
             Some(encoder) => Some(embed_categories(&categories, encoder, cache_dir)?),
             None => None,
@@ -150,6 +160,14 @@ impl LandmarkIndex {
     /// it spells a street (whole, or without its kind word: "thayer") at least as well as any
     /// landmark's name, or it follows a word of moving along one ("down", "along", "up").
     pub fn names_a_street(&self, expression: &str, word_before: Option<&str>) -> bool {
+        // "both on allee francois blanc": a street's kind word before the expression, and
+        // together they spell a street (the statue François Blanc is not where they are).
+        if let Some(kind) = word_before.filter(|w| STREET_KINDS.contains(&fold_accents(w).as_str()))
+        {
+            if self.names_a_street(&format!("{kind} {expression}"), None) {
+                return true;
+            }
+        }
         let words = super::lexical::words(expression);
         let skip = words
             .iter()
@@ -272,7 +290,7 @@ const STREET_PREPOSITIONS: [&str; 5] = ["on", "at", "in", "to", "the"];
 const STREET_MATCH: f32 = 0.8;
 
 /// The words that say a name is a street's, those people say of any street first.
-pub const STREET_KINDS: [&str; 18] = [
+pub const STREET_KINDS: [&str; 24] = [
     "street",
     "st",
     "avenue",
@@ -291,6 +309,12 @@ pub const STREET_KINDS: [&str; 18] = [
     "rua",
     "calle",
     "quai",
+    "allee",
+    "chemin",
+    "impasse",
+    "promenade",
+    "travessa",
+    "largo",
 ];
 
 fn streets_of(map: &LandmarkMap) -> Vec<Street> {

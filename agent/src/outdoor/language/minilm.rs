@@ -489,12 +489,29 @@ impl MinilmTranslator {
     /// between cuts; where none is known, it constrains nothing.
     pub fn readings(&self, words: &Words) -> Result<Vec<Reading>, LtlModelError> {
         let (tokens, breaks) = (&words.tokens, &words.breaks);
-        let a = self.analyse(words)?;
+        let mut a = self.analyse(words)?;
         let mut best = without_connectives(tokens, &viterbi(&a.tag_log_probs, breaks).0);
-        if best.is_empty() {
-            // The head found no place, yet the command spells one of the map's names ("go
-            // to the power plant"): read those names rather than say it names none.
-            best = name_spans(&words.names);
+        // The map's names the head left out ("land on college green, keep clear of quiet
+        // green": the head read one place): readings with them are weighed too, each such
+        // name costing `UNREAD_NAME_COST` nats whatever the head said of its words, so that
+        // only the resolver and the roles decide whether it is a place of the task.
+        let unread: Vec<(usize, usize)> = name_spans(&words.names)
+            .into_iter()
+            .filter(|&(s, e)| best.iter().all(|&(bs, be)| e <= bs || be <= s))
+            .collect();
+        if !unread.is_empty() && best.len() + unread.len() <= MAX_EXPRESSIONS {
+            for &(s, e) in &unread {
+                for (i, lp) in a.tag_log_probs[s..e].iter_mut().enumerate() {
+                    let (tag, cost) = if i == 0 {
+                        (B, UNREAD_NAME_COST)
+                    } else {
+                        (I, 0.0)
+                    };
+                    lp[tag] = lp[tag].max(lp[O] - cost);
+                }
+            }
+            best.extend(&unread);
+            best.sort_unstable();
         }
         let variants = span_variants(tokens, breaks, &best);
         let mut out = Vec::new();
@@ -521,6 +538,12 @@ impl MinilmTranslator {
         &self.encoder
     }
 }
+
+/// What a name of the map that the span head did not read costs a reading that reads it, in
+/// nats of the tag path: the head's own doubt is not counted, since it has never met most of
+/// a new city's names. Chosen on the tuning sets (`eval landmarks` over `assets/blindset-v3`
+/// to `-v5` and `assets/devset-crowd`).
+const UNREAD_NAME_COST: f32 = 2.0;
 
 /// Connectives that end no name: a span the head let run into one ("180 george then 333
 /// brook", "pretty you pls") reads as the place it names once they are cut off.
