@@ -131,10 +131,74 @@ const SHORTHANDS: [(&str, &str); 4] = [
 /// Longest first, so "-->" is not read as "-" and "->".
 const ARROWS: [&str; 7] = ["-->", "->", "=>", ">>", "→", "⟶", ">"];
 
-/// `text` with typed shorthand (`SHORTHANDS`, whole words, any case) and arrows (`ARROWS`)
-/// spelt out.
+/// Words that may open an item of a numbered route ("stop one", "step 2").
+const ITEM_WORDS: [&str; 2] = ["stop", "step"];
+
+/// The number of a list marker standing alone: "1." "2)" "(3)" "#1" "1:", or a number word
+/// or digit after `ITEM_WORDS` (`after_item`).
+fn marker_number(word: &str, after_item: bool) -> Option<u32> {
+    let core = word.trim_start_matches(['(', '#']);
+    let bare = core.trim_end_matches(['.', ')', ':', ',']);
+    let marked = bare.len() < core.len() || core.len() < word.len();
+    let number = match bare {
+        "one" | "first" => Some(1),
+        "two" | "second" => Some(2),
+        "three" | "third" => Some(3),
+        _ if bare.len() == 1 => bare.parse().ok().filter(|n| (1..=9).contains(n)),
+        _ => None,
+    }?;
+    let digit = bare.chars().all(|c| c.is_ascii_digit());
+    (after_item || (digit && marked)).then_some(number)
+}
+
+/// A numbered route ("1. caswell 2. littlefield", "stop one zara, stop two pretty you")
+/// written as the words people say it with: "first caswell , then littlefield". Only a
+/// run of markers numbered 1, 2, ... in order counts, so "pier 5." stays a name.
+fn spell_out_numbered_route(text: &str) -> String {
+    let words: Vec<&str> = text.split(' ').collect();
+    // (index of the marker's first word, how many words it takes, its number)
+    let mut markers: Vec<(usize, usize, u32)> = Vec::new();
+    let mut i = 0;
+    while i < words.len() {
+        let lower = words[i].to_lowercase();
+        let item = ITEM_WORDS.contains(&lower.as_str());
+        let found = match (item, words.get(i + 1)) {
+            (true, Some(next)) => marker_number(&next.to_lowercase(), true).map(|n| (i, 2, n)),
+            _ => marker_number(&lower, false).map(|n| (i, 1, n)),
+        };
+        match found {
+            Some(m) if m.2 as usize == markers.len() + 1 => {
+                markers.push(m);
+                i += m.1;
+            }
+            _ => i += 1,
+        }
+    }
+    if markers.len() < 2 {
+        return text.to_string();
+    }
+    let mut out: Vec<String> = Vec::new();
+    let mut i = 0;
+    let mut next = markers.iter().peekable();
+    while i < words.len() {
+        if let Some(&&(at, len, number)) = next.peek() {
+            if at == i {
+                out.push(if number == 1 { "first" } else { ", then" }.to_string());
+                i += len;
+                next.next();
+                continue;
+            }
+        }
+        out.push(words[i].to_string());
+        i += 1;
+    }
+    out.join(" ")
+}
+
+/// `text` with typed shorthand (`SHORTHANDS`, whole words, any case), arrows (`ARROWS`) and
+/// numbered routes (`spell_out_numbered_route`) spelt out.
 pub fn spell_out_shorthand(text: &str) -> String {
-    let mut spelt = text.to_string();
+    let mut spelt = spell_out_numbered_route(text);
     for arrow in ARROWS {
         if spelt.contains(arrow) {
             spelt = spelt.replace(arrow, " , then ");
@@ -290,6 +354,33 @@ mod tests {
             fold_accents("marché u, société nautique, ça"),
             "marche u, societe nautique, ca"
         );
+    }
+
+    #[test]
+    fn numbered_routes_read_as_first_and_then() {
+        for (text, want) in [
+            (
+                "1. caswell 2. littlefield",
+                "first caswell , then littlefield",
+            ),
+            (
+                "1) caswell 2) littlefield",
+                "first caswell , then littlefield",
+            ),
+            (
+                "stop one the brown center, stop two the memorial",
+                "first the brown center, , then the memorial",
+            ),
+            (
+                "Stop 1: zara stop 2: pretty you",
+                "first zara , then pretty you",
+            ),
+            ("pier 5. the pier itself", "pier 5. the pier itself"),
+            ("go to pier 2. then 1. x", "go to pier 2. then 1. x"),
+            ("stop one zara", "stop one zara"),
+        ] {
+            assert_eq!(spell_out_numbered_route(text), want, "{text}");
+        }
     }
 
     #[test]

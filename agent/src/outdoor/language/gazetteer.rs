@@ -64,11 +64,13 @@ impl Gazetteer {
     pub fn of_names<'a>(names: impl IntoIterator<Item = &'a str>) -> Self {
         let mut out = HashSet::new();
         for name in names {
-            let w = words(name);
+            let w = words(&crate::text::fold_accents(name));
             let mut forms = vec![w.clone()];
             // "Barnes & Noble" is said "barnes and noble".
             if name.contains('&') {
-                forms.push(words(&name.replace('&', " and ")));
+                forms.push(words(&crate::text::fold_accents(
+                    &name.replace('&', " and "),
+                )));
             }
             if w.len() >= 2 && ["the", "a", "an"].contains(&w[0].as_str()) {
                 forms.push(w[1..].to_vec());

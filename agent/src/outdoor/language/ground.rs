@@ -303,8 +303,11 @@ const NEAR_NAME: f32 = 0.9;
 /// English phrases that place one landmark by another ("x next to y", "x, the one near y",
 /// "x down on 27 rua y"): said right after an expression, the expression they lead to only
 /// says which place the first one is, and is no part of the task.
-const LOCATORS: [&[&str]; 20] = [
+const LOCATORS: [&[&str]; 23] = [
     &["next", "to"],
+    &["by"],
+    &["at"],
+    &["in"],
     &["across", "from"],
     &["across", "the", "street", "from"],
     &["opposite"],
@@ -328,8 +331,8 @@ const LOCATORS: [&[&str]; 20] = [
 
 /// Words that may stand between an expression and a locator after it ("its the one on",
 /// "which is next to", "the one located near").
-const LOCATOR_FILLERS: [&str; 9] = [
-    "the", "one", "its", "it", "is", "that", "which", "located", "thats",
+const LOCATOR_FILLERS: [&str; 11] = [
+    "the", "one", "its", "it", "is", "that", "which", "located", "thats", "right", "just",
 ];
 
 /// Words after a locator that may still be the landmark it names, cut off by the span head
@@ -386,7 +389,7 @@ fn locator_between(gap: &[String]) -> bool {
                 Some((first, more)) if ["the", "a", "an"].contains(first) => more,
                 _ => rest,
             };
-            let specific = l.len() > 1 || !["on", "near"].contains(&l[0]);
+            let specific = l.len() > 1 || !["on", "near", "by", "at", "in"].contains(&l[0]);
             rest.is_empty()
                 || (specific
                     && rest.len() <= LOCATED_REST
@@ -871,9 +874,10 @@ fn spells(index: &LandmarkIndex, expression: &str, name: &str) -> bool {
             forms.push(Trigrams::of(head));
         }
     }
-    index.name_trigrams[at]
-        .iter()
-        .any(|(_, g)| forms.iter().any(|f| f.cosine(g) >= NEAR_EXACT))
+    let unaccented = Trigrams::of(&crate::text::fold_accents(&said));
+    index.name_trigrams[at].iter().any(|(_, g, plain)| {
+        forms.iter().any(|f| f.cosine(g) >= NEAR_EXACT) || unaccented.cosine(plain) >= NEAR_EXACT
+    })
 }
 
 fn ties(

@@ -36,8 +36,8 @@ pub struct LandmarkIndex {
     pub map: LandmarkMap,
     pub categories: Vec<Categories>,
     /// Trigrams of each landmark's names (its `name`, then the other names OSM gives it:
-    /// `name:en`, `alt_name`, `official_name`, `short_name`).
-    pub name_trigrams: Vec<Vec<(String, Trigrams)>>,
+    /// `name:en`, `alt_name`, `official_name`, `short_name`), as written and without accents.
+    pub name_trigrams: Vec<Vec<(String, Trigrams, Trigrams)>>,
     /// Trigrams of each landmark's address, where it has one, with its house numbers.
     pub address_trigrams: Vec<Option<(Trigrams, Option<HouseNumbers>)>>,
     /// The initials of each landmark's name, where it has three or more telling words
@@ -99,7 +99,8 @@ impl LandmarkIndex {
                     .chain(without_article.collect::<Vec<_>>())
                     .map(|n| {
                         let grams = Trigrams::of(&n);
-                        (n, grams)
+                        let folded = Trigrams::of(&fold_accents(&n));
+                        (n, grams, folded)
                     })
                     .collect()
             })
@@ -168,7 +169,7 @@ impl LandmarkIndex {
                 return true;
             }
         }
-        let words = super::lexical::words(expression);
+        let words = super::lexical::words(&fold_accents(expression));
         let skip = words
             .iter()
             .take_while(|w| {
@@ -214,7 +215,7 @@ impl LandmarkIndex {
             .name_trigrams
             .iter()
             .flatten()
-            .map(|(_, g)| g.cosine(&said))
+            .map(|(_, _, g)| g.cosine(&said))
             .fold(0.0, f32::max);
         after_along || street > name
     }
@@ -328,6 +329,8 @@ fn streets_of(map: &LandmarkMap) -> Vec<Street> {
     names
         .into_iter()
         .map(|name| {
+            // Streets are told by their spelling without accents ("allee francois blanc").
+            let name = fold_accents(&name);
             let words = super::lexical::words(&name);
             let core: Vec<&str> = words
                 .iter()

@@ -5,12 +5,9 @@
 
 use std::collections::{BTreeMap, HashMap};
 
-/// Lowercased words of letters and digits without accents; apostrophes vanish inside words
-/// ("joe's" -> "joes", "Marché" -> "marche"): people type names without either.
+/// Lowercased words of letters and digits; apostrophes vanish inside words ("joe's" -> "joes").
 pub fn words(text: &str) -> Vec<String> {
-    crate::text::tokenize(&crate::text::fold_accents(
-        &text.replace(['\u{2019}', '\u{2018}'], "'"),
-    ))
+    crate::text::tokenize(&text.replace(['\u{2019}', '\u{2018}'], "'"))
 }
 
 /// Counts of character trigrams of a text, spaces removed and the ends marked.

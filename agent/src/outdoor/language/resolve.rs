@@ -130,6 +130,10 @@ pub struct Components {
 /// Street" for 75-91) keeps this share of its trigram score: the street alone is not the place.
 const OTHER_NUMBER: f32 = 0.5;
 
+/// A name matched only once accents are dropped from both it and the expression keeps this
+/// share of its trigram score.
+const UNACCENTED_SHARE: f32 = 0.98;
+
 /// An address said as written keeps this share of its trigram score, so a place named as
 /// said beats a place that only stands at that address ("square beaumarchais" is the square,
 /// not the hotel at Square Beaumarchais).
@@ -170,6 +174,7 @@ fn numbers_in(text: &str) -> Vec<u32> {
 /// Trigram cosine of the expression against each landmark's names and address, the best one.
 fn lexical_scores(index: &LandmarkIndex, expression: &str) -> Vec<f32> {
     let q = Trigrams::of(expression);
+    let q_unaccented = Trigrams::of(&crate::text::fold_accents(expression));
     let first = initial(expression);
     let said = super::lexical::words(&trim_expression(expression));
     let one_word = Some(super::lexical::words(expression))
@@ -183,8 +188,13 @@ fn lexical_scores(index: &LandmarkIndex, expression: &str) -> Vec<f32> {
         .map(|(names, address)| {
             let name = names
                 .iter()
-                .map(|(text, g)| {
-                    let score = q.cosine(g);
+                .map(|(text, g, unaccented)| {
+                    // A name said without its accents ("marche u") nearly as well as with
+                    // them: "Confeitaria dos Clérigos" and "... dos Clerigos" are both on
+                    // Porto's map, and the spelling said tells them apart.
+                    let score = q
+                        .cosine(g)
+                        .max(UNACCENTED_SHARE * q_unaccented.cosine(unaccented));
                     let score = if initial(text) == first {
                         score
                     } else {
