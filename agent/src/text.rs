@@ -118,11 +118,15 @@ pub fn fold_accents(text: &str) -> String {
 
 /// Shorthand people type for a connective, and the words it stands for: "pier 5 w/o going
 /// over ruth's chris" would otherwise read "w", "o".
-const SHORTHANDS: [(&str, &str); 4] = [
+const SHORTHANDS: [(&str, &str); 8] = [
     ("w/o", "without"),
     ("w/out", "without"),
     ("b4", "before"),
     ("thru", "through"),
+    ("aftr", "after"),
+    ("befor", "before"),
+    ("thn", "then"),
+    ("afterwords", "afterwards"),
 ];
 
 /// Arrows people type between the places of a route ("talara → starbucks", "a > b"): each
