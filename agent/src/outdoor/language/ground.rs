@@ -245,6 +245,8 @@ pub fn prepare(
             let first_n = best.len() as f32;
             // A little slack, so rounding never drops a reading that could tie.
             const SLACK: f32 = 1e-3;
+            // Only a span that spells some name can pass `widen_cut_short`: the trigram test
+            // is cheap beside the embedding each new span's text costs.
             // A span that widens one of the first reading's that is no near-exact name may
             // be the name the head cut short (`widen_cut_short`): it is resolved whatever
             // its reading's chances.
@@ -254,7 +256,7 @@ pub fn prepare(
                         && e >= fe
                         && (s, e) != (fs, fe)
                         && b.is_some_and(|b| b.score < NEAR_NAME)
-                })
+                }) && spells_some_name(index, &tokens[s..e].join(" "))
             };
             for (k, r) in keep.iter_mut().zip(rest) {
                 let n = r.lifted.expressions.len() as f32;
@@ -867,17 +869,42 @@ fn spells(index: &LandmarkIndex, expression: &str, name: &str) -> bool {
     let Some(at) = index.map.landmarks.iter().position(|l| l.name == name) else {
         return false;
     };
-    let said = trim_expression(expression);
-    let mut forms = vec![Trigrams::of(&said)];
-    if let Some((head, last)) = said.rsplit_once(' ') {
-        if KIND_AFTER_NAME.contains(&last) {
-            forms.push(Trigrams::of(head));
+    Spelling::of(expression).spells(index, at)
+}
+
+/// Whether `expression` spells any landmark's name as `spells` reads it.
+fn spells_some_name(index: &LandmarkIndex, expression: &str) -> bool {
+    let spelling = Spelling::of(expression);
+    (0..index.map.landmarks.len()).any(|at| spelling.spells(index, at))
+}
+
+/// An expression's trigrams as `spells` compares them with names.
+struct Spelling {
+    /// As said, and without a kind word said after the name.
+    forms: Vec<Trigrams>,
+    unaccented: Trigrams,
+}
+
+impl Spelling {
+    fn of(expression: &str) -> Self {
+        let said = trim_expression(expression);
+        let mut forms = vec![Trigrams::of(&said)];
+        if let Some((head, last)) = said.rsplit_once(' ') {
+            if KIND_AFTER_NAME.contains(&last) {
+                forms.push(Trigrams::of(head));
+            }
         }
+        let unaccented = Trigrams::of(&crate::text::fold_accents(&said));
+        Self { forms, unaccented }
     }
-    let unaccented = Trigrams::of(&crate::text::fold_accents(&said));
-    index.name_trigrams[at].iter().any(|(_, g, plain)| {
-        forms.iter().any(|f| f.cosine(g) >= NEAR_EXACT) || unaccented.cosine(plain) >= NEAR_EXACT
-    })
+
+    /// Whether it spells a name of the landmark at `at`.
+    fn spells(&self, index: &LandmarkIndex, at: usize) -> bool {
+        index.name_trigrams[at].iter().any(|(_, g, plain)| {
+            self.forms.iter().any(|f| f.cosine(g) >= NEAR_EXACT)
+                || self.unaccented.cosine(plain) >= NEAR_EXACT
+        })
+    }
 }
 
 fn ties(

@@ -513,7 +513,14 @@ impl MinilmTranslator {
             best.extend(&unread);
             best.sort_unstable();
         }
-        let variants = span_variants(tokens, breaks, &best);
+        let mut variants = span_variants(tokens, breaks, &best);
+        // An unread name is a name as the map writes it: its reading is weighed whole or not
+        // at all, never widened or trimmed (each new span's text costs an embedding).
+        variants.retain(|v| {
+            v.iter().all(|&(s, e)| {
+                unread.contains(&(s, e)) || unread.iter().all(|&(us, ue)| e <= us || ue <= s)
+            })
+        });
         let mut out = Vec::new();
         for v in variants {
             match self.read(&a, &v) {
