@@ -5,12 +5,16 @@
 use super::landmark_map::TaggedLandmark;
 
 /// Tags whose values describe what a place is, in the order they are read out.
-const DESCRIPTION_KEYS: [&str; 14] = [
+const DESCRIPTION_KEYS: [&str; 16] = [
     "cuisine",
     "amenity",
     "shop",
     "leisure",
     "tourism",
+    // "the calder sculpture", "the vasarely mosaic": an artwork is known by its kind and
+    // its artist.
+    "artwork_type",
+    "artist_name",
     "historic",
     "office",
     "craft",
@@ -21,6 +25,12 @@ const DESCRIPTION_KEYS: [&str; 14] = [
     "designation",
     "brand",
 ];
+
+/// Tags of free text about the place, read after the kinds.
+const FREE_TEXT_KEYS: [&str; 2] = ["description", "note"];
+
+/// How many words of a free-text tag are read.
+const FREE_TEXT_WORDS: usize = 8;
 
 /// Values that say nothing about the kind of place.
 const EMPTY_VALUES: [&str; 4] = ["yes", "no", "true", "false"];
@@ -66,6 +76,17 @@ impl Categories {
                 if informative && !words.contains(&text) {
                     words.push(text);
                 }
+            }
+        }
+        // What a mapper wrote of the place in words ("Formerly the Third World Center",
+        // "Korean hair salon"), its first words only: the rest is often opening times,
+        // prices or the history of the building.
+        for key in FREE_TEXT_KEYS {
+            let Some(value) = tag(key) else { continue };
+            let first: Vec<&str> = value.split_whitespace().take(FREE_TEXT_WORDS).collect();
+            let text = first.join(" ").to_lowercase();
+            if !text.is_empty() && !words.contains(&text) {
+                words.push(text);
             }
         }
         Self {

@@ -349,8 +349,16 @@ fn streets_of(map: &LandmarkMap) -> Vec<Street> {
 }
 
 /// Tags that name a place besides `name`: an English name on a map in another language
-/// ("Port Hercules"), or the name people use ("MoMA").
-const OTHER_NAME_KEYS: [&str; 4] = ["name:en", "alt_name", "official_name", "short_name"];
+/// ("Port Hercules"), the name people use ("MoMA"), the name it had ("the old hunter lab"),
+/// or its building's name ("Partridge Hall" for the Brown Center for Students of Color).
+const OTHER_NAME_KEYS: [&str; 6] = [
+    "name:en",
+    "alt_name",
+    "official_name",
+    "short_name",
+    "old_name",
+    "addr:housename",
+];
 
 /// The house numbers an address covers: `97`, a range `75-91`, or the first of a list
 /// (`10;12`), as an inclusive range.
