@@ -78,6 +78,15 @@ impl Categories {
                 }
             }
         }
+        // A consulate or embassy is said by the country it serves ("the irish consulate").
+        if tag("diplomatic").is_some() || tag("office") == Some("diplomatic") {
+            if let Some(country) = tag("country").and_then(super::countries::spoken) {
+                let text = format!("{} {country}", tag("diplomatic").unwrap_or("diplomatic"));
+                if !words.contains(&text) {
+                    words.push(text);
+                }
+            }
+        }
         // What a mapper wrote of the place in words ("Formerly the Third World Center",
         // "Korean hair salon"), its first words only: the rest is often opening times,
         // prices or the history of the building.

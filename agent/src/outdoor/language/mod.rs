@@ -21,6 +21,7 @@
 
 pub mod augment;
 pub mod copynet;
+pub mod countries;
 pub mod dataset;
 pub mod describe;
 pub mod embed;
