@@ -87,6 +87,13 @@ impl Categories {
                 }
             }
         }
+        // A name in French or Portuguese read in English words ("gardens of the little
+        // afrique"), for the encoder, which reads English.
+        if let Some(gloss) = super::gloss::english_gloss(&landmark.name) {
+            if !words.contains(&gloss) {
+                words.push(gloss);
+            }
+        }
         // What a mapper wrote of the place in words ("Formerly the Third World Center",
         // "Korean hair salon"), its first words only: the rest is often opening times,
         // prices or the history of the building.

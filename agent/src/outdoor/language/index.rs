@@ -86,7 +86,11 @@ impl LandmarkIndex {
                     .flat_map(|v| v.split(';'))
                     .map(str::trim)
                     .filter(|v| !v.is_empty() && *v != l.name);
-                let names: Vec<&str> = std::iter::once(l.name.as_str()).chain(others).collect();
+                let gloss = super::gloss::english_gloss(&l.name);
+                let names: Vec<&str> = std::iter::once(l.name.as_str())
+                    .chain(others)
+                    .chain(gloss.as_deref())
+                    .collect();
                 // "The Power Plant" is said "the power plant", whose article the resolver
                 // trims: the name without its own article must match that as well.
                 let without_article = names.iter().filter_map(|n| {

@@ -30,6 +30,7 @@ pub mod eval;
 pub mod everyday;
 pub mod gazetteer;
 pub mod generate;
+pub mod gloss;
 pub mod ground;
 pub mod index;
 pub mod landmark_map;
