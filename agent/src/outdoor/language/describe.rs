@@ -171,6 +171,48 @@ mod tests {
     }
 
     #[test]
+    fn artworks_consulates_foreign_names_and_notes_are_described() {
+        let described = |name: &str, tags: &[(&str, &str)]| {
+            Categories::of(&landmark(name, tags))
+                .description
+                .unwrap_or_default()
+        };
+        assert_eq!(
+            described(
+                "Quatre Lances",
+                &[
+                    ("tourism", "artwork"),
+                    ("artwork_type", "installation"),
+                    ("artist_name", "Alexander Calder")
+                ]
+            ),
+            "artwork installation alexander calder"
+        );
+        assert_eq!(
+            described(
+                "Consulat honoraire d'Irlande",
+                &[
+                    ("office", "diplomatic"),
+                    ("diplomatic", "consulate"),
+                    ("country", "IE")
+                ]
+            ),
+            // office=diplomatic, then the country, then the name glossed.
+            "diplomatic consulate ireland irish consulate honoraire dirlande"
+        );
+        assert_eq!(
+            described(
+                "BERT",
+                &[(
+                    "note",
+                    "Formerly the Hunter lab, renamed in 2019 after a long debate"
+                )]
+            ),
+            "formerly the hunter lab, renamed in 2019 after"
+        );
+    }
+
+    #[test]
     fn a_bare_landmark_has_only_its_name() {
         let c = Categories::of(&landmark("Thayer Street", &[("building", "yes")]));
         assert_eq!(c.combinations(), vec!["Thayer Street".to_string()]);

@@ -1034,6 +1034,11 @@ mod tests {
                 "go to the fashion clinic, the one on thayer street",
                 [(3, 5), (8, 10)],
             ),
+            (
+                "littlefield, right by the john carter brown library",
+                [(0, 1), (4, 8)],
+            ),
+            ("the marina at petit portier", [(1, 2), (3, 5)]),
             // The locator's first word taken by the first span, its last by the second.
             (
                 "navigate to os meninos next to david rosas",
@@ -1056,6 +1061,7 @@ mod tests {
             // Regression: "on the way to" was read as the locator "on" and two words of a name.
             ("avoid starbucks on the way to andreas", [(1, 2), (6, 7)]),
             ("go to the cafe , not near the bank", [(3, 4), (7, 8)]),
+            ("lunch at il calcio then dinner at marco", [(2, 4), (7, 8)]),
         ] {
             let (tokens, r) = reading(command, &spans);
             assert!(!locates_by_another(&tokens, &r), "{command} {spans:?}");
@@ -1131,6 +1137,88 @@ mod tests {
             widen_tied(&spanless, &readings, is_tied, best_of, 0.35),
             None
         );
+    }
+
+    #[test]
+    fn a_name_cut_short_takes_the_wider_span_that_spells_it() {
+        let command = "le regina then villa la madone";
+        let (_, chosen) = reading(command, &[(0, 1), (3, 6)]);
+        let (_, wider) = reading(command, &[(0, 2), (3, 6)]);
+        let readings = [chosen.clone(), wider];
+        let best_of = |gain: f32| {
+            move |e: &String| match e.as_str() {
+                "le" => Some(("Le Labor".to_string(), 0.55)),
+                "le regina" => Some(("Le Régina".to_string(), 0.55 + gain)),
+                _ => Some(("Villa La Madone".to_string(), 1.0)),
+            }
+        };
+        let spells = |e: &String| e != "le";
+        let untied = |_: &String| false;
+        let widened =
+            widen_cut_short(&chosen, &readings, untied, best_of(0.45), spells).expect("widened");
+        assert_eq!(widened.lifted.expressions, ["le regina", "villa la madone"]);
+        // Too little better, or not the name's spelling, or tied: the head's span stays.
+        assert_eq!(
+            widen_cut_short(&chosen, &readings, untied, best_of(0.1), spells),
+            None
+        );
+        assert_eq!(
+            widen_cut_short(&chosen, &readings, untied, best_of(0.45), |_: &String| {
+                false
+            }),
+            None
+        );
+        assert_eq!(
+            widen_cut_short(&chosen, &readings, |_: &String| true, best_of(0.45), spells),
+            None
+        );
+    }
+
+    #[test]
+    fn a_tied_restatement_of_another_place_is_dropped() {
+        let map = super::super::landmark_map::LandmarkMap::from_json(
+            r#"{"Valentino": {"shop": "clothes"},
+                "La vita e stracciatella": {"amenity": "ice_cream"},
+                "Pattaya": {"amenity": "ice_cream"}}"#,
+        )
+        .unwrap();
+        let index = LandmarkIndex::build(map, None, None).unwrap();
+        let command = "valentino avoid the ice cream place la vita e stracciatella";
+        let (_, mut three) = reading(command, &[(0, 1), (3, 5), (6, 10)]);
+        three.log_prob = -2.0;
+        let (_, mut two) = reading(command, &[(0, 1), (6, 10)]);
+        two.log_prob = -8.0;
+        let candidate = |name: &str, score: f32| Candidate {
+            name: name.into(),
+            score,
+        };
+        let prepared = Prepared {
+            resolver: ResolverKind::Hybrid,
+            readings: vec![three, two],
+            streets: vec![false; 2],
+            splits: vec![false; 2],
+            locators: vec![false; 2],
+            texts: vec![
+                "valentino".into(),
+                "ice cream".into(),
+                "la vita e stracciatella".into(),
+            ],
+            tops: vec![
+                vec![candidate("Valentino", 1.0)],
+                vec![
+                    candidate("Pattaya", 0.795),
+                    candidate("La vita e stracciatella", 0.793),
+                ],
+                vec![candidate("La vita e stracciatella", 1.0)],
+            ],
+        };
+        let grounding = prepared.choose(&index, &JOINT).expect("grounded");
+        let said: Vec<&str> = grounding
+            .expressions
+            .iter()
+            .map(|e| e.expression.as_str())
+            .collect();
+        assert_eq!(said, ["valentino", "la vita e stracciatella"]);
     }
 
     #[test]
