@@ -245,11 +245,11 @@ pub fn prepare(
             let first_n = best.len() as f32;
             // A little slack, so rounding never drops a reading that could tie.
             const SLACK: f32 = 1e-3;
-            // Only a span that spells some name can pass `widen_cut_short`: the trigram test
-            // is cheap beside the embedding each new span's text costs.
-            // A span that widens one of the first reading's that is no near-exact name may
-            // be the name the head cut short (`widen_cut_short`): it is resolved whatever
-            // its reading's chances.
+            // A span that widens one of the first reading's expressions that is no
+            // near-exact name may be the name the head cut short (`widen_cut_short`): it is
+            // resolved whatever its reading's chances, when it spells some name (only such a
+            // span can pass `widen_cut_short`, and the trigram test is cheap beside the
+            // embedding each new span's text costs).
             let cut_short = |(s, e): (usize, usize)| {
                 first.spans.iter().zip(&best).any(|(&(fs, fe), b)| {
                     s <= fs
