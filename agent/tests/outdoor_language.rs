@@ -601,3 +601,43 @@ fn a_closed_stdout_pipe_ends_the_cli_quietly() {
     assert!(out.status.success(), "{:?}: {err}", out.status);
     assert!(!err.contains("panicked"), "{err}");
 }
+
+#[test]
+fn arrows_numbered_routes_cut_names_countries_and_foreign_names_are_read() {
+    let map = r#"{
+        "Zara": {"shop": "clothes"}, "Pretty You": {"shop": "beauty"},
+        "Le Régina": {"building": "apartments"}, "Le Labor": {"amenity": "restaurant"},
+        "Villa La Madone": {"building": "house"},
+        "Consulat honoraire d'Irlande": {"office": "diplomatic", "diplomatic": "consulate", "country": "IE"},
+        "Consulate honoraire de Belgique": {"office": "diplomatic", "diplomatic": "consulate", "country": "BE"},
+        "Croix-Rouge Monégasque": {"office": "ngo"}, "Monaco Telecom": {"office": "telecommunication"},
+        "Quiet Green": {"leisure": "park"}, "College Green": {"leisure": "park"}
+    }"#;
+    for (command, want) in [
+        // An arrow is "then"; a numbered route is "first ..., then ...".
+        ("zara → pretty you", "F (zara & F pretty_you)"),
+        ("1. zara 2. pretty you", "F (zara & F pretty_you)"),
+        // The head cuts "le regina" to "le" (Le Labor); the wider span spells Le Régina.
+        (
+            "LE REGINA THEN VILLA LA MADONE",
+            "F (le_régina & F villa_la_madone)",
+        ),
+        // country=IE is "ireland irish"; the French name is glossed "red cross".
+        (
+            "hey can u go to the irish consulate",
+            "F consulat_honoraire_d'irlande",
+        ),
+        ("the red cross building please", "F croix-rouge_monégasque"),
+        // A name of the map the head left out is weighed as a place.
+        (
+            "land on college green, keep clear of quiet green there's an event",
+            "F (college_green & ~ quiet_green)",
+        ),
+    ] {
+        assert_eq!(
+            ground_on(map, command).unwrap_or_else(|e| panic!("{command}: {e}")),
+            want,
+            "{command}"
+        );
+    }
+}
