@@ -81,17 +81,12 @@ pub fn glyph(c: char) -> &'static Glyph {
         .expect("the font has `?`")
 }
 
+/// The capital a glyph-less letter is drawn as (`text::unaccented`, "é" as "E"), or `?`.
 fn unaccented(c: char) -> char {
-    match c.to_lowercase().next().unwrap_or(c) {
-        'à' | 'á' | 'â' | 'ã' | 'ä' | 'å' => 'A',
-        'ç' => 'C',
-        'è' | 'é' | 'ê' | 'ë' => 'E',
-        'ì' | 'í' | 'î' | 'ï' => 'I',
-        'ñ' => 'N',
-        'ò' | 'ó' | 'ô' | 'õ' | 'ö' | 'ø' => 'O',
-        'ù' | 'ú' | 'û' | 'ü' => 'U',
-        'ý' | 'ÿ' => 'Y',
+    let lower = c.to_lowercase().next().unwrap_or(c);
+    match crate::text::unaccented(lower) {
         '’' | '‘' => '\'',
+        plain if plain != lower => plain.to_ascii_uppercase(),
         _ => '?',
     }
 }

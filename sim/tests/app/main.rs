@@ -237,28 +237,35 @@ fn box_has_the_keyboard(display: &Display, path: &Path) -> image::RgbaImage {
     }
 }
 
-/// Starts the app, waits until it has drawn, gives its window the X focus, and waits for the
-/// first state line (the cell positions come before it); returns the app and its window id.
-/// Types "go to the cafe de paris" over Monaco: it must be grounded to the café and flown
-/// to success.
-fn flies_the_cafe_de_paris(display: &Display, app: &mut App) {
-    display.xdotool(&["type", "--delay", "30", "go to the cafe de paris"]);
+/// Types `command` into the box that has the keyboard and presses Enter.
+fn type_command(display: &Display, command: &str) {
+    display.xdotool(&["type", "--delay", "30", command]);
     display.xdotool(&["key", "Return"]);
-    let grounded = app.wait_for("grounded:", Duration::from_secs(30));
-    assert!(
-        grounded.to_lowercase().contains("café_de_paris"),
-        "{grounded}"
-    );
-    assert_eq!(
-        app.wait_for("flight:", Duration::from_secs(180)),
-        "flight: go to the cafe de paris"
-    );
+}
+
+/// The next flight must be `flight` (its `flight:` line within `within`), judged a success.
+fn flown_to_success(app: &mut App, flight: &str, within: Duration) {
+    assert_eq!(app.wait_for("flight:", within), format!("flight: {flight}"));
     assert_eq!(
         app.wait_for("result:", Duration::from_secs(5)),
         "result: success"
     );
 }
 
+/// Types "go to the cafe de paris" over Monaco: it must be grounded to the café and flown
+/// to success.
+fn flies_the_cafe_de_paris(display: &Display, app: &mut App) {
+    type_command(display, "go to the cafe de paris");
+    let grounded = app.wait_for("grounded:", Duration::from_secs(30));
+    assert!(
+        grounded.to_lowercase().contains("café_de_paris"),
+        "{grounded}"
+    );
+    flown_to_success(app, "go to the cafe de paris", Duration::from_secs(180));
+}
+
+/// Starts the app, waits until it has drawn, gives its window the X focus, and waits for the
+/// first state line (the cell positions come before it); returns the app and its window id.
 fn launch(display: &Display, args: &[&str]) -> (App, String) {
     let mut app = App::start_with(display, args);
     app.wait_for("ready", Duration::from_secs(120));
@@ -310,21 +317,13 @@ fn the_desktop_app_launches_flies_a_typed_command_keys_and_a_clicked_marker() {
     );
 
     // Language: the box has the keyboard from the start.
-    display.xdotool(&["type", "--delay", "30", "go to the green room"]);
-    display.xdotool(&["key", "Return"]);
+    type_command(&display, "go to the green room");
     assert_eq!(
         app.wait_for("grounded:", Duration::from_secs(20)),
         "grounded: room green"
     );
     let moving = app.wait_for("moving:", Duration::from_secs(20));
-    assert_eq!(
-        app.wait_for("flight:", Duration::from_secs(120)),
-        "flight: go to the green room"
-    );
-    assert_eq!(
-        app.wait_for("result:", Duration::from_secs(5)),
-        "result: success"
-    );
+    flown_to_success(&mut app, "go to the green room", Duration::from_secs(120));
     eprintln!("{moving}");
 
     // Keys: Escape hands them back to the drone; T takes off, S flies back, R climbs, L lands.
@@ -367,14 +366,7 @@ fn the_desktop_app_launches_flies_a_typed_command_keys_and_a_clicked_marker() {
     let placed = app.wait_for("marker 1:", Duration::from_secs(10));
     assert_eq!(placed, "marker 1: Goal at (3, 0, 0)");
     display.xdotool(&["key", "m"]);
-    assert_eq!(
-        app.wait_for("flight:", Duration::from_secs(120)),
-        "flight: 1 marker"
-    );
-    assert_eq!(
-        app.wait_for("result:", Duration::from_secs(5)),
-        "result: success"
-    );
+    flown_to_success(&mut app, "1 marker", Duration::from_secs(120));
     let (_, end, ..) = app.settle(0.5);
     assert_eq!(
         ((end[0] / 0.5).floor(), (end[1] / 0.5).floor()),
@@ -422,20 +414,12 @@ fn the_desktop_app_flies_a_typed_command_on_a_mavlink_autopilot_judged_by_its_te
     // The command box must have the keyboard before typing (see the first test).
     let shot = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("app-mavlink.png");
     box_has_the_keyboard(&display, &shot);
-    display.xdotool(&["type", "--delay", "30", "go to the blue room"]);
-    display.xdotool(&["key", "Return"]);
+    type_command(&display, "go to the blue room");
     assert_eq!(
         app.wait_for("grounded:", Duration::from_secs(20)),
         "grounded: room blue"
     );
-    assert_eq!(
-        app.wait_for("flight:", Duration::from_secs(120)),
-        "flight: go to the blue room"
-    );
-    assert_eq!(
-        app.wait_for("result:", Duration::from_secs(5)),
-        "result: success"
-    );
+    flown_to_success(&mut app, "go to the blue room", Duration::from_secs(120));
 }
 
 /// The ground point of the trace's grid nearest `want` metres from the start whose status
@@ -520,14 +504,7 @@ fn the_desktop_app_flies_over_a_city_a_typed_command_and_clicked_pins() {
     let placed = app.wait_for("pin 1:", Duration::from_secs(10));
     eprintln!("{placed} ({line})");
     display.xdotool(&["key", "m"]);
-    assert_eq!(
-        app.wait_for("flight:", Duration::from_secs(180)),
-        "flight: 1 pin"
-    );
-    assert_eq!(
-        app.wait_for("result:", Duration::from_secs(5)),
-        "result: success"
-    );
+    flown_to_success(&mut app, "1 pin", Duration::from_secs(180));
 }
 
 #[test]
@@ -554,14 +531,7 @@ fn the_desktop_app_opens_at_a_scenario_file_with_its_command_waiting() {
         app.wait_for("grounded:", Duration::from_secs(20)),
         "grounded: room red"
     );
-    assert_eq!(
-        app.wait_for("flight:", Duration::from_secs(120)),
-        "flight: go to the red room"
-    );
-    assert_eq!(
-        app.wait_for("result:", Duration::from_secs(5)),
-        "result: success"
-    );
+    flown_to_success(&mut app, "go to the red room", Duration::from_secs(120));
 }
 
 #[test]

@@ -594,31 +594,12 @@ impl Prepared {
         // tied), is no place of the task: the reading without it says the task, when it is
         // good and ties nowhere.
         if let Some((_, chosen)) = best {
-            let names: Vec<Option<&str>> = chosen
-                .lifted
-                .expressions
-                .iter()
-                .map(|e| top_of(e).first().map(|c| c.name.as_str()))
-                .collect();
-            let idle: Vec<(usize, usize)> = chosen
-                .lifted
-                .expressions
-                .iter()
-                .zip(&chosen.spans)
-                .enumerate()
-                .filter(|(_, (e, _))| is_tied(e))
-                .filter(|&(i, (e, _))| {
-                    let tied = ties(index, e, top_of(e), tie_margin);
-                    let restates = tied.iter().any(|c| {
-                        names
-                            .iter()
-                            .enumerate()
-                            .any(|(k, n)| k != i && *n == Some(c.name.as_str()))
-                    });
-                    restates || tied[0].score < span_baseline
-                })
-                .map(|(_, (_, &span))| span)
-                .collect();
+            let idle = idle_tied_spans(
+                chosen,
+                |e| top_of(e).first().map(|c| c.name.as_str()),
+                |e| ties(index, e, top_of(e), tie_margin),
+                span_baseline,
+            );
             if !idle.is_empty() {
                 let mut rest: Vec<(usize, usize)> = chosen
                     .spans
@@ -711,6 +692,38 @@ impl Prepared {
             grounded,
         })
     }
+}
+
+/// The spans of `chosen`'s tied expressions (`tied_of` gives more than one candidate) that
+/// are no place of the task: the tie holds a landmark another of its expressions resolves to
+/// (`best_name`), or its best candidate scores below `loose`.
+fn idle_tied_spans<'a>(
+    chosen: &Reading,
+    best_name: impl Fn(&String) -> Option<&'a str>,
+    tied_of: impl Fn(&String) -> Vec<Candidate>,
+    loose: f32,
+) -> Vec<(usize, usize)> {
+    let names: Vec<Option<&str>> = chosen.lifted.expressions.iter().map(&best_name).collect();
+    chosen
+        .lifted
+        .expressions
+        .iter()
+        .zip(&chosen.spans)
+        .enumerate()
+        .filter_map(|(i, (e, &span))| {
+            let tied = tied_of(e);
+            if tied.len() < 2 {
+                return None;
+            }
+            let restates = tied.iter().any(|c| {
+                names
+                    .iter()
+                    .enumerate()
+                    .any(|(k, n)| k != i && *n == Some(c.name.as_str()))
+            });
+            (restates || tied[0].score < loose).then_some(span)
+        })
+        .collect()
 }
 
 /// `chosen` with each tied expression replaced by the wider span over the same words, held by

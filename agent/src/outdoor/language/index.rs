@@ -6,7 +6,7 @@
 use super::describe::Categories;
 use super::embed::{normalise, EmbedError, SentenceEncoder, EMBEDDING_DIM};
 use super::gazetteer::Gazetteer;
-use super::landmark_map::LandmarkMap;
+use super::landmark_map::{LandmarkMap, TaggedLandmark};
 use super::lexical::{TfIdf, Trigrams};
 use crate::text::fold_accents;
 use std::collections::{BTreeMap, BTreeSet};
@@ -80,13 +80,8 @@ impl LandmarkIndex {
             .landmarks
             .iter()
             .map(|l| {
-                let others = OTHER_NAME_KEYS
-                    .iter()
-                    .filter_map(|k| l.tags.get(*k))
-                    .flat_map(|v| v.split(';'))
-                    .map(str::trim)
-                    .filter(|v| !v.is_empty() && *v != l.name);
                 let gloss = super::gloss::english_gloss(&l.name);
+                let others = other_names(l).filter(|v| *v != l.name);
                 let names: Vec<&str> = std::iter::once(l.name.as_str())
                     .chain(others)
                     .chain(gloss.as_deref())
@@ -134,15 +129,11 @@ impl LandmarkIndex {
             .collect();
         let tfidf = TfIdf::fit(&documents);
         // Every name OSM gives a place, so "ysl" (short_name of Saint Laurent) is read too.
-        let gazetteer = Gazetteer::of_names(map.landmarks.iter().flat_map(|l| {
-            std::iter::once(l.name.as_str()).chain(
-                OTHER_NAME_KEYS
-                    .iter()
-                    .filter_map(|k| l.tags.get(*k))
-                    .flat_map(|v| v.split(';'))
-                    .map(str::trim),
-            )
-        }));
+        let gazetteer = Gazetteer::of_names(
+            map.landmarks
+                .iter()
+                .flat_map(|l| std::iter::once(l.name.as_str()).chain(other_names(l))),
+        );
         let vectors = match encoder {
             Some(encoder) => Some(embed_categories(&categories, encoder, cache_dir)?),
             None => None,
@@ -363,6 +354,16 @@ const OTHER_NAME_KEYS: [&str; 6] = [
     "old_name",
     "addr:housename",
 ];
+
+/// The names `OTHER_NAME_KEYS` give a landmark (a `;` list read as several), none empty.
+fn other_names(landmark: &TaggedLandmark) -> impl Iterator<Item = &str> {
+    OTHER_NAME_KEYS
+        .iter()
+        .filter_map(|k| landmark.tags.get(*k))
+        .flat_map(|v| v.split(';'))
+        .map(str::trim)
+        .filter(|v| !v.is_empty())
+}
 
 /// The house numbers an address covers: `97`, a range `75-91`, or the first of a list
 /// (`10;12`), as an inclusive range.

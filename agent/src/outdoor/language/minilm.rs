@@ -577,16 +577,22 @@ const LEADING_CONNECTIVES: [&str; 7] = ["then", "and", "but", "or", "pls", "plz"
 fn without_connectives(tokens: &[String], spans: &[(usize, usize)]) -> Vec<(usize, usize)> {
     spans
         .iter()
-        .filter_map(|&(mut s, mut e)| {
-            while s < e && LEADING_CONNECTIVES.contains(&tokens[s].as_str()) {
-                s += 1;
-            }
-            while s < e && TRAILING_CONNECTIVES.contains(&tokens[e - 1].as_str()) {
-                e -= 1;
-            }
-            (s < e).then_some((s, e))
-        })
+        .filter_map(|&span| trimmed_of_connectives(tokens, span))
         .collect()
+}
+
+/// `span` with its connectives cut off (`without_connectives`); `None` when nothing is left.
+fn trimmed_of_connectives(
+    tokens: &[String],
+    (mut s, mut e): (usize, usize),
+) -> Option<(usize, usize)> {
+    while s < e && LEADING_CONNECTIVES.contains(&tokens[s].as_str()) {
+        s += 1;
+    }
+    while s < e && TRAILING_CONNECTIVES.contains(&tokens[e - 1].as_str()) {
+        e -= 1;
+    }
+    (s < e).then_some((s, e))
 }
 
 /// The spans the gazetteer marked, in order.
@@ -670,7 +676,7 @@ pub fn span_variants(
     }
     variants.retain(|v| {
         v.iter()
-            .all(|&span| uncut(breaks, span) && without_connectives(tokens, &[span]) == [span])
+            .all(|&span| uncut(breaks, span) && trimmed_of_connectives(tokens, span) == Some(span))
     });
     variants
 }
