@@ -116,9 +116,9 @@ pub fn fold_accents(text: &str) -> String {
     text.chars().map(unaccented).collect()
 }
 
-/// Shorthand people type for a connective, and the words it stands for: "pier 5 w/o going
-/// over ruth's chris" would otherwise read "w", "o".
-const SHORTHANDS: [(&str, &str); 8] = [
+/// Shorthand and slips people type for a connective, and the words they stand for: "pier 5
+/// w/o going over ruth's chris" would otherwise read "w", "o".
+const SHORTHANDS: [(&str, &str); 10] = [
     ("w/o", "without"),
     ("w/out", "without"),
     ("b4", "before"),
@@ -127,6 +127,10 @@ const SHORTHANDS: [(&str, &str); 8] = [
     ("befor", "before"),
     ("thn", "then"),
     ("afterwords", "afterwards"),
+    // The commonest slips of the most common word, which the locators and connectives
+    // around a place are read by ("up teh road from").
+    ("teh", "the"),
+    ("hte", "the"),
 ];
 
 /// Arrows people type between the places of a route ("talara → starbucks", "a > b"): each
@@ -350,6 +354,10 @@ mod tests {
             "pier 5 without going over ruth's chris, before noon."
         );
         assert_eq!(spell_out_shorthand("the b4x thrush"), "the b4x thrush");
+        assert_eq!(
+            spell_out_shorthand("up teh road from hte bank"),
+            "up the road from the bank"
+        );
     }
 
     #[test]

@@ -163,6 +163,9 @@ pub struct Prepared {
     /// Per reading, whether an expression only says where the one before it is
     /// (`locates_by_another`).
     locators: Vec<bool>,
+    /// Per reading, whether an expression only says where to turn or which way to fly along
+    /// (`turns_at`).
+    turns: Vec<bool>,
     texts: Vec<String>,
     tops: Vec<Vec<Candidate>>,
 }
@@ -229,7 +232,8 @@ pub fn prepare(
         names.sort_unstable();
         let acceptable = !best.is_empty()
             && !street_test.reading(first)
-            && !locates_by_another(tokens, first)
+            && !locates_by_another(tokens, first, |k| best[k].map(|c| c.name.as_str()))
+            && !turns_at(tokens, first)
             && !splits_a_name(tokens, first, |e| {
                 &tops[texts.iter().position(|t| t == e).expect("resolved")]
             })
@@ -285,14 +289,23 @@ pub fn prepare(
         .collect();
     let locators = readings
         .iter()
-        .map(|r| locates_by_another(tokens, r))
+        .map(|r| {
+            locates_by_another(tokens, r, |k| {
+                let e = &r.lifted.expressions[k];
+                tops[texts.iter().position(|t| t == e).expect("resolved")]
+                    .first()
+                    .map(|c| c.name.as_str())
+            })
+        })
         .collect();
+    let turns = readings.iter().map(|r| turns_at(tokens, r)).collect();
     Ok(Prepared {
         resolver,
         readings,
         streets,
         splits,
         locators,
+        turns,
         texts,
         tops,
     })
@@ -349,25 +362,168 @@ const CLAUSE_WORDS: [&str; 8] = ["and", "then", "but", "or", "so", "while", "to"
 
 /// Whether one of the reading's expressions follows the one before it over nothing but a
 /// locator (`LOCATORS`, with `LOCATOR_FILLERS` before it, an article and at most
-/// `LOCATED_REST` words of the located landmark's name after it).
-fn locates_by_another(tokens: &[String], reading: &Reading) -> bool {
-    let mut spans = reading.spans.clone();
-    spans.sort_unstable();
-    spans.windows(2).any(|w| {
-        let ((start, end), (next, next_end)) = (w[0], w[1]);
+/// `LOCATED_REST` words of the located landmark's name after it). `best_name` gives the
+/// name of the landmark an expression (by its index in the reading) resolves to: words the
+/// first span left out before the locator may be the rest of that name ("escola primária de
+/// são" + "miguel up the road from em canto").
+fn locates_by_another<'a>(
+    tokens: &[String],
+    reading: &Reading,
+    best_name: impl Fn(usize) -> Option<&'a str>,
+) -> bool {
+    let mut order: Vec<usize> = (0..reading.spans.len()).collect();
+    order.sort_by_key(|&k| reading.spans[k]);
+    order.windows(2).any(|w| {
+        let ((start, end), (next, next_end)) = (reading.spans[w[0]], reading.spans[w[1]]);
         if next <= end {
             return false;
         }
         // The locator may straddle the spans' edges: the first span may have taken its first
         // words ("os meninos next" + "david rosas"), the second its last ("to david rosas").
         // Such a reading still only places one landmark by another. (A word left between a
-        // name and its locator is not skipped: it may be a negation, "the cafe, not near the
-        // bank".)
+        // name and its locator is not skipped unless it is more of the first place's name: it
+        // may be a negation, "the cafe, not near the bank".)
         let swallowed = (end - start - 1).min(SWALLOWED);
+        let rest = name_rest(tokens, (start, end), next, best_name(w[0]));
         let taken = usize::from(next_end - next > 1);
-        (end - swallowed..=end)
+        (end - swallowed..=end + rest)
             .any(|from| (next..=next + taken).any(|to| locator_between(&tokens[from..to])))
     })
+}
+
+/// How many of the words after `span` (at most `LOCATED_REST`, none at or past `limit`)
+/// continue the name `name` that the span resolves to: with them the span spells it closer
+/// (trigram cosine). 0 when no name is known.
+fn name_rest(
+    tokens: &[String],
+    (start, end): (usize, usize),
+    limit: usize,
+    name: Option<&str>,
+) -> usize {
+    let Some(name) = name else {
+        return 0;
+    };
+    let name = Trigrams::of(&trim_expression(name));
+    let closeness =
+        |to: usize| Trigrams::of(&trim_expression(&tokens[start..to].join(" "))).cosine(&name);
+    let mut best = (0, closeness(end));
+    for extra in 1..=LOCATED_REST.min(limit.saturating_sub(end)) {
+        let c = closeness(end + extra);
+        if c > best.1 {
+            best = (extra, c);
+        }
+    }
+    best.0
+}
+
+/// Verbs of a turn ("take a left at", "bear right at", "go left at").
+const TURN_VERBS: [&str; 11] = [
+    "turn", "take", "make", "hang", "bear", "go", "veer", "swing", "hook", "keep", "head",
+];
+/// Words between a turn's verb and its direction ("take the second right", "make a sharp
+/// left", "make a u turn").
+const TURN_MODIFIERS: [&str; 11] = [
+    "a", "the", "sharp", "hard", "slight", "quick", "first", "second", "third", "next", "u",
+];
+const TURN_DIRECTIONS: [&str; 4] = ["left", "right", "around", "turn"];
+/// What joins a turn to the landmark it is made at ("turn right at", "take the second
+/// right after", "turn left when you get to").
+const TURN_PLACES: [&[&str]; 12] = [
+    &["at"],
+    &["on"],
+    &["onto"],
+    &["after"],
+    &["by"],
+    &["when", "you", "get", "to"],
+    &["when", "you", "reach"],
+    &["when", "you", "see"],
+    &["once", "you", "reach"],
+    &["once", "you", "get", "to"],
+    &["once", "you", "see"],
+    &["as", "you", "reach"],
+];
+/// Moves along a way ("fly down", "keep going up", "head west on"): the landmark after
+/// them is the way flown, not a place to visit.
+const ALONG_MOVES: [&[&str]; 16] = [
+    &["fly", "down"],
+    &["fly", "up"],
+    &["fly", "along"],
+    &["go", "down"],
+    &["go", "up"],
+    &["go", "along"],
+    &["go", "straight", "up"],
+    &["go", "straight", "down"],
+    &["head", "down"],
+    &["head", "up"],
+    &["head", "along"],
+    &["keep", "going", "up"],
+    &["keep", "going", "down"],
+    &["keep", "going", "along"],
+    &["continue", "along"],
+    &["follow"],
+];
+const COMPASS: [&str; 4] = ["north", "south", "east", "west"];
+
+/// Whether one of the reading's expressions names a landmark only to say where to turn or
+/// which way to fly along ("take a left at rua escura", "turn left when you get to escadas
+/// da sé", "at the bank turn right", "keep going up rua das flores", "head west on
+/// praça da liberdade"): such a landmark is no place of the task.
+fn turns_at(tokens: &[String], reading: &Reading) -> bool {
+    let t: Vec<&str> = tokens.iter().map(String::as_str).collect();
+    reading
+        .spans
+        .iter()
+        .any(|&(start, end)| turn_before(&t[..start]) || turn_after(&t[..start], &t[end..]))
+}
+
+/// Whether `before` ends in a turn made at the words after it, or a move along them (an
+/// article may stand last).
+fn turn_before(before: &[&str]) -> bool {
+    let before = match before.split_last() {
+        Some((last, rest)) if ["the", "a"].contains(last) => rest,
+        _ => before,
+    };
+    let turn = TURN_PLACES.iter().any(|place| {
+        before
+            .strip_suffix(*place)
+            .is_some_and(|head| ends_in_turn(head))
+    });
+    let along = ALONG_MOVES.iter().any(|m| before.ends_with(m))
+        || COMPASS.iter().any(|c| {
+            before.ends_with(&[c, "on"])
+                || before.ends_with(&[c, "along"])
+                || before.ends_with(&[c, "down"])
+        });
+    turn || along
+}
+
+/// "at the bank turn right": the landmark after "at", and a turn right after it.
+fn turn_after(before: &[&str], after: &[&str]) -> bool {
+    let at = match before.split_last() {
+        Some((last, rest)) if ["the", "a"].contains(last) => rest.last(),
+        other => other.map(|(last, _)| last),
+    };
+    at == Some(&"at")
+        && (1..=after.len().min(4))
+            .any(|n| ends_in_turn(&after[..n]) && TURN_VERBS.contains(&after[0]))
+}
+
+/// Whether `words` end in a turn: a direction with a turn's verb before it, over at most
+/// two modifiers ("take the second right", "turn left", "make a u turn").
+fn ends_in_turn(words: &[&str]) -> bool {
+    let Some((direction, rest)) = words.split_last() else {
+        return false;
+    };
+    if !TURN_DIRECTIONS.contains(direction) || (*direction == "turn" && rest.last() != Some(&"u")) {
+        return false;
+    }
+    let modifiers = rest
+        .iter()
+        .rev()
+        .take_while(|w| TURN_MODIFIERS.contains(w))
+        .take(3)
+        .count();
+    rest.len() > modifiers && TURN_VERBS.contains(&rest[rest.len() - 1 - modifiers])
 }
 
 /// Words of a locator that the span before it may have taken, at most.
@@ -462,13 +618,24 @@ impl<'a> StreetTest<'a> {
                 .and_then(|i| tokens.get(i))
                 .map(String::as_str);
             let index = self.index;
-            *self
-                .known
-                .entry((e.clone(), before))
-                .or_insert_with(|| index.names_a_street(e, before))
+            *self.known.entry((e.clone(), before)).or_insert_with(|| {
+                // A span run on over a connective ("rua das flores and i") names the
+                // street its words before the connective name.
+                let before_connective: Vec<&str> = e
+                    .split(' ')
+                    .take_while(|w| !STREET_RUN_ON.contains(w))
+                    .collect();
+                index.names_a_street(e, before)
+                    || (!before_connective.is_empty()
+                        && before_connective.len() < e.split(' ').count()
+                        && index.names_a_street(&before_connective.join(" "), before))
+            })
         })
     }
 }
+
+/// Connectives that end a street's name when a span runs on over them.
+const STREET_RUN_ON: [&str; 3] = ["and", "then", "but"];
 
 impl Prepared {
     /// Every reading considered, likeliest first, with each expression's best landmark: what
@@ -494,12 +661,17 @@ impl Prepared {
                         }
                     })
                     .collect();
-                let street = match (self.streets[i], self.splits[i], self.locators[i]) {
-                    (true, _, _) => "  [names a street]",
-                    (false, true, _) => "  [splits a name]",
-                    (false, false, true) => "  [locates by another]",
-                    _ => "",
-                };
+                let flags = [
+                    (self.streets[i], "names a street"),
+                    (self.splits[i], "splits a name"),
+                    (self.locators[i], "locates by another"),
+                    (self.turns[i], "turns at a landmark"),
+                ];
+                let street: String = flags
+                    .iter()
+                    .filter(|(on, _)| *on)
+                    .map(|(_, what)| format!("  [{what}]"))
+                    .collect();
                 format!(
                     "{:8.3}  {}  {}{street}",
                     r.log_prob,
@@ -531,12 +703,13 @@ impl Prepared {
         let mut goods: Vec<(f32, &Reading)> = Vec::new();
         // A reading that makes a street a place ("fly down waterman street to norwood
         // house"), cuts one name in two, or makes a place of a landmark named only to say
-        // where another is ("x next to y") loses to one that does not; only when every
-        // reading does is it taken.
+        // where another is ("x next to y") or where to turn ("take a left at y") loses to
+        // one that does not; only when every reading does is it taken.
         for allow_streets in [false, true] {
             for (i, r) in readings.iter().enumerate() {
                 let mut total = r.log_prob;
-                let suspect = self.streets[i] || self.splits[i] || self.locators[i];
+                let suspect =
+                    self.streets[i] || self.splits[i] || self.locators[i] || self.turns[i];
                 let mut good = allow_streets || !suspect;
                 let mut places: Vec<&str> = Vec::new();
                 for e in &r.lifted.expressions {
@@ -1063,7 +1236,10 @@ mod tests {
             ),
         ] {
             let (tokens, r) = reading(command, &spans);
-            assert!(locates_by_another(&tokens, &r), "{command} {spans:?}");
+            assert!(
+                locates_by_another(&tokens, &r, |_| None),
+                "{command} {spans:?}"
+            );
         }
         for (command, spans) in [
             ("go to os meninos and then david rosas", [(2, 4), (6, 8)]),
@@ -1077,7 +1253,58 @@ mod tests {
             ("lunch at il calcio then dinner at marco", [(2, 4), (7, 8)]),
         ] {
             let (tokens, r) = reading(command, &spans);
-            assert!(!locates_by_another(&tokens, &r), "{command} {spans:?}");
+            assert!(
+                !locates_by_another(&tokens, &r, |_| None),
+                "{command} {spans:?}"
+            );
+        }
+        // The first span cut its name short before the locator: the words left between are
+        // the rest of the name it resolves to, not a negation.
+        let command = "fly over escola primária de são miguel up the road from em canto";
+        let (tokens, r) = reading(command, &[(2, 6), (11, 13)]);
+        assert!(!locates_by_another(&tokens, &r, |_| None));
+        let name = |k: usize| (k == 0).then_some("Escola Primária de São Miguel");
+        assert!(locates_by_another(&tokens, &r, name));
+        let (tokens, r) = reading("go to the cafe , not near the bank", &[(3, 4), (7, 8)]);
+        assert!(!locates_by_another(&tokens, &r, |k| (k == 0).then_some("Cafe Luso")));
+    }
+
+    #[test]
+    fn a_landmark_named_only_to_turn_at_or_fly_along_is_no_place_of_the_task() {
+        for (command, spans) in [
+            (
+                "take a left at rua escura and the chafariz do anjo",
+                [(4, 6)],
+            ),
+            (
+                "turn left when you get to escadas da sé then visit hotel bragança",
+                [(6, 9)],
+            ),
+            (
+                "take the second right after flores village then hover at trinkas",
+                [(5, 7)],
+            ),
+            ("make a u turn at the bank and land at louies", [(6, 7)]),
+            ("at the bank turn right and land at louies", [(2, 3)]),
+            ("keep going up rua das flores to the editora", [(3, 6)]),
+            (
+                "head west on praça da liberdade to as 7 maravilhas",
+                [(3, 6)],
+            ),
+            ("go left at jll then land at carmo brewery", [(3, 4)]),
+        ] {
+            let (tokens, r) = reading(command, &spans);
+            assert!(turns_at(&tokens, &r), "{command}");
+        }
+        for (command, spans) in [
+            ("stop right at the bank", [(4, 5)]),
+            ("fly up to the rockefeller library", [(4, 6)]),
+            ("go around the bank to get to louies", [(3, 4)]),
+            ("turn left and land at louies", [(5, 6)]),
+            ("at the bank take a picture", [(2, 3)]),
+        ] {
+            let (tokens, r) = reading(command, &spans);
+            assert!(!turns_at(&tokens, &r), "{command}");
         }
     }
 
@@ -1211,6 +1438,7 @@ mod tests {
             streets: vec![false; 2],
             splits: vec![false; 2],
             locators: vec![false; 2],
+            turns: vec![false; 2],
             texts: vec![
                 "valentino".into(),
                 "ice cream".into(),

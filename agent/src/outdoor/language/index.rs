@@ -38,6 +38,9 @@ pub struct LandmarkIndex {
     /// Trigrams of each landmark's names (its `name`, then the other names OSM gives it:
     /// `name:en`, `alt_name`, `official_name`, `short_name`), as written and without accents.
     pub name_trigrams: Vec<Vec<(String, Trigrams, Trigrams)>>,
+    /// Every word of those names, lowercased and without accents: a word said that is none
+    /// of them may be one with two letters swapped (`resolve::unswapped`).
+    pub name_words: std::collections::HashSet<String>,
     /// Trigrams of each landmark's address, where it has one, with its house numbers.
     pub address_trigrams: Vec<Option<(Trigrams, Option<HouseNumbers>)>>,
     /// The initials of each landmark's name, where it has three or more telling words
@@ -76,7 +79,7 @@ impl LandmarkIndex {
         cache_dir: Option<&Path>,
     ) -> Result<Self, IndexError> {
         let categories: Vec<Categories> = map.landmarks.iter().map(Categories::of).collect();
-        let name_trigrams = map
+        let name_trigrams: Vec<Vec<(String, Trigrams, Trigrams)>> = map
             .landmarks
             .iter()
             .map(|l| {
@@ -103,6 +106,11 @@ impl LandmarkIndex {
                     })
                     .collect()
             })
+            .collect();
+        let name_words = name_trigrams
+            .iter()
+            .flatten()
+            .flat_map(|(n, _, _)| super::lexical::words(&fold_accents(n)))
             .collect();
         let acronyms = map.landmarks.iter().map(|l| acronym(&l.name)).collect();
         let short_acronyms = map
@@ -142,6 +150,7 @@ impl LandmarkIndex {
             map,
             categories,
             name_trigrams,
+            name_words,
             address_trigrams,
             acronyms,
             short_acronyms,

@@ -134,6 +134,48 @@ const OTHER_NUMBER: f32 = 0.5;
 /// share of its trigram score.
 const UNACCENTED_SHARE: f32 = 0.98;
 
+/// A name matched only once two swapped letters of a word are put back ("noov banco" for
+/// Novo Banco, "taberna do larog") keeps this share of its trigram score: trigrams barely
+/// survive a swap ("noov" and "novo" share one), though a swap is the commonest slip of a
+/// typist.
+const UNSWAPPED_SHARE: f32 = 0.95;
+
+/// Words shorter than this are never unswapped: most short words are a swap away from
+/// another.
+const UNSWAP_MIN_LETTERS: usize = 4;
+
+/// The expression (lowercased, without accents) with each word that is no word of the map's
+/// names (`known`) but is one with two neighbouring letters swapped put back; `None` when no
+/// word changes.
+pub fn unswapped(expression: &str, known: &std::collections::HashSet<String>) -> Option<String> {
+    let mut changed = false;
+    let words: Vec<String> = super::lexical::words(&crate::text::fold_accents(expression))
+        .into_iter()
+        .map(|w| {
+            let letters: Vec<char> = w.chars().collect();
+            if letters.len() < UNSWAP_MIN_LETTERS || known.contains(&w) {
+                return w;
+            }
+            let fixed = (0..letters.len() - 1)
+                .filter(|&i| letters[i] != letters[i + 1])
+                .map(|i| {
+                    let mut l = letters.clone();
+                    l.swap(i, i + 1);
+                    l.into_iter().collect::<String>()
+                })
+                .find(|candidate| known.contains(candidate));
+            match fixed {
+                Some(f) => {
+                    changed = true;
+                    f
+                }
+                None => w,
+            }
+        })
+        .collect();
+    changed.then(|| words.join(" "))
+}
+
 /// An address said as written keeps this share of its trigram score, so a place named as
 /// said beats a place that only stands at that address ("square beaumarchais" is the square,
 /// not the hotel at Square Beaumarchais).
@@ -175,6 +217,7 @@ fn numbers_in(text: &str) -> Vec<u32> {
 fn lexical_scores(index: &LandmarkIndex, expression: &str) -> Vec<f32> {
     let q = Trigrams::of(expression);
     let q_unaccented = Trigrams::of(&crate::text::fold_accents(expression));
+    let q_unswapped = unswapped(expression, &index.name_words).map(|e| Trigrams::of(&e));
     let first = initial(expression);
     let said = super::lexical::words(&trim_expression(expression));
     let one_word = Some(super::lexical::words(expression))
@@ -195,6 +238,9 @@ fn lexical_scores(index: &LandmarkIndex, expression: &str) -> Vec<f32> {
                     let score = q
                         .cosine(g)
                         .max(UNACCENTED_SHARE * q_unaccented.cosine(unaccented));
+                    let score = q_unswapped
+                        .as_ref()
+                        .map_or(score, |u| score.max(UNSWAPPED_SHARE * u.cosine(unaccented)));
                     let score = if initial(text) == first {
                         score
                     } else {
@@ -483,6 +529,29 @@ mod tests {
         ] {
             let top = resolve(ResolverKind::Lexical, &index, None, said).unwrap();
             assert_eq!(top[0].name, want, "{said}");
+            assert!(top[0].score > top[1].score + 0.1, "{said}: {top:?}");
+        }
+    }
+
+    #[test]
+    fn two_swapped_letters_are_put_back_when_the_map_has_the_word() {
+        let index = index(
+            r#"{"Novo Banco": {"amenity": "bank"}, "Banco Popular": {"amenity": "bank"},
+                "Taberna do Largo": {"amenity": "restaurant"}, "Taberna d'Avó": {"amenity": "restaurant"}}"#,
+        );
+        assert_eq!(
+            unswapped("noov banco", &index.name_words).as_deref(),
+            Some("novo banco")
+        );
+        // Known words, short words and words no swap makes known stay as said.
+        assert_eq!(unswapped("novo banco", &index.name_words), None);
+        assert_eq!(unswapped("teh bnak", &index.name_words), None);
+        for (said, want) in [
+            ("noov banco", "Novo Banco"),
+            ("taberna do larog", "Taberna do Largo"),
+        ] {
+            let top = resolve(ResolverKind::Lexical, &index, None, said).unwrap();
+            assert_eq!(top[0].name, want, "{said}: {top:?}");
             assert!(top[0].score > top[1].score + 0.1, "{said}: {top:?}");
         }
     }
