@@ -374,6 +374,47 @@ pub fn path_log_prob(log_probs: &[Vec<f32>], spans: &[(usize, usize)]) -> f32 {
 /// The best joint roles for the distinct expressions: visits ranked 0..k without gaps, at
 /// least one visit. Returns the roles and their summed log-probability.
 pub fn assign_roles(log_probs: &[Vec<f32>]) -> Option<(Vec<Role>, f32)> {
+    assign_roles_with(log_probs, &vec![Order::Free; log_probs.len()])
+}
+
+/// What the word before a place says of its turn among the visits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Order {
+    Free,
+    /// "before x": another place is visited before x.
+    NotFirst,
+    /// "after x": another place is visited after x.
+    NotLast,
+}
+
+/// What breaking an `Order` costs a reading, in nats of the role head: the head weighs the
+/// words near each place and sometimes reads "before harkness house go to diman house" in
+/// the words' order.
+const ORDER_COST: f32 = 5.0;
+
+/// The order a place's preceding words give it: "before" or "after" right before the place
+/// that starts at `start` (an article between, no punctuation), as in "before the concert
+/// pavilion, check out the lighthouse" and "go to the cafe after the museum". "before that",
+/// "after visiting x" and "go to park palace. after, la costa properties" name no place
+/// there.
+fn order_said(tokens: &[String], breaks: &[Break], start: usize) -> Order {
+    let mut at = start;
+    if at > 0 && ARTICLES.contains(&tokens[at - 1].as_str()) && joined(breaks, at) {
+        at -= 1;
+    }
+    if at == 0 || !joined(breaks, at) {
+        return Order::Free;
+    }
+    match tokens[at - 1].as_str() {
+        "before" => Order::NotFirst,
+        "after" => Order::NotLast,
+        _ => Order::Free,
+    }
+}
+
+/// `assign_roles` with each expression's `Order` weighed: a visit that breaks it costs
+/// `ORDER_COST`.
+pub fn assign_roles_with(log_probs: &[Vec<f32>], orders: &[Order]) -> Option<(Vec<Role>, f32)> {
     let n = log_probs.len();
     if n == 0 || n > MAX_EXPRESSIONS {
         return None;
@@ -391,11 +432,22 @@ pub fn assign_roles(log_probs: &[Vec<f32>]) -> Option<(Vec<Role>, f32)> {
         if ranks.is_empty() || ranks.iter().enumerate().any(|(i, &r)| i != r) {
             continue;
         }
+        let last = ranks.last().copied();
+        let broken = roles
+            .iter()
+            .zip(orders)
+            .filter(|(r, o)| match (r.rank(), o) {
+                (Some(k), Order::NotFirst) => k == 0,
+                (Some(k), Order::NotLast) => Some(k) == last,
+                _ => false,
+            })
+            .count();
         let score: f32 = roles
             .iter()
             .zip(log_probs)
             .map(|(r, lp)| lp[r.index()])
-            .sum();
+            .sum::<f32>()
+            - ORDER_COST * broken as f32;
         if best.as_ref().is_none_or(|b| score > b.1) {
             best = Some((roles.clone(), score));
         }
@@ -416,6 +468,8 @@ pub struct Reading {
 /// A command read once by the encoder; readings of any spans come from it cheaply.
 pub struct Analysis {
     pub tokens: Vec<String>,
+    /// The punctuation before each token (`Words::breaks`; empty when none is known).
+    pub breaks: Vec<Break>,
     pub states: WordStates,
     pub tag_log_probs: Vec<Vec<f32>>,
 }
@@ -443,6 +497,7 @@ impl MinilmTranslator {
         let tag_log_probs = self.heads.tag_log_probs(&states)?;
         Ok(Analysis {
             tokens: tokens.to_vec(),
+            breaks: words.breaks.clone(),
             states,
             tag_log_probs,
         })
@@ -465,9 +520,27 @@ impl MinilmTranslator {
         if expressions.len() > MAX_EXPRESSIONS {
             return Err(LtlModelError::TooManyExpressions(MAX_EXPRESSIONS));
         }
-        let role_lp = self.heads.role_log_probs(&a.tokens, &a.states, &firsts)?;
-        let (roles, role_score) =
-            assign_roles(&role_lp).ok_or(LtlModelError::NoTemplate(expressions.len()))?;
+        let mut role_lp = self.heads.role_log_probs(&a.tokens, &a.states, &firsts)?;
+        if firsts.len() > 1 {
+            for (lp, &(s, _)) in role_lp.iter_mut().zip(&firsts) {
+                if goes_around(&a.tokens[..s]) {
+                    for visit in [Role::First, Role::Second, Role::Third] {
+                        lp[visit.index()] -= AROUND_VISIT_COST;
+                    }
+                }
+            }
+        }
+        // "before x" and "after x" say x's turn outright, when another place is visited.
+        let orders: Vec<Order> = if firsts.len() > 1 {
+            firsts
+                .iter()
+                .map(|&(s, _)| order_said(&a.tokens, &a.breaks, s))
+                .collect()
+        } else {
+            vec![Order::Free; firsts.len()]
+        };
+        let (roles, role_score) = assign_roles_with(&role_lp, &orders)
+            .ok_or(LtlModelError::NoTemplate(expressions.len()))?;
         let slots: Vec<(String, Role)> = roles
             .iter()
             .enumerate()
@@ -544,6 +617,22 @@ impl MinilmTranslator {
     pub fn encoder(&self) -> &SentenceEncoder {
         &self.encoder
     }
+}
+
+/// What reading a place said right after "around" as a visit costs, in nats of the role
+/// head, when the command names another place: "go around x to get to y", "swing around x
+/// to reach y" and "make a loop around x before heading to y" keep away from x, and the role
+/// head, which weighs the words near each place, reads the order of the words instead.
+const AROUND_VISIT_COST: f32 = 5.0;
+
+/// Whether `before` (the words before a place) ends in "around", with an article after it
+/// ("go around the ratty"); "around the corner from" and "turn around at" end otherwise.
+fn goes_around(before: &[String]) -> bool {
+    let before = match before.split_last() {
+        Some((last, rest)) if ARTICLES.contains(&last.as_str()) => rest,
+        _ => before,
+    };
+    before.last().is_some_and(|w| w == "around")
 }
 
 /// What a name of the map that the span head did not read costs a reading that reads it, in
@@ -920,5 +1009,43 @@ mod tests {
         let (roles, _) =
             assign_roles(&[l([0.3, 0.05, 0.05, 0.6]), l([0.1, 0.05, 0.05, 0.8])]).unwrap();
         assert_eq!(roles, vec![Role::First, Role::Avoid]);
+    }
+
+    #[test]
+    fn before_and_after_a_place_say_its_turn() {
+        let l = |p: [f32; 4]| p.iter().map(|x| x.ln()).collect::<Vec<f32>>();
+        let words = |t: &str| Words::of(t, None);
+        // "before harkness house go to diman house": the head reads the words' order.
+        let w = words("before harkness house go to diman house");
+        assert_eq!(order_said(&w.tokens, &w.breaks, 1), Order::NotFirst);
+        let heads_order = [l([0.6, 0.3, 0.05, 0.05]), l([0.4, 0.5, 0.05, 0.05])];
+        let orders = [Order::NotFirst, Order::Free];
+        let (roles, _) = assign_roles_with(&heads_order, &orders).unwrap();
+        assert_eq!(roles, vec![Role::Second, Role::First]);
+        let w = words("go to the cafe after the museum");
+        assert_eq!(order_said(&w.tokens, &w.breaks, 6), Order::NotLast);
+        let (roles, _) = assign_roles_with(&heads_order, &[Order::Free, Order::NotLast]).unwrap();
+        assert_eq!(roles, vec![Role::Second, Role::First]);
+        // Punctuation, "that" or a verb between: no place's turn is said.
+        for (text, start) in [
+            ("go to park palace . after , la costa properties", 5),
+            ("go to park palace after visiting la costa", 6),
+        ] {
+            let w = words(text);
+            assert_eq!(
+                order_said(&w.tokens, &w.breaks, start),
+                Order::Free,
+                "{text}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_place_said_after_around_is_gone_around() {
+        let t = |s: &str| crate::text::tokenize(s);
+        assert!(goes_around(&t("swing around")));
+        assert!(goes_around(&t("go around the")));
+        assert!(!goes_around(&t("turn around at")));
+        assert!(!goes_around(&t("around the corner from")));
     }
 }
