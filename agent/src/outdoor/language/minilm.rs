@@ -832,7 +832,10 @@ impl Default for MinilmTraining {
             batch: 128,
             learning_rate: 1e-3,
             seed: 17,
-            members: 3,
+            // Six, not three: on the hand-written tuning sets six heads averaged (three of
+            // one training and three of another) read 13 more commands of 1,652 right than
+            // either three alone.
+            members: 6,
         }
     }
 }
