@@ -641,3 +641,44 @@ fn arrows_numbered_routes_cut_names_countries_and_foreign_names_are_read() {
         );
     }
 }
+
+#[test]
+fn turns_locators_swapped_letters_around_and_before_are_read() {
+    let map = r#"{
+        "Escola Primária de São Miguel": {"amenity": "school"}, "Em Canto": {"shop": "gift"},
+        "Armazéns do Castelo": {"shop": "department_store"},
+        "Escadas da Sé": {"highway": "steps"}, "Hotel Bragança": {"tourism": "hotel"},
+        "Novo Banco": {"amenity": "bank"}, "Banco Popular": {"amenity": "bank"},
+        "Minden Hall": {"building": "dormitory"}, "Prince Lab": {"building": "university"},
+        "Harkness House": {"building": "dormitory"}, "Diman House": {"building": "dormitory"}
+    }"#;
+    for (command, want) in [
+        // A landmark said only to turn at is no place of the task.
+        (
+            "Turn left when you get to escadas da sé then visit hotel bragança",
+            "F hotel_bragança",
+        ),
+        // A locator after a name the head may cut short ("... são" + "miguel up the road").
+        (
+            "fly over escola primária de são miguel up the road from em canto and after that the armazéns do castelo",
+            "F (escola_primária_de_são_miguel & F armazéns_do_castelo)",
+        ),
+        // Two swapped letters put back.
+        ("lts go too noov banco", "F novo_banco"),
+        // Around a place is away from it; "before x" puts x second.
+        (
+            "swing around minden hall to reach prince lab",
+            "F (prince_lab & ~ minden_hall)",
+        ),
+        (
+            "Before Harkness House go to Diman house, pls",
+            "F (diman_house & F harkness_house)",
+        ),
+    ] {
+        assert_eq!(
+            ground_on(map, command).unwrap_or_else(|e| panic!("{command}: {e}")),
+            want,
+            "{command}"
+        );
+    }
+}

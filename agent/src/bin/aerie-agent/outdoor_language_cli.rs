@@ -143,7 +143,7 @@ pub struct TrainLtlArgs {
     #[arg(long)]
     epochs: Option<usize>,
     /// minilm: pairs of heads, each trained from its own seed, whose probabilities are
-    /// averaged (default 3).
+    /// averaged (default 6).
     #[arg(long)]
     members: Option<usize>,
 }

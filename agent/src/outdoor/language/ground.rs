@@ -483,11 +483,9 @@ fn turn_before(before: &[&str]) -> bool {
         Some((last, rest)) if ["the", "a"].contains(last) => rest,
         _ => before,
     };
-    let turn = TURN_PLACES.iter().any(|place| {
-        before
-            .strip_suffix(*place)
-            .is_some_and(|head| ends_in_turn(head))
-    });
+    let turn = TURN_PLACES
+        .iter()
+        .any(|place| before.strip_suffix(*place).is_some_and(ends_in_turn));
     let along = ALONG_MOVES.iter().any(|m| before.ends_with(m))
         || COMPASS.iter().any(|c| {
             before.ends_with(&[c, "on"])

@@ -390,25 +390,108 @@ pub enum Order {
 /// What breaking an `Order` costs a reading, in nats of the role head: the head weighs the
 /// words near each place and sometimes reads "before harkness house go to diman house" in
 /// the words' order.
-const ORDER_COST: f32 = 5.0;
+const ORDER_COST: f32 = 10.0;
 
-/// The order a place's preceding words give it: "before" or "after" right before the place
-/// that starts at `start` (an article between, no punctuation), as in "before the concert
-/// pavilion, check out the lighthouse" and "go to the cafe after the museum". "before that",
-/// "after visiting x" and "go to park palace. after, la costa properties" name no place
-/// there.
+/// Words right before a place (an article between aside) that say another place is visited
+/// before it: "before the concert pavilion, check out the lighthouse", "stop at the 7-eleven
+/// on your way to subway".
+const SAID_LATER: [&[&str]; 13] = [
+    &["before"],
+    &["before", "going", "to"],
+    &["before", "heading", "to"],
+    &["before", "visiting"],
+    &["before", "you", "go", "to"],
+    &["before", "you", "head", "to"],
+    &["before", "you", "visit"],
+    &["before", "you", "get", "to"],
+    &["before", "you", "reach"],
+    &["on", "the", "way", "to"],
+    &["on", "your", "way", "to"],
+    &["on", "my", "way", "to"],
+    &["on", "our", "way", "to"],
+];
+
+/// Words right before a place that say another place is visited after it: "go to the cafe
+/// after the museum", "after you check out the urban environmental lab, go to the john hay".
+const SAID_EARLIER: [&[&str]; 13] = [
+    &["after"],
+    &["after", "visiting"],
+    &["after", "stopping", "at"],
+    &["after", "stopping", "by"],
+    &["after", "going", "to"],
+    &["after", "you", "visit"],
+    &["after", "you", "check", "out"],
+    &["after", "you", "go", "to"],
+    &["after", "you", "stop", "at"],
+    &["after", "you", "have", "been", "to"],
+    &["once", "you", "have", "been", "to"],
+    &["once", "you", "are", "done", "at"],
+    &["when", "you", "are", "done", "at"],
+];
+
+/// Words that put the visit said a few words after them first: "go to b and on the way
+/// stop at a", "go to b, but before that check out a", "go to b, first though get to a".
+/// ("a first and then b" puts b last: "first" must open the clause, "but first".)
+const EARLIER_AFTER: [&[&str]; 6] = [
+    &["on", "the", "way"],
+    &["along", "the", "way"],
+    &["before", "that"],
+    &["before", "you", "get", "there"],
+    &["but", "first"],
+    &["first", "though"],
+];
+
+/// How many words (a verb of visiting: "stop at", "take off for") may stand between an
+/// `EARLIER_AFTER` phrase and the place.
+const EARLIER_GAP: usize = 4;
+
+/// The order a place's preceding words give it (`SAID_LATER`, `SAID_EARLIER`,
+/// `EARLIER_AFTER`), with an article before the place and no punctuation inside. "after you
+/// get there go to x" and "go to park palace. after, la costa properties" say no place's
+/// turn.
 fn order_said(tokens: &[String], breaks: &[Break], start: usize) -> Order {
     let mut at = start;
     if at > 0 && ARTICLES.contains(&tokens[at - 1].as_str()) && joined(breaks, at) {
         at -= 1;
     }
-    if at == 0 || !joined(breaks, at) {
-        return Order::Free;
-    }
-    match tokens[at - 1].as_str() {
-        "before" => Order::NotFirst,
-        "after" => Order::NotLast,
-        _ => Order::Free,
+    let said = |phrase: &[&str]| {
+        at >= phrase.len()
+            && (at - phrase.len() + 1..=at).all(|i| joined(breaks, i))
+            && tokens[at - phrase.len()..at]
+                .iter()
+                .zip(phrase)
+                .all(|(t, p)| t == p)
+    };
+    // "end up at a and after the b": a bare "after" after "and" is "and afterwards".
+    let afterwards = |phrase: &[&str]| {
+        phrase == ["after"] && at >= 2 && ["and", "then"].contains(&tokens[at - 2].as_str())
+    };
+    // "on the way fly out to a" but not "on the way to b": a "to" only ends a longer verb.
+    let earlier_after = (1..=EARLIER_GAP.min(at)).any(|gap| {
+        let verb = &tokens[at - gap..at];
+        let lone_to = verb.len() == 1 && verb[0] == "to";
+        // "on the way back stop at b" is after.
+        let back = ["back", "home"].contains(&verb[0].as_str());
+        !lone_to
+            && !back
+            && !verb[..gap - 1].iter().any(|w| w == "to")
+            && (at - gap + 1..=at).all(|i| joined(breaks, i))
+            && EARLIER_AFTER.iter().any(|phrase| {
+                let end = at - gap;
+                end >= phrase.len()
+                    && (end - phrase.len() + 1..=end).all(|i| joined(breaks, i))
+                    && tokens[end - phrase.len()..end]
+                        .iter()
+                        .zip(phrase.iter())
+                        .all(|(t, p)| t == p)
+            })
+    });
+    if SAID_LATER.iter().any(|p| said(p)) {
+        Order::NotFirst
+    } else if SAID_EARLIER.iter().any(|p| said(p) && !afterwards(p)) || earlier_after {
+        Order::NotLast
+    } else {
+        Order::Free
     }
 }
 
@@ -833,7 +916,7 @@ impl Default for MinilmTraining {
             learning_rate: 1e-3,
             seed: 17,
             // Six, not three: on the hand-written tuning sets six heads averaged (three of
-            // one training and three of another) read 13 more commands of 1,652 right than
+            // one training and three of another) read 11 to 13 more commands of 1,624 right than
             // either three alone.
             members: 6,
         }
@@ -1029,10 +1112,36 @@ mod tests {
         assert_eq!(order_said(&w.tokens, &w.breaks, 6), Order::NotLast);
         let (roles, _) = assign_roles_with(&heads_order, &[Order::Free, Order::NotLast]).unwrap();
         assert_eq!(roles, vec![Role::Second, Role::First]);
-        // Punctuation, "that" or a verb between: no place's turn is said.
+        let w = words("stop at the 7-eleven on your way to subway");
+        let subway = w.tokens.iter().position(|t| t == "subway").unwrap();
+        assert_eq!(order_said(&w.tokens, &w.breaks, subway), Order::NotFirst);
+        let w = words("after you check out the urban environmental lab, go to the john hay");
+        assert_eq!(order_said(&w.tokens, &w.breaks, 5), Order::NotLast);
+        for text in [
+            "go to the castle and on the way stop at the bank",
+            "fly towards the castle and on the way fly out to the bank",
+            "go to the castle but before that check out the bank",
+            "go to the castle , but first stop at the bank",
+        ] {
+            let w = words(text);
+            let bank = w.tokens.iter().position(|t| t == "bank").unwrap();
+            assert_eq!(
+                order_said(&w.tokens, &w.breaks, bank),
+                Order::NotLast,
+                "{text}"
+            );
+        }
+        // "on the way to" names the later place, not the earlier.
+        let w = words("stop at the bank on the way to la costa");
+        assert_eq!(order_said(&w.tokens, &w.breaks, 8), Order::NotFirst);
+        // Punctuation, "that" or other words between: no place's turn is said.
         for (text, start) in [
             ("go to park palace . after , la costa properties", 5),
-            ("go to park palace after visiting la costa", 6),
+            ("go to park palace after you get there go to la costa", 10),
+            ("go to park palace and after that la costa", 7),
+            ("go to park palace first and then la costa", 7),
+            ("end up at the bar and after the gnr post", 8),
+            ("park palace , and on the way back stop at la costa", 9),
         ] {
             let w = words(text);
             assert_eq!(
