@@ -502,12 +502,12 @@ fn turn_after(before: &[&str], after: &[&str]) -> bool {
         other => other.map(|(last, _)| last),
     };
     at == Some(&"at")
-        && (1..=after.len().min(4))
-            .any(|n| ends_in_turn(&after[..n]) && TURN_VERBS.contains(&after[0]))
+        && after.first().is_some_and(|verb| TURN_VERBS.contains(verb))
+        && (1..=after.len().min(4)).any(|n| ends_in_turn(&after[..n]))
 }
 
 /// Whether `words` end in a turn: a direction with a turn's verb before it, over at most
-/// two modifiers ("take the second right", "turn left", "make a u turn").
+/// three modifiers ("take the second right", "turn left", "make a u turn").
 fn ends_in_turn(words: &[&str]) -> bool {
     let Some((direction, rest)) = words.split_last() else {
         return false;

@@ -377,7 +377,7 @@ pub fn assign_roles(log_probs: &[Vec<f32>]) -> Option<(Vec<Role>, f32)> {
     assign_roles_with(log_probs, &vec![Order::Free; log_probs.len()])
 }
 
-/// What the word before a place says of its turn among the visits.
+/// What the words before a place say of its turn among the visits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Order {
     Free,
@@ -454,14 +454,7 @@ fn order_said(tokens: &[String], breaks: &[Break], start: usize) -> Order {
     if at > 0 && ARTICLES.contains(&tokens[at - 1].as_str()) && joined(breaks, at) {
         at -= 1;
     }
-    let said = |phrase: &[&str]| {
-        at >= phrase.len()
-            && (at - phrase.len() + 1..=at).all(|i| joined(breaks, i))
-            && tokens[at - phrase.len()..at]
-                .iter()
-                .zip(phrase)
-                .all(|(t, p)| t == p)
-    };
+    let said = |phrase: &[&str]| phrase_ends_at(tokens, breaks, at, phrase);
     // "end up at a and after the b": a bare "after" after "and" is "and afterwards".
     let afterwards = |phrase: &[&str]| {
         phrase == ["after"] && at >= 2 && ["and", "then"].contains(&tokens[at - 2].as_str())
@@ -476,15 +469,9 @@ fn order_said(tokens: &[String], breaks: &[Break], start: usize) -> Order {
             && !back
             && !verb[..gap - 1].iter().any(|w| w == "to")
             && (at - gap + 1..=at).all(|i| joined(breaks, i))
-            && EARLIER_AFTER.iter().any(|phrase| {
-                let end = at - gap;
-                end >= phrase.len()
-                    && (end - phrase.len() + 1..=end).all(|i| joined(breaks, i))
-                    && tokens[end - phrase.len()..end]
-                        .iter()
-                        .zip(phrase.iter())
-                        .all(|(t, p)| t == p)
-            })
+            && EARLIER_AFTER
+                .iter()
+                .any(|phrase| phrase_ends_at(tokens, breaks, at - gap, phrase))
     });
     if SAID_LATER.iter().any(|p| said(p)) {
         Order::NotFirst
@@ -493,6 +480,17 @@ fn order_said(tokens: &[String], breaks: &[Break], start: usize) -> Order {
     } else {
         Order::Free
     }
+}
+
+/// Whether `phrase` is said right before word `end`, with no punctuation inside it or between
+/// it and that word.
+fn phrase_ends_at(tokens: &[String], breaks: &[Break], end: usize, phrase: &[&str]) -> bool {
+    end >= phrase.len()
+        && (end - phrase.len() + 1..=end).all(|i| joined(breaks, i))
+        && tokens[end - phrase.len()..end]
+            .iter()
+            .zip(phrase)
+            .all(|(t, p)| t == p)
 }
 
 /// `assign_roles` with each expression's `Order` weighed: a visit that breaks it costs
