@@ -39,6 +39,12 @@ pub fn tokenize_with_breaks(text: &str) -> (Vec<String>, Vec<Break>) {
     let chars: Vec<char> = text.chars().collect();
     for (at, &raw) in chars.iter().enumerate() {
         for ch in raw.to_lowercase() {
+            // A typographic apostrophe is an apostrophe ("Steak’n Shake", "Miss’Opo").
+            let ch = if matches!(ch, '\u{2019}' | '\u{2018}') {
+                '\''
+            } else {
+                ch
+            };
             let is_word = ch.is_alphanumeric() || ch == '\'';
             if !is_word {
                 if flush(&mut current, &mut tokens) {
@@ -345,6 +351,15 @@ mod tests {
         );
         assert_eq!(tokenize("don't"), ["dont"]);
         assert!(tokenize("  ,,, ").is_empty());
+    }
+
+    #[test]
+    fn a_typographic_apostrophe_is_an_apostrophe() {
+        // Apostrophes leave no trace in a word ("don't" is "dont"): with either one "Steak’n
+        // Shake" is said as the map writes it, apart from a "Steak n Shake".
+        assert_eq!(tokenize("Steak’n Shake"), ["steakn", "shake"]);
+        assert_eq!(tokenize("Steak'n Shake"), ["steakn", "shake"]);
+        assert_eq!(tokenize("Steak n Shake"), ["steak", "n", "shake"]);
     }
 
     #[test]

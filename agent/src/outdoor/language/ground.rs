@@ -24,7 +24,7 @@ use super::resolve::{
 use super::tagger::LiftedTranslation;
 use super::translate::Translator;
 use crate::ltl::Formula;
-use crate::text::atom_name;
+use crate::text::{atom_name, Break};
 
 #[derive(Debug, thiserror::Error)]
 pub enum OutdoorGroundingError {
@@ -156,7 +156,8 @@ pub fn ground_with(
 pub struct Prepared {
     resolver: ResolverKind,
     readings: Vec<Reading>,
-    /// Per reading, whether one of its expressions names a street (`names_a_street`).
+    /// Per reading, whether one of its expressions names a street or the map's town
+    /// (`names_a_street`, `names_the_city`).
     streets: Vec<bool>,
     /// Per reading, whether two of its expressions are pieces of one name (`splits_a_name`).
     splits: Vec<bool>,
@@ -168,6 +169,11 @@ pub struct Prepared {
     turns: Vec<bool>,
     texts: Vec<String>,
     tops: Vec<Vec<Candidate>>,
+    /// Every landmark's score for each of `texts`, in the index's order.
+    scores: Vec<Vec<f32>>,
+    /// The command's words and the punctuation before each (`text::tokenize_with_breaks`).
+    tokens: Vec<String>,
+    breaks: Vec<Break>,
 }
 
 /// Resolves the readings `choose` may pick under any of `settings`. The most likely reading
@@ -195,9 +201,11 @@ pub fn prepare(
     readings.sort_by(|a, b| b.log_prob.total_cmp(&a.log_prob));
     let mut texts: Vec<String> = Vec::new();
     let mut tops: Vec<Vec<Candidate>> = Vec::new();
+    let mut all_scores: Vec<Vec<f32>> = Vec::new();
     let resolve = |readings: &[Reading],
                    texts: &mut Vec<String>,
-                   tops: &mut Vec<Vec<Candidate>>|
+                   tops: &mut Vec<Vec<Candidate>>,
+                   all_scores: &mut Vec<Vec<f32>>|
      -> Result<(), OutdoorGroundingError> {
         let mut new: Vec<String> = Vec::new();
         for r in readings {
@@ -209,11 +217,17 @@ pub fn prepare(
         }
         let scores = score_many(resolver, index, encoder, &new)?;
         tops.extend(scores.iter().map(|s| top_k(index, s, 3)));
+        all_scores.extend(scores);
         texts.extend(new);
         Ok(())
     };
     if let Some((first, rest)) = readings.split_first() {
-        resolve(std::slice::from_ref(first), &mut texts, &mut tops)?;
+        resolve(
+            std::slice::from_ref(first),
+            &mut texts,
+            &mut tops,
+            &mut all_scores,
+        )?;
         let best: Vec<Option<&Candidate>> = first
             .lifted
             .expressions
@@ -238,6 +252,15 @@ pub fn prepare(
                 &tops[texts.iter().position(|t| t == e).expect("resolved")]
             })
             && names.windows(2).all(|w| w[0] != w[1])
+            && appositions(
+                tokens,
+                &words.breaks,
+                first,
+                |e| tops[texts.iter().position(|t| t == e).expect("resolved")].first(),
+                |e, landmark| score_in(&texts, &all_scores, index, e, landmark),
+                |e, landmark| says_the_kind_of(index, e, landmark),
+            )
+            .is_empty()
             && best.iter().all(|c| c.is_some_and(|c| c.score >= strictest))
             && !first.lifted.expressions.iter().any(|e| {
                 let top = &tops[texts.iter().position(|t| t == e).expect("resolved")];
@@ -275,7 +298,7 @@ pub fn prepare(
         let mut flags = std::iter::once(true).chain(keep);
         readings.retain(|_| flags.next().unwrap_or(true));
         if readings.len() > 1 {
-            resolve(&readings[1..], &mut texts, &mut tops)?;
+            resolve(&readings[1..], &mut texts, &mut tops, &mut all_scores)?;
         }
     }
     let streets = readings.iter().map(|r| street_test.reading(r)).collect();
@@ -308,7 +331,67 @@ pub fn prepare(
         turns,
         texts,
         tops,
+        scores: all_scores,
+        tokens: words.tokens.clone(),
+        breaks: words.breaks.clone(),
     })
+}
+
+/// Words of a kind that say nothing of which kind ("the watch shop", "the sushi place").
+const KIND_HEADS: [&str; 6] = ["shop", "store", "place", "spot", "joint", "one"];
+
+/// Whether `expression` says only what kind of place `landmark` (by name) is: the everyday
+/// words for its kind (`everyday::kinds_asked`), or words of its description tags
+/// ("cafe" for `amenity=cafe`, "watch shop" for `shop=watches`), an article and
+/// `KIND_HEADS` aside.
+fn says_the_kind_of(index: &LandmarkIndex, expression: &str, landmark: &str) -> bool {
+    let Some(at) = index.map.landmarks.iter().position(|l| l.name == landmark) else {
+        return false;
+    };
+    let asked = super::everyday::kinds_asked(expression);
+    if !asked.is_empty() && super::everyday::is_of_kind(&index.map.landmarks[at], &asked) {
+        return true;
+    }
+    // "watches" and "watch", "cafes" and "cafe".
+    let stem = |w: &str| {
+        let w = w.strip_suffix('s').unwrap_or(w);
+        match w.strip_suffix('e') {
+            Some(base) if ["ch", "sh", "x", "ss", "z"].iter().any(|e| base.ends_with(e)) => {
+                base.to_string()
+            }
+            _ => w.to_string(),
+        }
+    };
+    let described: Vec<String> = index.categories[at]
+        .description
+        .as_deref()
+        .map(|d| super::lexical::words(&crate::text::fold_accents(d)))
+        .unwrap_or_default()
+        .iter()
+        .map(|w| stem(w))
+        .collect();
+    let said: Vec<String> = super::lexical::words(&crate::text::fold_accents(expression))
+        .into_iter()
+        .filter(|w| !["the", "a", "an"].contains(&w.as_str()))
+        .collect();
+    let telling: Vec<&String> = said
+        .iter()
+        .filter(|w| !KIND_HEADS.contains(&w.as_str()))
+        .collect();
+    !telling.is_empty() && telling.iter().all(|w| described.contains(&stem(w)))
+}
+
+/// The score of `landmark` (by name) for `text` among resolved `texts` and their `scores`.
+fn score_in(
+    texts: &[String],
+    scores: &[Vec<f32>],
+    index: &LandmarkIndex,
+    text: &str,
+    landmark: &str,
+) -> Option<f32> {
+    let t = texts.iter().position(|x| x == text)?;
+    let l = index.map.landmarks.iter().position(|l| l.name == landmark)?;
+    scores.get(t)?.get(l).copied()
 }
 
 /// A resolution score at or above which an expression is taken to say its landmark's name
@@ -345,10 +428,19 @@ const LOCATORS: [&[&str]; 23] = [
 ];
 
 /// Words that may stand between an expression and a locator after it ("its the one on",
-/// "which is next to", "the one located near").
-const LOCATOR_FILLERS: [&str; 11] = [
-    "the", "one", "its", "it", "is", "that", "which", "located", "thats", "right", "just",
+/// "which is next to", "the one located near", "up by", "it's right beside").
+const LOCATOR_FILLERS: [&str; 15] = [
+    "the", "one", "its", "itts", "it", "is", "that", "thats", "which", "located", "right",
+    "just", "up", "down", "over",
 ];
+
+/// Words of a kind that may follow an article among the fillers ("emery & wooley, the dorm
+/// next to alumnae hall", "barclays, the bank next to le saint-michel"), at most.
+const LOCATOR_KIND_WORDS: usize = 2;
+
+/// Words that are never a kind said before a locator: a negation keeps its place ("the
+/// cafe, not the one near the bank").
+const NOT_KIND_WORDS: [&str; 4] = ["not", "no", "never", "dont"];
 
 /// Words after a locator that may still be the landmark it names, cut off by the span head
 /// ("next to david rosas" read as "rosas"): at most this many, none of `CLAUSE_WORDS`, and
@@ -535,8 +627,18 @@ fn locator_between(gap: &[String]) -> bool {
         .iter()
         .take_while(|t| LOCATOR_FILLERS.contains(t))
         .count();
-    // "the one on" keeps its "the" among the fillers, so every split is tried.
-    (0..=fillers).any(|f| {
+    // "the one on" keeps its "the" among the fillers, so every split is tried; after an
+    // article, a kind's words may stand before the locator ("the dorm next to").
+    let mut starts = (0..=fillers).flat_map(|f| {
+        let after_article = f > 0 && ["the", "a", "an"].contains(&gap[f - 1]);
+        let kind = gap[f..]
+            .iter()
+            .take(LOCATOR_KIND_WORDS)
+            .take_while(|w| !CLAUSE_WORDS.contains(w) && !NOT_KIND_WORDS.contains(w))
+            .count();
+        (0..=if after_article { kind } else { 0 }).map(move |k| f + k)
+    });
+    starts.any(|f| {
         LOCATORS.iter().any(|l| {
             let Some(rest) = gap[f..].strip_prefix(*l) else {
                 return false;
@@ -605,10 +707,17 @@ impl<'a> StreetTest<'a> {
         }
     }
 
-    /// Whether one of the reading's expressions names a street rather than a place.
+    /// Whether one of the reading's expressions names a street, or the map's town, rather
+    /// than a place.
     fn reading(&mut self, reading: &Reading) -> bool {
         let tokens = self.tokens;
+        // A town's name alone is the one place of "lets go to porto." (a landmark called
+        // "Porto."); beside another place it says where that one is.
+        let several = reading.lifted.expressions.len() > 1;
         reading.lifted.expressions.iter().enumerate().any(|(k, e)| {
+            if several && self.index.names_the_city(e) {
+                return true;
+            }
             let before = reading
                 .spans
                 .get(k)
@@ -660,7 +769,7 @@ impl Prepared {
                     })
                     .collect();
                 let flags = [
-                    (self.streets[i], "names a street"),
+                    (self.streets[i], "names a street or the town"),
                     (self.splits[i], "splits a name"),
                     (self.locators[i], "locates by another"),
                     (self.turns[i], "turns at a landmark"),
@@ -678,6 +787,11 @@ impl Prepared {
                 )
             })
             .collect()
+    }
+
+    /// The score of `landmark` (by name) for the expression `text`, when both are known.
+    fn score_for(&self, index: &LandmarkIndex, text: &str, landmark: &str) -> Option<f32> {
+        score_in(&self.texts, &self.scores, index, text, landmark)
     }
 
     /// The best reading whose every expression resolves under `settings`, grounded.
@@ -699,16 +813,20 @@ impl Prepared {
         let mut best: Option<(f32, &Reading)> = None;
         // Every reading good in the pass that found one, with its total.
         let mut goods: Vec<(f32, &Reading)> = Vec::new();
+        // Readings of that pass that would be good but name one landmark twice.
+        let mut restating: Vec<(f32, &Reading)> = Vec::new();
         // A reading that makes a street a place ("fly down waterman street to norwood
         // house"), cuts one name in two, or makes a place of a landmark named only to say
         // where another is ("x next to y") or where to turn ("take a left at y") loses to
         // one that does not; only when every reading does is it taken.
         for allow_streets in [false, true] {
+            restating.clear();
             for (i, r) in readings.iter().enumerate() {
                 let mut total = r.log_prob;
                 let suspect =
                     self.streets[i] || self.splits[i] || self.locators[i] || self.turns[i];
                 let mut good = allow_streets || !suspect;
+                let mut repeats = false;
                 let mut places: Vec<&str> = Vec::new();
                 for e in &r.lifted.expressions {
                     let best = top_of(e).first();
@@ -718,10 +836,14 @@ impl Prepared {
                     // Two expressions on one landmark would repeat an atom ("i want pizza, go
                     // to nice slice"): some other reading says it better.
                     if let Some(c) = best {
-                        good &= !places.contains(&c.name.as_str());
+                        repeats |= places.contains(&c.name.as_str());
                         places.push(&c.name);
                     }
                 }
+                if good && repeats {
+                    restating.push((total, r));
+                }
+                let good = good && !repeats;
                 if good {
                     goods.push((total, r));
                 }
@@ -731,6 +853,66 @@ impl Prepared {
             }
             if best.is_some() {
                 break;
+            }
+        }
+        // A reading that names one landmark twice, and is likelier than any good one, names
+        // it once more to say which it is ("robinson hall, 64 waterman", "i want pizza, go to
+        // nice slice"): the reading without the restatements (each landmark kept at its
+        // best-resolving expression) says the task, when it is good, and when the restating
+        // reading reads every word the good one reads as a place (a reading that left a
+        // place out, "metcalf then bert, the old hunter lab" read as "bert" and "old hunter
+        // lab", is not the task restated).
+        restating.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let beaten = best;
+        for &(total, restated) in &restating {
+            if beaten.is_some_and(|b| total <= b.0) {
+                break;
+            }
+            let covers = beaten.is_none_or(|(_, b)| {
+                b.spans.iter().all(|&(s, e)| {
+                    (s..e).all(|w| {
+                        CLAUSE_WORDS.contains(&self.tokens[w].as_str())
+                            || restated.spans.iter().any(|&(rs, re)| (rs..re).contains(&w))
+                    })
+                })
+            });
+            let kept = restated_once(restated, |e| top_of(e).first());
+            let once = goods
+                .iter()
+                .filter(|(_, r)| same_spans(&r.spans, &kept))
+                .max_by(|a, b| a.0.total_cmp(&b.0));
+            if let (true, Some(once)) = (covers, once) {
+                best = Some(*once);
+                break;
+            }
+        }
+        // An expression said right after another over a comma that the other's landmark
+        // fits about as well as its own best ("angel cakes, the cafe", "the park, le parc
+        // spélugues") describes that landmark again: the reading without it says the task,
+        // when it is good.
+        if let Some((_, chosen)) = best {
+            let again = appositions(
+                &self.tokens,
+                &self.breaks,
+                chosen,
+                |e| top_of(e).first(),
+                |e, landmark| self.score_for(index, e, landmark),
+                |e, landmark| says_the_kind_of(index, e, landmark),
+            );
+            if !again.is_empty() {
+                let rest: Vec<(usize, usize)> = chosen
+                    .spans
+                    .iter()
+                    .copied()
+                    .filter(|span| !again.contains(span))
+                    .collect();
+                if let Some(fewer) = goods
+                    .iter()
+                    .filter(|(_, r)| same_spans(&r.spans, &rest))
+                    .max_by(|a, b| a.0.total_cmp(&b.0))
+                {
+                    best = Some(*fewer);
+                }
             }
         }
         // An expression that ties ("escola" with two schools on the map) may be a name the
@@ -772,18 +954,13 @@ impl Prepared {
                 span_baseline,
             );
             if !idle.is_empty() {
-                let mut rest: Vec<(usize, usize)> = chosen
+                let rest: Vec<(usize, usize)> = chosen
                     .spans
                     .iter()
                     .copied()
                     .filter(|span| !idle.contains(span))
                     .collect();
-                rest.sort_unstable();
-                let without = |r: &Reading| {
-                    let mut spans = r.spans.clone();
-                    spans.sort_unstable();
-                    spans == rest
-                };
+                let without = |r: &Reading| same_spans(&r.spans, &rest);
                 if let Some(fewer) = goods
                     .iter()
                     .filter(|(_, r)| without(r) && !r.lifted.expressions.iter().any(is_tied))
@@ -863,6 +1040,98 @@ impl Prepared {
             grounded,
         })
     }
+}
+
+/// How close to an expression's own best score another expression's landmark must come for
+/// the expression to be taken for that landmark described again (`appositions`).
+const APPOSITION_MARGIN: f32 = 0.1;
+
+/// The spans of `reading`'s expressions that only describe again the landmark of the
+/// expression right before or after them: the two stand over a comma with at most an article
+/// between ("angel cakes, the cafe", "the park, le parc spélugues"), and the other's landmark
+/// (`best`) scores for this one (`score_of`) within `APPOSITION_MARGIN` of this one's own
+/// best, or this one only says the kind the other landmark is (`kind_of`: "the cafe" of a
+/// cafe whose name says no "café"). When both fit, the later is the description; the
+/// earlier is ("the park, le parc spélugues", "the main green, the college green i mean")
+/// unless it runs over a connective ("metcalf then bert, the old hunter lab": the span that
+/// holds two places fits any of them loosely).
+fn appositions<'a>(
+    tokens: &[String],
+    breaks: &[Break],
+    reading: &Reading,
+    best: impl Fn(&String) -> Option<&'a Candidate>,
+    score_of: impl Fn(&String, &str) -> Option<f32>,
+    kind_of: impl Fn(&String, &str) -> bool,
+) -> Vec<(usize, usize)> {
+    let mut order: Vec<usize> = (0..reading.spans.len()).collect();
+    order.sort_by_key(|&k| reading.spans[k]);
+    let mut out = Vec::new();
+    for w in order.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let ((_, a_end), (b_start, _)) = (reading.spans[a], reading.spans[b]);
+        if b_start < a_end {
+            continue;
+        }
+        let gap = &tokens[a_end..b_start];
+        let article_only = gap.len() <= 1 && gap.iter().all(|t| ["the", "a", "an"].contains(&t.as_str()));
+        let over_comma = breaks.get(a_end) == Some(&Break::Comma)
+            && (a_end + 1..=b_start).all(|i| breaks.get(i).is_none_or(|b| *b == Break::None));
+        if !article_only || !over_comma {
+            continue;
+        }
+        let (ea, eb) = (&reading.lifted.expressions[a], &reading.lifted.expressions[b]);
+        let (Some(la), Some(lb)) = (best(ea), best(eb)) else {
+            continue;
+        };
+        if la.name == lb.name {
+            continue;
+        }
+        let describes = |e: &String, own: &Candidate, other: &Candidate| {
+            kind_of(e, &other.name)
+                || score_of(e, &other.name).is_some_and(|s| s >= own.score - APPOSITION_MARGIN)
+        };
+        if describes(eb, lb, la) {
+            out.push(reading.spans[b]);
+        } else if describes(ea, la, lb) && !ea.split(' ').any(|w| CLAUSE_WORDS.contains(&w)) {
+            out.push(reading.spans[a]);
+        }
+    }
+    out
+}
+
+/// The spans of `reading` with each landmark kept once: at the expression that resolves to it
+/// best (the first of equals), the others dropped.
+fn restated_once<'a>(
+    reading: &Reading,
+    best: impl Fn(&String) -> Option<&'a Candidate>,
+) -> Vec<(usize, usize)> {
+    let tops: Vec<Option<&Candidate>> = reading.lifted.expressions.iter().map(best).collect();
+    reading
+        .spans
+        .iter()
+        .enumerate()
+        .filter(|&(i, _)| {
+            let Some(mine) = tops[i] else {
+                return true;
+            };
+            !tops.iter().enumerate().any(|(k, other)| {
+                other.is_some_and(|o| {
+                    k != i
+                        && o.name == mine.name
+                        && (o.score > mine.score || (o.score == mine.score && k < i))
+                })
+            })
+        })
+        .map(|(_, &span)| span)
+        .collect()
+}
+
+/// Whether two readings hold the same spans, in any order.
+fn same_spans(a: &[(usize, usize)], b: &[(usize, usize)]) -> bool {
+    let (mut a, mut b) = (a.to_vec(), b.to_vec());
+    a.sort_unstable();
+    b.sort_unstable();
+    a == b
 }
 
 /// The spans of `chosen`'s tied expressions (`tied_of` gives more than one candidate) that
@@ -1223,6 +1492,16 @@ mod tests {
                 [(0, 1), (4, 8)],
             ),
             ("the marina at petit portier", [(1, 2), (3, 5)]),
+            // A kind said after an article, and a place "up by" another.
+            (
+                "go to emery & wooley, the dorm next to alumnae hall",
+                [(2, 4), (8, 10)],
+            ),
+            (
+                "clark alumni house up by the wheeler school",
+                [(0, 3), (6, 8)],
+            ),
+            ("fly to barclays, it's next to le saint-michel", [(2, 3), (5, 8)]),
             // The locator's first word taken by the first span, its last by the second.
             (
                 "navigate to os meninos next to david rosas",
@@ -1249,6 +1528,8 @@ mod tests {
             ("avoid starbucks on the way to andreas", [(1, 2), (6, 7)]),
             ("go to the cafe , not near the bank", [(3, 4), (7, 8)]),
             ("lunch at il calcio then dinner at marco", [(2, 4), (7, 8)]),
+            // An article and nothing of a locator after it.
+            ("stop at the cafe, the bank and then the museum", [(3, 4), (6, 7)]),
         ] {
             let (tokens, r) = reading(command, &spans);
             assert!(
@@ -1450,6 +1731,9 @@ mod tests {
                 ],
                 vec![candidate("La vita e stracciatella", 1.0)],
             ],
+            scores: Vec::new(),
+            tokens: tokenize(command),
+            breaks: Vec::new(),
         };
         let grounding = prepared.choose(&index, &JOINT).expect("grounded");
         let said: Vec<&str> = grounding
@@ -1458,6 +1742,117 @@ mod tests {
             .map(|e| e.expression.as_str())
             .collect();
         assert_eq!(said, ["valentino", "la vita e stracciatella"]);
+    }
+
+    /// A `Prepared` over `map` with these readings (spans and log-probabilities) and, per
+    /// expression text, every landmark's score in the map's order (best first as the tops).
+    fn prepared_with(
+        map: &str,
+        command: &str,
+        readings: &[(&[(usize, usize)], f32)],
+        scores: &[(&str, &[f32])],
+    ) -> (LandmarkIndex, Prepared) {
+        let map = super::super::landmark_map::LandmarkMap::from_json(map).unwrap();
+        let index = LandmarkIndex::build(map, None, None).unwrap();
+        let (tokens, breaks) = crate::text::tokenize_with_breaks(command);
+        let readings: Vec<Reading> = readings
+            .iter()
+            .map(|&(spans, log_prob)| Reading {
+                log_prob,
+                ..reading(command, spans).1
+            })
+            .collect();
+        let n = readings.len();
+        let tops = scores
+            .iter()
+            .map(|(_, s)| top_k(&index, s, 3))
+            .collect();
+        let prepared = Prepared {
+            resolver: ResolverKind::Hybrid,
+            readings,
+            streets: vec![false; n],
+            splits: vec![false; n],
+            locators: vec![false; n],
+            turns: vec![false; n],
+            texts: scores.iter().map(|(t, _)| t.to_string()).collect(),
+            tops,
+            scores: scores.iter().map(|(_, s)| s.to_vec()).collect(),
+            tokens,
+            breaks,
+        };
+        (index, prepared)
+    }
+
+    fn said(grounding: &OutdoorGrounding) -> Vec<&str> {
+        grounding
+            .expressions
+            .iter()
+            .map(|e| e.expression.as_str())
+            .collect()
+    }
+
+    #[test]
+    fn a_place_said_twice_is_one_place_of_the_task() {
+        // "64 waterman" is Robinson Hall's address: the reading that reads it as a second
+        // place names one landmark twice, and beats the one that drops it.
+        let map = r#"{"Robinson Hall": {"building": "university"},
+                      "67 George": {"building": "yes"}}"#;
+        let (index, prepared) = prepared_with(
+            map,
+            "robinson hall , 64 waterman",
+            &[(&[(0, 2), (2, 4)], -1.0), (&[(0, 2), (2, 3)], -9.0), (&[(0, 2)], -12.0)],
+            &[
+                ("robinson hall", &[0.3, 1.0]),
+                ("64 waterman", &[0.2, 0.876]),
+                ("64", &[0.377, 0.2]),
+            ],
+        );
+        let grounding = prepared.choose(&index, &JOINT).expect("grounded");
+        assert_eq!(said(&grounding), ["robinson hall"]);
+    }
+
+    #[test]
+    fn a_kind_said_beside_a_name_over_a_comma_describes_it() {
+        let map = r#"{"Angel Cakes": {"amenity": "cafe"},
+                      "Café de Paris": {"amenity": "cafe"},
+                      "Zara": {"shop": "clothes"},
+                      "Pretty You": {"shop": "clothes"}}"#;
+        // Landmarks in name order: Angel Cakes, Café de Paris, Pretty You, Zara.
+        let (index, prepared) = prepared_with(
+            map,
+            "fly to angel cakes, the cafe",
+            &[(&[(2, 4), (5, 6)], -1.0), (&[(2, 4)], -3.0)],
+            &[
+                ("angel cakes", &[1.0, 0.4, 0.1, 0.1]),
+                ("cafe", &[0.66, 0.72, 0.1, 0.1]),
+            ],
+        );
+        let grounding = prepared.choose(&index, &JOINT).expect("grounded");
+        assert_eq!(said(&grounding), ["angel cakes"]);
+        // Two names over a comma are two places.
+        let (index, prepared) = prepared_with(
+            map,
+            "zara, pretty you",
+            &[(&[(0, 1), (1, 3)], -1.0), (&[(0, 1)], -3.0)],
+            &[
+                ("zara", &[0.1, 0.1, 0.2, 1.0]),
+                ("pretty you", &[0.1, 0.1, 1.0, 0.2]),
+            ],
+        );
+        let grounding = prepared.choose(&index, &JOINT).expect("grounded");
+        assert_eq!(said(&grounding), ["zara", "pretty you"]);
+        // The kind said first, then the name: the park is Le Parc Spélugues, though "park"
+        // resolves best to another park.
+        let map = r#"{"La Pinède": {"leisure": "garden"},
+                      "Le Parc Spélugues": {"leisure": "park"}}"#;
+        let (index, prepared) = prepared_with(
+            map,
+            "stay away from the park, le parc spelugues",
+            &[(&[(4, 5), (5, 8)], -1.0), (&[(5, 8)], -3.0)],
+            &[("park", &[0.8, 0.5]), ("le parc spelugues", &[0.3, 1.0])],
+        );
+        let grounding = prepared.choose(&index, &JOINT).expect("grounded");
+        assert_eq!(said(&grounding), ["le parc spelugues"]);
     }
 
     #[test]

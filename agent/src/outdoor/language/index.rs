@@ -53,6 +53,11 @@ pub struct LandmarkIndex {
     /// The streets of the map's addresses: a referring expression that names one of them
     /// ("down waterman street") says where to fly, not where to go.
     pub streets: Vec<Street>,
+    /// The towns the map's addresses give (`addr:city` on at least `CITY_MIN_ADDRESSES`
+    /// landmarks), lowercased and without accents: an expression that is only one of them
+    /// ("4050-618 porto, portugal", "the museu do porto porto.") names where the map is, not a
+    /// place in it.
+    pub cities: Vec<String>,
     pub tfidf: TfIdf,
     /// The map's names, for marking them in commands.
     pub gazetteer: Gazetteer,
@@ -119,6 +124,7 @@ impl LandmarkIndex {
             .map(|l| short_acronyms(&l.name))
             .collect();
         let streets = streets_of(&map);
+        let cities = cities_of(&map);
         let address_trigrams = map
             .landmarks
             .iter()
@@ -155,10 +161,20 @@ impl LandmarkIndex {
             acronyms,
             short_acronyms,
             streets,
+            cities,
             tfidf,
             gazetteer,
             vectors,
         })
+    }
+
+    /// Whether a referring expression is only the name of the town the map is in (`cities`),
+    /// an article and punctuation aside.
+    pub fn names_the_city(&self, expression: &str) -> bool {
+        let words = super::lexical::words(&fold_accents(&super::resolve::trim_expression(
+            expression,
+        )));
+        !words.is_empty() && self.cities.contains(&words.join(" "))
     }
 
     /// Whether a referring expression names one of the map's streets rather than a place:
@@ -321,6 +337,28 @@ pub const STREET_KINDS: [&str; 24] = [
     "travessa",
     "largo",
 ];
+
+/// How many landmarks must give a town as their `addr:city` for it to be the map's town
+/// (a stray address elsewhere does not make a town's name a non-place).
+const CITY_MIN_ADDRESSES: usize = 3;
+
+/// The towns of the map's addresses (`LandmarkIndex::cities`).
+fn cities_of(map: &LandmarkMap) -> Vec<String> {
+    let mut counts: std::collections::BTreeMap<String, usize> = Default::default();
+    for l in &map.landmarks {
+        if let Some(city) = l.tags.get("addr:city") {
+            let words = super::lexical::words(&fold_accents(city));
+            if !words.is_empty() {
+                *counts.entry(words.join(" ")).or_default() += 1;
+            }
+        }
+    }
+    counts
+        .into_iter()
+        .filter(|&(_, n)| n >= CITY_MIN_ADDRESSES)
+        .map(|(city, _)| city)
+        .collect()
+}
 
 fn streets_of(map: &LandmarkMap) -> Vec<Street> {
     let names: BTreeSet<String> = map
@@ -543,5 +581,23 @@ mod tests {
         // A landmark named like its street is a place, unless flown along.
         assert!(!index.names_a_street("boulevard des moulins", None));
         assert!(index.names_a_street("boulevard des moulins", Some("up")));
+    }
+
+    #[test]
+    fn the_town_of_the_maps_addresses_names_no_place_in_it() {
+        let index = index_of(
+            r#"{
+            "Dot Club": {"addr:city": "Porto", "amenity": "nightclub"},
+            "Base": {"addr:city": "Porto", "amenity": "bar"},
+            "Café Luso": {"addr:city": "Pórto", "amenity": "cafe"},
+            "Casa": {"addr:city": "Gaia", "amenity": "cafe"},
+            "Porto.": {"tourism": "attraction"}
+        }"#,
+        );
+        assert_eq!(index.cities, ["porto"]);
+        assert!(index.names_the_city("porto"));
+        assert!(index.names_the_city("Porto."));
+        assert!(!index.names_the_city("porto downtown"));
+        assert!(!index.names_the_city("gaia"), "one address makes no town");
     }
 }

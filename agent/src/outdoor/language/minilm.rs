@@ -394,49 +394,137 @@ const ORDER_COST: f32 = 10.0;
 
 /// Words right before a place (an article between aside) that say another place is visited
 /// before it: "before the concert pavilion, check out the lighthouse", "stop at the 7-eleven
-/// on your way to subway".
-const SAID_LATER: [&[&str]; 13] = [
+/// on your way to subway", "the last stop is faunce house", "and finally the bank".
+const SAID_LATER: [&[&str]; 35] = [
     &["before"],
     &["before", "going", "to"],
     &["before", "heading", "to"],
+    &["before", "flying", "to"],
     &["before", "visiting"],
+    &["before", "stopping", "at"],
+    &["before", "checking", "out"],
+    &["before", "arriving", "at"],
+    &["before", "landing", "at"],
+    &["before", "ending", "up", "at"],
     &["before", "you", "go", "to"],
     &["before", "you", "head", "to"],
+    &["before", "you", "fly", "to"],
     &["before", "you", "visit"],
+    &["before", "you", "stop", "at"],
+    &["before", "you", "check", "out"],
     &["before", "you", "get", "to"],
     &["before", "you", "reach"],
+    &["before", "you", "arrive", "at"],
+    &["before", "you", "land", "at"],
+    &["before", "you", "end", "up", "at"],
     &["on", "the", "way", "to"],
     &["on", "your", "way", "to"],
     &["on", "my", "way", "to"],
     &["on", "our", "way", "to"],
+    &["end", "at"],
+    &["end", "with"],
+    &["finish", "at"],
+    &["finish", "with"],
+    &["finally"],
+    &["lastly"],
+    &["last", "stop", "is"],
+    &["final", "stop", "is"],
+    &["final", "destination", "is"],
+    &["last", "place", "is"],
 ];
 
 /// Words right before a place that say another place is visited after it: "go to the cafe
-/// after the museum", "after you check out the urban environmental lab, go to the john hay".
-const SAID_EARLIER: [&[&str]; 13] = [
+/// after the museum", "after you check out the urban environmental lab, go to the john hay",
+/// "leave from the fernol and go to correio azul". ("end up at" is not among the later
+/// ones: "end up at the bar and after the gnr post" goes to the bar first.)
+const SAID_EARLIER: [&[&str]; 38] = [
     &["after"],
     &["after", "visiting"],
+    &["after", "seeing"],
     &["after", "stopping", "at"],
     &["after", "stopping", "by"],
     &["after", "going", "to"],
+    &["after", "flying", "to"],
+    &["after", "getting", "to"],
+    &["after", "reaching"],
+    &["after", "arriving", "at"],
+    &["after", "landing", "at"],
+    &["after", "checking", "out"],
+    &["after", "leaving"],
     &["after", "you", "visit"],
+    &["after", "you", "see"],
     &["after", "you", "check", "out"],
     &["after", "you", "go", "to"],
+    &["after", "you", "fly", "to"],
+    &["after", "you", "get", "to"],
+    &["after", "you", "reach"],
+    &["after", "you", "arrive", "at"],
     &["after", "you", "stop", "at"],
+    &["after", "you", "leave"],
     &["after", "you", "have", "been", "to"],
     &["once", "you", "have", "been", "to"],
     &["once", "you", "are", "done", "at"],
     &["when", "you", "are", "done", "at"],
+    &["start", "at"],
+    &["start", "from"],
+    &["start", "with"],
+    &["starting", "at"],
+    &["starting", "from"],
+    &["begin", "at"],
+    &["begin", "with"],
+    &["leave", "from"],
+    &["depart", "from"],
+    &["take", "off", "from"],
+    &["first", "stop", "is"],
+];
+
+/// Words right after a place that say another place is visited after it: "visit the marques
+/// beforehand", "millennium is the first stop, then viela", "quiet green first".
+const FIRST_SAID_AFTER: [&[&str]; 9] = [
+    &["first"],
+    &["1st"],
+    &["beforehand"],
+    &["before", "anything", "else"],
+    &["is", "the", "first", "stop"],
+    &["is", "your", "first", "stop"],
+    &["as", "the", "first", "stop"],
+    &["as", "your", "first", "stop"],
+    &["to", "start", "with"],
+];
+
+/// Words right after a place that say another place is visited before it: "ri hall second",
+/// "missopo last", "faunce house is the last stop".
+const LAST_SAID_AFTER: [&[&str]; 12] = [
+    &["last"],
+    &["second"],
+    &["2nd"],
+    &["third"],
+    &["3rd"],
+    &["at", "the", "end"],
+    &["to", "finish"],
+    &["is", "the", "last", "stop"],
+    &["is", "your", "last", "stop"],
+    &["is", "the", "final", "stop"],
+    &["is", "the", "final", "destination"],
+    &["is", "your", "final", "destination"],
 ];
 
 /// Words that put the visit said a few words after them first: "go to b and on the way
-/// stop at a", "go to b, but before that check out a", "go to b, first though get to a".
-/// ("a first and then b" puts b last: "first" must open the clause, "but first".)
-const EARLIER_AFTER: [&[&str]; 6] = [
+/// stop at a", "go to b, but before that check out a", "go to b, first though get to a",
+/// "the last stop is b. before it, go to a". ("a first and then b" puts b last: "first"
+/// must open the clause, "but first".) A comma may follow them ("before that, a").
+const EARLIER_AFTER: [&[&str]; 13] = [
     &["on", "the", "way"],
     &["along", "the", "way"],
     &["before", "that"],
+    &["before", "it"],
+    &["before", "then"],
+    &["beforehand"],
+    &["prior", "to", "that"],
+    &["before", "you", "do", "that"],
     &["before", "you", "get", "there"],
+    &["before", "you", "go", "there"],
+    &["before", "going", "there"],
     &["but", "first"],
     &["first", "though"],
 ];
@@ -445,11 +533,11 @@ const EARLIER_AFTER: [&[&str]; 6] = [
 /// `EARLIER_AFTER` phrase and the place.
 const EARLIER_GAP: usize = 4;
 
-/// The order a place's preceding words give it (`SAID_LATER`, `SAID_EARLIER`,
-/// `EARLIER_AFTER`), with an article before the place and no punctuation inside. "after you
-/// get there go to x" and "go to park palace. after, la costa properties" say no place's
-/// turn.
-fn order_said(tokens: &[String], breaks: &[Break], start: usize) -> Order {
+/// The order a place's words around it give it (`SAID_LATER`, `SAID_EARLIER`,
+/// `EARLIER_AFTER` before it, with an article before the place and no punctuation inside;
+/// `FIRST_SAID_AFTER`, `LAST_SAID_AFTER` right after it). "after you get there go to x" and
+/// "go to park palace. after, la costa properties" say no place's turn.
+fn order_said(tokens: &[String], breaks: &[Break], (start, end): (usize, usize)) -> Order {
     let mut at = start;
     if at > 0 && ARTICLES.contains(&tokens[at - 1].as_str()) && joined(breaks, at) {
         at -= 1;
@@ -460,22 +548,29 @@ fn order_said(tokens: &[String], breaks: &[Break], start: usize) -> Order {
         phrase == ["after"] && at >= 2 && ["and", "then"].contains(&tokens[at - 2].as_str())
     };
     // "on the way fly out to a" but not "on the way to b": a "to" only ends a longer verb.
-    let earlier_after = (1..=EARLIER_GAP.min(at)).any(|gap| {
+    let earlier_after = (0..=EARLIER_GAP.min(at)).any(|gap| {
         let verb = &tokens[at - gap..at];
         let lone_to = verb.len() == 1 && verb[0] == "to";
         // "on the way back stop at b" is after.
-        let back = ["back", "home"].contains(&verb[0].as_str());
+        let back = verb
+            .first()
+            .is_some_and(|w| ["back", "home"].contains(&w.as_str()));
         !lone_to
             && !back
-            && !verb[..gap - 1].iter().any(|w| w == "to")
+            && !verb[..gap.saturating_sub(1)].iter().any(|w| w == "to")
             && (at - gap + 1..=at).all(|i| joined(breaks, i))
-            && EARLIER_AFTER
-                .iter()
-                .any(|phrase| phrase_ends_at(tokens, breaks, at - gap, phrase))
+            && EARLIER_AFTER.iter().any(|phrase| {
+                phrase_ends_at(tokens, breaks, at - gap, phrase)
+                    || phrase_then_comma(tokens, breaks, at - gap, phrase)
+            })
     });
-    if SAID_LATER.iter().any(|p| said(p)) {
+    let after = |phrase: &[&str]| phrase_starts_at(tokens, breaks, end, phrase);
+    if SAID_LATER.iter().any(|p| said(p)) || LAST_SAID_AFTER.iter().any(|p| after(p)) {
         Order::NotFirst
-    } else if SAID_EARLIER.iter().any(|p| said(p) && !afterwards(p)) || earlier_after {
+    } else if SAID_EARLIER.iter().any(|p| said(p) && !afterwards(p))
+        || earlier_after
+        || FIRST_SAID_AFTER.iter().any(|p| after(p))
+    {
         Order::NotLast
     } else {
         Order::Free
@@ -488,6 +583,29 @@ fn phrase_ends_at(tokens: &[String], breaks: &[Break], end: usize, phrase: &[&st
     end >= phrase.len()
         && (end - phrase.len() + 1..=end).all(|i| joined(breaks, i))
         && tokens[end - phrase.len()..end]
+            .iter()
+            .zip(phrase)
+            .all(|(t, p)| t == p)
+}
+
+/// Whether `phrase` is said right before word `end` with a comma between them and none
+/// inside it ("before that, stop at the bank").
+fn phrase_then_comma(tokens: &[String], breaks: &[Break], end: usize, phrase: &[&str]) -> bool {
+    end >= phrase.len()
+        && breaks.get(end) == Some(&Break::Comma)
+        && uncut(breaks, (end - phrase.len(), end))
+        && tokens[end - phrase.len()..end]
+            .iter()
+            .zip(phrase)
+            .all(|(t, p)| t == p)
+}
+
+/// Whether `phrase` is said from word `start` on, with no punctuation inside it or between
+/// the word before and it.
+fn phrase_starts_at(tokens: &[String], breaks: &[Break], start: usize, phrase: &[&str]) -> bool {
+    start + phrase.len() <= tokens.len()
+        && (start..start + phrase.len()).all(|i| joined(breaks, i))
+        && tokens[start..start + phrase.len()]
             .iter()
             .zip(phrase)
             .all(|(t, p)| t == p)
@@ -615,7 +733,7 @@ impl MinilmTranslator {
         let orders: Vec<Order> = if firsts.len() > 1 {
             firsts
                 .iter()
-                .map(|&(s, _)| order_said(&a.tokens, &a.breaks, s))
+                .map(|&span| order_said(&a.tokens, &a.breaks, span))
                 .collect()
         } else {
             vec![Order::Free; firsts.len()]
@@ -1101,20 +1219,20 @@ mod tests {
         let words = |t: &str| Words::of(t, None);
         // "before harkness house go to diman house": the head reads the words' order.
         let w = words("before harkness house go to diman house");
-        assert_eq!(order_said(&w.tokens, &w.breaks, 1), Order::NotFirst);
+        assert_eq!(order_said(&w.tokens, &w.breaks, (1, 3)), Order::NotFirst);
         let heads_order = [l([0.6, 0.3, 0.05, 0.05]), l([0.4, 0.5, 0.05, 0.05])];
         let orders = [Order::NotFirst, Order::Free];
         let (roles, _) = assign_roles_with(&heads_order, &orders).unwrap();
         assert_eq!(roles, vec![Role::Second, Role::First]);
         let w = words("go to the cafe after the museum");
-        assert_eq!(order_said(&w.tokens, &w.breaks, 6), Order::NotLast);
+        assert_eq!(order_said(&w.tokens, &w.breaks, (6, 7)), Order::NotLast);
         let (roles, _) = assign_roles_with(&heads_order, &[Order::Free, Order::NotLast]).unwrap();
         assert_eq!(roles, vec![Role::Second, Role::First]);
         let w = words("stop at the 7-eleven on your way to subway");
         let subway = w.tokens.iter().position(|t| t == "subway").unwrap();
-        assert_eq!(order_said(&w.tokens, &w.breaks, subway), Order::NotFirst);
+        assert_eq!(order_said(&w.tokens, &w.breaks, (subway, subway + 1)), Order::NotFirst);
         let w = words("after you check out the urban environmental lab, go to the john hay");
-        assert_eq!(order_said(&w.tokens, &w.breaks, 5), Order::NotLast);
+        assert_eq!(order_said(&w.tokens, &w.breaks, (5, 8)), Order::NotLast);
         for text in [
             "go to the castle and on the way stop at the bank",
             "fly towards the castle and on the way fly out to the bank",
@@ -1124,14 +1242,31 @@ mod tests {
             let w = words(text);
             let bank = w.tokens.iter().position(|t| t == "bank").unwrap();
             assert_eq!(
-                order_said(&w.tokens, &w.breaks, bank),
+                order_said(&w.tokens, &w.breaks, (bank, bank + 1)),
                 Order::NotLast,
                 "{text}"
             );
         }
+        // Words after a place, and the first or last stop named before it.
+        for (text, place, want) in [
+            ("take this bag to the nightclub and visit the marques beforehand", "marques", Order::NotLast),
+            ("millennium is the first stop , then go visit viela", "millennium", Order::NotLast),
+            ("quiet green first , ri hall second", "ri hall", Order::NotFirst),
+            ("the last stop is faunce house . before it , go to the museum", "faunce house", Order::NotFirst),
+            ("the last stop is faunce house . before it , go to the museum", "museum", Order::NotLast),
+            ("go to the castle . before that , check out the bank", "bank", Order::NotLast),
+            ("leave from the fernol and go to correio azul", "fernol", Order::NotLast),
+            ("start at boucheron and end at tiffany", "tiffany", Order::NotFirst),
+        ] {
+            let w = words(text);
+            let first = place.split(' ').next().unwrap();
+            let at = w.tokens.iter().position(|t| t == first).unwrap();
+            let span = (at, at + place.split(' ').count());
+            assert_eq!(order_said(&w.tokens, &w.breaks, span), want, "{text}: {place}");
+        }
         // "on the way to" names the later place, not the earlier.
         let w = words("stop at the bank on the way to la costa");
-        assert_eq!(order_said(&w.tokens, &w.breaks, 8), Order::NotFirst);
+        assert_eq!(order_said(&w.tokens, &w.breaks, (8, 10)), Order::NotFirst);
         // Punctuation, "that" or other words between: no place's turn is said.
         for (text, start) in [
             ("go to park palace . after , la costa properties", 5),
@@ -1143,7 +1278,7 @@ mod tests {
         ] {
             let w = words(text);
             assert_eq!(
-                order_said(&w.tokens, &w.breaks, start),
+                order_said(&w.tokens, &w.breaks, (start, w.tokens.len())),
                 Order::Free,
                 "{text}"
             );
