@@ -167,6 +167,9 @@ pub struct Prepared {
     /// Per reading, whether an expression only says where to turn or which way to fly along
     /// (`turns_at`).
     turns: Vec<bool>,
+    /// Per reading, the spans of its expressions that are no place of the task: the landmark
+    /// that locates another, the one turned at or flown along.
+    idle: Vec<Vec<(usize, usize)>>,
     texts: Vec<String>,
     tops: Vec<Vec<Candidate>>,
     /// Every landmark's score for each of `texts`, in the index's order.
@@ -301,7 +304,8 @@ pub fn prepare(
             resolve(&readings[1..], &mut texts, &mut tops, &mut all_scores)?;
         }
     }
-    let streets = readings.iter().map(|r| street_test.reading(r)).collect();
+    let street_spans: Vec<Vec<(usize, usize)>> =
+        readings.iter().map(|r| street_test.streets_in(r)).collect();
     let splits = readings
         .iter()
         .map(|r| {
@@ -310,10 +314,10 @@ pub fn prepare(
             })
         })
         .collect();
-    let locators = readings
+    let located: Vec<Vec<(usize, usize)>> = readings
         .iter()
         .map(|r| {
-            locates_by_another(tokens, r, |k| {
+            located_by_another(tokens, r, |k| {
                 let e = &r.lifted.expressions[k];
                 tops[texts.iter().position(|t| t == e).expect("resolved")]
                     .first()
@@ -321,14 +325,29 @@ pub fn prepare(
             })
         })
         .collect();
-    let turns = readings.iter().map(|r| turns_at(tokens, r)).collect();
+    let turned: Vec<Vec<(usize, usize)>> = readings.iter().map(|r| turned_at(tokens, r)).collect();
+    let idle = (0..readings.len())
+        .map(|i| {
+            // Not the streets: a street said with its number is an address, a place ("go to
+            // 67 george street"), and the street test only breaks ties.
+            let mut spans: Vec<(usize, usize)> = [&located[i], &turned[i]]
+                .into_iter()
+                .flatten()
+                .copied()
+                .collect();
+            spans.sort_unstable();
+            spans.dedup();
+            spans
+        })
+        .collect();
     Ok(Prepared {
         resolver,
         readings,
-        streets,
+        streets: street_spans.iter().map(|s| !s.is_empty()).collect(),
         splits,
-        locators,
-        turns,
+        locators: located.iter().map(|s| !s.is_empty()).collect(),
+        turns: turned.iter().map(|s| !s.is_empty()).collect(),
+        idle,
         texts,
         tops,
         scores: all_scores,
@@ -356,7 +375,11 @@ fn says_the_kind_of(index: &LandmarkIndex, expression: &str, landmark: &str) -> 
     let stem = |w: &str| {
         let w = w.strip_suffix('s').unwrap_or(w);
         match w.strip_suffix('e') {
-            Some(base) if ["ch", "sh", "x", "ss", "z"].iter().any(|e| base.ends_with(e)) => {
+            Some(base)
+                if ["ch", "sh", "x", "ss", "z"]
+                    .iter()
+                    .any(|e| base.ends_with(e)) =>
+            {
                 base.to_string()
             }
             _ => w.to_string(),
@@ -390,7 +413,11 @@ fn score_in(
     landmark: &str,
 ) -> Option<f32> {
     let t = texts.iter().position(|x| x == text)?;
-    let l = index.map.landmarks.iter().position(|l| l.name == landmark)?;
+    let l = index
+        .map
+        .landmarks
+        .iter()
+        .position(|l| l.name == landmark)?;
     scores.get(t)?.get(l).copied()
 }
 
@@ -430,8 +457,8 @@ const LOCATORS: [&[&str]; 23] = [
 /// Words that may stand between an expression and a locator after it ("its the one on",
 /// "which is next to", "the one located near", "up by", "it's right beside").
 const LOCATOR_FILLERS: [&str; 15] = [
-    "the", "one", "its", "itts", "it", "is", "that", "thats", "which", "located", "right",
-    "just", "up", "down", "over",
+    "the", "one", "its", "itts", "it", "is", "that", "thats", "which", "located", "right", "just",
+    "up", "down", "over",
 ];
 
 /// Words of a kind that may follow an article among the fillers ("emery & wooley, the dorm
@@ -463,9 +490,19 @@ fn locates_by_another<'a>(
     reading: &Reading,
     best_name: impl Fn(usize) -> Option<&'a str>,
 ) -> bool {
+    !located_by_another(tokens, reading, best_name).is_empty()
+}
+
+/// The spans of the expressions that only say where the one before them is
+/// (`locates_by_another`).
+fn located_by_another<'a>(
+    tokens: &[String],
+    reading: &Reading,
+    best_name: impl Fn(usize) -> Option<&'a str>,
+) -> Vec<(usize, usize)> {
     let mut order: Vec<usize> = (0..reading.spans.len()).collect();
     order.sort_by_key(|&k| reading.spans[k]);
-    order.windows(2).any(|w| {
+    let located = order.windows(2).filter(|w| {
         let ((start, end), (next, next_end)) = (reading.spans[w[0]], reading.spans[w[1]]);
         if next <= end {
             return false;
@@ -480,7 +517,8 @@ fn locates_by_another<'a>(
         let taken = usize::from(next_end - next > 1);
         (end - swallowed..=end + rest)
             .any(|from| (next..=next + taken).any(|to| locator_between(&tokens[from..to])))
-    })
+    });
+    located.map(|w| reading.spans[w[1]]).collect()
 }
 
 /// How many of the words after `span` (at most `LOCATED_REST`, none at or past `limit`)
@@ -561,11 +599,18 @@ const COMPASS: [&str; 4] = ["north", "south", "east", "west"];
 /// da sé", "at the bank turn right", "keep going up rua das flores", "head west on
 /// praça da liberdade"): such a landmark is no place of the task.
 fn turns_at(tokens: &[String], reading: &Reading) -> bool {
+    !turned_at(tokens, reading).is_empty()
+}
+
+/// The spans of the expressions named only to turn at or fly along (`turns_at`).
+fn turned_at(tokens: &[String], reading: &Reading) -> Vec<(usize, usize)> {
     let t: Vec<&str> = tokens.iter().map(String::as_str).collect();
     reading
         .spans
         .iter()
-        .any(|&(start, end)| turn_before(&t[..start]) || turn_after(&t[..start], &t[end..]))
+        .copied()
+        .filter(|&(start, end)| turn_before(&t[..start]) || turn_after(&t[..start], &t[end..]))
+        .collect()
 }
 
 /// Whether `before` ends in a turn made at the words after it, or a move along them (an
@@ -575,9 +620,12 @@ fn turn_before(before: &[&str]) -> bool {
         Some((last, rest)) if ["the", "a"].contains(last) => rest,
         _ => before,
     };
-    let turn = TURN_PLACES
-        .iter()
-        .any(|place| before.strip_suffix(*place).is_some_and(ends_in_turn));
+    // "turn at the françois blanc plaque", "make a turn at x": a turn without its way.
+    let turn = TURN_PLACES.iter().any(|place| {
+        before
+            .strip_suffix(*place)
+            .is_some_and(|b| ends_in_turn(b) || b.last() == Some(&"turn"))
+    });
     let along = ALONG_MOVES.iter().any(|m| before.ends_with(m))
         || COMPASS.iter().any(|c| {
             before.ends_with(&[c, "on"])
@@ -710,13 +758,20 @@ impl<'a> StreetTest<'a> {
     /// Whether one of the reading's expressions names a street, or the map's town, rather
     /// than a place.
     fn reading(&mut self, reading: &Reading) -> bool {
+        !self.streets_in(reading).is_empty()
+    }
+
+    /// The spans of the reading's expressions that name a street or the map's town.
+    fn streets_in(&mut self, reading: &Reading) -> Vec<(usize, usize)> {
         let tokens = self.tokens;
         // A town's name alone is the one place of "lets go to porto." (a landmark called
         // "Porto."); beside another place it says where that one is.
         let several = reading.lifted.expressions.len() > 1;
-        reading.lifted.expressions.iter().enumerate().any(|(k, e)| {
+        let mut out = Vec::new();
+        for (k, e) in reading.lifted.expressions.iter().enumerate() {
             if several && self.index.names_the_city(e) {
-                return true;
+                out.push(reading.spans[k]);
+                continue;
             }
             let before = reading
                 .spans
@@ -725,7 +780,7 @@ impl<'a> StreetTest<'a> {
                 .and_then(|i| tokens.get(i))
                 .map(String::as_str);
             let index = self.index;
-            *self.known.entry((e.clone(), before)).or_insert_with(|| {
+            let street = *self.known.entry((e.clone(), before)).or_insert_with(|| {
                 // A span run on over a connective ("rua das flores and i") names the
                 // street its words before the connective name.
                 let before_connective: Vec<&str> = e
@@ -736,8 +791,12 @@ impl<'a> StreetTest<'a> {
                     || (!before_connective.is_empty()
                         && before_connective.len() < e.split(' ').count()
                         && index.names_a_street(&before_connective.join(" "), before))
-            })
-        })
+            });
+            if street {
+                out.push(reading.spans[k]);
+            }
+        }
+        out
     }
 }
 
@@ -815,6 +874,9 @@ impl Prepared {
         let mut goods: Vec<(f32, &Reading)> = Vec::new();
         // Readings of that pass that would be good but name one landmark twice.
         let mut restating: Vec<(f32, &Reading)> = Vec::new();
+        // Readings that would be good but for expressions that are no place of the task (a
+        // landmark that locates another, one turned at), with their index.
+        let mut idling: Vec<(f32, &Reading, usize)> = Vec::new();
         // A reading that makes a street a place ("fly down waterman street to norwood
         // house"), cuts one name in two, or makes a place of a landmark named only to say
         // where another is ("x next to y") or where to turn ("take a left at y") loses to
@@ -843,6 +905,21 @@ impl Prepared {
                 if good && repeats {
                     restating.push((total, r));
                 }
+                if !allow_streets
+                    && suspect
+                    && !self.splits[i]
+                    && !repeats
+                    && !self.idle[i].is_empty()
+                {
+                    let fits = r
+                        .lifted
+                        .expressions
+                        .iter()
+                        .all(|e| top_of(e).first().is_some_and(|c| c.score >= threshold));
+                    if fits {
+                        idling.push((total, r, i));
+                    }
+                }
                 let good = good && !repeats;
                 if good {
                     goods.push((total, r));
@@ -868,14 +945,7 @@ impl Prepared {
             if beaten.is_some_and(|b| total <= b.0) {
                 break;
             }
-            let covers = beaten.is_none_or(|(_, b)| {
-                b.spans.iter().all(|&(s, e)| {
-                    (s..e).all(|w| {
-                        CLAUSE_WORDS.contains(&self.tokens[w].as_str())
-                            || restated.spans.iter().any(|&(rs, re)| (rs..re).contains(&w))
-                    })
-                })
-            });
+            let covers = beaten.is_none_or(|(_, b)| reads_all_of(&self.tokens, restated, b));
             let kept = restated_once(restated, |e| top_of(e).first());
             let once = goods
                 .iter()
@@ -884,6 +954,37 @@ impl Prepared {
             if let (true, Some(once)) = (covers, once) {
                 best = Some(*once);
                 break;
+            }
+        }
+        // A reading whose only fault is an expression that is no place of the task ("the
+        // school next to isabella's brick oven", "fly to the whitaker building at hamilton
+        // school") means the reading without it, which wins as likely as it is, when it is
+        // good and the faulty reading reads every place the best good one reads: the place a
+        // locator names must not win for having been named.
+        if best.is_some() {
+            idling.sort_by(|a, b| b.0.total_cmp(&a.0));
+            let beaten = best;
+            for &(total, r, i) in &idling {
+                if beaten.is_some_and(|b| total <= b.0) {
+                    break;
+                }
+                if !beaten.is_none_or(|(_, b)| reads_all_of(&self.tokens, r, b)) {
+                    continue;
+                }
+                let kept: Vec<(usize, usize)> = r
+                    .spans
+                    .iter()
+                    .copied()
+                    .filter(|span| !self.idle[i].contains(span))
+                    .collect();
+                if let Some(without) = goods
+                    .iter()
+                    .filter(|(_, g)| same_spans(&g.spans, &kept))
+                    .max_by(|a, b| a.0.total_cmp(&b.0))
+                {
+                    best = Some(*without);
+                    break;
+                }
             }
         }
         // An expression said right after another over a comma that the other's landmark
@@ -1073,13 +1174,17 @@ fn appositions<'a>(
             continue;
         }
         let gap = &tokens[a_end..b_start];
-        let article_only = gap.len() <= 1 && gap.iter().all(|t| ["the", "a", "an"].contains(&t.as_str()));
+        let article_only =
+            gap.len() <= 1 && gap.iter().all(|t| ["the", "a", "an"].contains(&t.as_str()));
         let over_comma = breaks.get(a_end) == Some(&Break::Comma)
             && (a_end + 1..=b_start).all(|i| breaks.get(i).is_none_or(|b| *b == Break::None));
         if !article_only || !over_comma {
             continue;
         }
-        let (ea, eb) = (&reading.lifted.expressions[a], &reading.lifted.expressions[b]);
+        let (ea, eb) = (
+            &reading.lifted.expressions[a],
+            &reading.lifted.expressions[b],
+        );
         let (Some(la), Some(lb)) = (best(ea), best(eb)) else {
             continue;
         };
@@ -1124,6 +1229,19 @@ fn restated_once<'a>(
         })
         .map(|(_, &span)| span)
         .collect()
+}
+
+/// Whether `reading` reads every place `other` reads: each of `other`'s spans overlaps one
+/// of its own, and the words of `other`'s spans it leaves out hold no connective ("metcalf
+/// then bert" read as "bert" alone leaves a place out).
+fn reads_all_of(tokens: &[String], reading: &Reading, other: &Reading) -> bool {
+    let inside = |w: usize| reading.spans.iter().any(|&(s, e)| (s..e).contains(&w));
+    other.spans.iter().all(|&(s, e)| {
+        (s..e).any(inside)
+            && (s..e)
+                .filter(|&w| !inside(w))
+                .all(|w| !CLAUSE_WORDS.contains(&tokens[w].as_str()))
+    })
 }
 
 /// Whether two readings hold the same spans, in any order.
@@ -1501,7 +1619,10 @@ mod tests {
                 "clark alumni house up by the wheeler school",
                 [(0, 3), (6, 8)],
             ),
-            ("fly to barclays, it's next to le saint-michel", [(2, 3), (5, 8)]),
+            (
+                "fly to barclays, it's next to le saint-michel",
+                [(2, 3), (5, 8)],
+            ),
             // The locator's first word taken by the first span, its last by the second.
             (
                 "navigate to os meninos next to david rosas",
@@ -1529,7 +1650,10 @@ mod tests {
             ("go to the cafe , not near the bank", [(3, 4), (7, 8)]),
             ("lunch at il calcio then dinner at marco", [(2, 4), (7, 8)]),
             // An article and nothing of a locator after it.
-            ("stop at the cafe, the bank and then the museum", [(3, 4), (6, 7)]),
+            (
+                "stop at the cafe, the bank and then the museum",
+                [(3, 4), (6, 7)],
+            ),
         ] {
             let (tokens, r) = reading(command, &spans);
             assert!(
@@ -1571,6 +1695,10 @@ mod tests {
                 [(3, 6)],
             ),
             ("go left at jll then land at carmo brewery", [(3, 4)]),
+            (
+                "go to versace, turn at the françois blanc plaque and end at vacheron",
+                [(6, 9)],
+            ),
         ] {
             let (tokens, r) = reading(command, &spans);
             assert!(turns_at(&tokens, &r), "{command}");
@@ -1718,6 +1846,7 @@ mod tests {
             splits: vec![false; 2],
             locators: vec![false; 2],
             turns: vec![false; 2],
+            idle: vec![Vec::new(); 2],
             texts: vec![
                 "valentino".into(),
                 "ice cream".into(),
@@ -1763,10 +1892,7 @@ mod tests {
             })
             .collect();
         let n = readings.len();
-        let tops = scores
-            .iter()
-            .map(|(_, s)| top_k(&index, s, 3))
-            .collect();
+        let tops = scores.iter().map(|(_, s)| top_k(&index, s, 3)).collect();
         let prepared = Prepared {
             resolver: ResolverKind::Hybrid,
             readings,
@@ -1774,6 +1900,7 @@ mod tests {
             splits: vec![false; n],
             locators: vec![false; n],
             turns: vec![false; n],
+            idle: vec![Vec::new(); n],
             texts: scores.iter().map(|(t, _)| t.to_string()).collect(),
             tops,
             scores: scores.iter().map(|(_, s)| s.to_vec()).collect(),
@@ -1800,7 +1927,11 @@ mod tests {
         let (index, prepared) = prepared_with(
             map,
             "robinson hall , 64 waterman",
-            &[(&[(0, 2), (2, 4)], -1.0), (&[(0, 2), (2, 3)], -9.0), (&[(0, 2)], -12.0)],
+            &[
+                (&[(0, 2), (2, 4)], -1.0),
+                (&[(0, 2), (2, 3)], -9.0),
+                (&[(0, 2)], -12.0),
+            ],
             &[
                 ("robinson hall", &[0.3, 1.0]),
                 ("64 waterman", &[0.2, 0.876]),
@@ -1809,6 +1940,32 @@ mod tests {
         );
         let grounding = prepared.choose(&index, &JOINT).expect("grounded");
         assert_eq!(said(&grounding), ["robinson hall"]);
+    }
+
+    #[test]
+    fn a_reading_whose_landmark_only_locates_another_means_the_reading_without_it() {
+        // "go to the school next to isabella's brick oven": the likeliest reading reads both,
+        // the second only locating the first; without it, the school, though reading only
+        // the pizzeria is likelier than reading only the school.
+        let map = r#"{"Isabella's Brick Oven": {"amenity": "restaurant"},
+                      "Saint Leos School": {"amenity": "school"}}"#;
+        let (index, mut prepared) = prepared_with(
+            map,
+            "go to the school next to isabellas brick oven",
+            &[
+                (&[(3, 4), (6, 9)], -0.04),
+                (&[(6, 9)], -7.5),
+                (&[(3, 4)], -14.0),
+            ],
+            &[
+                ("school", &[0.1, 0.89]),
+                ("isabellas brick oven", &[1.0, 0.1]),
+            ],
+        );
+        prepared.locators[0] = true;
+        prepared.idle[0] = vec![(6, 9)];
+        let grounding = prepared.choose(&index, &JOINT).expect("grounded");
+        assert_eq!(said(&grounding), ["school"]);
     }
 
     #[test]

@@ -171,9 +171,8 @@ impl LandmarkIndex {
     /// Whether a referring expression is only the name of the town the map is in (`cities`),
     /// an article and punctuation aside.
     pub fn names_the_city(&self, expression: &str) -> bool {
-        let words = super::lexical::words(&fold_accents(&super::resolve::trim_expression(
-            expression,
-        )));
+        let words =
+            super::lexical::words(&fold_accents(&super::resolve::trim_expression(expression)));
         !words.is_empty() && self.cities.contains(&words.join(" "))
     }
 

@@ -1230,7 +1230,10 @@ mod tests {
         assert_eq!(roles, vec![Role::Second, Role::First]);
         let w = words("stop at the 7-eleven on your way to subway");
         let subway = w.tokens.iter().position(|t| t == "subway").unwrap();
-        assert_eq!(order_said(&w.tokens, &w.breaks, (subway, subway + 1)), Order::NotFirst);
+        assert_eq!(
+            order_said(&w.tokens, &w.breaks, (subway, subway + 1)),
+            Order::NotFirst
+        );
         let w = words("after you check out the urban environmental lab, go to the john hay");
         assert_eq!(order_said(&w.tokens, &w.breaks, (5, 8)), Order::NotLast);
         for text in [
@@ -1249,20 +1252,56 @@ mod tests {
         }
         // Words after a place, and the first or last stop named before it.
         for (text, place, want) in [
-            ("take this bag to the nightclub and visit the marques beforehand", "marques", Order::NotLast),
-            ("millennium is the first stop , then go visit viela", "millennium", Order::NotLast),
-            ("quiet green first , ri hall second", "ri hall", Order::NotFirst),
-            ("the last stop is faunce house . before it , go to the museum", "faunce house", Order::NotFirst),
-            ("the last stop is faunce house . before it , go to the museum", "museum", Order::NotLast),
-            ("go to the castle . before that , check out the bank", "bank", Order::NotLast),
-            ("leave from the fernol and go to correio azul", "fernol", Order::NotLast),
-            ("start at boucheron and end at tiffany", "tiffany", Order::NotFirst),
+            (
+                "take this bag to the nightclub and visit the marques beforehand",
+                "marques",
+                Order::NotLast,
+            ),
+            (
+                "millennium is the first stop , then go visit viela",
+                "millennium",
+                Order::NotLast,
+            ),
+            (
+                "quiet green first , ri hall second",
+                "ri hall",
+                Order::NotFirst,
+            ),
+            (
+                "the last stop is faunce house . before it , go to the museum",
+                "faunce house",
+                Order::NotFirst,
+            ),
+            (
+                "the last stop is faunce house . before it , go to the museum",
+                "museum",
+                Order::NotLast,
+            ),
+            (
+                "go to the castle . before that , check out the bank",
+                "bank",
+                Order::NotLast,
+            ),
+            (
+                "leave from the fernol and go to correio azul",
+                "fernol",
+                Order::NotLast,
+            ),
+            (
+                "start at boucheron and end at tiffany",
+                "tiffany",
+                Order::NotFirst,
+            ),
         ] {
             let w = words(text);
             let first = place.split(' ').next().unwrap();
             let at = w.tokens.iter().position(|t| t == first).unwrap();
             let span = (at, at + place.split(' ').count());
-            assert_eq!(order_said(&w.tokens, &w.breaks, span), want, "{text}: {place}");
+            assert_eq!(
+                order_said(&w.tokens, &w.breaks, span),
+                want,
+                "{text}: {place}"
+            );
         }
         // "on the way to" names the later place, not the earlier.
         let w = words("stop at the bank on the way to la costa");
