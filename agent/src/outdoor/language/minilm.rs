@@ -529,15 +529,32 @@ const EARLIER_AFTER: [&[&str]; 13] = [
     &["first", "though"],
 ];
 
+/// Words that put the visit said a few words after them after another: "terrazino. after
+/// that, l'imperator", "go to the bank and afterwards fly over to the park".
+const LATER_AFTER: [&[&str]; 5] = [
+    &["after", "that"],
+    &["after", "this"],
+    &["afterwards"],
+    &["afterward"],
+    &["then"],
+];
+
 /// How many words (a verb of visiting: "stop at", "take off for") may stand between an
-/// `EARLIER_AFTER` phrase and the place.
+/// `EARLIER_AFTER` or `LATER_AFTER` phrase and the place.
 const EARLIER_GAP: usize = 4;
 
 /// The order a place's words around it give it (`SAID_LATER`, `SAID_EARLIER`,
-/// `EARLIER_AFTER` before it, with an article before the place and no punctuation inside;
-/// `FIRST_SAID_AFTER`, `LAST_SAID_AFTER` right after it). "after you get there go to x" and
-/// "go to park palace. after, la costa properties" say no place's turn.
-fn order_said(tokens: &[String], breaks: &[Break], (start, end): (usize, usize)) -> Order {
+/// `EARLIER_AFTER`, `LATER_AFTER` before it, with an article before the place and no
+/// punctuation inside; `FIRST_SAID_AFTER`, `LAST_SAID_AFTER` right after it). "after you get
+/// there go to x" and "go to park palace. after, la costa properties" say no place's turn. A
+/// `LATER_AFTER` phrase only puts a place after another of `others` (the command's other
+/// places) said before the phrase: "turn left then reach x" says no turn.
+fn order_said(
+    tokens: &[String],
+    breaks: &[Break],
+    (start, end): (usize, usize),
+    others: &[(usize, usize)],
+) -> Order {
     let mut at = start;
     if at > 0 && ARTICLES.contains(&tokens[at - 1].as_str()) && joined(breaks, at) {
         at -= 1;
@@ -548,22 +565,27 @@ fn order_said(tokens: &[String], breaks: &[Break], (start, end): (usize, usize))
         phrase == ["after"] && at >= 2 && ["and", "then"].contains(&tokens[at - 2].as_str())
     };
     // "on the way fly out to a" but not "on the way to b": a "to" only ends a longer verb.
-    let earlier_after = (0..=EARLIER_GAP.min(at)).any(|gap| {
-        let verb = &tokens[at - gap..at];
-        let lone_to = verb.len() == 1 && verb[0] == "to";
-        // "on the way back stop at b" is after.
-        let back = verb
-            .first()
-            .is_some_and(|w| ["back", "home"].contains(&w.as_str()));
-        !lone_to
-            && !back
-            && !verb[..gap.saturating_sub(1)].iter().any(|w| w == "to")
-            && (at - gap + 1..=at).all(|i| joined(breaks, i))
-            && EARLIER_AFTER.iter().any(|phrase| {
-                phrase_ends_at(tokens, breaks, at - gap, phrase)
-                    || phrase_then_comma(tokens, breaks, at - gap, phrase)
-            })
-    });
+    let said_before = |phrases: &[&[&str]], place_before: bool| {
+        (0..=EARLIER_GAP.min(at)).any(|gap| {
+            let verb = &tokens[at - gap..at];
+            let lone_to = verb.len() == 1 && verb[0] == "to";
+            // "on the way back stop at b" is after.
+            let back = verb
+                .first()
+                .is_some_and(|w| ["back", "home"].contains(&w.as_str()));
+            !lone_to
+                && !back
+                && !verb[..gap.saturating_sub(1)].iter().any(|w| w == "to")
+                && (at - gap + 1..=at).all(|i| joined(breaks, i))
+                && phrases.iter().any(|phrase| {
+                    (phrase_ends_at(tokens, breaks, at - gap, phrase)
+                        || phrase_then_comma(tokens, breaks, at - gap, phrase))
+                        && (!place_before
+                            || others.iter().any(|&(_, e)| e + phrase.len() <= at - gap))
+                })
+        })
+    };
+    let earlier_after = said_before(&EARLIER_AFTER, false);
     let after = |phrase: &[&str]| phrase_starts_at(tokens, breaks, end, phrase);
     if SAID_LATER.iter().any(|p| said(p)) || LAST_SAID_AFTER.iter().any(|p| after(p)) {
         Order::NotFirst
@@ -572,6 +594,8 @@ fn order_said(tokens: &[String], breaks: &[Break], (start, end): (usize, usize))
         || FIRST_SAID_AFTER.iter().any(|p| after(p))
     {
         Order::NotLast
+    } else if said_before(&LATER_AFTER, true) {
+        Order::NotFirst
     } else {
         Order::Free
     }
@@ -733,7 +757,11 @@ impl MinilmTranslator {
         let orders: Vec<Order> = if firsts.len() > 1 {
             firsts
                 .iter()
-                .map(|&span| order_said(&a.tokens, &a.breaks, span))
+                .map(|&span| {
+                    let others: Vec<(usize, usize)> =
+                        firsts.iter().copied().filter(|&o| o != span).collect();
+                    order_said(&a.tokens, &a.breaks, span, &others)
+                })
                 .collect()
         } else {
             vec![Order::Free; firsts.len()]
@@ -1219,23 +1247,32 @@ mod tests {
         let words = |t: &str| Words::of(t, None);
         // "before harkness house go to diman house": the head reads the words' order.
         let w = words("before harkness house go to diman house");
-        assert_eq!(order_said(&w.tokens, &w.breaks, (1, 3)), Order::NotFirst);
+        assert_eq!(
+            order_said(&w.tokens, &w.breaks, (1, 3), &[]),
+            Order::NotFirst
+        );
         let heads_order = [l([0.6, 0.3, 0.05, 0.05]), l([0.4, 0.5, 0.05, 0.05])];
         let orders = [Order::NotFirst, Order::Free];
         let (roles, _) = assign_roles_with(&heads_order, &orders).unwrap();
         assert_eq!(roles, vec![Role::Second, Role::First]);
         let w = words("go to the cafe after the museum");
-        assert_eq!(order_said(&w.tokens, &w.breaks, (6, 7)), Order::NotLast);
+        assert_eq!(
+            order_said(&w.tokens, &w.breaks, (6, 7), &[]),
+            Order::NotLast
+        );
         let (roles, _) = assign_roles_with(&heads_order, &[Order::Free, Order::NotLast]).unwrap();
         assert_eq!(roles, vec![Role::Second, Role::First]);
         let w = words("stop at the 7-eleven on your way to subway");
         let subway = w.tokens.iter().position(|t| t == "subway").unwrap();
         assert_eq!(
-            order_said(&w.tokens, &w.breaks, (subway, subway + 1)),
+            order_said(&w.tokens, &w.breaks, (subway, subway + 1), &[]),
             Order::NotFirst
         );
         let w = words("after you check out the urban environmental lab, go to the john hay");
-        assert_eq!(order_said(&w.tokens, &w.breaks, (5, 8)), Order::NotLast);
+        assert_eq!(
+            order_said(&w.tokens, &w.breaks, (5, 8), &[]),
+            Order::NotLast
+        );
         for text in [
             "go to the castle and on the way stop at the bank",
             "fly towards the castle and on the way fly out to the bank",
@@ -1245,7 +1282,7 @@ mod tests {
             let w = words(text);
             let bank = w.tokens.iter().position(|t| t == "bank").unwrap();
             assert_eq!(
-                order_said(&w.tokens, &w.breaks, (bank, bank + 1)),
+                order_said(&w.tokens, &w.breaks, (bank, bank + 1), &[]),
                 Order::NotLast,
                 "{text}"
             );
@@ -1298,14 +1335,26 @@ mod tests {
             let at = w.tokens.iter().position(|t| t == first).unwrap();
             let span = (at, at + place.split(' ').count());
             assert_eq!(
-                order_said(&w.tokens, &w.breaks, span),
+                order_said(&w.tokens, &w.breaks, span, &[]),
                 want,
                 "{text}: {place}"
             );
         }
+        // "after that" and "then" put the place after them after one said before them.
+        let w = words("terrazino . after that , l'imperator on rue des iris");
+        let at = w.tokens.iter().position(|t| t == "limperator").unwrap();
+        assert_eq!(
+            order_said(&w.tokens, &w.breaks, (at, at + 1), &[(0, 1)]),
+            Order::NotFirst
+        );
+        let w = words("turn left then reach the subestacao");
+        assert_eq!(order_said(&w.tokens, &w.breaks, (5, 6), &[]), Order::Free);
         // "on the way to" names the later place, not the earlier.
         let w = words("stop at the bank on the way to la costa");
-        assert_eq!(order_said(&w.tokens, &w.breaks, (8, 10)), Order::NotFirst);
+        assert_eq!(
+            order_said(&w.tokens, &w.breaks, (8, 10), &[]),
+            Order::NotFirst
+        );
         // Punctuation, "that" or other words between: no place's turn is said.
         for (text, start) in [
             ("go to park palace . after , la costa properties", 5),
@@ -1317,7 +1366,7 @@ mod tests {
         ] {
             let w = words(text);
             assert_eq!(
-                order_said(&w.tokens, &w.breaks, (start, w.tokens.len())),
+                order_said(&w.tokens, &w.breaks, (start, w.tokens.len()), &[]),
                 Order::Free,
                 "{text}"
             );
