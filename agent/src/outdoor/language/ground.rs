@@ -162,7 +162,8 @@ pub struct Prepared {
     /// Per reading, whether two of its expressions are pieces of one name (`splits_a_name`).
     splits: Vec<bool>,
     /// Per reading, whether an expression only says where the one before it is
-    /// (`locates_by_another`).
+    /// (`locates_by_another`), or what kind of place the one beside it is, under its other
+    /// name (`renamed_by_another`).
     locators: Vec<bool>,
     /// Per reading, whether an expression only says where to turn or which way to fly along
     /// (`turns_at`).
@@ -251,6 +252,7 @@ pub fn prepare(
             && !street_test.reading(first)
             && !locates_by_another(tokens, first, |k| best[k].map(|c| c.name.as_str()))
             && !turns_at(tokens, first)
+            && renamed_by_another(tokens, first, |k| best[k].map(|c| c.score)).is_empty()
             && !splits_a_name(tokens, first, |e| {
                 &tops[texts.iter().position(|t| t == e).expect("resolved")]
             })
@@ -326,6 +328,21 @@ pub fn prepare(
         })
         .collect();
     let turned: Vec<Vec<(usize, usize)>> = readings.iter().map(|r| turned_at(tokens, r)).collect();
+    // A landmark said only to locate another and a kind said only to name another are one
+    // flag: each says which place another is.
+    let located: Vec<Vec<(usize, usize)>> = readings
+        .iter()
+        .zip(located)
+        .map(|(r, mut spans)| {
+            spans.extend(renamed_by_another(tokens, r, |k| {
+                let e = &r.lifted.expressions[k];
+                tops[texts.iter().position(|t| t == e).expect("resolved")]
+                    .first()
+                    .map(|c| c.score)
+            }));
+            spans
+        })
+        .collect();
     let idle = (0..readings.len())
         .map(|i| {
             // Not the streets: a street said with its number is an address, a place ("go to
@@ -519,6 +536,64 @@ fn located_by_another<'a>(
             .any(|from| (next..=next + taken).any(|to| locator_between(&tokens[from..to])))
     });
     located.map(|w| reading.spans[w[1]]).collect()
+}
+
+/// Phrases that give a landmark's other name ("the building that used to be the hunter
+/// lab", "a residential building called castellara"), after words of `NAMING_FILLERS`, with
+/// an article after them.
+const NAMINGS: [&[&str]; 11] = [
+    &["used", "to", "be"],
+    &["once"],
+    &["formerly"],
+    &["once", "called"],
+    &["formerly", "called"],
+    &["formerly", "known", "as"],
+    &["also", "known", "as"],
+    &["known", "as"],
+    &["aka"],
+    &["called"],
+    &["named"],
+];
+
+const NAMING_FILLERS: [&str; 7] = ["that", "which", "it", "its", "is", "was", "thats"];
+
+/// The spans of the expressions that only say what kind of place the expression beside them
+/// is, under another name (`NAMINGS` between the two): of such a pair, the one that resolves
+/// worse (`best_score`), "building" of "the building that used to be the hunter lab".
+fn renamed_by_another(
+    tokens: &[String],
+    reading: &Reading,
+    best_score: impl Fn(usize) -> Option<f32>,
+) -> Vec<(usize, usize)> {
+    let mut order: Vec<usize> = (0..reading.spans.len()).collect();
+    order.sort_by_key(|&k| reading.spans[k]);
+    order
+        .windows(2)
+        .filter(|w| {
+            let ((_, end), (next, _)) = (reading.spans[w[0]], reading.spans[w[1]]);
+            if next <= end {
+                return false;
+            }
+            let gap: Vec<&str> = tokens[end..next].iter().map(String::as_str).collect();
+            let fillers = gap
+                .iter()
+                .take_while(|t| NAMING_FILLERS.contains(t))
+                .count();
+            let rest = &gap[fillers..];
+            NAMINGS.iter().any(|n| {
+                rest.strip_prefix(*n)
+                    .is_some_and(|after| after.is_empty() || matches!(after, ["the" | "a" | "an"]))
+            })
+        })
+        .map(|w| {
+            let (a, b) = (best_score(w[0]), best_score(w[1]));
+            if a.unwrap_or(f32::MIN) < b.unwrap_or(f32::MIN) {
+                reading.spans[w[0]]
+            } else {
+                reading.spans[w[1]]
+            }
+        })
+        .collect()
 }
 
 /// How many of the words after `span` (at most `LOCATED_REST`, none at or past `limit`)
@@ -1670,6 +1745,34 @@ mod tests {
         assert!(locates_by_another(&tokens, &r, name));
         let (tokens, r) = reading("go to the cafe , not near the bank", &[(3, 4), (7, 8)]);
         assert!(!locates_by_another(&tokens, &r, |k| (k == 0).then_some("Cafe Luso")));
+    }
+
+    #[test]
+    fn a_kind_said_to_give_a_places_other_name_is_no_place_of_the_task() {
+        let scores = |k: usize| Some([0.6, 1.0][k]);
+        for (command, spans) in [
+            (
+                "go to the building that used to be the hunter lab",
+                [(3, 4), (9, 11)],
+            ),
+            (
+                "the building that was once the hunter lab",
+                [(1, 2), (6, 8)],
+            ),
+            ("a residential building called castellara", [(1, 3), (4, 5)]),
+        ] {
+            let (tokens, r) = reading(command, &spans);
+            assert_eq!(
+                renamed_by_another(&tokens, &r, scores),
+                [spans[0]],
+                "{command}"
+            );
+        }
+        let (tokens, r) = reading(
+            "go to the building and then the hunter lab",
+            &[(3, 4), (7, 9)],
+        );
+        assert!(renamed_by_another(&tokens, &r, scores).is_empty());
     }
 
     #[test]
