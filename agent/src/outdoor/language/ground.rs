@@ -306,8 +306,10 @@ pub fn prepare(
             resolve(&readings[1..], &mut texts, &mut tops, &mut all_scores)?;
         }
     }
-    let street_spans: Vec<Vec<(usize, usize)>> =
-        readings.iter().map(|r| street_test.streets_in(r)).collect();
+    let streets: Vec<bool> = readings
+        .iter()
+        .map(|r| !street_test.streets_in(r).is_empty())
+        .collect();
     let splits = readings
         .iter()
         .map(|r| {
@@ -360,7 +362,7 @@ pub fn prepare(
     Ok(Prepared {
         resolver,
         readings,
-        streets: street_spans.iter().map(|s| !s.is_empty()).collect(),
+        streets,
         splits,
         locators: located.iter().map(|s| !s.is_empty()).collect(),
         turns: turned.iter().map(|s| !s.is_empty()).collect(),
@@ -836,8 +838,9 @@ impl<'a> StreetTest<'a> {
         !self.streets_in(reading).is_empty()
     }
 
-    /// The spans of the reading's expressions that name a street or the map's town.
-    fn streets_in(&mut self, reading: &Reading) -> Vec<(usize, usize)> {
+    /// The reading's expressions that name a street or the map's town.
+    /// (By the expressions' indices: the tagger's and CopyNet's readings hold no spans.)
+    fn streets_in(&mut self, reading: &Reading) -> Vec<usize> {
         let tokens = self.tokens;
         // A town's name alone is the one place of "lets go to porto." (a landmark called
         // "Porto."); beside another place it says where that one is.
@@ -845,7 +848,7 @@ impl<'a> StreetTest<'a> {
         let mut out = Vec::new();
         for (k, e) in reading.lifted.expressions.iter().enumerate() {
             if several && self.index.names_the_city(e) {
-                out.push(reading.spans[k]);
+                out.push(k);
                 continue;
             }
             let before = reading
@@ -868,7 +871,7 @@ impl<'a> StreetTest<'a> {
                         && index.names_a_street(&before_connective.join(" "), before))
             });
             if street {
-                out.push(reading.spans[k]);
+                out.push(k);
             }
         }
         out
@@ -1019,6 +1022,10 @@ impl Prepared {
         for &(total, restated) in &restating {
             if beaten.is_some_and(|b| total <= b.0) {
                 break;
+            }
+            // The tagger's and CopyNet's readings hold no spans to keep.
+            if restated.spans.len() != restated.lifted.expressions.len() {
+                continue;
             }
             let covers = beaten.is_none_or(|(_, b)| reads_all_of(&self.tokens, restated, b));
             let kept = restated_once(restated, |e| top_of(e).first());
@@ -1745,6 +1752,31 @@ mod tests {
         assert!(locates_by_another(&tokens, &r, name));
         let (tokens, r) = reading("go to the cafe , not near the bank", &[(3, 4), (7, 8)]);
         assert!(!locates_by_another(&tokens, &r, |k| (k == 0).then_some("Cafe Luso")));
+    }
+
+    #[test]
+    fn the_town_beside_a_place_is_no_place_in_a_reading_with_or_without_spans() {
+        let map = super::super::landmark_map::LandmarkMap::from_json(
+            r#"{"Dot Club": {"addr:city": "Porto"}, "Base": {"addr:city": "Porto"},
+                "Porto.": {"addr:city": "Porto", "tourism": "attraction"}}"#,
+        )
+        .unwrap();
+        let index = LandmarkIndex::build(map, None, None).unwrap();
+        let command = "dot club then porto";
+        let (tokens, with_spans) = reading(command, &[(0, 2), (3, 4)]);
+        let mut test = StreetTest::new(&index, &tokens);
+        assert_eq!(test.streets_in(&with_spans), [1]);
+        // The tagger's and CopyNet's readings hold no spans.
+        let without_spans = Reading {
+            spans: Vec::new(),
+            ..with_spans.clone()
+        };
+        assert_eq!(test.streets_in(&without_spans), [1]);
+        // Alone, the town's name is the place ("lets go to porto.").
+        let (tokens, alone) = reading("lets go to porto", &[(3, 4)]);
+        assert!(StreetTest::new(&index, &tokens)
+            .streets_in(&alone)
+            .is_empty());
     }
 
     #[test]
