@@ -682,3 +682,44 @@ fn turns_locators_swapped_letters_around_and_before_are_read() {
         );
     }
 }
+
+#[test]
+fn restatements_appositions_locators_and_order_words_are_read() {
+    let map = r#"{
+        "Saint Leos School": {"amenity": "school"},
+        "Isabella's Brick Oven": {"amenity": "restaurant", "cuisine": "pizza"},
+        "Angel Cakes": {"amenity": "cafe"}, "Le Palace Café": {"amenity": "cafe"},
+        "Robinson Hall": {"addr:housenumber": "64", "addr:street": "Waterman Street", "building": "university"},
+        "67 George": {"building": "yes"},
+        "Faunce House": {"building": "university"},
+        "Haffenreffer Museum of Anthropology": {"tourism": "museum"},
+        "BERT": {"old_name": "Hunter Lab", "building": "university"},
+        "Barus Building": {"building": "university"}
+    }"#;
+    for (command, want) in [
+        // The landmark that only locates the place is no place of the task.
+        (
+            "Go to the school next to Isabella's Brick Oven.",
+            "F saint_leos_school",
+        ),
+        // A kind over a comma, and a place said twice, describe one place.
+        ("fly to angel cakes, the cafe", "F angel_cakes"),
+        (
+            "Robinson Hall, 64 Waterman. That's where I want you to go.",
+            "F robinson_hall",
+        ),
+        // "the last stop is x" and "before it" say the order.
+        (
+            "The last stop is Faunce House. Before it, go to the anthropology museum.",
+            "F (haffenreffer_museum_of_anthropology & F faunce_house)",
+        ),
+        // A kind said to give a place's other name.
+        ("Go to the building that was once the Hunter Lab.", "F bert"),
+    ] {
+        assert_eq!(
+            ground_on(map, command).unwrap_or_else(|e| panic!("{command}: {e}")),
+            want,
+            "{command}"
+        );
+    }
+}
