@@ -169,7 +169,8 @@ pub struct Prepared {
     /// (`turns_at`).
     turns: Vec<bool>,
     /// Per reading, the spans of its expressions that are no place of the task: the landmark
-    /// that locates another, the one turned at or flown along.
+    /// that locates another, the kind that gives another's other name, the one turned at or
+    /// flown along.
     idle: Vec<Vec<(usize, usize)>>,
     texts: Vec<String>,
     tops: Vec<Vec<Candidate>>,
