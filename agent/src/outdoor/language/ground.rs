@@ -319,33 +319,21 @@ pub fn prepare(
             })
         })
         .collect();
-    let located: Vec<Vec<(usize, usize)>> = readings
-        .iter()
-        .map(|r| {
-            located_by_another(tokens, r, |k| {
-                let e = &r.lifted.expressions[k];
-                tops[texts.iter().position(|t| t == e).expect("resolved")]
-                    .first()
-                    .map(|c| c.name.as_str())
-            })
-        })
-        .collect();
-    let turned: Vec<Vec<(usize, usize)>> = readings.iter().map(|r| turned_at(tokens, r)).collect();
     // A landmark said only to locate another and a kind said only to name another are one
     // flag: each says which place another is.
     let located: Vec<Vec<(usize, usize)>> = readings
         .iter()
-        .zip(located)
-        .map(|(r, mut spans)| {
-            spans.extend(renamed_by_another(tokens, r, |k| {
+        .map(|r| {
+            let best = |k: usize| {
                 let e = &r.lifted.expressions[k];
-                tops[texts.iter().position(|t| t == e).expect("resolved")]
-                    .first()
-                    .map(|c| c.score)
-            }));
+                tops[texts.iter().position(|t| t == e).expect("resolved")].first()
+            };
+            let mut spans = located_by_another(tokens, r, |k| best(k).map(|c| c.name.as_str()));
+            spans.extend(renamed_by_another(tokens, r, |k| best(k).map(|c| c.score)));
             spans
         })
         .collect();
+    let turned: Vec<Vec<(usize, usize)>> = readings.iter().map(|r| turned_at(tokens, r)).collect();
     let idle = (0..readings.len())
         .map(|i| {
             // Not the streets: a street said with its number is an address, a place ("go to
@@ -1030,12 +1018,8 @@ impl Prepared {
             }
             let covers = beaten.is_none_or(|(_, b)| reads_all_of(&self.tokens, restated, b));
             let kept = restated_once(restated, |e| top_of(e).first());
-            let once = goods
-                .iter()
-                .filter(|(_, r)| same_spans(&r.spans, &kept))
-                .max_by(|a, b| a.0.total_cmp(&b.0));
-            if let (true, Some(once)) = (covers, once) {
-                best = Some(*once);
+            if let (true, Some(once)) = (covers, best_holding(&goods, &kept)) {
+                best = Some(once);
                 break;
             }
         }
@@ -1060,12 +1044,8 @@ impl Prepared {
                     .copied()
                     .filter(|span| !self.idle[i].contains(span))
                     .collect();
-                if let Some(without) = goods
-                    .iter()
-                    .filter(|(_, g)| same_spans(&g.spans, &kept))
-                    .max_by(|a, b| a.0.total_cmp(&b.0))
-                {
-                    best = Some(*without);
+                if let Some(without) = best_holding(&goods, &kept) {
+                    best = Some(without);
                     break;
                 }
             }
@@ -1090,12 +1070,8 @@ impl Prepared {
                     .copied()
                     .filter(|span| !again.contains(span))
                     .collect();
-                if let Some(fewer) = goods
-                    .iter()
-                    .filter(|(_, r)| same_spans(&r.spans, &rest))
-                    .max_by(|a, b| a.0.total_cmp(&b.0))
-                {
-                    best = Some(*fewer);
+                if let Some(fewer) = best_holding(&goods, &rest) {
+                    best = Some(fewer);
                 }
             }
         }
@@ -1325,6 +1301,18 @@ fn reads_all_of(tokens: &[String], reading: &Reading, other: &Reading) -> bool {
                 .filter(|&w| !inside(w))
                 .all(|w| !CLAUSE_WORDS.contains(&tokens[w].as_str()))
     })
+}
+
+/// The best of `goods` (readings with their totals) that holds just `spans`, in any order.
+fn best_holding<'a>(
+    goods: &[(f32, &'a Reading)],
+    spans: &[(usize, usize)],
+) -> Option<(f32, &'a Reading)> {
+    goods
+        .iter()
+        .filter(|(_, r)| same_spans(&r.spans, spans))
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .copied()
 }
 
 /// Whether two readings hold the same spans, in any order.
