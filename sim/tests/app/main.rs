@@ -22,37 +22,42 @@ struct Display {
 }
 
 impl Display {
+    /// Xvfb picks the display number itself (`-displayfd`): it skips numbers a live server
+    /// holds and takes over the lock of a dead one, so sockets left behind by servers that
+    /// were killed (a cancelled run, a crashed machine) never exhaust the numbers.
     fn start() -> Display {
-        // A display number no other test run on this machine is likely to hold.
-        for n in (90 + std::process::id() % 50)..200 {
-            if Path::new(&format!("/tmp/.X11-unix/X{n}")).exists() {
-                continue;
-            }
-            let server = Command::new("Xvfb")
-                .args([
-                    &format!(":{n}"),
-                    "-screen",
-                    "0",
-                    "1280x720x24",
-                    "-nolisten",
-                    "tcp",
-                ])
-                .stdout(Stdio::null())
-                .stderr(Stdio::null())
-                .spawn()
-                .expect("Xvfb (Debian xvfb; scripts/setup.sh installs it)");
-            let socket = format!("/tmp/.X11-unix/X{n}");
-            let until = Instant::now() + Duration::from_secs(10);
-            while !Path::new(&socket).exists() && Instant::now() < until {
-                std::thread::sleep(Duration::from_millis(50));
-            }
-            assert!(Path::new(&socket).exists(), "Xvfb :{n} did not start");
-            return Display {
-                server,
-                name: format!(":{n}"),
-            };
+        let mut server = Command::new("Xvfb")
+            .args([
+                "-displayfd",
+                "1",
+                "-screen",
+                "0",
+                "1280x720x24",
+                "-nolisten",
+                "tcp",
+            ])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("Xvfb (Debian xvfb; scripts/setup.sh installs it)");
+        let stdout = server.stdout.take().expect("Xvfb's stdout");
+        let (tx, rx) = mpsc::channel();
+        std::thread::spawn(move || {
+            let mut line = String::new();
+            let _ = BufReader::new(stdout).read_line(&mut line);
+            let _ = tx.send(line);
+        });
+        let number = rx
+            .recv_timeout(Duration::from_secs(10))
+            .expect("Xvfb did not say its display number within 10 s");
+        let number: u32 = number
+            .trim()
+            .parse()
+            .unwrap_or_else(|_| panic!("Xvfb wrote {number:?} where its display number belongs"));
+        Display {
+            server,
+            name: format!(":{number}"),
         }
-        panic!("no free X display number");
     }
 
     fn tool(&self, program: &str, args: &[&str]) -> String {
@@ -75,7 +80,22 @@ impl Display {
 }
 
 impl Drop for Display {
+    /// SIGTERM first: Xvfb removes its socket and lock file only when it is asked to stop;
+    /// SIGKILL (what `Child::kill` sends) leaves both behind.
     fn drop(&mut self) {
+        let terminated = Command::new("kill")
+            .args(["-TERM", &self.server.id().to_string()])
+            .status()
+            .is_ok_and(|s| s.success());
+        if terminated {
+            let until = Instant::now() + Duration::from_secs(5);
+            while Instant::now() < until {
+                if let Ok(Some(_)) = self.server.try_wait() {
+                    return;
+                }
+                std::thread::sleep(Duration::from_millis(20));
+            }
+        }
         let _ = self.server.kill();
         let _ = self.server.wait();
     }
