@@ -723,3 +723,67 @@ fn restatements_appositions_locators_and_order_words_are_read() {
         );
     }
 }
+
+/// Our encoder pass (weights in panels, `bert_forward`) against candle's `BertModel` on the
+/// real MiniLM weights: two sequences, the shorter padded, every state within 1e-4.
+#[test]
+fn the_encoders_own_forward_pass_matches_candles_bert_model() {
+    use aerie_agent::outdoor::language::bert_forward::{Batch, BertForward};
+    use aerie_agent::outdoor::language::embed::minilm_dir;
+    use candle_core::{DType, Device, Tensor};
+    use candle_transformers::models::bert::{BertModel, Config};
+    let dir = minilm_dir();
+    encoder(); // names the fetch command when the model is missing
+    let config: Config =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("config.json")).unwrap()).unwrap();
+    let tensors = candle_core::safetensors::load(dir.join("model.safetensors"), &Device::Cpu)
+        .expect("the MiniLM weights");
+    let reference = BertModel::load(
+        candle_nn::VarBuilder::from_tensors(tensors.clone(), DType::F32, &Device::Cpu),
+        &config,
+    )
+    .unwrap();
+    let ours = BertForward::load(tensors, &config).unwrap();
+    // "[CLS] fly to the red bridge then the pharmacy [SEP]" and "[CLS] avoid the park [SEP]"
+    // padded: word-piece ids of the uncased vocabulary.
+    let (rows, cols) = (2, 10);
+    let ids: Vec<u32> = vec![
+        101, 4875, 2000, 1996, 2417, 2958, 2059, 1996, 13962, 102, //
+        101, 4468, 1996, 2380, 102, 0, 0, 0, 0, 0,
+    ];
+    let types = vec![0u32; rows * cols];
+    let mask: Vec<u32> = ids
+        .iter()
+        .enumerate()
+        .map(|(i, &id)| u32::from(id != 0 || i % cols == 0))
+        .collect();
+    let want: Vec<f32> = reference
+        .forward(
+            &Tensor::from_vec(ids.clone(), (rows, cols), &Device::Cpu).unwrap(),
+            &Tensor::from_vec(types.clone(), (rows, cols), &Device::Cpu).unwrap(),
+            Some(&Tensor::from_vec(mask.clone(), (rows, cols), &Device::Cpu).unwrap()),
+        )
+        .unwrap()
+        .flatten_all()
+        .unwrap()
+        .to_vec1()
+        .unwrap();
+    let got = ours.forward(&Batch {
+        ids: &ids,
+        type_ids: &types,
+        mask: &mask,
+        rows,
+        cols,
+    });
+    assert_eq!(got.len(), want.len());
+    let worst = want
+        .iter()
+        .zip(&got)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0f32, f32::max);
+    assert!(worst < 1e-4, "states differ by up to {worst}");
+    assert!(
+        want.iter().any(|v| v.abs() > 0.5),
+        "a pass that computed nothing"
+    );
+}

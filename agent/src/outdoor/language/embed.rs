@@ -1,15 +1,16 @@
-//! The all-MiniLM-L6-v2 sentence encoder run in candle: BERT, mean pooling over the real
-//! tokens, L2 normalisation — what sentence-transformers does for this model, so cosine
-//! similarity is a dot product.
+//! The all-MiniLM-L6-v2 sentence encoder: BERT (`bert_forward`, the pass candle's
+//! `BertModel` computes, laid out for a command's few word pieces), mean pooling over the
+//! real tokens, L2 normalisation — what sentence-transformers does for this model, so
+//! cosine similarity is a dot product.
 //!
 //! The weights are not in git (90 MB): `scripts/fetch-minilm.sh` caches them in
 //! `$AERIE_MINILM_DIR` or `~/.cache/aerie/all-minilm-l6-v2/`.
 
+use super::bert_forward::{Batch, BertForward};
 use super::gazetteer::{Gazetteer, NameMark};
 use crate::text::Break;
 use candle_core::{DType, Device, Tensor};
-use candle_nn::VarBuilder;
-use candle_transformers::models::bert::{BertModel, Config};
+use candle_transformers::models::bert::Config;
 use std::path::{Path, PathBuf};
 use tokenizers::{PaddingParams, PaddingStrategy, Tokenizer, TruncationParams};
 
@@ -49,7 +50,7 @@ pub fn minilm_dir() -> PathBuf {
 
 /// A loaded sentence encoder.
 pub struct SentenceEncoder {
-    model: BertModel,
+    model: BertForward,
     tokenizer: Tokenizer,
     device: Device,
 }
@@ -96,10 +97,10 @@ impl SentenceEncoder {
             }))
             .map_err(|e| EmbedError::Tokenizer(e.to_string()))?;
         let device = Device::Cpu;
-        // SAFETY: the file is mapped read-only and not modified while the model lives.
-        let vb =
-            unsafe { VarBuilder::from_mmaped_safetensors(&[weights_path], DType::F32, &device)? };
-        let model = BertModel::load(vb, &config)?;
+        let tensors = candle_core::safetensors::load(&weights_path, &device)
+            .map_err(|e| read_err(&weights_path, e.to_string()))?;
+        let model = BertForward::load(tensors, &config)
+            .map_err(|e| read_err(&weights_path, e.to_string()))?;
         Ok(Self {
             model,
             tokenizer,
@@ -114,14 +115,21 @@ impl SentenceEncoder {
         let flat = |f: &dyn Fn(&tokenizers::Encoding) -> &[u32]| -> Vec<u32> {
             encodings.iter().flat_map(|e| f(e).to_vec()).collect()
         };
-        let ids = Tensor::from_vec(flat(&|e| e.get_ids()), (rows, cols), &self.device)?;
-        let types = Tensor::from_vec(flat(&|e| e.get_type_ids()), (rows, cols), &self.device)?;
-        let mask = Tensor::from_vec(
+        let (ids, types, mask) = (
+            flat(&|e| e.get_ids()),
+            flat(&|e| e.get_type_ids()),
             flat(&|e| e.get_attention_mask()),
-            (rows, cols),
-            &self.device,
-        )?;
-        let hidden = self.model.forward(&ids, &types, Some(&mask))?;
+        );
+        let hidden = self.model.forward(&Batch {
+            ids: &ids,
+            type_ids: &types,
+            mask: &mask,
+            rows,
+            cols,
+        });
+        let hidden =
+            Tensor::from_vec(hidden, (rows, cols, self.model.hidden_size()), &self.device)?;
+        let mask = Tensor::from_vec(mask, (rows, cols), &self.device)?;
         Ok((hidden, mask))
     }
 

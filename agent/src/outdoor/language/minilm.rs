@@ -15,6 +15,7 @@ use super::gazetteer::NameMark;
 use super::model_io::{
     load_meta, load_weights, optimizer, save_model, seeded_init, Batches, LtlModelError,
 };
+use super::panel_linear::PanelLinear;
 use super::structure::{formula_of, Role};
 use super::tagger::LiftedTranslation;
 use crate::text::Break;
@@ -76,8 +77,58 @@ impl Mlp {
     }
 }
 
+/// An [`Mlp`] for inference: the same weights in panels (`panel_linear`), so a command's
+/// few rows stream each weight once, in order.
+struct PanelMlp {
+    first: PanelLinear,
+    second: PanelLinear,
+}
+
+impl PanelMlp {
+    fn of(mlp: &Mlp) -> candle_core::Result<Self> {
+        let panels = |l: &Linear| -> candle_core::Result<PanelLinear> {
+            let (outputs, inputs) = l.weight().dims2()?;
+            let w = l.weight().flatten_all()?.to_vec1::<f32>()?;
+            let b = l.bias().map(|b| b.to_vec1::<f32>()).transpose()?;
+            Ok(PanelLinear::new(&w, b.as_deref(), outputs, inputs))
+        };
+        Ok(Self {
+            first: panels(&mlp.first)?,
+            second: panels(&mlp.second)?,
+        })
+    }
+
+    /// `x` is rows of the first layer's width; returns each row's softmax.
+    fn probs(&self, x: &[f32]) -> Vec<f32> {
+        let mut h = self.first.forward(x);
+        for v in &mut h {
+            *v = v.max(0.0);
+        }
+        let mut logits = self.second.forward(&h);
+        for row in logits.chunks_exact_mut(self.second.outputs()) {
+            let max = row.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+            let mut sum = 0f32;
+            for v in row.iter_mut() {
+                *v = (*v - max).exp();
+                sum += *v;
+            }
+            for v in row.iter_mut() {
+                *v /= sum;
+            }
+        }
+        logits
+    }
+}
+
 fn one_member() -> usize {
     1
+}
+
+/// Which of a member's two heads.
+#[derive(Clone, Copy)]
+enum Head {
+    Tag = 0,
+    Role = 1,
 }
 
 /// One span head and one role head.
@@ -92,6 +143,9 @@ struct Member {
 pub struct Heads {
     pub meta: MinilmMeta,
     members: Vec<Member>,
+    /// Each member's span and role heads in panels, when loaded for inference (`load`);
+    /// training reads `members`, whose weights it changes.
+    frozen: Option<Vec<[PanelMlp; 2]>>,
     device: Device,
 }
 
@@ -112,6 +166,7 @@ impl Heads {
         Ok(Self {
             members,
             meta,
+            frozen: None,
             device,
         })
     }
@@ -120,16 +175,45 @@ impl Heads {
         let meta: MinilmMeta = load_meta(dir)?;
         let device = Device::Cpu;
         let vb = load_weights(dir, &device)?;
-        Self::build(meta, vb, device)
+        let mut heads = Self::build(meta, vb, device)?;
+        heads.frozen = Some(
+            heads
+                .members
+                .iter()
+                .map(|m| Ok([PanelMlp::of(&m.tag)?, PanelMlp::of(&m.role)?]))
+                .collect::<candle_core::Result<_>>()?,
+        );
+        Ok(heads)
     }
 
     /// log of the members' mean probabilities.
     fn log_probs(
         &self,
-        head: fn(&Member) -> &Mlp,
+        head: Head,
         rows: Vec<f32>,
         width: usize,
     ) -> Result<Vec<Vec<f32>>, LtlModelError> {
+        if let Some(frozen) = &self.frozen {
+            let mut sum: Vec<f32> = Vec::new();
+            for member in frozen {
+                let p = member[head as usize].probs(&rows);
+                if sum.is_empty() {
+                    sum = p;
+                } else {
+                    sum.iter_mut().zip(&p).for_each(|(s, p)| *s += p);
+                }
+            }
+            let classes = frozen[0][head as usize].second.outputs();
+            let n = frozen.len() as f32;
+            return Ok(sum
+                .chunks_exact(classes)
+                .map(|row| row.iter().map(|s| (s / n).clamp(1e-30, 1.0).ln()).collect())
+                .collect());
+        }
+        let head: fn(&Member) -> &Mlp = match head {
+            Head::Tag => |m: &Member| &m.tag,
+            Head::Role => |m: &Member| &m.role,
+        };
         let n = rows.len() / width;
         let x = Tensor::from_vec(rows, (n, width), &self.device)?;
         let mut sum: Option<Tensor> = None;
@@ -152,7 +236,7 @@ impl Heads {
         let rows = (0..states.words)
             .flat_map(|i| tag_features(states, i))
             .collect();
-        self.log_probs(|m| &m.tag, rows, TAG_INPUT)
+        self.log_probs(Head::Tag, rows, TAG_INPUT)
     }
 
     /// log P(role) of each span (`spans` are the distinct expressions, in order).
@@ -168,7 +252,7 @@ impl Heads {
         let rows = (0..spans.len())
             .flat_map(|k| role_features(tokens, states, spans, k))
             .collect();
-        self.log_probs(|m| &m.role, rows, ROLE_INPUT)
+        self.log_probs(Head::Role, rows, ROLE_INPUT)
     }
 }
 
@@ -1156,6 +1240,35 @@ pub fn save(heads: &Heads, varmap: &VarMap, dir: &Path) -> Result<(), LtlModelEr
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_frozen_heads_give_what_the_trained_layers_give() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/models/ltl-minilm");
+        let frozen = Heads::load(&dir).expect("the shipped heads");
+        let mut layers = Heads::load(&dir).expect("the shipped heads");
+        layers.frozen = None;
+        for (head, width) in [(Head::Tag, TAG_INPUT), (Head::Role, ROLE_INPUT)] {
+            for rows in [1usize, 5, 9] {
+                // Features of the size and spread MiniLM gives (about ±0.3).
+                let x: Vec<f32> = (0..rows * width)
+                    .map(|i| ((i * 7919 % 1000) as f32 / 1000.0 - 0.5) * 0.6)
+                    .collect();
+                let a = frozen.log_probs(head, x.clone(), width).unwrap();
+                let b = layers.log_probs(head, x, width).unwrap();
+                assert_eq!((a.len(), a[0].len()), (b.len(), b[0].len()));
+                let worst = a
+                    .iter()
+                    .flatten()
+                    .zip(b.iter().flatten())
+                    .map(|(p, q)| (p - q).abs())
+                    .fold(0f32, f32::max);
+                assert!(
+                    worst < 1e-4,
+                    "{rows} rows: log-probabilities differ by {worst}"
+                );
+            }
+        }
+    }
 
     fn lp(rows: &[[f32; 3]]) -> Vec<Vec<f32>> {
         rows.iter()

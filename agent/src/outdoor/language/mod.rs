@@ -20,6 +20,7 @@
 //! - together: `ground` (command -> grounding) and `eval` (the `eval landmarks` contract).
 
 pub mod augment;
+pub mod bert_forward;
 pub mod copynet;
 pub mod countries;
 pub mod dataset;
@@ -40,6 +41,7 @@ pub mod minilm;
 pub mod minilm_train;
 pub mod model_io;
 pub mod noise;
+pub mod panel_linear;
 pub mod resolve;
 pub mod structure;
 pub mod synthetic;
