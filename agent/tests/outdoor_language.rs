@@ -694,7 +694,9 @@ fn restatements_appositions_locators_and_order_words_are_read() {
         "Faunce House": {"building": "university"},
         "Haffenreffer Museum of Anthropology": {"tourism": "museum"},
         "BERT": {"old_name": "Hunter Lab", "building": "university"},
-        "Barus Building": {"building": "university"}
+        "Barus Building": {"building": "university"},
+        "Kassar House": {"building": "university"},
+        "Watson Institute for International Studies": {"building": "university", "amenity": "research_institute"}
     }"#;
     for (command, want) in [
         // The landmark that only locates the place is no place of the task.
@@ -712,6 +714,11 @@ fn restatements_appositions_locators_and_order_words_are_read() {
         (
             "The last stop is Faunce House. Before it, go to the anthropology museum.",
             "F (haffenreffer_museum_of_anthropology & F faunce_house)",
+        ),
+        // "x is the second stop", "y is the first": the order said after each place.
+        (
+            "Kassar House is the second stop. The Watson Institute is the first.",
+            "F (watson_institute_for_international_studies & F kassar_house)",
         ),
         // A kind said to give a place's other name.
         ("Go to the building that was once the Hunter Lab.", "F bert"),

@@ -284,7 +284,8 @@ fn dot(a: &[f32], b: &[f32]) -> f32 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-fn softmax(v: &mut [f32]) {
+/// In place, as candle's `softmax_last_dim`: less the maximum, exponentiated, normalised.
+pub fn softmax(v: &mut [f32]) {
     let max = v.iter().copied().fold(f32::NEG_INFINITY, f32::max);
     let mut sum = 0f32;
     for x in v.iter_mut() {

@@ -10,6 +10,7 @@
 //! A pretrained encoder reads words the heads never saw in training ("pharmacy", "tealuxe")
 //! much as it reads seen ones, which a vocabulary trained from scratch cannot.
 
+use super::bert_forward::softmax;
 use super::embed::{minilm_dir, EmbedError, SentenceEncoder, WordStates, Words, EMBEDDING_DIM};
 use super::gazetteer::NameMark;
 use super::model_io::{
@@ -106,15 +107,7 @@ impl PanelMlp {
         }
         let mut logits = self.second.forward(&h);
         for row in logits.chunks_exact_mut(self.second.outputs()) {
-            let max = row.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-            let mut sum = 0f32;
-            for v in row.iter_mut() {
-                *v = (*v - max).exp();
-                sum += *v;
-            }
-            for v in row.iter_mut() {
-                *v /= sum;
-            }
+            softmax(row);
         }
         logits
     }
@@ -563,12 +556,15 @@ const SAID_EARLIER: [&[&str]; 38] = [
 ];
 
 /// Words right after a place that say another place is visited after it: "visit the marques
-/// beforehand", "millennium is the first stop, then viela", "quiet green first".
-const FIRST_SAID_AFTER: [&[&str]; 9] = [
+/// beforehand", "millennium is the first stop, then viela", "quiet green first", "the
+/// watson institute is the first".
+const FIRST_SAID_AFTER: [&[&str]; 11] = [
     &["first"],
     &["1st"],
     &["beforehand"],
     &["before", "anything", "else"],
+    &["is", "first"],
+    &["is", "the", "first"],
     &["is", "the", "first", "stop"],
     &["is", "your", "first", "stop"],
     &["as", "the", "first", "stop"],
@@ -577,13 +573,17 @@ const FIRST_SAID_AFTER: [&[&str]; 9] = [
 ];
 
 /// Words right after a place that say another place is visited before it: "ri hall second",
-/// "missopo last", "faunce house is the last stop".
-const LAST_SAID_AFTER: [&[&str]; 12] = [
+/// "missopo last", "faunce house is the last stop", "kassar house is the second stop".
+const LAST_SAID_AFTER: [&[&str]; 16] = [
     &["last"],
     &["second"],
     &["2nd"],
     &["third"],
     &["3rd"],
+    &["is", "last"],
+    &["is", "second"],
+    &["is", "the", "last"],
+    &["is", "the", "second"],
     &["at", "the", "end"],
     &["to", "finish"],
     &["is", "the", "last", "stop"],
