@@ -10,7 +10,11 @@
 use super::panel_linear::PanelLinear;
 use candle_core::Tensor;
 use candle_transformers::models::bert::{Config, HiddenAct};
+use rayon::prelude::*;
 use std::collections::HashMap;
+
+/// Elements per task where a big batch's elementwise work is spread over threads.
+const PARALLEL_CHUNK: usize = 16 * 1024;
 
 #[derive(Debug, thiserror::Error)]
 pub enum BertLoadError {
@@ -232,9 +236,13 @@ impl BertForward {
             }
             layer_norm(&mut attended, &layer.attention_norm, self.eps);
             let mut inner = layer.intermediate.forward(&attended);
-            for v in &mut inner {
-                *v = gelu_erf(*v);
-            }
+            // Per element, so threads change nothing but the time (a big batch's erf is a
+            // sixth of its pass on one thread).
+            inner.par_chunks_mut(PARALLEL_CHUNK).for_each(|chunk| {
+                for v in chunk {
+                    *v = gelu_erf(*v);
+                }
+            });
             let mut out = layer.output.forward(&inner);
             for (o, x) in out.iter_mut().zip(&attended) {
                 *o += x;
@@ -252,30 +260,33 @@ impl BertForward {
         let dh = d / self.heads;
         let scale = (dh as f64).sqrt() as f32;
         let mut context = vec![0f32; rows * cols * d];
-        let mut probs = vec![0f32; cols];
-        for b in 0..rows {
-            let piece = |i: usize| &qkv[(b * cols + i) * 3 * d..(b * cols + i + 1) * 3 * d];
-            let mask = &mask_add[b * cols..(b + 1) * cols];
-            for head in 0..self.heads {
-                let part = head * dh..(head + 1) * dh;
-                for i in 0..cols {
-                    let q = &piece(i)[part.clone()];
-                    for (j, p) in probs.iter_mut().enumerate() {
-                        let k = &piece(j)[d + part.start..d + part.end];
-                        *p = dot(q, k) / scale + mask[j];
-                    }
-                    softmax(&mut probs);
-                    let out = &mut context
-                        [(b * cols + i) * d + part.start..(b * cols + i) * d + part.end];
-                    for (j, p) in probs.iter().enumerate() {
-                        let v = &piece(j)[2 * d + part.start..2 * d + part.end];
-                        for (o, x) in out.iter_mut().zip(v) {
-                            *o += p * x;
+        // One sequence per task: the sequences of a batch attend only to themselves.
+        context
+            .par_chunks_mut(cols * d)
+            .enumerate()
+            .for_each(|(b, context)| {
+                let mut probs = vec![0f32; cols];
+                let piece = |i: usize| &qkv[(b * cols + i) * 3 * d..(b * cols + i + 1) * 3 * d];
+                let mask = &mask_add[b * cols..(b + 1) * cols];
+                for head in 0..self.heads {
+                    let part = head * dh..(head + 1) * dh;
+                    for i in 0..cols {
+                        let q = &piece(i)[part.clone()];
+                        for (j, p) in probs.iter_mut().enumerate() {
+                            let k = &piece(j)[d + part.start..d + part.end];
+                            *p = dot(q, k) / scale + mask[j];
+                        }
+                        softmax(&mut probs);
+                        let out = &mut context[i * d + part.start..i * d + part.end];
+                        for (j, p) in probs.iter().enumerate() {
+                            let v = &piece(j)[2 * d + part.start..2 * d + part.end];
+                            for (o, x) in out.iter_mut().zip(v) {
+                                *o += p * x;
+                            }
                         }
                     }
                 }
-            }
-        }
+            });
         context
     }
 }

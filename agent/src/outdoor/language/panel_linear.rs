@@ -14,6 +14,10 @@ const PANEL: usize = 16;
 /// leaves registers for the two weight vectors and a broadcast.
 const ROWS: usize = 6;
 
+/// Rows per thread in a big batch: each chunk streams every panel once more, so a chunk
+/// must be long enough that its arithmetic outweighs that (96 rows: 16 six-row groups).
+const CHUNK_ROWS: usize = 96;
+
 /// A linear layer's weights in panels, and its bias.
 #[derive(Debug, Clone)]
 pub struct PanelLinear {
@@ -66,22 +70,38 @@ impl PanelLinear {
     }
 
     /// `x` is `rows x inputs` row-major; returns `rows x outputs` row-major.
+    ///
+    /// A batch of more than [`CHUNK_ROWS`] rows (training's sentences, a new map's names) is
+    /// cut into chunks of rows computed on rayon's threads; each output is summed in the same
+    /// order either way, so the result does not depend on the threads.
     pub fn forward(&self, x: &[f32]) -> Vec<f32> {
+        use rayon::prelude::*;
         assert_eq!(x.len() % self.inputs, 0, "x is not rows x inputs");
         let rows = x.len() / self.inputs;
         let mut y = vec![0f32; rows * self.outputs];
+        if rows > CHUNK_ROWS && rayon::current_num_threads() > 1 {
+            y.par_chunks_mut(CHUNK_ROWS * self.outputs)
+                .zip(x.par_chunks(CHUNK_ROWS * self.inputs))
+                .for_each(|(y, x)| self.forward_rows(x, y));
+        } else {
+            self.forward_rows(x, &mut y);
+        }
+        y
+    }
+
+    fn forward_rows(&self, x: &[f32], y: &mut [f32]) {
+        let rows = x.len() / self.inputs;
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx2")
                 && std::arch::is_x86_feature_detected!("fma")
             {
                 // SAFETY: the CPU has AVX2 and FMA (checked just above).
-                unsafe { self.forward_avx2(x, rows, &mut y) };
-                return y;
+                unsafe { self.forward_avx2(x, rows, y) };
+                return;
             }
         }
-        self.forward_portable(x, rows, &mut y);
-        y
+        self.forward_portable(x, rows, y);
     }
 
     /// Any CPU: the same loop order, the compiler's vectorisation.
@@ -235,6 +255,23 @@ mod tests {
                 assert!(worst < 1e-4, "{name}, {rows} rows: off by {worst}");
             }
         }
+    }
+
+    #[test]
+    fn a_batch_cut_into_chunks_gives_the_same_bits_as_one_pass() {
+        let (outputs, inputs) = (40, 24);
+        let w = numbers(outputs * inputs, 7);
+        let layer = PanelLinear::new(&w, None, outputs, inputs);
+        let rows = 3 * CHUNK_ROWS + 5;
+        let x = numbers(rows * inputs, 8);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let chunked = pool.install(|| layer.forward(&x));
+        let mut whole = vec![0f32; rows * outputs];
+        layer.forward_rows(&x, &mut whole);
+        assert_eq!(chunked, whole);
     }
 
     #[test]
