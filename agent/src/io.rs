@@ -287,3 +287,14 @@ mod tests {
         assert!(outputs.create_dir(&d.path().join("new")).is_ok());
     }
 }
+
+/// Where embedding caches live: `$AERIE_CACHE_DIR`, else `~/.cache/aerie`.
+pub fn cache_root() -> PathBuf {
+    if let Some(dir) = std::env::var_os("AERIE_CACHE_DIR") {
+        return PathBuf::from(dir);
+    }
+    let home = std::env::var_os("HOME")
+        .map(PathBuf::from)
+        .unwrap_or_default();
+    home.join(".cache/aerie")
+}

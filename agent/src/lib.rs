@@ -8,19 +8,13 @@
 
 pub mod assets;
 pub mod cpu_time;
-pub mod executive;
+pub mod flying;
 pub mod geom;
 pub mod indoor;
 pub mod io;
-pub mod localise;
-pub mod localised_vehicle;
 pub mod ltl;
-#[cfg(feature = "mavlink")]
-pub mod mavlink;
 pub mod mdp;
 pub mod outdoor;
 pub mod picture;
-pub mod plan;
 pub mod seeded;
 pub mod text;
-pub mod vehicle;

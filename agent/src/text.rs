@@ -465,3 +465,19 @@ mod tests {
         );
     }
 }
+
+/// The one of `all` whose label is `s` (any case), or an error listing the labels.
+pub fn by_label<T: Copy>(
+    all: &[T],
+    label: fn(T) -> &'static str,
+    what: &str,
+    s: &str,
+) -> Result<T, String> {
+    all.iter()
+        .copied()
+        .find(|k| label(*k).eq_ignore_ascii_case(s.trim()))
+        .ok_or_else(|| {
+            let known: Vec<&str> = all.iter().map(|k| label(*k)).collect();
+            format!("unknown {what} {s:?} (known: {})", known.join(", "))
+        })
+}

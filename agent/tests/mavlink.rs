@@ -3,8 +3,8 @@
 //! `scripts/setup.sh` makes), on loopback UDP, with the faults a real link has. Each test is
 //! bounded: the emulator exits by itself, and every wait has a deadline.
 
-use aerie_agent::mavlink::{ConnectError, Geofence, MavlinkConfig, MavlinkVehicle};
-use aerie_agent::vehicle::{Failsafe, FlightMode, Vehicle, VehicleError, VehicleState};
+use aerie_agent::flying::mavlink::{ConnectError, Geofence, MavlinkConfig, MavlinkVehicle};
+use aerie_agent::flying::vehicle::{Failsafe, FlightMode, Vehicle, VehicleError, VehicleState};
 use std::io::{BufRead, BufReader};
 use std::net::UdpSocket;
 use std::path::PathBuf;
@@ -486,7 +486,7 @@ fn flies_an_ardupilot_copter_in_guided() {
     let mut v = MavlinkVehicle::connect(&peer.address(), config()).expect("connect");
     assert_eq!(
         v.autopilot().kind,
-        aerie_agent::mavlink::AutopilotKind::ArduPilot
+        aerie_agent::flying::mavlink::AutopilotKind::ArduPilot
     );
     // GUIDED before arming, take-off above home, then setpoints in GUIDED.
     take_off_and_go(&mut v);
@@ -553,7 +553,7 @@ fn the_adapter_says_what_a_localiser_lacks_and_sends_vision_poses() {
     let mut v = MavlinkVehicle::connect(&peer.address(), config()).expect("connect");
     let missing = v.sensor_suite().missing_for_localisation();
     assert_eq!(missing, ["a downward camera", "a downward range finder"]);
-    let pose = aerie_agent::vehicle::VisionPose {
+    let pose = aerie_agent::flying::vehicle::VisionPose {
         time_s: 1.0,
         position_m: [0.5, 0.25, 0.5],
         yaw_rad: 0.1,
@@ -561,7 +561,7 @@ fn the_adapter_says_what_a_localiser_lacks_and_sends_vision_poses() {
         yaw_spread_rad: 0.01,
     };
     v.send_vision_pose(pose).expect("a vision pose is sent");
-    let nan = aerie_agent::vehicle::VisionPose {
+    let nan = aerie_agent::flying::vehicle::VisionPose {
         yaw_rad: f64::NAN,
         ..pose
     };

@@ -3,12 +3,12 @@
 //! that `scripts/fetch-minilm.sh` caches. Tests that need MiniLM fail, with the fetch command
 //! in the message, when it is missing: they never pass without having run.
 
-use aerie_agent::outdoor::language::embed::{dot, SentenceEncoder};
+use aerie_agent::outdoor::language::encoder::embed::{dot, SentenceEncoder};
 use aerie_agent::outdoor::language::eval::{evaluate, read_eval_csv, MapCache, Outcome};
 use aerie_agent::outdoor::language::ground::{ground, OutdoorGroundingError};
-use aerie_agent::outdoor::language::index::LandmarkIndex;
-use aerie_agent::outdoor::language::landmark_map::{LandmarkMap, LandmarkMapError};
-use aerie_agent::outdoor::language::model_io::LtlModelError;
+use aerie_agent::outdoor::language::resolve::index::LandmarkIndex;
+use aerie_agent::outdoor::language::names::landmark_map::{LandmarkMap, LandmarkMapError};
+use aerie_agent::outdoor::language::translate::model_io::LtlModelError;
 use aerie_agent::outdoor::language::resolve::{resolve, ResolveError, ResolverKind};
 use aerie_agent::outdoor::language::translate::{Translator, TranslatorKind};
 use std::path::{Path, PathBuf};
@@ -409,7 +409,7 @@ fn minilm_refuses_empty_and_placeless_commands() {
 #[test]
 fn word_states_give_one_contextual_vector_per_word() {
     let e = encoder();
-    let words = |s: &str| aerie_agent::outdoor::language::embed::Words::of(s, None);
+    let words = |s: &str| aerie_agent::outdoor::language::encoder::embed::Words::of(s, None);
     let states = e
         .word_states(&[
             words("go to tealuxe"),
@@ -735,8 +735,8 @@ fn restatements_appositions_locators_and_order_words_are_read() {
 /// real MiniLM weights: two sequences, the shorter padded, every state within 1e-4.
 #[test]
 fn the_encoders_own_forward_pass_matches_candles_bert_model() {
-    use aerie_agent::outdoor::language::bert_forward::{Batch, BertForward};
-    use aerie_agent::outdoor::language::embed::minilm_dir;
+    use aerie_agent::outdoor::language::encoder::bert_forward::{Batch, BertForward};
+    use aerie_agent::outdoor::language::encoder::embed::minilm_dir;
     use candle_core::{DType, Device, Tensor};
     use candle_transformers::models::bert::{BertModel, Config};
     let dir = minilm_dir();

@@ -149,7 +149,7 @@ fn plan_draws_map_png_beside_the_geojson_with_the_path_on_it() {
     assert_eq!(png.dimensions(), (1120, 900));
     let path_px = png
         .pixels()
-        .filter(|p| p.0 == aerie_agent::picture::outdoor::PATH)
+        .filter(|p| p.0 == aerie_agent::outdoor::picture::PATH)
         .count();
     assert!(path_px > 50, "only {path_px} pixels of the path colour");
     // The avoided café is drawn in the avoided colour.

@@ -3,7 +3,7 @@
 //! allocate without bound. The seeds are the start of that world's real map.
 #![no_main]
 use aerie_agent::indoor::world::World;
-use aerie_agent::localise::FloorMap;
+use aerie_agent::indoor::localise::FloorMap;
 use libfuzzer_sys::fuzz_target;
 use std::path::Path;
 use std::sync::OnceLock;

@@ -2,10 +2,10 @@
 //! calls the step blocked; a drone thrown at a wall much faster than it can fly does not
 //! tunnel through.
 
-use aerie_agent::executive::{Executive, ExecutiveConfig, StepStatus};
+use aerie_agent::flying::executive::{Executive, ExecutiveConfig, StepStatus};
 use aerie_agent::indoor::world::{Cell, World};
-use aerie_agent::plan::{Frame, Plan, PlanStep};
-use aerie_agent::vehicle::Vehicle;
+use aerie_agent::flying::plan::{Frame, Plan, PlanStep};
+use aerie_agent::flying::vehicle::Vehicle;
 use aerie_sim::SimVehicle;
 use rapier3d::glamx::DVec3;
 

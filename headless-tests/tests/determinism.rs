@@ -1,7 +1,7 @@
 //! Same seed, same trajectory to the bit; another seed, another trajectory (so the seed is
 //! really in the loop, not ignored).
 
-use aerie_agent::executive::{Executive, ExecutiveConfig};
+use aerie_agent::flying::executive::{Executive, ExecutiveConfig};
 use aerie_agent::indoor::world::World;
 use aerie_agent::indoor::{plan_task, CallableUnit, IndoorTask};
 use aerie_sim::SimVehicle;

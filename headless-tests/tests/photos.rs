@@ -56,7 +56,7 @@ fn a_photo_above_a_box_shows_that_box_and_bare_floor_shows_none() {
 }
 
 /// Mean of each RGB channel over the image, 0..255.
-fn mean_rgb(image: &aerie_agent::vehicle::Image) -> [f64; 3] {
+fn mean_rgb(image: &aerie_agent::flying::vehicle::Image) -> [f64; 3] {
     let n = (image.width * image.height) as f64;
     let mut sum = [0.0; 3];
     for p in image.pixels() {

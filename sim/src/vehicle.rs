@@ -12,7 +12,7 @@ use crate::flight::sensors::{CameraEffects, RangeFinder, SensorNoise};
 use crate::scene::city::{building_colliders, BuildingShape, CityScene};
 use crate::scene::layout::{self, Part, Solid};
 use aerie_agent::indoor::world::{Cell, World};
-use aerie_agent::vehicle::{
+use aerie_agent::flying::vehicle::{
     check_duration, CameraFrame, Image, SensorReadings, SensorSuite, Vehicle, VehicleCommand,
     VehicleError, VehicleState, VisionPose,
 };
@@ -409,8 +409,8 @@ impl Vehicle for SimVehicle {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use aerie_agent::executive::{Executive, ExecutiveConfig};
-    use aerie_agent::plan::{Frame, Plan, PlanStep};
+    use aerie_agent::flying::executive::{Executive, ExecutiveConfig};
+    use aerie_agent::flying::plan::{Frame, Plan, PlanStep};
 
     #[test]
     fn advance_by_an_infinite_or_negative_time_is_refused() {

@@ -2,11 +2,11 @@
 //! that ends the flight; `fly_city` flies Monaco and judges it from ground truth; bad input
 //! is refused by name with nothing flown.
 
-use aerie_agent::executive::{Executive, ExecutiveConfig, ExecutiveError};
+use aerie_agent::flying::executive::{Executive, ExecutiveConfig, ExecutiveError};
 use aerie_agent::outdoor::map::{Building, CityMap, EnuFrame, OsmKind, Polygon, Region};
 use aerie_agent::outdoor::planner::streets::StreetConfig;
-use aerie_agent::plan::{Frame, Plan, PlanStep};
-use aerie_agent::vehicle::VehicleError;
+use aerie_agent::flying::plan::{Frame, Plan, PlanStep};
+use aerie_agent::flying::vehicle::VehicleError;
 use aerie_sim::flight::airframe::{Airframe, CAMERA_DRONE_CRUISE_M_S};
 use aerie_sim::scene::city::{build_scene, CachePolicy};
 use aerie_sim::verbs::fly_city::{fly_city, CityFlyError, CityFlyRequest, CityTask};

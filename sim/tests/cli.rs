@@ -43,7 +43,7 @@ fn fly_on_a_corrupt_or_foreign_floor_map_names_it_and_never_takes_off() {
     std::fs::write(&corrupt, b"not a floor map").unwrap();
     let world = aerie_agent::indoor::world::World::large_room();
     let foreign = dir.path().join("foreign.flm");
-    let map = aerie_agent::localise::FloorMap::build(&world, &Default::default()).unwrap();
+    let map = aerie_agent::indoor::localise::FloorMap::build(&world, &Default::default()).unwrap();
     map.save(&foreign, &aerie_agent::io::Outputs::default())
         .unwrap();
     for (map, says) in [(&corrupt, "is corrupt"), (&foreign, "another world")] {

@@ -2,7 +2,7 @@
 //! seeded gusts, a one-cell move does not overshoot into the next cell, and landing lands.
 
 use aerie_agent::indoor::world::{Cell, World};
-use aerie_agent::vehicle::Vehicle;
+use aerie_agent::flying::vehicle::Vehicle;
 use aerie_sim::SimVehicle;
 
 fn airborne(world: &World, start: Cell, seed: u64) -> SimVehicle {
@@ -70,7 +70,7 @@ fn landing_comes_to_rest_on_the_floor_and_disarms() {
 /// A twin flying on its own estimate, fed vision poses from ground truth with centimetre
 /// noise at 20 Hz (a localiser that works), or with none (dead reckoning on the IMU alone).
 fn on_estimate(vision: bool) -> (f64, f64) {
-    use aerie_agent::vehicle::VisionPose;
+    use aerie_agent::flying::vehicle::VisionPose;
     use aerie_sim::flight::estimator::EstimatorConfig;
     use aerie_sim::flight::sensors::SensorNoise;
     use rand::{Rng, SeedableRng};

@@ -3,11 +3,11 @@
 //! under a judge that only asked whether the executive reached every step (the last, a chain
 //! whose room on the way was never entered, passed under one that read only where it ended).
 
-use aerie_agent::executive::{Execution, StepReport, StepStatus};
+use aerie_agent::flying::executive::{Execution, StepReport, StepStatus};
 use aerie_agent::indoor::language::IndoorGrounding;
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::indoor::{Action, CallableUnit, IndoorTask};
-use aerie_agent::vehicle::VehicleState;
+use aerie_agent::flying::vehicle::VehicleState;
 use aerie_sim::verbs::fly::{fly, judge, Expected, FlyRequest, Summary};
 
 fn request(command: &str) -> FlyRequest {

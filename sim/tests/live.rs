@@ -6,7 +6,7 @@
 use aerie_agent::indoor::command::Step;
 use aerie_agent::indoor::markers::{Marker, MarkerKind};
 use aerie_agent::indoor::world::{Cell, World};
-use aerie_agent::vehicle::VehicleState;
+use aerie_agent::flying::vehicle::VehicleState;
 use aerie_sim::live::missions::{command_mission, marker_mission};
 use aerie_sim::live::{
     Event, Keys, LiveConfig, LiveTwin, LiveVehicle, Mode, Order, ScaledClock, Stick, VirtualClock,

@@ -2,9 +2,9 @@
 //! not ours), and the agent's own `MavlinkVehicle` in room coordinates. Both bounded in time.
 
 use aerie_agent::indoor::world::World;
-use aerie_agent::mavlink::modes::px4;
-use aerie_agent::mavlink::{MavlinkConfig, MavlinkVehicle};
-use aerie_agent::vehicle::{FlightMode, Vehicle, VehicleError};
+use aerie_agent::flying::mavlink::modes::px4;
+use aerie_agent::flying::mavlink::{MavlinkConfig, MavlinkVehicle};
+use aerie_agent::flying::vehicle::{FlightMode, Vehicle, VehicleError};
 use aerie_sim::sitl::proxy::DroppingProxy;
 use aerie_sim::sitl::px4::LAND_AFTER_LOSS_HOLD_S;
 use aerie_sim::sitl::{SitlConfig, SitlThread};
@@ -141,7 +141,7 @@ fn arming_is_refused_outside_the_world() {
     let mut vehicle = aerie_sim::SimVehicle::new(&world, world.start, 0);
     // Half a metre beyond the room's x = 0 wall.
     vehicle.displace([-0.75, 0.0, 0.0]);
-    let frame = aerie_agent::mavlink::PlanFrame::default();
+    let frame = aerie_agent::flying::mavlink::PlanFrame::default();
     let mut twin = aerie_sim::sitl::px4::Px4Twin::new(vehicle, world, frame);
     let arm = COMMAND_LONG_DATA {
         command: MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,

@@ -7,7 +7,7 @@
 use super::planner::{plan_task, PlanningError};
 use super::task::IndoorTask;
 use super::world::{Cell, World};
-use crate::plan::{Frame, Plan, PlanStep};
+use crate::flying::plan::{Frame, Plan, PlanStep};
 
 /// How long the drone hovers at a goal marker: it stops there, visibly, before going on.
 pub const GOAL_HOVER_S: f64 = 0.5;

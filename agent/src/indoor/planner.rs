@@ -6,7 +6,7 @@ use super::mdp::{DroneMdp, DroneState};
 use super::task::{Action, IndoorTask};
 use crate::indoor::world::{Blocked, Cell, World};
 use crate::mdp::{reachable_states, value_iteration, FiniteMdp, SolveError, SolverConfig};
-use crate::plan::{Frame, Plan, PlanStep};
+use crate::flying::plan::{Frame, Plan, PlanStep};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct IndoorPlan {

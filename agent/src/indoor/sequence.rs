@@ -18,7 +18,7 @@ use super::mdp::{DroneMdp, DroneState};
 use super::planner::{plan_task, PlanningError};
 use super::task::{Action, CallableUnit, IndoorTask, TaskError};
 use super::world::{Blocked, Cell, World};
-use crate::plan::{Frame, Plan, PlanStep};
+use crate::flying::plan::{Frame, Plan, PlanStep};
 use std::collections::{HashMap, VecDeque};
 
 /// What one step of the chain became.

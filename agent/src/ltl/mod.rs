@@ -27,6 +27,8 @@ pub mod nnf;
 mod parse;
 pub mod trace;
 
+use std::collections::BTreeSet;
+
 pub use parse::{parse, parse_infix, parse_prefix, ParseError, MAX_DEPTH, MAX_TOKENS};
 
 /// An LTL formula whose atoms are landmark names (or lifted placeholders `a`, `b`, ...).
@@ -200,5 +202,50 @@ impl Formula {
                 StrongRelease(..) => StrongRelease(next(), next()),
             }
         })
+    }
+}
+
+/// The atoms a formula says to stay away from: those under an odd number of `~` (an
+/// implication's premise is a condition, not something to avoid, so it does not count).
+pub fn avoided_atoms(f: &Formula) -> BTreeSet<String> {
+    fn walk(f: &Formula, negative: bool, out: &mut BTreeSet<String>) {
+        use Formula::*;
+        match f {
+            True | False => {}
+            Atom(a) => {
+                if negative {
+                    out.insert(a.clone());
+                }
+            }
+            Not(a) => walk(a, !negative, out),
+            Next(a) | Finally(a) | Globally(a) => walk(a, negative, out),
+            And(a, b)
+            | Implies(a, b)
+            | Iff(a, b)
+            | Or(a, b)
+            | Until(a, b)
+            | WeakUntil(a, b)
+            | Release(a, b)
+            | StrongRelease(a, b) => {
+                walk(a, negative, out);
+                walk(b, negative, out);
+            }
+        }
+    }
+    let mut out = BTreeSet::new();
+    walk(f, false, &mut out);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn avoided_atoms_are_the_negated_ones() {
+        let f = parse("F ( casino & ~ cafe ) & G ( ~ bank ) & ( park -> F museum )")
+            .unwrap();
+        let avoided: Vec<String> = avoided_atoms(&f).into_iter().collect();
+        assert_eq!(avoided, ["bank", "cafe"]);
     }
 }

@@ -4,4 +4,5 @@
 
 pub mod language;
 pub mod map;
+pub mod picture;
 pub mod planner;

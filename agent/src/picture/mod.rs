@@ -4,8 +4,6 @@
 
 pub mod canvas;
 pub mod font;
-pub mod indoor;
-pub mod outdoor;
 pub mod series;
 
 pub use canvas::{Canvas, Rgb};

@@ -9,7 +9,7 @@ use aerie_agent::indoor::command::{
 use aerie_agent::indoor::language::Grounder;
 use aerie_agent::indoor::sequence::plan_sequence;
 use aerie_agent::indoor::world::{Column, World};
-use aerie_agent::plan::PlanStep;
+use aerie_agent::flying::plan::PlanStep;
 
 fn reader() -> CommandReader {
     CommandReader::new(Grounder::builtin().unwrap())

@@ -238,7 +238,7 @@ pub fn labels(
     painter.text(
         clip.right_bottom() - egui::vec2(6.0, 4.0),
         egui::Align2::RIGHT_BOTTOM,
-        aerie_agent::picture::outdoor::ATTRIBUTION,
+        aerie_agent::outdoor::picture::ATTRIBUTION,
         egui::FontId::proportional(11.0),
         Color32::from_rgb(30, 30, 30),
     );

@@ -80,7 +80,7 @@ pub fn capture_keyboard(wants: Option<Res<EguiWantsInput>>, mut pilot: ResMut<Pi
 }
 
 /// A photo from the twin as a bevy image, for the strip.
-pub fn to_bevy_image(image: &aerie_agent::vehicle::Image) -> Image {
+pub fn to_bevy_image(image: &aerie_agent::flying::vehicle::Image) -> Image {
     Image::new(
         Extent3d {
             width: image.width,

@@ -63,7 +63,7 @@ pub struct Navigation {
     pub imu: Imu,
     pub estimator: Estimator,
     /// IMU samples since they were last taken.
-    pub samples: Vec<aerie_agent::vehicle::ImuSample>,
+    pub samples: Vec<aerie_agent::flying::vehicle::ImuSample>,
 }
 
 pub struct TwinPhysics {

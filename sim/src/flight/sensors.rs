@@ -7,7 +7,7 @@
 
 use crate::flight::controller::{BodyState, GRAVITY_M_S2};
 use crate::scene::layout::Solid;
-use aerie_agent::vehicle::{Image, ImuSample, RangeSample};
+use aerie_agent::flying::vehicle::{Image, ImuSample, RangeSample};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;

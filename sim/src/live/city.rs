@@ -14,7 +14,7 @@ use crate::verbs::fly::Truth;
 use crate::verbs::fly_city::{
     conclude, plan_mission, vehicle_plan, CityFlyError, CityFlyRequest, CityTask, Flown,
 };
-use aerie_agent::executive::{Executive, ExecutiveConfig};
+use aerie_agent::flying::executive::{Executive, ExecutiveConfig};
 use aerie_agent::geom::{self, P2};
 use aerie_agent::ltl::{self, Formula};
 use aerie_agent::outdoor::map::{CityMap, Geometry, Landmark, OsmKind, Region};

@@ -4,7 +4,7 @@
 //! letting go of the sticks holds the drone where it is, and taking over from the executive
 //! starts from where the drone is, with no jump.
 
-use aerie_agent::vehicle::VehicleState;
+use aerie_agent::flying::vehicle::VehicleState;
 
 /// Stick deflections, each from -1 to 1, in the drone's own frame.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]

@@ -15,9 +15,9 @@ use super::pace::{Clock, Pacer};
 use crate::verbs::fly::Truth;
 use crate::verbs::fly_city::CityCollision;
 use crate::SimVehicle;
-use aerie_agent::mavlink::{MavlinkConfig, MavlinkVehicle};
-use aerie_agent::plan::{Plan, PlanStep};
-use aerie_agent::vehicle::{
+use aerie_agent::flying::mavlink::{MavlinkConfig, MavlinkVehicle};
+use aerie_agent::flying::plan::{Plan, PlanStep};
+use aerie_agent::flying::vehicle::{
     Failsafe, FlightMode, Image, Vehicle, VehicleCommand, VehicleError, VehicleState,
 };
 use std::collections::VecDeque;
@@ -90,7 +90,7 @@ impl Vehicle for Telemetered {
     fn capture_photo(&mut self) -> Result<Image, VehicleError> {
         self.vehicle.capture_photo()
     }
-    fn status(&self) -> aerie_agent::vehicle::VehicleStatus {
+    fn status(&self) -> aerie_agent::flying::vehicle::VehicleStatus {
         self.vehicle.status()
     }
     fn emergency_stop(&mut self) -> Result<(), VehicleError> {
@@ -586,7 +586,7 @@ impl Vehicle for Flying<'_> {
         Ok(state)
     }
 
-    fn status(&self) -> aerie_agent::vehicle::VehicleStatus {
+    fn status(&self) -> aerie_agent::flying::vehicle::VehicleStatus {
         self.vehicle.status()
     }
 

@@ -7,7 +7,7 @@ use crate::render::{RenderConfig, Renderer, View};
 use crate::scene::city::{CityScene, LandmarkPin};
 use crate::vehicle::OnboardCamera;
 use aerie_agent::indoor::world::World;
-use aerie_agent::vehicle::Image as Photo;
+use aerie_agent::flying::vehicle::Image as Photo;
 use std::sync::Arc;
 
 /// A renderer made on the first photo, so flights that take none never start bevy.

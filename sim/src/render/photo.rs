@@ -3,7 +3,7 @@
 //! not a flag set by the planner.
 
 use aerie_agent::indoor::world::{colour_rgb, World};
-use aerie_agent::vehicle::Image;
+use aerie_agent::flying::vehicle::Image;
 
 /// A pixel matches a colour when its hue is this close (degrees)...
 const HUE_TOLERANCE_DEG: f64 = 25.0;

@@ -14,7 +14,7 @@ pub use crate::scene::indoor::Shading;
 use crate::scene::indoor::{self, SceneEntities, SceneOptions};
 use crate::vehicle::OnboardCamera;
 use aerie_agent::indoor::world::World;
-use aerie_agent::vehicle::Image as Photo;
+use aerie_agent::flying::vehicle::Image as Photo;
 use bevy::app::{AppLabel, SubApps};
 use bevy::camera::RenderTarget;
 use bevy::image::Image;

@@ -9,7 +9,7 @@
 use crate::flight::controller::BodyState;
 use crate::vehicle::OnboardCamera;
 use aerie_agent::io::Outputs;
-use aerie_agent::mavlink::camera::file_uri;
+use aerie_agent::flying::mavlink::camera::file_uri;
 use mavlink::dialects::ardupilotmega::{MavBool, MavMessage, CAMERA_IMAGE_CAPTURED_DATA};
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{channel, Receiver, Sender};

@@ -13,8 +13,8 @@ pub mod px4;
 pub mod telemetry;
 
 use aerie_agent::indoor::world::World;
-use aerie_agent::mavlink::frames::PlanFrame;
-use aerie_agent::mavlink::link::{Link, LinkError};
+use aerie_agent::flying::mavlink::frames::PlanFrame;
+use aerie_agent::flying::mavlink::link::{Link, LinkError};
 use camera::SitlCamera;
 use mavlink::dialects::ardupilotmega::{MavCmd, MavMessage, MavResult, COMMAND_ACK_DATA};
 use mavlink::MavHeader;
@@ -257,7 +257,7 @@ impl Sitl {
             }
             self.announce_photos();
             self.twin.tick(TICK_S, now_s);
-            let _ = aerie_agent::vehicle::Vehicle::advance(&mut self.twin.vehicle, TICK_S);
+            let _ = aerie_agent::flying::vehicle::Vehicle::advance(&mut self.twin.vehicle, TICK_S);
             now_s += TICK_S;
             // 1 Hz, and at once on a change of mode or arming, so a ground station (and the
             // recovery bench) sees a failsafe when it happens rather than up to 1 s later. A

@@ -2,7 +2,7 @@
 //! tests. It still reads what it drops, so it can tell when the twin changed mode while the
 //! peer heard nothing.
 
-use aerie_agent::mavlink::link::{decode_datagram, LinkCounters};
+use aerie_agent::flying::mavlink::link::{decode_datagram, LinkCounters};
 use mavlink::dialects::ardupilotmega::MavMessage;
 use std::io;
 use std::net::{SocketAddr, UdpSocket};

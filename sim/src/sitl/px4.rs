@@ -10,11 +10,11 @@
 //! - Arming is refused inside an obstacle, outside the world, on a flat battery, or twice.
 
 use aerie_agent::indoor::world::World;
-use aerie_agent::mavlink::frames::enu_yaw_from_ned;
-use aerie_agent::mavlink::frames::PlanFrame;
-use aerie_agent::mavlink::modes::px4;
+use aerie_agent::flying::mavlink::frames::enu_yaw_from_ned;
+use aerie_agent::flying::mavlink::frames::PlanFrame;
+use aerie_agent::flying::mavlink::modes::px4;
 use aerie_agent::outdoor::planner::streets::Footprint;
-use aerie_agent::vehicle::Vehicle;
+use aerie_agent::flying::vehicle::Vehicle;
 use mavlink::dialects::ardupilotmega::{
     MavCmd, MavResult, PositionTargetTypemask, COMMAND_LONG_DATA,
     SET_POSITION_TARGET_LOCAL_NED_DATA,
@@ -192,7 +192,7 @@ impl Px4Twin {
                 }
                 accepted(
                     self.vehicle
-                        .command(aerie_agent::vehicle::VehicleCommand::Disarm),
+                        .command(aerie_agent::flying::vehicle::VehicleCommand::Disarm),
                 )
             }
             MavCmd::MAV_CMD_NAV_TAKEOFF => {
@@ -311,7 +311,7 @@ impl Px4Twin {
     }
 }
 
-fn accepted(r: Result<(), aerie_agent::vehicle::VehicleError>) -> MavResult {
+fn accepted(r: Result<(), aerie_agent::flying::vehicle::VehicleError>) -> MavResult {
     match r {
         Ok(()) => MavResult::MAV_RESULT_ACCEPTED,
         Err(_) => MavResult::MAV_RESULT_DENIED,

@@ -1,10 +1,10 @@
 //! What `aerie sitl` tells its ground station, from the twin's state: PX4's heartbeat, and
 //! LOCAL_POSITION_NED, ATTITUDE, GLOBAL_POSITION_INT (fast), SYS_STATUS and EXTENDED_SYS_STATE
-//! (slow). The ENU -> NED swap is the agent's (`aerie_agent::mavlink::frames`), done once.
+//! (slow). The ENU -> NED swap is the agent's (`aerie_agent::flying::mavlink::frames`), done once.
 
 use super::px4::{Px4Twin, HOME_AMSL_M};
-use aerie_agent::mavlink::frames::{ned_from_enu, ned_yaw_from_enu};
-use aerie_agent::vehicle::Vehicle;
+use aerie_agent::flying::mavlink::frames::{ned_from_enu, ned_yaw_from_enu};
+use aerie_agent::flying::vehicle::Vehicle;
 use mavlink::dialects::ardupilotmega::{
     MavAutopilot, MavLandedState, MavMessage, MavModeFlag, MavState, MavSysStatusSensor, MavType,
     MavVtolState, ATTITUDE_DATA, EXTENDED_SYS_STATE_DATA, GLOBAL_POSITION_INT_DATA, HEARTBEAT_DATA,

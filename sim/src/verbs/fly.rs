@@ -13,17 +13,17 @@ use crate::vehicle::SimVehicle;
 use crate::verbs::localisation::{
     localiser_for, score, EstimateRow, LocalisationSummary, LocaliserChoice, StartKnowledge,
 };
-use aerie_agent::executive::{Execution, Executive, ExecutiveConfig, StepReport};
+use aerie_agent::flying::executive::{Execution, Executive, ExecutiveConfig, StepReport};
 use aerie_agent::indoor::command::{steps_text, Step};
 use aerie_agent::indoor::language::IndoorGrounding;
 use aerie_agent::indoor::sequence::{plan_sequence, SequencePlan};
 use aerie_agent::indoor::world::{Cell, Column, World};
 use aerie_agent::indoor::{plan_task, IndoorTask};
-use aerie_agent::localise::Status;
-use aerie_agent::localised_vehicle::LocalisedVehicle;
+use aerie_agent::indoor::localise::Status;
+use aerie_agent::indoor::localise::localised_vehicle::LocalisedVehicle;
 use aerie_agent::picture::{self, indoor::IndoorFlightView, Canvas};
-use aerie_agent::plan::{Plan, PlanStep};
-use aerie_agent::vehicle::{Image, Vehicle, VehicleState};
+use aerie_agent::flying::plan::{Plan, PlanStep};
+use aerie_agent::flying::vehicle::{Image, Vehicle, VehicleState};
 use serde::Serialize;
 
 /// Turns a command into a task for a world, or says why it cannot.
@@ -335,7 +335,7 @@ fn localise_in_place(
     world: &World,
     altitude_m: f64,
 ) -> Result<Cell, String> {
-    let err = |e: aerie_agent::vehicle::VehicleError| e.to_string();
+    let err = |e: aerie_agent::flying::vehicle::VehicleError| e.to_string();
     v.arm().map_err(err)?;
     v.take_off(altitude_m).map_err(err)?;
     let tick = ExecutiveConfig::default().tick_s;

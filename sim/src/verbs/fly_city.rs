@@ -14,7 +14,7 @@ use crate::scene::city::{
     LandmarkPin,
 };
 use crate::vehicle::{OnboardCamera, SimVehicle};
-use aerie_agent::executive::{Execution, Executive, ExecutiveConfig, ExecutiveError, StepReport};
+use aerie_agent::flying::executive::{Execution, Executive, ExecutiveConfig, ExecutiveError, StepReport};
 use aerie_agent::geom::{self, P2};
 use aerie_agent::ltl::{self, trace, Formula};
 use aerie_agent::outdoor::map::{CityMap, Region};
@@ -22,9 +22,9 @@ use aerie_agent::outdoor::planner::streets::{
     footprints, shape_distance, StreetConfig, StreetError, StreetPlan, StreetPlanner,
 };
 use aerie_agent::outdoor::planner::{NameIndex, Scene, Shape};
-use aerie_agent::picture::outdoor::avoided_atoms;
-use aerie_agent::plan::{Frame, Plan, PlanStep};
-use aerie_agent::vehicle::{Image, VehicleError, VehicleState};
+use aerie_agent::ltl::avoided_atoms;
+use aerie_agent::flying::plan::{Frame, Plan, PlanStep};
+use aerie_agent::flying::vehicle::{Image, VehicleError, VehicleState};
 use serde::Serialize;
 use std::collections::BTreeSet;
 use std::path::PathBuf;
@@ -504,7 +504,7 @@ pub fn fly_city_mavlink(
     address: &str,
     photos: MavlinkPhotos,
 ) -> Result<CityFlight, CityFlyError> {
-    use aerie_agent::mavlink::MavlinkVehicle;
+    use aerie_agent::flying::mavlink::MavlinkVehicle;
     let source = CitySource::read(&req.osm)?;
     let m = prepare(req, &source, ground)?;
     let photographing = photos != MavlinkPhotos::None;
@@ -551,8 +551,8 @@ pub fn fly_city_mavlink(
 /// A MAVLink autopilot over a city: its local origin is the take-off point `start_en`, its
 /// geofence the region up to [`crate::sitl::px4::CITY_CEILING_M`], and waypoints are passed as
 /// the camera drone passes them.
-pub fn city_mavlink_config(city: &CityMap, start_en: P2) -> aerie_agent::mavlink::MavlinkConfig {
-    use aerie_agent::mavlink::{Geofence, MavlinkConfig, PlanFrame};
+pub fn city_mavlink_config(city: &CityMap, start_en: P2) -> aerie_agent::flying::mavlink::MavlinkConfig {
+    use aerie_agent::flying::mavlink::{Geofence, MavlinkConfig, PlanFrame};
     let [lo, hi] = city.bounds_en;
     MavlinkConfig {
         frame: PlanFrame {
@@ -599,7 +599,7 @@ pub(crate) fn conclude(req: &CityFlyRequest, m: CityMission, flown: Flown) -> Ci
         Err(ExecutiveError::Vehicle(VehicleError::Collision(why))) => {
             (None, Some(format!("collision: {why}")))
         }
-        Err(ExecutiveError::Vehicle(e)) => (None, Some(aerie_agent::executive::stop_reason(&e))),
+        Err(ExecutiveError::Vehicle(e)) => (None, Some(aerie_agent::flying::executive::stop_reason(&e))),
         Err(e) => (None, Some(e.to_string())),
     };
     let judged = judge(
@@ -971,5 +971,5 @@ pub fn flown_geojson(flight: &CityFlight) -> serde_json::Value {
         }
     }
     serde_json::json!({"type": "FeatureCollection", "features": features,
-        "attribution": aerie_agent::picture::outdoor::ATTRIBUTION})
+        "attribution": aerie_agent::outdoor::picture::ATTRIBUTION})
 }

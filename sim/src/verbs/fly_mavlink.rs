@@ -16,10 +16,10 @@ use crate::verbs::fly::{
     fill_ground_truth, room_at, steps_mission, Flight, PlanFrom, ReadFn, Summary, TrajectoryRow,
     Truth,
 };
-use aerie_agent::executive::{stop_reason, Execution, Executive, ExecutiveConfig, ExecutiveError};
+use aerie_agent::flying::executive::{stop_reason, Execution, Executive, ExecutiveConfig, ExecutiveError};
 use aerie_agent::indoor::world::{Cell, World};
-use aerie_agent::mavlink::{Geofence, MavlinkConfig, MavlinkVehicle, PlanFrame};
-use aerie_agent::vehicle::{Vehicle, VehicleError, VehicleState};
+use aerie_agent::flying::mavlink::{Geofence, MavlinkConfig, MavlinkVehicle, PlanFrame};
+use aerie_agent::flying::vehicle::{Vehicle, VehicleError, VehicleState};
 use std::time::{Duration, Instant};
 
 #[derive(Debug, Clone)]

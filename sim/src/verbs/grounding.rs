@@ -36,15 +36,15 @@ pub fn front_end() -> Result<impl Fn(&str, &World) -> Result<Vec<Step>, String>,
 /// all-MiniLM-L6-v2 encoder (set-up caches it) under the hybrid resolver.
 pub struct OutdoorModels {
     translator: aerie_agent::outdoor::language::translate::Translator,
-    encoder: aerie_agent::outdoor::language::embed::SentenceEncoder,
+    encoder: aerie_agent::outdoor::language::encoder::embed::SentenceEncoder,
 }
 
 /// A city's landmarks as the resolver reads them, their embeddings cached on disk.
-pub type LandmarkIndex = aerie_agent::outdoor::language::index::LandmarkIndex;
+pub type LandmarkIndex = aerie_agent::outdoor::language::resolve::index::LandmarkIndex;
 
 impl OutdoorModels {
     pub fn load() -> Result<Self, String> {
-        use aerie_agent::outdoor::language::embed::SentenceEncoder;
+        use aerie_agent::outdoor::language::encoder::embed::SentenceEncoder;
         use aerie_agent::outdoor::language::translate::{Translator, TranslatorKind};
         let assets = aerie_agent::assets::assets_dir().map_err(|e| e.to_string())?;
         let kind = TranslatorKind::Minilm;
@@ -64,8 +64,8 @@ impl OutdoorModels {
         &self,
         city: &aerie_agent::outdoor::map::CityMap,
     ) -> Result<LandmarkIndex, String> {
-        use aerie_agent::outdoor::language::index::cache_root;
-        use aerie_agent::outdoor::language::landmark_map::LandmarkMap;
+        use aerie_agent::io::cache_root;
+        use aerie_agent::outdoor::language::names::landmark_map::LandmarkMap;
         let tags = aerie_agent::outdoor::map::export::name_to_tags(city);
         let json = serde_json::to_string(&tags).map_err(|e| e.to_string())?;
         let map = LandmarkMap::from_json(&json).map_err(|e| e.to_string())?;

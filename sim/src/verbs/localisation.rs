@@ -4,10 +4,10 @@
 //! its estimates against ground truth afterwards; the loop itself is the agent's
 //! `LocalisedVehicle`.
 
-use aerie_agent::executive::angle_between;
+use aerie_agent::flying::executive::angle_between;
 use aerie_agent::indoor::world::{Cell, World};
-use aerie_agent::localise::{CameraModel, Estimate, FloorMap, Localiser, MclConfig, Status};
-use aerie_agent::vehicle::VehicleState;
+use aerie_agent::indoor::localise::{CameraModel, Estimate, FloorMap, Localiser, MclConfig, Status};
+use aerie_agent::flying::vehicle::VehicleState;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::sync::Arc;

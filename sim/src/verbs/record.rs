@@ -8,11 +8,11 @@ use crate::flight::sensors::SensorNoise;
 use crate::render::{LazyCamera, RenderConfig};
 use crate::vehicle::SimVehicle;
 use crate::verbs::fly::ReadFn;
-use aerie_agent::executive::{Executive, ExecutiveConfig};
+use aerie_agent::flying::executive::{Executive, ExecutiveConfig};
 use aerie_agent::indoor::sequence::plan_sequence;
 use aerie_agent::indoor::world::{Cell, World};
-use aerie_agent::localised_vehicle::MIN_VIEW_HEIGHT_M;
-use aerie_agent::vehicle::{
+use aerie_agent::indoor::localise::localised_vehicle::MIN_VIEW_HEIGHT_M;
+use aerie_agent::flying::vehicle::{
     CameraFrame, Image, RangeSample, SensorSuite, Vehicle, VehicleCommand, VehicleError,
     VehicleState,
 };

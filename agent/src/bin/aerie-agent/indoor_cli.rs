@@ -19,7 +19,7 @@ use aerie_agent::indoor::sequence::{
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::indoor::{plan_task, Action, IndoorPlan, IndoorTask};
 use aerie_agent::io::Outputs;
-use aerie_agent::plan::PlanStep;
+use aerie_agent::flying::plan::PlanStep;
 use aerie_agent::text::tokenize;
 use anyhow::{bail, Context, Result};
 use std::collections::BTreeMap;

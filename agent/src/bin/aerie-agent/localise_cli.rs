@@ -3,14 +3,14 @@
 use aerie_agent::cpu_time::thread_cpu_s;
 use aerie_agent::indoor::world::World;
 use aerie_agent::io::Outputs;
-use aerie_agent::localise::flight::{
+use aerie_agent::indoor::localise::flight::{
     write_synthetic_flight, FlightFrame, RecordedFlight, SyntheticFlight, WORLD_RON,
 };
-use aerie_agent::localise::gray::GrayImage;
-use aerie_agent::localise::orb::{self, OrbConfig};
-use aerie_agent::localise::rigid::wrap_angle;
-use aerie_agent::localise::synthetic::{Sampling, SyntheticOptions};
-use aerie_agent::localise::{
+use aerie_agent::indoor::localise::gray::GrayImage;
+use aerie_agent::indoor::localise::orb::{self, OrbConfig};
+use aerie_agent::indoor::localise::rigid::wrap_angle;
+use aerie_agent::indoor::localise::synthetic::{Sampling, SyntheticOptions};
+use aerie_agent::indoor::localise::{
     CameraModel, FloorMap, LocaliseError, Localiser, LocaliserInput, MapParams, MclConfig, Status,
 };
 use anyhow::{bail, Context, Result};

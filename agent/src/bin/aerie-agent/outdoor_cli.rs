@@ -4,8 +4,9 @@ use aerie_agent::io::Outputs;
 use aerie_agent::ltl;
 use aerie_agent::outdoor::map::{self, LoadOptions, Region};
 use aerie_agent::outdoor::planner::{self, PartitionConfig, PartitionKind, Planner, Scene};
-use aerie_agent::picture::outdoor::{avoided_atoms, OutdoorPlanView};
-use aerie_agent::picture::{self, Canvas};
+use aerie_agent::ltl::avoided_atoms;
+use aerie_agent::outdoor::picture::{self as outdoor_picture, OutdoorPlanView};
+use aerie_agent::picture::Canvas;
 use anyhow::{bail, Context, Result};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -356,7 +357,7 @@ fn plan_picture(planner: &Planner, city: &map::CityMap, result: &planner::Outdoo
         .flat_map(|hits| hits.iter().map(|&(l, _)| l))
         .collect();
     let path: Vec<[f64; 2]> = result.waypoints_en.iter().map(|p| [p[0], p[1]]).collect();
-    picture::outdoor::draw(&OutdoorPlanView {
+    outdoor_picture::draw(&OutdoorPlanView {
         city,
         path_en: &path,
         flown_en: &[],

@@ -2,19 +2,21 @@
 //! `bench language`. Each is a thin shell over `aerie_agent::outdoor::language`.
 
 use aerie_agent::io::Outputs;
-use aerie_agent::outdoor::language::augment::AugmentedExample;
-use aerie_agent::outdoor::language::dataset::{self, DatasetConfig};
-use aerie_agent::outdoor::language::embed::SentenceEncoder;
+use aerie_agent::outdoor::language::lifted::AugmentedExample;
+use aerie_agent::outdoor::language::train::dataset::{self, DatasetConfig};
+use aerie_agent::outdoor::language::encoder::embed::SentenceEncoder;
 use aerie_agent::outdoor::language::eval::{
     evaluate, read_eval_csv, shape, EvalData, MapCache, Outcome, Report,
 };
 use aerie_agent::outdoor::language::ground::ground as ground_command;
 use aerie_agent::outdoor::language::ground::{prepare, OutdoorGroundingError, JOINT};
-use aerie_agent::outdoor::language::index::{cache_root, LandmarkIndex};
-use aerie_agent::outdoor::language::landmark_map::LandmarkMap;
+use aerie_agent::io::cache_root;
+use aerie_agent::outdoor::language::resolve::index::LandmarkIndex;
+use aerie_agent::outdoor::language::names::landmark_map::LandmarkMap;
 use aerie_agent::outdoor::language::resolve::ResolverKind;
 use aerie_agent::outdoor::language::translate::{Translator, TranslatorKind};
-use aerie_agent::outdoor::language::{copynet, minilm, minilm_train, tagger};
+use aerie_agent::outdoor::language::train::minilm_train;
+use aerie_agent::outdoor::language::translate::{copynet, minilm, tagger};
 use aerie_agent::text::atom_name;
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
@@ -430,8 +432,8 @@ fn refusal_kind(e: &OutdoorGroundingError) -> &'static str {
 
 /// Trains heads on some cities, generates commands about another and grounds them there.
 pub fn cross_city(args: &EvalCrossCityArgs) -> Result<()> {
-    use aerie_agent::outdoor::language::dataset::{landmark_pool, MinilmDatasetConfig};
-    use aerie_agent::outdoor::language::generate::{generate, plannable, Phrasing, Pool};
+    use aerie_agent::outdoor::language::train::dataset::{landmark_pool, MinilmDatasetConfig};
+    use aerie_agent::outdoor::language::train::generate::{generate, plannable, Phrasing, Pool};
     use rand::SeedableRng;
     if args.out.exists() {
         bail!(
@@ -453,7 +455,7 @@ pub fn cross_city(args: &EvalCrossCityArgs) -> Result<()> {
     let started = std::time::Instant::now();
     let config = MinilmDatasetConfig {
         generated_per_shape: args.generated_per_shape,
-        phrasing: aerie_agent::outdoor::language::generate::Phrasing::Training,
+        phrasing: aerie_agent::outdoor::language::train::generate::Phrasing::Training,
         ..MinilmDatasetConfig::new(
             &default_assets()?.join("corpora"),
             args.train_maps.clone(),
@@ -608,7 +610,7 @@ fn checked_out(args: &TrainLtlArgs, corpora: &Path, maps: &[PathBuf]) -> Result<
 }
 
 fn train_minilm(args: &TrainLtlArgs, corpora: &Path, maps: Vec<PathBuf>) -> Result<()> {
-    use aerie_agent::outdoor::language::dataset::{build_minilm, MinilmDatasetConfig};
+    use aerie_agent::outdoor::language::train::dataset::{build_minilm, MinilmDatasetConfig};
     use aerie_agent::outdoor::language::ground::{JointSettings, JOINT};
     let encoder = SentenceEncoder::load_default()?;
     let config = MinilmDatasetConfig {
@@ -841,7 +843,7 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
 }
 
 fn sweep(maps: &[PathBuf]) -> Result<()> {
-    use aerie_agent::outdoor::language::tune::{self, quantile};
+    use aerie_agent::outdoor::language::train::tune::{self, quantile};
     let encoder = SentenceEncoder::load_default()?;
     let junk = tune::junk_words(&default_assets()?.join("corpora"), 60)?;
     let settings = tune::default_settings();

@@ -9,15 +9,14 @@ use super::lexicon::{
     ROOM_NOUNS,
 };
 use super::numbers::{find_quantities, Quantity, Unit};
-use super::question::{ask_or_take, Asked};
-use super::reader::Source;
+use super::question::Asked;
 use super::room_bounds::{check_within_room, checked_cells, model_text};
-use super::step::{goal_steps, Direction, Step};
+use super::step::{goal_steps, Direction, Source, Step};
 use super::verbs::{read_flight_verb, VerbReading};
 use crate::indoor::language::{Grounder, IndoorGroundingError};
 use crate::indoor::world::{is_colour_word, World};
 use crate::indoor::{CallableUnit, IndoorTask};
-use crate::vehicle::MAX_DURATION_S;
+use crate::flying::vehicle::MAX_DURATION_S;
 
 #[derive(Default)]
 pub(super) struct Context {
@@ -332,4 +331,20 @@ pub(super) fn check_colour_in_world(colour: &str, world: &World) -> Result<(), S
     crate::indoor::task::box_named(world, colour)
         .map(drop)
         .map_err(|e| StepError::Grounding(IndoorGroundingError::Task(e)))
+}
+
+fn ask_or_take(about: Asked, world: &World) -> ClauseReading {
+    let choices: Vec<String> = match about {
+        Asked::Room => world.rooms.iter().map(|r| r.colour.clone()).collect(),
+        Asked::Box => world.boxes.iter().map(|b| b.colour.clone()).collect(),
+    };
+    match (&choices[..], about) {
+        ([only], Asked::Room) => {
+            ClauseReading::Steps(vec![(Step::Room(only.clone()), Source::Rule)])
+        }
+        ([only], Asked::Box) => {
+            ClauseReading::Steps(vec![(Step::Photo(only.clone()), Source::Rule)])
+        }
+        _ => ClauseReading::Ask(about, choices),
+    }
 }

@@ -2,7 +2,7 @@
 //! flown.
 
 use crate::indoor::language::IndoorGroundingError;
-use crate::vehicle::MAX_DURATION_S;
+use crate::flying::vehicle::MAX_DURATION_S;
 
 /// Why one step cannot be done.
 #[derive(Debug, thiserror::Error)]

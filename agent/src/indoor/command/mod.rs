@@ -31,5 +31,5 @@ pub mod words;
 
 pub use errors::{CommandError, StepError};
 pub use question::{Asked, Question};
-pub use reader::{CommandReader, Outcome, ReadStep, Reading, Source};
-pub use step::{steps_text, Direction, Step, Turn};
+pub use reader::{CommandReader, Outcome, ReadStep, Reading};
+pub use step::{steps_text, Direction, Source, Step, Turn};

@@ -1,10 +1,6 @@
 //! A question back to the user when a command leaves out which room or box, and the rule
 //! that takes the only one when the world has just one.
 
-use super::clause::ClauseReading;
-use super::reader::Source;
-use super::step::Step;
-use crate::indoor::world::World;
 use std::fmt;
 
 /// What the command is about when it must ask.
@@ -43,18 +39,3 @@ impl fmt::Display for Question {
     }
 }
 
-pub(super) fn ask_or_take(about: Asked, world: &World) -> ClauseReading {
-    let choices: Vec<String> = match about {
-        Asked::Room => world.rooms.iter().map(|r| r.colour.clone()).collect(),
-        Asked::Box => world.boxes.iter().map(|b| b.colour.clone()).collect(),
-    };
-    match (&choices[..], about) {
-        ([only], Asked::Room) => {
-            ClauseReading::Steps(vec![(Step::Room(only.clone()), Source::Rule)])
-        }
-        ([only], Asked::Box) => {
-            ClauseReading::Steps(vec![(Step::Photo(only.clone()), Source::Rule)])
-        }
-        _ => ClauseReading::Ask(about, choices),
-    }
-}

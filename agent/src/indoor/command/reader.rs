@@ -16,27 +16,13 @@ use super::lexicon;
 use super::numbers::{find_quantities, number_words};
 use super::question::Question;
 use super::spelling::{Speller, Spelling};
-use super::step::{Direction, Step};
+use super::step::{Direction, Source, Step};
 use super::tidy::{
     coloured_block_is_a_box, drop_emphatic_right, expand_colour_letters, strip_politeness,
 };
 use super::words::{split_words, BREAK};
 use crate::indoor::language::Grounder;
 use crate::indoor::world::{World, PALETTE, UNPAINTABLE_COLOUR_WORDS};
-use crate::indoor::CallableUnit;
-
-/// Where a step came from.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Source {
-    /// The flight-verb rules, or an asked-for thing the world has only one of.
-    Rule,
-    /// The neural grounder's callable unit and argument, with its confidence.
-    Model {
-        unit: CallableUnit,
-        argument: String,
-        confidence: f32,
-    },
-}
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReadStep {

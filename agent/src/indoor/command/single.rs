@@ -2,7 +2,8 @@
 //! for the whole command, written as steps. It is the baseline the front end is measured
 //! against (`eval drone --reader single`).
 
-use super::reader::{Outcome, ReadStep, Reading, Source};
+use super::reader::{Outcome, ReadStep, Reading};
+use super::step::Source;
 use super::step::{goal_steps, Direction, Step};
 use crate::indoor::language::{Grounder, IndoorGroundingError};
 use crate::indoor::world::World;

@@ -6,6 +6,7 @@ use crate::indoor::task::Action;
 use crate::indoor::world::World;
 use crate::indoor::IndoorTask;
 use std::fmt;
+use crate::indoor::CallableUnit;
 
 /// A direction of a primitive move, in the room frame the planner uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -261,4 +262,17 @@ mod tests {
             );
         }
     }
+}
+
+/// Where a step came from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Source {
+    /// The flight-verb rules, or an asked-for thing the world has only one of.
+    Rule,
+    /// The neural grounder's callable unit and argument, with its confidence.
+    Model {
+        unit: CallableUnit,
+        argument: String,
+        confidence: f32,
+    },
 }

@@ -10,13 +10,13 @@
 //! reason, and is in `n`. The final figure is [`Report::accuracy_line`]:
 //! `accuracy: 660/1540 = 0.4286 (n=1540)`.
 
-use super::embed::SentenceEncoder;
-use super::ground::{ground, OutdoorGroundingError};
-use super::index::{IndexError, LandmarkIndex};
-use super::landmark_map::{map_key, LandmarkMap, LandmarkMapError};
-use super::model_io::LtlModelError;
-use super::resolve::{ResolveError, ResolverKind};
-use super::translate::Translator;
+use crate::outdoor::language::encoder::embed::SentenceEncoder;
+use crate::outdoor::language::ground::{ground, OutdoorGroundingError};
+use crate::outdoor::language::resolve::index::{IndexError, LandmarkIndex};
+use crate::outdoor::language::names::landmark_map::{map_key, LandmarkMap, LandmarkMapError};
+use crate::outdoor::language::translate::model_io::LtlModelError;
+use crate::outdoor::language::resolve::{ResolveError, ResolverKind};
+use crate::outdoor::language::translate::Translator;
 use crate::ltl::{parse, Formula};
 use crate::text::atom_name;
 use std::collections::BTreeMap;
@@ -159,7 +159,7 @@ pub fn shape(formula: &Formula) -> String {
                 names.push(a.to_string());
                 names.len() - 1
             });
-            super::augment::SLOTS
+            crate::outdoor::language::lifted::SLOTS
                 .get(i)
                 .map_or("z".into(), |s| s.to_string())
         })
@@ -437,7 +437,7 @@ pub fn calibrate(
     translator: &Translator,
     resolver: ResolverKind,
     maps: &mut MapCache,
-    grid: &[super::ground::JointSettings],
+    grid: &[crate::outdoor::language::ground::JointSettings],
 ) -> Vec<CalibrationTally> {
     let mut tallies = vec![
         CalibrationTally {
@@ -456,7 +456,7 @@ pub fn calibrate(
             }
         };
         let prepared =
-            super::ground::prepare(translator, resolver, index, encoder, &row.command, grid);
+            crate::outdoor::language::ground::prepare(translator, resolver, index, encoder, &row.command, grid);
         for (s, tally) in grid.iter().zip(&mut tallies) {
             let result = match &prepared {
                 Ok(p) => p.choose(index, s).map(|g| g.grounded),

@@ -11,18 +11,18 @@
 //! silently: the grounding is refused as ambiguous, listing both, unless a wider span over
 //! the same words tells them apart or they are one place that OSM holds twice.
 
-use super::embed::SentenceEncoder;
-use super::embed::Words;
-use super::index::LandmarkIndex;
-use super::lexical::Trigrams;
-use super::minilm::Reading;
-use super::model_io::LtlModelError;
-use super::resolve::{
-    no_good_match, score_many, top_k, trim_expression, Candidate, ResolveError, ResolverKind,
+use crate::outdoor::language::encoder::embed::SentenceEncoder;
+use crate::outdoor::language::encoder::embed::Words;
+use crate::outdoor::language::resolve::index::LandmarkIndex;
+use crate::outdoor::language::names::lexical::{trim_expression, Trigrams};
+use crate::outdoor::language::translate::minilm::Reading;
+use crate::outdoor::language::translate::model_io::LtlModelError;
+use crate::outdoor::language::resolve::{
+    no_good_match, score_many, top_k, Candidate, ResolveError, ResolverKind,
     NEAR_EXACT,
 };
-use super::tagger::LiftedTranslation;
-use super::translate::Translator;
+use crate::outdoor::language::translate::tagger::LiftedTranslation;
+use crate::outdoor::language::translate::Translator;
 use crate::ltl::Formula;
 use crate::text::{atom_name, Break};
 
@@ -116,7 +116,7 @@ pub fn lifted_text(lifted: &LiftedTranslation) -> String {
 }
 
 fn slot_index(slot: &str) -> Option<usize> {
-    super::augment::SLOTS.iter().position(|s| *s == slot)
+    crate::outdoor::language::lifted::SLOTS.iter().position(|s| *s == slot)
 }
 
 /// Translates, resolves the expressions of every candidate reading, and keeps the best
@@ -375,8 +375,8 @@ fn says_the_kind_of(index: &LandmarkIndex, expression: &str, landmark: &str) -> 
     let Some(at) = index.map.landmarks.iter().position(|l| l.name == landmark) else {
         return false;
     };
-    let asked = super::everyday::kinds_asked(expression);
-    if !asked.is_empty() && super::everyday::is_of_kind(&index.map.landmarks[at], &asked) {
+    let asked = crate::outdoor::language::names::everyday::kinds_asked(expression);
+    if !asked.is_empty() && crate::outdoor::language::names::everyday::is_of_kind(&index.map.landmarks[at], &asked) {
         return true;
     }
     // "watches" and "watch", "cafes" and "cafe".
@@ -396,12 +396,12 @@ fn says_the_kind_of(index: &LandmarkIndex, expression: &str, landmark: &str) -> 
     let described: Vec<String> = index.categories[at]
         .description
         .as_deref()
-        .map(|d| super::lexical::words(&crate::text::fold_accents(d)))
+        .map(|d| crate::outdoor::language::names::lexical::words(&crate::text::fold_accents(d)))
         .unwrap_or_default()
         .iter()
         .map(|w| stem(w))
         .collect();
-    let said: Vec<String> = super::lexical::words(&crate::text::fold_accents(expression))
+    let said: Vec<String> = crate::outdoor::language::names::lexical::words(&crate::text::fold_accents(expression))
         .into_iter()
         .filter(|w| !["the", "a", "an"].contains(&w.as_str()))
         .collect();
@@ -1610,7 +1610,7 @@ fn letters(name: &str) -> String {
 fn one_place_twice<'a>(
     expression: &str,
     tied: &[Candidate],
-    categories: impl Fn(&str) -> Option<&'a super::describe::Categories>,
+    categories: impl Fn(&str) -> Option<&'a crate::outdoor::language::names::describe::Categories>,
 ) -> Option<Candidate> {
     let (first, rest) = tied.split_first()?;
     if rest.is_empty() {
@@ -1745,7 +1745,7 @@ mod tests {
 
     #[test]
     fn the_town_beside_a_place_is_no_place_in_a_reading_with_or_without_spans() {
-        let map = super::super::landmark_map::LandmarkMap::from_json(
+        let map = crate::outdoor::language::names::landmark_map::LandmarkMap::from_json(
             r#"{"Dot Club": {"addr:city": "Porto"}, "Base": {"addr:city": "Porto"},
                 "Porto.": {"addr:city": "Porto", "tourism": "attraction"}}"#,
         )
@@ -1841,7 +1841,7 @@ mod tests {
 
     #[test]
     fn one_place_held_twice_is_one_candidate_and_two_places_stay_tied() {
-        use super::super::describe::Categories;
+        use crate::outdoor::language::names::describe::Categories;
         let restaurant = |name: &str| Categories {
             name: name.into(),
             address: None,
@@ -1947,7 +1947,7 @@ mod tests {
 
     #[test]
     fn a_tied_restatement_of_another_place_is_dropped() {
-        let map = super::super::landmark_map::LandmarkMap::from_json(
+        let map = crate::outdoor::language::names::landmark_map::LandmarkMap::from_json(
             r#"{"Valentino": {"shop": "clothes"},
                 "La vita e stracciatella": {"amenity": "ice_cream"},
                 "Pattaya": {"amenity": "ice_cream"}}"#,
@@ -2005,7 +2005,7 @@ mod tests {
         readings: &[(&[(usize, usize)], f32)],
         scores: &[(&str, &[f32])],
     ) -> (LandmarkIndex, Prepared) {
-        let map = super::super::landmark_map::LandmarkMap::from_json(map).unwrap();
+        let map = crate::outdoor::language::names::landmark_map::LandmarkMap::from_json(map).unwrap();
         let index = LandmarkIndex::build(map, None, None).unwrap();
         let (tokens, breaks) = crate::text::tokenize_with_breaks(command);
         let readings: Vec<Reading> = readings
@@ -2158,7 +2158,7 @@ mod tests {
 
     #[test]
     fn a_name_said_with_its_kind_after_it_ties_with_no_other_place_of_that_kind() {
-        let map = super::super::landmark_map::LandmarkMap::from_json(
+        let map = crate::outdoor::language::names::landmark_map::LandmarkMap::from_json(
             r#"{"The Coffee Room": {"amenity": "cafe"}, "Costa Coffee": {"amenity": "cafe"}}"#,
         )
         .unwrap();

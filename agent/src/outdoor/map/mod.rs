@@ -8,7 +8,6 @@
 //! let json = aerie_agent::outdoor::map::export::name_to_tags(&city);
 //! ```
 
-pub mod enu;
 pub mod export;
 pub mod heights;
 pub mod landmarks;
@@ -19,7 +18,7 @@ pub mod surfaces;
 mod tests_city;
 mod xml;
 
-pub use enu::EnuFrame;
+pub use crate::geom::EnuFrame;
 pub use landmarks::{Building, Geometry, Landmark, LandmarkFilter, OsmKind, Polygon};
 pub use osm::{OsmData, TagInterest};
 pub use surfaces::{Area, AreaKind, Road};

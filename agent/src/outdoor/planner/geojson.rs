@@ -3,7 +3,7 @@
 
 use super::OutdoorPlan;
 use crate::outdoor::map::{export, CityMap};
-use crate::plan::Plan;
+use crate::flying::plan::Plan;
 use serde_json::{json, Value};
 
 /// `plan` must be the [`OutdoorPlan::to_wgs84_plan`] of `result`, and `city` the map the

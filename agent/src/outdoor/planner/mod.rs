@@ -31,7 +31,7 @@ use crate::geom::{self, P2};
 use crate::ltl::automaton::{Automaton, AutomatonError};
 use crate::ltl::Formula;
 use crate::outdoor::map::EnuFrame;
-use crate::plan::{Frame, Plan, PlanStep};
+use crate::flying::plan::{Frame, Plan, PlanStep};
 use std::collections::{BTreeMap, BTreeSet};
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

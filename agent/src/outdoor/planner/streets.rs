@@ -336,7 +336,7 @@ impl StreetPlanner {
     /// Labels the graph for `formula`: a landmark only an avoided atom names is read at the
     /// avoidance distance, every other at the goal distance.
     fn label_for(&mut self, formula: &Formula) {
-        let avoided = crate::picture::outdoor::avoided_atoms(formula);
+        let avoided = crate::ltl::avoided_atoms(formula);
         let sought: Vec<String> = formula
             .atoms()
             .into_iter()

@@ -6,10 +6,10 @@
 //! state; the stamp is truncated to the millisecond, so the figure is high by up to 1 ms).
 
 use aerie_agent::indoor::world::World;
-use aerie_agent::mavlink::modes::px4;
-use aerie_agent::mavlink::{MavlinkConfig, MavlinkVehicle};
-use aerie_agent::vehicle::Vehicle;
-use aerie_agent::vehicle::VehicleError;
+use aerie_agent::flying::mavlink::modes::px4;
+use aerie_agent::flying::mavlink::{MavlinkConfig, MavlinkVehicle};
+use aerie_agent::flying::vehicle::Vehicle;
+use aerie_agent::flying::vehicle::VehicleError;
 use aerie_sim::sitl::proxy::DroppingProxy;
 use aerie_sim::sitl::{px4::LAND_AFTER_LOSS_HOLD_S, SitlConfig, SitlThread};
 use anyhow::Context;

@@ -5,7 +5,7 @@
 use aerie_agent::io::Outputs;
 use aerie_agent::outdoor::map::Region;
 use aerie_agent::outdoor::planner::streets::StreetConfig;
-use aerie_agent::picture::outdoor::{draw, OutdoorPlanView};
+use aerie_agent::outdoor::picture::{draw, OutdoorPlanView};
 use aerie_sim::scene::city::{self, CachePolicy};
 use aerie_sim::verbs::fly_city::{
     flown_geojson, fly_city, fly_city_mavlink, CityFlight, CityFlyRequest, CityTask, MavlinkPhotos,

@@ -4,7 +4,7 @@
 
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::io::Outputs;
-use aerie_agent::mavlink::LinkAddress;
+use aerie_agent::flying::mavlink::LinkAddress;
 use aerie_sim::render::RenderConfig;
 use aerie_sim::verbs::fly::{fly_steps, Flight, FlyRequest, Kidnap, Localisation};
 use aerie_sim::verbs::fly::{localisation_picture, map_picture};
@@ -267,7 +267,7 @@ pub fn write_outputs(
 /// binary ends with), atomically and never over an input.
 pub fn write_photos_and_summary(
     dir: &Path,
-    photos: &[aerie_agent::vehicle::Image],
+    photos: &[aerie_agent::flying::vehicle::Image],
     summary: &impl serde::Serialize,
     result_line: &str,
     outputs: &Outputs,
@@ -285,7 +285,7 @@ pub fn write_photos_and_summary(
 }
 
 /// A photo as PNG bytes, so it is written like every other output.
-pub fn png_bytes(image: &aerie_agent::vehicle::Image) -> anyhow::Result<Vec<u8>> {
+pub fn png_bytes(image: &aerie_agent::flying::vehicle::Image) -> anyhow::Result<Vec<u8>> {
     let rgba = image::RgbaImage::from_raw(image.width, image.height, image.rgba.clone())
         .context("a photo's pixels do not fill its size")?;
     let mut bytes = std::io::Cursor::new(Vec::new());

@@ -76,7 +76,7 @@ impl CacheKey {
 
 /// `$AERIE_CACHE_DIR/city/`, else `~/.cache/aerie/city/`.
 pub fn default_cache_dir() -> PathBuf {
-    aerie_agent::outdoor::language::index::cache_root().join("city")
+    aerie_agent::io::cache_root().join("city")
 }
 
 fn kind_code(k: OsmKind) -> u8 {

@@ -10,7 +10,7 @@ use crate::flight::controller::BodyState;
 use crate::render::{CityCamera, RenderConfig, Renderer, View};
 use crate::vehicle::OnboardCamera;
 use aerie_agent::outdoor::map::{CityMap, Region};
-use aerie_agent::vehicle::Image;
+use aerie_agent::flying::vehicle::Image;
 use indicatif::ProgressBar;
 use rapier3d::glamx::{DQuat, DVec3};
 use std::path::Path;

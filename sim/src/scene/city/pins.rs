@@ -11,7 +11,7 @@ use super::CityScene;
 use crate::render::photo::hsv;
 use aerie_agent::geom::point_in_ring;
 use aerie_agent::outdoor::map::{EnuFrame, Geometry};
-use aerie_agent::vehicle::Image;
+use aerie_agent::flying::vehicle::Image;
 
 /// A landmark to mark in the drawn city.
 #[derive(Debug, Clone, PartialEq)]
