@@ -9,7 +9,7 @@ child's) is no cycle: that is how a module and its submodules are meant to meet.
 
 Each crate root is checked on its own: `agent/src/lib.rs`, `sim/src/lib.rs`,
 `headless-tests/src/lib.rs`, and every binary under `*/src/bin/`. Test-only files (`tests.rs`,
-`tests/…` inside `src`) are left out: a test may reach across rooms.
+`*_tests.rs`, `tests/…` inside `src`) are left out: a test may reach across rooms.
 
 Usage: scripts/check-module-cycles.py [ROOT]   (ROOT defaults to the repository)
 """
@@ -67,7 +67,8 @@ def strip(src):
 
 def is_test_file(path):
     parts = path.split(os.sep)
-    return os.path.basename(path) == "tests.rs" or "tests" in parts[:-1]
+    name = os.path.basename(path)
+    return name == "tests.rs" or name.endswith("_tests.rs") or "tests" in parts[:-1]
 
 
 def collect(root_file):

@@ -92,7 +92,7 @@ fn a_box_stops_a_drone_flying_low_into_its_side() {
         .unwrap();
     assert_eq!(run.failure.map(|f| f.status), Some(StepStatus::Blocked));
     let side = world.geometry.cell_side_m;
-    let box_face_x = x - side * aerie_sim::scene::layout::BOX_FOOTPRINT / 2.0;
+    let box_face_x = x - side * aerie_sim::model::layout::BOX_FOOTPRINT / 2.0;
     let half_width = aerie_sim::flight::quad::QuadParams::default().half_extents_m[0];
     assert!(
         furthest < box_face_x - half_width + 0.01,

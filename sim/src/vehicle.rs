@@ -4,26 +4,20 @@
 
 use crate::flight::airframe::Airframe;
 use crate::flight::autopilot::Autopilot;
+use crate::flight::camera::OnboardCamera;
 use crate::flight::controller::{BodyState, ControllerGains};
 use crate::flight::estimator::EstimatorConfig;
 use crate::flight::physics::{Collision, DroneId, TwinPhysics, PHYSICS_DT_S};
 use crate::flight::quad::QuadParams;
 use crate::flight::sensors::{CameraEffects, RangeFinder, SensorNoise};
+use crate::model::layout::{self, Part, Solid};
 use crate::scene::city::{building_colliders, BuildingShape, CityScene};
-use crate::scene::layout::{self, Part, Solid};
-use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::flying::vehicle::{
     check_duration, CameraFrame, Image, SensorReadings, SensorSuite, Vehicle, VehicleCommand,
     VehicleError, VehicleState, VisionPose,
 };
+use aerie_agent::indoor::world::{Cell, World};
 use rapier3d::glamx::{DVec3, EulerRot};
-
-/// Something that photographs the scene from the drone's pose (the offscreen renderer).
-pub trait OnboardCamera {
-    fn capture(&mut self, body: &BodyState) -> Result<Image, String>;
-    /// Width and height of its images.
-    fn size(&self) -> [u32; 2];
-}
 
 pub struct SimVehicle {
     physics: TwinPhysics,

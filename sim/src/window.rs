@@ -68,7 +68,7 @@ fn replay_scene(
         ..default()
     }));
     // The window draws with shadows (bevy's PBR); the plugin is added so any scene builds.
-    crate::render::lambert::add_to(&mut app);
+    crate::scene::lambert::add_to(&mut app);
     let opts = SceneOptions {
         shadows: true,
         msaa: true,

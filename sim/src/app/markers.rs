@@ -96,8 +96,8 @@ pub fn mouse(pointer: Pointer, room: Res<Room>, mut markers: ResMut<Markers>) {
         |cell| Marker { cell, kind },
     );
     match edit {
-        Edit::Placed(i) => super::sync::say(&format!("marker {}: {kind:?} at {cell}", i + 1)),
-        Edit::Refused(why) => super::sync::say(&format!("marker refused: {why}")),
+        Edit::Placed(i) => super::state::say(&format!("marker {}: {kind:?} at {cell}", i + 1)),
+        Edit::Refused(why) => super::state::say(&format!("marker refused: {why}")),
         Edit::Nothing => {}
     }
 }
@@ -156,7 +156,7 @@ pub fn fly_key(
 
 /// Sends the markers, in their order, as a mission.
 pub fn fly(markers: &Markers, twin: &super::Twin, room: &Room) {
-    super::sync::say(&format!("markers: flying {}", markers.list.len()));
+    super::state::say(&format!("markers: flying {}", markers.list.len()));
     let mission = crate::live::missions::marker_mission(room.0.clone(), markers.list.clone());
     twin.0
         .lock()

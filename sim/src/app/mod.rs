@@ -23,16 +23,18 @@ mod panel;
 mod pins;
 mod pointing;
 mod scene;
+mod state;
 mod sync;
 mod view;
+mod widgets;
 
 use crate::flight::airframe::Airframe;
+use crate::flight::camera::OnboardCamera;
 use crate::live::city::CityPlace;
 use crate::live::input::{read_pilot_input, PilotInput};
 use crate::live::twin::{BuildVehicle, Telemetered};
 use crate::live::{Clock, LiveConfig, LiveTwin, LiveVehicle, ScaledClock, WallClock};
 use crate::render::{LazyCamera, RenderConfig};
-use crate::vehicle::OnboardCamera;
 use crate::verbs::fly_mavlink::MavlinkFlyRequest;
 use crate::SimVehicle;
 use aerie_agent::indoor::command::CommandReader;
@@ -148,7 +150,7 @@ pub fn run(opts: AppOptions) -> Result<(), String> {
                 ));
             }
             let altitude = world.cell_centre_m(*start)[2];
-            let ceiling = crate::scene::layout::ceiling_height_m(world);
+            let ceiling = crate::model::layout::ceiling_height_m(world);
             (
                 room_vehicle((**world).clone(), *start, seed, &opts.vehicle),
                 LiveConfig::indoor(altitude, ceiling),
@@ -184,7 +186,7 @@ pub fn run(opts: AppOptions) -> Result<(), String> {
         }),
         ..default()
     }));
-    crate::render::lambert::add_to(&mut app);
+    crate::scene::lambert::add_to(&mut app);
     app.add_plugins(EguiPlugin::default());
     // The room has several cameras; the egui context goes on the main view's, by hand.
     app.world_mut()
@@ -215,7 +217,7 @@ pub fn run(opts: AppOptions) -> Result<(), String> {
     app.insert_resource(Twin(Mutex::new(twin)))
         .insert_resource(ClearColor(Color::srgb(0.16, 0.17, 0.2)))
         .init_resource::<PilotInput>()
-        .insert_resource(panel::Ui::with_command(opts.command.unwrap_or_default()))
+        .insert_resource(state::Ui::with_command(opts.command.unwrap_or_default()))
         .init_resource::<markers::Markers>()
         .init_resource::<pins::Pins>()
         .init_resource::<sync::Route>()

@@ -3,9 +3,8 @@
 //! landmarks that fit one expression as a choice between them, a refusal with the landmarks
 //! nearest the drone to choose from instead; and the landmarks' names over the 3D view.
 
-use super::panel::{Choice, Ui};
 use super::scene::to_bevy;
-use super::sync::say;
+use super::state::{say, Choice, Ui};
 use super::view::ViewRect;
 use super::{City, Twin};
 use crate::live::city::{formula_mission, CityPlace};
@@ -74,7 +73,7 @@ fn describe(g: &OutdoorGrounding) -> Vec<String> {
 
 /// The command with `expression` replaced by a landmark's name (an answer to "which one?").
 fn with_name(command: &str, expression: &str, name: &str) -> String {
-    super::panel::replace_phrase(command, expression, name)
+    super::state::replace_phrase(command, expression, name)
         .unwrap_or_else(|| format!("go to {name}"))
 }
 

@@ -6,8 +6,9 @@
 use super::markers::Markers;
 use super::pins::Pins;
 use super::scene::{to_bevy, Handles};
-use super::sync::say;
+use super::state::{replace_phrase, say, Choice, Ui};
 use super::view::{Orbit, ViewRect};
+use super::widgets::ordered_list;
 use super::{City, Reader, Room, Twin};
 use crate::live::input::PilotInput;
 use crate::live::missions::command_mission;
@@ -16,82 +17,15 @@ use aerie_agent::indoor::command::{steps_text, Asked, Outcome, ReadStep, Source}
 use aerie_agent::indoor::markers::MarkerKind;
 use aerie_agent::indoor::sequence::goal_task;
 use aerie_agent::indoor::world::World;
-use bevy::asset::RenderAssetUsages;
 use bevy::prelude::*;
-use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat};
 use bevy_egui::egui::{self, Color32, LayerId, RichText, UiBuilder};
 use bevy_egui::input::EguiWantsInput;
 use bevy_egui::{EguiContexts, EguiTextureHandle};
-use std::collections::VecDeque;
 use std::time::Instant;
-
-/// A question or a refusal, waiting for the user's choice.
-#[derive(Debug, Clone)]
-pub enum Choice {
-    Ask {
-        question: String,
-        /// Each answer's button, and the command it sends.
-        answers: Vec<(String, String)>,
-    },
-    Refused {
-        reason: String,
-        suggestions: Vec<String>,
-    },
-}
-
-#[derive(Resource, Default)]
-pub struct Ui {
-    pub command: String,
-    focused_once: bool,
-    refocus: bool,
-    /// The last command's reading, in words.
-    pub reading: Vec<String>,
-    pub choice: Option<Choice>,
-    log: VecDeque<String>,
-    pub photos: Vec<(Handle<Image>, [f64; 3])>,
-    pub last_result: Option<String>,
-    pub live: Option<Live>,
-    /// When the last command was sent, until the drone moves.
-    pub submitted_at: Option<Instant>,
-    pub latencies_ms: Vec<f64>,
-    frame_s: VecDeque<f32>,
-}
-
-impl Ui {
-    /// With `command` in the command box.
-    pub fn with_command(command: String) -> Self {
-        Self {
-            command,
-            ..Self::default()
-        }
-    }
-
-    pub fn log(&mut self, line: String) {
-        if self.log.len() == 200 {
-            self.log.pop_front();
-        }
-        self.log.push_back(line);
-    }
-}
 
 /// Keys type while a text box has them, and fly otherwise.
 pub fn capture_keyboard(wants: Option<Res<EguiWantsInput>>, mut pilot: ResMut<PilotInput>) {
     pilot.keyboard_captured = wants.is_some_and(|w| w.wants_keyboard_input());
-}
-
-/// A photo from the twin as a bevy image, for the strip.
-pub fn to_bevy_image(image: &aerie_agent::flying::vehicle::Image) -> Image {
-    Image::new(
-        Extent3d {
-            width: image.width,
-            height: image.height,
-            depth_or_array_layers: 1,
-        },
-        TextureDimension::D2,
-        image.rgba.clone(),
-        TextureFormat::Rgba8UnormSrgb,
-        RenderAssetUsages::RENDER_WORLD,
-    )
 }
 
 /// Commands the refusal offers instead: one per room and box of the world.
@@ -105,15 +39,6 @@ fn suggestions(world: &World) -> Vec<String> {
         .iter()
         .map(|b| format!("take a photo of the {} box", b.colour));
     rooms.chain(boxes).collect()
-}
-
-/// `command` with `phrase` (matched without regard to case) replaced by `with`; `None` when
-/// the phrase is not in it.
-pub fn replace_phrase(command: &str, phrase: &str, with: &str) -> Option<String> {
-    let i = command.to_lowercase().find(&phrase.to_lowercase())?;
-    // Lower-casing keeps byte offsets only in ASCII.
-    (!phrase.is_empty() && command.is_ascii())
-        .then(|| format!("{}{with}{}", &command[..i], &command[i + phrase.len()..]))
 }
 
 /// The command with the clause that left it open said again with the choice in it.
@@ -277,39 +202,6 @@ fn markers_section(p: &mut egui::Ui, markers: &mut Markers, twin: &Twin, room: &
             markers.editing = super::pointing::Editing::default();
         }
     });
-}
-
-/// What the user did to an ordered list (markers, pins).
-#[derive(Default)]
-pub struct ListEdit {
-    pub swap: Option<(usize, usize)>,
-    pub delete: Option<usize>,
-    pub select: Option<usize>,
-}
-
-/// One row per item, each with up, down and delete buttons.
-pub fn ordered_list(p: &mut egui::Ui, rows: &[String], selected: Option<usize>) -> ListEdit {
-    let mut edit = ListEdit::default();
-    let n = rows.len();
-    for (i, text) in rows.iter().enumerate() {
-        p.horizontal(|h| {
-            if h.selectable_label(selected == Some(i), text).clicked() {
-                edit.select = Some(i);
-            }
-            if h.add_enabled(i > 0, egui::Button::new("up")).clicked() {
-                edit.swap = Some((i, i - 1));
-            }
-            if h.add_enabled(i + 1 < n, egui::Button::new("down"))
-                .clicked()
-            {
-                edit.swap = Some((i, i + 1));
-            }
-            if h.button("delete").clicked() {
-                edit.delete = Some(i);
-            }
-        });
-    }
-    edit
 }
 
 fn mode_text(live: &Live) -> String {

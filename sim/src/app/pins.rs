@@ -82,14 +82,14 @@ pub fn mouse(pointer: Pointer, city: Res<City>, mut pins: ResMut<Pins>) {
     match edit {
         Edit::Placed(i) => {
             let [lat, lon] = place.lat_lon(p);
-            super::sync::say(&format!(
+            super::state::say(&format!(
                 "pin {}: at ({:.1}, {:.1}) m, {lat:.6},{lon:.6}",
                 i + 1,
                 p[0],
                 p[1]
             ));
         }
-        Edit::Refused(why) => super::sync::say(&format!("pin refused: {why}")),
+        Edit::Refused(why) => super::state::say(&format!("pin refused: {why}")),
         Edit::Nothing => {}
     }
 }
@@ -143,11 +143,11 @@ pub fn fly(pins: &mut Pins, twin: &Twin, city: &City) {
     let places = pins.list.iter().map(|p| p.0).collect();
     match crate::live::city::pin_mission(city.place.clone(), places) {
         Ok(mission) => {
-            super::sync::say(&format!("pins: flying {}", pins.list.len()));
+            super::state::say(&format!("pins: flying {}", pins.list.len()));
             twin.0.lock().expect("the twin").send(Order::Fly(mission));
         }
         Err(why) => {
-            super::sync::say(&format!("pins refused: {why}"));
+            super::state::say(&format!("pins refused: {why}"));
             pins.editing.refusal = Some(why);
         }
     }
@@ -170,7 +170,7 @@ pub fn section(p: &mut egui::Ui, pins: &mut Pins, twin: &Twin, city: &City) {
             format!("{}. {lat:.5}, {lon:.5}", i + 1)
         })
         .collect();
-    let edit = super::panel::ordered_list(p, &rows, pins.editing.selected);
+    let edit = super::widgets::ordered_list(p, &rows, pins.editing.selected);
     if let Some((a, b)) = edit.swap {
         pins.list.swap(a, b);
         pins.editing.selected = Some(b);

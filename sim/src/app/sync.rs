@@ -3,15 +3,14 @@
 //! stdout (as `aerie fly` prints it), and the pilot's sticks and buttons back to it. Also the
 //! bench: frames counted over a fixed span while a command flies.
 
-use super::panel::Ui;
 use super::scene::Handles;
+use super::state::{say, Ui};
 use super::{BenchRun, Twin};
 use crate::flight::controller::BodyState;
 use crate::live::input::{PilotButton, PilotInput};
 use crate::live::{Event, Mode, Order};
 use bevy::prelude::*;
 use rapier3d::glamx::{DQuat, DVec3, EulerRot as DEulerRot};
-use std::io::Write;
 use std::time::Instant;
 
 /// The entities drawing the current plan's path.
@@ -19,13 +18,6 @@ use std::time::Instant;
 pub struct Route {
     pub entities: Vec<Entity>,
     pub route_m: Vec<[f64; 3]>,
-}
-
-/// Lines on stdout, flushed at once: a test or a script reads them while the app runs.
-pub fn say(line: &str) {
-    let mut out = std::io::stdout().lock();
-    let _ = writeln!(out, "{line}");
-    let _ = out.flush();
 }
 
 pub fn pull_twin(world: &mut World) {
@@ -49,7 +41,7 @@ pub fn pull_twin(world: &mut World) {
             Event::Photo { image, at_m } => {
                 let handle = world
                     .resource_mut::<Assets<Image>>()
-                    .add(super::panel::to_bevy_image(&image));
+                    .add(super::widgets::to_bevy_image(&image));
                 let mut ui = world.resource_mut::<Ui>();
                 ui.photos.push((handle, at_m));
                 ui.log(format!("photo at {at_m:.2?} m"));

@@ -11,8 +11,8 @@
 //! with one sensor at a fixed rate a steady-state Kalman gain is exactly such a pair.
 
 use crate::flight::controller::{BodyState, GRAVITY_M_S2};
-use aerie_agent::indoor::localise::rigid::wrap_angle;
 use aerie_agent::flying::vehicle::{ImuSample, VisionPose};
+use aerie_agent::indoor::localise::rigid::wrap_angle;
 use rapier3d::glamx::{DQuat, DVec3, EulerRot};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;

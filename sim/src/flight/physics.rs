@@ -10,7 +10,7 @@ use crate::flight::estimator::{yaw_of, Estimator, EstimatorConfig};
 use crate::flight::quad::{Motors, QuadParams};
 use crate::flight::sensors::{Imu, SensorNoise};
 use crate::flight::wind::Gust;
-use crate::scene::layout::Solid;
+use crate::model::layout::Solid;
 use rapier3d::glamx::{DQuat, DVec3};
 use rapier3d::prelude::*;
 

@@ -6,7 +6,7 @@
 //! stream per sensor, so a seed fixes the readings to the bit.
 
 use crate::flight::controller::{BodyState, GRAVITY_M_S2};
-use crate::scene::layout::Solid;
+use crate::model::layout::Solid;
 use aerie_agent::flying::vehicle::{Image, ImuSample, RangeSample};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -258,7 +258,7 @@ impl CameraEffects {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::layout::Part;
+    use crate::model::layout::Part;
     use rapier3d::glamx::DQuat;
 
     fn hovering(z: f64) -> BodyState {

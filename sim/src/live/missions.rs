@@ -6,11 +6,11 @@
 use super::twin::{Flying, Mission};
 use crate::verbs::fly::{fill_ground_truth, steps_mission, Summary};
 use aerie_agent::flying::executive::{Execution, Executive, ExecutiveConfig};
+use aerie_agent::flying::plan::Plan;
+use aerie_agent::flying::vehicle::VehicleState;
 use aerie_agent::indoor::command::Step;
 use aerie_agent::indoor::markers::{plan_markers, Marker, MarkerKind, MarkerPlan};
 use aerie_agent::indoor::world::{Cell, World};
-use aerie_agent::flying::plan::Plan;
-use aerie_agent::flying::vehicle::VehicleState;
 
 /// The cell a mission starts from: the column the drone is over, at the layer it flies in (the
 /// first layer when it stands on the floor).

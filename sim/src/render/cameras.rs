@@ -2,12 +2,12 @@
 //! it: the indoor drone's downward camera (`LazyCamera`) and the outdoor drone's forward
 //! camera over a city (`CityCamera`).
 
+use crate::flight::camera::OnboardCamera;
 use crate::flight::controller::BodyState;
 use crate::render::{RenderConfig, Renderer, View};
 use crate::scene::city::{CityScene, LandmarkPin};
-use crate::vehicle::OnboardCamera;
-use aerie_agent::indoor::world::World;
 use aerie_agent::flying::vehicle::Image as Photo;
+use aerie_agent::indoor::world::World;
 use std::sync::Arc;
 
 /// A renderer made on the first photo, so flights that take none never start bevy.

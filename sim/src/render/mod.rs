@@ -1,12 +1,8 @@
 //! Offscreen rendering: the hand-pumped bevy renderer and its cameras (`renderer`; it draws
-//! the indoor room or a city), the cameras that start it on their first photo (`cameras`), the
-//! adapter check made before bevy starts (`adapter`), the matte shading it uses by default
-//! (`lambert`), how a photo is judged by its pixels (`photo`), and the poses render benches
+//! the indoor room or a city), the cameras that start it on their first photo (`cameras`), how a photo is judged by its pixels (`photo`), and the poses render benches
 //! move the camera along (`tour`).
 
-pub mod adapter;
 mod cameras;
-pub mod lambert;
 pub mod photo;
 mod renderer;
 pub mod tour;

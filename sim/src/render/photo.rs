@@ -2,33 +2,15 @@
 //! scenario checks use it so "photographed the red box" is a fact about the rendered image,
 //! not a flag set by the planner.
 
-use aerie_agent::indoor::world::{colour_rgb, World};
+use crate::model::colour::hsv;
 use aerie_agent::flying::vehicle::Image;
+use aerie_agent::indoor::world::{colour_rgb, World};
 
 /// A pixel matches a colour when its hue is this close (degrees)...
 const HUE_TOLERANCE_DEG: f64 = 25.0;
 /// ...and it is this saturated and bright. The floor's room tint stays well below this.
 const MIN_SATURATION: f64 = 0.5;
 const MIN_VALUE: f64 = 0.12;
-
-/// Hue (degrees), saturation and value of an sRGB pixel.
-pub fn hsv(rgb: [u8; 3]) -> (f64, f64, f64) {
-    let [r, g, b] = rgb.map(|c| c as f64 / 255.0);
-    let max = r.max(g).max(b);
-    let min = r.min(g).min(b);
-    let delta = max - min;
-    let hue = if delta == 0.0 {
-        0.0
-    } else if max == r {
-        60.0 * ((g - b) / delta).rem_euclid(6.0)
-    } else if max == g {
-        60.0 * ((b - r) / delta + 2.0)
-    } else {
-        60.0 * ((r - g) / delta + 4.0)
-    };
-    let saturation = if max == 0.0 { 0.0 } else { delta / max };
-    (hue, saturation, max)
-}
 
 fn linear_to_srgb_u8(v: f32) -> u8 {
     let s = if v <= 0.003_130_8 {

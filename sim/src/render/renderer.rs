@@ -7,14 +7,14 @@
 //! filled and mapped right after the frame that drew the image, so the image is the pose just
 //! set and the copy costs a few percent of a frame (`aerie bench render` measures it).
 
+use crate::flight::camera::OnboardCamera;
 use crate::flight::controller::BodyState;
-use crate::render::adapter::adapter;
+use crate::gpu::adapter;
 use crate::scene::city::{self, CityScene, LandmarkPin};
 pub use crate::scene::indoor::Shading;
 use crate::scene::indoor::{self, SceneEntities, SceneOptions};
-use crate::vehicle::OnboardCamera;
-use aerie_agent::indoor::world::World;
 use aerie_agent::flying::vehicle::Image as Photo;
+use aerie_agent::indoor::world::World;
 use bevy::app::{AppLabel, SubApps};
 use bevy::camera::RenderTarget;
 use bevy::image::Image;
@@ -197,7 +197,7 @@ impl Renderer {
             #[cfg(feature = "window")]
             let plugins = plugins.disable::<bevy::winit::WinitPlugin>();
             app.add_plugins(plugins);
-            crate::render::lambert::add_to(&mut app);
+            crate::scene::lambert::add_to(&mut app);
             app.finish();
             app.cleanup();
             std::mem::take(app.sub_apps_mut())

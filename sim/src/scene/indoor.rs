@@ -3,8 +3,8 @@
 //! their colours, light, a drone model and its cameras. Everything hangs under one root that
 //! turns the room frame (z up) into bevy's (y up), so the rest is written in room metres.
 
-use crate::render::lambert::{LambertMaterial, LambertParams};
-use crate::scene::layout::{self, Part};
+use crate::model::layout::{self, Part};
+use crate::scene::lambert::{LambertMaterial, LambertParams};
 use aerie_agent::indoor::floor;
 use aerie_agent::indoor::world::{colour_rgb, World};
 use bevy::asset::RenderAssetUsages;
@@ -133,8 +133,7 @@ pub fn build(
     target: RenderTarget,
     opts: &SceneOptions,
 ) -> SceneEntities {
-    let max_side =
-        crate::render::adapter::adapter().map_or(WEBGPU_MAX_TEXTURE_SIDE, |a| a.max_texture_side);
+    let max_side = crate::gpu::adapter().map_or(WEBGPU_MAX_TEXTURE_SIDE, |a| a.max_texture_side);
     let floor_texture = floor_texture(world, max_side);
     let floor_image = app_world.resource_mut::<Assets<Image>>().add(floor_texture);
     let root = app_world

@@ -1,7 +1,7 @@
-//! Scenes: the geometry the world file implies (`layout`: walls, boxes, floor, shared by the
-//! physics and the renderer) and the indoor bevy scene built from it (`indoor`); the
+//! Scenes: the indoor bevy scene built from the world's solid parts (`indoor`, from
+//! `crate::model::layout`) and its matte shading (`lambert`, the renderer's default); the
 //! outdoor city built from an OSM extract (`city`).
 
 pub mod city;
 pub mod indoor;
-pub mod layout;
+pub mod lambert;

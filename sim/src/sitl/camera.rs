@@ -6,10 +6,10 @@
 //! a loop that stopped for it would miss heartbeats, telemetry and setpoints, so its peer
 //! would see a lost link and PX4's rules an offboard loss.
 
+use crate::flight::camera::OnboardCamera;
 use crate::flight::controller::BodyState;
-use crate::vehicle::OnboardCamera;
-use aerie_agent::io::Outputs;
 use aerie_agent::flying::mavlink::camera::file_uri;
+use aerie_agent::io::Outputs;
 use mavlink::dialects::ardupilotmega::{MavBool, MavMessage, CAMERA_IMAGE_CAPTURED_DATA};
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{channel, Receiver, Sender};

@@ -12,9 +12,9 @@ pub mod proxy;
 pub mod px4;
 pub mod telemetry;
 
-use aerie_agent::indoor::world::World;
 use aerie_agent::flying::mavlink::frames::PlanFrame;
 use aerie_agent::flying::mavlink::link::{Link, LinkError};
+use aerie_agent::indoor::world::World;
 use camera::SitlCamera;
 use mavlink::dialects::ardupilotmega::{MavCmd, MavMessage, MavResult, COMMAND_ACK_DATA};
 use mavlink::MavHeader;

@@ -9,12 +9,12 @@
 //!   lands only when its link-loss failsafe says so).
 //! - Arming is refused inside an obstacle, outside the world, on a flat battery, or twice.
 
-use aerie_agent::indoor::world::World;
 use aerie_agent::flying::mavlink::frames::enu_yaw_from_ned;
 use aerie_agent::flying::mavlink::frames::PlanFrame;
 use aerie_agent::flying::mavlink::modes::px4;
-use aerie_agent::outdoor::planner::streets::Footprint;
 use aerie_agent::flying::vehicle::Vehicle;
+use aerie_agent::indoor::world::World;
+use aerie_agent::outdoor::planner::streets::Footprint;
 use mavlink::dialects::ardupilotmega::{
     MavCmd, MavResult, PositionTargetTypemask, COMMAND_LONG_DATA,
     SET_POSITION_TARGET_LOCAL_NED_DATA,
@@ -59,7 +59,7 @@ impl Site {
 
     fn ceiling_m(&self) -> f64 {
         match self {
-            Site::Room(w) => crate::scene::layout::ceiling_height_m(w),
+            Site::Room(w) => crate::model::layout::ceiling_height_m(w),
             Site::City { .. } => CITY_CEILING_M,
         }
     }

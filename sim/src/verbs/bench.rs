@@ -6,8 +6,8 @@
 use crate::flight::controller::ControllerGains;
 use crate::flight::physics::TwinPhysics;
 use crate::flight::quad::QuadParams;
+use crate::model::layout::{Part, Solid};
 use crate::render::{RenderConfig, RenderError, Renderer, View};
-use crate::scene::layout::{Part, Solid};
 use aerie_agent::indoor::world::World;
 use rapier3d::glamx::DVec3;
 

@@ -11,15 +11,17 @@
 //! the same), with the room's y axis pointing north. The geofence is the room and its
 //! ceiling, so no setpoint outside the room is ever sent.
 
-use crate::scene::layout::ceiling_height_m;
+use crate::model::layout::ceiling_height_m;
 use crate::verbs::fly::{
     fill_ground_truth, room_at, steps_mission, Flight, PlanFrom, ReadFn, Summary, TrajectoryRow,
     Truth,
 };
-use aerie_agent::flying::executive::{stop_reason, Execution, Executive, ExecutiveConfig, ExecutiveError};
-use aerie_agent::indoor::world::{Cell, World};
+use aerie_agent::flying::executive::{
+    stop_reason, Execution, Executive, ExecutiveConfig, ExecutiveError,
+};
 use aerie_agent::flying::mavlink::{Geofence, MavlinkConfig, MavlinkVehicle, PlanFrame};
 use aerie_agent::flying::vehicle::{Vehicle, VehicleError, VehicleState};
+use aerie_agent::indoor::world::{Cell, World};
 use std::time::{Duration, Instant};
 
 #[derive(Debug, Clone)]

@@ -5,9 +5,11 @@
 //! `LocalisedVehicle`.
 
 use aerie_agent::flying::executive::angle_between;
-use aerie_agent::indoor::world::{Cell, World};
-use aerie_agent::indoor::localise::{CameraModel, Estimate, FloorMap, Localiser, MclConfig, Status};
 use aerie_agent::flying::vehicle::VehicleState;
+use aerie_agent::indoor::localise::{
+    CameraModel, Estimate, FloorMap, Localiser, MclConfig, Status,
+};
+use aerie_agent::indoor::world::{Cell, World};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::sync::Arc;

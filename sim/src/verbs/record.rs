@@ -9,13 +9,13 @@ use crate::render::{LazyCamera, RenderConfig};
 use crate::vehicle::SimVehicle;
 use crate::verbs::fly::ReadFn;
 use aerie_agent::flying::executive::{Executive, ExecutiveConfig};
-use aerie_agent::indoor::sequence::plan_sequence;
-use aerie_agent::indoor::world::{Cell, World};
-use aerie_agent::indoor::localise::localised_vehicle::MIN_VIEW_HEIGHT_M;
 use aerie_agent::flying::vehicle::{
     CameraFrame, Image, RangeSample, SensorSuite, Vehicle, VehicleCommand, VehicleError,
     VehicleState,
 };
+use aerie_agent::indoor::localise::localised_vehicle::MIN_VIEW_HEIGHT_M;
+use aerie_agent::indoor::sequence::plan_sequence;
+use aerie_agent::indoor::world::{Cell, World};
 
 /// One recorded frame and what was true when it was taken.
 pub struct RecordedFrame {

@@ -5,14 +5,12 @@
 use aerie_agent::io::Outputs;
 use aerie_agent::outdoor::map::Region;
 use aerie_agent::outdoor::planner::streets::StreetConfig;
-use aerie_agent::outdoor::picture::{draw, OutdoorPlanView};
 use aerie_sim::scene::city::{self, CachePolicy};
 use aerie_sim::verbs::fly_city::{
-    flown_geojson, fly_city, fly_city_mavlink, CityFlight, CityFlyRequest, CityTask, MavlinkPhotos,
+    fly_city, fly_city_mavlink, write_outputs, CityFlyRequest, CityTask, MavlinkPhotos,
 };
 use anyhow::Context;
 use clap::Args;
-use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 /// The outdoor flight's options (with `--osm`).
@@ -177,57 +175,6 @@ pub fn run(
     if s.result.is_err() {
         std::process::exit(1);
     }
-    Ok(())
-}
-
-/// Writes `trajectory.csv`, `flown.geojson`, `summary.json`, `photo-N.png` and `map.png`,
-/// each atomically and never over an input.
-pub fn write_outputs(flight: &CityFlight, dir: &Path, outputs: &Outputs) -> anyhow::Result<()> {
-    let mut csv = csv::Writer::from_writer(Vec::new());
-    for row in &flight.trajectory {
-        csv.serialize(row)?;
-    }
-    outputs.write(&dir.join("trajectory.csv"), &csv.into_inner()?)?;
-    outputs.write(
-        &dir.join("flown.geojson"),
-        (serde_json::to_string_pretty(&flown_geojson(flight))? + "\n").as_bytes(),
-    )?;
-    crate::fly_cli::write_photos_and_summary(
-        dir,
-        &flight.photos,
-        &flight.summary,
-        &flight.summary.result_line(),
-        outputs,
-    )?;
-    let index_of = |name: &str| flight.city.landmarks.iter().position(|l| l.name == name);
-    let avoided: BTreeSet<usize> = flight
-        .marked
-        .iter()
-        .filter(|m| m.avoided)
-        .filter_map(|m| index_of(&m.name))
-        .collect();
-    let visited: BTreeSet<usize> = flight
-        .summary
-        .landmarks_visited
-        .iter()
-        .filter_map(|v| index_of(&v.landmark))
-        .collect();
-    let planned: Vec<[f64; 2]> = flight.plan.plan.waypoints_en.clone();
-    let flown: Vec<[f64; 2]> = flight.trajectory.iter().map(|r| [r.x_m, r.y_m]).collect();
-    let title = format!(
-        "{}   {}",
-        flight.summary.formula,
-        flight.summary.result_line()
-    );
-    draw(&OutdoorPlanView {
-        city: &flight.city,
-        path_en: &planned,
-        flown_en: &flown,
-        avoided: &avoided,
-        visited: &visited,
-        title: &title,
-    })
-    .save_png(&dir.join("map.png"), outputs)?;
     Ok(())
 }
 

@@ -2,12 +2,12 @@
 //! twin (or, with `--vehicle mavlink:ADDR`, a MAVLink autopilot), write what happened, and end
 //! with `result: success` or `result: failure: <why>`.
 
+use aerie_agent::flying::mavlink::LinkAddress;
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::io::Outputs;
-use aerie_agent::flying::mavlink::LinkAddress;
 use aerie_sim::render::RenderConfig;
+use aerie_sim::verbs::fly::write_outputs;
 use aerie_sim::verbs::fly::{fly_steps, Flight, FlyRequest, Kidnap, Localisation};
-use aerie_sim::verbs::fly::{localisation_picture, map_picture};
 use aerie_sim::verbs::fly_mavlink::{fly_steps_mavlink, MavlinkFlyRequest};
 use aerie_sim::verbs::localisation::{LocaliserChoice, StartKnowledge};
 use anyhow::Context;
@@ -229,66 +229,4 @@ fn report(
         std::process::exit(1);
     }
     Ok(())
-}
-
-/// Writes `trajectory.csv`, `summary.json`, `photo-N.png` and `map.png` into `dir`, each
-/// atomically and never over an input.
-pub fn write_outputs(
-    world: &World,
-    flight: &Flight,
-    dir: &Path,
-    outputs: &Outputs,
-) -> anyhow::Result<()> {
-    let mut csv = csv::Writer::from_writer(Vec::new());
-    for row in &flight.trajectory {
-        csv.serialize(row)?;
-    }
-    outputs.write(&dir.join("trajectory.csv"), &csv.into_inner()?)?;
-    write_photos_and_summary(
-        dir,
-        &flight.photos,
-        &flight.summary,
-        &flight.summary.result_line(),
-        outputs,
-    )?;
-    map_picture(world, flight).save_png(&dir.join("map.png"), outputs)?;
-    if !flight.estimates.is_empty() {
-        let mut csv = csv::Writer::from_writer(Vec::new());
-        for row in &flight.estimates {
-            csv.serialize(row)?;
-        }
-        outputs.write(&dir.join("estimate.csv"), &csv.into_inner()?)?;
-        localisation_picture(flight).save_png(&dir.join("localisation.png"), outputs)?;
-    }
-    Ok(())
-}
-
-/// Writes `photo-N.png` for each photo and `summary.json` (with its `result` as the line the
-/// binary ends with), atomically and never over an input.
-pub fn write_photos_and_summary(
-    dir: &Path,
-    photos: &[aerie_agent::flying::vehicle::Image],
-    summary: &impl serde::Serialize,
-    result_line: &str,
-    outputs: &Outputs,
-) -> anyhow::Result<()> {
-    for (i, image) in photos.iter().enumerate() {
-        outputs.write(&dir.join(format!("photo-{i}.png")), &png_bytes(image)?)?;
-    }
-    let mut json = serde_json::to_value(summary)?;
-    json["result"] = serde_json::Value::String(result_line.to_string());
-    outputs.write(
-        &dir.join("summary.json"),
-        (serde_json::to_string_pretty(&json)? + "\n").as_bytes(),
-    )?;
-    Ok(())
-}
-
-/// A photo as PNG bytes, so it is written like every other output.
-pub fn png_bytes(image: &aerie_agent::flying::vehicle::Image) -> anyhow::Result<Vec<u8>> {
-    let rgba = image::RgbaImage::from_raw(image.width, image.height, image.rgba.clone())
-        .context("a photo's pixels do not fill its size")?;
-    let mut bytes = std::io::Cursor::new(Vec::new());
-    rgba.write_to(&mut bytes, image::ImageFormat::Png)?;
-    Ok(bytes.into_inner())
 }

@@ -8,10 +8,10 @@
 use super::mesh::CityMesh;
 use super::prism::{extrude, flat_area, EnPolygon};
 use super::CityScene;
-use crate::render::photo::hsv;
+use crate::model::colour::hsv;
+use aerie_agent::flying::vehicle::Image;
 use aerie_agent::geom::point_in_ring;
 use aerie_agent::outdoor::map::{EnuFrame, Geometry};
-use aerie_agent::flying::vehicle::Image;
 
 /// A landmark to mark in the drawn city.
 #[derive(Debug, Clone, PartialEq)]

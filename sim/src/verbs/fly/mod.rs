@@ -4,6 +4,13 @@
 //! calls `fly` (one callable unit per command); the binary calls `fly_steps`, which flies a
 //! chain of steps read by the agent's front end. Reading, planning and judging a chain are
 //! shared with `fly_mavlink`, which flies the same chain over MAVLink.
+//!
+//! Here the request and the flight; `judge` judges it from ground truth, `summary` holds what
+//! it leaves behind, and `output` draws and writes it.
+
+mod judge;
+mod output;
+mod summary;
 
 use crate::flight::estimator::EstimatorConfig;
 use crate::flight::sensors::SensorNoise;
@@ -13,18 +20,21 @@ use crate::vehicle::SimVehicle;
 use crate::verbs::localisation::{
     localiser_for, score, EstimateRow, LocalisationSummary, LocaliserChoice, StartKnowledge,
 };
-use aerie_agent::flying::executive::{Execution, Executive, ExecutiveConfig, StepReport};
+use aerie_agent::flying::executive::{Execution, Executive, ExecutiveConfig};
+use aerie_agent::flying::plan::Plan;
+use aerie_agent::flying::vehicle::{Image, Vehicle, VehicleState};
 use aerie_agent::indoor::command::{steps_text, Step};
 use aerie_agent::indoor::language::IndoorGrounding;
-use aerie_agent::indoor::sequence::{plan_sequence, SequencePlan};
+use aerie_agent::indoor::localise::localised_vehicle::LocalisedVehicle;
+use aerie_agent::indoor::localise::Status;
+use aerie_agent::indoor::sequence::plan_sequence;
 use aerie_agent::indoor::world::{Cell, Column, World};
 use aerie_agent::indoor::{plan_task, IndoorTask};
-use aerie_agent::indoor::localise::Status;
-use aerie_agent::indoor::localise::localised_vehicle::LocalisedVehicle;
-use aerie_agent::picture::{self, indoor::IndoorFlightView, Canvas};
-use aerie_agent::flying::plan::{Plan, PlanStep};
-use aerie_agent::flying::vehicle::{Image, Vehicle, VehicleState};
+pub use judge::{judge, judge_steps, Expected, PHOTO_MIN_SHARE};
+use judge::{rooms_visited, truth_at};
+pub use output::{localisation_picture, map_picture, write_outputs};
 use serde::Serialize;
+pub use summary::{Flight, PhotoSummary, Summary, TrajectoryRow, Truth};
 
 /// Turns a command into a task for a world, or says why it cannot.
 pub type GroundFn<'a> = &'a dyn Fn(&str, &World) -> Result<IndoorGrounding, String>;
@@ -62,147 +72,6 @@ pub struct Localisation {
 pub struct Kidnap {
     pub at_s: f64,
     pub by_m: [f64; 3],
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct TrajectoryRow {
-    pub t: f64,
-    pub x: f64,
-    pub y: f64,
-    pub z: f64,
-    pub roll: f64,
-    pub pitch: f64,
-    pub yaw: f64,
-}
-
-impl From<&VehicleState> for TrajectoryRow {
-    fn from(s: &VehicleState) -> Self {
-        let [x, y, z] = s.position_m;
-        let [roll, pitch, yaw] = s.attitude_rad;
-        Self {
-            t: s.time_s,
-            x,
-            y,
-            z,
-            roll,
-            pitch,
-            yaw,
-        }
-    }
-}
-
-#[derive(Debug, Clone, Serialize)]
-pub struct PhotoSummary {
-    pub position_m: [f64; 3],
-    /// The box whose colour dominates the image (from its pixels), if any.
-    pub shows_box: Option<String>,
-    pub box_colour_share: f64,
-}
-
-#[derive(Debug, Clone, Serialize)]
-pub struct Summary {
-    pub command: String,
-    pub world: String,
-    /// What flew: `twin`, or `mavlink:ADDR`.
-    pub vehicle: String,
-    /// Where the positions the judge reads come from.
-    pub truth: Truth,
-    pub start: Cell,
-    pub seed: u64,
-    pub unit: Option<String>,
-    pub argument: Option<String>,
-    pub confidence: Option<f32>,
-    pub task: Option<String>,
-    pub plan: Option<Plan>,
-    /// The cells the plan visits, from the start cell (empty when nothing was planned).
-    pub planned_cells: Vec<Cell>,
-    pub steps: Vec<StepReport>,
-    pub photos: Vec<PhotoSummary>,
-    /// Where the plan ended (before landing), from ground truth.
-    pub final_position_m: [f64; 3],
-    pub final_cell: Option<Cell>,
-    pub final_room: Option<String>,
-    /// The rooms the drone was truly in, in order (each once per visit), from ground truth:
-    /// a chain's rooms on the way are judged by it.
-    pub rooms_visited: Vec<String>,
-    pub flight_time_s: f64,
-    /// The twin's physics steps (0 over MAVLink: the physics, if any, is on the other end).
-    pub physics_steps: u64,
-    pub max_altitude_m: f64,
-    pub localiser: LocaliserChoice,
-    /// The localiser against ground truth (with `mcl`).
-    #[serde(flatten)]
-    pub localisation: Option<LocalisationSummary>,
-    /// `Ok` or the reason the command failed.
-    pub result: Result<(), String>,
-}
-
-/// The ground truth a flight is judged on. The twin knows where its drone is; over MAVLink the
-/// only account of the flight is the vehicle's own telemetry (its estimate), so a summary says
-/// which it was, and the judge never takes the executive's word for a step either way.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Truth {
-    /// The twin's physics state.
-    Twin,
-    /// LOCAL_POSITION_NED, ATTITUDE and EXTENDED_SYS_STATE as the vehicle reported them.
-    Telemetry,
-}
-
-impl Summary {
-    /// A summary of a flight that has not started, with the drone at `first`.
-    pub(crate) fn before_flight(
-        world: &World,
-        start: Cell,
-        command: &str,
-        seed: u64,
-        first: &VehicleState,
-        (vehicle, truth): (String, Truth),
-    ) -> Self {
-        Summary {
-            command: command.to_string(),
-            world: world.name.clone(),
-            vehicle,
-            truth,
-            start,
-            seed,
-            unit: None,
-            argument: None,
-            confidence: None,
-            task: None,
-            plan: None,
-            planned_cells: Vec::new(),
-            steps: Vec::new(),
-            photos: Vec::new(),
-            final_position_m: first.position_m,
-            final_cell: world.cell_at_m(first.position_m),
-            final_room: room_at(world, first.position_m),
-            rooms_visited: Vec::new(),
-            flight_time_s: 0.0,
-            physics_steps: 0,
-            max_altitude_m: first.position_m[2],
-            localiser: LocaliserChoice::Truth,
-            localisation: None,
-            result: Ok(()),
-        }
-    }
-
-    /// The line the binary ends with.
-    pub fn result_line(&self) -> String {
-        match &self.result {
-            Ok(()) => "result: success".into(),
-            Err(why) => format!("result: failure: {why}"),
-        }
-    }
-}
-
-pub struct Flight {
-    pub summary: Summary,
-    /// Ground truth, every executive tick.
-    pub trajectory: Vec<TrajectoryRow>,
-    /// The localiser's estimates, one per camera frame (empty on ground truth).
-    pub estimates: Vec<EstimateRow>,
-    pub photos: Vec<Image>,
 }
 
 /// What a flight records as it goes, kept even when it fails half way.
@@ -497,87 +366,6 @@ pub(crate) fn steps_mission(
     judge_steps(world, &planned, &execution, summary)
 }
 
-/// The chain's judge, from ground truth alone (see [`fly_steps`]).
-pub fn judge_steps(
-    world: &World,
-    planned: &SequencePlan,
-    execution: &Execution,
-    summary: &Summary,
-) -> Result<(), String> {
-    if let Some(f) = &execution.failure {
-        return Err(format!(
-            "{} {:?} at t = {:.2} s, at {:.2?}",
-            f.what, f.status, f.ended_s, f.position_m
-        ));
-    }
-    let ends_landed = planned.plan.steps.last() == Some(&PlanStep::Land);
-    if (ends_landed || ExecutiveConfig::default().land) && !execution.final_state.on_ground {
-        let p = execution.final_state.position_m;
-        return Err(format!("did not touch down: still in the air at {p:.2?}"));
-    }
-    for leg in &planned.legs {
-        if let Step::Photo(colour) = &leg.step {
-            if !summary
-                .photos
-                .iter()
-                .any(|p| p.shows_box.as_deref() == Some(colour))
-            {
-                return Err(format!("no photo shows the {colour} box"));
-            }
-        }
-    }
-    // Every room the chain names, in its order, truly entered on the way (the executive's
-    // word that a leg was reached is not enough).
-    let mut visited = summary.rooms_visited.iter();
-    for leg in &planned.legs {
-        if let Step::Room(colour) = &leg.step {
-            if !visited.any(|r| r == colour) {
-                return Err(format!(
-                    "never entered the {colour} room where the command asks for it (rooms \
-                     entered: {})",
-                    summary.rooms_visited.join(", ")
-                ));
-            }
-        }
-    }
-    // Where the mission must end: the last leg that moves the drone says.
-    let last_moving = planned
-        .legs
-        .iter()
-        .rev()
-        .find(|l| !l.actions.is_empty() || l.step.is_goal());
-    match last_moving.map(|l| &l.step) {
-        Some(Step::Room(colour)) if summary.final_room.as_deref() != Some(colour) => {
-            let at = summary.final_room.as_deref().unwrap_or("no");
-            return Err(format!("ended in the {at} room, not the {colour} room"));
-        }
-        Some(Step::Move { .. } | Step::Return) => {
-            // By column: a plan that lands at its end is below the first layer by then.
-            let end = planned.end().expect("a plan starts at its start cell");
-            let side = world.geometry.cell_side_m;
-            let [x, y, _] = summary.final_position_m;
-            let column = ((x / side).floor() as i32, (y / side).floor() as i32);
-            if column != (end.x, end.y) {
-                return Err(format!(
-                    "ended over column {column:?}, not the planned {end}'s"
-                ));
-            }
-        }
-        _ => {}
-    }
-    if summary.photos.len() != planned.plan.photo_count() {
-        return Err(format!(
-            "took {} photo(s), the plan has {}",
-            summary.photos.len(),
-            planned.plan.photo_count()
-        ));
-    }
-    if let Some(why) = planned.legs.iter().find_map(|l| l.stopped) {
-        return Err(format!("stopped short of the command: {why}"));
-    }
-    Ok(())
-}
-
 /// Fills the ground-truth parts of the summary: steps, where the plan ended, what each photo
 /// shows by its pixels.
 pub(crate) fn fill_ground_truth(
@@ -606,156 +394,6 @@ pub(crate) fn fill_ground_truth(
             }
         })
         .collect();
-}
-
-/// Ground truth at `time_s`: the last recorded state at or before it.
-fn truth_at(truth: &[VehicleState], time_s: f64) -> Option<VehicleState> {
-    let after = truth.partition_point(|s| s.time_s <= time_s + 1e-9);
-    after.checked_sub(1).map(|i| truth[i])
-}
-
-/// What a flight must show to count as done.
-#[derive(Debug, Clone, Copy)]
-pub struct Expected<'a> {
-    /// The task the command was grounded to.
-    pub task: &'a IndoorTask,
-    /// The cell the plan ends in (a primitive move must end exactly there).
-    pub end_cell: Cell,
-    /// Photos the plan takes.
-    pub photos: usize,
-    /// Whether the mission ends with a landing, which must touch down.
-    pub lands: bool,
-}
-
-/// Decides success from ground truth alone (the summary's final room and cell, the photos'
-/// pixels, whether the vehicle is on the ground), never from the executive's word that each
-/// step was reached.
-pub fn judge(
-    world: &World,
-    expected: &Expected<'_>,
-    execution: &Execution,
-    summary: &Summary,
-) -> Result<(), String> {
-    if let Some(f) = &execution.failure {
-        return Err(format!(
-            "{} {:?} at t = {:.2} s, at {:.2?}",
-            f.what, f.status, f.ended_s, f.position_m
-        ));
-    }
-    if expected.lands && !execution.final_state.on_ground {
-        let p = execution.final_state.position_m;
-        return Err(format!("did not touch down: still in the air at {p:.2?}"));
-    }
-    let (wanted_box, wanted_room) = match *expected.task {
-        IndoorTask::PhotoInDrone { box_index } => (Some(box_index), None),
-        IndoorTask::PhotoThenRoom { box_index, room } => (Some(box_index), Some(room)),
-        IndoorTask::AgentInRoom { room } => (None, Some(room)),
-        IndoorTask::Primitive { .. } | IndoorTask::AgentAtCell { .. } => (None, None),
-    };
-    if let Some(b) = wanted_box {
-        let colour = world.boxes[b].colour.as_str();
-        if !summary
-            .photos
-            .iter()
-            .any(|p| p.shows_box.as_deref() == Some(colour))
-        {
-            return Err(format!("no photo shows the {colour} box"));
-        }
-    }
-    if let Some(r) = wanted_room {
-        let colour = world.rooms[r].colour.as_str();
-        if summary.final_room.as_deref() != Some(colour) {
-            let at = summary.final_room.as_deref().unwrap_or("no");
-            return Err(format!("ended in the {at} room, not the {colour} room"));
-        }
-    }
-    if matches!(
-        expected.task,
-        IndoorTask::Primitive { .. } | IndoorTask::AgentAtCell { .. }
-    ) && summary.final_cell != Some(expected.end_cell)
-    {
-        return Err(format!(
-            "ended in cell {:?}, not the planned {}",
-            summary.final_cell, expected.end_cell
-        ));
-    }
-    if summary.photos.len() != expected.photos {
-        return Err(format!(
-            "took {} photo(s), the plan has {}",
-            summary.photos.len(),
-            expected.photos
-        ));
-    }
-    Ok(())
-}
-
-/// The flight seen from above (`map.png`): rooms, boxes, the plan, the path flown (ground
-/// truth), the localiser's estimate when it flew on one, and the photo spots.
-pub fn map_picture(world: &World, flight: &Flight) -> Canvas {
-    let s = &flight.summary;
-    let flown: Vec<[f64; 3]> = flight.trajectory.iter().map(|r| [r.x, r.y, r.z]).collect();
-    let estimated: Vec<[f64; 3]> = flight.estimates.iter().map(|e| [e.x, e.y, e.z]).collect();
-    let photos: Vec<[f64; 3]> = s.photos.iter().map(|p| p.position_m).collect();
-    picture::indoor::draw(&IndoorFlightView {
-        world,
-        planned: &s.planned_cells,
-        flown_m: &flown,
-        estimated_m: &estimated,
-        photos_m: &photos,
-        command: &s.command,
-        result: &s.result_line(),
-    })
-}
-
-/// The localiser's horizontal error against ground truth and its own spread over the flight,
-/// in centimetres (`localisation.png`).
-pub fn localisation_picture(flight: &Flight) -> Canvas {
-    let truth = &flight.trajectory;
-    let error: Vec<(f64, f64)> = flight
-        .estimates
-        .iter()
-        .filter_map(|e| {
-            let after = truth.partition_point(|r| r.t <= e.t + 1e-9);
-            let r = truth.get(after.checked_sub(1)?)?;
-            Some((e.t, 100.0 * (e.x - r.x).hypot(e.y - r.y)))
-        })
-        .collect();
-    let spread: Vec<(f64, f64)> = flight
-        .estimates
-        .iter()
-        .map(|e| (e.t, 100.0 * e.spread_m))
-        .collect();
-    picture::series::draw(
-        "LOCALISATION: ERROR AGAINST GROUND TRUTH AND SPREAD",
-        "CM",
-        &[
-            picture::series::Series {
-                label: "HORIZONTAL ERROR",
-                colour: [230, 0, 230],
-                points: &error,
-            },
-            picture::series::Series {
-                label: "SPREAD (1 SIGMA)",
-                colour: [0, 150, 255],
-                points: &spread,
-            },
-        ],
-        50.0,
-    )
-}
-
-/// A photo shows a box when the box's colour covers at least this share of it.
-pub const PHOTO_MIN_SHARE: f64 = 0.05;
-
-/// The rooms a track was in, in order, a room again only after another one.
-fn rooms_visited(world: &World, truth: &[VehicleState]) -> Vec<String> {
-    let mut rooms: Vec<String> = Vec::new();
-    for room in truth.iter().filter_map(|s| room_at(world, s.position_m)) {
-        if rooms.last() != Some(&room) {
-            rooms.push(room);
-        }
-    }
-    rooms
 }
 
 pub(crate) fn room_at(world: &World, p: [f64; 3]) -> Option<String> {
