@@ -13,7 +13,9 @@ use aerie_agent::outdoor::language::ground::{prepare, OutdoorGroundingError, JOI
 use aerie_agent::io::cache_root;
 use aerie_agent::outdoor::language::resolve::index::LandmarkIndex;
 use aerie_agent::outdoor::language::names::landmark_map::LandmarkMap;
+use aerie_agent::outdoor::language::ablation::{ablate, ablation_table};
 use aerie_agent::outdoor::language::resolve::ResolverKind;
+use aerie_agent::outdoor::language::rules::{self, parse_families, Family};
 use aerie_agent::outdoor::language::translate::{Translator, TranslatorKind};
 use aerie_agent::outdoor::language::train::minilm_train;
 use aerie_agent::outdoor::language::translate::{copynet, minilm, tagger};
@@ -77,6 +79,14 @@ pub struct EvalLandmarksArgs {
     /// set. Never run it on a blind set.
     #[arg(long)]
     calibrate: bool,
+    /// Rule families to turn off (comma-separated: order, streets, splits, locators, namings,
+    /// turns, restatements, idle-expressions, appositions, widening, idle-ties, hand-kinds).
+    #[arg(long, default_value = "")]
+    rules_off: String,
+    /// Instead of the report: the ablation table, the full system and then each rule family
+    /// off alone, for the last model and resolver given.
+    #[arg(long)]
+    ablation: bool,
 }
 
 #[derive(clap::Args)]
@@ -251,6 +261,25 @@ pub fn eval(args: &EvalLandmarksArgs) -> Result<()> {
         Some(a) => a.clone(),
         None => default_assets()?,
     };
+    let off = parse_families(&args.rules_off)?;
+    if args.ablation {
+        let kind = *args.ltl_models.last().context("no --ltl-models")?;
+        let resolver = *resolvers.last().context("no --resolvers")?;
+        let dir = match (&args.minilm_dir, kind) {
+            (Some(dir), TranslatorKind::Minilm) => dir.clone(),
+            _ => kind.default_dir(&assets),
+        };
+        let translator = load_translator(kind, Some(&dir))?;
+        let rows = ablate(&data, &translator, resolver, &mut maps, &Family::ALL);
+        outln!("ablation: model {} / resolver {}", kind.label(), resolver.label());
+        out!("{}", ablation_table(&rows));
+        return Ok(());
+    }
+    rules::set_off(&off);
+    if !off.is_empty() {
+        let labels: Vec<&str> = off.iter().map(|f| f.label()).collect();
+        outln!("rule families off: {}", labels.join(", "));
+    }
     let mut last = None;
     for &kind in &args.ltl_models {
         let dir = match (&args.minilm_dir, kind) {
@@ -277,6 +306,9 @@ pub fn eval(args: &EvalLandmarksArgs) -> Result<()> {
         }
     }
     if let Some(report) = last {
+        for (map, (merged, renamed)) in &report.reconciled {
+            outln!("map {map}: {merged} landmark names merged as one place, {renamed} renamed apart");
+        }
         for (line, why) in &report.unreadable {
             outln!("FAIL line {line} [unreadable] {why}");
         }

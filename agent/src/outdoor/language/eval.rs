@@ -262,6 +262,9 @@ pub struct Report {
     /// Rows that could not be judged (line, reason), in line order: unreadable rows and
     /// rows whose map is missing.
     pub unreadable: Vec<(usize, String)>,
+    /// Per map key: how many landmark names were merged as one place, and how many renamed
+    /// apart, because they were one formula atom (`names::landmark_map::Reconciled`).
+    pub reconciled: BTreeMap<String, (usize, usize)>,
 }
 
 impl Report {
@@ -331,6 +334,18 @@ impl<'a> MapCache<'a> {
         }
     }
 
+    /// Per loaded map: names merged as one place and names renamed apart.
+    pub fn reconciled(&self) -> BTreeMap<String, (usize, usize)> {
+        self.maps
+            .iter()
+            .filter_map(|(key, index)| {
+                let r = &index.as_ref().ok()?.map.reconciled;
+                (!r.merged.is_empty() || !r.renamed.is_empty())
+                    .then(|| (key.clone(), (r.merged.len(), r.renamed.len())))
+            })
+            .collect()
+    }
+
     pub fn get(&mut self, key: &str) -> &Result<LandmarkIndex, String> {
         if !self.maps.contains_key(key) {
             let path = self.dir.join(format!("{key}.json"));
@@ -391,7 +406,7 @@ pub fn evaluate(
     maps: &mut MapCache,
     mut each: impl FnMut(&EvalRow, Outcome, &Result<Formula, OutdoorGroundingError>),
 ) -> Report {
-    tally(data, |row| {
+    let mut report = tally(data, |row| {
         let encoder = maps.encoder;
         let index = match maps.get(&row.map_key) {
             Ok(index) => index,
@@ -402,11 +417,17 @@ pub fn evaluate(
                 }
             }
         };
-        let result = ground(translator, resolver, index, encoder, &row.command).map(|g| g.grounded);
+        // A landmark renamed apart is judged by the atom its name had: the reference was
+        // written against the map as it came.
+        let reconciled = &index.map.reconciled;
+        let result = ground(translator, resolver, index, encoder, &row.command)
+            .map(|g| g.grounded.map_atoms(&mut |a| reconciled.original_atom(a)));
         let outcome = judge(&result, &row.reference);
         each(row, outcome, &result);
         RowJudged::Judged(outcome)
-    })
+    });
+    report.reconciled = maps.reconciled();
+    report
 }
 
 /// One `nl_command,ltl,map_name` row, every field quoted (RFC 4180): a command holds commas,

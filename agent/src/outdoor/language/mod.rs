@@ -7,6 +7,8 @@
 //!
 //! Rooms, bottom-up (each uses only those above it in this list, `scripts/check-module-cycles.py`
 //! holds them to it):
+//! - [`rules`]: the switches of the hand-written rule families (all on; the ablation turns
+//!   them off one by one);
 //! - [`lifted`]: a sentence with its referring-expression spans and its formula over slots;
 //! - [`names`]: what a map's landmarks are called and how people describe them (map files and
 //!   the evaluation contract's naming rules, trigrams, categories, glosses, everyday kind words,
@@ -16,14 +18,16 @@
 //! - [`translate`]: command -> lifted formula (the default MiniLM heads, the BiGRU tagger,
 //!   CopyNet), their weights and metadata;
 //! - [`ground`]: command -> grounded formula, or a question or a named refusal;
-//! - [`eval`]: the `eval landmarks` contract;
+//! - [`eval`]: the `eval landmarks` contract; [`ablation`]: it again with each rule family off;
 //! - [`train`]: training data (corpora, substitution, the generator, noise) and training.
 
+pub mod ablation;
 pub mod encoder;
 pub mod eval;
 pub mod ground;
 pub mod lifted;
 pub mod names;
 pub mod resolve;
+pub mod rules;
 pub mod train;
 pub mod translate;

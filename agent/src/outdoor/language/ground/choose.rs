@@ -18,6 +18,7 @@ use crate::outdoor::language::ground::{
 };
 use crate::outdoor::language::resolve::index::LandmarkIndex;
 use crate::outdoor::language::resolve::no_good_match;
+use crate::outdoor::language::rules::{on, Family};
 use crate::outdoor::language::translate::minilm::Reading;
 use crate::outdoor::language::translate::model_io::LtlModelError;
 use crate::text::atom_name;
@@ -160,7 +161,7 @@ impl Prepared {
         // lab", is not the task restated).
         restating.sort_by(|a, b| b.0.total_cmp(&a.0));
         let beaten = best;
-        for &(total, restated) in &restating {
+        for &(total, restated) in restating.iter().filter(|_| on(Family::Restatements)) {
             if beaten.is_some_and(|b| total <= b.0) {
                 break;
             }
@@ -180,7 +181,7 @@ impl Prepared {
         // school") means the reading without it, which wins as likely as it is, when it is
         // good and the faulty reading reads every place the best good one reads: the place a
         // locator names must not win for having been named.
-        if best.is_some() {
+        if best.is_some() && on(Family::IdleExpressions) {
             idling.sort_by(|a, b| b.0.total_cmp(&a.0));
             let beaten = best;
             for &(total, r, i) in &idling {
@@ -206,7 +207,7 @@ impl Prepared {
         // fits about as well as its own best ("angel cakes, the cafe", "the park, le parc
         // spélugues") describes that landmark again: the reading without it says the task,
         // when it is good.
-        if let Some((_, chosen)) = best {
+        if let Some((_, chosen)) = best.filter(|_| on(Family::Appositions)) {
             let again = appositions(
                 &self.tokens,
                 &self.breaks,
@@ -231,7 +232,7 @@ impl Prepared {
         // span head cut short ("escola primária de são miguel"): a reading that only widens
         // such spans, and whose expressions then tie no more, says what the user said.
         let is_tied = |e: &String| ties(index, e, top_of(e), tie_margin).len() > 1;
-        if let Some((_, chosen)) = best {
+        if let Some((_, chosen)) = best.filter(|_| on(Family::Widening)) {
             if chosen.lifted.expressions.iter().any(is_tied) {
                 let widens = |r: &Reading| {
                     r.spans.len() == chosen.spans.len()
@@ -258,7 +259,7 @@ impl Prepared {
         // that place), or that fits nothing well ("to compare watch prices" -> Chopard 0.37,
         // tied), is no place of the task: the reading without it says the task, when it is
         // good and ties nowhere.
-        if let Some((_, chosen)) = best {
+        if let Some((_, chosen)) = best.filter(|_| on(Family::IdleTies)) {
             let idle = idle_tied_spans(
                 chosen,
                 |e| top_of(e).first().map(|c| c.name.as_str()),
@@ -313,10 +314,15 @@ impl Prepared {
             return Err(no_good_match(e, threshold, top_of(e)).into());
         };
         let best_of = |e: &String| top_of(e).first().map(|c| (c.name.clone(), c.score));
-        let widened = widen_tied(reading, readings, is_tied, best_of, threshold);
+        let widening = on(Family::Widening);
+        let widened = widening
+            .then(|| widen_tied(reading, readings, is_tied, best_of, threshold))
+            .flatten();
         let reading = widened.as_ref().unwrap_or(reading);
         let spells_best = |e: &String| top_of(e).first().is_some_and(|c| spells(index, e, &c.name));
-        let lengthened = widen_cut_short(reading, readings, is_tied, best_of, spells_best);
+        let lengthened = widening
+            .then(|| widen_cut_short(reading, readings, is_tied, best_of, spells_best))
+            .flatten();
         let reading = lengthened.as_ref().unwrap_or(reading);
         let mut expressions = Vec::new();
         for e in &reading.lifted.expressions {

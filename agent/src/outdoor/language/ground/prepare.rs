@@ -13,6 +13,7 @@ use crate::outdoor::language::ground::turns::{turned_at, turns_at};
 use crate::outdoor::language::ground::{JointSettings, OutdoorGroundingError, Prepared};
 use crate::outdoor::language::resolve::index::LandmarkIndex;
 use crate::outdoor::language::resolve::{score_many, top_k, Candidate, ResolverKind};
+use crate::outdoor::language::rules::{on, Family};
 use crate::outdoor::language::translate::minilm::Reading;
 use crate::outdoor::language::translate::Translator;
 
@@ -85,23 +86,27 @@ pub fn prepare(
         let mut names: Vec<&str> = best.iter().flatten().map(|c| c.name.as_str()).collect();
         names.sort_unstable();
         let acceptable = !best.is_empty()
-            && !street_test.reading(first)
-            && !locates_by_another(tokens, first, |k| best[k].map(|c| c.name.as_str()))
-            && !turns_at(tokens, first)
-            && renamed_by_another(tokens, first, |k| best[k].map(|c| c.score)).is_empty()
-            && !splits_a_name(tokens, first, |e| {
-                &tops[texts.iter().position(|t| t == e).expect("resolved")]
-            })
+            && !(on(Family::Streets) && street_test.reading(first))
+            && !(on(Family::Locators)
+                && locates_by_another(tokens, first, |k| best[k].map(|c| c.name.as_str())))
+            && !(on(Family::Turns) && turns_at(tokens, first))
+            && !(on(Family::Namings)
+                && !renamed_by_another(tokens, first, |k| best[k].map(|c| c.score)).is_empty())
+            && !(on(Family::Splits)
+                && splits_a_name(tokens, first, |e| {
+                    &tops[texts.iter().position(|t| t == e).expect("resolved")]
+                }))
             && names.windows(2).all(|w| w[0] != w[1])
-            && appositions(
-                tokens,
-                &words.breaks,
-                first,
-                |e| tops[texts.iter().position(|t| t == e).expect("resolved")].first(),
-                |e, landmark| score_in(&texts, &all_scores, index, e, landmark),
-                |e, landmark| says_the_kind_of(index, e, landmark),
-            )
-            .is_empty()
+            && !(on(Family::Appositions)
+                && !appositions(
+                    tokens,
+                    &words.breaks,
+                    first,
+                    |e| tops[texts.iter().position(|t| t == e).expect("resolved")].first(),
+                    |e, landmark| score_in(&texts, &all_scores, index, e, landmark),
+                    |e, landmark| says_the_kind_of(index, e, landmark),
+                )
+                .is_empty())
             && best.iter().all(|c| c.is_some_and(|c| c.score >= strictest))
             && !first.lifted.expressions.iter().any(|e| {
                 let top = &tops[texts.iter().position(|t| t == e).expect("resolved")];
@@ -144,14 +149,15 @@ pub fn prepare(
     }
     let streets: Vec<bool> = readings
         .iter()
-        .map(|r| !street_test.streets_in(r).is_empty())
+        .map(|r| on(Family::Streets) && !street_test.streets_in(r).is_empty())
         .collect();
     let splits = readings
         .iter()
         .map(|r| {
-            splits_a_name(tokens, r, |e| {
-                &tops[texts.iter().position(|t| t == e).expect("resolved")]
-            })
+            on(Family::Splits)
+                && splits_a_name(tokens, r, |e| {
+                    &tops[texts.iter().position(|t| t == e).expect("resolved")]
+                })
         })
         .collect();
     // A landmark said only to locate another and a kind said only to name another are one
@@ -163,12 +169,28 @@ pub fn prepare(
                 let e = &r.lifted.expressions[k];
                 tops[texts.iter().position(|t| t == e).expect("resolved")].first()
             };
-            let mut spans = located_by_another(tokens, r, |k| best(k).map(|c| c.name.as_str()));
-            spans.extend(renamed_by_another(tokens, r, |k| best(k).map(|c| c.score)));
+            let mut spans = Vec::new();
+            if on(Family::Locators) {
+                spans.extend(located_by_another(tokens, r, |k| {
+                    best(k).map(|c| c.name.as_str())
+                }));
+            }
+            if on(Family::Namings) {
+                spans.extend(renamed_by_another(tokens, r, |k| best(k).map(|c| c.score)));
+            }
             spans
         })
         .collect();
-    let turned: Vec<Vec<(usize, usize)>> = readings.iter().map(|r| turned_at(tokens, r)).collect();
+    let turned: Vec<Vec<(usize, usize)>> = readings
+        .iter()
+        .map(|r| {
+            if on(Family::Turns) {
+                turned_at(tokens, r)
+            } else {
+                Vec::new()
+            }
+        })
+        .collect();
     let idle = (0..readings.len())
         .map(|i| {
             // Not the streets: a street said with its number is an address, a place ("go to

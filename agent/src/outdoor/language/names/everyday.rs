@@ -1,303 +1,51 @@
-//! Everyday words for the kinds of place OSM tags name in its own vocabulary: people ask for
-//! "the sweet shop", "the sub place" or "the gas station", and the map says
-//! `shop=confectionery`, `cuisine=sandwich`, `amenity=fuel`. MiniLM puts some of these pairs
-//! far apart ("sweet shop" is nearer "jewelry shop" than "confectionery shop"), so an
-//! expression that contains one of these words lifts every landmark of that kind by
-//! `KIND_LIFT` (to at least `KIND_FLOOR`). The lift keeps the order among landmarks of the
-//! kind, so an address or a cuisine said beside the word still tells them apart, and two that
-//! stay close tie and are asked about, never chosen between silently (`ground::ties`).
+//! Kind words: people ask for "the drug store", "the Chinese restaurant" or "the gas station",
+//! and the map says `amenity=pharmacy`, `cuisine=chinese`, `amenity=fuel`. MiniLM puts some of
+//! these pairs far apart ("sweet shop" is nearer "jewelry shop" than "confectionery shop"), so
+//! the phrases of an expression that name a kind in OpenStreetMap's own vocabulary
+//! ([`osm_kinds`]: the iD editor's presets, field options and the name-suggestion-index's
+//! brands) are read as tags, and every landmark of that kind is lifted by `KIND_LIFT` times
+//! how well it fits (to at least `KIND_FLOOR` times that): the tag match is scored jointly
+//! with name similarity, so an address or a name said beside the kind word still tells two of
+//! the kind apart, and two that stay close tie and are asked about, never chosen between
+//! silently (`ground::ties`).
+//!
+//! Words the schema lacks or files only as a weak search term come from one lexicon file,
+//! `assets/lexicon/everyday-kinds.tsv`, in the same format; it is the rule family
+//! `hand-kinds`, switched off to measure what it adds (`rules`).
+//!
+//! [`osm_kinds`]: super::osm_kinds
 
-use crate::outdoor::language::names::landmark_map::TaggedLandmark;
+use super::landmark_map::TaggedLandmark;
+use super::lexical::words;
+use super::osm_kinds::{Kind, OsmKinds};
+use crate::outdoor::language::rules::{self, Family};
+use std::collections::HashMap;
+use std::sync::OnceLock;
 
-/// What a landmark of the kind an expression asks for gains under `hybrid`, and the least it
-/// then scores: above the refusal threshold and what loosely related descriptions reach.
-/// Set on the hand-written tuning set (`assets/devset-crowd`), never on a blind set.
+/// What a landmark that fits the kind an expression asks for gains under `hybrid`, and the
+/// least it then scores: above the refusal threshold and what loosely related descriptions
+/// reach. Set on the hand-written tuning set (`assets/devset-crowd`), never on a blind set.
 pub const KIND_LIFT: f32 = 0.2;
 pub const KIND_FLOOR: f32 = 0.55;
 
-/// A landmark's score once lifted for being of the kind asked for.
-pub fn lifted(score: f32) -> f32 {
-    (score + KIND_LIFT).clamp(KIND_FLOOR, 1.0)
-}
-
-/// An OSM tag, key and value.
-type Tag = (&'static str, &'static str);
-
-/// Phrases (whole words, in order) and the tags, any of which marks the kind they mean.
-const KINDS: &[(&[&str], &[Tag])] = &[
-    (
-        &[
-            "sweet shop",
-            "candy store",
-            "candy shop",
-            "sweets",
-            "chocolate shop",
-            "chocolatier",
-        ],
-        &[("shop", "confectionery"), ("shop", "chocolate")],
-    ),
-    (
-        &["electronics store", "electronics shop", "electronics"],
-        &[("shop", "electronics")],
-    ),
-    (
-        &[
-            "sub shop",
-            "sub place",
-            "sandwich place",
-            "sandwich shop",
-            "sandwiches",
-            "sub",
-        ],
-        &[("cuisine", "sandwich")],
-    ),
-    (&["diner"], &[("cuisine", "american"), ("cuisine", "diner")]),
-    (
-        &[
-            "drug store",
-            "drugstore",
-            "pharmacy",
-            "chemist",
-            "medicine store",
-        ],
-        &[("amenity", "pharmacy"), ("shop", "chemist")],
-    ),
-    (
-        &["gas station", "petrol station", "fuel station", "gas"],
-        &[("amenity", "fuel")],
-    ),
-    (&["atm", "cash machine", "cashpoint"], &[("amenity", "atm")]),
-    (&["post office"], &[("amenity", "post_office")]),
-    (
-        &[
-            "liquor store",
-            "liquor shop",
-            "wine shop",
-            "off licence",
-            "bottle shop",
-        ],
-        &[("shop", "alcohol"), ("shop", "wine")],
-    ),
-    (
-        &["ice cream", "gelato", "frozen yogurt"],
-        &[
-            ("amenity", "ice_cream"),
-            ("cuisine", "ice_cream"),
-            ("shop", "ice_cream"),
-        ],
-    ),
-    (
-        &["grocery store", "grocery", "groceries", "supermarket"],
-        &[
-            ("shop", "supermarket"),
-            ("shop", "convenience"),
-            ("shop", "greengrocer"),
-        ],
-    ),
-    (
-        &["corner store", "convenience store", "bodega"],
-        &[("shop", "convenience")],
-    ),
-    (
-        &["gym", "fitness center", "fitness centre", "health club"],
-        &[("leisure", "fitness_centre"), ("leisure", "sports_centre")],
-    ),
-    (
-        &["movie theater", "movie theatre", "movies", "cinema"],
-        &[("amenity", "cinema")],
-    ),
-    (
-        &["parking garage", "car park", "parking lot", "parking"],
-        &[("amenity", "parking")],
-    ),
-    (
-        &["hotel", "motel"],
-        &[("tourism", "hotel"), ("tourism", "motel")],
-    ),
-    (&["museum"], &[("tourism", "museum")]),
-    (&["library"], &[("amenity", "library")]),
-    (
-        &["church", "chapel", "cathedral"],
-        &[
-            ("religion", "christian"),
-            ("building", "church"),
-            ("building", "chapel"),
-        ],
-    ),
-    (&["synagogue", "temple"], &[("religion", "jewish")]),
-    (&["mosque"], &[("religion", "muslim")]),
-    (&["bank"], &[("amenity", "bank")]),
-    (
-        &["pub", "bar", "tavern"],
-        &[("amenity", "pub"), ("amenity", "bar")],
-    ),
-    (
-        &["coffee shop", "coffee place", "cafe", "coffee"],
-        &[("amenity", "cafe"), ("cuisine", "coffee_shop")],
-    ),
-    (
-        &["bookstore", "book store", "bookshop", "book shop"],
-        &[("shop", "books")],
-    ),
-    (
-        &["hardware store"],
-        &[("shop", "hardware"), ("shop", "doityourself")],
-    ),
-    (
-        &["barber", "barbershop", "hair salon", "hairdresser"],
-        &[("shop", "hairdresser")],
-    ),
-    (
-        &["jeweler", "jeweller", "jewelry store", "jewellery store"],
-        &[("shop", "jewelry")],
-    ),
-    (&["shoe store", "shoe shop"], &[("shop", "shoes")]),
-    (&["bakery"], &[("shop", "bakery"), ("cuisine", "bakery")]),
-    (
-        &["pizza place", "pizzeria", "pizza"],
-        &[("cuisine", "pizza")],
-    ),
-    (
-        &["burger place", "burger joint", "burgers"],
-        &[("cuisine", "burger")],
-    ),
-    (&["sushi place", "sushi"], &[("cuisine", "sushi")]),
-    (
-        &["consulate", "embassy"],
-        &[
-            ("office", "diplomatic"),
-            ("diplomatic", "consulate"),
-            ("diplomatic", "embassy"),
-        ],
-    ),
-    (
-        &["school"],
-        &[("amenity", "school"), ("building", "school")],
-    ),
-    (
-        &["hospital"],
-        &[("amenity", "hospital"), ("building", "hospital")],
-    ),
-    (&["playground"], &[("leisure", "playground")]),
-    (&["park"], &[("leisure", "park")]),
-    (&["police station", "police"], &[("amenity", "police")]),
-    (&["fire station"], &[("amenity", "fire_station")]),
-    (
-        &["dentist"],
-        &[("amenity", "dentist"), ("healthcare", "dentist")],
-    ),
-    (
-        &["doctor", "clinic"],
-        &[("amenity", "doctors"), ("amenity", "clinic")],
-    ),
-    (&["theater", "theatre"], &[("amenity", "theatre")]),
-    (&["laundromat", "laundry"], &[("shop", "laundry")]),
-    (&["car wash"], &[("amenity", "car_wash")]),
-    (&["florist", "flower shop"], &[("shop", "florist")]),
-    (
-        &["vape shop", "vape store", "vape", "e cigarette shop"],
-        &[("shop", "e-cigarette")],
-    ),
-    (
-        &[
-            "beauty salon",
-            "beauty shop",
-            "skincare",
-            "skin care",
-            "cosmetics",
-            "nail salon",
-            "makeup store",
-        ],
-        &[("shop", "beauty"), ("shop", "cosmetics")],
-    ),
-    (&["pet shop", "pet store"], &[("shop", "pet")]),
-    (&["toy store", "toy shop"], &[("shop", "toys")]),
-    (
-        &["optician", "eyeglasses", "glasses shop", "eyewear"],
-        &[("shop", "optician")],
-    ),
-    (
-        &["tobacco shop", "tobacconist", "cigar shop", "smoke shop"],
-        &[("shop", "tobacco")],
-    ),
-    (
-        &[
-            "phone store",
-            "phone shop",
-            "cell phone store",
-            "mobile shop",
-        ],
-        &[("shop", "mobile_phone")],
-    ),
-    (
-        &["bike shop", "bicycle shop", "bike store"],
-        &[("shop", "bicycle")],
-    ),
-    (
-        &["travel agency", "travel agent"],
-        &[("shop", "travel_agency")],
-    ),
-    (
-        &["real estate", "estate agent", "realtor"],
-        &[("office", "estate_agent")],
-    ),
-    (
-        &["insurance office", "insurance agency", "insurance"],
-        &[("office", "insurance")],
-    ),
-    (
-        &["law office", "law firm", "lawyer", "attorney"],
-        &[("office", "lawyer")],
-    ),
-    (
-        &["dry cleaner", "dry cleaners"],
-        &[("shop", "dry_cleaning")],
-    ),
-    (&["bus stop"], &[("highway", "bus_stop")]),
-    (&["marina"], &[("leisure", "marina")]),
-    (&["fountain"], &[("amenity", "fountain")]),
-    (
-        &["memorial", "monument", "statue"],
-        &[
-            ("historic", "memorial"),
-            ("historic", "monument"),
-            ("memorial", "statue"),
-        ],
-    ),
-    (&["art gallery", "gallery"], &[("tourism", "gallery")]),
-    (&["lighthouse"], &[("man_made", "lighthouse")]),
-    (&["stadium", "arena"], &[("leisure", "stadium")]),
-    (&["nightclub", "night club"], &[("amenity", "nightclub")]),
-    (
-        &["fast food", "fast food place"],
-        &[("amenity", "fast_food")],
-    ),
-    (
-        &["tourist office", "tourist information"],
-        &[("tourism", "information")],
-    ),
-];
-
-/// Whether `phrase`'s words occur in `words`, together and in order.
-fn contains_phrase(words: &[String], phrase: &str) -> bool {
-    let phrase: Vec<&str> = phrase.split(' ').collect();
-    words
-        .windows(phrase.len())
-        .any(|w| w.iter().zip(&phrase).all(|(a, b)| a == b))
-}
-
-/// The kinds an expression asks for by everyday words: the words said, and the tags that
-/// mark a place of the kind.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct KindsAsked {
-    pub phrases: Vec<&'static str>,
-    pub tags: Vec<Tag>,
-}
-
-impl KindsAsked {
-    pub fn is_empty(&self) -> bool {
-        self.phrases.is_empty()
+/// A landmark's score once lifted for fitting the kind asked for by `fit` (0 to 1).
+pub fn lifted_by(score: f32, fit: f32) -> f32 {
+    if fit <= 0.0 {
+        return score;
     }
+    (score + KIND_LIFT * fit).clamp(KIND_FLOOR * fit, 1.0)
+}
+
+/// A landmark's score once lifted for being fully of the kind asked for.
+pub fn lifted(score: f32) -> f32 {
+    lifted_by(score, 1.0)
+}
+
+const HAND_LEXICON_TSV: &str = include_str!("../../../../../assets/lexicon/everyday-kinds.tsv");
+
+fn hand_lexicon() -> &'static HashMap<String, Vec<Kind>> {
+    static TABLE: OnceLock<HashMap<String, Vec<Kind>>> = OnceLock::new();
+    TABLE.get_or_init(|| OsmKinds::from_tables(HAND_LEXICON_TSV, "").into_phrases())
 }
 
 /// Words that may follow the kind word of an expression, opening what qualifies it ("the
@@ -307,51 +55,135 @@ const QUALIFIERS: [&str; 16] = [
     "opposite", "with", "of", "from", "the",
 ];
 
-/// Whether `phrase` is the head of the expression `words`: it ends it, or only a qualifier
-/// follows. "school groups all" does not ask for a school; "the school on hope street" does.
-fn heads(words: &[String], phrase: &str) -> bool {
-    let phrase: Vec<&str> = phrase.split(' ').collect();
-    (0..=words.len().saturating_sub(phrase.len())).any(|at| {
-        let end = at + phrase.len();
-        end <= words.len()
-            && words[at..end].iter().zip(&phrase).all(|(a, b)| a == b)
-            && words
-                .get(end)
-                .is_none_or(|next| QUALIFIERS.contains(&next.as_str()))
-    })
+/// The kinds an expression asks for by kind words: each phrase said, and the kinds it may
+/// mean.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct KindsAsked {
+    pub phrases: Vec<String>,
+    kinds: Vec<Vec<Kind>>,
 }
 
-/// The kinds an expression asks for (none for a name alone).
+impl KindsAsked {
+    pub fn is_empty(&self) -> bool {
+        self.phrases.is_empty()
+    }
+}
+
+/// The kinds a phrase may mean, in the OSM table and, when it is on, the hand lexicon.
+fn kinds_of(table: &OsmKinds, phrase: &[String]) -> Vec<Kind> {
+    let mut kinds: Vec<Kind> = table
+        .phrase(phrase)
+        .map(<[Kind]>::to_vec)
+        .unwrap_or_default();
+    if rules::on(Family::HandKinds) {
+        if let Some(more) = hand_lexicon().get(&phrase.join(" ")) {
+            kinds.extend(more.iter().cloned());
+        }
+    }
+    kinds
+}
+
+/// The kinds an expression asks for (none for a name alone). A phrase counts only where it
+/// heads the expression: it ends it, or what follows is a qualifier or words that name no
+/// kind but follow kind words ("store", "restaurant") and then the end or a qualifier.
+/// "school groups all" asks for no school; "the school on hope street" and "the chinese
+/// place" do.
 pub fn kinds_asked(expression: &str) -> KindsAsked {
-    let words = crate::outdoor::language::names::lexical::words(expression);
+    let table = OsmKinds::shipped();
+    let words = words(expression);
+    let longest = table.longest_phrase().max(4);
+    // The longest phrase starting at each word.
+    let mut found: Vec<Option<(usize, Vec<Kind>)>> = vec![None; words.len()];
+    for (at, slot) in found.iter_mut().enumerate() {
+        for n in (1..=longest.min(words.len() - at)).rev() {
+            let kinds = kinds_of(table, &words[at..at + n]);
+            if !kinds.is_empty() {
+                *slot = Some((n, kinds));
+                break;
+            }
+        }
+    }
+    // From the right: whether what starts at each word may follow a phrase that heads.
+    let mut heads_from = vec![false; words.len() + 1];
+    heads_from[words.len()] = true;
+    for at in (0..words.len()).rev() {
+        let w = words[at].as_str();
+        heads_from[at] = QUALIFIERS.contains(&w) || (table.is_generic(w) && heads_from[at + 1]);
+    }
     let mut asked = KindsAsked::default();
-    for (phrases, tags) in KINDS {
-        let said: Vec<&'static str> = phrases
-            .iter()
-            .copied()
-            .filter(|p| heads(&words, p))
-            .collect();
-        if !said.is_empty() {
-            asked.phrases.extend(said);
-            asked.tags.extend(tags.iter().copied());
+    let mut at = 0;
+    while at < words.len() {
+        match &found[at] {
+            Some((n, kinds)) if heads_from[at + n] => {
+                asked.phrases.push(words[at..at + n].join(" "));
+                asked.kinds.push(kinds.clone());
+                at += n;
+            }
+            _ => at += 1,
         }
     }
     asked
 }
 
-/// Whether a landmark is of a kind asked for: a tag says so (`a;b` lists read apart), or its
-/// name does ("Baltimore Civil War Museum" is a museum whatever its tags).
-pub fn is_of_kind(landmark: &TaggedLandmark, kinds: &KindsAsked) -> bool {
-    let tagged = kinds.tags.iter().any(|(key, value)| {
-        landmark
-            .tags
-            .get(*key)
-            .is_some_and(|v| v.split(';').any(|part| part.trim() == *value))
-    });
-    tagged || {
-        let name = crate::outdoor::language::names::lexical::words(&landmark.name);
-        kinds.phrases.iter().any(|p| contains_phrase(&name, p))
+/// How well a landmark fits the kinds asked for, 0 to 1: for each phrase the strength of the
+/// best kind its tags (`a;b` lists read apart), its brand's tags or its name show, averaged over
+/// the phrases. "Baltimore Civil War Museum" is a museum whatever its tags; a "Walgreens" with
+/// no tags is a pharmacy by its brand.
+pub fn kind_fit(landmark: &TaggedLandmark, asked: &KindsAsked) -> f32 {
+    if asked.is_empty() {
+        return 0.0;
     }
+    let table = OsmKinds::shipped();
+    let name = words(&landmark.name);
+    let brand_kinds: Vec<&Kind> = [
+        landmark.tags.get("brand").map(|b| words(b)),
+        Some(name.clone()),
+    ]
+    .into_iter()
+    .flatten()
+    .filter_map(|w| table.brand(&w))
+    .flatten()
+    .collect();
+    let own = |key: &str| landmark.tags.get(key).cloned();
+    let total: f32 = asked
+        .phrases
+        .iter()
+        .zip(&asked.kinds)
+        .map(|(phrase, kinds)| {
+            if contains_phrase(&name, phrase) {
+                return 1.0;
+            }
+            kinds
+                .iter()
+                .filter(|k| {
+                    k.fits(&own)
+                        || brand_kinds.iter().any(|b| {
+                            k.fits(&|key: &str| {
+                                b.tags
+                                    .iter()
+                                    .find(|(k2, _)| k2 == key)
+                                    .map(|(_, v)| v.clone())
+                            })
+                        })
+                })
+                .map(|k| k.strength)
+                .fold(0.0, f32::max)
+        })
+        .sum();
+    total / asked.phrases.len() as f32
+}
+
+/// Whether a landmark is of a kind asked for at all.
+pub fn is_of_kind(landmark: &TaggedLandmark, asked: &KindsAsked) -> bool {
+    kind_fit(landmark, asked) > 0.0
+}
+
+/// Whether `phrase`'s words occur in `words`, together and in order.
+fn contains_phrase(words: &[String], phrase: &str) -> bool {
+    let phrase: Vec<&str> = phrase.split(' ').collect();
+    words
+        .windows(phrase.len())
+        .any(|w| w.iter().zip(&phrase).all(|(a, b)| a == b))
 }
 
 #[cfg(test)]
@@ -393,9 +225,17 @@ mod tests {
     #[test]
     fn a_name_asks_for_no_kind_and_words_match_whole() {
         assert!(kinds_asked("tealuxe").is_empty());
-        // "subway" is a name, not "sub"; "gasoline" is not "gas".
-        assert!(kinds_asked("subway").is_empty());
-        assert!(kinds_asked("gasoline alley").is_empty());
+        // "subway" is not "sub" (OSM's own word for a subway station, not a sandwich shop);
+        // "gasoline" is not "gas".
+        let sandwiches = landmark(&[("amenity", "fast_food"), ("cuisine", "sandwich")]);
+        assert!(!is_of_kind(&sandwiches, &kinds_asked("subway")));
+        assert!(is_of_kind(&sandwiches, &kinds_asked("the sub place")));
+        let fuel = landmark(&[("amenity", "fuel")]);
+        assert!(!is_of_kind(&fuel, &kinds_asked("gasoline alley")));
+        assert!(is_of_kind(
+            &fuel,
+            &kinds_asked("the gas station on main street")
+        ));
         // The kind word must head the expression.
         assert!(kinds_asked("school groups all").is_empty());
         assert!(!kinds_asked("the school on hope street").is_empty());

@@ -16,17 +16,6 @@ pub enum LandmarkMapError {
     NotNameToTags { path: PathBuf, detail: String },
     #[error("landmark map {path} has no landmarks")]
     Empty { path: PathBuf },
-    #[error(
-        "landmark map {path}: {first:?} and {second:?} are the same formula atom `{atom}`, \
-         so a formula could not tell them apart; export the map again with \
-         `aerie-agent landmarks`, which names each by its street"
-    )]
-    Clash {
-        path: PathBuf,
-        first: String,
-        second: String,
-        atom: String,
-    },
 }
 
 /// One landmark: its name and its OSM tags (name excluded).
@@ -40,6 +29,33 @@ pub struct TaggedLandmark {
 #[derive(Debug, Clone, PartialEq)]
 pub struct LandmarkMap {
     pub landmarks: Vec<TaggedLandmark>,
+    /// Names that were one formula atom, and what became of them.
+    pub reconciled: Reconciled,
+}
+
+/// Landmarks whose names are one formula atom ("Corner Deli" and "Corner DELI": the atom
+/// folds case, spaces and apostrophes). Maps come as they come, so such a map is never refused:
+/// names of one place are merged, names of different places are told apart.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Reconciled {
+    /// `(kept, dropped)`: two names of one place (no address tells them apart); the kept one
+    /// carries the tags of both, its own first.
+    pub merged: Vec<(String, String)>,
+    /// `(as the map spells it, new name)`: different places (their addresses differ), each
+    /// named by its street, or numbered where the street does not tell them apart.
+    pub renamed: Vec<(String, String)>,
+}
+
+impl Reconciled {
+    /// The atom a reference formula written against the map as it came uses for `atom`: a
+    /// renamed landmark's atom goes back to the one its name had. Any other atom is itself.
+    pub fn original_atom(&self, atom: &str) -> String {
+        self.renamed
+            .iter()
+            .find(|(_, new)| crate::text::atom_name(new) == atom)
+            .map(|(old, _)| crate::text::atom_name(old))
+            .unwrap_or_else(|| atom.to_string())
+    }
 }
 
 impl LandmarkMap {
@@ -56,17 +72,6 @@ impl LandmarkMap {
             },
             LandmarkMapError::Empty { .. } => LandmarkMapError::Empty {
                 path: path.to_path_buf(),
-            },
-            LandmarkMapError::Clash {
-                first,
-                second,
-                atom,
-                ..
-            } => LandmarkMapError::Clash {
-                path: path.to_path_buf(),
-                first,
-                second,
-                atom,
             },
             other => other,
         })
@@ -113,20 +118,11 @@ impl LandmarkMap {
             });
         }
         landmarks.sort_by(|a, b| a.name.cmp(&b.name));
-        // Two names that are one atom would make grounding ambiguous: refuse, naming both.
-        let mut seen: BTreeMap<String, &str> = BTreeMap::new();
-        for l in &landmarks {
-            let atom = crate::text::atom_name(&l.name);
-            if let Some(first) = seen.insert(atom.clone(), &l.name) {
-                return Err(LandmarkMapError::Clash {
-                    path: PathBuf::from("<json>"),
-                    first: first.to_string(),
-                    second: l.name.clone(),
-                    atom,
-                });
-            }
-        }
-        Ok(Self { landmarks })
+        let (landmarks, reconciled) = reconcile(landmarks);
+        Ok(Self {
+            landmarks,
+            reconciled,
+        })
     }
 
     pub fn len(&self) -> usize {
@@ -136,6 +132,78 @@ impl LandmarkMap {
     pub fn is_empty(&self) -> bool {
         self.landmarks.is_empty()
     }
+}
+
+/// Address tags that, when two same-named landmarks both carry them with different values,
+/// say they are different places.
+const PLACE_KEYS: [&str; 2] = ["addr:street", "addr:housenumber"];
+
+/// Merges the names of one place and tells different places apart, so that every landmark
+/// has its own atom. `landmarks` is sorted by name; so is the result.
+fn reconcile(landmarks: Vec<TaggedLandmark>) -> (Vec<TaggedLandmark>, Reconciled) {
+    let mut by_atom: BTreeMap<String, Vec<TaggedLandmark>> = BTreeMap::new();
+    for l in landmarks {
+        by_atom
+            .entry(crate::text::atom_name(&l.name))
+            .or_default()
+            .push(l);
+    }
+    let taken: std::collections::BTreeSet<String> = by_atom.keys().cloned().collect();
+    let mut reconciled = Reconciled::default();
+    let mut out = Vec::new();
+    for (_, group) in by_atom {
+        let mut places: Vec<TaggedLandmark> = Vec::new();
+        for l in group {
+            match places.iter_mut().find(|p| same_place(p, &l)) {
+                Some(place) => {
+                    reconciled.merged.push((place.name.clone(), l.name.clone()));
+                    for (k, v) in l.tags {
+                        place.tags.entry(k).or_insert(v);
+                    }
+                }
+                None => places.push(l),
+            }
+        }
+        if places.len() == 1 {
+            out.extend(places);
+            continue;
+        }
+        let streets: Vec<Option<&String>> = places.iter().map(|p| p.tags.get("addr:street")).collect();
+        let mut renamed: Vec<TaggedLandmark> = Vec::new();
+        for (i, place) in places.iter().enumerate() {
+            let street_tells = streets[i]
+                .is_some_and(|s| streets.iter().filter(|t| **t == Some(s)).count() == 1);
+            let mut name = match streets[i] {
+                Some(street) if street_tells => format!("{} on {street}", place.name),
+                _ => format!("{} {}", place.name, i + 1),
+            };
+            let mut n = i + 1;
+            while taken.contains(&crate::text::atom_name(&name))
+                || renamed.iter().any(|r| crate::text::atom_name(&r.name) == crate::text::atom_name(&name))
+            {
+                n += places.len();
+                name = format!("{} {n}", place.name);
+            }
+            reconciled.renamed.push((place.name.clone(), name.clone()));
+            renamed.push(TaggedLandmark {
+                name,
+                tags: place.tags.clone(),
+            });
+        }
+        out.extend(renamed);
+    }
+    out.sort_by(|a, b| a.name.cmp(&b.name));
+    (out, reconciled)
+}
+
+/// Two landmarks of one atom are one place unless an address tag both carry differs.
+fn same_place(a: &TaggedLandmark, b: &TaggedLandmark) -> bool {
+    PLACE_KEYS
+        .iter()
+        .all(|k| match (a.tags.get(*k), b.tags.get(*k)) {
+            (Some(x), Some(y)) => x.trim().eq_ignore_ascii_case(y.trim()),
+            _ => true,
+        })
 }
 
 /// The file stem a `map_name` column names: lowercased, ` #` -> `_`, spaces -> `_`
@@ -180,17 +248,16 @@ mod tests {
     }
 
     #[test]
-    fn two_names_that_are_one_atom_are_refused_naming_both() {
-        let err = LandmarkMap::from_json(
-            r#"{"Gregory's Coffee": {}, "Gregory\u2019s coffee": {}, "CVS": {}}"#,
+    fn two_names_of_one_atom_without_addresses_are_one_place() {
+        let map = LandmarkMap::from_json(
+            r#"{"Gregory's Coffee": {}, "Gregory\u2019s coffee": {"amenity": "cafe"}, "CVS": {}}"#,
         )
-        .unwrap_err();
-        assert!(
-            matches!(&err, LandmarkMapError::Clash { atom, .. } if atom == "gregory's_coffee"),
-            "{err}"
-        );
-        let text = err.to_string();
-        assert!(text.contains("Gregory's Coffee") && text.contains("Gregory\u{2019}s coffee"));
+        .unwrap();
+        assert_eq!(map.len(), 2);
+        assert_eq!(map.reconciled.merged.len(), 1);
+        assert!(map.reconciled.renamed.is_empty());
+        let coffee = map.landmarks.iter().find(|l| l.name.starts_with("Gregory")).unwrap();
+        assert_eq!(coffee.tags["amenity"], "cafe");
     }
 
     #[test]
@@ -201,7 +268,8 @@ mod tests {
             for entry in std::fs::read_dir(root.join(dir)).unwrap() {
                 let path = entry.unwrap().path();
                 if path.extension().is_some_and(|e| e == "json") {
-                    LandmarkMap::load(&path).unwrap_or_else(|e| panic!("{e}"));
+                    let map = LandmarkMap::load(&path).unwrap_or_else(|e| panic!("{e}"));
+                    assert_eq!(map.reconciled, Reconciled::default(), "{}", path.display());
                     loaded += 1;
                 }
             }
@@ -216,5 +284,30 @@ mod tests {
         assert_eq!(map.landmarks[0].name, "Alpha");
         assert_eq!(map.landmarks[0].tags["ele"], "12");
         assert_eq!(map.landmarks[1].tags["amenity"], "cafe");
+    }
+
+    #[test]
+    fn names_of_one_place_merge_and_different_places_are_told_apart() {
+        let map = LandmarkMap::from_json(
+            r#"{"Corner Deli": {"amenity": "restaurant"},
+                "Corner DELI": {"cuisine": "deli", "amenity": "fast_food"},
+                "Joe's Pizza": {"addr:street": "Main Street", "addr:housenumber": "1"},
+                "joe's pizza": {"addr:street": "Elm Street", "addr:housenumber": "9"},
+                "Bank": {"addr:street": "Elm Street", "addr:housenumber": "2"},
+                "BANK": {"addr:street": "Elm Street", "addr:housenumber": "4"}}"#,
+        )
+        .unwrap();
+        let names: Vec<&str> = map.landmarks.iter().map(|l| l.name.as_str()).collect();
+        assert_eq!(
+            names,
+            ["BANK 1", "Bank 2", "Corner DELI", "Joe's Pizza on Main Street", "joe's pizza on Elm Street"]
+        );
+        assert_eq!(map.reconciled.merged, [("Corner DELI".to_string(), "Corner Deli".to_string())]);
+        let deli = &map.landmarks[2];
+        assert_eq!(deli.tags["amenity"], "fast_food", "the kept name's own tags come first");
+        assert_eq!(deli.tags["cuisine"], "deli");
+        assert_eq!(map.reconciled.renamed.len(), 4);
+        assert_eq!(map.reconciled.original_atom("joe's_pizza_on_elm_street"), "joe's_pizza");
+        assert_eq!(map.reconciled.original_atom("corner_deli"), "corner_deli");
     }
 }

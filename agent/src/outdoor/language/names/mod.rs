@@ -1,6 +1,6 @@
 //! What a map's landmarks are called and how people describe them: map files (`landmark_map`),
-//! trigrams (`lexical`), categories (`describe`, with `countries` and `gloss`), everyday kind
-//! words (`everyday`), and which words of a command spell a name (`gazetteer`).
+//! trigrams (`lexical`), categories (`describe`, with `countries` and `gloss`), kind
+//! words (`everyday`, over OSM's own vocabulary in `osm_kinds`), and which words of a command spell a name (`gazetteer`).
 
 pub mod countries;
 pub mod describe;
@@ -9,3 +9,4 @@ pub mod gazetteer;
 pub mod gloss;
 pub mod landmark_map;
 pub mod lexical;
+pub mod osm_kinds;

@@ -327,9 +327,7 @@ fn final_scores(
             let kinds = everyday::kinds_asked(expression);
             if !kinds.is_empty() {
                 for (score, landmark) in scores.iter_mut().zip(&index.map.landmarks) {
-                    if everyday::is_of_kind(landmark, &kinds) {
-                        *score = everyday::lifted(*score);
-                    }
+                    *score = everyday::lifted_by(*score, everyday::kind_fit(landmark, &kinds));
                 }
             }
             scores

@@ -30,6 +30,7 @@ pub use training::{save, train, MinilmTraining, TrainingExample};
 use crate::outdoor::language::encoder::embed::{
     minilm_dir, EmbedError, SentenceEncoder, WordStates, Words,
 };
+use crate::outdoor::language::rules::{self, Family};
 use crate::outdoor::language::translate::model_io::LtlModelError;
 use crate::outdoor::language::translate::structure::{formula_of, Role};
 use crate::outdoor::language::translate::tagger::LiftedTranslation;
@@ -104,7 +105,8 @@ impl MinilmTranslator {
             return Err(LtlModelError::TooManyExpressions(MAX_EXPRESSIONS));
         }
         let mut role_lp = self.heads.role_log_probs(&a.tokens, &a.states, &firsts)?;
-        if firsts.len() > 1 {
+        let order_rules = rules::on(Family::Order);
+        if firsts.len() > 1 && order_rules {
             for (lp, &(s, _)) in role_lp.iter_mut().zip(&firsts) {
                 if goes_around(&a.tokens[..s]) {
                     for visit in [Role::First, Role::Second, Role::Third] {
@@ -114,7 +116,7 @@ impl MinilmTranslator {
             }
         }
         // "before x" and "after x" say x's turn outright, when another place is visited.
-        let orders: Vec<Order> = if firsts.len() > 1 {
+        let orders: Vec<Order> = if firsts.len() > 1 && order_rules {
             firsts
                 .iter()
                 .map(|&span| {
