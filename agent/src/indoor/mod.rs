@@ -1,11 +1,13 @@
 //! The indoor domain: the room (`world`: grid, rooms, boxes, floor; `floor`: its pattern), commands grounded to
 //! tasks (`language`), the drone MDP over the room (`mdp`), and the planner that turns a task
 //! into a `Plan` (`planner`), with a breadth-first baseline (`bfs`) and `x,y,z` cells as text
-//! (`cell_text`).
+//! (`cell_text`). `eval` is the `eval drone` protocol: the model alone on a corpus, and a
+//! reader end to end on labelled commands.
 
 pub mod bfs;
 pub mod cell_text;
 pub mod command;
+pub mod eval;
 pub mod floor;
 pub mod language;
 pub mod localise;

@@ -1,33 +1,34 @@
-//! Indoor verbs: `ground`, `eval drone`, `train drone`, `bench indoor`.
+//! Indoor verbs: `ground`, `eval drone`, `train drone`, `bench indoor`. Each parses its
+//! arguments, calls the library (`aerie_agent::indoor`, the protocol in `indoor::eval`) and
+//! prints the result.
 
-use aerie_agent::indoor::bfs::shortest_plan_length;
-use aerie_agent::indoor::command::blind_eval::{evaluate, evaluate_with, has_blind_header, Answer};
-use aerie_agent::indoor::command::single::read_single;
+mod bench;
+
+pub use bench::{bench, BenchIndoorArgs};
+
+use aerie_agent::flying::plan::PlanStep;
+use aerie_agent::indoor::command::blind_eval::has_blind_header;
 use aerie_agent::indoor::command::{CommandReader, Outcome, Source, Step};
+use aerie_agent::indoor::eval::{
+    answer, corpus_kind, evaluate_blind, evaluate_corpus_as_steps, unit_accuracy, ReaderKind,
+};
 use aerie_agent::indoor::language::drone_corpus::{read_corpus, DroneExample};
 use aerie_agent::indoor::language::model::{ModelConfig, Pooling};
 use aerie_agent::indoor::language::predictor::{CARD_FILE, WEIGHTS_FILE};
 use aerie_agent::indoor::language::splits::is_test_command;
 use aerie_agent::indoor::language::splits::{corpus_splits, CorpusSplits};
-use aerie_agent::indoor::language::train::{
-    accuracy, train as train_model, Split, TrainConfig, TrainEvent,
-};
-use aerie_agent::indoor::language::{Grounder, IndoorGroundingError};
-use aerie_agent::indoor::sequence::{
-    goal_task, joint_shortest_length, plan_sequence, plan_sequence_with, GoalPlanner,
-};
+use aerie_agent::indoor::language::train::{train as train_model, Split, TrainConfig, TrainEvent};
+use aerie_agent::indoor::language::Grounder;
+use aerie_agent::indoor::sequence::{goal_task, plan_sequence_with, GoalPlanner};
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::indoor::{plan_task, Action, IndoorPlan, IndoorTask};
 use aerie_agent::io::Outputs;
-use aerie_agent::flying::plan::PlanStep;
-use aerie_agent::text::tokenize;
 use anyhow::{bail, Context, Result};
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// The shipped drone corpus (training files only), from the assets folder found at run time.
-fn default_corpus() -> Result<Vec<PathBuf>> {
+pub(crate) fn default_corpus() -> Result<Vec<PathBuf>> {
     let dir = aerie_agent::assets::asset("corpora/drone")?;
     Ok([
         "vanilla_pruned_goals_train.csv",
@@ -69,7 +70,7 @@ pub enum PlannerArg {
     InOrder,
 }
 
-fn load_grounder(model: Option<&Path>) -> Result<Grounder> {
+pub(crate) fn load_grounder(model: Option<&Path>) -> Result<Grounder> {
     match model {
         None => Ok(Grounder::builtin()?),
         Some(dir) => Grounder::load(dir)
@@ -88,6 +89,15 @@ pub enum ReaderArg {
     Clauses,
     /// The I-DRAGGN grounder alone: one callable unit and argument per command.
     Single,
+}
+
+impl From<ReaderArg> for ReaderKind {
+    fn from(r: ReaderArg) -> Self {
+        match r {
+            ReaderArg::Clauses => ReaderKind::Clauses,
+            ReaderArg::Single => ReaderKind::Single,
+        }
+    }
 }
 
 pub fn ground(command: &str, args: &IndoorGroundArgs) -> Result<std::process::ExitCode> {
@@ -297,124 +307,31 @@ pub fn eval(args: &EvalDroneArgs) -> Result<()> {
         return eval_corpus_as_steps(path, &rows, args);
     }
     let grounder = load_grounder(args.model.as_deref())?;
-    let tokens: Vec<Vec<String>> = rows.iter().map(|e| tokenize(&e.command)).collect();
-    let predictions = grounder.predictor().predict_batch(&tokens)?;
-    let mut per_unit: BTreeMap<&str, (usize, usize)> = BTreeMap::new();
-    let mut correct = 0;
-    for (p, e) in predictions.iter().zip(&rows) {
-        let ok = p.unit == e.unit && p.argument == e.argument;
-        correct += usize::from(ok);
-        if !ok && args.show_errors {
-            outln!(
-                "wrong: {:?}: expected `{} {}`, got `{} {}` ({:.2})",
-                e.command,
-                e.unit,
-                e.argument,
-                p.unit,
-                p.argument,
-                p.confidence
-            );
-        }
-        let entry = per_unit.entry(e.unit.name()).or_default();
-        entry.0 += usize::from(ok);
-        entry.1 += 1;
-    }
-    outln!("per callable unit:");
-    for (unit, (c, n)) in &per_unit {
-        outln!("  {unit:<30} {:.4} ({c}/{n})", *c as f64 / *n as f64);
-    }
-    outln!(
-        "accuracy: {:.4} (n={})",
-        correct as f64 / rows.len() as f64,
-        rows.len()
-    );
-    Ok(())
-}
-
-/// What a reader makes of one command, end to end: its steps, planned (a chain that cannot
-/// be planned is refused like one that cannot be read), a question, or a refusal.
-pub fn answer(reader: &CommandReader, kind: ReaderArg, command: &str, world: &World) -> Answer {
-    let reading = match kind {
-        ReaderArg::Clauses => reader.read(command, world).map_err(|e| e.to_string()),
-        ReaderArg::Single => {
-            read_single(reader.grounder(), command, world).map_err(|e| e.to_string())
-        }
-    };
-    match reading {
-        Err(why) => Answer::Refused(why),
-        Ok(r) => match r.outcome {
-            Outcome::Ask(q) => Answer::Ask(q.about, q.to_string()),
-            Outcome::Steps(read) => {
-                let steps: Vec<Step> = read.into_iter().map(|r| r.step).collect();
-                match plan_sequence(world, &steps, world.start) {
-                    Ok(_) => Answer::Steps(steps),
-                    Err(e) => Answer::Refused(e.to_string()),
-                }
-            }
-        },
-    }
-}
-
-/// The corpus rows as commands with expected steps, scored like a --blind file.
-fn eval_corpus_as_steps(path: &Path, rows: &[DroneExample], args: &EvalDroneArgs) -> Result<()> {
-    let kind = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let mut text = String::from("command,world,kind,expected\n");
-    let mut writer = csv::Writer::from_writer(Vec::new());
-    for e in rows {
-        let expected = corpus_steps(e);
-        writer.write_record([
-            e.command.as_str(),
-            "corpus",
-            kind.as_str(),
-            expected.as_str(),
-        ])?;
-    }
-    text += &String::from_utf8(writer.into_inner()?)?;
-    let mut tall = World::large_room();
-    tall.size.z = 7;
-    let reader = CommandReader::new(load_grounder(args.model.as_deref())?);
-    let report = evaluate_with(
-        &text,
-        &path.display().to_string(),
-        &mut |_| Ok(tall.clone()),
-        &mut |command, world| answer(&reader, args.reader, command, world),
-    )?;
+    let report = unit_accuracy(grounder.predictor(), &rows)?;
     out!("{}", report.render(args.show_errors));
     Ok(())
 }
 
-/// A corpus label as steps: `photo_in_drone_agent_in_room red_blue` is `photo red ; room blue`.
-fn corpus_steps(e: &DroneExample) -> String {
-    use aerie_agent::indoor::CallableUnit as U;
-    match e.unit {
-        U::AgentInRoom => format!("room {}", e.argument),
-        U::PhotoInDrone => format!("photo {}", e.argument),
-        U::PhotoInDroneAgentInRoom => {
-            let (b, r) = e.argument.split_once('_').unwrap_or((&e.argument, ""));
-            format!("photo {b} ; room {r}")
-        }
-        U::TakePhoto => "take_photo".into(),
-        u => format!("move {} {}", u.name(), e.argument),
-    }
+/// The corpus rows as commands with expected steps, scored like a --blind file.
+fn eval_corpus_as_steps(path: &Path, rows: &[DroneExample], args: &EvalDroneArgs) -> Result<()> {
+    let reader = CommandReader::new(load_grounder(args.model.as_deref())?);
+    let report = evaluate_corpus_as_steps(
+        rows,
+        &corpus_kind(path),
+        &path.display().to_string(),
+        &mut |command, world| answer(&reader, args.reader.into(), command, world),
+    )?;
+    out!("{}", report.render(args.show_errors));
+    Ok(())
 }
 
 fn eval_blind(path: &Path, args: &EvalDroneArgs) -> Result<()> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     let reader = CommandReader::new(load_grounder(args.model.as_deref())?);
-    let report = evaluate(&text, &path.display().to_string(), &mut |command, world| {
-        answer(&reader, args.reader, command, world)
-    })?;
-    outln!(
-        "reader: {}",
-        match args.reader {
-            ReaderArg::Clauses => "clauses (front end around the I-DRAGGN grounder)",
-            ReaderArg::Single => "single (the I-DRAGGN grounder alone)",
-        }
-    );
+    let kind = ReaderKind::from(args.reader);
+    let report = evaluate_blind(&text, &path.display().to_string(), &reader, kind)?;
+    outln!("reader: {}", kind.describe());
     out!("{}", report.render(args.show_errors));
     Ok(())
 }
@@ -621,298 +538,6 @@ pub fn train(args: &TrainDroneArgs) -> Result<()> {
         args.epochs,
         started.elapsed().as_secs_f64(),
         args.out.display()
-    );
-    Ok(())
-}
-
-#[derive(clap::Args)]
-pub struct BenchIndoorArgs {
-    /// Also time a full training run from scratch (takes minutes).
-    #[arg(long)]
-    train: bool,
-    /// Commands to time inference on (default: the shipped goal corpus).
-    #[arg(long)]
-    data: Option<PathBuf>,
-    #[arg(long, default_value_t = 20)]
-    repeats: usize,
-}
-
-pub fn bench(args: &BenchIndoorArgs) -> Result<()> {
-    let grounder = load_grounder(None)?;
-    let world = World::demo_room();
-    let data = match &args.data {
-        Some(d) => d.clone(),
-        None => default_corpus()?[0].clone(),
-    };
-    let rows = read_corpus(&data)?;
-    let sample: Vec<&DroneExample> = rows.iter().take(200).collect();
-    // Warm up allocator and caches once.
-    std::hint::black_box(grounder.ground(&sample[0].command, &world).ok());
-    let t = Instant::now();
-    let results: Vec<_> = sample
-        .iter()
-        .map(|e| grounder.ground(&e.command, &world))
-        .collect();
-    let per_command_ms = t.elapsed().as_secs_f64() * 1e3 / sample.len() as f64;
-    // A refusal is timed like an answer, so the figure is only honest if the reader knows
-    // how many there were and why.
-    let mut refusals: BTreeMap<String, usize> = BTreeMap::new();
-    for r in &results {
-        if let Err(e) = r {
-            *refusals.entry(refusal_kind(e).into()).or_default() += 1;
-        }
-    }
-    // Baseline in the same run: the same ensemble through candle's tensor operations.
-    let t = Instant::now();
-    let mut candle_errors = 0;
-    for e in &sample {
-        candle_errors += usize::from(
-            grounder
-                .predictor()
-                .predict_with_candle(&e.command)
-                .is_err(),
-        );
-    }
-    let candle_ms = t.elapsed().as_secs_f64() * 1e3 / sample.len() as f64;
-    let t = Instant::now();
-    for e in &sample {
-        std::hint::black_box(tokenize(&e.command));
-    }
-    let tokenize_ms = t.elapsed().as_secs_f64() * 1e3 / sample.len() as f64;
-    outln!(
-        "threads: {}",
-        std::env::var("RAYON_NUM_THREADS")
-            .unwrap_or_else(|_| "all (set RAYON_NUM_THREADS=1 for one core)".into())
-    );
-    outln!(
-        "inference_ms_per_command: {per_command_ms:.3} (n={}; target 5 ms: {:.2}x of budget)",
-        sample.len(),
-        per_command_ms / 5.0
-    );
-    let refused: usize = refusals.values().sum();
-    let kinds: Vec<String> = refusals.iter().map(|(k, n)| format!("{k} {n}")).collect();
-    outln!(
-        "grounding_errors: {refused} of {} ({})",
-        sample.len(),
-        if kinds.is_empty() {
-            "none".into()
-        } else {
-            kinds.join(", ")
-        }
-    );
-    outln!(
-        "candle_path_ms_per_command: {candle_ms:.3} (the fast path takes {:.2}x of it; {candle_errors} errors)",
-        per_command_ms / candle_ms
-    );
-    outln!("tokenize_ms_per_command: {tokenize_ms:.4}");
-    bench_front_end(&grounder, &sample, args.repeats)?;
-
-    for (name, world) in [
-        ("4x4x2", World::demo_room()),
-        ("7x7x4", World::large_room()),
-    ] {
-        bench_planning(name, &world, args.repeats)?;
-        bench_sequence_vs_joint(name, &world)?;
-    }
-    if args.train {
-        let CorpusSplits { splits, test, .. } = corpus_splits(&default_corpus()?, 0.1, 0, &[])?;
-        let t = Instant::now();
-        let model = train_model(&splits, &TrainConfig::default(), &mut |_| {})?;
-        let secs = t.elapsed().as_secs_f64();
-        let config = TrainConfig::default();
-        outln!(
-            "training_seconds: {secs:.1} ({} members x {} epochs, {} rows; target 300 s: {:.2}x of budget)",
-            config.members,
-            config.epochs,
-            splits.iter().map(|s| s.train.len()).sum::<usize>(),
-            secs / 300.0
-        );
-        outln!("training_validation: {:?}", model.validation);
-        for (name, rows) in &test {
-            outln!(
-                "training_test_{name}: {:.4} (n={})",
-                accuracy(model.predictor(), rows)?,
-                rows.len()
-            );
-        }
-    }
-    Ok(())
-}
-
-/// The front end (clauses, verbs, numbers, spelling around the grounder) timed beside the
-/// single-unit grounder on the same commands in the same run: the dev set's commands in their
-/// worlds, and the corpus sample in the 4x4x2 room.
-fn bench_front_end(grounder: &Grounder, sample: &[&DroneExample], repeats: usize) -> Result<()> {
-    let reader = CommandReader::new(Grounder::builtin()?);
-    let devset = aerie_agent::assets::asset("devset-indoor/devset-indoor.csv")?;
-    let mut commands: Vec<(String, World)> = Vec::new();
-    let mut rows =
-        csv::Reader::from_path(&devset).with_context(|| format!("reading {}", devset.display()))?;
-    for r in rows.records() {
-        let r = r?;
-        commands.push((r[0].to_string(), World::load(&r[1])?));
-    }
-    let demo = World::demo_room();
-    commands.extend(sample.iter().map(|e| (e.command.clone(), demo.clone())));
-    let repeats = repeats.max(1);
-    let time = |f: &dyn Fn(&str, &World) -> bool| {
-        let t = Instant::now();
-        let mut ok = 0;
-        for _ in 0..repeats {
-            ok = commands.iter().filter(|(c, w)| f(c, w)).count();
-        }
-        (
-            t.elapsed().as_secs_f64() * 1e3 / (repeats * commands.len()) as f64,
-            ok,
-        )
-    };
-    let (front_ms, front_ok) = time(&|c, w| reader.read(c, w).is_ok());
-    let (single_ms, single_ok) = time(&|c, w| grounder.ground(c, w).is_ok());
-    outln!(
-        "front_end_ms_per_command: {front_ms:.3} (n={}, {front_ok} read; single-unit grounder on the same commands {single_ms:.3} ms, {single_ok} grounded; ratio {:.2}x; target 5 ms: {:.2}x of budget)",
-        commands.len(),
-        front_ms / single_ms,
-        front_ms / 5.0
-    );
-    Ok(())
-}
-
-/// Chains of two and three goals solved in order (one reward after another, as `ground`
-/// plans them) against the joint optimum over the whole chain (what a product of the
-/// chain's LTL automaton with the grid finds): actions and planning time.
-fn bench_sequence_vs_joint(name: &str, world: &World) -> Result<()> {
-    let goals: Vec<Step> = world
-        .rooms
-        .iter()
-        .map(|r| Step::Room(r.colour.clone()))
-        .chain(world.boxes.iter().map(|b| Step::Photo(b.colour.clone())))
-        .collect();
-    let mut chains: Vec<Vec<Step>> = Vec::new();
-    for a in &goals {
-        for b in &goals {
-            if a != b {
-                chains.push(vec![a.clone(), b.clone()]);
-                for c in &goals {
-                    if c != b {
-                        chains.push(vec![a.clone(), b.clone(), c.clone()]);
-                    }
-                }
-            }
-        }
-    }
-    let t = Instant::now();
-    let mut sequence = Vec::new();
-    for chain in &chains {
-        sequence.push(
-            plan_sequence_with(world, chain, world.start, GoalPlanner::InOrder)?.action_count(),
-        );
-    }
-    let sequence_ms = t.elapsed().as_secs_f64() * 1e3 / chains.len() as f64;
-    let t = Instant::now();
-    let mut joint = Vec::new();
-    for chain in &chains {
-        let planned = plan_sequence_with(world, chain, world.start, GoalPlanner::Joint)?;
-        joint.push(Some(planned.action_count()));
-    }
-    let joint_ms = t.elapsed().as_secs_f64() * 1e3 / chains.len() as f64;
-    // The joint plans are the optimum a separate search finds, too.
-    for (chain, j) in chains.iter().zip(&joint) {
-        let tasks: Vec<IndoorTask> = chain
-            .iter()
-            .map(|s| {
-                goal_task(s, world)
-                    .expect("goals")
-                    .map_err(anyhow::Error::from)
-            })
-            .collect::<Result<_>>()?;
-        anyhow::ensure!(joint_shortest_length(world, &tasks, world.start) == *j);
-    }
-    let equal = sequence
-        .iter()
-        .zip(&joint)
-        .filter(|(s, j)| Some(**s) == **j)
-        .count();
-    let total = |v: &[usize]| v.iter().sum::<usize>() as f64 / v.len().max(1) as f64;
-    let joint_found: Vec<usize> = joint.iter().flatten().copied().collect();
-    outln!(
-        "sequence_vs_joint_{name}: {} chains of 2-3 goals; rewards in order (value iteration) {:.2} actions, planned in {sequence_ms:.3} ms; joint (LTL product) {:.2} actions, {joint_ms:.3} ms; in order as short in {equal} of {}, {:.1}% longer overall",
-        chains.len(),
-        total(&sequence),
-        total(&joint_found),
-        chains.len(),
-        100.0 * (sequence.iter().sum::<usize>() as f64 / joint_found.iter().sum::<usize>().max(1) as f64 - 1.0)
-    );
-    Ok(())
-}
-
-/// A grounding error's kind, for counting.
-fn refusal_kind(e: &IndoorGroundingError) -> &'static str {
-    match e {
-        IndoorGroundingError::Empty => "empty",
-        IndoorGroundingError::NoKnownWords { .. } => "no_known_words",
-        IndoorGroundingError::LowConfidence { .. } => "low_confidence",
-        IndoorGroundingError::NotInWorld { .. } | IndoorGroundingError::Task(_) => "not_in_world",
-        IndoorGroundingError::Model(_) => "model",
-    }
-}
-
-/// Value iteration on every goal task of `world`, timed beside the breadth-first baseline,
-/// and the two plans' lengths compared (they must agree: both are shortest plans).
-fn bench_planning(name: &str, world: &World, repeats: usize) -> Result<()> {
-    let tasks: Vec<IndoorTask> = (0..world.rooms.len())
-        .map(|room| IndoorTask::AgentInRoom { room })
-        .chain((0..world.boxes.len()).map(|box_index| IndoorTask::PhotoInDrone { box_index }))
-        .chain((0..world.boxes.len()).flat_map(|b| {
-            (0..world.rooms.len()).map(move |r| IndoorTask::PhotoThenRoom {
-                box_index: b,
-                room: r,
-            })
-        }))
-        .collect();
-    let t = Instant::now();
-    let mut sweeps = 0;
-    let mut vi_lengths = Vec::new();
-    for _ in 0..repeats {
-        vi_lengths.clear();
-        for task in &tasks {
-            let p = plan_task(world, task, world.start)?;
-            sweeps += p.sweeps;
-            vi_lengths.push(p.actions.len());
-        }
-    }
-    let runs = (repeats * tasks.len()) as f64;
-    let vi_ms = t.elapsed().as_secs_f64() * 1e3 / runs;
-    // Baseline in the same run: breadth-first search over the same state graph.
-    let t = Instant::now();
-    let mut bfs_lengths = Vec::new();
-    for _ in 0..repeats {
-        bfs_lengths.clear();
-        for task in &tasks {
-            bfs_lengths.push(shortest_plan_length(world, task, world.start));
-        }
-    }
-    let bfs_ms = t.elapsed().as_secs_f64() * 1e3 / runs;
-    outln!(
-        "value_iteration_{name}_ms: {vi_ms:.3} (mean sweeps {:.1}; bfs baseline {bfs_ms:.4} ms; ratio {:.1}x)",
-        sweeps as f64 / runs,
-        vi_ms / bfs_ms
-    );
-    let differ: Vec<String> = tasks
-        .iter()
-        .zip(vi_lengths.iter().zip(&bfs_lengths))
-        .filter(|(_, (vi, bfs))| Some(**vi) != **bfs)
-        .map(|(task, (vi, bfs))| format!("{} vi {vi} bfs {bfs:?}", task.describe(world)))
-        .collect();
-    outln!(
-        "plan_lengths_{name}: {} of {} tasks as short as bfs (mean {:.2} actions){}",
-        tasks.len() - differ.len(),
-        tasks.len(),
-        vi_lengths.iter().sum::<usize>() as f64 / tasks.len().max(1) as f64,
-        if differ.is_empty() {
-            String::new()
-        } else {
-            format!("; differ: {}", differ.join("; "))
-        }
     );
     Ok(())
 }

@@ -1,23 +1,24 @@
 //! Outdoor language verbs: `ground --map`, `eval landmarks`, `eval cross-city`, `train ltl`,
-//! `bench language`. Each is a thin shell over `aerie_agent::outdoor::language`.
+//! `bench language`. Each is a thin shell over `aerie_agent::outdoor::language` (the
+//! evaluation protocol in its `eval` and `train::cross_city`): parse, call, print.
 
-use aerie_agent::io::Outputs;
-use aerie_agent::outdoor::language::lifted::AugmentedExample;
-use aerie_agent::outdoor::language::train::dataset::{self, DatasetConfig};
-use aerie_agent::outdoor::language::encoder::embed::SentenceEncoder;
-use aerie_agent::outdoor::language::eval::{
-    evaluate, read_eval_csv, shape, EvalData, MapCache, Outcome, Report,
-};
-use aerie_agent::outdoor::language::ground::ground as ground_command;
-use aerie_agent::outdoor::language::ground::{prepare, OutdoorGroundingError, JOINT};
 use aerie_agent::io::cache_root;
-use aerie_agent::outdoor::language::resolve::index::LandmarkIndex;
+use aerie_agent::io::Outputs;
+use aerie_agent::outdoor::language::encoder::embed::SentenceEncoder;
+use aerie_agent::outdoor::language::eval::breakdown::evaluate_breakdown;
+use aerie_agent::outdoor::language::eval::calibration::calibration_report;
+use aerie_agent::outdoor::language::eval::validation::validate_lifted;
+use aerie_agent::outdoor::language::eval::{read_eval_csv, MapCache};
+use aerie_agent::outdoor::language::ground::ground as ground_command;
+use aerie_agent::outdoor::language::ground::{prepare, JOINT};
 use aerie_agent::outdoor::language::names::landmark_map::LandmarkMap;
+use aerie_agent::outdoor::language::resolve::index::LandmarkIndex;
 use aerie_agent::outdoor::language::resolve::ResolverKind;
-use aerie_agent::outdoor::language::translate::{Translator, TranslatorKind};
+use aerie_agent::outdoor::language::train::cross_city::CrossCity;
+use aerie_agent::outdoor::language::train::dataset::{self, DatasetConfig};
 use aerie_agent::outdoor::language::train::minilm_train;
 use aerie_agent::outdoor::language::translate::{copynet, minilm, tagger};
-use aerie_agent::text::atom_name;
+use aerie_agent::outdoor::language::translate::{Translator, TranslatorKind};
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -260,20 +261,18 @@ pub fn eval(args: &EvalLandmarksArgs) -> Result<()> {
         let translator = load_translator(kind, Some(&dir))?;
         if args.calibrate {
             for &resolver in &resolvers {
-                print_calibration(&data, &translator, resolver, &mut maps, kind);
+                let report =
+                    calibration_report(&data, &translator, kind.label(), resolver, &mut maps);
+                out!("{}", report.render());
             }
             continue;
         }
         for &resolver in &resolvers {
-            let report = evaluate_and_print(
-                &data,
-                &translator,
-                resolver,
-                &mut maps,
-                &format!("model {} / resolver {}", kind.label(), resolver.label()),
-                args.show_failures,
-            );
-            last = Some(report);
+            let breakdown =
+                evaluate_breakdown(&data, &translator, resolver, &mut maps, args.show_failures);
+            let title = format!("model {} / resolver {}", kind.label(), resolver.label());
+            out!("{}", breakdown.render(&title));
+            last = Some(breakdown.report);
         }
     }
     if let Some(report) = last {
@@ -285,232 +284,24 @@ pub fn eval(args: &EvalLandmarksArgs) -> Result<()> {
     Ok(())
 }
 
-fn print_calibration(
-    data: &EvalData,
-    translator: &Translator,
-    resolver: ResolverKind,
-    maps: &mut aerie_agent::outdoor::language::eval::MapCache,
-    kind: TranslatorKind,
-) {
-    use aerie_agent::outdoor::language::eval::calibrate;
-    use aerie_agent::outdoor::language::ground::JointSettings;
-    let mut grid = Vec::new();
-    for joint_weight in [2.0, 4.0, 8.0] {
-        for span_baseline in [0.0, 0.3, 0.4, 0.5, 0.6] {
-            for threshold in [0.3, 0.35, 0.4] {
-                grid.push(JointSettings {
-                    joint_weight,
-                    span_baseline,
-                    threshold: Some(threshold),
-                    ..JOINT
-                });
-            }
-        }
-    }
-    outln!(
-        "== calibration: model {} / resolver {} ==",
-        kind.label(),
-        resolver.label()
-    );
-    for (s, t) in grid
-        .iter()
-        .zip(calibrate(data, translator, resolver, maps, &grid))
-    {
-        outln!(
-            "  weight {:.1} baseline {:.2} threshold {:.2}: correct {}/{} = {:.4}, refused {}",
-            s.joint_weight,
-            s.span_baseline,
-            s.threshold.unwrap_or(resolver.threshold()),
-            t.correct,
-            t.n,
-            t.correct as f64 / t.n.max(1) as f64,
-            t.refused
-        );
-    }
-}
-
-/// Runs `evaluate` and prints accuracy per shape with each shape's failures, and the
-/// refusals: how many, of which kind, and how many were right (the reference names a place
-/// the map lacks).
-fn evaluate_and_print(
-    data: &EvalData,
-    translator: &Translator,
-    resolver: ResolverKind,
-    maps: &mut MapCache,
-    title: &str,
-    show_failures: usize,
-) -> Report {
-    use std::collections::BTreeMap;
-    let mut shown = 0;
-    let mut breakdown: BTreeMap<String, BTreeMap<Outcome, usize>> = BTreeMap::new();
-    let mut refused: Vec<(String, aerie_agent::ltl::Formula, &'static str)> = Vec::new();
-    let report = evaluate(data, translator, resolver, maps, |row, outcome, result| {
-        *breakdown
-            .entry(shape(&row.reference))
-            .or_default()
-            .entry(outcome)
-            .or_default() += 1;
-        if let Err(e) = result {
-            refused.push((row.map_key.clone(), row.reference.clone(), refusal_kind(e)));
-        }
-        if outcome != Outcome::Correct && shown < show_failures {
-            shown += 1;
-            let got = match result {
-                Ok(f) => f.to_string(),
-                Err(e) => format!("error: {e}"),
-            };
-            outln!(
-                "  FAIL line {} [{}] {:?}\n       want {}\n       got  {got}",
-                row.line,
-                outcome.label(),
-                row.command,
-                row.reference
-            );
-        }
-    });
-    outln!("== {title} ==");
-    for (shape, (correct, n)) in &report.per_shape {
-        let failures: Vec<String> = breakdown
-            .get(shape)
-            .into_iter()
-            .flatten()
-            .filter(|(o, _)| **o != Outcome::Correct)
-            .map(|(o, c)| format!("{}: {c}", o.label()))
-            .collect();
-        outln!(
-            "  shape {shape:<28} {:.4} ({correct}/{n})  {}",
-            *correct as f64 / *n as f64,
-            failures.join(", ")
-        );
-    }
-    for (outcome, count) in &report.outcomes {
-        outln!("  {:<36} {count}", outcome.label());
-    }
-    for (key, e) in &report.map_errors {
-        outln!("  map {key}: {e}");
-    }
-    let mut kinds: BTreeMap<&str, usize> = BTreeMap::new();
-    let mut right = 0;
-    for (key, reference, kind) in &refused {
-        *kinds.entry(kind).or_default() += 1;
-        let mut on_map = |atom: &str| {
-            maps.get(key).as_ref().is_ok_and(|index| {
-                index
-                    .map
-                    .landmarks
-                    .iter()
-                    .any(|l| atom_name(&l.name) == atom_name(atom))
-            })
-        };
-        if !reference.atoms().iter().all(|a| on_map(a)) {
-            right += 1;
-        }
-    }
-    let kinds: Vec<String> = kinds.iter().map(|(k, c)| format!("{k} {c}")).collect();
-    outln!(
-        "  refused {} of {} ({}); right to refuse (a reference place not on the map): {right}",
-        refused.len(),
-        report.n,
-        kinds.join(", ")
-    );
-    for (category, count) in report.categories() {
-        outln!("  = {:<34} {count}", category.label());
-    }
-    outln!("  {}", report.accuracy_line());
-    report
-}
-
-fn refusal_kind(e: &OutdoorGroundingError) -> &'static str {
-    match e {
-        OutdoorGroundingError::EmptyCommand => "empty",
-        OutdoorGroundingError::Translation(_) => "translation",
-        OutdoorGroundingError::Resolution(_) => "no good match",
-        OutdoorGroundingError::Ambiguous { .. } => "ambiguous",
-        OutdoorGroundingError::OneLandmarkTwice { .. } => "one landmark twice",
-    }
-}
-
 /// Trains heads on some cities, generates commands about another and grounds them there.
 pub fn cross_city(args: &EvalCrossCityArgs) -> Result<()> {
-    use aerie_agent::outdoor::language::train::dataset::{landmark_pool, MinilmDatasetConfig};
-    use aerie_agent::outdoor::language::train::generate::{generate, plannable, Phrasing, Pool};
-    use rand::SeedableRng;
-    if args.out.exists() {
-        bail!(
-            "{} exists already; name a new folder for the cross-city model and commands",
-            args.out.display()
-        );
-    }
-    if args
-        .train_maps
-        .iter()
-        .any(|m| aerie_agent::io::same_file(m, &args.test_map))
-    {
-        bail!(
-            "the test city {} is among the training maps",
-            args.test_map.display()
-        );
-    }
-    let encoder = SentenceEncoder::load_default()?;
-    let started = std::time::Instant::now();
-    let config = MinilmDatasetConfig {
-        generated_per_shape: args.generated_per_shape,
-        phrasing: aerie_agent::outdoor::language::train::generate::Phrasing::Training,
-        ..MinilmDatasetConfig::new(
-            &default_assets()?.join("corpora"),
-            args.train_maps.clone(),
-            args.seed,
-        )
-    };
-    let settings = minilm::MinilmTraining {
+    let run = CrossCity {
+        train_maps: args.train_maps.clone(),
+        test_map: args.test_map.clone(),
+        out: args.out.clone(),
         seed: args.seed,
-        ..Default::default()
+        per_shape: args.per_shape,
+        generated_per_shape: args.generated_per_shape,
+        show_failures: args.show_failures,
     };
-    let (heads, varmap, _) =
-        minilm_train::train_heads(&config, &settings, &encoder, |line| outln!("{line}"))?;
-    let model_dir = args.out.join("ltl-minilm");
-    minilm::save(&heads, &varmap, &model_dir)?;
-    outln!("trained in {:.0} s", started.elapsed().as_secs_f64());
-    let key = args
-        .test_map
-        .file_stem()
-        .context("the test map needs a file name")?
-        .to_string_lossy()
-        .into_owned();
-    let pool = Pool::new(plannable(landmark_pool(std::slice::from_ref(
-        &args.test_map,
-    ))?));
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(args.seed ^ 0xc1_7e5);
-    let mut csv = String::from("nl_command,ltl,map_name\n");
-    for i in 0..3 * args.per_shape {
-        let g = generate(&mut rng, &pool, Phrasing::All, i % 3, true);
-        csv.push_str(&aerie_agent::outdoor::language::eval::csv_row(
-            &g.text,
-            &g.reference().to_string(),
-            &key,
-        ));
-    }
-    let commands = args.out.join("commands.csv");
-    Outputs::new(args.train_maps.iter().chain([&args.test_map]))
-        .write(&commands, csv.as_bytes())?;
-    outln!(
-        "{} commands about {key} in {}",
-        3 * args.per_shape,
-        commands.display()
-    );
-    let data = read_eval_csv(&commands)?;
-    let maps_dir = args.test_map.parent().unwrap_or(Path::new("."));
-    let mut maps = MapCache::new(maps_dir, Some(&encoder), Some(embedding_cache()));
-    let translator = minilm_train::translator_of(&model_dir)?;
-    let report = evaluate_and_print(
-        &data,
-        &translator,
-        ResolverKind::Hybrid,
-        &mut maps,
-        &format!("cross-city: minilm trained without {key} / resolver hybrid"),
-        args.show_failures,
-    );
-    outln!("{}", report.accuracy_line());
+    run.check()?;
+    let encoder = SentenceEncoder::load_default()?;
+    let corpora = default_assets()?.join("corpora");
+    let report = run.run(&encoder, &corpora, embedding_cache(), |line| {
+        outln!("{line}")
+    })?;
+    out!("{}", report.render());
     Ok(())
 }
 
@@ -542,7 +333,11 @@ pub fn train(args: &TrainLtlArgs) -> Result<()> {
         data.validation.len()
     );
     if let Some(dir) = &args.validate {
-        report_validation(&load_translator(kind, Some(dir))?, &data.validation);
+        let translator = load_translator(kind, Some(dir))?;
+        out!(
+            "{}",
+            validate_lifted(&translator, &data.validation).render()
+        );
         return Ok(());
     }
     let out = checked_out(args, &corpora, &maps)?;
@@ -558,7 +353,11 @@ pub fn train(args: &TrainLtlArgs) -> Result<()> {
             }
             let (model, varmap) = tagger::train(&data.train, &settings, report)?;
             tagger::save(&model, &varmap, &out)?;
-            report_validation(&Translator::Tagger(model), &data.validation);
+            let translator = Translator::Tagger(model);
+            out!(
+                "{}",
+                validate_lifted(&translator, &data.validation).render()
+            );
         }
         TranslatorKind::Copynet => {
             let mut settings = copynet::CopyNetTraining {
@@ -570,7 +369,11 @@ pub fn train(args: &TrainLtlArgs) -> Result<()> {
             }
             let (model, varmap) = copynet::train(&data.train, &settings, report)?;
             copynet::save(&model, &varmap, &out)?;
-            report_validation(&Translator::CopyNet(model), &data.validation);
+            let translator = Translator::CopyNet(model);
+            out!(
+                "{}",
+                validate_lifted(&translator, &data.validation).render()
+            );
         }
         TranslatorKind::Minilm => unreachable!("trained above"),
     }
@@ -611,7 +414,6 @@ fn checked_out(args: &TrainLtlArgs, corpora: &Path, maps: &[PathBuf]) -> Result<
 
 fn train_minilm(args: &TrainLtlArgs, corpora: &Path, maps: Vec<PathBuf>) -> Result<()> {
     use aerie_agent::outdoor::language::train::dataset::{build_minilm, MinilmDatasetConfig};
-    use aerie_agent::outdoor::language::ground::{JointSettings, JOINT};
     let encoder = SentenceEncoder::load_default()?;
     let config = MinilmDatasetConfig {
         generated_per_shape: args.generated_per_shape,
@@ -662,85 +464,14 @@ fn train_minilm(args: &TrainLtlArgs, corpora: &Path, maps: Vec<PathBuf>) -> Resu
     // the training maps alone.
     let data = build_minilm(&config)?;
     let translator = minilm_train::translator_of(&dir)?;
-    let mut grid = Vec::new();
-    for joint_weight in [0.0, 2.0, 4.0, 8.0] {
-        for threshold in [0.3, 0.35, 0.4] {
-            grid.push(JointSettings {
-                joint_weight,
-                threshold: Some(threshold),
-                ..JOINT
-            });
-        }
-    }
-    for tie_margin in [0.0, 0.02] {
-        grid.push(JointSettings {
-            tie_margin,
-            ..JOINT
-        });
-    }
-    let tallies = minilm_train::ground_generated(
+    let report = minilm_train::validate_grounding(
         &translator,
         &encoder,
         &data.validation,
-        &grid,
         Some(&embedding_cache()),
     )?;
-    outln!(
-        "validation grounding ({} commands, training maps only):",
-        data.validation.len()
-    );
-    for (s, t) in grid.iter().zip(&tallies) {
-        let [correct, refused, ambiguous, wrong, n] = t.total();
-        let per_shape: Vec<String> = t
-            .per_shape
-            .iter()
-            .map(|(k, v)| format!("{k} {:.3}", v[0] as f64 / v[4].max(1) as f64))
-            .collect();
-        outln!(
-            "  weight {:.1} tie {:.3} threshold {:.2}: correct {:.4}, refused {refused}, \
-             ambiguous {ambiguous}, wrong {wrong} of {n}  [{}]",
-            s.joint_weight,
-            s.tie_margin,
-            s.threshold.unwrap_or(ResolverKind::Hybrid.threshold()),
-            correct as f64 / n.max(1) as f64,
-            per_shape.join(", ")
-        );
-    }
+    out!("{}", report.render());
     Ok(())
-}
-
-/// Share of held-out examples whose lifted formula and expressions both come out exactly,
-/// overall and per corpus (CleanUp holds the three task shapes).
-fn report_validation(translator: &Translator, examples: &[AugmentedExample]) {
-    let mut tally: std::collections::BTreeMap<&str, (usize, usize)> = Default::default();
-    for ex in examples {
-        let right = translator.translate(&ex.tokens).is_ok_and(|t| {
-            let mut want: Vec<String> = Vec::new();
-            for s in &ex.spans {
-                let text = ex.tokens[s.start..s.end].join(" ");
-                if !want.contains(&text) {
-                    want.push(text);
-                }
-            }
-            t.expressions == want && t.formula == ex.lifted
-        });
-        let corpus = if ex.source == "cleanup" {
-            "cleanup"
-        } else {
-            "lifted corpus"
-        };
-        for key in ["all", corpus] {
-            let e = tally.entry(key).or_default();
-            e.1 += 1;
-            e.0 += usize::from(right);
-        }
-    }
-    for (key, (right, n)) in tally {
-        outln!(
-            "validation lifted accuracy ({key}): {:.4} ({right}/{n})",
-            right as f64 / n as f64
-        );
-    }
 }
 
 pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
@@ -793,7 +524,7 @@ pub fn bench(args: &BenchLanguageArgs) -> Result<()> {
                 let result = ground_command(&translator, resolver, &index, encoder.as_ref(), c);
                 times.push(t.elapsed().as_secs_f64() * 1e3);
                 if let Err(e) = &result {
-                    *errors.entry(refusal_kind(e)).or_default() += 1;
+                    *errors.entry(e.refusal_kind()).or_default() += 1;
                 }
             }
         }

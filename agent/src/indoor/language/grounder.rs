@@ -41,6 +41,21 @@ pub enum IndoorGroundingError {
     Model(#[from] DroneModelError),
 }
 
+impl IndoorGroundingError {
+    /// The refusal's kind, for counting refusals (`bench indoor`'s `grounding_errors`): a
+    /// figure timed over refusals as well as answers is only honest beside how many there were
+    /// and why.
+    pub fn refusal_kind(&self) -> &'static str {
+        match self {
+            Self::Empty => "empty",
+            Self::NoKnownWords { .. } => "no_known_words",
+            Self::LowConfidence { .. } => "low_confidence",
+            Self::NotInWorld { .. } | Self::Task(_) => "not_in_world",
+            Self::Model(_) => "model",
+        }
+    }
+}
+
 impl From<candle_core::Error> for IndoorGroundingError {
     fn from(e: candle_core::Error) -> Self {
         Self::Model(DroneModelError::Weights(e))
@@ -145,6 +160,29 @@ fn check_colours_exist(tokens: &[String], world: &World) -> Result<(), IndoorGro
 mod tests {
     use super::*;
     use crate::indoor::world::{PALETTE, UNPAINTABLE_COLOUR_WORDS};
+
+    #[test]
+    fn refusals_are_counted_by_kind() {
+        let grounder = Grounder::builtin().unwrap();
+        let world = World::demo_room();
+        let kind = |command: &str| grounder.ground(command, &world).unwrap_err().refusal_kind();
+        assert_eq!(kind(""), "empty");
+        let present = world.colour_words();
+        let absent = PALETTE
+            .iter()
+            .map(|c| c.word)
+            .find(|w| !present.contains(w));
+        let command = format!(
+            "go to the {} room",
+            absent.expect("a colour the room lacks")
+        );
+        assert_eq!(kind(&command), "not_in_world");
+        assert_eq!(IndoorGroundingError::Empty.refusal_kind(), "empty");
+        let unknown = IndoorGroundingError::NoKnownWords {
+            command: "qwzx".into(),
+        };
+        assert_eq!(unknown.refusal_kind(), "no_known_words");
+    }
 
     #[test]
     fn every_colour_word_a_world_lacks_is_refused_by_name() {

@@ -9,6 +9,17 @@
 //! parse, a map that is missing or unreadable) is a failure, listed with its line and
 //! reason, and is in `n`. The final figure is [`Report::accuracy_line`]:
 //! `accuracy: 660/1540 = 0.4286 (n=1540)`.
+//!
+//! Beside the contract: `breakdown`, the report `eval landmarks` prints for each model and
+//! resolver (failures per shape, refusals by kind); `calibration`, the joint grounder's
+//! constants on a tuning set; `validation`, a translation model on held-out training
+//! sentences.
+
+pub mod breakdown;
+pub mod calibration;
+pub mod validation;
+
+pub use calibration::{calibrate, CalibrationTally};
 
 use crate::outdoor::language::encoder::embed::SentenceEncoder;
 use crate::outdoor::language::ground::{ground, OutdoorGroundingError};
@@ -419,63 +430,6 @@ pub fn csv_row(command: &str, formula: &str, map_name: &str) -> String {
         quoted(formula),
         quoted(map_name)
     )
-}
-
-/// How one setting of the joint grounder did on a set: correct and refused rows of `n`.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct CalibrationTally {
-    pub correct: usize,
-    pub refused: usize,
-    pub n: usize,
-}
-
-/// Grounds every row under each of `grid`'s settings (translation and resolution done once
-/// per row) and tallies each: for choosing the joint grounder's constants on a tuning set.
-/// Unreadable rows and rows whose map is missing count as failures under every setting.
-pub fn calibrate(
-    data: &EvalData,
-    translator: &Translator,
-    resolver: ResolverKind,
-    maps: &mut MapCache,
-    grid: &[crate::outdoor::language::ground::JointSettings],
-) -> Vec<CalibrationTally> {
-    let mut tallies = vec![
-        CalibrationTally {
-            n: data.unreadable.len(),
-            ..Default::default()
-        };
-        grid.len()
-    ];
-    for row in &data.rows {
-        let encoder = maps.encoder;
-        let index = match maps.get(&row.map_key) {
-            Ok(index) => index,
-            Err(_) => {
-                tallies.iter_mut().for_each(|t| t.n += 1);
-                continue;
-            }
-        };
-        let prepared =
-            crate::outdoor::language::ground::prepare(translator, resolver, index, encoder, &row.command, grid);
-        for (s, tally) in grid.iter().zip(&mut tallies) {
-            let result = match &prepared {
-                Ok(p) => p.choose(index, s).map(|g| g.grounded),
-                Err(e) => Err(clone_error(e)),
-            };
-            tally.n += 1;
-            tally.correct += usize::from(judge(&result, &row.reference) == Outcome::Correct);
-            tally.refused += usize::from(result.is_err());
-        }
-    }
-    tallies
-}
-
-/// A preparation's error, again for each setting (the error types hold no clonable sources).
-fn clone_error(e: &OutdoorGroundingError) -> OutdoorGroundingError {
-    match e {
-        OutdoorGroundingError::EmptyCommand => OutdoorGroundingError::EmptyCommand,
-        other => OutdoorGroundingError::Translation(LtlModelError::Meta(other.to_string())),
-    }
 }
 
 #[cfg(test)]

@@ -53,6 +53,19 @@ pub enum OutdoorGroundingError {
     },
 }
 
+impl OutdoorGroundingError {
+    /// The refusal's kind, for counting refusals (`eval landmarks`, `bench language`).
+    pub fn refusal_kind(&self) -> &'static str {
+        match self {
+            Self::EmptyCommand => "empty",
+            Self::Translation(_) => "translation",
+            Self::Resolution(_) => "no good match",
+            Self::Ambiguous { .. } => "ambiguous",
+            Self::OneLandmarkTwice { .. } => "one landmark twice",
+        }
+    }
+}
+
 /// The joint grounder's constants.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointSettings {
