@@ -81,7 +81,8 @@ pub struct EvalLandmarksArgs {
     #[arg(long)]
     calibrate: bool,
     /// Rule families to turn off (comma-separated: order, streets, splits, locators, namings,
-    /// turns, restatements, idle-expressions, appositions, widening, idle-ties, hand-kinds).
+    /// turns, restatements, idle-expressions, appositions, widening, idle-ties, hand-kinds,
+    /// osm-kinds).
     #[arg(long, default_value = "")]
     rules_off: String,
     /// Instead of the report: the ablation table, the full system and then each rule family

@@ -41,10 +41,13 @@ pub enum Family {
     IdleTies,
     /// Everyday kind words beyond OSM's own tagging schema (`assets/lexicon/everyday-kinds.tsv`).
     HandKinds,
+    /// Not hand-written, but switchable to measure it: kind words and brands read through
+    /// OSM's own tagging model (`names::osm_kinds`).
+    OsmKinds,
 }
 
 impl Family {
-    pub const ALL: [Family; 12] = [
+    pub const ALL: [Family; 13] = [
         Family::Order,
         Family::Streets,
         Family::Splits,
@@ -57,6 +60,7 @@ impl Family {
         Family::Widening,
         Family::IdleTies,
         Family::HandKinds,
+        Family::OsmKinds,
     ];
 
     /// The name `--rules-off` takes.
@@ -74,6 +78,7 @@ impl Family {
             Family::Widening => "widening",
             Family::IdleTies => "idle-ties",
             Family::HandKinds => "hand-kinds",
+            Family::OsmKinds => "osm-kinds",
         }
     }
 

@@ -71,10 +71,10 @@ impl KindsAsked {
 
 /// The kinds a phrase may mean, in the OSM table and, when it is on, the hand lexicon.
 fn kinds_of(table: &OsmKinds, phrase: &[String]) -> Vec<Kind> {
-    let mut kinds: Vec<Kind> = table
-        .phrase(phrase)
-        .map(<[Kind]>::to_vec)
-        .unwrap_or_default();
+    let mut kinds: Vec<Kind> = Vec::new();
+    if rules::on(Family::OsmKinds) {
+        kinds.extend(table.phrase(phrase).into_iter().flatten().cloned());
+    }
     if rules::on(Family::HandKinds) {
         if let Some(more) = hand_lexicon().get(&phrase.join(" ")) {
             kinds.extend(more.iter().cloned());
@@ -135,12 +135,14 @@ pub fn kind_fit(landmark: &TaggedLandmark, asked: &KindsAsked) -> f32 {
     }
     let table = OsmKinds::shipped();
     let name = words(&landmark.name);
+    let brands = rules::on(Family::OsmKinds);
     let brand_kinds: Vec<&Kind> = [
         landmark.tags.get("brand").map(|b| words(b)),
         Some(name.clone()),
     ]
     .into_iter()
     .flatten()
+    .filter(|_| brands)
     .filter_map(|w| table.brand(&w))
     .flatten()
     .collect();
