@@ -112,8 +112,10 @@ def build_kinds(tar):
             terms = terms.split(",")
         for t in terms:
             add(t, alt, 0.5)
-        for v in preset["tags"].values():
-            if v not in ("*", "yes"):
+        # The values of the kind keys only: `bicycle_parking=building` says how the racks are
+        # housed, not that the place is a building.
+        for k, v in preset["tags"].items():
+            if k in KIND_KEYS and v not in ("*", "yes"):
                 add(v.replace("_", " "), alt, 1.0)
     # A preset name's last word is what people call the thing ("Christian Church" -> "church"),
     # unless it ends many names ("store", "office", "area"): such a word says no kind.

@@ -69,11 +69,21 @@ impl KindsAsked {
     }
 }
 
-/// The kinds a phrase may mean, in the OSM table and, when it is on, the hand lexicon.
+/// The kinds a phrase may mean, in the OSM table and, when it is on, the hand lexicon. A
+/// word that ends many presets' names ("hall", "building") asks only for the kinds it is the
+/// name or tag value of ("park" is `leisure=park`), never for those its search terms reach.
 fn kinds_of(table: &OsmKinds, phrase: &[String]) -> Vec<Kind> {
     let mut kinds: Vec<Kind> = Vec::new();
     if rules::on(Family::OsmKinds) {
-        kinds.extend(table.phrase(phrase).into_iter().flatten().cloned());
+        let generic = matches!(phrase, [word] if table.is_generic(word));
+        kinds.extend(
+            table
+                .phrase(phrase)
+                .into_iter()
+                .flatten()
+                .filter(|k| !generic || k.strength >= 1.0)
+                .cloned(),
+        );
     }
     if rules::on(Family::HandKinds) {
         if let Some(more) = hand_lexicon().get(&phrase.join(" ")) {
