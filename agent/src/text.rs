@@ -94,32 +94,32 @@ pub fn tokenize_with_breaks(text: &str) -> (Vec<String>, Vec<Break>) {
     (tokens, breaks)
 }
 
-/// `c` without its accent where it has one in the Latin scripts of the maps ("é" -> "e",
-/// "ç" -> "c"); people type names without them ("marche u" for Marché U).
-pub fn unaccented(c: char) -> char {
-    match c {
-        'à' | 'á' | 'â' | 'ã' | 'ä' | 'å' | 'ā' | 'ă' | 'ą' => 'a',
-        'ç' | 'ć' | 'č' => 'c',
-        'ď' => 'd',
-        'è' | 'é' | 'ê' | 'ë' | 'ē' | 'ė' | 'ę' | 'ě' => 'e',
-        'ğ' => 'g',
-        'ì' | 'í' | 'î' | 'ï' | 'ī' | 'į' | 'ı' => 'i',
-        'ł' | 'ľ' => 'l',
-        'ñ' | 'ń' | 'ň' => 'n',
-        'ò' | 'ó' | 'ô' | 'õ' | 'ö' | 'ø' | 'ō' | 'ő' => 'o',
-        'ř' => 'r',
-        'ś' | 'š' | 'ş' => 's',
-        'ť' | 'ţ' => 't',
-        'ù' | 'ú' | 'û' | 'ü' | 'ū' | 'ů' | 'ű' => 'u',
-        'ý' | 'ÿ' => 'y',
-        'ź' | 'ż' | 'ž' => 'z',
-        _ => c,
+/// `text` with every accent dropped from its Latin letters, the way people type names
+/// without them ("marche u" for Marché U): each letter is transliterated by `deunicode`, so
+/// the letters no accent strips fold too ("ß" -> "ss", "æ" -> "ae", "œ" -> "oe", "đ" -> "d",
+/// "ł" -> "l"), capitals to capitals. Everything else is kept as it is: ASCII, digits,
+/// punctuation, and other scripts (a Cyrillic or Chinese name is matched in its own
+/// letters, not a romanisation that splits it into words).
+pub fn fold_accents(text: &str) -> String {
+    let mut folded = String::with_capacity(text.len());
+    for c in text.chars() {
+        match folded_latin_letter(c) {
+            Some(ascii) => folded.push_str(ascii),
+            None => folded.push(c),
+        }
     }
+    folded
 }
 
-/// `text` with every accent dropped (`unaccented`).
-pub fn fold_accents(text: &str) -> String {
-    text.chars().map(unaccented).collect()
+/// The ASCII letters a non-ASCII Latin letter folds to (Latin-1, Extended-A and -B, and
+/// Extended Additional, where Vietnamese lives), or `None` to keep `c`.
+fn folded_latin_letter(c: char) -> Option<&'static str> {
+    let latin = matches!(c, '\u{c0}'..='\u{24f}' | '\u{1e00}'..='\u{1eff}');
+    if !latin || !c.is_alphabetic() {
+        return None;
+    }
+    deunicode::deunicode_char(c)
+        .filter(|s| !s.is_empty() && s.bytes().all(|b| b.is_ascii_alphabetic()))
 }
 
 /// Shorthand and slips people type for a connective, and the words they stand for: "pier 5
@@ -381,6 +381,18 @@ mod tests {
             fold_accents("marché u, société nautique, ça"),
             "marche u, societe nautique, ca"
         );
+        // Letters that are not a base letter and an accent fold too, and capitals stay
+        // capitals.
+        assert_eq!(
+            fold_accents("Straße, Æble, Œuvre, Đakovo, Praça"),
+            "Strasse, AEble, OEuvre, Dakovo, Praca"
+        );
+        assert_eq!(
+            fold_accents("łódź, þing, Ærø, phở"),
+            "lodz, thing, AEro, pho"
+        );
+        // Other scripts, punctuation and signs are left as they are.
+        assert_eq!(fold_accents("Москва 東京 ’×÷ 5°"), "Москва 東京 ’×÷ 5°");
     }
 
     #[test]

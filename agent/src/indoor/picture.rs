@@ -2,8 +2,8 @@
 //! obstacles, the boxes, the planned path (dashed) and the path flown (from ground truth),
 //! where photos were taken, start and end, a legend and a scale bar.
 
-use crate::picture::canvas::{tint, Canvas, Rgb};
 use crate::indoor::world::{colour_rgb, Cell, Column, World};
+use crate::picture::canvas::{tint, Canvas, Rgb};
 
 pub const FLOWN: Rgb = [230, 0, 230];
 pub const PLANNED: Rgb = [40, 40, 40];
@@ -127,7 +127,7 @@ pub fn draw(v: &IndoorFlightView<'_>) -> Canvas {
                 x: r.min.x,
                 y: r.max.y,
             });
-            c.text(px + 4.0, py + 4.0, 2, &format!("{} ROOM", room.colour), INK);
+            c.text(px + 4.0, py + 4.0, 2, &format!("{} room", room.colour), INK);
         }
     }
     let planned: Vec<[f64; 2]> = v
@@ -155,14 +155,14 @@ pub fn draw(v: &IndoorFlightView<'_>) -> Canvas {
         layout.left,
         12.0,
         2,
-        &clip(v.command, (width as f64 - 40.0) / 12.0),
+        &clip(v.command, width as f64 - 40.0, 2),
         INK,
     );
     c.text(
         layout.left,
         36.0,
         2,
-        &clip(v.result, (width as f64 - 40.0) / 12.0),
+        &clip(v.result, width as f64 - 40.0, 2),
         INK,
     );
     legend(
@@ -176,7 +176,7 @@ pub fn draw(v: &IndoorFlightView<'_>) -> Canvas {
         layout.left,
         layout.top + map_h + 25.0,
         layout.px_per_m,
-        "1 M",
+        "1 m",
     );
     c
 }
@@ -213,34 +213,34 @@ fn draw_walls(c: &mut Canvas, w: &World, layout: &Layout, map_w: f64, map_h: f64
 }
 
 fn legend(c: &mut Canvas, x: f64, y: f64, w: &World, estimated: bool) {
-    c.text(x, y, 2, "LEGEND", INK);
+    c.text(x, y, 2, "Legend", INK);
     let row = |i: usize| y + 28.0 * i as f64;
-    c.legend_row(x, row(1), "PLANNED", |c, [cx, cy]| {
+    c.legend_row(x, row(1), "Planned", |c, [cx, cy]| {
         c.dashed_line([cx - 20.0, cy], [cx + 20.0, cy], 3.0, 8.0, PLANNED)
     });
-    c.legend_row(x, row(2), "FLOWN", |c, [cx, cy]| {
+    c.legend_row(x, row(2), "Flown", |c, [cx, cy]| {
         c.line([cx - 20.0, cy], [cx + 20.0, cy], 3.0, FLOWN)
     });
-    c.legend_row(x, row(3), "PHOTO", photo_mark);
-    c.legend_row(x, row(4), "START", Canvas::start_mark);
-    c.legend_row(x, row(5), "END", Canvas::end_mark);
-    c.legend_row(x, row(6), "WALL", |c, [cx, cy]| {
+    c.legend_row(x, row(3), "Photo", photo_mark);
+    c.legend_row(x, row(4), "Start", Canvas::start_mark);
+    c.legend_row(x, row(5), "End", Canvas::end_mark);
+    c.legend_row(x, row(6), "Wall", |c, [cx, cy]| {
         c.line([cx - 20.0, cy], [cx + 20.0, cy], 4.0, WALL)
     });
-    let boxes = format!("BOX ({})", w.boxes.len());
+    let boxes = format!("Box ({})", w.boxes.len());
     c.legend_row(x, row(7), &boxes, |c, [cx, cy]| {
         c.fill_rect(cx - 8.0, cy - 8.0, cx + 8.0, cy + 8.0, INK);
         c.fill_rect(cx - 6.0, cy - 6.0, cx + 6.0, cy + 6.0, tint(INK, 0.5));
     });
     let mut next = 8;
     if estimated {
-        c.legend_row(x, row(next), "ESTIMATED", |c, [cx, cy]| {
+        c.legend_row(x, row(next), "Estimated", |c, [cx, cy]| {
             c.line([cx - 20.0, cy], [cx + 20.0, cy], 1.5, ESTIMATED)
         });
         next += 1;
     }
-    c.text(x, row(next), 1, "X RIGHT, Y UP THE PAGE (FORWARD)", INK);
-    let cell = format!("CELL {:.2} M; LAYERS NOT SHOWN", w.geometry.cell_side_m);
+    c.text(x, row(next), 1, "x right, y up the page (forward)", INK);
+    let cell = format!("Cell {:.2} m; layers not shown", w.geometry.cell_side_m);
     c.text(x, row(next) + 14.0, 1, &cell, INK);
 }
 
@@ -253,14 +253,16 @@ fn rgb(colour: &str) -> Rgb {
     colour_rgb(colour).map_or([150; 3], |c| c.map(|v| (v * 255.0).round() as u8))
 }
 
-/// `text` cut to `chars` characters, with an ellipsis of dots if cut.
-fn clip(text: &str, chars: f64) -> String {
-    let n = chars.max(4.0) as usize;
-    if text.chars().count() <= n {
-        text.to_string()
-    } else {
-        text.chars().take(n - 3).chain("...".chars()).collect()
+/// `text` cut to fit `max_px` drawn at `scale`, ending in "..." where it was cut.
+fn clip(text: &str, max_px: f64, scale: u32) -> String {
+    if Canvas::text_width(text, scale) <= max_px {
+        return text.to_string();
     }
+    let mut kept: String = text.to_string();
+    while !kept.is_empty() && Canvas::text_width(&format!("{kept}..."), scale) > max_px {
+        kept.pop();
+    }
+    kept + "..."
 }
 
 #[cfg(test)]
@@ -291,5 +293,15 @@ mod tests {
         // The blue room's far corner holds no path.
         let [x, y] = layout.px([1.9, 1.9, 0.0]);
         assert_ne!(c.get(x as u32, y as u32), Some(FLOWN));
+    }
+
+    #[test]
+    fn long_lines_are_cut_to_the_width_they_may_take() {
+        let long = "fly to the red box, then to the blue box ".repeat(10);
+        let cut = clip(&long, 300.0, 2);
+        assert!(cut.ends_with("..."), "{cut}");
+        assert!(Canvas::text_width(&cut, 2) <= 300.0);
+        assert!(Canvas::text_width(&cut, 2) > 250.0);
+        assert_eq!(clip("go", 300.0, 2), "go");
     }
 }

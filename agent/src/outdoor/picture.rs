@@ -4,9 +4,9 @@
 //! path (and the flown one), a legend, a scale bar and the OpenStreetMap attribution the
 //! licence asks for.
 
-use crate::picture::canvas::{Canvas, Rgb};
 use crate::outdoor::map::landmarks::{Geometry, Polygon};
 use crate::outdoor::map::CityMap;
+use crate::picture::canvas::{Canvas, Rgb};
 use std::collections::BTreeSet;
 
 pub const PATH: Rgb = [230, 0, 230];
@@ -186,11 +186,12 @@ pub fn draw(v: &OutdoorPlanView<'_>) -> Canvas {
         c.end_mark(layout.px(last));
     }
     // Every other landmark's name, small and grey, where it does not cover a name already
-    // placed (the task's names are placed first, so they always show).
+    // placed (the task's names are placed first, so they always show). A label's box runs
+    // from over its capitals' accents to under its descenders.
     let task_box = |i: usize| {
         let [x, y] = to_px(anchor(&v.city.landmarks[i].geometry));
         let w = Canvas::text_width(&v.city.landmarks[i].name, 2);
-        [x + 8.0, y - 9.0, x + 12.0 + w, y + 9.0]
+        [x + 8.0, y - 12.0, x + 12.0 + w, y + 13.0]
     };
     let mut placed: Vec<[f64; 4]> = v
         .visited
@@ -206,7 +207,7 @@ pub fn draw(v: &OutdoorPlanView<'_>) -> Canvas {
         }
         let [x, y] = to_px(anchor(&l.geometry));
         let w = Canvas::text_width(&l.name, 1);
-        let label = [x + 5.0, y - 4.0, x + 7.0 + w, y + 5.0];
+        let label = [x + 5.0, y - 5.0, x + 7.0 + w, y + 7.0];
         if !placed.iter().any(|p| overlaps(p, &label)) {
             c.text(x + 6.0, y - 3.0, 1, &l.name, PLAIN_LABEL);
             placed.push(label);
@@ -217,7 +218,7 @@ pub fn draw(v: &OutdoorPlanView<'_>) -> Canvas {
         let l = &v.city.landmarks[i];
         let [x, y] = to_px(anchor(&l.geometry));
         let w = Canvas::text_width(&l.name, 2);
-        c.fill_rect(x + 8.0, y - 9.0, x + 12.0 + w, y + 9.0, WHITE);
+        c.fill_rect(x + 8.0, y - 12.0, x + 12.0 + w, y + 13.0, WHITE);
         let ink = if v.avoided.contains(&i) {
             AVOIDED_EDGE
         } else {
@@ -231,7 +232,7 @@ pub fn draw(v: &OutdoorPlanView<'_>) -> Canvas {
     scale_bar(&mut c, &layout);
     let w = Canvas::text_width(ATTRIBUTION, 2);
     let (ax, ay) = (layout.left + MAP_PX - w - 6.0, layout.top + MAP_PX - 20.0);
-    c.fill_rect(ax - 4.0, ay - 4.0, ax + w + 2.0, ay + 18.0, WHITE);
+    c.fill_rect(ax - 4.0, ay - 4.0, ax + w + 2.0, ay + 20.0, WHITE);
     c.text(ax, ay, 2, ATTRIBUTION, INK);
     c
 }
@@ -253,16 +254,16 @@ fn anchor(g: &Geometry) -> [f64; 2] {
 }
 
 fn legend(c: &mut Canvas, x: f64, y: f64) {
-    c.text(x, y, 2, "LEGEND", INK);
+    c.text(x, y, 2, "Legend", INK);
     let row = |i: usize| y + 30.0 * i as f64;
-    c.legend_row(x, row(1), "PATH", |c, [cx, cy]| {
+    c.legend_row(x, row(1), "Path", |c, [cx, cy]| {
         c.line([cx - 20.0, cy], [cx + 20.0, cy], 3.0, PATH)
     });
     for (i, (fill, edge, label)) in [
-        (VISITED, VISITED_EDGE, "VISITED"),
-        (AVOIDED, AVOIDED_EDGE, "AVOIDED"),
-        (LANDMARK, LANDMARK_EDGE, "LANDMARK"),
-        (BUILDING, BUILDING_EDGE, "BUILDING"),
+        (VISITED, VISITED_EDGE, "Visited"),
+        (AVOIDED, AVOIDED_EDGE, "Avoided"),
+        (LANDMARK, LANDMARK_EDGE, "Landmark"),
+        (BUILDING, BUILDING_EDGE, "Building"),
     ]
     .into_iter()
     .enumerate()
@@ -272,9 +273,9 @@ fn legend(c: &mut Canvas, x: f64, y: f64) {
             c.fill_rect(cx - 10.0, cy - 7.0, cx + 10.0, cy + 7.0, fill);
         });
     }
-    c.legend_row(x, row(6), "START", Canvas::start_mark);
-    c.legend_row(x, row(7), "END", Canvas::end_mark);
-    c.legend_row(x, row(8) + 6.0, "NORTH", |c, [cx, cy]| {
+    c.legend_row(x, row(6), "Start", Canvas::start_mark);
+    c.legend_row(x, row(7), "End", Canvas::end_mark);
+    c.legend_row(x, row(8) + 6.0, "North", |c, [cx, cy]| {
         let top = cy - 13.0;
         c.line([cx, cy + 11.0], [cx, top], 3.0, INK);
         c.line([cx, top], [cx - 6.0, top + 8.0], 3.0, INK);
@@ -292,9 +293,9 @@ fn scale_bar(c: &mut Canvas, layout: &Layout) {
         .find(|&m| m <= target_m)
         .unwrap_or(power);
     let label = if metres >= 1000.0 {
-        format!("{} KM", metres / 1000.0)
+        format!("{} km", metres / 1000.0)
     } else {
-        format!("{metres} M")
+        format!("{metres} m")
     };
     c.scale_bar(
         layout.left,

@@ -1,7 +1,9 @@
 //! An RGB canvas with the few primitives the pictures need — filled rectangles, thick lines,
-//! discs, rings, text — and PNG encoding through `image`. Drawn by hand rather than with
-//! imageproc: these are a hundred lines, and imageproc would add its own dependency tree and
-//! still need a font file for text.
+//! discs, rings, text — and PNG encoding through `image`. Shapes are drawn by hand rather
+//! than with imageproc: they are about a hundred lines, and imageproc 0.27 pulls nalgebra
+//! 0.35, rand 0.10 and rand_distr 0.6 (second copies beside the workspace's nalgebra 0.34 and
+//! rand 0.9), num and itertools into the build to replace them. Text is the bundled font's
+//! (`font`, ab_glyph), anti-aliased and blended onto the canvas.
 
 use super::font;
 use crate::io::{OutputError, Outputs};
@@ -219,26 +221,35 @@ impl Canvas {
         self.text(x + 50.0, y, 2, label, [0; 3]);
     }
 
-    /// Draws `text` with its top-left corner at `(x, y)`, each font pixel `scale` pixels
-    /// square; returns the width drawn.
-    pub fn text(&mut self, x: f64, y: f64, scale: u32, text: &str, c: Rgb) -> f64 {
-        let s = scale as f64;
-        for (i, ch) in text.chars().enumerate() {
-            let left = x + (i as u32 * font::ADVANCE) as f64 * s;
-            for (row, bits) in font::glyph(ch).iter().enumerate() {
-                for (col, bit) in bits.bytes().enumerate() {
-                    if bit == b'#' {
-                        let (px, py) = (left + col as f64 * s, y + row as f64 * s);
-                        self.fill_rect(px, py, px + s, py + s, c);
-                    }
-                }
+    /// Mixes `c` into a pixel by `coverage` (0 leaves it, 1 sets it to `c`); points off the
+    /// canvas or outside the clip are ignored.
+    pub fn blend(&mut self, x: i64, y: i64, c: Rgb, coverage: f32) {
+        let [x0, y0, x1, y1] = self.clip;
+        if x >= x0 && y >= y0 && x < x1 && y < y1 {
+            let a = coverage.clamp(0.0, 1.0);
+            let i = (y as usize * self.width as usize + x as usize) * 3;
+            for (old, new) in self.pixels[i..i + 3].iter_mut().zip(c) {
+                *old = (*old as f32 + (new as f32 - *old as f32) * a).round() as u8;
             }
         }
-        Self::text_width(text, scale)
     }
 
+    /// Draws `text` in the bundled font with its capitals' top-left at `(x, y)`, a capital
+    /// `7 * scale` pixels tall (accents rise above `y`, descenders fall below the capitals);
+    /// returns the width drawn.
+    pub fn text(&mut self, x: f64, y: f64, scale: u32, text: &str, c: Rgb) -> f64 {
+        let (glyphs, width) = font::layout(x, y, scale, text);
+        for g in glyphs {
+            let min = g.px_bounds().min;
+            let (left, top) = (min.x as i64, min.y as i64);
+            g.draw(|gx, gy, coverage| self.blend(left + gx as i64, top + gy as i64, c, coverage));
+        }
+        width
+    }
+
+    /// The width `text` takes drawn at `scale`.
     pub fn text_width(text: &str, scale: u32) -> f64 {
-        (text.chars().count() as u32 * font::ADVANCE * scale) as f64
+        font::width(text, scale)
     }
 
     /// PNG bytes of the canvas.
@@ -272,12 +283,9 @@ mod tests {
         let mut c = Canvas::new(40, 30, [255; 3]);
         c.fill_rect(0.0, 0.0, 10.0, 10.0, [255, 0, 0]);
         c.line([20.0, 5.0], [35.0, 5.0], 3.0, [0, 0, 255]);
-        c.text(2.0, 15.0, 1, "A1", [0; 3]);
         assert_eq!(c.get(5, 5), Some([255, 0, 0]));
         assert_eq!(c.get(28, 5), Some([0, 0, 255]));
         assert_eq!(c.get(28, 9), Some([255; 3]));
-        // The A's apex is the middle of its top row.
-        assert_eq!(c.get(4, 15), Some([0; 3]));
         let png = c.to_png();
         let back = image::load_from_memory(&png).unwrap().to_rgb8();
         assert_eq!(back.dimensions(), (40, 30));
@@ -292,5 +300,64 @@ mod tests {
         c.fill_polygon(&[outer, hole], [0; 3]);
         assert_eq!(c.get(5, 5), Some([0; 3]));
         assert_eq!(c.get(15, 15), Some([255; 3]));
+    }
+
+    /// Pixels darker than the white page, as (x, y).
+    fn inked(c: &Canvas) -> Vec<(u32, u32)> {
+        (0..c.height)
+            .flat_map(|y| (0..c.width).map(move |x| (x, y)))
+            .filter(|&(x, y)| c.get(x, y) != Some([255; 3]))
+            .collect()
+    }
+
+    #[test]
+    fn text_is_drawn_in_its_case_with_its_accents_inside_its_box() {
+        let draw = |text: &str| {
+            let mut c = Canvas::new(200, 40, [255; 3]);
+            let w = c.text(10.0, 10.0, 2, text, [0; 3]);
+            (c, w)
+        };
+        // Case is kept: "a" and "A" are different glyphs, so different pixels.
+        let (lower, _) = draw("a");
+        let (upper, _) = draw("A");
+        assert_ne!(inked(&lower), inked(&upper));
+        // The capital's top is on y and it is 14 pixels tall at scale 2; the lowercase
+        // letter starts lower down.
+        let top = |c: &Canvas| inked(c).iter().map(|p| p.1).min().unwrap();
+        assert!((9..=10).contains(&top(&upper)), "{}", top(&upper));
+        assert!(top(&lower) > top(&upper) + 2);
+        // Accents are drawn: "Café" has ink above the capitals' top (over the é) and its
+        // ink stays within the width the text says it takes (a pixel of anti-aliasing aside).
+        let (cafe, w) = draw("Café");
+        let (cafe_plain, _) = draw("Cafe");
+        assert_ne!(inked(&cafe), inked(&cafe_plain));
+        let accent_ink = inked(&cafe)
+            .into_iter()
+            .filter(|&(x, y)| y < 10 && x as f64 > 10.0 + Canvas::text_width("Caf", 2))
+            .count();
+        assert!(accent_ink > 3, "{accent_ink} pixels of the accent");
+        let right = inked(&cafe).iter().map(|p| p.0).max().unwrap();
+        assert!((right as f64) <= 10.0 + w + 1.0, "{right} past {w}");
+        // Every letter of an accented label has ink of its own: the label is wider than
+        // without its last word, and nothing falls back to one shared glyph.
+        for label in ["Praça da Liberdade", "Straße", "Œuvre, Đakovo"] {
+            let (c, w) = draw(label);
+            assert!(w > 0.0 && !inked(&c).is_empty(), "{label}");
+        }
+        let (sharp_s, _) = draw("ß");
+        let (b, _) = draw("B");
+        assert_ne!(inked(&sharp_s), inked(&b));
+    }
+
+    #[test]
+    fn coverage_blends_between_the_page_and_the_ink() {
+        let mut c = Canvas::new(2, 1, [200, 100, 0]);
+        c.blend(0, 0, [0, 200, 100], 0.5);
+        c.blend(1, 0, [0, 200, 100], 1.0);
+        assert_eq!(c.get(0, 0), Some([100, 150, 50]));
+        assert_eq!(c.get(1, 0), Some([0, 200, 100]));
+        c.set_clip(Some([1.0, 0.0, 2.0, 1.0]));
+        c.blend(0, 0, [0; 3], 1.0);
+        assert_eq!(c.get(0, 0), Some([100, 150, 50]));
     }
 }

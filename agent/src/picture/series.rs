@@ -42,7 +42,7 @@ pub fn draw(title: &str, y_unit: &str, series: &[Series<'_>], y_cap: f64) -> Can
     while t <= t_end + 1e-9 {
         let [x, _] = px(t, 0.0);
         c.line([x, bottom], [x, bottom + 5.0], 1.0, INK);
-        c.text(x - 8.0, bottom + 10.0, 1, &format!("{t:.0} S"), INK);
+        c.text(x - 8.0, bottom + 10.0, 1, &format!("{t:.0} s"), INK);
         t += step;
     }
     c.line([left, top], [left, bottom], 2.0, INK);
@@ -86,10 +86,10 @@ mod tests {
     fn a_series_is_drawn_in_its_colour_inside_the_plot() {
         let points = [(0.0, 1.0), (5.0, 2.0), (10.0, 1.5)];
         let c = draw(
-            "ERROR",
-            "CM",
+            "Error",
+            "cm",
             &[Series {
-                label: "ERROR",
+                label: "Error",
                 colour: [255, 0, 0],
                 points: &points,
             }],

@@ -15,22 +15,6 @@ pub struct UnknownLandmark {
     pub closest: Vec<String>,
 }
 
-/// Edit distance on characters (for suggestions only).
-fn levenshtein(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut prev = row[0];
-        row[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let cur = row[j + 1];
-            row[j + 1] = (prev + usize::from(ca != cb)).min(row[j] + 1).min(cur + 1);
-            prev = cur;
-        }
-    }
-    row[b.len()]
-}
-
 /// Landmark indices by normalised name.
 #[derive(Debug, Clone)]
 pub struct NameIndex {
@@ -64,7 +48,7 @@ impl NameIndex {
                 .map(|(k, shown)| {
                     // A name that contains the atom (or vice versa) is a strong hint, unless
                     // the shorter is too short to mean anything (`a` is in everything).
-                    let d = levenshtein(&key, k);
+                    let d = strsim::levenshtein(&key, k);
                     let (short, long) = if k.len() < key.len() {
                         (k.as_str(), key.as_str())
                     } else {

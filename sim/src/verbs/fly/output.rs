@@ -46,16 +46,16 @@ pub fn localisation_picture(flight: &Flight) -> Canvas {
         .map(|e| (e.t, 100.0 * e.spread_m))
         .collect();
     picture::series::draw(
-        "LOCALISATION: ERROR AGAINST GROUND TRUTH AND SPREAD",
-        "CM",
+        "Localisation: error against ground truth and spread",
+        "cm",
         &[
             picture::series::Series {
-                label: "HORIZONTAL ERROR",
+                label: "Horizontal error",
                 colour: [230, 0, 230],
                 points: &error,
             },
             picture::series::Series {
-                label: "SPREAD (1 SIGMA)",
+                label: "Spread (1 σ)",
                 colour: [0, 150, 255],
                 points: &spread,
             },
