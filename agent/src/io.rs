@@ -97,7 +97,7 @@ impl Outputs {
         fill: impl FnOnce(&Path) -> std::io::Result<()>,
     ) -> Result<(), OutputError> {
         self.check(output)?;
-        let temp = temp_path(output);
+        let temp = unique_temp_path(output);
         let result = fill(&temp).and_then(|()| std::fs::rename(&temp, output));
         if result.is_err() {
             let _ = std::fs::remove_file(&temp);
@@ -152,8 +152,10 @@ fn canonical(p: &Path) -> Option<PathBuf> {
     Some(canonical(&parent)?.join(name))
 }
 
-/// A temporary name in `output`'s directory that no other writer in this process uses.
-fn temp_path(output: &Path) -> PathBuf {
+/// A temporary name in `output`'s directory that no other writer uses: the process id and a
+/// counter, so two processes (or threads) writing one file each write their own temporary and
+/// the last rename wins whole.
+pub fn unique_temp_path(output: &Path) -> PathBuf {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
     let name = output
@@ -170,7 +172,7 @@ fn write_atomic(
         path: output.to_path_buf(),
         source,
     };
-    let temp = temp_path(output);
+    let temp = unique_temp_path(output);
     let result = (|| {
         let file = std::fs::OpenOptions::new()
             .write(true)

@@ -4,12 +4,16 @@
 //!
 //! Grouped by domain: [`indoor`] (the gridded room: its world, language, MDP and planner) and
 //! [`outdoor`] (OSM cities: map, language, planner), with the machinery both share beside them
-//! ([`ltl`], [`mdp`], [`geom`], [`text`], [`plan`], [`vehicle`], [`executive`]), and [`io`], which writes outputs without ever overwriting an input.
+//! ([`ltl`], [`mdp`], [`geom`], [`text`], [`plan`], [`vehicle`], [`executive`]), [`io`], which
+//! writes outputs without ever overwriting an input, [`cache_file`], the checksummed format of
+//! the cache files, and [`hash`] (FNV-1a and SHA-256, one copy of each).
 
 pub mod assets;
+pub mod cache_file;
 pub mod cpu_time;
 pub mod flying;
 pub mod geom;
+pub mod hash;
 pub mod indoor;
 pub mod io;
 pub mod ltl;

@@ -128,13 +128,7 @@ mod tests {
     fn the_demo_floor_is_the_pattern_the_twin_painted_before_the_move() {
         let texture = floor_texture(&World::demo_room(), 8192);
         assert_eq!((texture.width, texture.height), (512, 512));
-        let hash = texture
-            .rgba
-            .iter()
-            .fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| {
-                (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-            });
-        assert_eq!(hash, DEMO_FLOOR_FNV1A);
+        assert_eq!(crate::hash::fnv1a(&texture.rgba), DEMO_FLOOR_FNV1A);
     }
 
     const DEMO_FLOOR_FNV1A: u64 = 11642539494579859741;

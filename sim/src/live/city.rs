@@ -65,7 +65,7 @@ impl CityPlace {
         if scene.origin_lat_lon != city_map.frame.origin_lat_lon {
             return Err(CityFlyError::City(CityError::BadCache {
                 path: osm.to_path_buf(),
-                why: "the scene and the map disagree on the region's origin",
+                why: "the scene and the map disagree on the region's origin".into(),
             }));
         }
         let footprints = footprints(&city_map);

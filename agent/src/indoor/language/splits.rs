@@ -10,22 +10,17 @@
 
 use super::drone_corpus::{read_corpus, DroneCorpusError, DroneExample};
 use super::train::{split, Split};
+use crate::hash::fnv1a;
 use crate::text::tokenize;
 use std::path::PathBuf;
 
 /// Test rows per thousand distinct commands.
 pub const TEST_SHARE_PER_MILLE: u64 = 100;
 
-/// Whether a command belongs to the test split.
+/// Whether a command belongs to the test split, by FNV-1a: stable across platforms and Rust
+/// versions, unlike `DefaultHasher`.
 pub fn is_test_command(command: &str) -> bool {
     fnv1a(tokenize(command).join(" ").as_bytes()) % 1000 < TEST_SHARE_PER_MILLE
-}
-
-/// FNV-1a, 64 bit: stable across platforms and Rust versions, unlike `DefaultHasher`.
-fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
 }
 
 /// A corpus file's rows, split three ways, plus the rows of held-out pairs.

@@ -12,6 +12,7 @@
 
 use super::gray::GrayImage;
 use super::orb::{self, Descriptor, OrbConfig};
+use crate::hash::Fnv1a;
 use crate::indoor::floor::{floor_texture, FLOOR_GENERATOR_VERSION};
 use crate::indoor::world::World;
 use crate::io::{OutputError, Outputs};
@@ -116,7 +117,7 @@ impl std::fmt::Debug for FloorMap {
 
 /// A hash of everything that decides the floor's pixels, and the generator's version.
 pub fn world_fingerprint(world: &World) -> u64 {
-    let mut h = Fnv::new();
+    let mut h = Fields::new();
     h.u64(u64::from(FLOOR_GENERATOR_VERSION));
     h.u64(world.size.x as u64);
     h.u64(world.size.y as u64);
@@ -138,20 +139,18 @@ pub fn world_fingerprint(world: &World) -> u64 {
             h.u64(v as u64);
         }
     }
-    h.0
+    h.0.finish()
 }
 
-struct Fnv(u64);
-impl Fnv {
+/// FNV-1a over fields, each followed by a 0xff terminator so ("ab", "c") and ("a", "bc")
+/// differ: the fingerprint names the cached `.flm` files, so it never changes.
+struct Fields(Fnv1a);
+impl Fields {
     fn new() -> Self {
-        Self(0xcbf2_9ce4_8422_2325)
+        Self(Fnv1a::default())
     }
     fn bytes(&mut self, b: &[u8]) {
-        for &x in b {
-            self.0 = (self.0 ^ u64::from(x)).wrapping_mul(0x0100_0000_01b3);
-        }
-        // A terminator so ("ab", "c") and ("a", "bc") differ.
-        self.0 = (self.0 ^ 0xff).wrapping_mul(0x0100_0000_01b3);
+        self.0 = self.0.bytes(b).bytes(&[0xff]);
     }
     fn u64(&mut self, v: u64) {
         self.bytes(&v.to_le_bytes());
@@ -159,9 +158,9 @@ impl Fnv {
 }
 
 fn checksum(bytes: &[u8]) -> u64 {
-    let mut h = Fnv::new();
+    let mut h = Fields::new();
     h.bytes(bytes);
-    h.0
+    h.0.finish()
 }
 
 /// The floor texture's grey values resampled (nearest) to `pixels_per_m`.
@@ -497,10 +496,7 @@ impl FloorMap {
     /// The cached map of `world` (`$AERIE_CACHE_DIR/floor-maps/<fingerprint>.flm`, else
     /// `~/.cache/aerie/floor-maps/`), built and cached when missing, stale or unreadable.
     pub fn for_world(world: &World) -> Result<Self, MapError> {
-        Self::for_world_in(
-            &crate::io::cache_root().join("floor-maps"),
-            world,
-        )
+        Self::for_world_in(&crate::io::cache_root().join("floor-maps"), world)
     }
 
     /// [`FloorMap::for_world`] with the cache in `dir`.

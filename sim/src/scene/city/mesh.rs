@@ -7,7 +7,7 @@ use bevy::mesh::{Indices, Mesh, PrimitiveTopology};
 
 /// Flat-shaded triangles in the scene's ENU metres (x east, y north, z up). Every triangle is
 /// counter-clockwise seen from the side its vertices' normal points to.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CityMesh {
     pub positions: Vec<[f32; 3]>,
     pub normals: Vec<[f32; 3]>,

@@ -52,14 +52,14 @@ pub enum CityError {
         file_bounds: [[f64; 2]; 2],
     },
     #[error("the cached scene {path} is unusable: {why}")]
-    BadCache { path: PathBuf, why: &'static str },
+    BadCache { path: PathBuf, why: String },
     #[error(transparent)]
     Output(#[from] OutputError),
 }
 
 /// One building's place in the scene's mesh: its vertices and triangles are contiguous, so
 /// its collider is a slice of the mesh.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SceneBuilding {
     pub osm_id: i64,
     pub kind: OsmKind,
@@ -70,8 +70,8 @@ pub struct SceneBuilding {
     pub height_m: f32,
 }
 
-/// A city ready to draw and to collide with.
-#[derive(Debug, Clone, PartialEq)]
+/// A city ready to draw and to collide with (and to cache: `cache`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CityScene {
     /// The ENU frame's origin, `[lat, lon]`.
     pub origin_lat_lon: [f64; 2],

@@ -1,8 +1,8 @@
 //! The extract a city comes from: its bytes (hashed for the cache key) and the agent's
 //! [`CityMap`] of a region of it, refusing a region that misses the file.
 
-use super::cache::Fnv;
 use super::CityError;
+use aerie_agent::hash::fnv1a;
 use aerie_agent::outdoor::map::{
     self, CityMap, EnuFrame, LandmarkFilter, LoadOptions, Region, TagInterest,
 };
@@ -22,7 +22,7 @@ impl CitySource {
             path: path.to_path_buf(),
             source,
         })?;
-        let content_hash = Fnv::default().bytes(&bytes).finish();
+        let content_hash = fnv1a(&bytes);
         Ok(CitySource {
             path: path.to_path_buf(),
             bytes,

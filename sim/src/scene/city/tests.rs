@@ -168,6 +168,37 @@ fn the_cache_round_trips_and_refuses_another_key_or_damage() {
     assert!(err.to_string().contains("checksum"), "{err}");
     std::fs::write(&path, &bytes[..10]).unwrap();
     assert!(cache::read(&path, &key).is_err());
+    std::fs::write(&path, &bytes[..bytes.len() - 1]).unwrap();
+    let err = cache::read(&path, &key).unwrap_err();
+    assert!(err.to_string().contains("truncated"), "{err}");
+    // A file of the hand-written format before it (version 1 in the same place) is refused.
+    let mut old = b"AERIECTY".to_vec();
+    old.extend_from_slice(&1u32.to_le_bytes());
+    old.extend_from_slice(&[0; 40]);
+    std::fs::write(&path, &old).unwrap();
+    let err = cache::read(&path, &key).unwrap_err();
+    assert!(err.to_string().contains("format version 1"), "{err}");
+}
+
+#[test]
+fn two_threads_writing_one_city_key_both_succeed_and_it_loads() {
+    let s = scene();
+    let key = CacheKey {
+        content_hash: 9,
+        region: None,
+        builder_version: BUILDER_VERSION,
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("city").join(key.file_name());
+    std::thread::scope(|scope| {
+        let writers: Vec<_> = (0..2)
+            .map(|_| scope.spawn(|| cache::write(&path, &s, &key, &Outputs::default())))
+            .collect();
+        for w in writers {
+            w.join().unwrap().unwrap();
+        }
+    });
+    assert_eq!(cache::read(&path, &key).unwrap(), s);
 }
 
 const TINY_EXTRACT: &str = r#"<?xml version='1.0' encoding='UTF-8'?>

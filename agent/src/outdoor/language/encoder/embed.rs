@@ -4,9 +4,13 @@
 //! cosine similarity is a dot product.
 //!
 //! The weights are not in git (90 MB): `scripts/fetch-minilm.sh` caches them in
-//! `$AERIE_MINILM_DIR` or `~/.cache/aerie/all-minilm-l6-v2/`.
+//! `$AERIE_MINILM_DIR` or `~/.cache/aerie/all-minilm-l6-v2/`, and every load checks them
+//! against their pinned SHA-256 (`pinned`).
 
 use crate::outdoor::language::encoder::bert_forward::{Batch, BertForward};
+use crate::outdoor::language::encoder::pinned::{
+    verify_minilm_dir, PinnedFileError, WEIGHTS_SHA256,
+};
 use crate::outdoor::language::names::gazetteer::{Gazetteer, NameMark};
 use crate::text::Break;
 use candle_core::{DType, Device, Tensor};
@@ -20,6 +24,10 @@ pub const MINILM_DIR_ENV: &str = "AERIE_MINILM_DIR";
 pub const FETCH_COMMAND: &str = "scripts/fetch-minilm.sh";
 /// Width of a MiniLM sentence vector.
 pub const EMBEDDING_DIM: usize = 384;
+/// The version of the encoder's pass (tokenising, `bert_forward`, pooling): bump it whenever
+/// a change there can change a text's vector, so warm embedding caches of the old pass are
+/// never read (their key names it).
+pub const ENCODER_VERSION: u32 = 1;
 
 #[derive(Debug, thiserror::Error)]
 pub enum EmbedError {
@@ -29,6 +37,8 @@ pub enum EmbedError {
          {MINILM_DIR_ENV} to a folder holding config.json, model.safetensors and tokenizer.json)"
     )]
     Missing { missing: PathBuf },
+    #[error(transparent)]
+    NotPinned(#[from] PinnedFileError),
     #[error("cannot read {path}: {detail}")]
     Read { path: PathBuf, detail: String },
     #[error("tokenizer: {0}")]
@@ -75,6 +85,7 @@ impl SentenceEncoder {
             file("model.safetensors")?,
             file("tokenizer.json")?,
         );
+        verify_minilm_dir(dir, FETCH_COMMAND)?;
         let read_err = |path: &Path, detail: String| EmbedError::Read {
             path: path.to_path_buf(),
             detail,
@@ -106,6 +117,11 @@ impl SentenceEncoder {
             tokenizer,
             device,
         })
+    }
+
+    /// The SHA-256 of the weights it computes with (checked on load).
+    pub fn weights_sha256(&self) -> &'static str {
+        WEIGHTS_SHA256
     }
 
     /// The last layer's states of a padded batch, and its attention mask.

@@ -1,26 +1,29 @@
 //! Everything about a map that resolution needs, computed once: each landmark's category
 //! texts, trigrams, tf-idf vectors and MiniLM vectors. The MiniLM vectors are the expensive
-//! part (seconds per thousand landmarks), so they are cached on disk keyed by a hash of the
-//! exact texts embedded; a map whose text changes gets new vectors.
+//! part (seconds per thousand landmarks), so they are cached on disk (`embedding_cache`)
+//! keyed by a hash of the encoder's version, its weights and the exact texts embedded; a map
+//! whose text changes gets new vectors.
 
+mod embedding_cache;
+
+use crate::io::OutputError;
+use crate::outdoor::language::encoder::embed::{
+    normalise, EmbedError, SentenceEncoder, EMBEDDING_DIM,
+};
 use crate::outdoor::language::names::describe::Categories;
-use crate::outdoor::language::encoder::embed::{normalise, EmbedError, SentenceEncoder, EMBEDDING_DIM};
 use crate::outdoor::language::names::gazetteer::Gazetteer;
 use crate::outdoor::language::names::landmark_map::{LandmarkMap, TaggedLandmark};
 use crate::outdoor::language::names::lexical::{TfIdf, Trigrams};
 use crate::text::fold_accents;
 use std::collections::{BTreeMap, BTreeSet};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 #[derive(Debug, thiserror::Error)]
 pub enum IndexError {
     #[error(transparent)]
     Embed(#[from] EmbedError),
-    #[error("embedding cache {path}: {source}")]
-    Cache {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    #[error("cannot write the embedding cache: {0}")]
+    Cache(#[from] OutputError),
 }
 
 /// MiniLM vectors of each landmark under each of the landmark-resolution study's schemes, unit length.
@@ -160,8 +163,9 @@ impl LandmarkIndex {
     /// Whether a referring expression is only the name of the town the map is in (`cities`),
     /// an article and punctuation aside.
     pub fn names_the_city(&self, expression: &str) -> bool {
-        let words =
-            crate::outdoor::language::names::lexical::words(&fold_accents(&crate::outdoor::language::names::lexical::trim_expression(expression)));
+        let words = crate::outdoor::language::names::lexical::words(&fold_accents(
+            &crate::outdoor::language::names::lexical::trim_expression(expression),
+        ));
         !words.is_empty() && self.cities.contains(&words.join(" "))
     }
 
@@ -452,7 +456,7 @@ fn embed_categories(
         .collect();
     let texts: Vec<String> = unique.into_iter().collect();
     let embedded = match cache_dir {
-        Some(dir) => cached_embeddings(&texts, encoder, dir)?,
+        Some(dir) => embedding_cache::cached_embeddings(&texts, encoder, dir)?,
         None => encoder.embed_many(&texts, 64)?,
     };
     let table: BTreeMap<&str, &Vec<f32>> = texts
@@ -480,53 +484,6 @@ fn embed_categories(
         uniform,
         combination,
     })
-}
-
-/// FNV-1a: a hash that is the same on every machine and Rust version, for cache file names.
-fn fnv1a(bytes: impl Iterator<Item = u8>) -> u64 {
-    bytes.fold(0xcbf29ce484222325, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x100000001b3)
-    })
-}
-
-fn cached_embeddings(
-    texts: &[String],
-    encoder: &SentenceEncoder,
-    dir: &Path,
-) -> Result<Vec<Vec<f32>>, IndexError> {
-    let key = fnv1a(
-        "all-MiniLM-L6-v2\n".bytes().chain(
-            texts
-                .iter()
-                .flat_map(|t| t.bytes().chain(std::iter::once(b'\n'))),
-        ),
-    );
-    let path = dir.join(format!("{key:016x}.f32"));
-    let cache_err = |source| IndexError::Cache {
-        path: path.clone(),
-        source,
-    };
-    if let Ok(bytes) = std::fs::read(&path) {
-        if bytes.len() == texts.len() * EMBEDDING_DIM * 4 {
-            let floats: Vec<f32> = bytes
-                .chunks_exact(4)
-                .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-                .collect();
-            return Ok(floats.chunks(EMBEDDING_DIM).map(<[f32]>::to_vec).collect());
-        }
-    }
-    let vectors = encoder.embed_many(texts, 64)?;
-    std::fs::create_dir_all(dir).map_err(cache_err)?;
-    let bytes: Vec<u8> = vectors
-        .iter()
-        .flatten()
-        .flat_map(|x| x.to_le_bytes())
-        .collect();
-    // Write then rename, so a run cut short never leaves a truncated cache behind.
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes).map_err(cache_err)?;
-    std::fs::rename(&tmp, &path).map_err(cache_err)?;
-    Ok(vectors)
 }
 
 #[cfg(test)]

@@ -1,5 +1,6 @@
 //! What the translation models share: their error type and the `meta.json` beside the weights.
 
+use crate::io::unique_temp_path;
 use serde::{de::DeserializeOwned, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -38,9 +39,17 @@ pub fn load_meta<T: DeserializeOwned>(dir: &Path) -> Result<T, LtlModelError> {
 pub fn save_meta<T: Serialize>(dir: &Path, meta: &T) -> Result<(), LtlModelError> {
     let path = dir.join("meta.json");
     let text = serde_json::to_string(meta).map_err(|e| LtlModelError::Meta(e.to_string()))?;
-    let tmp = dir.join("meta.json.tmp");
+    let tmp = unique_temp_path(&path);
     std::fs::write(&tmp, text).map_err(|e| LtlModelError::Io(tmp.clone(), e))?;
-    std::fs::rename(&tmp, &path).map_err(|e| LtlModelError::Io(path, e))
+    rename_or_clean(&tmp, &path)
+}
+
+/// Renames a finished temporary file into place, removing it where that fails.
+fn rename_or_clean(tmp: &Path, path: &Path) -> Result<(), LtlModelError> {
+    std::fs::rename(tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(tmp);
+        LtlModelError::Io(path.to_path_buf(), e)
+    })
 }
 
 /// Reads a model's weights, mapped from `dir/model.safetensors`.
@@ -62,13 +71,15 @@ pub fn save_model<T: Serialize>(
     dir: &Path,
 ) -> Result<(), LtlModelError> {
     std::fs::create_dir_all(dir).map_err(|e| LtlModelError::Io(dir.to_path_buf(), e))?;
-    // Through temporaries and renames, so an interrupted run never leaves half a model.
-    let (tmp, path) = (
-        dir.join("model.safetensors.tmp"),
-        dir.join("model.safetensors"),
-    );
-    varmap.save(&tmp)?;
-    std::fs::rename(&tmp, &path).map_err(|e| LtlModelError::Io(path, e))?;
+    // Through uniquely named temporaries and renames, so an interrupted run never leaves half
+    // a model, and two runs saving to one folder never write into each other's temporary.
+    let path = dir.join("model.safetensors");
+    let tmp = unique_temp_path(&path);
+    if let Err(e) = varmap.save(&tmp) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e.into());
+    }
+    rename_or_clean(&tmp, &path)?;
     save_meta(dir, meta)
 }
 
