@@ -72,9 +72,9 @@ impl KindsAsked {
 /// The kinds a phrase may mean, in the OSM table and, when it is on, the hand lexicon. A
 /// word that ends many presets' names ("hall", "building") asks only for the kinds it is the
 /// name or tag value of ("park" is `leisure=park`), never for those its search terms reach.
-fn kinds_of(table: &OsmKinds, phrase: &[String]) -> Vec<Kind> {
+fn kinds_of(table: &OsmKinds, phrase: &[String], osm: bool) -> Vec<Kind> {
     let mut kinds: Vec<Kind> = Vec::new();
-    if rules::on(Family::OsmKinds) {
+    if osm && rules::on(Family::OsmKinds) {
         let generic = matches!(phrase, [word] if table.is_generic(word));
         kinds.extend(
             table
@@ -98,7 +98,48 @@ fn kinds_of(table: &OsmKinds, phrase: &[String]) -> Vec<Kind> {
 /// kind but follow kind words ("store", "restaurant") and then the end or a qualifier.
 /// "school groups all" asks for no school; "the school on hope street" and "the chinese
 /// place" do.
+///
+/// OSM's vocabulary is wide ("brook", "library", "tower" are all presets), so its phrases
+/// count only where the expression is a description and nothing else: every word before
+/// the first qualifier, articles and generic words aside, is a kind phrase ("the chinese
+/// restaurant on main street", "the drug store"). Where a name is said with the kind word
+/// ("the sears building", "the sciences library"), the name decides, and only the hand
+/// lexicon's everyday words lift.
 pub fn kinds_asked(expression: &str) -> KindsAsked {
+    let described = kinds_asked_with(expression, true);
+    if described.covers_head(expression) {
+        described
+    } else {
+        kinds_asked_with(expression, false)
+    }
+}
+
+impl KindsAsked {
+    /// Whether the phrases found are all the expression says before its first qualifier
+    /// (articles and generic words aside).
+    fn covers_head(&self, expression: &str) -> bool {
+        let table = OsmKinds::shipped();
+        let words = words(expression);
+        let head: Vec<&String> = words
+            .iter()
+            // "the" opens a qualifier after a kind word ("the diner, the american one"), not
+            // before it.
+            .take_while(|w| w.as_str() == "the" || !QUALIFIERS.contains(&w.as_str()))
+            .filter(|w| !ARTICLES.contains(&w.as_str()) && !table.is_generic(w))
+            .collect();
+        let said: Vec<String> = self
+            .phrases
+            .iter()
+            .flat_map(|p| p.split(' ').map(str::to_string))
+            .collect();
+        !self.is_empty() && head.iter().all(|w| said.contains(w))
+    }
+}
+
+/// Words that say no more than that a place is meant.
+const ARTICLES: [&str; 4] = ["the", "a", "an", "that"];
+
+fn kinds_asked_with(expression: &str, osm: bool) -> KindsAsked {
     let table = OsmKinds::shipped();
     let words = words(expression);
     let longest = table.longest_phrase().max(4);
@@ -106,7 +147,7 @@ pub fn kinds_asked(expression: &str) -> KindsAsked {
     let mut found: Vec<Option<(usize, Vec<Kind>)>> = vec![None; words.len()];
     for (at, slot) in found.iter_mut().enumerate() {
         for n in (1..=longest.min(words.len() - at)).rev() {
-            let kinds = kinds_of(table, &words[at..at + n]);
+            let kinds = kinds_of(table, &words[at..at + n], osm);
             if !kinds.is_empty() {
                 *slot = Some((n, kinds));
                 break;
@@ -222,6 +263,18 @@ mod tests {
             &landmark(&[("amenity", "fast_food"), ("cuisine", "burger;sandwich")]),
             &subs
         ));
+    }
+
+    #[test]
+    fn osms_words_count_only_for_a_description_with_no_name_in_it() {
+        let pharmacy = landmark(&[("amenity", "pharmacy")]);
+        assert!(is_of_kind(&pharmacy, &kinds_asked("the apothecary")));
+        assert!(is_of_kind(
+            &pharmacy,
+            &kinds_asked("the apothecary on hope street")
+        ));
+        // A name beside the kind word decides: "hope" is no kind.
+        assert!(!is_of_kind(&pharmacy, &kinds_asked("the hope apothecary")));
     }
 
     #[test]
