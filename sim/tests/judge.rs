@@ -1,13 +1,14 @@
 //! `fly`'s judge decides from ground truth: where the drone ended against the room or cell the
 //! task asked for, photos by their pixels, and whether it touched down. Each test here passed
 //! under a judge that only asked whether the executive reached every step (the last, a chain
-//! whose room on the way was never entered, passed under one that read only where it ended).
+//! whose room on the way was never entered, passed under one that read only where it ended;
+//! a landing on a box in the room named passed under one that read only the room).
 
 use aerie_agent::flying::executive::{Execution, StepReport, StepStatus};
+use aerie_agent::flying::vehicle::VehicleState;
 use aerie_agent::indoor::language::IndoorGrounding;
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::indoor::{Action, CallableUnit, IndoorTask};
-use aerie_agent::flying::vehicle::VehicleState;
 use aerie_sim::verbs::fly::{fly, judge, Expected, FlyRequest, Summary};
 
 fn request(command: &str) -> FlyRequest {
@@ -100,6 +101,7 @@ fn execution(world: &World, end: Cell, on_ground: bool) -> (Execution, Summary) 
     let flight = fly(&request(""), &|_, _| Err("unused".into()));
     let mut summary = flight.summary;
     summary.final_position_m = plan_end.position_m;
+    summary.touchdown_m = on_ground.then_some(p);
     summary.final_cell = world.cell_at_m(plan_end.position_m);
     summary.final_room = world
         .room_of(aerie_agent::indoor::world::Column { x: end.x, y: end.y })
@@ -202,4 +204,50 @@ fn a_chain_that_never_enters_a_room_it_names_on_the_way_is_a_failure() {
     assert!(why.starts_with("never entered the green room"), "{why}");
     s.rooms_visited = vec!["red".into(), "green".into(), "red".into()];
     assert_eq!(judge_steps(&world, &planned, &e, &s), Ok(()));
+}
+
+#[test]
+fn a_touch_down_on_a_box_in_the_right_room_is_a_failure() {
+    // "Land in the green room": the red box stands in it, and a drone that came down over the
+    // box stands on its top, in the green room but not on its floor.
+    use aerie_agent::indoor::command::Step;
+    use aerie_sim::verbs::fly::judge_steps;
+    let world = World::demo_room();
+    let red_box = world.boxes[world.box_index("red").unwrap()].cell;
+    let over_box = Cell::new(red_box.x, red_box.y, 0);
+    let on_box = |s: &mut Summary| {
+        let [x, y, _] = world.cell_centre_m(over_box);
+        s.touchdown_m = Some([x, y, world.geometry.box_height_m + 0.05]);
+    };
+    let green = IndoorTask::AgentInRoom {
+        room: world.room_index("green").unwrap(),
+    };
+    let expected = Expected {
+        task: &green,
+        end_cell: over_box,
+        photos: 0,
+        lands: true,
+    };
+    let (e, mut s) = execution(&world, over_box, true);
+    on_box(&mut s);
+    let why = judge(&world, &expected, &e, &s).unwrap_err();
+    assert_eq!(why, "landed on the red box, not on the green room's floor");
+    // The chain's judge says the same of "go to the green room and land".
+    let steps = [Step::Room("green".into()), Step::Land];
+    let planned =
+        aerie_agent::indoor::sequence::plan_sequence(&world, &steps, world.start).unwrap();
+    s.rooms_visited = vec!["red".into(), "green".into()];
+    let why = judge_steps(&world, &planned, &e, &s).unwrap_err();
+    assert_eq!(why, "landed on the red box, not on the green room's floor");
+    // Beside the box, on the floor of the green room, the same flight passes.
+    let beside = Cell::new(0, 2, 0);
+    let (e, mut s) = execution(&world, beside, true);
+    s.rooms_visited = vec!["red".into(), "green".into()];
+    assert_eq!(judge(&world, &expected, &e, &s), Ok(()));
+    assert_eq!(judge_steps(&world, &planned, &e, &s), Ok(()));
+    // On the floor but in another room is no landing in the green room.
+    let (e, mut s) = execution(&world, Cell::new(0, 3, 0), true);
+    s.touchdown_m = Some([0.25, 0.75, 0.05]);
+    let why = judge(&world, &expected, &e, &s).unwrap_err();
+    assert!(why.starts_with("touched down in the red room"), "{why}");
 }

@@ -1,12 +1,13 @@
 //! The indoor domain: the room (`world`: grid, rooms, boxes, floor; `floor`: its pattern), commands grounded to
 //! tasks (`language`), the drone MDP over the room (`mdp`), and the planner that turns a task
 //! into a `Plan` (`planner`), with a breadth-first baseline (`bfs`) and `x,y,z` cells as text
-//! (`cell_text`).
+//! (`cell_text`); `landing` says where in a room the drone may set down on the floor.
 
 pub mod bfs;
 pub mod cell_text;
 pub mod command;
 pub mod floor;
+pub mod landing;
 pub mod language;
 pub mod localise;
 pub mod markers;
@@ -17,5 +18,5 @@ pub mod sequence;
 pub mod task;
 pub mod world;
 
-pub use planner::{plan_task, IndoorPlan, PlanningError};
+pub use planner::{plan_task, plan_task_to_land, IndoorPlan, PlanningError};
 pub use task::{Action, CallableUnit, IndoorTask, TaskError};

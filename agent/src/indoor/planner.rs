@@ -1,12 +1,14 @@
 //! Indoor planning: value iteration on the drone MDP for goals, direct execution for primitive
 //! actions; either way the result is a list of actions, the cells they visit and a `Plan`
-//! in room metres.
+//! in room metres. A mission that lands at the end of a room goal goes on to the room's bare
+//! floor first ([`plan_task_to_land`]).
 
+use super::landing::path_to_floor;
 use super::mdp::{DroneMdp, DroneState};
 use super::task::{Action, IndoorTask};
+use crate::flying::plan::{Frame, Plan, PlanStep};
 use crate::indoor::world::{Blocked, Cell, World};
 use crate::mdp::{reachable_states, value_iteration, FiniteMdp, SolveError, SolverConfig};
-use crate::flying::plan::{Frame, Plan, PlanStep};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct IndoorPlan {
@@ -31,6 +33,11 @@ pub enum PlanningError {
          point the way"
     )]
     TooFar(Cell),
+    #[error(
+        "the drone cannot land in the {room} room: no cell of it over bare floor (no box, \
+         nothing below) can be reached from {from} without leaving it"
+    )]
+    NoFloor { room: String, from: Cell },
     #[error(transparent)]
     Solver(#[from] SolveError),
 }
@@ -47,6 +54,49 @@ pub fn plan_task(
         IndoorTask::Primitive { action, count } => Ok(run_primitive(world, start, action, count)),
         _ => plan_goal(world, task.clone(), start),
     }
+}
+
+/// As [`plan_task`], for a mission that lands where the plan ends (the executive lands at the
+/// end of every mission): a goal that ends in a room goes on, inside the room, to the nearest
+/// cell over its bare floor ([`path_to_floor`]), so the drone sets down on the room's floor and
+/// not on a box in it. Photos and goals are as [`plan_task`] plans them.
+pub fn plan_task_to_land(
+    world: &World,
+    task: &IndoorTask,
+    start: Cell,
+) -> Result<IndoorPlan, PlanningError> {
+    let mut p = plan_task(world, task, start)?;
+    if let Some(room) = task.room() {
+        let end = *p.cells.last().expect("a plan starts at its start cell");
+        let (cells, actions) = way_to_floor(world, room, end)?;
+        p.plan.steps.extend(goto_steps(world, &cells[1..]));
+        p.actions.extend(actions);
+        p.cells.extend(&cells[1..]);
+    }
+    Ok(p)
+}
+
+/// The way from `end` (in room `room`) to the nearest cell over its bare floor, or why there
+/// is none.
+pub(crate) fn way_to_floor(
+    world: &World,
+    room: usize,
+    end: Cell,
+) -> Result<(Vec<Cell>, Vec<Action>), PlanningError> {
+    path_to_floor(world, room, end).ok_or_else(|| PlanningError::NoFloor {
+        room: world.rooms[room].colour.clone(),
+        from: end,
+    })
+}
+
+/// One `GoTo` per cell, to its centre.
+pub(crate) fn goto_steps(world: &World, cells: &[Cell]) -> Vec<PlanStep> {
+    cells
+        .iter()
+        .map(|c| PlanStep::GoTo {
+            position: world.cell_centre_m(*c),
+        })
+        .collect()
 }
 
 fn run_primitive(world: &World, start: Cell, action: Action, count: u32) -> IndoorPlan {
@@ -188,6 +238,37 @@ mod tests {
         assert_eq!(
             w.room_of(Column { x: end.x, y: end.y }),
             w.room_index("green")
+        );
+    }
+
+    #[test]
+    fn a_mission_that_lands_after_photo_then_room_ends_over_the_rooms_floor() {
+        let w = demo();
+        // The red box stands in the green room: its photo already puts the drone in green,
+        // over the box.
+        let task = IndoorTask::PhotoThenRoom {
+            box_index: w.box_index("red").unwrap(),
+            room: w.room_index("green").unwrap(),
+        };
+        let bare = plan_task(&w, &task, w.start).unwrap();
+        assert_eq!(w.box_below(*bare.cells.last().unwrap()), w.box_index("red"));
+        let p = plan_task_to_land(&w, &task, w.start).unwrap();
+        assert_eq!(p.cells[..bare.cells.len()], bare.cells[..]);
+        assert_eq!(p.plan.photo_count(), 1);
+        let end = *p.cells.last().unwrap();
+        assert!(crate::indoor::landing::lands_on_floor(&w, end), "{end}");
+        assert_eq!(
+            w.room_of(Column { x: end.x, y: end.y }),
+            w.room_index("green")
+        );
+        assert_eq!(p.plan.steps.len(), p.actions.len());
+        // A task that names no room lands where it ends, as before.
+        let photo = IndoorTask::PhotoInDrone {
+            box_index: w.box_index("red").unwrap(),
+        };
+        assert_eq!(
+            plan_task_to_land(&w, &photo, w.start),
+            plan_task(&w, &photo, w.start)
         );
     }
 

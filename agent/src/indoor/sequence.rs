@@ -2,7 +2,9 @@
 //! a wall, and saying so), the flight verbs become the executive's steps (hold, yaw, land,
 //! take off), "return" is a shortest path to the start, and each run of consecutive goals (a
 //! room, a box's photo) is planned as one task. The whole chain is planned before anything
-//! flies, so one impossible step refuses all of it.
+//! flies, so one impossible step refuses all of it. A room the drone is asked to land in
+//! ("land in the green room") is planned on to the room's bare floor, so it does not touch
+//! down on a box in the room.
 //!
 //! Two ways to plan a run of goals were measured (`bench indoor`, `sequence_vs_joint_*`): a
 //! sequence of reward functions, each solved by value iteration from where the one before
@@ -15,8 +17,8 @@
 
 use super::command::{Step, Turn};
 use super::mdp::{DroneMdp, DroneState};
-use super::planner::{plan_task, PlanningError};
-use super::task::{Action, CallableUnit, IndoorTask, TaskError};
+use super::planner::{goto_steps, plan_task, way_to_floor, PlanningError};
+use super::task::{room_named, Action, CallableUnit, IndoorTask, TaskError};
 use super::world::{Blocked, Cell, World};
 use crate::flying::plan::{Frame, Plan, PlanStep};
 use std::collections::{HashMap, VecDeque};
@@ -117,7 +119,7 @@ pub fn plan_sequence_with(
     let mut i = 0;
     while i < steps.len() {
         let run = steps[i..].iter().take_while(|s| s.is_goal()).count();
-        let new: Vec<Leg> = if run > 1 && planner == GoalPlanner::Joint {
+        let mut new: Vec<Leg> = if run > 1 && planner == GoalPlanner::Joint {
             match plan_goal_run(world, &steps[i..i + run], at) {
                 Some(legs) => legs,
                 // No joint plan: the goals one by one say which cannot be reached.
@@ -127,6 +129,15 @@ pub fn plan_sequence_with(
             let n = run.max(1);
             plan_in_order(world, &steps[i..i + n], at, start, i)?
         };
+        let last = i + new.len() - 1;
+        if lands_in_room(steps, last) {
+            let leg = new.last_mut().expect("a run plans at least one leg");
+            on_to_floor(world, leg).map_err(|source| SequenceError {
+                index: last + 1,
+                step: leg.step.to_string(),
+                source,
+            })?;
+        }
         i += new.len();
         at = *new
             .last()
@@ -139,6 +150,40 @@ pub fn plan_sequence_with(
         steps: legs.iter().flat_map(|l| l.plan_steps.clone()).collect(),
     };
     Ok(SequencePlan { legs, plan })
+}
+
+/// Whether step `k` asks to land in a room: a room step followed by a landing, with only steps
+/// that stay where they are (hover, turn, stop, take off) between. A photo between keeps the drone where
+/// the room was reached, so the photo is of what the plan found there. The executive's own
+/// landing after a chain that ends in a room is a safe end, not a landing that was asked for,
+/// so such a chain is planned as before (and the joint plan stays the optimum
+/// `joint_shortest_length` finds).
+fn lands_in_room(steps: &[Step], k: usize) -> bool {
+    if !matches!(steps[k], Step::Room(_)) {
+        return false;
+    }
+    for s in &steps[k + 1..] {
+        match s {
+            Step::Land => return true,
+            Step::Hover { .. } | Step::Yaw { .. } | Step::Stop | Step::TakeOff => {}
+            _ => return false,
+        }
+    }
+    false
+}
+
+/// Carries a room leg on, inside the room, to the nearest cell over its bare floor.
+fn on_to_floor(world: &World, leg: &mut Leg) -> Result<(), LegError> {
+    let Step::Room(colour) = &leg.step else {
+        unreachable!("only a room leg lands in its room")
+    };
+    let room = room_named(world, colour)?;
+    let end = *leg.cells.last().expect("a leg has its start cell");
+    let (cells, actions) = way_to_floor(world, room, end)?;
+    leg.plan_steps.extend(goto_steps(world, &cells[1..]));
+    leg.actions.extend(actions);
+    leg.cells.extend(&cells[1..]);
+    Ok(())
 }
 
 fn plan_in_order(
@@ -416,6 +461,112 @@ mod tests {
         assert_eq!(
             photo_cells,
             [w.box_index("red").unwrap(), w.box_index("green").unwrap()]
+        );
+    }
+
+    /// Where the drone touches down: the cell the landing leg comes down from.
+    fn touch_down_from(p: &SequencePlan) -> Cell {
+        let land = p.legs.iter().rposition(|l| l.step == Step::Land).unwrap();
+        p.legs[land].cells[0]
+    }
+
+    #[test]
+    fn blue_room_red_box_then_land_in_green_lands_on_the_green_floor_beside_the_box() {
+        // The red box stands in the green room, so its photo already has the drone in green,
+        // over the box: the landing goes one cell on, to bare floor.
+        let w = World::demo_room();
+        let steps = [
+            Step::Room("blue".into()),
+            Step::Photo("red".into()),
+            Step::Room("green".into()),
+            Step::Land,
+        ];
+        let p = plan_sequence(&w, &steps, w.start).unwrap();
+        let photo_at = *p.legs[1].cells.last().unwrap();
+        assert_eq!(w.box_below(photo_at), w.box_index("red"));
+        assert_eq!(p.legs[2].cells.first(), Some(&photo_at));
+        // Of the two bare cells one move away, (0, 2) comes first in cell order.
+        let down = touch_down_from(&p);
+        assert_eq!((down.x, down.y), (0, 2));
+        assert_eq!(p.end(), Some(Cell::new(0, 2, 0)));
+        assert_eq!(p.plan.photo_count(), 1);
+        assert_eq!(p.plan.steps.last(), Some(&PlanStep::Land));
+    }
+
+    #[test]
+    fn a_land_in_room_plan_never_ends_above_a_box_and_keeps_its_photos() {
+        for w in [World::demo_room(), World::large_room()] {
+            let starts: Vec<Cell> = w.cells().filter(|c| w.is_free(*c)).collect();
+            for room in &w.rooms {
+                let c = room.colour.clone();
+                let mut chains = vec![vec![Step::Room(c.clone())]];
+                for b in &w.boxes {
+                    chains.push(vec![Step::Photo(b.colour.clone()), Step::Room(c.clone())]);
+                }
+                for chain in chains {
+                    for &start in &starts {
+                        let mut landing = chain.clone();
+                        landing.push(Step::Land);
+                        let p = plan_sequence(&w, &landing, start).unwrap();
+                        let down = touch_down_from(&p);
+                        assert!(
+                            w.box_below(down).is_none()
+                                && crate::indoor::landing::lands_on_floor(&w, down),
+                            "{landing:?} from {start} in {} comes down from {down}",
+                            w.name
+                        );
+                        assert_eq!(
+                            w.room_of(Column {
+                                x: down.x,
+                                y: down.y
+                            }),
+                            w.room_index(&c)
+                        );
+                        // The photos are those of the same chain planned without landing.
+                        let flying = plan_sequence(&w, &chain, start).unwrap();
+                        let photos = |p: &SequencePlan| -> Vec<(usize, Cell)> {
+                            p.legs
+                                .iter()
+                                .enumerate()
+                                .filter(|(_, l)| l.actions.last() == Some(&Action::TakePhoto))
+                                .map(|(i, l)| (i, *l.cells.last().unwrap()))
+                                .collect()
+                        };
+                        assert_eq!(photos(&p), photos(&flying));
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_room_with_no_floor_to_land_on_refuses_the_landing_by_its_step() {
+        let text = "(name: \"cupboard\", size: (x: 2, y: 1, z: 1),
+            rooms: [(colour: \"red\", cells: [(min: (x: 0, y: 0), max: (x: 0, y: 0))]),
+                    (colour: \"blue\", cells: [(min: (x: 1, y: 0), max: (x: 1, y: 0))])],
+            doors: [(a: (x: 0, y: 0), b: (x: 1, y: 0))],
+            boxes: [(colour: \"green\", cell: (x: 1, y: 0))],
+            start: (x: 0, y: 0, z: 0))";
+        let w = World::from_ron_str(text, "<cupboard>").unwrap();
+        // Flying into the blue room is fine; landing in it is not.
+        plan_sequence(
+            &w,
+            &[
+                Step::Room("blue".into()),
+                Step::Hover { seconds: 1.0 },
+                Step::Move {
+                    direction: Direction::Left,
+                    cells: 1,
+                },
+            ],
+            w.start,
+        )
+        .unwrap();
+        let err = plan_sequence(&w, &[Step::Room("blue".into()), Step::Land], w.start).unwrap_err();
+        assert_eq!(err.index, 1);
+        assert!(
+            err.to_string().contains("cannot land in the blue room"),
+            "{err}"
         );
     }
 

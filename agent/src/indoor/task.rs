@@ -223,6 +223,14 @@ impl IndoorTask {
         })
     }
 
+    /// The room a goal ends in, if it names one.
+    pub fn room(&self) -> Option<usize> {
+        match *self {
+            Self::AgentInRoom { room } | Self::PhotoThenRoom { room, .. } => Some(room),
+            _ => None,
+        }
+    }
+
     /// The reward function (or action) in words.
     pub fn describe(&self, world: &World) -> String {
         match self {

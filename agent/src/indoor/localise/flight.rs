@@ -2,14 +2,17 @@
 //! flown in) and `frames.csv` with the header `t,image,x,y,z,roll,pitch,yaw,range_m` — time
 //! (s), a PNG file name in the folder (RGBA or grey, the camera's size), the body's true
 //! pose in the room frame (m, rad; Z-Y-X attitude) and the range reading (m, empty for none).
-//! The twin records real frames in this format; [`write_synthetic_flight`] writes one from
-//! `synthetic`'s CPU view.
+//! [`write_recorded_flight`] is the one writer of the format, beside its reader: the twin's
+//! `aerie record-frames` writes real frames through it (grey), and
+//! [`write_synthetic_flight`] writes `synthetic`'s CPU view through it (RGBA).
 
 use super::camera::CameraModel;
 use super::gray::GrayImage;
 use super::synthetic::{render_view, BodyPose, SyntheticOptions, SyntheticScene};
+use crate::flying::vehicle::Image;
 use crate::indoor::world::{World, WorldError};
 use crate::io::{OutputError, Outputs};
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 pub const FRAMES_CSV: &str = "frames.csv";
@@ -46,6 +49,8 @@ pub enum FlightError {
     },
     #[error("{path} has no frames")]
     Empty { path: PathBuf },
+    #[error("cannot write {path}: {reason}")]
+    Encode { path: PathBuf, reason: String },
     #[error(transparent)]
     Write(#[from] OutputError),
 }
@@ -139,6 +144,128 @@ impl RecordedFlight {
     }
 }
 
+/// How a recorded flight's PNG frames hold their pixels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FramePixels {
+    /// 8-bit grey, the localiser's own luma of the camera's colours: a quarter of the bytes,
+    /// and read back it is the grey image the RGBA frame would have given.
+    Grey,
+    /// The camera's RGBA as it is.
+    Rgba,
+}
+
+/// One frame to record: when it was taken, the camera's image, the body's true pose then and
+/// the range reading (`None` for none).
+#[derive(Debug, Clone)]
+pub struct FrameToRecord<'a> {
+    pub time_s: f64,
+    /// Borrowed when the caller keeps its frames, owned when it renders them one by one.
+    pub image: Cow<'a, Image>,
+    pub truth: BodyPose,
+    pub range_m: Option<f64>,
+}
+
+/// One line of `frames.csv`; the field names are the header, in its order.
+#[derive(serde::Serialize)]
+struct Row<'a> {
+    t: f64,
+    image: &'a str,
+    x: f64,
+    y: f64,
+    z: f64,
+    roll: f64,
+    pitch: f64,
+    yaw: f64,
+    range_m: Option<f64>,
+}
+
+/// The file name of frame `index` in a recorded flight's folder.
+pub fn frame_file_name(index: usize) -> String {
+    format!("frame-{index:04}.png")
+}
+
+/// Writes a recorded flight into `dir` (created if need be): `world.ron` (`world` as RON), one
+/// PNG per frame ([`frame_file_name`], pixels as `pixels` says) and `frames.csv` last, so a
+/// folder whose writing stopped half way has no index to be read as a whole flight. Numbers
+/// are written in full (the shortest text that reads back as the same `f64`). Returns how
+/// many frames it wrote; `frames` may render each frame as it is asked for.
+pub fn write_recorded_flight<'a>(
+    dir: &Path,
+    world: &World,
+    frames: impl IntoIterator<Item = FrameToRecord<'a>>,
+    pixels: FramePixels,
+    outputs: &Outputs,
+) -> Result<usize, FlightError> {
+    outputs.check_all(&[
+        dir.join(FRAMES_CSV).as_path(),
+        dir.join(WORLD_RON).as_path(),
+    ])?;
+    outputs.create_dir(dir)?;
+    let encode = |path: PathBuf| {
+        move |reason: String| FlightError::Encode {
+            path: path.clone(),
+            reason,
+        }
+    };
+    let world_path = dir.join(WORLD_RON);
+    let world_text = ron::ser::to_string_pretty(world, ron::ser::PrettyConfig::default())
+        .map_err(|e| encode(world_path.clone())(e.to_string()))?;
+    outputs.write(&world_path, world_text.as_bytes())?;
+    let csv_path = dir.join(FRAMES_CSV);
+    let mut csv = csv::Writer::from_writer(Vec::new());
+    let mut count = 0;
+    for (i, frame) in frames.into_iter().enumerate() {
+        let name = frame_file_name(i);
+        let path = dir.join(&name);
+        let png = png_bytes(&frame.image, pixels).map_err(encode(path.clone()))?;
+        outputs.write(&path, &png)?;
+        let [x, y, z] = frame.truth.position_m;
+        csv.serialize(Row {
+            t: frame.time_s,
+            image: &name,
+            x,
+            y,
+            z,
+            roll: frame.truth.roll_rad,
+            pitch: frame.truth.pitch_rad,
+            yaw: frame.truth.yaw_rad,
+            range_m: frame.range_m,
+        })
+        .map_err(|e| encode(csv_path.clone())(e.to_string()))?;
+        count += 1;
+    }
+    if count == 0 {
+        // A header alone: the reader then says the flight has no frames.
+        csv.write_record(HEADER)
+            .map_err(|e| encode(csv_path.clone())(e.to_string()))?;
+    }
+    let text = csv
+        .into_inner()
+        .map_err(|e| encode(csv_path.clone())(e.to_string()))?;
+    outputs.write(&csv_path, &text)?;
+    Ok(count)
+}
+
+fn png_bytes(image: &Image, pixels: FramePixels) -> Result<Vec<u8>, String> {
+    let short = || "the frame's pixels do not fill its size".to_string();
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    let written = match pixels {
+        FramePixels::Grey => {
+            let grey = GrayImage::from_vehicle_image(image).ok_or_else(short)?;
+            image::GrayImage::from_raw(grey.width, grey.height, grey.pixels)
+                .ok_or_else(short)?
+                .write_to(&mut bytes, image::ImageFormat::Png)
+        }
+        FramePixels::Rgba => {
+            image::RgbaImage::from_raw(image.width, image.height, image.rgba.clone())
+                .ok_or_else(short)?
+                .write_to(&mut bytes, image::ImageFormat::Png)
+        }
+    };
+    written.map_err(|e| e.to_string())?;
+    Ok(bytes.into_inner())
+}
+
 /// A figure of eight over the middle of the world's floor at 0.5 m (the first layer's
 /// altitude), turning and tilting as a drone does: the pose at `t_s`.
 pub fn figure_eight(world: &World, t_s: f64) -> BodyPose {
@@ -205,7 +332,7 @@ impl Default for SyntheticFlight {
 }
 
 /// Writes a [`figure_eight_at`] flight rendered by `synthetic` into `dir` in the
-/// recorded-flight format (its `world.ron` is `world` as RON).
+/// recorded-flight format, in RGBA ([`write_recorded_flight`]).
 pub fn write_synthetic_flight(
     world: &World,
     camera: &CameraModel,
@@ -213,22 +340,13 @@ pub fn write_synthetic_flight(
     flight: &SyntheticFlight,
     outputs: &Outputs,
 ) -> Result<(), FlightError> {
-    let (frames, rate_hz, options) = (flight.frames, flight.rate_hz, &flight.look);
-    outputs.create_dir(dir)?;
-    let world_text =
-        ron::ser::to_string_pretty(world, ron::ser::PrettyConfig::default()).map_err(|e| {
-            FlightError::Read {
-                path: dir.join(WORLD_RON),
-                reason: e.to_string(),
-            }
-        })?;
-    outputs.write(&dir.join(WORLD_RON), world_text.as_bytes())?;
     let scene = SyntheticScene::new(world);
-    let mut csv_text = HEADER.join(",") + "\n";
-    for i in 0..frames {
-        let t = i as f64 / rate_hz;
-        let pose = figure_eight_at(world, t, flight.altitude_m);
-        let frame = render_view(
+    let options = &flight.look;
+    // Rendered one by one as the writer asks, so a long flight is never all in memory.
+    let frames = (0..flight.frames).map(|i| {
+        let time_s = i as f64 / flight.rate_hz;
+        let pose = figure_eight_at(world, time_s, flight.altitude_m);
+        let image = render_view(
             &scene,
             camera,
             &pose,
@@ -237,29 +355,14 @@ pub fn write_synthetic_flight(
                 ..*options
             },
         );
-        let name = format!("frame-{i:05}.png");
-        let png = image::RgbaImage::from_raw(frame.width, frame.height, frame.rgba)
-            .map(|img| {
-                let mut bytes = std::io::Cursor::new(Vec::new());
-                img.write_to(&mut bytes, image::ImageFormat::Png)
-                    .map(|()| bytes.into_inner())
-            })
-            .and_then(Result::ok)
-            .ok_or_else(|| FlightError::Read {
-                path: dir.join(&name),
-                reason: "cannot encode the frame as PNG".into(),
-            })?;
-        outputs.write(&dir.join(&name), &png)?;
-        let [x, y, z] = pose.position_m;
-        csv_text += &format!(
-            "{t:.6},{name},{x:.6},{y:.6},{z:.6},{:.6},{:.6},{:.6},{:.6}\n",
-            pose.roll_rad,
-            pose.pitch_rad,
-            pose.yaw_rad,
-            range_reading(world, &pose)
-        );
-    }
-    outputs.write(&dir.join(FRAMES_CSV), csv_text.as_bytes())?;
+        FrameToRecord {
+            time_s,
+            image: Cow::Owned(image),
+            range_m: Some(range_reading(world, &pose)),
+            truth: pose,
+        }
+    });
+    write_recorded_flight(dir, world, frames, FramePixels::Rgba, outputs)?;
     Ok(())
 }
 
@@ -294,6 +397,87 @@ mod tests {
         let image = flight.image(f).unwrap();
         assert_eq!((image.width, image.height), (320, 240));
         assert!(f.range_m.unwrap() > 0.4);
+    }
+
+    #[test]
+    fn what_the_writer_writes_the_reader_reads_back_exactly_in_grey_and_in_rgba() {
+        let world = World::demo_room();
+        // A small image with colours whose greys differ, so a wrong luma would show.
+        let image = Image {
+            width: 3,
+            height: 2,
+            rgba: [
+                [255, 0, 0, 255],
+                [0, 255, 0, 255],
+                [0, 0, 255, 255],
+                [10, 200, 30, 255],
+                [255, 255, 255, 255],
+                [1, 2, 3, 255],
+            ]
+            .concat(),
+        };
+        let pose = |k: f64| BodyPose {
+            position_m: [0.1 * k + 1.0 / 3.0, 2.0_f64.sqrt(), 0.5 + 1e-9 * k],
+            roll_rad: -0.000023610716053343958,
+            pitch_rad: 0.011110530329846659 * k,
+            yaw_rad: std::f64::consts::PI,
+        };
+        let frames = [
+            FrameToRecord {
+                time_s: 0.55,
+                image: Cow::Borrowed(&image),
+                truth: pose(0.0),
+                range_m: Some(0.16412165435132386),
+            },
+            FrameToRecord {
+                time_s: 0.65,
+                image: Cow::Borrowed(&image),
+                truth: pose(1.0),
+                range_m: None,
+            },
+        ];
+        let want_grey = GrayImage::from_vehicle_image(&image).unwrap();
+        for pixels in [FramePixels::Grey, FramePixels::Rgba] {
+            let dir = tempfile::tempdir().unwrap();
+            let out = dir.path().join("flight");
+            let n = write_recorded_flight(
+                &out,
+                &world,
+                frames.iter().cloned(),
+                pixels,
+                &Outputs::default(),
+            )
+            .unwrap();
+            assert_eq!(n, 2);
+            let csv = std::fs::read_to_string(out.join(FRAMES_CSV)).unwrap();
+            assert_eq!(
+                csv.lines().next(),
+                Some("t,image,x,y,z,roll,pitch,yaw,range_m")
+            );
+            let flight = RecordedFlight::load(&out).unwrap();
+            assert_eq!(flight.world, world);
+            let read: Vec<(f64, &str, BodyPose, Option<f64>)> = flight
+                .frames
+                .iter()
+                .map(|f| (f.time_s, f.image.as_str(), f.truth, f.range_m))
+                .collect();
+            let written: Vec<(f64, String, BodyPose, Option<f64>)> = frames
+                .iter()
+                .enumerate()
+                .map(|(i, f)| (f.time_s, frame_file_name(i), f.truth, f.range_m))
+                .collect();
+            assert_eq!(read.len(), written.len());
+            for (r, w) in read.iter().zip(&written) {
+                assert_eq!(
+                    (r.0, r.1, r.2, r.3),
+                    (w.0, w.1.as_str(), w.2, w.3),
+                    "{pixels:?}"
+                );
+            }
+            for f in &flight.frames {
+                assert_eq!(flight.image(f).unwrap(), want_grey, "{pixels:?}");
+            }
+        }
     }
 
     #[test]

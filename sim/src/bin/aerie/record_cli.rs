@@ -1,11 +1,17 @@
 //! `aerie record-frames`: record the downward camera's frames of a flight with their ground
-//! truth, for `aerie-agent bench localise`.
+//! truth, for `aerie-agent bench localise`. The format and its writer are the agent's
+//! (`localise::flight`); this only reads the arguments, flies, hands the frames over and says
+//! what it wrote.
 
+use aerie_agent::indoor::localise::flight::{
+    write_recorded_flight, FramePixels, FrameToRecord, FRAMES_CSV, WORLD_RON,
+};
+use aerie_agent::indoor::localise::synthetic::BodyPose;
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::io::Outputs;
 use aerie_sim::verbs::record::record_frames;
-use anyhow::Context;
 use clap::Args;
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 #[derive(Args)]
@@ -28,68 +34,36 @@ pub struct RecordArgs {
     out: PathBuf,
 }
 
-#[derive(serde::Serialize)]
-struct Row {
-    t: f64,
-    image: String,
-    x: f64,
-    y: f64,
-    z: f64,
-    roll: f64,
-    pitch: f64,
-    yaw: f64,
-    range_m: Option<f64>,
-}
-
 pub fn run(a: RecordArgs) -> anyhow::Result<()> {
     let world = World::load(&a.world)?;
     let outputs = Outputs::new(Path::new(&a.world).is_file().then_some(Path::new(&a.world)));
+    // Refused before anything flies: the outputs must not overwrite the world file.
     outputs.check_all(&[
-        a.out.join("frames.csv").as_path(),
-        a.out.join("world.ron").as_path(),
+        a.out.join(FRAMES_CSV).as_path(),
+        a.out.join(WORLD_RON).as_path(),
     ])?;
-    outputs.create_dir(&a.out)?;
     let read = aerie_sim::verbs::grounding::front_end().map_err(anyhow::Error::msg)?;
     let start = a.start.unwrap_or(world.start);
     let frames = record_frames(&world, start, &a.command, &read, a.every, a.seed)
         .map_err(anyhow::Error::msg)?;
-    let mut csv = csv::Writer::from_writer(Vec::new());
-    for (i, f) in frames.iter().enumerate() {
-        let name = format!("frame-{i:04}.png");
-        let img = &f.frame.image;
-        let grey: Vec<u8> = img
-            .rgba
-            .chunks_exact(4)
-            .map(|p| {
-                ((299 * u32::from(p[0]) + 587 * u32::from(p[1]) + 114 * u32::from(p[2])) / 1000)
-                    as u8
-            })
-            .collect();
-        let png = image::GrayImage::from_raw(img.width, img.height, grey)
-            .context("a frame's pixels do not fill its size")?;
-        let mut bytes = std::io::Cursor::new(Vec::new());
-        png.write_to(&mut bytes, image::ImageFormat::Png)?;
-        outputs.write(&a.out.join(&name), &bytes.into_inner())?;
+    let to_record = frames.iter().map(|f| {
         let [x, y, z] = f.truth.position_m;
         let [roll, pitch, yaw] = f.truth.attitude_rad;
-        csv.serialize(Row {
-            t: f.frame.time_s,
-            image: name,
-            x,
-            y,
-            z,
-            roll,
-            pitch,
-            yaw,
+        FrameToRecord {
+            time_s: f.frame.time_s,
+            image: Cow::Borrowed(&f.frame.image),
+            truth: BodyPose {
+                position_m: [x, y, z],
+                roll_rad: roll,
+                pitch_rad: pitch,
+                yaw_rad: yaw,
+            },
             range_m: f.range_m,
-        })?;
-    }
-    outputs.write(&a.out.join("frames.csv"), &csv.into_inner()?)?;
-    let ron = ron::ser::to_string_pretty(&world, ron::ser::PrettyConfig::default())?;
-    outputs.write(&a.out.join("world.ron"), ron.as_bytes())?;
+        }
+    });
+    let written = write_recorded_flight(&a.out, &world, to_record, FramePixels::Grey, &outputs)?;
     println!(
-        "recorded {} frames of {:?} into {}",
-        frames.len(),
+        "recorded {written} frames of {:?} into {}",
         a.command,
         a.out.display()
     );

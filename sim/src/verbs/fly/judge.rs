@@ -1,5 +1,6 @@
 //! Judging a flight from the twin's ground truth: what each step asked for against where the
-//! drone was and what its photos show, down to the rooms it passed through.
+//! drone was and what its photos show, down to the rooms it passed through and, for a mission
+//! that sets down in a room, the floor it stands on.
 
 use super::room_at;
 use super::summary::Summary;
@@ -7,7 +8,7 @@ use aerie_agent::flying::executive::{Execution, ExecutiveConfig};
 use aerie_agent::flying::plan::PlanStep;
 use aerie_agent::flying::vehicle::VehicleState;
 use aerie_agent::indoor::command::Step;
-use aerie_agent::indoor::sequence::SequencePlan;
+use aerie_agent::indoor::sequence::{Leg, SequencePlan};
 use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::indoor::IndoorTask;
 
@@ -55,15 +56,22 @@ pub fn judge_steps(
         }
     }
     // Where the mission must end: the last leg that moves the drone says.
-    let last_moving = planned
+    let moves = |l: &&Leg| !l.actions.is_empty() || l.step.is_goal();
+    let last_moving = planned.legs.iter().rev().find(moves);
+    let lands_after_last_move = planned
         .legs
         .iter()
         .rev()
-        .find(|l| !l.actions.is_empty() || l.step.is_goal());
+        .take_while(|l| !moves(l))
+        .any(|l| l.step == Step::Land);
     match last_moving.map(|l| &l.step) {
         Some(Step::Room(colour)) if summary.final_room.as_deref() != Some(colour) => {
             let at = summary.final_room.as_deref().unwrap_or("no");
             return Err(format!("ended in the {at} room, not the {colour} room"));
+        }
+        // Asked to land in the room the chain ends in: on its floor.
+        Some(Step::Room(colour)) if lands_after_last_move => {
+            on_the_floor_of(world, colour, summary)?
         }
         Some(Step::Move { .. } | Step::Return) => {
             // By column: a plan that lands at its end is below the first layer by then.
@@ -152,6 +160,9 @@ pub fn judge(
             let at = summary.final_room.as_deref().unwrap_or("no");
             return Err(format!("ended in the {at} room, not the {colour} room"));
         }
+        if expected.lands {
+            on_the_floor_of(world, colour, summary)?;
+        }
     }
     if matches!(
         expected.task,
@@ -171,6 +182,43 @@ pub fn judge(
         ));
     }
     Ok(())
+}
+
+/// Whether the drone touched down on the floor of the room of `colour`, from ground truth:
+/// inside the room, and lower than a box is tall (standing on a box, or on anything else in the
+/// room, puts it at least that much higher).
+fn on_the_floor_of(world: &World, colour: &str, summary: &Summary) -> Result<(), String> {
+    let Some(p) = summary.touchdown_m else {
+        return Err(format!(
+            "no ground truth of where the drone touched down in the {colour} room"
+        ));
+    };
+    let room = room_at(world, p);
+    if room.as_deref() != Some(colour) {
+        let at = room.as_deref().unwrap_or("no");
+        return Err(format!(
+            "touched down in the {at} room at {p:.2?}, not in the {colour} room"
+        ));
+    }
+    if p[2] < world.geometry.box_height_m {
+        return Ok(());
+    }
+    let side = world.geometry.cell_side_m;
+    let column = Cell::new(
+        (p[0] / side).floor() as i32,
+        (p[1] / side).floor() as i32,
+        0,
+    );
+    Err(match world.box_below(column) {
+        Some(b) => format!(
+            "landed on the {} box, not on the {colour} room's floor",
+            world.boxes[b].colour
+        ),
+        None => format!(
+            "touched down {:.2} m above the {colour} room's floor, not on it",
+            p[2]
+        ),
+    })
 }
 
 /// A photo shows a box when the box's colour covers at least this share of it.

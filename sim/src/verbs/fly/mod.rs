@@ -29,7 +29,7 @@ use aerie_agent::indoor::localise::localised_vehicle::LocalisedVehicle;
 use aerie_agent::indoor::localise::Status;
 use aerie_agent::indoor::sequence::plan_sequence;
 use aerie_agent::indoor::world::{Cell, Column, World};
-use aerie_agent::indoor::{plan_task, IndoorTask};
+use aerie_agent::indoor::{plan_task_to_land, IndoorTask};
 pub use judge::{judge, judge_steps, Expected, PHOTO_MIN_SHARE};
 use judge::{rooms_visited, truth_at};
 pub use output::{localisation_picture, map_picture, write_outputs};
@@ -267,7 +267,9 @@ pub fn fly(req: &FlyRequest, ground: GroundFn<'_>) -> Flight {
         let (executive, execution) = execute(
             req,
             &mut |start, summary| {
-                let p = plan_task(&req.world, &g.task, start).map_err(|e| e.to_string())?;
+                // The executive lands at the end of every mission: a room goal ends over the
+                // room's floor, not on a box in it.
+                let p = plan_task_to_land(&req.world, &g.task, start).map_err(|e| e.to_string())?;
                 summary.plan = Some(p.plan.clone());
                 summary.planned_cells = p.cells.clone();
                 let plan = p.plan.clone();
@@ -366,8 +368,8 @@ pub(crate) fn steps_mission(
     judge_steps(world, &planned, &execution, summary)
 }
 
-/// Fills the ground-truth parts of the summary: steps, where the plan ended, what each photo
-/// shows by its pixels.
+/// Fills the ground-truth parts of the summary: steps, where the plan ended and where the drone
+/// touched down, what each photo shows by its pixels.
 pub(crate) fn fill_ground_truth(
     world: &World,
     execution: &Execution,
@@ -381,6 +383,8 @@ pub(crate) fn fill_ground_truth(
     summary.final_position_m = end;
     summary.final_cell = world.cell_at_m(end);
     summary.final_room = room_at(world, end);
+    let last = &execution.final_state;
+    summary.touchdown_m = last.on_ground.then(|| truly(last));
     summary.rooms_visited = rooms_visited(world, truth);
     summary.photos = execution
         .photos

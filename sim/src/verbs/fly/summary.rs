@@ -67,6 +67,9 @@ pub struct Summary {
     pub final_position_m: [f64; 3],
     pub final_cell: Option<Cell>,
     pub final_room: Option<String>,
+    /// Where the drone stood when the mission ended on the ground, from ground truth (`None`
+    /// when it ended in the air): a landing in a room is judged on the floor it stands on.
+    pub touchdown_m: Option<[f64; 3]>,
     /// The rooms the drone was truly in, in order (each once per visit), from ground truth:
     /// a chain's rooms on the way are judged by it.
     pub rooms_visited: Vec<String>,
@@ -122,6 +125,7 @@ impl Summary {
             final_position_m: first.position_m,
             final_cell: world.cell_at_m(first.position_m),
             final_room: room_at(world, first.position_m),
+            touchdown_m: None,
             rooms_visited: Vec::new(),
             flight_time_s: 0.0,
             physics_steps: 0,
