@@ -54,7 +54,12 @@ pub fn path_to_floor(world: &World, room: usize, from: Cell) -> Option<(Vec<Cell
     None
 }
 
-fn walk_back(came: &HashMap<Cell, (Cell, Action)>, goal: Cell) -> (Vec<Cell>, Vec<Action>) {
+/// The cells and moves from a search's start to `goal`, read back through `came` (each
+/// cell's predecessor and the move that left it).
+pub(crate) fn walk_back(
+    came: &HashMap<Cell, (Cell, Action)>,
+    goal: Cell,
+) -> (Vec<Cell>, Vec<Action>) {
     let (mut cells, mut actions) = (vec![goal], Vec::new());
     let mut at = goal;
     while let Some(&(prev, a)) = came.get(&at) {

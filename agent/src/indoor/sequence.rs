@@ -16,6 +16,7 @@
 //! the in-order planner stays selectable.
 
 use super::command::{Step, Turn};
+use super::landing::walk_back;
 use super::mdp::{DroneMdp, DroneState};
 use super::planner::{goto_steps, plan_task, way_to_floor, PlanningError};
 use super::task::{room_named, Action, CallableUnit, IndoorTask, TaskError};
@@ -393,16 +394,7 @@ fn shortest_path(world: &World, from: Cell, to: Cell) -> Option<(Vec<Cell>, Vec<
     let mut seen = std::collections::HashSet::from([from]);
     while let Some(c) = frontier.pop_front() {
         if c == to {
-            let (mut cells, mut actions) = (vec![c], Vec::new());
-            let mut at = c;
-            while let Some(&(prev, a)) = came.get(&at) {
-                cells.push(prev);
-                actions.push(a);
-                at = prev;
-            }
-            cells.reverse();
-            actions.reverse();
-            return Some((cells, actions));
+            return Some(walk_back(&came, c));
         }
         for a in &Action::ALL[..6] {
             if let Ok(n) = world.step(c, a.delta().expect("a move")) {
