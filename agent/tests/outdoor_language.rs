@@ -6,10 +6,10 @@
 use aerie_agent::outdoor::language::encoder::embed::{dot, SentenceEncoder};
 use aerie_agent::outdoor::language::eval::{evaluate, read_eval_csv, MapCache, Outcome};
 use aerie_agent::outdoor::language::ground::{ground, OutdoorGroundingError};
-use aerie_agent::outdoor::language::resolve::index::LandmarkIndex;
 use aerie_agent::outdoor::language::names::landmark_map::{LandmarkMap, LandmarkMapError};
-use aerie_agent::outdoor::language::translate::model_io::LtlModelError;
+use aerie_agent::outdoor::language::resolve::index::LandmarkIndex;
 use aerie_agent::outdoor::language::resolve::{resolve, ResolveError, ResolverKind};
+use aerie_agent::outdoor::language::translate::model_io::LtlModelError;
 use aerie_agent::outdoor::language::translate::{Translator, TranslatorKind};
 use std::path::{Path, PathBuf};
 

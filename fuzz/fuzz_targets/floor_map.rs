@@ -2,8 +2,8 @@
 //! read against a one-cell world, they load or fail with a named error, never panic or
 //! allocate without bound. The seeds are the start of that world's real map.
 #![no_main]
-use aerie_agent::indoor::world::World;
 use aerie_agent::indoor::localise::FloorMap;
+use aerie_agent::indoor::world::World;
 use libfuzzer_sys::fuzz_target;
 use std::path::Path;
 use std::sync::OnceLock;
@@ -20,7 +20,8 @@ const TINY_WORLD: &str = r#"(
 
 fn world() -> &'static World {
     static WORLD: OnceLock<World> = OnceLock::new();
-    WORLD.get_or_init(|| World::from_ron_str(TINY_WORLD, "<fuzz>").expect("the fuzz world is valid"))
+    WORLD
+        .get_or_init(|| World::from_ron_str(TINY_WORLD, "<fuzz>").expect("the fuzz world is valid"))
 }
 
 fuzz_target!(|data: &[u8]| {

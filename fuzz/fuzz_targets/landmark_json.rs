@@ -1,7 +1,7 @@
 //! The landmark map JSON reader on arbitrary text, and indexing whatever it reads.
 #![no_main]
-use aerie_agent::outdoor::language::resolve::index::LandmarkIndex;
 use aerie_agent::outdoor::language::names::landmark_map::LandmarkMap;
+use aerie_agent::outdoor::language::resolve::index::LandmarkIndex;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {

@@ -2,8 +2,8 @@
 
 use aerie_agent::indoor::command::CommandReader;
 use aerie_agent::indoor::language::grounder::Grounder;
-use aerie_agent::outdoor::language::resolve::index::LandmarkIndex;
 use aerie_agent::outdoor::language::names::landmark_map::LandmarkMap;
+use aerie_agent::outdoor::language::resolve::index::LandmarkIndex;
 use aerie_agent::outdoor::language::translate::{Translator, TranslatorKind};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;

@@ -3,9 +3,9 @@
 //! tunnel through.
 
 use aerie_agent::flying::executive::{Executive, ExecutiveConfig, StepStatus};
-use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::flying::plan::{Frame, Plan, PlanStep};
 use aerie_agent::flying::vehicle::Vehicle;
+use aerie_agent::indoor::world::{Cell, World};
 use aerie_sim::SimVehicle;
 use rapier3d::glamx::DVec3;
 

@@ -3,10 +3,10 @@
 //! is refused by name with nothing flown.
 
 use aerie_agent::flying::executive::{Executive, ExecutiveConfig, ExecutiveError};
-use aerie_agent::outdoor::map::{Building, CityMap, EnuFrame, OsmKind, Polygon, Region};
-use aerie_agent::outdoor::planner::streets::StreetConfig;
 use aerie_agent::flying::plan::{Frame, Plan, PlanStep};
 use aerie_agent::flying::vehicle::VehicleError;
+use aerie_agent::outdoor::map::{Building, CityMap, EnuFrame, OsmKind, Polygon, Region};
+use aerie_agent::outdoor::planner::streets::StreetConfig;
 use aerie_sim::flight::airframe::{Airframe, CAMERA_DRONE_CRUISE_M_S};
 use aerie_sim::scene::city::{build_scene, CachePolicy};
 use aerie_sim::verbs::fly_city::{fly_city, CityFlyError, CityFlyRequest, CityTask};

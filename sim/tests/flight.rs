@@ -1,8 +1,8 @@
 //! The controller and dynamics against the twin's flight requirements: hover holds within 5 cm under the
 //! seeded gusts, a one-cell move does not overshoot into the next cell, and landing lands.
 
-use aerie_agent::indoor::world::{Cell, World};
 use aerie_agent::flying::vehicle::Vehicle;
+use aerie_agent::indoor::world::{Cell, World};
 use aerie_sim::SimVehicle;
 
 fn airborne(world: &World, start: Cell, seed: u64) -> SimVehicle {

@@ -3,10 +3,10 @@
 //! keys flying the right way, a silent stick (an unplugged gamepad) holding, and the
 //! emergency stop.
 
+use aerie_agent::flying::vehicle::VehicleState;
 use aerie_agent::indoor::command::Step;
 use aerie_agent::indoor::markers::{Marker, MarkerKind};
 use aerie_agent::indoor::world::{Cell, World};
-use aerie_agent::flying::vehicle::VehicleState;
 use aerie_sim::live::missions::{command_mission, marker_mission};
 use aerie_sim::live::{
     Event, Keys, LiveConfig, LiveTwin, LiveVehicle, Mode, Order, ScaledClock, Stick, VirtualClock,

@@ -1,10 +1,10 @@
 //! `aerie sitl` flown by two peers: pymavlink as a ground station (an implementation that is
 //! not ours), and the agent's own `MavlinkVehicle` in room coordinates. Both bounded in time.
 
-use aerie_agent::indoor::world::World;
 use aerie_agent::flying::mavlink::modes::px4;
 use aerie_agent::flying::mavlink::{MavlinkConfig, MavlinkVehicle};
 use aerie_agent::flying::vehicle::{FlightMode, Vehicle, VehicleError};
+use aerie_agent::indoor::world::World;
 use aerie_sim::sitl::proxy::DroppingProxy;
 use aerie_sim::sitl::px4::LAND_AFTER_LOSS_HOLD_S;
 use aerie_sim::sitl::{SitlConfig, SitlThread};

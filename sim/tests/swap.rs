@@ -4,8 +4,8 @@
 //! show the asked box by its pixels, and it must end within 10 cm of the same command flown in
 //! the twin alone. Every child is killed at its deadline or when the test fails.
 
-use aerie_agent::indoor::world::World;
 use aerie_agent::flying::vehicle::Image;
+use aerie_agent::indoor::world::World;
 use aerie_sim::render::photo::dominant_box;
 use aerie_sim::verbs::fly::PHOTO_MIN_SHARE;
 use std::io::{BufRead, BufReader, Read};

@@ -243,8 +243,7 @@ mod tests {
 
     #[test]
     fn avoided_atoms_are_the_negated_ones() {
-        let f = parse("F ( casino & ~ cafe ) & G ( ~ bank ) & ( park -> F museum )")
-            .unwrap();
+        let f = parse("F ( casino & ~ cafe ) & G ( ~ bank ) & ( park -> F museum )").unwrap();
         let avoided: Vec<String> = avoided_atoms(&f).into_iter().collect();
         assert_eq!(avoided, ["bank", "cafe"]);
     }

@@ -3,13 +3,13 @@
 //! status, refusals that name the step, the evaluation's last line).
 
 use super::cli::{agent, stderr, stdout};
+use aerie_agent::flying::plan::PlanStep;
 use aerie_agent::indoor::command::{
     steps_text, Asked, CommandError, CommandReader, Outcome, Reading, Step,
 };
 use aerie_agent::indoor::language::Grounder;
 use aerie_agent::indoor::sequence::plan_sequence;
 use aerie_agent::indoor::world::{Column, World};
-use aerie_agent::flying::plan::PlanStep;
 
 fn reader() -> CommandReader {
     CommandReader::new(Grounder::builtin().unwrap())

@@ -1,8 +1,6 @@
 //! Localiser verbs: `localise map`, `localise synth`, `bench localise`.
 
 use aerie_agent::cpu_time::thread_cpu_s;
-use aerie_agent::indoor::world::World;
-use aerie_agent::io::Outputs;
 use aerie_agent::indoor::localise::flight::{
     write_synthetic_flight, FlightFrame, RecordedFlight, SyntheticFlight, WORLD_RON,
 };
@@ -13,6 +11,8 @@ use aerie_agent::indoor::localise::synthetic::{Sampling, SyntheticOptions};
 use aerie_agent::indoor::localise::{
     CameraModel, FloorMap, LocaliseError, Localiser, LocaliserInput, MapParams, MclConfig, Status,
 };
+use aerie_agent::indoor::world::World;
+use aerie_agent::io::Outputs;
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;

@@ -2,10 +2,10 @@
 
 use aerie_agent::io::Outputs;
 use aerie_agent::ltl;
-use aerie_agent::outdoor::map::{self, LoadOptions, Region};
-use aerie_agent::outdoor::planner::{self, PartitionConfig, PartitionKind, Planner, Scene};
 use aerie_agent::ltl::avoided_atoms;
+use aerie_agent::outdoor::map::{self, LoadOptions, Region};
 use aerie_agent::outdoor::picture::{self as outdoor_picture, OutdoorPlanView};
+use aerie_agent::outdoor::planner::{self, PartitionConfig, PartitionKind, Planner, Scene};
 use aerie_agent::picture::Canvas;
 use anyhow::{bail, Context, Result};
 use std::collections::BTreeSet;

@@ -307,7 +307,10 @@ pub fn write_loop(shared: &Shared) {
         }
         if let Some(stream) = c.stream.as_mut() {
             if let (Some(p), Some(next_point)) = (position_ned, stream.route_ned_m.front()) {
-                let d = crate::flying::vehicle::norm(crate::flying::vehicle::sub(stream.target_ned_m, p));
+                let d = crate::flying::vehicle::norm(crate::flying::vehicle::sub(
+                    stream.target_ned_m,
+                    p,
+                ));
                 if d < shared.config.waypoint_pass_m {
                     stream.target_ned_m = *next_point;
                     stream.route_ned_m.pop_front();

@@ -13,10 +13,10 @@ use super::question::Asked;
 use super::room_bounds::{check_within_room, checked_cells, model_text};
 use super::step::{goal_steps, Direction, Source, Step};
 use super::verbs::{read_flight_verb, VerbReading};
+use crate::flying::vehicle::MAX_DURATION_S;
 use crate::indoor::language::{Grounder, IndoorGroundingError};
 use crate::indoor::world::{is_colour_word, World};
 use crate::indoor::{CallableUnit, IndoorTask};
-use crate::flying::vehicle::MAX_DURATION_S;
 
 #[derive(Default)]
 pub(super) struct Context {

@@ -1,8 +1,8 @@
 //! Why a command, or one step of it, cannot be done: each names the problem, and nothing is
 //! flown.
 
-use crate::indoor::language::IndoorGroundingError;
 use crate::flying::vehicle::MAX_DURATION_S;
+use crate::indoor::language::IndoorGroundingError;
 
 /// Why one step cannot be done.
 #[derive(Debug, thiserror::Error)]

@@ -38,4 +38,3 @@ impl fmt::Display for Question {
         write!(f, "which {}: {choices}?", self.about.name())
     }
 }
-

@@ -4,9 +4,9 @@
 
 use crate::indoor::task::Action;
 use crate::indoor::world::World;
+use crate::indoor::CallableUnit;
 use crate::indoor::IndoorTask;
 use std::fmt;
-use crate::indoor::CallableUnit;
 
 /// A direction of a primitive move, in the room frame the planner uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

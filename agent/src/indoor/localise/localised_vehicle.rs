@@ -8,11 +8,11 @@
 //! A localiser that diverges (its spread past its limit) makes the vehicle hold and every later
 //! `advance` fail with [`VehicleError::Lost`], so the executive stops rather than flying blind.
 
-use crate::indoor::localise::{Estimate, GrayImage, Localiser, LocaliserInput, Motion, Status};
 use crate::flying::vehicle::{
     CameraFrame, Image, RangeSample, SensorReadings, SensorSuite, Vehicle, VehicleCommand,
     VehicleError, VehicleState, VisionPose,
 };
+use crate::indoor::localise::{Estimate, GrayImage, Localiser, LocaliserInput, Motion, Status};
 
 /// Frames taken with the range finder reading less than this are not localised from.
 pub const MIN_VIEW_HEIGHT_M: f64 = 0.15;
@@ -209,9 +209,11 @@ impl Vehicle for LocalisedVehicle<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::indoor::world::World;
-    use crate::indoor::localise::synthetic::{render_view, BodyPose, SyntheticOptions, SyntheticScene};
+    use crate::indoor::localise::synthetic::{
+        render_view, BodyPose, SyntheticOptions, SyntheticScene,
+    };
     use crate::indoor::localise::{CameraModel, FloorMap, MapParams, MclConfig};
+    use crate::indoor::world::World;
     use std::sync::{Arc, OnceLock};
 
     /// A vehicle that flies in a straight line at a constant velocity and films the demo

@@ -6,9 +6,9 @@
 //! so the localiser is tested against frames that are not the map's own pixels.
 
 use super::camera::{CameraModel, ViewPose};
+use crate::flying::vehicle::Image;
 use crate::indoor::floor::{floor_texture, FloorTexture};
 use crate::indoor::world::{colour_rgb, World};
-use crate::flying::vehicle::Image;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

@@ -21,14 +21,14 @@ pub mod validation;
 
 pub use calibration::{calibrate, CalibrationTally};
 
+use crate::ltl::{parse, Formula};
 use crate::outdoor::language::encoder::embed::SentenceEncoder;
 use crate::outdoor::language::ground::{ground, OutdoorGroundingError};
-use crate::outdoor::language::resolve::index::{IndexError, LandmarkIndex};
 use crate::outdoor::language::names::landmark_map::{map_key, LandmarkMap, LandmarkMapError};
-use crate::outdoor::language::translate::model_io::LtlModelError;
+use crate::outdoor::language::resolve::index::{IndexError, LandmarkIndex};
 use crate::outdoor::language::resolve::{ResolveError, ResolverKind};
+use crate::outdoor::language::translate::model_io::LtlModelError;
 use crate::outdoor::language::translate::Translator;
-use crate::ltl::{parse, Formula};
 use crate::text::atom_name;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

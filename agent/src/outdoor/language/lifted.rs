@@ -25,4 +25,3 @@ pub struct AugmentedExample {
     pub lifted: Formula,
     pub source: String,
 }
-

@@ -2,8 +2,8 @@
 //! visits, for any map viewer.
 
 use super::OutdoorPlan;
-use crate::outdoor::map::{export, CityMap};
 use crate::flying::plan::Plan;
+use crate::outdoor::map::{export, CityMap};
 use serde_json::{json, Value};
 
 /// `plan` must be the [`OutdoorPlan::to_wgs84_plan`] of `result`, and `city` the map the

@@ -27,11 +27,11 @@ pub use atoms::{NameIndex, UnknownLandmark};
 pub use partition::{CellGraph, PartitionConfig, PartitionError, PartitionKind};
 pub use scene::{Scene, SceneLandmark, Shape};
 
+use crate::flying::plan::{Frame, Plan, PlanStep};
 use crate::geom::{self, P2};
 use crate::ltl::automaton::{Automaton, AutomatonError};
 use crate::ltl::Formula;
 use crate::outdoor::map::EnuFrame;
-use crate::flying::plan::{Frame, Plan, PlanStep};
 use std::collections::{BTreeMap, BTreeSet};
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -5,11 +5,11 @@
 //! (LOCAL_POSITION_NED from the twin's send, stamped in wall milliseconds, to the adapter's
 //! state; the stamp is truncated to the millisecond, so the figure is high by up to 1 ms).
 
-use aerie_agent::indoor::world::World;
 use aerie_agent::flying::mavlink::modes::px4;
 use aerie_agent::flying::mavlink::{MavlinkConfig, MavlinkVehicle};
 use aerie_agent::flying::vehicle::Vehicle;
 use aerie_agent::flying::vehicle::VehicleError;
+use aerie_agent::indoor::world::World;
 use aerie_sim::sitl::proxy::DroppingProxy;
 use aerie_sim::sitl::{px4::LAND_AFTER_LOSS_HOLD_S, SitlConfig, SitlThread};
 use anyhow::Context;

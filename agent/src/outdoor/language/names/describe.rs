@@ -80,7 +80,9 @@ impl Categories {
         }
         // A consulate or embassy is said by the country it serves ("the irish consulate").
         if tag("diplomatic").is_some() || tag("office") == Some("diplomatic") {
-            if let Some(country) = tag("country").and_then(crate::outdoor::language::names::countries::spoken) {
+            if let Some(country) =
+                tag("country").and_then(crate::outdoor::language::names::countries::spoken)
+            {
                 let text = format!("{} {country}", tag("diplomatic").unwrap_or("diplomatic"));
                 if !words.contains(&text) {
                     words.push(text);

@@ -168,18 +168,21 @@ fn reconcile(landmarks: Vec<TaggedLandmark>) -> (Vec<TaggedLandmark>, Reconciled
             out.extend(places);
             continue;
         }
-        let streets: Vec<Option<&String>> = places.iter().map(|p| p.tags.get("addr:street")).collect();
+        let streets: Vec<Option<&String>> =
+            places.iter().map(|p| p.tags.get("addr:street")).collect();
         let mut renamed: Vec<TaggedLandmark> = Vec::new();
         for (i, place) in places.iter().enumerate() {
-            let street_tells = streets[i]
-                .is_some_and(|s| streets.iter().filter(|t| **t == Some(s)).count() == 1);
+            let street_tells =
+                streets[i].is_some_and(|s| streets.iter().filter(|t| **t == Some(s)).count() == 1);
             let mut name = match streets[i] {
                 Some(street) if street_tells => format!("{} on {street}", place.name),
                 _ => format!("{} {}", place.name, i + 1),
             };
             let mut n = i + 1;
             while taken.contains(&crate::text::atom_name(&name))
-                || renamed.iter().any(|r| crate::text::atom_name(&r.name) == crate::text::atom_name(&name))
+                || renamed
+                    .iter()
+                    .any(|r| crate::text::atom_name(&r.name) == crate::text::atom_name(&name))
             {
                 n += places.len();
                 name = format!("{} {n}", place.name);
@@ -256,7 +259,11 @@ mod tests {
         assert_eq!(map.len(), 2);
         assert_eq!(map.reconciled.merged.len(), 1);
         assert!(map.reconciled.renamed.is_empty());
-        let coffee = map.landmarks.iter().find(|l| l.name.starts_with("Gregory")).unwrap();
+        let coffee = map
+            .landmarks
+            .iter()
+            .find(|l| l.name.starts_with("Gregory"))
+            .unwrap();
         assert_eq!(coffee.tags["amenity"], "cafe");
     }
 
@@ -300,14 +307,29 @@ mod tests {
         let names: Vec<&str> = map.landmarks.iter().map(|l| l.name.as_str()).collect();
         assert_eq!(
             names,
-            ["BANK 1", "Bank 2", "Corner DELI", "Joe's Pizza on Main Street", "joe's pizza on Elm Street"]
+            [
+                "BANK 1",
+                "Bank 2",
+                "Corner DELI",
+                "Joe's Pizza on Main Street",
+                "joe's pizza on Elm Street"
+            ]
         );
-        assert_eq!(map.reconciled.merged, [("Corner DELI".to_string(), "Corner Deli".to_string())]);
+        assert_eq!(
+            map.reconciled.merged,
+            [("Corner DELI".to_string(), "Corner Deli".to_string())]
+        );
         let deli = &map.landmarks[2];
-        assert_eq!(deli.tags["amenity"], "fast_food", "the kept name's own tags come first");
+        assert_eq!(
+            deli.tags["amenity"], "fast_food",
+            "the kept name's own tags come first"
+        );
         assert_eq!(deli.tags["cuisine"], "deli");
         assert_eq!(map.reconciled.renamed.len(), 4);
-        assert_eq!(map.reconciled.original_atom("joe's_pizza_on_elm_street"), "joe's_pizza");
+        assert_eq!(
+            map.reconciled.original_atom("joe's_pizza_on_elm_street"),
+            "joe's_pizza"
+        );
         assert_eq!(map.reconciled.original_atom("corner_deli"), "corner_deli");
     }
 }

@@ -15,8 +15,8 @@ pub mod index;
 
 use crate::outdoor::language::encoder::embed::{dot, normalise, EmbedError, SentenceEncoder};
 use crate::outdoor::language::names::everyday;
-use crate::outdoor::language::resolve::index::LandmarkIndex;
 use crate::outdoor::language::names::lexical::{trim_expression, Trigrams};
+use crate::outdoor::language::resolve::index::LandmarkIndex;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum ResolverKind {
@@ -139,30 +139,31 @@ const UNSWAP_MIN_LETTERS: usize = 4;
 /// word changes.
 pub fn unswapped(expression: &str, known: &std::collections::HashSet<String>) -> Option<String> {
     let mut changed = false;
-    let words: Vec<String> = crate::outdoor::language::names::lexical::words(&crate::text::fold_accents(expression))
-        .into_iter()
-        .map(|w| {
-            let letters: Vec<char> = w.chars().collect();
-            if letters.len() < UNSWAP_MIN_LETTERS || known.contains(&w) {
-                return w;
-            }
-            let fixed = (0..letters.len() - 1)
-                .filter(|&i| letters[i] != letters[i + 1])
-                .map(|i| {
-                    let mut l = letters.clone();
-                    l.swap(i, i + 1);
-                    l.into_iter().collect::<String>()
-                })
-                .find(|candidate| known.contains(candidate));
-            match fixed {
-                Some(f) => {
-                    changed = true;
-                    f
+    let words: Vec<String> =
+        crate::outdoor::language::names::lexical::words(&crate::text::fold_accents(expression))
+            .into_iter()
+            .map(|w| {
+                let letters: Vec<char> = w.chars().collect();
+                if letters.len() < UNSWAP_MIN_LETTERS || known.contains(&w) {
+                    return w;
                 }
-                None => w,
-            }
-        })
-        .collect();
+                let fixed = (0..letters.len() - 1)
+                    .filter(|&i| letters[i] != letters[i + 1])
+                    .map(|i| {
+                        let mut l = letters.clone();
+                        l.swap(i, i + 1);
+                        l.into_iter().collect::<String>()
+                    })
+                    .find(|candidate| known.contains(candidate));
+                match fixed {
+                    Some(f) => {
+                        changed = true;
+                        f
+                    }
+                    None => w,
+                }
+            })
+            .collect();
     changed.then(|| words.join(" "))
 }
 
@@ -269,9 +270,9 @@ fn lexical_scores(index: &LandmarkIndex, expression: &str) -> Vec<f32> {
                 // "the jcb library": the initials, then words of the name itself.
                 _ if said.len() >= 2
                     && initials(&said[0])
-                    && said[1..]
-                        .iter()
-                        .all(|w| crate::outdoor::language::names::lexical::words(&landmark.name).contains(w)) =>
+                    && said[1..].iter().all(|w| {
+                        crate::outdoor::language::names::lexical::words(&landmark.name).contains(w)
+                    }) =>
                 {
                     score.max(SHORT_ACRONYM_SCORE)
                 }
@@ -487,8 +488,8 @@ pub fn resolve(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::outdoor::language::resolve::index::HouseNumbers;
     use crate::outdoor::language::names::landmark_map::LandmarkMap;
+    use crate::outdoor::language::resolve::index::HouseNumbers;
 
     fn index(json: &str) -> LandmarkIndex {
         LandmarkIndex::build(LandmarkMap::from_json(json).unwrap(), None, None).unwrap()

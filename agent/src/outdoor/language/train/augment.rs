@@ -7,9 +7,9 @@
 //! These generators are for *training only*; the dev set (`assets/devset/`) was written
 //! separately, by hand.
 
+use crate::outdoor::language::lifted::{AugmentedExample, Span, SLOTS};
 use crate::outdoor::language::names::describe::Categories;
 use crate::outdoor::language::train::ltl_corpus::{LiftedSentence, Piece};
-use crate::outdoor::language::lifted::{AugmentedExample, Span, SLOTS};
 use rand::seq::IndexedRandom;
 use rand::Rng;
 use std::collections::BTreeMap;
@@ -47,7 +47,10 @@ pub fn expression(rng: &mut impl Rng, categories: &Categories) -> (Vec<String>, 
         .as_deref()
         .map(crate::outdoor::language::names::lexical::words)
         .filter(|d| !d.is_empty());
-    let address = categories.address.as_deref().map(crate::outdoor::language::names::lexical::words);
+    let address = categories
+        .address
+        .as_deref()
+        .map(crate::outdoor::language::names::lexical::words);
     let roll = rng.random_range(0..100);
     match (roll, &description, &address) {
         (0..=24, Some(d), _) => {

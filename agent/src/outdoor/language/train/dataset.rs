@@ -4,10 +4,12 @@
 //! their augmented copies), so it measures phrasings the model did not see.
 
 use crate::outdoor::language::lifted::AugmentedExample;
-use crate::outdoor::language::train::augment::augment;
 use crate::outdoor::language::names::describe::Categories;
 use crate::outdoor::language::names::landmark_map::{LandmarkMap, LandmarkMapError};
-use crate::outdoor::language::train::ltl_corpus::{read_cleanup, read_lifted, LiftedSentence, LtlCorpusError};
+use crate::outdoor::language::train::augment::augment;
+use crate::outdoor::language::train::ltl_corpus::{
+    read_cleanup, read_lifted, LiftedSentence, LtlCorpusError,
+};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -99,7 +101,10 @@ pub fn build(config: &DatasetConfig) -> Result<Dataset, DatasetError> {
 pub struct MinilmDataset {
     pub train: Vec<crate::outdoor::language::translate::minilm::TrainingExample>,
     /// Validation commands with the map each was drawn from (and is grounded against).
-    pub validation: Vec<(PathBuf, crate::outdoor::language::train::generate::GeneratedCommand)>,
+    pub validation: Vec<(
+        PathBuf,
+        crate::outdoor::language::train::generate::GeneratedCommand,
+    )>,
 }
 
 #[derive(Debug, Clone)]

@@ -3,11 +3,11 @@
 //! name, a misspelling, the full description, the address, name plus kind — and each must
 //! resolve to its landmark (or, for a description, to a landmark with the same description).
 
-use crate::outdoor::language::train::augment::misspell;
 use crate::outdoor::language::encoder::embed::SentenceEncoder;
-use crate::outdoor::language::resolve::index::LandmarkIndex;
 use crate::outdoor::language::names::lexical::words;
+use crate::outdoor::language::resolve::index::LandmarkIndex;
 use crate::outdoor::language::resolve::{components, mix_with, ResolveError, ResolverKind};
+use crate::outdoor::language::train::augment::misspell;
 use rand::seq::IndexedRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

@@ -4,13 +4,13 @@
 //! source positions, so words of a landmark it never saw are copied rather than generated.
 //! A copied word is fed back as the encoder state at its position (CopyNet's selective read).
 
+use crate::ltl::{parse_infix, Formula};
 use crate::outdoor::language::lifted::{AugmentedExample, SLOTS};
 use crate::outdoor::language::translate::bigru::{masked_max, Batch, BiGru};
 use crate::outdoor::language::translate::model_io::{
     load_meta, load_weights, optimizer, save_model, seeded_init, Batches, LtlModelError,
 };
 use crate::outdoor::language::translate::tagger::LiftedTranslation;
-use crate::ltl::{parse_infix, Formula};
 use crate::text::Vocab;
 use candle_core::{DType, Device, IndexOp, Module, Tensor, D};
 use candle_nn::rnn::{GRUConfig, GRUState, RNN};

@@ -7,8 +7,8 @@ pub mod model_io;
 pub mod structure;
 pub mod tagger;
 
-use crate::outdoor::language::translate::copynet::CopyNet;
 use crate::outdoor::language::encoder::embed::Words;
+use crate::outdoor::language::translate::copynet::CopyNet;
 use crate::outdoor::language::translate::minilm::{MinilmTranslator, Reading};
 use crate::outdoor::language::translate::model_io::LtlModelError;
 use crate::outdoor::language::translate::tagger::{LiftedTranslation, Tagger};

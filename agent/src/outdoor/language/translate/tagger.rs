@@ -4,12 +4,12 @@
 //! and the lifted sentence is classified into one of the lifted formulas seen in training.
 //! Classifying whole formulas means every output is well formed.
 
+use crate::ltl::{parse_infix, Formula};
 use crate::outdoor::language::lifted::{AugmentedExample, SLOTS};
 use crate::outdoor::language::translate::bigru::{masked_max, masked_nll, Batch, BiGru};
 use crate::outdoor::language::translate::model_io::{
     load_meta, load_weights, optimizer, save_model, seeded_init, Batches, LtlModelError,
 };
-use crate::ltl::{parse_infix, Formula};
 use crate::text::Vocab;
 use candle_core::{DType, Device, Module, Tensor, D};
 use candle_nn::{Linear, Optimizer, VarBuilder, VarMap};
