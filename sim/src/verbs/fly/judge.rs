@@ -19,12 +19,7 @@ pub fn judge_steps(
     execution: &Execution,
     summary: &Summary,
 ) -> Result<(), String> {
-    if let Some(f) = &execution.failure {
-        return Err(format!(
-            "{} {:?} at t = {:.2} s, at {:.2?}",
-            f.what, f.status, f.ended_s, f.position_m
-        ));
-    }
+    stopped_early(execution)?;
     let ends_landed = planned.plan.steps.last() == Some(&PlanStep::Land);
     if (ends_landed || ExecutiveConfig::default().land) && !execution.final_state.on_ground {
         let p = execution.final_state.position_m;
@@ -128,12 +123,7 @@ pub fn judge(
     execution: &Execution,
     summary: &Summary,
 ) -> Result<(), String> {
-    if let Some(f) = &execution.failure {
-        return Err(format!(
-            "{} {:?} at t = {:.2} s, at {:.2?}",
-            f.what, f.status, f.ended_s, f.position_m
-        ));
-    }
+    stopped_early(execution)?;
     if expected.lands && !execution.final_state.on_ground {
         let p = execution.final_state.position_m;
         return Err(format!("did not touch down: still in the air at {p:.2?}"));
@@ -233,4 +223,16 @@ pub(super) fn rooms_visited(world: &World, truth: &[VehicleState]) -> Vec<String
         }
     }
     rooms
+}
+
+/// The executive's own failure, when it stopped the mission (a blocked step, a timeout): a
+/// flight that stopped early failed, whatever the truth says.
+fn stopped_early(execution: &Execution) -> Result<(), String> {
+    match &execution.failure {
+        Some(f) => Err(format!(
+            "{} {:?} at t = {:.2} s, at {:.2?}",
+            f.what, f.status, f.ended_s, f.position_m
+        )),
+        None => Ok(()),
+    }
 }
